@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(iwpgpe VERSION 0.1.0 LANGUAGES C CXX
+  DESCRIPTION "Heap-free importance-weighted PGPE for robot controllers")
+
+# ---- options -------------------------------------------------------------
+include(CMakeDependentOption)
+set(IWPGPE_HOST ON)
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(IWPGPE_HOST OFF)   # bare-metal: only the portable libraries
+endif()
+option(IWPGPE_WERROR "Treat warnings as errors" ON)
+cmake_dependent_option(IWPGPE_BUILD_TESTS "Build the Catch2 test suite" ON "IWPGPE_HOST" OFF)
+cmake_dependent_option(IWPGPE_BUILD_TARGETS "Build host programs in targets/" ON "IWPGPE_HOST" OFF)
+option(IWPGPE_BUILD_SIM "Build the host/target simulation library sim/" ON)
+option(IWPGPE_SANITIZE "Build everything with ASan+UBSan" OFF)
+option(IWPGPE_MUJOCO_CHECKS "Cross-check sim/ against MuJoCo in the tests" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(IwpgpeFlags)
+
+if(IWPGPE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(lib)
+if(IWPGPE_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/port/CMakeLists.txt)
+  add_subdirectory(port)
+endif()
+if(IWPGPE_BUILD_TARGETS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/targets/CMakeLists.txt)
+  add_subdirectory(targets)
+endif()
+if(IWPGPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs, with apt-get, every Debian 12 package the build, tests and plots
+# need. Idempotent: when everything is present it only runs dpkg-query (~0.1 s).
+set -euo pipefail
+packages=(
+  cmake g++ make ninja-build      # build
+  libeigen3-dev                   # the only library lib/ depends on
+  catch2                          # tests (v2.13)
+  libmujoco-dev libqhull-dev      # MuJoCo cross-checks of sim/ (qhull: MuJoCo's exported include dir)
+  libegl-dev libgl-dev            # MuJoCo offscreen rendering (sim/README picture)
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F build
+  qemu-user                       # run Cortex-M/ARM test images under emulation
+  gnuplot-nox                     # learning-curve plots
+  can-utils                       # candump/cansend for CAN bring-up
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
