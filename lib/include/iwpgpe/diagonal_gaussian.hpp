@@ -1,0 +1,90 @@
+// iwpgpe/diagonal_gaussian.hpp — the PGPE search distribution
+// p(θ | ρ) = Π_i N(θ_i | η_i, τ_i²), ρ = (η, τ), with its log-density and
+// its scores (gradients of log p with respect to η and τ). Everything is
+// computed in log space so that densities of far-away samples never
+// underflow before the importance weight is formed.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "iwpgpe/rng.hpp"
+
+namespace iwpgpe {
+
+template <typename Scalar, int P>
+struct DiagonalGaussian {
+  static_assert(P > 0, "the distribution needs at least one parameter");
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
+  using Vector = Eigen::Matrix<Scalar, P, 1>;
+
+  Vector mean;    ///< η, in the units of θ
+  Vector stddev;  ///< τ > 0, in the units of θ
+
+  /// θ = η + τ ⊙ z, z ~ N(0, I). Cannot fail. O(P), P normal deviates.
+  void sample(NormalSampler<Scalar>& normal, Vector& theta) const noexcept {
+    for (int i = 0; i < P; ++i) { theta(i) = mean(i) + stddev(i) * normal.next(); }
+  }
+
+  /// Fills `z` with P standard normal deviates; θ = η ± τ ⊙ z is then a
+  /// symmetric pair (Sehnke et al. 2010). Cannot fail. O(P).
+  static void sample_standard(NormalSampler<Scalar>& normal, Vector& z) noexcept {
+    for (int i = 0; i < P; ++i) { z(i) = normal.next(); }
+  }
+
+  /// Σ_i log τ_i + (P/2) log 2π: the part of −log p that does not depend on θ.
+  /// Precondition: τ > 0. Cannot fail. O(P), P logarithms.
+  Scalar log_normaliser() const noexcept {
+    constexpr Scalar kHalfLogTwoPi = static_cast<Scalar>(0.91893853320467274178032973640562);
+    Scalar log_det = 0;
+    for (int i = 0; i < P; ++i) { log_det += std::log(stddev(i)); }
+    return log_det + static_cast<Scalar>(P) * kHalfLogTwoPi;
+  }
+
+  /// log p(θ | ρ) = −½ Σ ((θ_i−η_i)/τ_i)² − log_normaliser(), with the
+  /// normaliser passed in (it changes only when ρ does). Cannot fail; −Inf or
+  /// NaN only for non-finite θ. O(P), no transcendental functions.
+  Scalar log_density(const Vector& theta, Scalar log_normaliser_value) const noexcept {
+    Scalar quadratic = 0;
+    for (int i = 0; i < P; ++i) {
+      const Scalar z = (theta(i) - mean(i)) / stddev(i);
+      quadratic += z * z;
+    }
+    return static_cast<Scalar>(-0.5) * quadratic - log_normaliser_value;
+  }
+
+  /// log p(θ | ρ). Cannot fail (see above). O(P), P logarithms.
+  Scalar log_density(const Vector& theta) const noexcept {
+    return log_density(theta, log_normaliser());
+  }
+
+  /// Scores at θ: ∂log p/∂η_i = (θ_i−η_i)/τ_i², ∂log p/∂τ_i = ((θ_i−η_i)²−τ_i²)/τ_i³.
+  /// Cannot fail. O(P), no transcendental functions.
+  void scores(const Vector& theta, Vector& d_mean, Vector& d_stddev) const noexcept {
+    for (int i = 0; i < P; ++i) {
+      const Scalar diff = theta(i) - mean(i);
+      const Scalar inv_tau = static_cast<Scalar>(1) / stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
+      d_mean(i) = diff * inv_tau2;
+      d_stddev(i) = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+    }
+  }
+
+  /// ‖∇ρ log p(θ|ρ)‖² = Σ_i (∂η_i)² + (∂τ_i)², without storing the scores.
+  /// Cannot fail. O(P).
+  Scalar score_norm_squared(const Vector& theta) const noexcept {
+    Scalar sum = 0;
+    for (int i = 0; i < P; ++i) {
+      const Scalar diff = theta(i) - mean(i);
+      const Scalar inv_tau = static_cast<Scalar>(1) / stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
+      const Scalar d_eta = diff * inv_tau2;
+      const Scalar d_tau = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+      sum += d_eta * d_eta + d_tau * d_tau;
+    }
+    return sum;
+  }
+};
+
+}  // namespace iwpgpe

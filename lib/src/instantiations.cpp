@@ -1,0 +1,23 @@
+// Explicit instantiations of the configurations the robot uses, so that the
+// static library holds real object code: the link check (tests/core) scans
+// these objects for heap, exception and RTTI symbols, and firmware that uses
+// exactly these types links them instead of re-instantiating.
+#include "iwpgpe/iwpgpe.hpp"
+
+namespace iwpgpe {
+
+// Reaching: 11 features × 5 actions = 55 parameters; cart-pole: 15 × 5 = 75.
+template class PgpeLearner<float, 55, 64>;
+template class PgpeLearner<double, 55, 64>;
+template class PgpeLearner<float, 75, 64>;
+template class PgpeLearner<double, 75, 64>;
+template class PgpeLearner<float, 55, 64, 16>;   // with balance-heuristic storage
+template class PgpeLearner<double, 75, 64, 16>;
+template class ReinforceLearner<float, 11, 5, 16>;
+template class ReinforceLearner<double, 11, 5, 16>;
+template class ReinforceLearner<float, 15, 5, 16>;
+template class ReinforceLearner<double, 15, 5, 16>;
+template struct LinearPolicy<float, 11, 5>;
+template struct LinearPolicy<double, 15, 5>;
+
+}  // namespace iwpgpe
