@@ -157,6 +157,25 @@ class PgpeLearner {
     return Status::kOk;
   }
 
+  /// Replaces the estimator options (estimator, weighting, baseline, step
+  /// rule, window, ε, τ bounds, ...) keeping ρ, the ring and the generation,
+  /// e.g. to compare estimators on the same data. Fails, changing nothing,
+  /// with validate()'s codes, kOutOfRange (the current τ lies outside the new
+  /// bounds) or kRolloutInProgress (changing symmetric pairing mid-pair).
+  /// O(P).
+  Status set_options(const Config& config) noexcept {
+    const Status valid = validate(config);
+    if (valid != Status::kOk) { return counters_.note(valid); }
+    if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
+    if ((distribution_.stddev.array() < config.min_stddev).any() ||
+        (distribution_.stddev.array() > config.max_stddev).any()) {
+      return counters_.note(Status::kOutOfRange);
+    }
+    config_ = config;
+    has_mirror_ = false;
+    return Status::kOk;
+  }
+
   /// Replaces ρ (e.g. restoring a checkpoint). Fails with kNonFiniteInput or
   /// kOutOfRange (τ outside [min_stddev, max_stddev]) and then changes nothing;
   /// on success it starts a new generation, so the ring's samples are
@@ -269,6 +288,32 @@ class PgpeLearner {
     r.generation = generation_;
     if (report != nullptr) { *report = r; }
     return r.status;
+  }
+
+  /// The gradient estimate ĝ = (1/M) Σ (R_n − b) w_n ∇ρ log p(θ_n|ρ) of the
+  /// current window under the configured estimator, weights and baseline,
+  /// without stepping (for diagnostics and tests; update() uses the same
+  /// computation). ρ, the ring and the due state are unchanged. Fails with
+  /// kDegenerateUpdate (empty window or all weights underflow) or
+  /// kNonFiniteUpdate (a weight overflowed); the outputs are then zero.
+  /// Cost O(M·P). Units: return units per unit of η and τ.
+  Status gradient(Vector& d_mean, Vector& d_stddev, Report* report = nullptr) noexcept {
+    Report r;
+    r.generation = generation_;
+    r.status = estimate(r);
+    d_mean.setZero();
+    d_stddev.setZero();
+    if (r.status == Status::kOk) {
+      d_mean.noalias() = gradient_scale_ * gradient_mean_;
+      d_stddev.noalias() = gradient_scale_ * gradient_stddev_;
+      if (!d_mean.allFinite() || !d_stddev.allFinite()) {
+        d_mean.setZero();
+        d_stddev.setZero();
+        r.status = Status::kNonFiniteUpdate;
+      }
+    }
+    if (report != nullptr) { *report = r; }
+    return counters_.note(r.status);
   }
 
   // ---- read-only access ---------------------------------------------------
@@ -411,7 +456,9 @@ class PgpeLearner {
     return best;
   }
 
-  Status compute_step(Report& r) noexcept {
+  /// Fills gradient_mean_/gradient_stddev_ with g in relative weight scale
+  /// and sets scale_ so that g = scale_ · gradient_*. Does not change ρ.
+  Status estimate(Report& r) noexcept {
     std::size_t m = candidate_window();
     if (m == 0U) { return Status::kDegenerateUpdate; }
     if (config_.estimator == Estimator::kImportanceWeighted && config_.window == ReuseWindow::kAdaptiveEss) {
@@ -487,7 +534,15 @@ class PgpeLearner {
       gradient_mean_.noalias() += coefficient * score_mean_;
       gradient_stddev_.noalias() += coefficient * score_stddev_;
     }
-    Scalar factor = absolute_scale / m_s;
+    gradient_scale_ = absolute_scale / m_s;
+    return Status::kOk;
+  }
+
+  Status compute_step(Report& r) noexcept {
+    const Status estimated = estimate(r);
+    if (estimated != Status::kOk) { return estimated; }
+    const Scalar mean_r = r.mean_return;
+    Scalar factor = gradient_scale_;
     if (config_.step_rule == StepRule::kNormalized) {
       if (!(r.return_stddev > std::numeric_limits<Scalar>::epsilon() * (std::fabs(mean_r) + 1))) {
         return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
@@ -540,6 +595,7 @@ class PgpeLearner {
   std::array<Scalar, Capacity> relative_{};
   Vector gradient_mean_, gradient_stddev_, score_mean_, score_stddev_;
   Vector step_mean_, step_stddev_, next_mean_, next_stddev_;
+  Scalar gradient_scale_ = 0;
 };
 
 }  // namespace iwpgpe

@@ -1,0 +1,42 @@
+// iwpgpe/control/control_io.hpp — the plain-data input and output of one
+// controller tick.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "iwpgpe/control/phase.hpp"
+#include "iwpgpe/status.hpp"
+
+namespace iwpgpe::control {
+
+/// One sample of everything the controller reads, taken at the tick.
+/// J joints; M task-specific measurements (reaching: hand position p_E in
+/// the task frame, m; cart-pole: z m, ż m/s, θ rad, θ̇ rad/s).
+template <typename Scalar, int J, int M>
+struct ControlInput {
+  std::uint32_t sequence = 0;   ///< must advance by one per tick (wraps); see ControllerConfig
+  Scalar timestamp_s = 0;       ///< sample time, s; must advance by about one period
+  Eigen::Matrix<Scalar, J, 1> position_rad = Eigen::Matrix<Scalar, J, 1>::Zero();    ///< ψ
+  Eigen::Matrix<Scalar, J, 1> velocity_rad_s = Eigen::Matrix<Scalar, J, 1>::Zero();  ///< ψ̇
+  Eigen::Matrix<Scalar, M, 1> measurement = Eigen::Matrix<Scalar, M, 1>::Zero();
+  bool enable = false;          ///< external enable; false = e-stop
+};
+
+/// What the controller commands for the coming period.
+template <typename Scalar, int J>
+struct ControlOutput {
+  Eigen::Matrix<Scalar, J, 1> desired_position_rad = Eigen::Matrix<Scalar, J, 1>::Zero();   ///< ψ^des
+  Eigen::Matrix<Scalar, J, 1> desired_velocity_rad_s = Eigen::Matrix<Scalar, J, 1>::Zero(); ///< ψ̇^des
+  Eigen::Matrix<Scalar, J, 1> torque_Nm = Eigen::Matrix<Scalar, J, 1>::Zero();              ///< τ, always finite
+  Phase phase = Phase::kFault;      ///< the phase this tick ran in
+  Status status = Status::kOk;      ///< this tick's worst event (kOk, a fault reason, a learner status)
+  Status fault_reason = Status::kOk;///< while in kFault: why (latched at entry); else kOk
+  std::uint32_t rollout_tick = 0;   ///< t ∈ [0, T) in kRollout, else 0
+  std::uint32_t rollouts_completed = 0;  ///< rollouts that ran all T ticks (learning + evaluation)
+  std::uint32_t updates = 0;        ///< update() calls made
+  bool clamped = false;             ///< a ψ^des, ψ̇^des or τ limit acted this tick
+};
+
+}  // namespace iwpgpe::control

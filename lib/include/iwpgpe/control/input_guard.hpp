@@ -1,0 +1,65 @@
+// iwpgpe/control/input_guard.hpp — per-tick validity checks on the
+// controller input: finiteness, staleness (sequence number / timestamp that
+// does not advance) and the missed-tick watchdog (a jump of either).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "iwpgpe/control/control_io.hpp"
+#include "iwpgpe/control/controller_config.hpp"
+#include "iwpgpe/status.hpp"
+
+namespace iwpgpe::control {
+
+template <typename Scalar, int J, int M>
+class InputGuard {
+ public:
+  using Input = ControlInput<Scalar, J, M>;
+  using Config = ControllerConfig<Scalar, J>;
+
+  /// Forgets the previous sample: the next check() accepts any sequence and
+  /// timestamp. Cannot fail. O(1).
+  void reset() noexcept { has_previous_ = false; }
+
+  /// Checks `in` against the previous sample and remembers it. Returns, in
+  /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere), kStaleInput
+  /// (sequence or timestamp did not advance), kWatchdog (sequence jumped by
+  /// more than 1 + max_missed_ticks, or timestamp by more than
+  /// watchdog_timeout_s), kDisabled (enable off), else kOk. A non-finite
+  /// sample is not remembered; every other one is. Sequence numbers wrap
+  /// (differences are taken modulo 2^32; ≥ 2^31 counts as going back).
+  /// Cannot fail otherwise. O(J + M).
+  Status check(const Input& in, const Config& c) noexcept {
+    if (!std::isfinite(in.timestamp_s) || !in.position_rad.allFinite() || !in.velocity_rad_s.allFinite() ||
+        !in.measurement.allFinite()) {
+      return Status::kNonFiniteInput;
+    }
+    Status s = Status::kOk;
+    if (has_previous_) {
+      const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
+      const Scalar dt = in.timestamp_s - previous_timestamp_s_;
+      const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
+      const bool time_stale = c.check_timestamp && !(dt > 0);
+      const bool seq_jump = c.check_sequence && !seq_stale && dseq > 1U + c.max_missed_ticks;
+      const bool time_jump = c.check_timestamp && !time_stale && dt > c.watchdog_timeout_s;
+      if (seq_stale || time_stale) {
+        s = Status::kStaleInput;
+      } else if (seq_jump || time_jump) {
+        s = Status::kWatchdog;
+      }
+    }
+    has_previous_ = true;
+    previous_sequence_ = in.sequence;
+    previous_timestamp_s_ = in.timestamp_s;
+    if (s == Status::kOk && !in.enable) { s = Status::kDisabled; }
+    return s;
+  }
+
+ private:
+  bool has_previous_ = false;
+  std::uint32_t previous_sequence_ = 0;
+  Scalar previous_timestamp_s_ = 0;
+};
+
+}  // namespace iwpgpe::control

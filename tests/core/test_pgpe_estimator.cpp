@@ -1,0 +1,346 @@
+// The gradient estimators against mathematics with a known answer.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "iwpgpe/pgpe_learner.hpp"
+#include "quadratic_problem.hpp"
+
+using namespace iwpgpe;
+using iwpgpe_test::QuadraticProblem;
+
+namespace {
+
+constexpr int P = 3;
+using Learner = PgpeLearner<double, P, 64, 8>;
+using Vec = Learner::Vector;
+
+struct Setting {
+  Vec target_mean = Vec(0.5, -0.3, 0.2);
+  Vec target_stddev = Vec(0.4, 0.6, 0.5);
+  Vec behaviour_mean = Vec(0.3, -0.1, 0.1);
+  Vec behaviour_stddev = Vec(0.5, 0.7, 0.6);  // wider than the target: finite weight variance
+  QuadraticProblem<double, P> problem;
+  Setting() { problem.optimum = Vec(1.0, 0.0, -0.5); }
+};
+
+PgpeConfig<double> off_policy_config(std::uint32_t window, Baseline baseline) {
+  PgpeConfig<double> c;
+  c.samples_per_update = window;  // the whole window is drawn under rho'
+  c.reuse_window = window;
+  c.initial_stddev = 0.5;
+  c.min_stddev = 1e-3;
+  c.baseline = baseline;
+  c.step_rule = StepRule::kFixed;
+  return c;
+}
+
+/// Draws `window` rollouts under rho', then moves the learner to rho (so
+/// every sample is off-policy) and returns the estimate.
+void off_policy_estimate(Learner& learner, const Setting& s, std::uint32_t window, Baseline baseline,
+                         std::uint64_t seed, Vec& g_mean, Vec& g_stddev) {
+  REQUIRE(learner.configure(off_policy_config(window, baseline), s.behaviour_mean, seed) == Status::kOk);
+  REQUIRE(learner.set_distribution(s.behaviour_mean, s.behaviour_stddev) == Status::kOk);
+  for (std::uint32_t n = 0; n < window; ++n) {
+    Vec theta;
+    REQUIRE(learner.draw(theta) == Status::kOk);
+    REQUIRE(learner.record_return(s.problem(theta)) == Status::kOk);
+  }
+  REQUIRE(learner.set_distribution(s.target_mean, s.target_stddev) == Status::kOk);
+  REQUIRE(learner.gradient(g_mean, g_stddev) == Status::kOk);
+}
+
+struct Moments {
+  Eigen::Matrix<double, 2 * P, 1> sum = Eigen::Matrix<double, 2 * P, 1>::Zero();
+  Eigen::Matrix<double, 2 * P, 1> sum2 = Eigen::Matrix<double, 2 * P, 1>::Zero();
+  int n = 0;
+  void add(const Vec& a, const Vec& b) {
+    Eigen::Matrix<double, 2 * P, 1> x;
+    x << a, b;
+    sum += x;
+    sum2 += x.cwiseProduct(x);
+    ++n;
+  }
+  Eigen::Matrix<double, 2 * P, 1> mean() const { return sum / n; }
+  Eigen::Matrix<double, 2 * P, 1> variance() const {
+    return (sum2 / n - mean().cwiseProduct(mean())) * (static_cast<double>(n) / (n - 1));
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the IW-PGPE gradient from off-policy samples is unbiased for the closed-form gradient") {
+  const Setting s;
+  Eigen::Matrix<double, 2 * P, 1> truth;
+  truth << s.problem.grad_mean(s.target_mean), QuadraticProblem<double, P>::grad_stddev(s.target_stddev);
+  Learner learner;
+  Moments m;
+  constexpr int kRepetitions = 4000;
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    Vec gm, gs;
+    off_policy_estimate(learner, s, 10, Baseline::kZero, static_cast<std::uint64_t>(rep) + 1U, gm, gs);
+    m.add(gm, gs);
+  }
+  // Tolerance from the sample variance: 4.5 standard errors per component
+  // (two-sided, six components: false-alarm probability < 5e-5).
+  const Eigen::Matrix<double, 2 * P, 1> standard_error = (m.variance() / kRepetitions).cwiseSqrt();
+  for (int i = 0; i < 2 * P; ++i) {
+    INFO("component " << i << ": mean " << m.mean()(i) << " truth " << truth(i) << " se " << standard_error(i));
+    CHECK(std::fabs(m.mean()(i) - truth(i)) <= 4.5 * standard_error(i));
+  }
+}
+
+TEST_CASE("without importance weights the reused samples give a biased gradient") {
+  // The same data, weights forced to 1 (on-policy formula on off-policy
+  // samples): the test above must be able to fail.
+  const Setting s;
+  Eigen::Matrix<double, 2 * P, 1> truth;
+  truth << s.problem.grad_mean(s.target_mean), QuadraticProblem<double, P>::grad_stddev(s.target_stddev);
+  Learner learner;
+  Moments m;
+  constexpr int kRepetitions = 4000;
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    Vec gm, gs;
+    off_policy_estimate(learner, s, 10, Baseline::kZero, static_cast<std::uint64_t>(rep) + 1U, gm, gs);
+    PgpeConfig<double> c = learner.config();
+    c.estimator = Estimator::kOnPolicy;
+    REQUIRE(learner.set_options(c) == Status::kOk);
+    REQUIRE(learner.gradient(gm, gs) == Status::kOk);
+    m.add(gm, gs);
+  }
+  const Eigen::Matrix<double, 2 * P, 1> standard_error = (m.variance() / kRepetitions).cwiseSqrt();
+  int rejected = 0;
+  for (int i = 0; i < 2 * P; ++i) {
+    if (std::fabs(m.mean()(i) - truth(i)) > 4.5 * standard_error(i)) { ++rejected; }
+  }
+  CHECK(rejected >= 3);
+}
+
+TEST_CASE("the optimal baseline b* gives lower gradient variance than b = 0 and b = mean") {
+  Setting s;
+  s.problem.offset = 3.0;  // returns far from zero, as the tasks' are
+  Learner learner;
+  Moments optimal, zero, mean;
+  constexpr int kRepetitions = 3000;
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    Vec gm, gs;
+    off_policy_estimate(learner, s, 10, Baseline::kOptimal, static_cast<std::uint64_t>(rep) + 7U, gm, gs);
+    optimal.add(gm, gs);
+    PgpeConfig<double> c = learner.config();
+    c.baseline = Baseline::kZero;
+    REQUIRE(learner.set_options(c) == Status::kOk);
+    REQUIRE(learner.gradient(gm, gs) == Status::kOk);
+    zero.add(gm, gs);
+    c.baseline = Baseline::kMean;
+    REQUIRE(learner.set_options(c) == Status::kOk);
+    REQUIRE(learner.gradient(gm, gs) == Status::kOk);
+    mean.add(gm, gs);
+  }
+  const double v_opt = optimal.variance().sum();
+  const double v_zero = zero.variance().sum();
+  const double v_mean = mean.variance().sum();
+  INFO("total variance: b* " << v_opt << ", b=0 " << v_zero << ", b=mean " << v_mean);
+  CHECK(v_opt < v_zero);
+  CHECK(v_opt < v_mean);
+}
+
+TEST_CASE("with N' = N and identical behaviour IW-PGPE reduces exactly to PGPE") {
+  QuadraticProblem<double, P> problem;
+  problem.optimum = Vec(0.7, -0.4, 1.1);
+  PgpeConfig<double> c;
+  c.samples_per_update = 5;
+  c.reuse_window = 5;
+  c.learning_rate = 0.3;
+  c.initial_stddev = 0.5;
+  Learner iw, on_policy;
+  c.estimator = Estimator::kImportanceWeighted;
+  REQUIRE(iw.configure(c, Vec::Zero(), 3U) == Status::kOk);
+  c.estimator = Estimator::kOnPolicy;
+  REQUIRE(on_policy.configure(c, Vec::Zero(), 3U) == Status::kOk);
+  for (int update = 0; update < 30; ++update) {
+    for (int n = 0; n < 5; ++n) {
+      Vec a, b;
+      REQUIRE(iw.draw(a) == Status::kOk);
+      REQUIRE(on_policy.draw(b) == Status::kOk);
+      REQUIRE(a == b);
+      REQUIRE(iw.record_return(problem(a)) == Status::kOk);
+      REQUIRE(on_policy.record_return(problem(b)) == Status::kOk);
+    }
+    REQUIRE(iw.update() == Status::kOk);
+    REQUIRE(on_policy.update() == Status::kOk);
+    REQUIRE(iw.mean() == on_policy.mean());      // bit-identical
+    REQUIRE(iw.stddev() == on_policy.stddev());
+  }
+}
+
+TEST_CASE("self-normalised weights make the window's mean weight one") {
+  const Setting s;
+  Learner learner;
+  Vec gm, gs;
+  off_policy_estimate(learner, s, 10, Baseline::kZero, 5U, gm, gs);
+  PgpeConfig<double> c = learner.config();
+  c.weighting = Weighting::kSelfNormalized;
+  REQUIRE(learner.set_options(c) == Status::kOk);
+  Learner::Report r;
+  REQUIRE(learner.gradient(gm, gs, &r) == Status::kOk);
+  // Recompute ĝ by hand with w_n / mean(w).
+  double lw[10];
+  double sum = 0;
+  for (int i = 0; i < 10; ++i) {
+    const auto& rec = learner.rollouts().at_age(static_cast<std::size_t>(i));
+    lw[i] = learner.distribution().log_density(rec.theta) - rec.behaviour_log_density;
+    sum += std::exp(lw[i]);
+  }
+  Vec expect = Vec::Zero();
+  for (int i = 0; i < 10; ++i) {
+    const auto& rec = learner.rollouts().at_age(static_cast<std::size_t>(i));
+    Vec dm, ds;
+    learner.distribution().scores(rec.theta, dm, ds);
+    expect += (std::exp(lw[i]) / sum) * rec.return_value * dm;
+  }
+  CHECK((gm - expect).norm() <= 1e-12 * (expect.norm() + 1));
+}
+
+TEST_CASE("truncated weights never exceed c times the mean weight") {
+  // A target far from the behaviour gives a few huge weights.
+  Setting s;
+  s.target_mean = Vec(1.2, -0.9, 0.9);
+  Learner learner;
+  Vec gm, gs;
+  off_policy_estimate(learner, s, 16, Baseline::kZero, 9U, gm, gs);
+  Vec plain_m = gm;
+  PgpeConfig<double> c = learner.config();
+  c.weighting = Weighting::kTruncated;
+  c.truncation_factor = 2.0;
+  REQUIRE(learner.set_options(c) == Status::kOk);
+  REQUIRE(learner.gradient(gm, gs) == Status::kOk);
+  // By hand: w = min(w, 2 mean(w)).
+  double w[16];
+  double sum = 0;
+  for (int i = 0; i < 16; ++i) {
+    const auto& rec = learner.rollouts().at_age(static_cast<std::size_t>(i));
+    w[i] = std::exp(learner.distribution().log_density(rec.theta) - rec.behaviour_log_density);
+    sum += w[i];
+  }
+  const double cap = 2.0 * sum / 16;
+  Vec expect = Vec::Zero();
+  int capped = 0;
+  for (int i = 0; i < 16; ++i) {
+    const auto& rec = learner.rollouts().at_age(static_cast<std::size_t>(i));
+    Vec dm, ds;
+    learner.distribution().scores(rec.theta, dm, ds);
+    if (w[i] > cap) { ++capped; }
+    expect += std::min(w[i], cap) / 16 * rec.return_value * dm;
+  }
+  REQUIRE(capped >= 1);
+  CHECK((gm - expect).norm() <= 1e-12 * (expect.norm() + 1));
+  CHECK((gm - plain_m).norm() > 0);
+}
+
+TEST_CASE("balance-heuristic weights are bounded by window / newest-generation count") {
+  // Three generations of five rollouts each, rho moving between them.
+  QuadraticProblem<double, P> problem;
+  problem.optimum = Vec(2.0, -2.0, 1.0);
+  PgpeConfig<double> c;
+  c.samples_per_update = 5;
+  c.reuse_window = 15;
+  c.learning_rate = 0.5;
+  c.initial_stddev = 0.3;
+  c.weighting = Weighting::kBalanceHeuristic;
+  Learner learner;
+  REQUIRE(learner.configure(c, Vec::Zero(), 21U) == Status::kOk);
+  for (int update = 0; update < 4; ++update) {
+    for (int n = 0; n < 5; ++n) {
+      Vec theta;
+      REQUIRE(learner.draw(theta) == Status::kOk);
+      REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
+    }
+    Learner::Report r;
+    REQUIRE(learner.update(&r) == Status::kOk);
+    CHECK(r.window == (update == 0 ? 5U : update == 1 ? 10U : 15U));
+    // newest five come from the current rho with count 5 of M: w ≤ M/5
+    CHECK(r.max_log_weight <= std::log(static_cast<double>(r.window) / 5.0) + 1e-12);
+  }
+}
+
+TEST_CASE("balance heuristic without generation storage is refused at configure") {
+  PgpeLearner<double, P, 16> learner;  // GenerationCapacity = 0
+  PgpeConfig<double> c;
+  c.weighting = Weighting::kBalanceHeuristic;
+  CHECK(learner.configure(c, Vec::Zero(), 1U) == Status::kUnsupported);
+  CHECK(learner.counters().count(Status::kUnsupported) == 1U);
+}
+
+TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") {
+  QuadraticProblem<double, P> problem;
+  problem.optimum = Vec(1.0, 1.0, 1.0);
+  PgpeConfig<double> c;
+  c.samples_per_update = 5;
+  c.reuse_window = 30;
+  c.initial_stddev = 0.2;
+  c.window = ReuseWindow::kAdaptiveEss;
+  c.min_ess_fraction = 0.9;  // ESS stays 5 with dead weights: M ≤ 5/0.9 keeps only the new five
+  Learner learner;
+  REQUIRE(learner.configure(c, Vec::Zero(), 4U) == Status::kOk);
+  for (int n = 0; n < 5; ++n) {
+    Vec theta;
+    REQUIRE(learner.draw(theta) == Status::kOk);
+    REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
+  }
+  REQUIRE(learner.update() == Status::kOk);
+  // Jump far away: the first five rollouts become negligible.
+  REQUIRE(learner.set_distribution(Vec(5.0, 5.0, 5.0), Vec::Constant(0.2)) == Status::kOk);
+  for (int n = 0; n < 5; ++n) {
+    Vec theta;
+    REQUIRE(learner.draw(theta) == Status::kOk);
+    REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
+  }
+  Learner::Report r;
+  REQUIRE(learner.update(&r) == Status::kOk);
+  CHECK(r.window == 5U);
+  CHECK(r.effective_sample_size == Approx(5.0));
+}
+
+TEST_CASE("the adaptive window keeps reusing when the distribution barely moved") {
+  PgpeConfig<double> c;
+  c.samples_per_update = 5;
+  c.reuse_window = 20;
+  c.initial_stddev = 0.5;
+  c.window = ReuseWindow::kAdaptiveEss;
+  Learner learner;
+  REQUIRE(learner.configure(c, Vec::Zero(), 4U) == Status::kOk);
+  std::uint32_t last_window = 0;
+  for (int update = 0; update < 4; ++update) {
+    for (int n = 0; n < 5; ++n) {
+      Vec theta;
+      REQUIRE(learner.draw(theta) == Status::kOk);
+      REQUIRE(learner.record_return(-1e-6 * theta.squaredNorm()) == Status::kOk);
+    }
+    Learner::Report r;
+    REQUIRE(learner.update(&r) == Status::kOk);
+    last_window = r.window;
+  }
+  CHECK(last_window == 20U);
+}
+
+TEST_CASE("symmetric sampling draws mirrored pairs about the mean") {
+  PgpeConfig<double> c;
+  c.symmetric_sampling = true;
+  c.samples_per_update = 4;
+  c.reuse_window = 8;
+  Learner learner;
+  REQUIRE(learner.configure(c, Vec(1.0, 2.0, 3.0), 8U) == Status::kOk);
+  Vec a, b;
+  REQUIRE(learner.draw(a) == Status::kOk);
+  REQUIRE(learner.record_return(1.0) == Status::kOk);
+  REQUIRE(learner.draw(b) == Status::kOk);
+  REQUIRE(learner.record_return(2.0) == Status::kOk);
+  CHECK(((a + b) / 2 - learner.mean()).norm() < 1e-12);
+  // a discarded half breaks the pair: the next draw is a fresh one
+  REQUIRE(learner.draw(a) == Status::kOk);
+  REQUIRE(learner.discard_pending() == Status::kOk);
+  REQUIRE(learner.draw(b) == Status::kOk);
+  CHECK(((a + b) / 2 - learner.mean()).norm() > 1e-6);
+  c.samples_per_update = 5;
+  CHECK(Learner::validate(c) == Status::kInvalidConfig);  // pairs need an even N
+}
