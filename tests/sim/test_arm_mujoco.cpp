@@ -48,10 +48,12 @@ double rel_err(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double floor)
   return (a - b).norm() / std::max(b.norm(), floor);
 }
 
-JV random_in_limits(std::mt19937_64& rng, const iwpgpe::sim::ArmParams<double>& p) {
+JV random_in_limits(std::mt19937_64& rng, const iwpgpe::sim::ArmParams<double>& p,
+                    double margin_rad = 0.0) {
   JV q;
   for (int i = 0; i < 5; ++i) {
-    std::uniform_real_distribution<double> u(p.position_min_rad[i], p.position_max_rad[i]);
+    std::uniform_real_distribution<double> u(p.position_min_rad[i] + margin_rad,
+                                             p.position_max_rad[i] - margin_rad);
     q[i] = u(rng);
   }
   return q;
@@ -159,12 +161,13 @@ TEST_CASE("1 s closed-loop PD trajectory matches MuJoCo RK4 at 1 ms to 1e-9 rad"
   Plant plant;
   const auto& p = plant.params();
   std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> uv(-1.0, 1.0);
   const double kp = 100.0, kd = 20.0;
   double worst_q = 0, worst_qd = 0, travelled = 0;
   for (int run = 0; run < 5; ++run) {
-    const JV q0 = random_in_limits(rng, p);
-    JV goal = random_in_limits(rng, p);
-    goal = q0 + 0.5 * (goal - q0);  // a reachable move, half way
+    const JV q0 = random_in_limits(rng, p, 0.6);
+    JV goal;  // a move of up to ±0.4 rad per joint: within the torque limits
+    for (int i = 0; i < 5; ++i) { goal[i] = q0[i] + 0.4 * uv(rng); }
     REQUIRE(plant.reset(q0, JV::Zero()) == iwpgpe::Status::kOk);
     mj.set(q0, JV::Zero());
     for (int t = 0; t < 1000; ++t) {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>

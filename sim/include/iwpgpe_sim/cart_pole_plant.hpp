@@ -20,6 +20,7 @@
 // Heap-free, exception-free.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 
@@ -130,6 +131,22 @@ class CartPolePlant {
     return Scalar(0.5) * (p_.cart_mass_kg + p_.pole_mass_kg) * zd * zd +
            p_.pole_mass_kg * l * c * zd * td + Scalar(0.5) * inertia * td * td +
            p_.pole_mass_kg * p_.gravity_m_s2 * l * c;
+  }
+
+  /// Generalised inertia of (z, θ) at the current θ: [[M+m, m l cosθ],
+  /// [m l cosθ, mL²/3]] (kg, kg·m, kg·m²). Cannot fail. O(1).
+  void mass_matrix(Eigen::Matrix<Scalar, 2, 2>& m_out) const noexcept {
+    const Scalar l = Scalar(0.5) * p_.pole_length_m;
+    const Scalar m12 = p_.pole_mass_kg * l * std::cos(x_[2]);
+    m_out << p_.cart_mass_kg + p_.pole_mass_kg, m12, m12,
+        p_.pole_mass_kg * p_.pole_length_m * p_.pole_length_m / Scalar(3);
+  }
+  /// Bias forces (centrifugal + gravity, MuJoCo's qfrc_bias convention):
+  /// (−m l sinθ θ̇² N, −m g l sinθ N·m). Friction and drive excluded. O(1).
+  void bias_forces(Eigen::Matrix<Scalar, 2, 1>& b_out) const noexcept {
+    const Scalar l = Scalar(0.5) * p_.pole_length_m;
+    const Scalar s = std::sin(x_[2]);
+    b_out << -p_.pole_mass_kg * l * s * x_[3] * x_[3], -p_.pole_mass_kg * p_.gravity_m_s2 * l * s;
   }
 
   const Params& params() const noexcept { return p_; }
