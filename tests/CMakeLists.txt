@@ -18,6 +18,9 @@ endfunction()
 
 # One folder per area; each is owned by the code it tests.
 foreach(area core sim control)
+  if(area STREQUAL "sim" AND NOT TARGET iwpgpe::sim)
+    continue()   # configured with -DIWPGPE_BUILD_SIM=OFF
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
