@@ -1,6 +1,8 @@
 # iwpgpe::iwpgpe — the heap-free learner core. Depends on Eigen only.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 add_library(iwpgpe STATIC
-  src/instantiations.cpp)
+  src/instantiations.cpp src/control/instantiations.cpp src/control/c_abi.cpp)
 add_library(iwpgpe::iwpgpe ALIAS iwpgpe)
 iwpgpe_embedded_target(iwpgpe)
 target_include_directories(iwpgpe PUBLIC
@@ -15,8 +17,6 @@ target_compile_definitions(iwpgpe PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=0)
 target_compile_options(iwpgpe PUBLIC -ffp-contract=off)
 set_target_properties(iwpgpe PROPERTIES EXPORT_NAME iwpgpe)
 
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
 install(TARGETS iwpgpe EXPORT iwpgpeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/iwpgpe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
