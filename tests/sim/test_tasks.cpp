@@ -1,0 +1,77 @@
+// The task definitions in lib/include/iwpgpe/tasks (features, rewards, constants).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "iwpgpe/tasks/cart_pole_task.hpp"
+#include "iwpgpe/tasks/reaching_task.hpp"
+
+using iwpgpe::Status;
+
+TEMPLATE_TEST_CASE("reaching task: dimensions, features and reward", "", float, double) {
+  using T = iwpgpe::tasks::ReachingTask<TestType>;
+  STATIC_REQUIRE(T::kFeatures == 11);
+  STATIC_REQUIRE(T::kActions == 5);
+  STATIC_REQUIRE(T::kParams == 55);
+  STATIC_REQUIRE(T::kTicks == 1000);
+  CHECK(T::kGamma == TestType(0.999));
+  typename T::JointVector q, qd;
+  q << 1, 2, 3, 4, 5;
+  qd << 6, 7, 8, 9, 10;
+  typename T::FeatureVector phi;
+  REQUIRE(T::features(q, qd, phi) == Status::kOk);
+  for (int i = 0; i < 10; ++i) { CHECK(phi[i] == TestType(i + 1)); }
+  CHECK(phi[10] == TestType(1));
+
+  TestType r = -1;
+  REQUIRE(T::reward(T::target_m(), q, q, r) == Status::kOk);
+  CHECK(r == TestType(1));
+  typename T::Vector3 hand = T::target_m();
+  hand.x() += TestType(0.1);
+  typename T::JointVector des = q;
+  des[0] += TestType(2);
+  REQUIRE(T::reward(hand, q, des, r) == Status::kOk);
+  CHECK(r == Approx(std::exp(-10.0 * 0.01) - 0.0005 * 4.0).epsilon(1e-5));
+
+  typename T::JointVector bad = q;
+  bad[1] = std::numeric_limits<TestType>::quiet_NaN();
+  const TestType before = r;
+  CHECK(T::reward(hand, bad, des, r) == Status::kNonFiniteInput);
+  CHECK(r == before);
+  const auto phi_before = phi;
+  CHECK(T::features(q, bad, phi) == Status::kNonFiniteInput);
+  CHECK(phi == phi_before);
+}
+
+TEMPLATE_TEST_CASE("cart-pole task: dimensions, features and reward", "", float, double) {
+  using T = iwpgpe::tasks::CartPoleTask<TestType>;
+  STATIC_REQUIRE(T::kFeatures == 15);
+  STATIC_REQUIRE(T::kActions == 5);
+  STATIC_REQUIRE(T::kParams == 75);
+  typename T::JointVector q, qd;
+  q << 1, 2, 3, 4, 5;
+  qd << 6, 7, 8, 9, 10;
+  typename T::FeatureVector phi;
+  REQUIRE(T::features(q, qd, TestType(0.25), TestType(-0.5), TestType(3), TestType(-2), phi) == Status::kOk);
+  const TestType expect[15] = {1, 2, 3, 4, 5, TestType(0.25), 3, 6, 7, 8, 9, 10, TestType(-0.5), -2, 1};
+  for (int i = 0; i < 15; ++i) { CHECK(phi[i] == expect[i]); }
+
+  TestType r = -1;
+  REQUIRE(T::reward(TestType(0), TestType(0), q, q, r) == Status::kOk);
+  CHECK(r == TestType(1));
+  REQUIRE(T::reward(TestType(0.5), TestType(1), q, q, r) == Status::kOk);
+  CHECK(r == Approx(std::exp(-1.25)).epsilon(1e-6));
+  // Hanging is the worst pose; ±π give the same reward.
+  TestType r_pi = 0, r_mpi = 0;
+  REQUIRE(T::reward(TestType(0), T::kStartPoleAngle_rad, q, q, r_pi) == Status::kOk);
+  CHECK(T::reward(TestType(0), -T::kStartPoleAngle_rad, q, q, r_mpi) == Status::kOutOfRange);
+  REQUIRE(T::reward(TestType(0), -T::kStartPoleAngle_rad + TestType(1e-3), q, q, r_mpi) == Status::kOk);
+  CHECK(r_pi < TestType(1e-4));
+  CHECK(r_mpi == Approx(r_pi).epsilon(0.01));
+  CHECK(T::features(q, qd, TestType(0), TestType(0), TestType(4), TestType(0), phi) == Status::kOutOfRange);
+  CHECK(T::features(q, qd, std::numeric_limits<TestType>::infinity(), TestType(0), TestType(0), TestType(0),
+                    phi) == Status::kNonFiniteInput);
+  CHECK(T::kCouplingGain_N_s_m == TestType(100));
+  CHECK(T::kCouplingAlpha_m_rad == TestType(5));
+}
