@@ -16,6 +16,26 @@ function(iwpgpe_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:")
 endfunction()
 
+# iwpgpe_add_no_alloc_test(<name> SOURCES ... LIBS ...): like iwpgpe_add_test,
+# plus the allocation counter (tests/support/alloc_counter.hpp), malloc-family
+# calls wrapped at link time, and Eigen's runtime malloc guard made live:
+# EIGEN_RUNTIME_NO_MALLOC with NDEBUG removed, so
+# Eigen::internal::set_is_malloc_allowed(false) turns any Eigen heap use into
+# an assertion failure. Use template configurations of your own in these
+# tests (not the ones lib/src instantiates) so the guarded code is the code
+# compiled here.
+add_library(iwpgpe_alloc_counter STATIC support/alloc_counter.cpp)
+iwpgpe_host_target(iwpgpe_alloc_counter)
+target_include_directories(iwpgpe_alloc_counter PUBLIC support)
+function(iwpgpe_add_no_alloc_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  iwpgpe_add_test(${name} SOURCES ${T_SOURCES} LIBS iwpgpe_alloc_counter ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(${name} PRIVATE -UNDEBUG)
+  target_link_options(${name} PRIVATE
+    -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=free)
+endfunction()
+
 # One folder per area; each is owned by the code it tests.
 foreach(area core sim control)
   if(area STREQUAL "sim" AND NOT TARGET iwpgpe::sim)

@@ -1,0 +1,19 @@
+// Memory footprint of the robot's configuration, pinned so a change that
+// grows it is a visible, reviewed decision (figures quoted in the README).
+#include <catch2/catch.hpp>
+
+#include "iwpgpe/pgpe_learner.hpp"
+
+using iwpgpe::PgpeLearner;
+
+TEST_CASE("a reaching rollout (float, P = 55) takes 232 bytes in the ring") {
+  // θ: 55 × 4 B, return 4 B, behaviour log-density 4 B, generation 4 B.
+  CHECK(PgpeLearner<float, 55, 64>::bytes_per_rollout() == 232U);
+  CHECK(PgpeLearner<double, 55, 64>::bytes_per_rollout() == 464U);
+}
+
+TEST_CASE("the reaching learner with 64 reused rollouts fits in 19 KiB") {
+  // 64 × 232 B ring + ~3.8 KB of ρ, scratch and state.
+  CHECK(sizeof(PgpeLearner<float, 55, 64>) <= 19U * 1024U);
+  CHECK(sizeof(PgpeLearner<float, 55, 64>) >= 64U * 232U);
+}
