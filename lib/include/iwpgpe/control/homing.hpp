@@ -32,16 +32,18 @@ class MinJerkPath {
     tick_ = 0;
   }
 
-  /// Position (rad) and velocity (rad/s) at the current tick, then advances
-  /// one tick (stays at the end once there). Cannot fail. O(J).
+  /// Advances one tick (stays at the end once there) and gives the path's
+  /// position (rad) and velocity (rad/s) there: the first call gives the
+  /// point one period after `from`, the ticks()-th call exactly `to` with
+  /// zero velocity. Cannot fail. O(J).
   void next(JointVector& position_rad, JointVector& velocity_rad_s) noexcept {
+    if (tick_ < ticks_) { ++tick_; }
     const Scalar s = static_cast<Scalar>(tick_) / static_cast<Scalar>(ticks_);
     const Scalar s2 = s * s;
     const Scalar shape = s2 * s * (static_cast<Scalar>(10) - static_cast<Scalar>(15) * s + static_cast<Scalar>(6) * s2);
     const Scalar rate = static_cast<Scalar>(30) * s2 * (static_cast<Scalar>(1) - s) * (static_cast<Scalar>(1) - s) / duration_s_;
     position_rad.noalias() = from_ + shape * delta_;
     velocity_rad_s.noalias() = rate * delta_;
-    if (tick_ < ticks_) { ++tick_; }
   }
 
   /// True once the path has reached its end. O(1).
@@ -52,7 +54,7 @@ class MinJerkPath {
   JointVector from_ = JointVector::Zero();
   JointVector delta_ = JointVector::Zero();
   std::uint32_t ticks_ = 1;
-  std::uint32_t tick_ = 1;
+  std::uint32_t tick_ = 1;  // ticks_ = 1: a default path is finished
   Scalar duration_s_ = 1;
 };
 

@@ -26,15 +26,15 @@ class InputGuard {
   /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere), kStaleInput
   /// (sequence or timestamp did not advance), kWatchdog (sequence jumped by
   /// more than 1 + max_missed_ticks, or timestamp by more than
-  /// watchdog_timeout_s), kDisabled (enable off), else kOk. A non-finite
-  /// sample is not remembered; every other one is. Sequence numbers wrap
+  /// watchdog_timeout_s), kDisabled (enable off), else kOk. A sample with a
+  /// non-finite timestamp is not remembered; every other one is (a NaN
+  /// joint value does not make the next good sample look like a missed tick). Sequence numbers wrap
   /// (differences are taken modulo 2^32; ≥ 2^31 counts as going back).
   /// Cannot fail otherwise. O(J + M).
   Status check(const Input& in, const Config& c) noexcept {
-    if (!std::isfinite(in.timestamp_s) || !in.position_rad.allFinite() || !in.velocity_rad_s.allFinite() ||
-        !in.measurement.allFinite()) {
-      return Status::kNonFiniteInput;
-    }
+    if (!std::isfinite(in.timestamp_s)) { return Status::kNonFiniteInput; }
+    const bool values_finite =
+        in.position_rad.allFinite() && in.velocity_rad_s.allFinite() && in.measurement.allFinite();
     Status s = Status::kOk;
     if (has_previous_) {
       const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
@@ -52,7 +52,11 @@ class InputGuard {
     has_previous_ = true;
     previous_sequence_ = in.sequence;
     previous_timestamp_s_ = in.timestamp_s;
-    if (s == Status::kOk && !in.enable) { s = Status::kDisabled; }
+    if (!values_finite) {
+      s = Status::kNonFiniteInput;
+    } else if (s == Status::kOk && !in.enable) {
+      s = Status::kDisabled;
+    }
     return s;
   }
 

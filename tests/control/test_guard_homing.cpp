@@ -1,0 +1,76 @@
+// InputGuard and MinJerkPath on their own.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "iwpgpe/control/homing.hpp"
+#include "iwpgpe/control/input_guard.hpp"
+
+using iwpgpe::Status;
+using namespace iwpgpe::control;
+
+TEST_CASE("input guard precedence and memory") {
+  using Guard = InputGuard<double, 2, 1>;
+  Guard g;
+  ControllerConfig<double, 2> c;
+  Guard::Input in;
+  in.enable = true;
+  in.sequence = 10;
+  in.timestamp_s = 1.0;
+  CHECK(g.check(in, c) == Status::kOk);  // first sample: anything goes
+  in.sequence = 11;
+  in.timestamp_s = 1.001;
+  in.measurement[0] = INFINITY;
+  CHECK(g.check(in, c) == Status::kNonFiniteInput);  // sequence/time remembered
+  in.measurement[0] = 0;
+  in.sequence = 12;
+  in.timestamp_s = 1.002;
+  in.enable = false;
+  CHECK(g.check(in, c) == Status::kDisabled);
+  in.enable = true;
+  CHECK(g.check(in, c) == Status::kStaleInput);  // same as the remembered one
+  in.sequence = 13;
+  in.timestamp_s = 1.0025;
+  CHECK(g.check(in, c) == Status::kOk);
+  in.timestamp_s = NAN;
+  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+  in.sequence = 14;
+  in.timestamp_s = 1.0035;
+  CHECK(g.check(in, c) == Status::kOk);
+  c.check_sequence = false;
+  in.sequence = 14;
+  in.timestamp_s = 1.0045;
+  CHECK(g.check(in, c) == Status::kOk);
+  c.check_timestamp = false;
+  in.timestamp_s = 5.0;
+  CHECK(g.check(in, c) == Status::kOk);
+  g.reset();
+  c = ControllerConfig<double, 2>{};
+  in.sequence = 3;
+  in.timestamp_s = 0;
+  CHECK(g.check(in, c) == Status::kOk);
+}
+
+TEST_CASE("min-jerk path: endpoints, speed limit, duration") {
+  MinJerkPath<double, 2> p;
+  const Eigen::Vector2d a(0.0, 1.0);
+  const Eigen::Vector2d b(2.0, 1.0);
+  p.start(a, b, 0.1, 1.0, 0.001);
+  CHECK(p.ticks() == 3750U);  // 1.875 · 2 / 1 s
+  Eigen::Vector2d q, qd;
+  double peak = 0;
+  p.next(q, qd);
+  CHECK((q - a).norm() < 1e-9);
+  while (!p.finished()) {
+    p.next(q, qd);
+    peak = std::max(peak, qd.cwiseAbs().maxCoeff());
+  }
+  CHECK(q.isApprox(b));
+  CHECK(peak <= 1.0 + 1e-9);
+  CHECK(peak > 0.99);
+  p.next(q, qd);  // stays at the end
+  CHECK(q.isApprox(b));
+  CHECK(qd.isZero());
+  p.start(a, a, 0.1, 1.0, 0.001);
+  CHECK(p.ticks() == 100U);
+}
