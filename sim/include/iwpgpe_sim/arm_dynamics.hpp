@@ -9,7 +9,6 @@
 // caller's objects. Cost figures are for n = 5 joints.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <cmath>
@@ -38,6 +37,7 @@ class ArmDynamics {
     Matrix3 rotation[kLinks];   ///< link i's orientation in W
     Vector3 origin_m[kLinks];   ///< joint i's origin in W, m
     Vector3 axis[kLinks];       ///< joint i's unit axis in W
+    Vector3 axis_moment_m[kLinks];  ///< axis[i] × origin_m[i] (Plücker moment), m
     Vector3 com_m[kLinks];      ///< link i's centre of mass in W, m
     Matrix3 inertia_kg_m2[kLinks];  ///< link i's inertia about its COM, in W axes
     Vector3 hand_m;              ///< hand point in W, m
@@ -65,9 +65,8 @@ class ArmDynamics {
       k.axis[iu].noalias() = r_parent * p_.joint_axis[iu];  // axis is invariant under its own rotation
       k.com_m[iu] = origin;
       k.com_m[iu].noalias() += k.rotation[iu] * p_.link_com_m[iu];
-      Matrix3 tmp;
-      tmp.noalias() = k.rotation[iu] * p_.link_inertia_kg_m2[iu].asDiagonal();
-      k.inertia_kg_m2[iu].noalias() = tmp * k.rotation[iu].transpose();
+      k.axis_moment_m[iu] = k.axis[iu].cross(origin);
+      rotate_diagonal(k.rotation[iu], p_.link_inertia_kg_m2[iu], k.inertia_kg_m2[iu]);
       r_parent = k.rotation[iu];
       o_parent = origin;
     }
@@ -78,31 +77,30 @@ class ArmDynamics {
   /// Joint-space inertia matrix M(q), armature included on the diagonal,
   /// kg·m², by the composite-rigid-body algorithm. Cannot fail. O(n²).
   void mass_matrix(const Kinematics& k, JointMatrix& m) const noexcept {
+    // Composite of links j..n−1 about the world origin: mass, first moment
+    // h = Σ m c, inertia J0 = Σ (I + m(|c|²E − c cᵀ)). A unit acceleration of
+    // joint j (axis z through o) moves it with force f = z × h − mass (z × o)
+    // and moment about the origin N0 = J0 z − h × (z × o); the moment about
+    // o_i projected on z_i is z_i·N0 − f·(z_i × o_i).
     Scalar mass = Scalar(0);
-    Vector3 com = Vector3::Zero();
-    Matrix3 inertia = Matrix3::Zero();  // composite inertia about `com`
+    Vector3 h = Vector3::Zero();
+    Matrix3 j0 = Matrix3::Zero();
     for (int j = kJoints - 1; j >= 0; --j) {
       const auto ju = static_cast<std::size_t>(j);
-      // Merge link j into the composite of links j..n−1.
       const Scalar mj = p_.link_mass_kg[ju];
-      const Scalar new_mass = mass + mj;
-      Vector3 new_com = (mass * com + mj * k.com_m[ju]) / new_mass;
-      const Vector3 da = com - new_com;
-      const Vector3 db = k.com_m[ju] - new_com;
-      inertia += k.inertia_kg_m2[ju];
-      add_point_mass(mass, da, inertia);
-      add_point_mass(mj, db, inertia);
-      mass = new_mass;
-      com = new_com;
-      // Column j: reaction of the composite to a unit acceleration of joint j.
+      const Vector3& c = k.com_m[ju];
+      mass += mj;
+      h += mj * c;
+      j0 += k.inertia_kg_m2[ju];
+      add_point_mass(mj, c, j0);
       const Vector3& zj = k.axis[ju];
-      const Vector3 f = mass * zj.cross(com - k.origin_m[ju]);
-      Vector3 n_com;
-      n_com.noalias() = inertia * zj;
+      const Vector3 f = zj.cross(h) - mass * k.axis_moment_m[ju];
+      Vector3 n0;
+      n0.noalias() = j0 * zj;
+      n0 -= h.cross(k.axis_moment_m[ju]);
       for (int i = 0; i <= j; ++i) {
         const auto iu = static_cast<std::size_t>(i);
-        const Vector3 n_i = n_com + (com - k.origin_m[iu]).cross(f);
-        const Scalar mij = k.axis[iu].dot(n_i);
+        const Scalar mij = k.axis[iu].dot(n0) - f.dot(k.axis_moment_m[iu]);
         m(i, j) = mij;
         m(j, i) = mij;
       }
@@ -182,10 +180,8 @@ class ArmDynamics {
     bias(k, qd_rad_s, b);
     JointVector rhs = tau_Nm - b;
     rhs -= p_.damping_Nm_s_rad.cwiseProduct(qd_rad_s);
-    const Eigen::LLT<JointMatrix> llt(m);
-    if (llt.info() != Eigen::Success) { return Status::kNonFiniteUpdate; }
-    const JointVector qdd = llt.solve(rhs);
-    if (!qdd.allFinite()) { return Status::kNonFiniteUpdate; }
+    JointVector qdd;
+    if (!cholesky_solve(m, rhs, qdd) || !qdd.allFinite()) { return Status::kNonFiniteUpdate; }
     qdd_rad_s2 = qdd;
     return Status::kOk;
   }
@@ -220,6 +216,44 @@ class ArmDynamics {
     r << t * x * x + c, t * x * y - s * z, t * x * z + s * y,
          t * x * y + s * z, t * y * y + c, t * y * z - s * x,
          t * x * z - s * y, t * y * z + s * x, t * z * z + c;
+  }
+  // out = R diag(d) Rᵀ = Σ_k d_k r_k r_kᵀ (r_k: columns of R), symmetric.
+  static void rotate_diagonal(const Matrix3& r, const Vector3& d, Matrix3& out) noexcept {
+    for (int a = 0; a < 3; ++a) {
+      for (int b = a; b < 3; ++b) {
+        const Scalar v = d[0] * r(a, 0) * r(b, 0) + d[1] * r(a, 1) * r(b, 1) + d[2] * r(a, 2) * r(b, 2);
+        out(a, b) = v;
+        out(b, a) = v;
+      }
+    }
+  }
+  // Solves m x = rhs for symmetric positive-definite m by an in-place
+  // Cholesky factorisation of a copy. False if m is not positive definite.
+  static bool cholesky_solve(JointMatrix m, const JointVector& rhs, JointVector& x) noexcept {
+    for (int j = 0; j < kJoints; ++j) {
+      Scalar d = m(j, j);
+      for (int k = 0; k < j; ++k) { d -= m(j, k) * m(j, k); }
+      if (!(d > Scalar(0))) { return false; }
+      const Scalar ljj = std::sqrt(d);
+      m(j, j) = ljj;
+      const Scalar inv = Scalar(1) / ljj;
+      for (int i = j + 1; i < kJoints; ++i) {
+        Scalar v = m(i, j);
+        for (int k = 0; k < j; ++k) { v -= m(i, k) * m(j, k); }
+        m(i, j) = v * inv;
+      }
+    }
+    for (int i = 0; i < kJoints; ++i) {  // L y = rhs
+      Scalar v = rhs[i];
+      for (int k = 0; k < i; ++k) { v -= m(i, k) * x[k]; }
+      x[i] = v / m(i, i);
+    }
+    for (int i = kJoints - 1; i >= 0; --i) {  // Lᵀ x = y
+      Scalar v = x[i];
+      for (int k = i + 1; k < kJoints; ++k) { v -= m(k, i) * x[k]; }
+      x[i] = v / m(i, i);
+    }
+    return true;
   }
   // inertia += m (|d|² I − d dᵀ)  (parallel-axis term of a point mass at d).
   static void add_point_mass(Scalar m, const Vector3& d, Matrix3& inertia) noexcept {
