@@ -2,3 +2,16 @@
 iwpgpe_add_test(test_control
   SOURCES test_phase.cpp test_guard_homing.cpp test_controller.cpp
   LIBS iwpgpe::iwpgpe)
+
+iwpgpe_add_no_alloc_test(test_control_no_alloc
+  SOURCES test_no_alloc_control.cpp
+  LIBS iwpgpe::iwpgpe)
+
+# The C ABI from C99, strict: the header must compile as C and the test
+# drives the library through it alone.
+add_executable(test_c_abi test_c_abi.c)
+set_target_properties(test_c_abi PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  LINKER_LANGUAGE CXX)
+target_compile_options(test_c_abi PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
+target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
+add_test(NAME control:c_abi COMMAND test_c_abi)

@@ -9,16 +9,16 @@
 
 namespace iwpgpe_test {
 
-template <int J, int M>
+template <int J, int M, typename S = double>
 struct ToyPlant {
-  using JointVector = Eigen::Matrix<double, J, 1>;
+  using JointVector = Eigen::Matrix<S, J, 1>;
   JointVector q = JointVector::Zero();
   JointVector qd = JointVector::Zero();
-  double inertia_kg_m2 = 0.2;
-  double damping_Nm_s_rad = 1.0;
-  double dt_s = 0.001;
+  S inertia_kg_m2 = S(0.2);
+  S damping_Nm_s_rad = S(1.0);
+  S dt_s = S(0.001);
   std::uint32_t sequence = 0;
-  double time_s = 0;
+  S time_s = 0;
 
   void step(const JointVector& tau_Nm) {
     const JointVector qdd = (tau_Nm - damping_Nm_s_rad * qd) / inertia_kg_m2;
@@ -28,9 +28,9 @@ struct ToyPlant {
     time_s += dt_s;
   }
 
-  Eigen::Matrix<double, M, 1> measurement() const {
-    Eigen::Matrix<double, M, 1> m;
-    for (int i = 0; i < M; ++i) { m[i] = 0.2 * q[i % J] + 0.1 * q[(i + 1) % J] + 0.3; }
+  Eigen::Matrix<S, M, 1> measurement() const {
+    Eigen::Matrix<S, M, 1> m;
+    for (int i = 0; i < M; ++i) { m[i] = S(0.2) * q[i % J] + S(0.1) * q[(i + 1) % J] + S(0.3); }
     return m;
   }
 

@@ -1,0 +1,133 @@
+// tick() never touches the heap, in any phase, for both learner families
+// and through the C ABI: counted (operator new + wrapped malloc family) and,
+// for the code compiled here, guarded by Eigen's runtime malloc assertion.
+#include <catch2/catch.hpp>
+
+#include <memory>
+
+#include "alloc_counter.hpp"
+#include "iwpgpe/control/task_bindings.hpp"
+#include "iwpgpe/control/tick_controller.hpp"
+#include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe/reinforce_learner.hpp"
+#include "iwpgpe_c/iwpgpe.h"
+#include "toy_plant.hpp"
+
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#error "this test needs Eigen's runtime malloc guard"
+#endif
+#ifdef NDEBUG
+#error "the Eigen guard is an assert: this test must be built without NDEBUG"
+#endif
+
+using iwpgpe::Status;
+using namespace iwpgpe::control;
+using iwpgpe_test::AllocationWindow;
+
+namespace {
+
+struct EigenMallocForbidden {
+  EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(false); }
+  ~EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(true); }
+};
+
+// Configurations of this test's own (not instantiated in lib/src).
+template <class Ctl, class Plant>
+void run(Ctl& ctl, Plant& plant, int ticks, std::uint32_t& phases_seen) {
+  typename Ctl::Output out;
+  for (int i = 0; i < ticks; ++i) {
+    auto in = plant.template input<typename Ctl::Input>(true);
+    if (i == ticks / 2) { in.position_rad[0] = NAN; }       // fault …
+    if (i == ticks / 2 + 1) { in.enable = false; }           // … and re-arm
+    ctl.tick(in, out);
+    phases_seen |= 1U << static_cast<unsigned>(out.phase);
+    plant.step(out.torque_Nm);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("PGPE controller tick allocates nothing in any phase") {
+  using Ctl = TickController<ReachingBinding<double>, iwpgpe::PgpeLearner<double, 55, 12>>;
+  auto ctl = std::make_unique<Ctl>();
+  auto c = Ctl::default_config();
+  c.rollout_ticks = 40;
+  c.homing_min_duration_s = 0.02;
+  c.settle_ticks = 2;
+  c.settle_position_rad = 1.0;
+  c.settle_velocity_rad_s = 10.0;
+  REQUIRE(ctl->configure(c) == Status::kOk);
+  iwpgpe::PgpeConfig<double> lc;
+  lc.samples_per_update = 2;
+  lc.reuse_window = 6;
+  REQUIRE(ctl->learner().configure(lc, Ctl::Parameters::Zero(), 1U) == Status::kOk);
+  iwpgpe_test::ToyPlant<5, 3> plant;
+  plant.q = c.start_posture_rad;
+  std::uint32_t phases = 0;
+  AllocationWindow window;
+  {
+    EigenMallocForbidden guard;
+    run(*ctl, plant, 4000, phases);
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(phases == 0x1FU);  // all five phases ran
+  CHECK(ctl->updates() >= 3U);
+}
+
+TEST_CASE("REINFORCE controller tick allocates nothing") {
+  using Ctl = TickController<CartPoleBinding<float>, iwpgpe::ReinforceLearner<float, 15, 5, 4>>;
+  auto ctl = std::make_unique<Ctl>();
+  auto c = Ctl::default_config();
+  c.rollout_ticks = 40;
+  c.homing_min_duration_s = 0.02f;
+  c.settle_ticks = 2;
+  c.settle_position_rad = 1.0f;
+  c.settle_velocity_rad_s = 10.0f;
+  REQUIRE(ctl->configure(c) == Status::kOk);
+  iwpgpe::ReinforceConfig<float> rc;
+  rc.samples_per_update = 2;
+  REQUIRE(ctl->learner().configure(rc, Ctl::Parameters::Zero(), 1U) == Status::kOk);
+  iwpgpe_test::ToyPlant<5, 4, float> plant;
+  plant.q = c.start_posture_rad;
+  std::uint32_t phases = 0;
+  AllocationWindow window;
+  {
+    EigenMallocForbidden guard;
+    run(*ctl, plant, 4000, phases);
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(phases == 0x1FU);
+}
+
+TEST_CASE("C ABI init and tick allocate nothing") {
+  static iwpgpe_storage storage;
+  iwpgpe_config cfg;
+  REQUIRE(iwpgpe_default_config(IWPGPE_TASK_CART_POLE, &cfg) == IWPGPE_OK);
+  cfg.rollout_ticks = 40;
+  cfg.samples_per_update = 2;
+  cfg.reuse_window = 4;
+  cfg.settle_position_rad = 1.0;
+  cfg.settle_velocity_rad_s = 10.0;
+  iwpgpe_context* ctx = nullptr;
+  iwpgpe_test::ToyPlant<5, 4> plant;
+  plant.q = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(cfg.start_posture_rad);
+  AllocationWindow window;
+  REQUIRE(iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) == IWPGPE_OK);
+  iwpgpe_output out;
+  for (int i = 0; i < 4000; ++i) {
+    iwpgpe_input in;
+    in.sequence = plant.sequence;
+    in.timestamp_s = plant.time_s;
+    for (int j = 0; j < 5; ++j) {
+      in.position_rad[j] = plant.q[j];
+      in.velocity_rad_s[j] = plant.qd[j];
+    }
+    const auto m = plant.measurement();
+    for (int k = 0; k < 4; ++k) { in.measurement[k] = m[k]; }
+    in.enable = 1;
+    iwpgpe_tick(ctx, &in, &out);
+    plant.step(Eigen::Map<const Eigen::Matrix<double, 5, 1>>(out.torque_Nm));
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(out.updates >= 2U);
+}
