@@ -1,5 +1,6 @@
 #include "mujoco_models.hpp"
 
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -40,12 +41,18 @@ std::string arm_mjcf(const ArmParams<double>& p, bool with_target) {
   x += "  <visual><global offwidth=\"960\" offheight=\"720\"/></visual>\n";
   x += "  <worldbody>\n";
   x += "    <light pos=\"1.5 2.5 1.5\" dir=\"-1 -2 -1\" diffuse=\"0.8 0.8 0.8\"/>\n";
-  x += "    <geom name=\"floor\" type=\"plane\" pos=\"0 -0.55 0\" zaxis=\"0 1 0\" size=\"2 2 0.1\" "
+  x += "    <geom name=\"floor\" type=\"plane\" pos=\"0 -0.82 0\" zaxis=\"0 1 0\" size=\"2 2 0.1\" "
        "rgba=\"0.85 0.85 0.8 1\" contype=\"0\" conaffinity=\"0\"/>\n";
   x += "    <geom name=\"pelvis\" type=\"box\" pos=\"0 -0.1 0\" size=\"0.1 0.08 0.16\" "
        "rgba=\"0.5 0.5 0.55 1\" contype=\"0\" conaffinity=\"0\"/>\n";
   if (with_target) {
     x += "    <site name=\"target\" type=\"sphere\" pos=\"0.5 0.7 0\" size=\"0.04\" rgba=\"0.9 0.1 0.1 1\"/>\n";
+    // A fixed camera front-left of the robot, looking at the arm (y up).
+    const Eigen::Vector3d cam(1.8, 1.0, -1.7), look(0.2, 0.25, -0.1), up(0, 1, 0);
+    const Eigen::Vector3d fwd = (look - cam).normalized();
+    const Eigen::Vector3d cx = fwd.cross(up).normalized();
+    const Eigen::Vector3d cy = (-fwd).cross(cx);
+    x += "    <camera name=\"view\" pos=\"" + vec(cam) + "\" xyaxes=\"" + vec(cx) + " " + vec(cy) + "\" fovy=\"40\"/>\n";
     x += "    <site name=\"origin\" type=\"sphere\" pos=\"0 0 0\" size=\"0.025\" rgba=\"1 0.8 0 1\"/>\n";
   }
   std::string close;
