@@ -15,3 +15,9 @@ set_target_properties(test_c_abi PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
 target_compile_options(test_c_abi PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
 target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
 add_test(NAME control:c_abi COMMAND test_c_abi)
+
+if(TARGET iwpgpe::sim)
+  iwpgpe_add_test(test_control_learning
+    SOURCES test_learning_sim.cpp
+    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+endif()

@@ -1,0 +1,128 @@
+// A short learning run on the sim plants from a fixed seed, every tick
+// through the lib TickController: the mean policy's return must improve by
+// a stated factor (reaching: ×2 after 30 updates = 150 trials, observed
+// ×2.7; cart-pole swing-up: ×20 after 30 updates, observed ×200+), with
+// the paper's N = 5, N' = 10, γ = 0.999, ε = 0.1 (normalised step, τ0 = 0.1).
+#include <catch2/catch.hpp>
+
+#include <memory>
+
+#include "iwpgpe/control/task_bindings.hpp"
+#include "iwpgpe/control/tick_controller.hpp"
+#include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe_sim/arm_plant.hpp"
+#include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+
+using iwpgpe::Status;
+using namespace iwpgpe::control;
+
+namespace {
+
+template <class Binding, class Rig>
+class SimRun {
+ public:
+  using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 16>;
+  using Ctl = TickController<Binding, Learner>;
+
+  explicit SimRun(std::uint64_t seed) {
+    const auto& p = arm().params();
+    auto c = Ctl::default_config();
+    c.position_min_rad = p.position_min_rad.array() + 0.02;
+    c.position_max_rad = p.position_max_rad.array() - 0.02;
+    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
+    c.torque_max_Nm = p.torque_max_Nm;
+    REQUIRE(ctl.configure(c) == Status::kOk);
+    REQUIRE(ctl.learner().configure(iwpgpe::PgpeConfig<double>{}, Learner::Vector::Zero(), seed) == Status::kOk);
+    REQUIRE(arm().reset(c.start_posture_rad, Eigen::Matrix<double, 5, 1>::Zero()) == Status::kOk);
+  }
+
+  iwpgpe::sim::ArmPlant<double>& arm();
+  void fill(typename Ctl::Input& in);
+  void step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout);
+
+  void tick() {
+    typename Ctl::Input in;
+    in.sequence = seq_++;
+    in.timestamp_s = 0.001 * static_cast<double>(in.sequence);
+    in.enable = true;
+    fill(in);
+    ctl.tick(in, out_);
+    REQUIRE(out_.phase != Phase::kFault);
+    step(out_.torque_Nm, out_.phase == Phase::kRollout);
+  }
+  double evaluate_mean() {
+    ctl.request_evaluation_of_mean();
+    const std::uint32_t done = ctl.rollouts_completed();
+    while (!(out_.phase == Phase::kRecord && ctl.rollouts_completed() > done)) { tick(); }
+    ctl.request_learning();
+    return ctl.last_rollout().return_value;
+  }
+  void learn(std::uint32_t updates) {
+    const std::uint32_t target = ctl.updates() + updates;
+    while (ctl.updates() < target) { tick(); }
+  }
+
+  Ctl ctl;
+  Rig rig;
+
+ private:
+  typename Ctl::Output out_;
+  std::uint32_t seq_ = 0;
+};
+
+using ReachRun = SimRun<ReachingBinding<double>, iwpgpe::sim::ArmPlant<double>>;
+using CartRun = SimRun<CartPoleBinding<double>, iwpgpe::sim::WiiCartPoleRig<double>>;
+
+template <>
+iwpgpe::sim::ArmPlant<double>& ReachRun::arm() { return rig; }
+template <>
+void ReachRun::fill(Ctl::Input& in) {
+  in.position_rad = rig.position_rad();
+  in.velocity_rad_s = rig.velocity_rad_s();
+  in.measurement = rig.hand_position_m();
+}
+template <>
+void ReachRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool) { (void)rig.step(tau); }
+
+template <>
+iwpgpe::sim::ArmPlant<double>& CartRun::arm() { return rig.arm(); }
+template <>
+void CartRun::fill(Ctl::Input& in) {
+  const auto& cp = rig.cart_pole();
+  in.position_rad = rig.arm().position_rad();
+  in.velocity_rad_s = rig.arm().velocity_rad_s();
+  in.measurement << cp.cart_position_m(), cp.cart_velocity_m_s(), cp.pole_angle_rad(), cp.pole_rate_rad_s();
+}
+template <>
+void CartRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout) {
+  if (rollout) {
+    (void)rig.step(tau);
+  } else {
+    (void)rig.arm().step(tau);
+    rig.cart_pole().reset_hanging();
+  }
+}
+
+}  // namespace
+
+TEST_CASE("reaching on the sim arm: IW-PGPE improves the mean-policy return x2 in 30 updates") {
+  auto run = std::make_unique<ReachRun>(3U);
+  const double before = run->evaluate_mean();
+  run->learn(30);
+  const double after = run->evaluate_mean();
+  WARN("reaching mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
+  CHECK(before > 0.0);
+  CHECK(after > 2.0 * before);
+  CHECK(run->ctl.discarded_rollouts() == 0U);
+  CHECK(run->ctl.learner().generation() == 30U);
+}
+
+TEST_CASE("cart-pole swing-up on the sim rig: IW-PGPE improves the mean-policy return x20 in 30 updates") {
+  auto run = std::make_unique<CartRun>(1U);
+  const double before = run->evaluate_mean();
+  run->learn(30);
+  const double after = run->evaluate_mean();
+  WARN("cart-pole mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
+  CHECK(before > 0.0);
+  CHECK(after > 20.0 * before);
+}
