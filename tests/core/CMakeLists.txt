@@ -24,6 +24,7 @@ set_tests_properties(core:link_check_detects_operator_new PROPERTIES WILL_FAIL T
 # find_package(iwpgpe) from an installed tree, by a tiny consumer project.
 add_test(NAME core:install_and_find_package
   COMMAND ${CMAKE_COMMAND}
-          -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
           -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+          "-DCXX_FLAGS=$<$<BOOL:${IWPGPE_SANITIZE}>:-fsanitize=address,undefined>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
