@@ -25,18 +25,29 @@
 // arms it. A learning rollout cut short by a fault is not a sample: the
 // learner's pending rollout is dropped with discard_pending() (PGPE: the
 // drawn θ is forgotten, a symmetric pair is broken; REINFORCE: the
-// trajectory score is dropped) and counted in discarded_rollouts(). The
-// next rollout after homing draws afresh.
+// trajectory score is dropped) and counted in discarded_rollouts(); this
+// includes a fault on the tick right after the T-th rollout tick, before
+// kRecord ran (conservative: the last sample may already be bad). The
+// next rollout after homing draws afresh. Evaluation rollouts are never
+// recorded, so a fault only abandons them.
 //
 // Cost per tick — bounded, data-independent, no memory, never blocks:
 //   fault/record/hold: O(J); homing: O(J) (+ the draw on the tick that
 //   enters kRollout: O(P), P Box–Muller deviates and one log-density);
 //   rollout: F·J multiply-adds + O(J) + one exp (+ J deviates for REINFORCE);
-//   update: the learner's update, O(N'·P) + N' exps (IW-PGPE, N' = 10,
-//   P = 75: about 10·(75·12) ≈ 9 000 flops + 10 exps + 2·75 divisions, well
-//   under the 1 ms budget on a Cortex-M7 class MCU; see the host benchmark
-//   in targets/host-sim --bench). It therefore runs in one tick (kUpdate);
-//   the plant is held at the last ψ^des during kRecord and kUpdate.
+//   update: the learner's update, O(N'·P) + N' exps. IW-PGPE, N' = 10,
+//   P = 75: ≈ 13 000 flops (10 log-densities, 10 score norms for b*, 10
+//   score vectors, the step; 3–6 flops per parameter each) + 10 exps + 75
+//   logs for the new normaliser. Measured on the host (AMD EPYC, -O3,
+//   `iwpgpe-host-sim --task cart-pole --updates 50 --bench`): update tick
+//   5.0 µs mean / 8.0 µs max; rollout tick 0.17 µs (REINFORCE 0.35 µs);
+//   adaptive window + balance heuristic 12 µs mean / 50 µs max. This is far
+//   inside a 1 ms tick on an FPU-equipped MCU in the learner's Scalar (an
+//   M7 with a double FPU: ~0.1 ms); with double on a single-precision-only
+//   core (Cortex-M4F, soft double) it may approach or exceed the 1 ms tick:
+//   use float there. The update therefore runs in one tick (kUpdate), not
+//   spread over the homing ticks; the plant is held at the last ψ^des
+//   during kRecord and kUpdate.
 #pragma once
 
 #include <algorithm>
