@@ -21,6 +21,10 @@ include(IwpgpeFlags)
 if(IWPGPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::function
+  # in <regex>, pulled in by Catch2) under -fsanitize at -O2; the Release
+  # build keeps the warning as an error for our own code.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
