@@ -19,7 +19,7 @@ set_target_properties(iwpgpe PROPERTIES EXPORT_NAME iwpgpe)
 
 install(TARGETS iwpgpe EXPORT iwpgpeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/iwpgpe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/iwpgpe include/iwpgpe_c DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT iwpgpeTargets NAMESPACE iwpgpe::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwpgpe)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/iwpgpeConfig.cmake.in

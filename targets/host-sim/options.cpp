@@ -16,7 +16,7 @@ const char* usage() {
          "  --N n                            new rollouts per update (5)\n"
          "  --Nprime n                       reused rollouts, IW-PGPE, max 64 (10)\n"
          "  --learning-rate e                (0.1)\n"
-         "  --initial-stddev s               tau (PGPE) / action sigma (REINFORCE) (0.1)\n"
+         "  --initial-stddev s               tau (PGPE) / action sigma (REINFORCE) (0.5)\n"
          "  --min-stddev s --max-stddev s    (1e-3, 10)\n"
          "  --weighting plain|self-normalized|truncated|balance   (plain)\n"
          "  --baseline optimal|zero|mean     (optimal)\n"

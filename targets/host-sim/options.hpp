@@ -14,7 +14,7 @@ struct Options {
   std::uint32_t samples_per_update = 5;  // N
   std::uint32_t reuse_window = 10;       // N'
   double learning_rate = 0.1;
-  double initial_stddev = 0.1;           // τ (PGPE) or σ (REINFORCE)
+  double initial_stddev = 0.5;           // τ (PGPE) or σ (REINFORCE); the paper gives none: 0.5 from the sweep in README.md
   double min_stddev = 1e-3;
   double max_stddev = 10.0;
   std::string weighting = "plain";       // plain | self-normalized | truncated | balance
