@@ -3,7 +3,7 @@
 # builds the host simulation (Release) and learns the paper's reaching task
 # on the simulated CB-i arm with IW-PGPE (N = 5, N' = 10, ε = 0.1, γ = 0.999)
 # through the same tick controller the robot runs: 120 updates, 600 trials.
-# Progress goes to the terminal, the learning curve to build/reaching.csv.
+# Progress goes to the terminal, the learning curve to build/host-sim.csv.
 # Extra arguments go to iwpgpe-host-sim (try --help), e.g.
 #   bash scripts/run.sh --task cart-pole --updates 30
 set -euo pipefail
@@ -12,4 +12,4 @@ bash scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target iwpgpe-host-sim
 exec build/release/targets/host-sim/iwpgpe-host-sim --task reaching --learner iwpgpe \
-  --updates 120 --csv build/reaching.csv "$@"
+  --updates 120 --csv build/host-sim.csv "$@"
