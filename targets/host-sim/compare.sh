@@ -7,6 +7,7 @@
 #
 #   bash targets/host-sim/compare.sh            # 10 seeds (default)
 #   SEEDS=3 bash targets/host-sim/compare.sh    # a quick look
+#   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh   # re-tabulate build/compare
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SEEDS=${SEEDS:-10}
@@ -22,14 +23,15 @@ cmake --preset release >/dev/null
 cmake --build --preset release --target iwpgpe-host-sim >/dev/null
 mkdir -p "$raw" "$out"
 
-# name | options (beyond --task/--seed/--updates)
+# name | options (beyond --task/--seed/--updates); ε = 0.6 and τ0 = 0.5
+# (host-sim defaults) for every method
 methods=(
-  "iwpgpe|--learner iwpgpe --N 5 --Nprime 10"
+  "iwpgpe-paper|--learner iwpgpe --N 5 --Nprime 10"
+  "iwpgpe-bh40|--learner iwpgpe --N 5 --Nprime 40 --weighting balance"
+  "iwpgpe-adaptive|--learner iwpgpe-adaptive --N 5 --Nprime 40 --weighting balance"
   "pgpe|--learner pgpe --N 5"
   "pgpe-N10|--learner pgpe --N 10"
   "reinforce|--learner reinforce --N 5"
-  "iwpgpe-adaptive|--learner iwpgpe-adaptive --N 5 --Nprime 30"
-  "iwpgpe-balance|--learner iwpgpe --N 5 --Nprime 10 --weighting balance"
 )
 
 jobs_file=$(mktemp)
@@ -45,7 +47,7 @@ for task in reaching cart-pole; do
   done
 done
 start=$SECONDS
-xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
+[ -n "${AGGREGATE_ONLY:-}" ] || xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
 rm -f "$jobs_file"
 echo "compare: $(( SECONDS - start )) s of learning runs on $JOBS jobs" >&2
 
@@ -92,21 +94,23 @@ for task in reaching cart-pole; do
     best=$(awk -v a="$best" -v b="$b" 'BEGIN { print (b > a ? b : a) }')
   done
   thr=$(awk -v b="$best" 'BEGIN { printf "%.4g", 0.9 * b }')
+  half=$(awk -v b="$best" 'BEGIN { printf "%.4g", 0.5 * b }')
   {
     echo "## $task"
     echo
-    echo "Threshold: 90 % of the best median mean-policy return of any method = **$thr**. Goal: $goal."
+    echo "Threshold: 90 % of the best median mean-policy return of any method = **$thr** (and 50 % = $half). Goal: $goal."
     echo
-    echo "| method | median trials to threshold (seeds reaching it) | median trials to goal (seeds reaching it) | final mean-policy return, median [q1, q3] | final $metric, median |"
-    echo "| --- | --- | --- | --- | --- |"
+    echo "| method | median trials to 90 % (seeds reaching it) | median trials to 50 % (seeds reaching it) | median trials to goal (seeds reaching it) | final mean-policy return, median [q1, q3] | $metric after the last update, median |"
+    echo "| --- | --- | --- | --- | --- | --- |"
   } >> "$table"
   for m in "${methods[@]}"; do
     name=${m%%|*}
     to_thr=$(HIT_COL=4 HIT_THR=$thr HIT_DIR=ge first_hit "$raw/$task-$name.s"*.csv)
+    to_half=$(HIT_COL=4 HIT_THR=$half HIT_DIR=ge first_hit "$raw/$task-$name.s"*.csv)
     to_goal=$(HIT_COL=$metric_col HIT_THR=$goal_thr HIT_DIR=lt first_hit "$raw/$task-$name.s"*.csv)
     final=$(tail -1 "$raw/$task-$name.dat" | awk '{ printf "%.4g [%.4g, %.4g]", $3, $2, $4 }')
     final_metric=$(tail -1 "$raw/$task-$name-metric.dat" | awk '{ printf "%.3g", $3 }')
-    echo "| $name | ${to_thr% *} (${to_thr##* }) | ${to_goal% *} (${to_goal##* }) | $final | $final_metric |" | sed 's/not_reached/not reached/g' >> "$table"
+    echo "| $name | ${to_thr% *} (${to_thr##* }) | ${to_half% *} (${to_half##* }) | ${to_goal% *} (${to_goal##* }) | $final | $final_metric |" | sed 's/not_reached/not reached/g' >> "$table"
   done
   echo >> "$table"
 

@@ -15,7 +15,7 @@ const char* usage() {
          "  --updates K                      (100)\n"
          "  --N n                            new rollouts per update (5)\n"
          "  --Nprime n                       reused rollouts, IW-PGPE, max 64 (10)\n"
-         "  --learning-rate e                (0.1)\n"
+         "  --learning-rate e                (0.6; the paper: --step-rule fixed --learning-rate 0.1)\n"
          "  --initial-stddev s               tau (PGPE) / action sigma (REINFORCE) (0.5)\n"
          "  --min-stddev s --max-stddev s    (1e-3, 10)\n"
          "  --weighting plain|self-normalized|truncated|balance   (plain)\n"

@@ -13,7 +13,7 @@ struct Options {
   std::uint32_t updates = 100;
   std::uint32_t samples_per_update = 5;  // N
   std::uint32_t reuse_window = 10;       // N'
-  double learning_rate = 0.1;
+  double learning_rate = 0.6;            // ε of the normalised step (the paper's 0.1 belongs to its fixed step): from the sweep in README.md
   double initial_stddev = 0.5;           // τ (PGPE) or σ (REINFORCE); the paper gives none: 0.5 from the sweep in README.md
   double min_stddev = 1e-3;
   double max_stddev = 10.0;
