@@ -22,7 +22,15 @@ struct Setting {
   Vec behaviour_stddev = Vec(0.5, 0.7, 0.6);  // wider than the target: finite weight variance
   QuadraticProblem<double, P> problem;
   Setting() { problem.optimum = Vec(1.0, 0.0, -0.5); }
+  /// The closed-form ∇J at the target ρ: (∂J/∂η, ∂J/∂τ).
+  Eigen::Matrix<double, 2 * P, 1> true_gradient() const {
+    Eigen::Matrix<double, 2 * P, 1> g;
+    g << problem.grad_mean(target_mean), QuadraticProblem<double, P>::grad_stddev(target_stddev);
+    return g;
+  }
 };
+
+constexpr int kRepetitions = 4000;
 
 PgpeConfig<double> off_policy_config(std::uint32_t window, Baseline baseline) {
   PgpeConfig<double> c;
@@ -67,20 +75,32 @@ struct Moments {
   }
 };
 
+/// Moments of the off-policy estimate over kRepetitions independent data
+/// sets; `on_policy_formula` recomputes it with the weights forced to 1.
+template <typename M>
+M off_policy_moments(const Setting& s, bool on_policy_formula) {
+  Learner learner;
+  M m;
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    Vec gm, gs;
+    off_policy_estimate(learner, s, 10, Baseline::kZero, static_cast<std::uint64_t>(rep) + 1U, gm, gs);
+    if (on_policy_formula) {
+      PgpeConfig<double> c = learner.config();
+      c.estimator = Estimator::kOnPolicy;
+      REQUIRE(learner.set_options(c) == Status::kOk);
+      REQUIRE(learner.gradient(gm, gs) == Status::kOk);
+    }
+    m.add(gm, gs);
+  }
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("the IW-PGPE gradient from off-policy samples is unbiased for the closed-form gradient") {
   const Setting s;
-  Eigen::Matrix<double, 2 * P, 1> truth;
-  truth << s.problem.grad_mean(s.target_mean), QuadraticProblem<double, P>::grad_stddev(s.target_stddev);
-  Learner learner;
-  Moments m;
-  constexpr int kRepetitions = 4000;
-  for (int rep = 0; rep < kRepetitions; ++rep) {
-    Vec gm, gs;
-    off_policy_estimate(learner, s, 10, Baseline::kZero, static_cast<std::uint64_t>(rep) + 1U, gm, gs);
-    m.add(gm, gs);
-  }
+  const Eigen::Matrix<double, 2 * P, 1> truth = s.true_gradient();
+  const Moments m = off_policy_moments<Moments>(s, false);
   // Tolerance from the sample variance: 4.5 standard errors per component
   // (two-sided, six components: false-alarm probability < 5e-5).
   const Eigen::Matrix<double, 2 * P, 1> standard_error = (m.variance() / kRepetitions).cwiseSqrt();
@@ -94,20 +114,8 @@ TEST_CASE("without importance weights the reused samples give a biased gradient"
   // The same data, weights forced to 1 (on-policy formula on off-policy
   // samples): the test above must be able to fail.
   const Setting s;
-  Eigen::Matrix<double, 2 * P, 1> truth;
-  truth << s.problem.grad_mean(s.target_mean), QuadraticProblem<double, P>::grad_stddev(s.target_stddev);
-  Learner learner;
-  Moments m;
-  constexpr int kRepetitions = 4000;
-  for (int rep = 0; rep < kRepetitions; ++rep) {
-    Vec gm, gs;
-    off_policy_estimate(learner, s, 10, Baseline::kZero, static_cast<std::uint64_t>(rep) + 1U, gm, gs);
-    PgpeConfig<double> c = learner.config();
-    c.estimator = Estimator::kOnPolicy;
-    REQUIRE(learner.set_options(c) == Status::kOk);
-    REQUIRE(learner.gradient(gm, gs) == Status::kOk);
-    m.add(gm, gs);
-  }
+  const Eigen::Matrix<double, 2 * P, 1> truth = s.true_gradient();
+  const Moments m = off_policy_moments<Moments>(s, true);
   const Eigen::Matrix<double, 2 * P, 1> standard_error = (m.variance() / kRepetitions).cwiseSqrt();
   int rejected = 0;
   for (int i = 0; i < 2 * P; ++i) {
@@ -121,8 +129,8 @@ TEST_CASE("the optimal baseline b* gives lower gradient variance than b = 0 and 
   s.problem.offset = 3.0;  // returns far from zero, as the tasks' are
   Learner learner;
   Moments optimal, zero, mean;
-  constexpr int kRepetitions = 3000;
-  for (int rep = 0; rep < kRepetitions; ++rep) {
+  constexpr int kBaselineRepetitions = 3000;
+  for (int rep = 0; rep < kBaselineRepetitions; ++rep) {
     Vec gm, gs;
     off_policy_estimate(learner, s, 10, Baseline::kOptimal, static_cast<std::uint64_t>(rep) + 7U, gm, gs);
     optimal.add(gm, gs);
