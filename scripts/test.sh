@@ -9,12 +9,19 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 start=$SECONDS
+mkdir -p build
+log=build/test-output.log
+: > "$log"
 echo "== host release build + tests"
-cmake --workflow --preset release
+cmake --workflow --preset release 2>&1 | tee -a "$log"
 echo "== ASan + UBSan build + tests"
-cmake --workflow --preset sanitize
+cmake --workflow --preset sanitize 2>&1 | tee -a "$log"
 echo "== Cortex-M4F cross build (arm-none-eabi) + link check"
 cmake --workflow --preset cortex-m4f
 archives=$(find build/cortex-m4f -name '*.a' -not -path '*/CMakeFiles/*' | sort | tr '\n' ';')
 cmake -DNM=arm-none-eabi-nm -DARCHIVES="${archives%;}" -P cmake/CheckNoHeapSymbols.cmake
 echo "== all test stages passed in $((SECONDS - start)) s"
+# One closing line over both ctest runs (ctest already failed the script
+# above if any test failed).
+awk '/tests passed, [0-9]+ tests failed out of/ { total += $NF; failed += $(NF-4) }
+     END { printf "tests: %d passed, %d failed\n", total - failed, failed }' "$log"
