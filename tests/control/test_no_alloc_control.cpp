@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "alloc_counter.hpp"
+#include "eigen_malloc_guard.hpp"
 #include "iwpgpe/control/task_bindings.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
@@ -13,23 +14,14 @@
 #include "iwpgpe_c/iwpgpe.h"
 #include "toy_plant.hpp"
 
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#error "this test needs Eigen's runtime malloc guard"
-#endif
-#ifdef NDEBUG
-#error "the Eigen guard is an assert: this test must be built without NDEBUG"
-#endif
 
 using iwpgpe::Status;
 using namespace iwpgpe::control;
 using iwpgpe_test::AllocationWindow;
+using iwpgpe_test::EigenMallocForbidden;
 
 namespace {
 
-struct EigenMallocForbidden {
-  EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(true); }
-};
 
 // Configurations of this test's own (not instantiated in lib/src).
 template <class Ctl, class Plant>

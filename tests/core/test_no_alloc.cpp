@@ -5,17 +5,13 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "eigen_malloc_guard.hpp"
 #include "iwpgpe/iwpgpe.hpp"
 
 using namespace iwpgpe;
 using iwpgpe_test::AllocationWindow;
+using iwpgpe_test::EigenMallocForbidden;
 
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#error "this test needs Eigen's runtime malloc guard"
-#endif
-#ifdef NDEBUG
-#error "the Eigen guard is an assert: this test must be built without NDEBUG"
-#endif
 
 namespace {
 // Shapes of this test's own (not instantiated in lib/src) so the guarded
@@ -23,10 +19,6 @@ namespace {
 constexpr int P = 7;
 using Learner = PgpeLearner<double, P, 12, 4>;
 
-struct EigenMallocForbidden {
-  EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(true); }
-};
 
 template <typename L>
 void run_updates(L& learner, int updates) {

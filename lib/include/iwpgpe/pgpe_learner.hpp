@@ -425,31 +425,35 @@ class PgpeLearner {
     return terms_max + std::log(sum);
   }
 
-  /// ESS of the newest m weights, given as log weights (scale-free).
-  Scalar ess_of_prefix(std::size_t m, Scalar max_lw) const noexcept {
-    Scalar s = 0;
-    Scalar s2 = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      const Scalar w = std::exp(log_weight_[i] - max_lw);
-      s += w;
-      s2 += w * w;
+  /// Running Σw and Σw² of weights given as log weights relative to their
+  /// maximum (scale-free: ESS = (Σw)²/Σw² does not depend on the scale).
+  struct WeightSums {
+    Scalar sum = 0;
+    Scalar sum_sq = 0;
+    void add(Scalar log_weight, Scalar max_log_weight) noexcept {
+      const Scalar w = std::exp(log_weight - max_log_weight);
+      sum += w;
+      sum_sq += w * w;
     }
-    return s2 > 0 ? s * s / s2 : 0;
+    Scalar ess() const noexcept { return sum_sq > 0 ? sum * sum / sum_sq : 0; }
+  };
+
+  /// ESS of the newest m weights.
+  Scalar ess_of_prefix(std::size_t m, Scalar max_lw) const noexcept {
+    WeightSums sums;
+    for (std::size_t i = 0; i < m; ++i) { sums.add(log_weight_[i], max_lw); }
+    return sums.ess();
   }
 
   /// Largest window M in [N, m] with ESS(M) ≥ min_ess_fraction·M, in one pass.
   std::size_t adaptive_window(std::size_t m) noexcept {
     const Scalar max_lw = compute_log_weights(m);
     std::size_t best = std::min<std::size_t>(config_.samples_per_update, m);
-    Scalar s = 0;
-    Scalar s2 = 0;
+    WeightSums sums;
     for (std::size_t i = 0; i < m; ++i) {
-      const Scalar w = std::exp(log_weight_[i] - max_lw);
-      s += w;
-      s2 += w * w;
+      sums.add(log_weight_[i], max_lw);
       const std::size_t size = i + 1U;
-      if (size >= config_.samples_per_update && s2 > 0 &&
-          s * s >= config_.min_ess_fraction * static_cast<Scalar>(size) * s2) {
+      if (size >= config_.samples_per_update && sums.ess() >= config_.min_ess_fraction * static_cast<Scalar>(size)) {
         best = size;
       }
     }
