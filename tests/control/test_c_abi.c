@@ -17,6 +17,7 @@ static int failures = 0;
     }                                                                  \
   } while (0)
 
+/* The toy plant integrates in double; the ABI speaks iwpgpe_real (float). */
 typedef struct plant {
   double q[IWPGPE_JOINTS], qd[IWPGPE_JOINTS];
   uint32_t sequence;
@@ -29,16 +30,16 @@ static void plant_input(const plant* p, int enable, iwpgpe_input* in) {
   in->sequence = p->sequence;
   in->timestamp_s = p->time_s;
   for (j = 0; j < IWPGPE_JOINTS; ++j) {
-    in->position_rad[j] = p->q[j];
-    in->velocity_rad_s[j] = p->qd[j];
+    in->position_rad[j] = (iwpgpe_real)p->q[j];
+    in->velocity_rad_s[j] = (iwpgpe_real)p->qd[j];
   }
-  in->measurement[0] = 0.3 + 0.2 * p->q[1];
-  in->measurement[1] = -0.2 + 0.3 * p->q[2];
-  in->measurement[2] = 0.1 * p->q[0];
+  in->measurement[0] = (iwpgpe_real)(0.3 + 0.2 * p->q[1]);
+  in->measurement[1] = (iwpgpe_real)(-0.2 + 0.3 * p->q[2]);
+  in->measurement[2] = (iwpgpe_real)(0.1 * p->q[0]);
   in->enable = enable;
 }
 
-static void plant_step(plant* p, const double* tau_Nm) {
+static void plant_step(plant* p, const iwpgpe_real* tau_Nm) {
   int j;
   for (j = 0; j < IWPGPE_JOINTS; ++j) {
     p->qd[j] += 0.001 * (tau_Nm[j] - 1.0 * p->qd[j]) / 0.2;
@@ -67,14 +68,14 @@ int main(void) {
   iwpgpe_input in;
   iwpgpe_output out;
   plant p;
-  double theta[IWPGPE_MAX_PARAMS];
+  iwpgpe_real theta[IWPGPE_MAX_PARAMS];
   int i, j, last_phase = -1, transitions = 0, limits_ok = 1;
 
   EXPECT(sizeof storage >= IWPGPE_CONTEXT_SIZE);
   EXPECT(iwpgpe_default_config(7, &cfg) == IWPGPE_INVALID_CONFIG);
   EXPECT(iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg) == IWPGPE_OK);
   EXPECT(cfg.samples_per_update == 5u && cfg.reuse_window == 10u && cfg.rollout_ticks == 1000u);
-  EXPECT(fabs(cfg.discount - 0.999) < 1e-12);
+  EXPECT(fabs(cfg.discount - 0.999f) < 1e-7); /* single precision */
   EXPECT(iwpgpe_init(&storage, 16u, &cfg, &ctx) == IWPGPE_INVALID_CONFIG);
   EXPECT(iwpgpe_init(storage.bytes + 1, sizeof storage - 1u, &cfg, &ctx) == IWPGPE_INVALID_CONFIG);
   cfg.reuse_window = IWPGPE_RING_CAPACITY + 1u;

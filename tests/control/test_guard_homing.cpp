@@ -74,3 +74,20 @@ TEST_CASE("min-jerk path: endpoints, speed limit, duration") {
   p.start(a, a, 0.1, 1.0, 0.001);
   CHECK(p.ticks() == 100U);
 }
+
+TEST_CASE("a float controller's clock keeps 1 ms resolution after a day of running") {
+  // The timestamp is double whatever Scalar is: in float, 86400 s + 1 ms
+  // rounds back to 86400 s and every tick would look stale.
+  using Guard = InputGuard<float, 2, 1>;
+  Guard g;
+  ControllerConfig<float, 2> c;
+  Guard::Input in;
+  in.enable = true;
+  const double day_s = 86400.0;
+  for (std::uint32_t k = 0; k < 2000; ++k) {
+    in.sequence = k;
+    in.timestamp_s = day_s + 0.001 * static_cast<double>(k);
+    REQUIRE(g.check(in, c) == Status::kOk);
+  }
+  CHECK(static_cast<float>(day_s + 0.001) == static_cast<float>(day_s));  // why it must be double
+}

@@ -102,7 +102,7 @@ TEST_CASE("C ABI init and tick allocate nothing") {
   cfg.settle_velocity_rad_s = 10.0;
   iwpgpe_context* ctx = nullptr;
   iwpgpe_test::ToyPlant<5, 4> plant;
-  plant.q = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(cfg.start_posture_rad);
+  plant.q = Eigen::Map<const Eigen::Matrix<iwpgpe_real, 5, 1>>(cfg.start_posture_rad).cast<double>();
   AllocationWindow window;
   REQUIRE(iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) == IWPGPE_OK);
   iwpgpe_output out;
@@ -111,14 +111,14 @@ TEST_CASE("C ABI init and tick allocate nothing") {
     in.sequence = plant.sequence;
     in.timestamp_s = plant.time_s;
     for (int j = 0; j < 5; ++j) {
-      in.position_rad[j] = plant.q[j];
-      in.velocity_rad_s[j] = plant.qd[j];
+      in.position_rad[j] = static_cast<iwpgpe_real>(plant.q[j]);
+      in.velocity_rad_s[j] = static_cast<iwpgpe_real>(plant.qd[j]);
     }
     const auto m = plant.measurement();
-    for (int k = 0; k < 4; ++k) { in.measurement[k] = m[k]; }
+    for (int k = 0; k < 4; ++k) { in.measurement[k] = static_cast<iwpgpe_real>(m[k]); }
     in.enable = 1;
     iwpgpe_tick(ctx, &in, &out);
-    plant.step(Eigen::Map<const Eigen::Matrix<double, 5, 1>>(out.torque_Nm));
+    plant.step(Eigen::Map<const Eigen::Matrix<iwpgpe_real, 5, 1>>(out.torque_Nm).cast<double>());
   }
   CHECK(window.allocations() == 0U);
   CHECK(out.updates >= 2U);

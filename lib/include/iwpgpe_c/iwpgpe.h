@@ -1,6 +1,8 @@
 /* iwpgpe_c/iwpgpe.h — C ABI of the iwpgpe tick controller (C99, C++).
  *
- * One fixed configuration: double precision; the paper's reaching task
+ * One fixed configuration: single precision (iwpgpe_real = float, so an
+ * IW-PGPE update fits a 1 ms tick on a Cortex-M4F's single-precision FPU,
+ * where iwpgpe_real is emulated in software); the paper's reaching task
  * (55 parameters) or Wii cart-pole swing-up (75 parameters); an IW-PGPE /
  * PGPE learner with a ring of IWPGPE_RING_CAPACITY rollouts. The context is
  * opaque and lives in storage the caller provides (no heap anywhere):
@@ -31,8 +33,11 @@ extern "C" {
 #define IWPGPE_RING_CAPACITY 32
 /** Bytes and alignment of the context storage (checked by static_assert in
  *  the implementation for every build of it). */
-#define IWPGPE_CONTEXT_SIZE 32768u
+#define IWPGPE_CONTEXT_SIZE 16384u
 #define IWPGPE_CONTEXT_ALIGN 8u
+
+/** The ABI's real type: float. The learner draws, weights and steps in it. */
+typedef float iwpgpe_real;
 
 /** Storage for one context with the right size and alignment. */
 typedef union iwpgpe_storage {
@@ -75,53 +80,53 @@ enum { IWPGPE_FAULT_HOLD_POSTURE = 0, IWPGPE_FAULT_ZERO_TORQUE = 1 };
 typedef struct iwpgpe_config {
   int task;                                   /* IWPGPE_TASK_* */
   /* controller */
-  double kp_Nm_rad[IWPGPE_JOINTS];
-  double kd_Nm_s_rad[IWPGPE_JOINTS];
-  double position_min_rad[IWPGPE_JOINTS];
-  double position_max_rad[IWPGPE_JOINTS];
-  double velocity_max_rad_s[IWPGPE_JOINTS];
-  double torque_max_Nm[IWPGPE_JOINTS];
-  double start_posture_rad[IWPGPE_JOINTS];
+  iwpgpe_real kp_Nm_rad[IWPGPE_JOINTS];
+  iwpgpe_real kd_Nm_s_rad[IWPGPE_JOINTS];
+  iwpgpe_real position_min_rad[IWPGPE_JOINTS];
+  iwpgpe_real position_max_rad[IWPGPE_JOINTS];
+  iwpgpe_real velocity_max_rad_s[IWPGPE_JOINTS];
+  iwpgpe_real torque_max_Nm[IWPGPE_JOINTS];
+  iwpgpe_real start_posture_rad[IWPGPE_JOINTS];
   uint32_t rollout_ticks;                     /* T */
-  double period_s;
-  double discount;                            /* gamma */
-  double homing_min_duration_s;
-  double homing_max_speed_rad_s;
-  double settle_position_rad;
-  double settle_velocity_rad_s;
+  iwpgpe_real period_s;
+  iwpgpe_real discount;                            /* gamma */
+  iwpgpe_real homing_min_duration_s;
+  iwpgpe_real homing_max_speed_rad_s;
+  iwpgpe_real settle_position_rad;
+  iwpgpe_real settle_velocity_rad_s;
   uint32_t settle_ticks;
   uint32_t settle_timeout_ticks;              /* 0 = forever */
   int check_sequence;                         /* bool */
   int check_timestamp;                        /* bool */
   uint32_t max_missed_ticks;
-  double watchdog_timeout_s;
+  iwpgpe_real watchdog_timeout_s;
   int fault_mode;                             /* IWPGPE_FAULT_* */
   /* learner */
   int estimator;                              /* IWPGPE_ESTIMATOR_* */
   uint32_t samples_per_update;                /* N */
   uint32_t reuse_window;                      /* N' <= IWPGPE_RING_CAPACITY */
-  double learning_rate;
-  double initial_stddev;
-  double min_stddev;
-  double max_stddev;
+  iwpgpe_real learning_rate;
+  iwpgpe_real initial_stddev;
+  iwpgpe_real min_stddev;
+  iwpgpe_real max_stddev;
   uint64_t seed;
 } iwpgpe_config;
 
 typedef struct iwpgpe_input {
   uint32_t sequence;
-  double timestamp_s;
-  double position_rad[IWPGPE_JOINTS];
-  double velocity_rad_s[IWPGPE_JOINTS];
+  double timestamp_s;                          /* double: a float clock is too coarse after 4.6 h */
+  iwpgpe_real position_rad[IWPGPE_JOINTS];
+  iwpgpe_real velocity_rad_s[IWPGPE_JOINTS];
   /* reaching: hand position p_E (x, y, z) in m, [3] unused;
    * cart-pole: z (m), z' (m/s), theta (rad, 0 upright), theta' (rad/s). */
-  double measurement[IWPGPE_MAX_MEASUREMENTS];
+  iwpgpe_real measurement[IWPGPE_MAX_MEASUREMENTS];
   int enable;                                 /* 0 = e-stop */
 } iwpgpe_input;
 
 typedef struct iwpgpe_output {
-  double desired_position_rad[IWPGPE_JOINTS];
-  double desired_velocity_rad_s[IWPGPE_JOINTS];
-  double torque_Nm[IWPGPE_JOINTS];            /* always finite and within limits */
+  iwpgpe_real desired_position_rad[IWPGPE_JOINTS];
+  iwpgpe_real desired_velocity_rad_s[IWPGPE_JOINTS];
+  iwpgpe_real torque_Nm[IWPGPE_JOINTS];            /* always finite and within limits */
   int phase;                                  /* IWPGPE_PHASE_* */
   int status;                                 /* this tick */
   int fault_reason;                           /* latched, in IWPGPE_PHASE_FAULT */
@@ -154,11 +159,11 @@ void iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx);
 /** Copies the mean policy theta (theta[a*F + f]) into `theta` (capacity
  *  entries). Returns the number of parameters (55 or 75), or 0 if capacity
  *  is too small. O(P). */
-size_t iwpgpe_mean(const iwpgpe_context* ctx, double* theta, size_t capacity);
+size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacity);
 /** Mean exploration stddev tau over the parameters. O(P). */
-double iwpgpe_mean_stddev(const iwpgpe_context* ctx);
+iwpgpe_real iwpgpe_mean_stddev(const iwpgpe_context* ctx);
 /** Return of the last completed rollout (0 before the first). O(1). */
-double iwpgpe_last_return(const iwpgpe_context* ctx);
+iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx);
 /** Number of discarded (fault-interrupted) learning rollouts. O(1). */
 uint32_t iwpgpe_discarded_rollouts(const iwpgpe_context* ctx);
 /** How many ticks ended with `status`. O(1). */

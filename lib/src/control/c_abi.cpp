@@ -1,5 +1,5 @@
 // The C ABI (iwpgpe_c/iwpgpe.h) over TickController for the two paper tasks,
-// double precision, IW-PGPE/PGPE with a 32-rollout ring. The context is
+// single precision (iwpgpe_real = float), IW-PGPE/PGPE with a 32-rollout ring. The context is
 // built by placement new in caller storage; nothing is ever freed (every
 // type involved is trivially destructible, so re-init simply overwrites).
 #include "iwpgpe_c/iwpgpe.h"
@@ -21,8 +21,10 @@ using iwpgpe::control::ReachingBinding;
 using iwpgpe::control::TickController;
 
 constexpr std::size_t kRing = IWPGPE_RING_CAPACITY;
-using ReachingController = TickController<ReachingBinding<double>, iwpgpe::PgpeLearner<double, 55, kRing>>;
-using CartPoleController = TickController<CartPoleBinding<double>, iwpgpe::PgpeLearner<double, 75, kRing>>;
+using Real = iwpgpe_real;
+static_assert(std::is_same<Real, float>::value, "the C ABI is single precision");
+using ReachingController = TickController<ReachingBinding<Real>, iwpgpe::PgpeLearner<Real, 55, kRing>>;
+using CartPoleController = TickController<CartPoleBinding<Real>, iwpgpe::PgpeLearner<Real, 75, kRing>>;
 
 static_assert(ReachingController::kJoints == IWPGPE_JOINTS && CartPoleController::kJoints == IWPGPE_JOINTS, "");
 static_assert(CartPoleController::kMeasurements <= IWPGPE_MAX_MEASUREMENTS &&
@@ -62,7 +64,7 @@ template <class Controller>
 Status configure(Controller& c, const iwpgpe_config& in) noexcept {
   using Config = typename Controller::Config;
   using Vec = typename Config::JointVector;
-  const auto vec = [](const double* p) { return Vec(Eigen::Map<const Vec>(p)); };
+  const auto vec = [](const Real* p) { return Vec(Eigen::Map<const Vec>(p)); };
   Config k = Controller::default_config();
   k.kp_Nm_rad = vec(in.kp_Nm_rad);
   k.kd_Nm_s_rad = vec(in.kd_Nm_s_rad);
@@ -140,7 +142,7 @@ auto visit(const iwpgpe_context* ctx, F&& f) noexcept {
   return ctx->reaching != nullptr ? f(*ctx->reaching) : f(*ctx->cart_pole);
 }
 
-void copy(double* dst, const Eigen::Matrix<double, 5, 1>& v) noexcept {
+void copy(Real* dst, const Eigen::Matrix<Real, 5, 1>& v) noexcept {
   for (int j = 0; j < 5; ++j) { dst[j] = v[j]; }
 }
 
@@ -154,7 +156,7 @@ int iwpgpe_default_config(int task, iwpgpe_config* cfg) {
   }
   const auto k = task == IWPGPE_TASK_REACHING ? ReachingController::default_config()
                                               : CartPoleController::default_config();
-  const iwpgpe::PgpeConfig<double> l;
+  const iwpgpe::PgpeConfig<Real> l;
   *cfg = iwpgpe_config{};
   cfg->task = task;
   copy(cfg->kp_Nm_rad, k.kp_Nm_rad);
@@ -234,7 +236,7 @@ void iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx) {
   }
 }
 
-size_t iwpgpe_mean(const iwpgpe_context* ctx, double* theta, size_t capacity) {
+size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacity) {
   if (ctx == nullptr || theta == nullptr) { return 0U; }
   return visit(ctx, [&](const auto& c) -> size_t {
     const auto& m = c.learner().mean();
@@ -245,12 +247,12 @@ size_t iwpgpe_mean(const iwpgpe_context* ctx, double* theta, size_t capacity) {
   });
 }
 
-double iwpgpe_mean_stddev(const iwpgpe_context* ctx) {
+iwpgpe_real iwpgpe_mean_stddev(const iwpgpe_context* ctx) {
   if (ctx == nullptr) { return 0.0; }
   return visit(ctx, [](const auto& c) { return c.adapter().mean_exploration(); });
 }
 
-double iwpgpe_last_return(const iwpgpe_context* ctx) {
+iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx) {
   if (ctx == nullptr) { return 0.0; }
   return visit(ctx, [](const auto& c) { return c.last_rollout().return_value; });
 }

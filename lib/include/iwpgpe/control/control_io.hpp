@@ -17,7 +17,11 @@ namespace iwpgpe::control {
 template <typename Scalar, int J, int M>
 struct ControlInput {
   std::uint32_t sequence = 0;   ///< must advance by one per tick (wraps); see ControllerConfig
-  Scalar timestamp_s = 0;       ///< sample time, s; must advance by about one period
+  /// Sample time, s; must advance by about one period. Double whatever
+  /// Scalar is: a float clock's resolution is coarser than a 1 ms period
+  /// after 2^14 s (4.6 h), which would turn every tick into a stale-input
+  /// fault. One double subtraction per tick, also on a single-precision MCU.
+  double timestamp_s = 0;
   Eigen::Matrix<Scalar, J, 1> position_rad = Eigen::Matrix<Scalar, J, 1>::Zero();    ///< ψ
   Eigen::Matrix<Scalar, J, 1> velocity_rad_s = Eigen::Matrix<Scalar, J, 1>::Zero();  ///< ψ̇
   Eigen::Matrix<Scalar, M, 1> measurement = Eigen::Matrix<Scalar, M, 1>::Zero();

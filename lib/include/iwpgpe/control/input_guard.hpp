@@ -38,11 +38,11 @@ class InputGuard {
     Status s = Status::kOk;
     if (has_previous_) {
       const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
-      const Scalar dt = in.timestamp_s - previous_timestamp_s_;
+      const double dt = in.timestamp_s - previous_timestamp_s_;
       const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
       const bool time_stale = c.check_timestamp && !(dt > 0);
       const bool seq_jump = c.check_sequence && !seq_stale && dseq > 1U + c.max_missed_ticks;
-      const bool time_jump = c.check_timestamp && !time_stale && dt > c.watchdog_timeout_s;
+      const bool time_jump = c.check_timestamp && !time_stale && dt > static_cast<double>(c.watchdog_timeout_s);
       if (seq_stale || time_stale) {
         s = Status::kStaleInput;
       } else if (seq_jump || time_jump) {
@@ -63,7 +63,7 @@ class InputGuard {
  private:
   bool has_previous_ = false;
   std::uint32_t previous_sequence_ = 0;
-  Scalar previous_timestamp_s_ = 0;
+  double previous_timestamp_s_ = 0;
 };
 
 }  // namespace iwpgpe::control
