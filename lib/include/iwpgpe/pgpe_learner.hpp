@@ -90,7 +90,7 @@ class PgpeLearner {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
   static_assert(P > 0, "need at least one policy parameter");
   static_assert(Capacity > 0, "the rollout ring needs a capacity of at least one");
-  static_assert(Capacity <= 65535U, "windows are counted in 32-bit floats of rollouts");
+  static_assert(Capacity <= 65535U, "window sizes are converted to Scalar and uint32: keep the ring below 65536 rollouts");
 
  public:
   using Vector = Eigen::Matrix<Scalar, P, 1>;
