@@ -21,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 
 #include "iwpgpe/status.hpp"
@@ -86,8 +87,10 @@ class ArmPlant {
   /// Torque beyond the limits: saturated, stepped, kOutOfRange returned.
   /// If the integration itself produced a non-finite state (never observed
   /// with valid parameters): kNonFiniteUpdate, state unchanged.
-  /// Cost: 4 forward-dynamics evaluations (≈ 4 × (kinematics + CRBA + RNEA
-  /// + 5×5 Cholesky)), no memory.
+  /// Cost: 5 sin/cos pairs + 4 forward-dynamics evaluations (each
+  /// kinematics + CRBA + RNEA + 5×5 LDLᵀ, fused in
+  /// ArmDynamics::forward_sin_cos; the stage postures' sin/cos come from
+  /// angle addition), ≈ 0.95 µs in double on the README's machine, no memory.
   Status step(const JointVector& torque_Nm) noexcept {
     if (!torque_Nm.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
     const Params& p = dyn_.params();
@@ -96,17 +99,24 @@ class ArmPlant {
 
     const Scalar h = kStep_s;
     const Scalar half = Scalar(0.5) * h;
+    // sin/cos of the stage postures q_ + δ by angle addition from sin/cos of
+    // q_ (5 sin/cos per step instead of 20; same values to a few ulp).
+    JointVector s0, c0, sn, cs;
+    for (int i = 0; i < kJoints; ++i) {
+      s0[i] = std::sin(q_[i]);
+      c0[i] = std::cos(q_[i]);
+    }
     JointVector a1, a2, a3, a4;
-    Status s = dyn_.forward(q_, qd_, tau, a1);
-    const JointVector q2 = q_ + half * qd_;
+    Status s = dyn_.forward_sin_cos(s0, c0, qd_, tau, a1);
+    Dynamics::shift_angles(s0, c0, half * qd_, sn, cs);
     const JointVector v2 = qd_ + half * a1;
-    if (s == Status::kOk) { s = dyn_.forward(q2, v2, tau, a2); }
-    const JointVector q3 = q_ + half * v2;
+    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v2, tau, a2); }
+    Dynamics::shift_angles(s0, c0, half * v2, sn, cs);
     const JointVector v3 = qd_ + half * a2;
-    if (s == Status::kOk) { s = dyn_.forward(q3, v3, tau, a3); }
-    const JointVector q4 = q_ + h * v3;
+    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v3, tau, a3); }
+    Dynamics::shift_angles(s0, c0, h * v3, sn, cs);
     const JointVector v4 = qd_ + h * a3;
-    if (s == Status::kOk) { s = dyn_.forward(q4, v4, tau, a4); }
+    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v4, tau, a4); }
     if (s != Status::kOk) { return counters_.note(s); }
     const Scalar sixth = h / Scalar(6);
     JointVector q_new = q_ + sixth * (qd_ + Scalar(2) * v2 + Scalar(2) * v3 + v4);
