@@ -354,8 +354,8 @@ class ArmDynamics {
       }
     }
 
-    // ---- RNEA with q̈ = 0 (see bias()), then rhs = τ − b − D q̇.
-    Scalar rhs[kLinks];
+    // ---- RNEA with q̈ = 0 (see bias()), rhs = τ − b − D q̇, and L y = rhs.
+    Scalar x[kLinks];  // y of L y = rhs, then q̈, both in reversed joint order
     {
       Scalar f_link[kLinks][3];
       Scalar n_link[kLinks][3];
@@ -416,16 +416,14 @@ class ArmDynamics {
           f_child[a] += f_link[i][a];
         }
         const Scalar b = z[i][0] * n_child[0] + z[i][1] * n_child[1] + z[i][2] * n_child[2];
-        rhs[i] = (tau_Nm[ii] - b) - p_.damping_Nm_s_rad[ii] * qd_rad_s[ii];
+        // Forward substitution L y = rhs (reversed order, as m) fused here:
+        // reversed row `back` needs exactly this joint's rhs.
+        Scalar v = (tau_Nm[ii] - b) - p_.damping_Nm_s_rad[ii] * qd_rad_s[ii];
+        for (std::size_t k = 0; k < back; ++k) { v -= m[back][k] * x[k]; }
+        x[back] = v;
       }
     }
 
-    Scalar x[kLinks];
-    for (std::size_t i = 0; i < kLinks; ++i) {  // L y = rhs
-      Scalar v = rhs[kLinks - 1 - i];  // reversed order, as m
-      for (std::size_t k = 0; k < i; ++k) { v -= m[i][k] * x[k]; }
-      x[i] = v;
-    }
     for (std::size_t i = 0; i < kLinks; ++i) { x[i] *= dinv[i]; }  // D
     for (std::size_t back = 0; back < kLinks; ++back) {  // Lᵀ x = y
       const std::size_t i = kLinks - 1 - back;

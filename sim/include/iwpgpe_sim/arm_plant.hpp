@@ -61,6 +61,7 @@ class ArmPlant {
     q_.setZero();
     qd_.setZero();
     q_ = q_.cwiseMax(params.position_min_rad).cwiseMin(params.position_max_rad);
+    refresh_trig();
     return counters_.note(Status::kOk);
   }
 
@@ -78,6 +79,7 @@ class ArmPlant {
       return counters_.note(Status::kOutOfRange);
     }
     q_ = position_rad;
+    refresh_trig();
     qd_ = velocity_rad_s;
     return counters_.note(Status::kOk);
   }
@@ -87,10 +89,10 @@ class ArmPlant {
   /// Torque beyond the limits: saturated, stepped, kOutOfRange returned.
   /// If the integration itself produced a non-finite state (never observed
   /// with valid parameters): kNonFiniteUpdate, state unchanged.
-  /// Cost: 5 sin/cos pairs + 4 forward-dynamics evaluations (each
-  /// kinematics + CRBA + RNEA + 5×5 LDLᵀ, fused in
-  /// ArmDynamics::forward_sin_cos; the stage postures' sin/cos come from
-  /// angle addition), ≈ 0.95 µs in double on the README's machine, no memory.
+  /// Cost: 4 forward-dynamics evaluations (each kinematics + CRBA + RNEA +
+  /// 5×5 LDLᵀ, fused in ArmDynamics::forward_sin_cos), sin/cos by angle
+  /// addition (5 std::sin/cos every 64th step), ≈ 0.9 µs in double on the
+  /// machine of sim/README.md, no memory.
   Status step(const JointVector& torque_Nm) noexcept {
     if (!torque_Nm.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
     const Params& p = dyn_.params();
@@ -100,12 +102,14 @@ class ArmPlant {
     const Scalar h = kStep_s;
     const Scalar half = Scalar(0.5) * h;
     // sin/cos of the stage postures q_ + δ by angle addition from sin/cos of
-    // q_ (5 sin/cos per step instead of 20; same values to a few ulp).
-    JointVector s0, c0, sn, cs;
-    for (int i = 0; i < kJoints; ++i) {
-      s0[i] = std::sin(q_[i]);
-      c0[i] = std::cos(q_[i]);
-    }
+    // q_ (same values to a few ulp). sin/cos of q_ itself are carried from
+    // step to step the same way and recomputed exactly every kTrigRefresh
+    // steps, so rounding cannot drift: 5 sin/cos per 64 steps instead of 20
+    // per step.
+    if (trig_age_ >= kTrigRefresh) { refresh_trig(); }
+    const JointVector& s0 = sin_q_;
+    const JointVector& c0 = cos_q_;
+    JointVector sn, cs;
     JointVector a1, a2, a3, a4;
     Status s = dyn_.forward_sin_cos(s0, c0, qd_, tau, a1);
     Dynamics::shift_angles(s0, c0, half * qd_, sn, cs);
@@ -125,6 +129,10 @@ class ArmPlant {
       return counters_.note(Status::kNonFiniteUpdate);
     }
     apply_limits(p, q_new, qd_new);
+    Dynamics::shift_angles(s0, c0, JointVector(q_new - q_), sn, cs);
+    sin_q_ = sn;
+    cos_q_ = cs;
+    ++trig_age_;
     q_ = q_new;
     qd_ = qd_new;
     return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
@@ -221,6 +229,14 @@ class ArmPlant {
     return valid ? Status::kOk : Status::kInvalidConfig;
   }
 
+  void refresh_trig() noexcept {
+    for (int i = 0; i < kJoints; ++i) {
+      sin_q_[i] = std::sin(q_[i]);
+      cos_q_[i] = std::cos(q_[i]);
+    }
+    trig_age_ = 0;
+  }
+
   void apply_limits(const Params& p, JointVector& q, JointVector& qd) noexcept {
     for (int i = 0; i < kJoints; ++i) {
       bool hit = false;
@@ -245,6 +261,10 @@ class ArmPlant {
   JointVector qd_ = JointVector::Zero();
   StatusCounters counters_;
   std::uint32_t limit_events_ = 0;
+  static constexpr std::uint32_t kTrigRefresh = 64;  // steps between exact sin/cos of q_
+  JointVector sin_q_ = JointVector::Zero();  // sin/cos of q_, carried by step()
+  JointVector cos_q_ = JointVector::Ones();
+  std::uint32_t trig_age_ = 0;  // steps since refresh_trig()
 };
 
 }  // namespace iwpgpe::sim
