@@ -39,8 +39,16 @@ enum class StepRule : std::uint8_t {
   /// gradient preconditioned by the inverse Fisher information of the
   /// Gaussian (τ² for η, τ²/2 for τ): Δη = ε τ² g_η / σ_R, Δτ = ε τ²/2 g_τ / σ_R.
   /// Invariant to the scale and offset of the returns and to the units of θ,
-  /// so one ε serves both tasks. Default.
+  /// so one ε serves both tasks.
   kNormalized,
+  /// Natural step in (η, log τ) with standardised returns, bounded per
+  /// update (separable NES with importance weights): Δη = ε τ ⊙ ĝ_z,
+  /// Δ log τ = ε_τ ĝ_logτ, |Δ log τ_i| ≤ max_log_stddev_step, the whole step
+  /// scaled into a KL trust region of max_kl_step nats; the returns are
+  /// divided by their unweighted spread in the window, so no dominant weight
+  /// can inflate the step. τ is multiplicative: it never jumps to a clamp.
+  /// Default.
+  kNatural,
 };
 
 /// How many past rollouts are reused (IW-PGPE only).

@@ -33,32 +33,13 @@
 
 #include "iwpgpe/diagonal_gaussian.hpp"
 #include "iwpgpe/learner_options.hpp"
+#include "iwpgpe/pgpe_config.hpp"
 #include "iwpgpe/ring_buffer.hpp"
 #include "iwpgpe/rng.hpp"
 #include "iwpgpe/status.hpp"
+#include "iwpgpe/update_report.hpp"
 
 namespace iwpgpe {
-
-/// Run-time hyper-parameters. validate() states every range.
-template <typename Scalar>
-struct PgpeConfig {
-  std::uint32_t samples_per_update = 5;   ///< N ≥ 1: new rollouts per update (paper: 5)
-  std::uint32_t reuse_window = 10;        ///< N' ∈ [N, Capacity]: rollouts reused (paper: 10); the
-                                          ///< maximum window under ReuseWindow::kAdaptiveEss
-  Scalar learning_rate = static_cast<Scalar>(0.1);     ///< ε > 0 (paper: 0.1)
-  Scalar initial_stddev = static_cast<Scalar>(0.1);    ///< τ at configure(), units of θ
-  Scalar min_stddev = static_cast<Scalar>(1e-3);       ///< τ is clamped to [min, max] after each step
-  Scalar max_stddev = static_cast<Scalar>(10);
-  Estimator estimator = Estimator::kImportanceWeighted;
-  Weighting weighting = Weighting::kPlain;             ///< the paper's weights
-  Baseline baseline = Baseline::kOptimal;              ///< the paper's b*
-  StepRule step_rule = StepRule::kNormalized;          ///< scale-free; kFixed is the paper's literal rule
-  ReuseWindow window = ReuseWindow::kFixed;
-  Scalar min_ess_fraction = static_cast<Scalar>(0.5);  ///< (0, 1]: kAdaptiveEss acceptance ratio
-  Scalar truncation_factor = 0;                        ///< kTruncated cap c; 0 means √(window)
-  bool symmetric_sampling = false;  ///< θ = η ± τ⊙z in pairs (needs N even)
-  bool learn_stddev = true;         ///< false: τ stays at initial_stddev (only η is learned)
-};
 
 /// One reused rollout: θ, its return and the log-density of θ under the
 /// distribution that drew it, stored at draw time (one scalar instead of a
@@ -71,21 +52,7 @@ struct RolloutRecord {
   std::uint32_t generation = 0;       ///< number of successful updates before the draw
 };
 
-/// What one update() did. All fields are valid whatever the status.
-template <typename Scalar>
-struct UpdateReport {
-  Status status = Status::kNotReady;
-  std::uint32_t window = 0;        ///< rollouts used (M)
-  Scalar effective_sample_size = 0;///< (Σw)²/Σw² over the window, in rollouts
-  Scalar baseline = 0;             ///< b used
-  Scalar mean_return = 0;          ///< Σ w R / Σ w
-  Scalar return_stddev = 0;        ///< weighted standard deviation of R in the window
-  Scalar max_log_weight = 0;       ///< max_n log w_n (0 for on-policy)
-  Scalar step_norm = 0;            ///< ‖Δρ‖₂ actually applied (0 when rho unchanged)
-  std::uint32_t generation = 0;    ///< successful updates so far, after this one
-};
-
-template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity = 0>
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity = 16>
 class PgpeLearner {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be float or double");
   static_assert(P > 0, "need at least one policy parameter");
@@ -104,8 +71,24 @@ class PgpeLearner {
   /// Bytes one reused rollout occupies in the ring.
   static constexpr std::size_t bytes_per_rollout() noexcept { return sizeof(Record); }
 
-  /// Default configuration, η = 0, seed 0. Cannot fail.
-  PgpeLearner() noexcept { (void)configure(Config{}, Vector::Zero(), 0U); }
+  /// PgpeConfig{} fitted to this learner's capacities: N and N' clamped to
+  /// Capacity, and self-normalised weights in place of the balance heuristic
+  /// when no generations are stored. Always passes validate(). O(1).
+  static constexpr Config default_config() noexcept {
+    Config c{};
+    if (c.samples_per_update > Capacity) { c.samples_per_update = static_cast<std::uint32_t>(Capacity); }
+    if (c.reuse_window > Capacity) { c.reuse_window = static_cast<std::uint32_t>(Capacity); }
+    if (c.reuse_window < c.samples_per_update) { c.reuse_window = c.samples_per_update; }
+    if (c.symmetric_sampling && (c.samples_per_update % 2U) != 0U) { c.symmetric_sampling = false; }
+    if (GenerationCapacity == 0U && c.weighting == Weighting::kBalanceHeuristic) {
+      c.weighting = Weighting::kSelfNormalized;
+    }
+    return c;
+  }
+
+  /// default_config(), η = 0, seed 0: valid and ready to draw whatever the
+  /// capacities. Cannot fail.
+  PgpeLearner() noexcept { reset(default_config(), Vector::Zero(), 0U); }
 
   /// Checks every range of `config` against this compile-time capacity.
   /// Returns kOk, kInvalidConfig, or kUnsupported (balance heuristic without
@@ -142,6 +125,14 @@ class PgpeLearner {
     const Status valid = validate(config);
     if (valid != Status::kOk) { return counters_.note(valid); }
     if (!initial_mean.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+    reset(config, initial_mean, seed);
+    return Status::kOk;
+  }
+
+
+ private:
+  // configure()'s body, shared with the constructor; `config` already valid.
+  void reset(const Config& config, const Vector& initial_mean, std::uint64_t seed) noexcept {
     config_ = config;
     distribution_.mean = initial_mean;
     distribution_.stddev.setConstant(config.initial_stddev);
@@ -154,9 +145,9 @@ class PgpeLearner {
     has_pending_ = false;
     has_mirror_ = false;
     new_rollouts_ = 0;
-    return Status::kOk;
   }
 
+ public:
   /// Replaces the estimator options (estimator, weighting, baseline, step
   /// rule, window, ε, τ bounds, ...) keeping ρ, the ring and the generation,
   /// e.g. to compare estimators on the same data. Fails, changing nothing,

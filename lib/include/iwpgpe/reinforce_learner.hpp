@@ -24,9 +24,9 @@
 #include <Eigen/Core>
 
 #include "iwpgpe/learner_options.hpp"
-#include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/rng.hpp"
 #include "iwpgpe/status.hpp"
+#include "iwpgpe/update_report.hpp"
 
 namespace iwpgpe {
 

@@ -1,0 +1,30 @@
+// iwpgpe/update_report.hpp — what one learner update did, for logs,
+// diagnostics and tests. Plain data, shared by every learner.
+#pragma once
+
+#include <cstdint>
+
+#include "iwpgpe/status.hpp"
+
+namespace iwpgpe {
+
+/// What one update() did. Every field is valid whatever the status; fields a
+/// learner does not compute stay 0.
+template <typename Scalar>
+struct UpdateReport {
+  Status status = Status::kNotReady;
+  std::uint32_t window = 0;          ///< rollouts used (M)
+  Scalar effective_sample_size = 0;  ///< (Σw)²/Σw² over the window, in rollouts (1 … M)
+  Scalar baseline = 0;               ///< b used, return units
+  Scalar mean_return = 0;            ///< Σ w R / Σ w, return units
+  Scalar return_stddev = 0;          ///< standard deviation of R that standardised the step, return units
+  Scalar max_log_weight = 0;         ///< max_n log w_n (0 for on-policy)
+  Scalar step_norm = 0;              ///< ‖Δρ‖₂ actually applied, units of θ (0 when ρ unchanged)
+  Scalar step_shrink = 0;            ///< factor ∈ (0, 1] the trust region scaled the proposed step by (1: none)
+  Scalar kl_divergence = 0;          ///< KL(p(·|ρ_new) ‖ p(·|ρ_old)) of the applied step, nats
+  Scalar renyi2_divergence = 0;      ///< D₂(ρ_new ‖ ρ_old), nats: E_old[w²] = exp(D₂) for the next
+                                     ///< update's weights of this update's samples (+Inf: unbounded variance)
+  std::uint32_t generation = 0;      ///< successful updates so far, after this one
+};
+
+}  // namespace iwpgpe
