@@ -12,6 +12,7 @@ packages=(
   qemu-user                       # run Cortex-M/ARM test images under emulation
   gnuplot-nox                     # learning-curve plots
   can-utils                       # candump/cansend for CAN bring-up
+  python3-cmaes python3-numpy python3-scipy  # host-sim CMA-ES baseline, reference returns, rank-sum test (/usr/bin/python3)
 )
 missing=()
 for p in "${packages[@]}"; do
