@@ -5,8 +5,11 @@
 //   iwpgpe-host-sim --task reaching --learner iwpgpe --seed 3 --updates 100 --csv run.csv
 //   iwpgpe-host-sim --task cart-pole --evaluate < thetas.txt
 //
-// Defaults are the paper's: N = 5, N' = 10, γ = 0.999, ε = 0.1, T = 1 s at
-// 1 kHz, the paper's rewards (lib/include/iwpgpe/tasks/). No per-tick I/O.
+// The learner configuration is the library's default (PgpeLearner::
+// default_config(); --preset paper: PgpeConfig::paper()) with only the
+// options given on the command line overridden. T = 1 s at 1 kHz, γ = 0.999,
+// the paper's rewards (lib/include/iwpgpe/tasks/). No per-tick I/O except
+// --trace of the final mean-policy trial.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -54,13 +57,25 @@ struct ReachingEnv {
   void metric_begin() {}
   void metric_tick() {}
   double metric_end() const { return (arm.hand_position_m() - Binding::Task::target_m()).norm(); }
+  static const char* trace_header() { return "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,hand_x_m,hand_y_m,hand_z_m"; }
+  void trace_row(std::ostream& os) const {
+    const auto& q = arm.position_rad();
+    const auto h = arm.hand_position_m();
+    os << q[0] << "," << q[1] << "," << q[2] << "," << q[3] << "," << q[4] << "," << h[0] << "," << h[1] << "," << h[2];
+  }
 };
 
 struct CartPoleEnv {
   using Binding = iwpgpe::control::CartPoleBinding<double>;
-  static constexpr const char* kMetricName = "min_abs_pole_angle_rad";
+  // Longest continuous time the pole stays within 0.3 rad of upright in a
+  // trial, s. A pole that spins through upright at ω rad/s scores only
+  // 0.6/ω (0.06 s at 10 rad/s): "|θ| < 0.3 rad at some moment" cannot tell
+  // the two apart, this can (README, "Cart-pole goal").
+  static constexpr const char* kMetricName = "upright_time_s";
+  static constexpr double kUprightBand_rad = 0.3;
   iwpgpe::sim::WiiCartPoleRig<double> rig;
-  double min_abs_theta = 0;
+  double run_s = 0;
+  double best_run_s = 0;
 
   const iwpgpe::sim::ArmParams<double>& arm_params() const { return rig.arm().params(); }
   Status reset(const Eigen::Matrix<double, 5, 1>& q) { return rig.reset(q); }
@@ -81,60 +96,171 @@ struct CartPoleEnv {
       rig.cart_pole().reset_hanging();
     }
   }
-  void metric_begin() { min_abs_theta = std::numeric_limits<double>::infinity(); }
-  void metric_tick() { min_abs_theta = std::min(min_abs_theta, std::fabs(rig.cart_pole().pole_angle_rad())); }
-  double metric_end() const { return min_abs_theta; }
+  // Called once per rollout tick after the plant step: one tick = 1 ms.
+  void metric_begin() { run_s = best_run_s = 0; }
+  void metric_tick() {
+    if (std::fabs(rig.cart_pole().pole_angle_rad()) < kUprightBand_rad) {
+      run_s += iwpgpe::sim::ArmPlant<double>::kStep_s;
+      best_run_s = std::max(best_run_s, run_s);
+    } else {
+      run_s = 0;
+    }
+  }
+  double metric_end() const { return best_run_s; }
+  static const char* trace_header() {
+    return "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,hand_x_m,hand_y_m,hand_z_m,cart_z_m,pole_theta_rad";
+  }
+  void trace_row(std::ostream& os) const {
+    const auto& q = rig.arm().position_rad();
+    const auto h = rig.arm().hand_position_m();
+    os << q[0] << "," << q[1] << "," << q[2] << "," << q[3] << "," << q[4] << "," << h[0] << "," << h[1] << "," << h[2]
+       << "," << rig.cart_pole().cart_position_m() << "," << rig.cart_pole().pole_angle_rad();
+  }
 };
 
 // ---- learner set-up -------------------------------------------------------
+// The configuration starts from the library's own default (or the paper
+// preset) and each option the user gave overrides one field; nothing else.
+
+const char* name(iwpgpe::Estimator e) { return e == iwpgpe::Estimator::kOnPolicy ? "on-policy" : "importance-weighted"; }
+const char* name(iwpgpe::Weighting w) {
+  switch (w) {
+    case iwpgpe::Weighting::kPlain: return "plain";
+    case iwpgpe::Weighting::kSelfNormalized: return "self-normalized";
+    case iwpgpe::Weighting::kTruncated: return "truncated";
+    case iwpgpe::Weighting::kBalanceHeuristic: return "balance";
+  }
+  return "?";
+}
+const char* name(iwpgpe::Baseline b) {
+  switch (b) {
+    case iwpgpe::Baseline::kOptimal: return "optimal";
+    case iwpgpe::Baseline::kZero: return "zero";
+    case iwpgpe::Baseline::kMean: return "mean";
+  }
+  return "?";
+}
+const char* name(iwpgpe::StepRule r) {
+  switch (r) {
+    case iwpgpe::StepRule::kFixed: return "fixed";
+    case iwpgpe::StepRule::kNormalized: return "normalized";
+    case iwpgpe::StepRule::kNatural: return "natural";
+  }
+  return "?";
+}
+const char* name(iwpgpe::ReuseWindow w) { return w == iwpgpe::ReuseWindow::kFixed ? "fixed" : "adaptive"; }
+
+template <typename S>
+void print_config(const iwpgpe::PgpeConfig<S>& c, std::ostream& os) {
+  os << "samples_per_update " << c.samples_per_update << "\nreuse_window " << c.reuse_window
+     << "\nlearning_rate " << c.learning_rate << "\ninitial_stddev " << c.initial_stddev << "\nmin_stddev "
+     << c.min_stddev << "\nmax_stddev " << c.max_stddev << "\nestimator " << name(c.estimator) << "\nweighting "
+     << name(c.weighting) << "\nbaseline " << name(c.baseline) << "\nstep_rule " << name(c.step_rule)
+     << "\nwindow " << name(c.window) << "\nmin_ess_fraction " << c.min_ess_fraction << "\ntruncation_factor "
+     << c.truncation_factor << "\nsymmetric_sampling " << c.symmetric_sampling << "\nlearn_stddev "
+     << c.learn_stddev << "\nstddev_learning_rate " << c.stddev_learning_rate << "\nmax_log_stddev_step "
+     << c.max_log_stddev_step << "\nmax_kl_step " << c.max_kl_step << "\nmin_update_ess " << c.min_update_ess
+     << "\n";
+}
+template <typename S>
+void print_config(const iwpgpe::ReinforceConfig<S>& c, std::ostream& os) {
+  os << "samples_per_update " << c.samples_per_update << "\nlearning_rate " << c.learning_rate
+     << "\ninitial_action_stddev " << c.initial_action_stddev << "\nmin_action_stddev " << c.min_action_stddev
+     << "\nmax_action_stddev " << c.max_action_stddev << "\nbaseline " << name(c.baseline) << "\nstep_rule "
+     << name(c.step_rule) << "\nlearn_stddev " << c.learn_stddev << "\n";
+}
+
+template <typename T, typename U>
+void override_field(T& field, const std::optional<U>& given) {
+  if (given) { field = static_cast<T>(*given); }
+}
+
+/// The PGPE configuration the options describe. False (and `err`) when a
+/// combination is invalid; the library's validate() has the last word.
+template <class Learner>
+bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::string& err) {
+  c = o.paper_preset ? Learner::Config::paper() : Learner::default_config();
+  if (o.learner == "pgpe") { c.estimator = iwpgpe::Estimator::kOnPolicy; }
+  if (o.learner == "iwpgpe-adaptive") { c.window = iwpgpe::ReuseWindow::kAdaptiveEss; }
+  override_field(c.samples_per_update, o.samples_per_update);
+  override_field(c.reuse_window, o.reuse_window);
+  override_field(c.learning_rate, o.learning_rate);
+  override_field(c.initial_stddev, o.initial_stddev);
+  override_field(c.min_stddev, o.min_stddev);
+  override_field(c.max_stddev, o.max_stddev);
+  override_field(c.weighting, o.weighting);
+  override_field(c.baseline, o.baseline);
+  override_field(c.step_rule, o.step_rule);
+  override_field(c.window, o.window);
+  override_field(c.min_ess_fraction, o.min_ess_fraction);
+  override_field(c.truncation_factor, o.truncation_factor);
+  override_field(c.symmetric_sampling, o.symmetric);
+  override_field(c.learn_stddev, o.learn_stddev);
+  override_field(c.stddev_learning_rate, o.stddev_learning_rate);
+  override_field(c.max_log_stddev_step, o.max_log_stddev_step);
+  override_field(c.max_kl_step, o.max_kl_step);
+  override_field(c.min_update_ess, o.min_update_ess);
+  if (c.estimator == iwpgpe::Estimator::kImportanceWeighted && c.reuse_window < c.samples_per_update) {
+    err = "--Nprime " + std::to_string(c.reuse_window) + " is below N = " + std::to_string(c.samples_per_update) +
+          (o.reuse_window ? "" : " (the default N'; give --Nprime too)") + ": N' must be at least N";
+    return false;
+  }
+  if (c.step_rule != iwpgpe::StepRule::kNatural &&
+      (o.stddev_learning_rate || o.max_log_stddev_step || o.max_kl_step || o.min_update_ess)) {
+    err = std::string("--stddev-learning-rate, --max-log-stddev-step, --max-kl-step and --min-update-ess need "
+                      "the natural step; the step rule is ") + name(c.step_rule);
+    return false;
+  }
+  if (c.symmetric_sampling && c.samples_per_update % 2U != 0U) {
+    err = "--symmetric needs an even N (N = " + std::to_string(c.samples_per_update) + ")";
+    return false;
+  }
+  if (c.min_stddev > c.initial_stddev || c.initial_stddev > c.max_stddev) {
+    err = "need min-stddev <= initial-stddev <= max-stddev (" + std::to_string(c.min_stddev) + ", " +
+          std::to_string(c.initial_stddev) + ", " + std::to_string(c.max_stddev) + ")";
+    return false;
+  }
+  return true;
+}
 
 template <typename S, int P, std::size_t C, std::size_t G>
-Status setup(iwpgpe::PgpeLearner<S, P, C, G>& l, const host_sim::Options& o, std::string& err) {
-  iwpgpe::PgpeConfig<S> c;
-  c.samples_per_update = o.samples_per_update;
-  c.reuse_window = std::max(o.reuse_window, o.samples_per_update);
-  c.learning_rate = o.learning_rate;
-  c.initial_stddev = o.initial_stddev;
-  c.min_stddev = o.min_stddev;
-  c.max_stddev = o.max_stddev;
-  c.estimator = o.learner == "pgpe" ? iwpgpe::Estimator::kOnPolicy : iwpgpe::Estimator::kImportanceWeighted;
-  c.window = o.learner == "iwpgpe-adaptive" ? iwpgpe::ReuseWindow::kAdaptiveEss : iwpgpe::ReuseWindow::kFixed;
-  c.min_ess_fraction = o.min_ess_fraction;
-  c.truncation_factor = o.truncation_factor;
-  c.symmetric_sampling = o.symmetric;
-  c.learn_stddev = !o.fixed_stddev;
-  if (o.weighting == "plain") { c.weighting = iwpgpe::Weighting::kPlain; }
-  else if (o.weighting == "self-normalized") { c.weighting = iwpgpe::Weighting::kSelfNormalized; }
-  else if (o.weighting == "truncated") { c.weighting = iwpgpe::Weighting::kTruncated; }
-  else if (o.weighting == "balance") { c.weighting = iwpgpe::Weighting::kBalanceHeuristic; }
-  else { err = "unknown weighting " + o.weighting; return Status::kInvalidConfig; }
-  if (o.baseline == "optimal") { c.baseline = iwpgpe::Baseline::kOptimal; }
-  else if (o.baseline == "zero") { c.baseline = iwpgpe::Baseline::kZero; }
-  else if (o.baseline == "mean") { c.baseline = iwpgpe::Baseline::kMean; }
-  else { err = "unknown baseline " + o.baseline; return Status::kInvalidConfig; }
-  if (o.step_rule == "normalized") { c.step_rule = iwpgpe::StepRule::kNormalized; }
-  else if (o.step_rule == "fixed") { c.step_rule = iwpgpe::StepRule::kFixed; }
-  else { err = "unknown step rule " + o.step_rule; return Status::kInvalidConfig; }
-  const Status s = l.configure(c, iwpgpe::PgpeLearner<S, P, C, G>::Vector::Zero(), o.seed);
+Status setup(iwpgpe::PgpeLearner<S, P, C, G>& l, const host_sim::Options& o, std::uint32_t& n, std::string& err) {
+  using L = iwpgpe::PgpeLearner<S, P, C, G>;
+  typename L::Config c;
+  if (!build_config<L>(o, c, err)) { return Status::kInvalidConfig; }
+  n = c.samples_per_update;
+  if (o.print_config) {
+    std::cout << "learner " << o.learner << "\nseed " << o.seed << "\n";
+    print_config(c, std::cout);
+  }
+  const Status s = l.configure(c, L::Vector::Zero(), o.seed);
   if (s != Status::kOk) { err = std::string("learner configuration refused: ") + iwpgpe::status_name(s); }
   return s;
 }
 
 template <typename S, int F, int A, std::size_t B>
-Status setup(iwpgpe::ReinforceLearner<S, F, A, B>& l, const host_sim::Options& o, std::string& err) {
-  iwpgpe::ReinforceConfig<S> c;
-  c.samples_per_update = o.samples_per_update;
-  c.learning_rate = o.learning_rate;
-  c.initial_action_stddev = o.initial_stddev;
-  c.min_action_stddev = o.min_stddev;
-  c.max_action_stddev = o.max_stddev;
-  c.learn_stddev = !o.fixed_stddev;
-  if (o.baseline == "optimal") { c.baseline = iwpgpe::Baseline::kOptimal; }
-  else if (o.baseline == "zero") { c.baseline = iwpgpe::Baseline::kZero; }
-  else if (o.baseline == "mean") { c.baseline = iwpgpe::Baseline::kMean; }
-  else { err = "unknown baseline " + o.baseline; return Status::kInvalidConfig; }
-  c.step_rule = o.step_rule == "fixed" ? iwpgpe::StepRule::kFixed : iwpgpe::StepRule::kNormalized;
-  const Status s = l.configure(c, iwpgpe::ReinforceLearner<S, F, A, B>::Vector::Zero(), o.seed);
+Status setup(iwpgpe::ReinforceLearner<S, F, A, B>& l, const host_sim::Options& o, std::uint32_t& n, std::string& err) {
+  using L = iwpgpe::ReinforceLearner<S, F, A, B>;
+  typename L::Config c{};
+  override_field(c.samples_per_update, o.samples_per_update);
+  override_field(c.learning_rate, o.learning_rate);
+  override_field(c.initial_action_stddev, o.initial_stddev);
+  override_field(c.min_action_stddev, o.min_stddev);
+  override_field(c.max_action_stddev, o.max_stddev);
+  override_field(c.learn_stddev, o.learn_stddev);
+  override_field(c.baseline, o.baseline);
+  override_field(c.step_rule, o.step_rule);
+  if (c.min_action_stddev > c.initial_action_stddev || c.initial_action_stddev > c.max_action_stddev) {
+    err = "need min-stddev <= initial-stddev <= max-stddev (" + std::to_string(c.min_action_stddev) + ", " +
+          std::to_string(c.initial_action_stddev) + ", " + std::to_string(c.max_action_stddev) + ")";
+    return Status::kInvalidConfig;
+  }
+  n = c.samples_per_update;
+  if (o.print_config) {
+    std::cout << "learner " << o.learner << "\nseed " << o.seed << "\n";
+    print_config(c, std::cout);
+  }
+  const Status s = l.configure(c, L::Vector::Zero(), o.seed);
   if (s != Status::kOk) { err = std::string("learner configuration refused: ") + iwpgpe::status_name(s); }
   return s;
 }
@@ -147,6 +273,11 @@ struct PhaseTiming {
   std::uint64_t ticks = 0;
 };
 
+/// A trial (homing + rollout + record) that has not ended after this many
+/// ticks (20 s of simulated time; homing takes ≤ 3 s, the rollout 1 s) is
+/// abandoned.
+constexpr std::uint64_t kMaxTicksPerTrial = 20000;
+
 template <class Env, class Learner>
 class Runner {
  public:
@@ -154,8 +285,9 @@ class Runner {
   using Ctl = iwpgpe::control::TickController<Binding, Learner>;
 
   struct Trial {
-    double return_value = 0;
-    double metric = 0;
+    double return_value = std::numeric_limits<double>::quiet_NaN();
+    double metric = std::numeric_limits<double>::quiet_NaN();
+    bool completed = false;
   };
 
   explicit Runner(bool bench) : bench_(bench) {
@@ -171,6 +303,8 @@ class Runner {
   }
   Status config_status() const { return config_status_; }
   Ctl& controller() { return ctl_; }
+  /// Trace the rollout ticks of the next trial to `os` (nullptr: off).
+  void trace_next_trial(std::ostream* os) { trace_ = os; }
 
   void tick() {
     in_.sequence = sequence_++;
@@ -188,10 +322,19 @@ class Runner {
     } else {
       ctl_.tick(in_, out_);
     }
+    ++ticks_;
     const bool rollout = out_.phase == Phase::kRollout;
 
     env_.step(out_.torque_Nm, rollout);
-    if (rollout) { env_.metric_tick(); }
+    if (rollout) {
+      env_.metric_tick();
+      if (trace_ != nullptr) {
+        *trace_ << out_.rollout_tick << "," << static_cast<double>(out_.rollout_tick + 1U) * ctl_.config().period_s
+                << ",";
+        env_.trace_row(*trace_);
+        *trace_ << "\n";
+      }
+    }
     // A fault other than the start-up "disabled": count it, then re-arm
     // (enable off for one tick, then on) as an operator would.
     enable_ = !(out_.phase == Phase::kFault && enable_ && out_.fault_reason != Status::kDisabled);
@@ -199,11 +342,13 @@ class Runner {
   }
 
   /// Runs until the next rollout of any kind has been recorded (its kRecord
-  /// tick). Returns its return and the task metric.
-  Trial run_trial(std::uint64_t max_ticks = 100000) {
+  /// tick), at most kMaxTicksPerTrial ticks. Returns its return and the task
+  /// metric; completed = false if it did not end in time.
+  Trial run_trial() {
     const std::uint32_t done = ctl_.rollouts_completed();
     bool started = false;
-    for (std::uint64_t i = 0; i < max_ticks; ++i) {
+    Trial t;
+    for (std::uint64_t i = 0; i < kMaxTicksPerTrial; ++i) {
       tick();
       if (!started && out_.phase == Phase::kRollout) {
         started = true;
@@ -214,27 +359,36 @@ class Runner {
         metric_ = env_.metric_end();
       }
       if (out_.phase == Phase::kRecord && ctl_.rollouts_completed() > done) {
-        return Trial{ctl_.last_rollout().return_value, metric_};
+        t = Trial{ctl_.last_rollout().return_value, metric_, true};
+        break;
       }
     }
-    return Trial{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    trace_ = nullptr;
+    return t;
   }
 
-  /// Learning rollouts until one update ran. Returns their mean return.
-  double run_until_update(std::uint32_t& trials) {
+  /// Learning rollouts until one update ran, within a budget of 2N + 10
+  /// trials (kMaxTicksPerTrial ticks each). Returns false if the budget ran
+  /// out without an update (`mean_new` is then NaN).
+  bool run_until_update(std::uint32_t n_per_update, std::uint32_t& trials, double& mean_new) {
     const std::uint32_t updates = ctl_.updates();
+    const std::uint64_t attempts = 2ULL * n_per_update + 10ULL;
+    const std::uint64_t tick_budget = attempts * kMaxTicksPerTrial;
+    const std::uint64_t start_ticks = ticks_;
     double sum = 0;
     std::uint32_t n = 0;
-    for (std::uint64_t guard = 0; ctl_.updates() == updates && guard < 1000; ++guard) {
+    for (std::uint64_t a = 0; ctl_.updates() == updates && a < attempts && ticks_ - start_ticks < tick_budget; ++a) {
       const Trial t = run_trial();
-      if (ctl_.last_rollout().mode == RolloutMode::kLearn && ctl_.last_rollout().record_status == Status::kOk) {
+      if (t.completed && ctl_.last_rollout().mode == RolloutMode::kLearn &&
+          ctl_.last_rollout().record_status == Status::kOk) {
         sum += t.return_value;
         ++n;
         ++trials;
       }
       if (ctl_.phase() == Phase::kUpdate || ctl_.adapter().update_due()) { tick(); }
     }
-    return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+    mean_new = n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+    return ctl_.updates() != updates;
   }
 
   Trial evaluate_mean() {
@@ -244,11 +398,12 @@ class Runner {
     return t;
   }
   Trial evaluate(const typename Ctl::Parameters& theta) {
-    (void)ctl_.request_evaluation(theta);
+    if (ctl_.request_evaluation(theta) != Status::kOk) { return Trial{}; }
     return run_trial();
   }
 
   std::uint64_t faults() const { return faults_; }
+  std::uint64_t ticks() const { return ticks_; }
   const PhaseTiming* timing() const { return timing_; }
 
  private:
@@ -261,9 +416,91 @@ class Runner {
   bool bench_ = false;
   double metric_ = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t faults_ = 0;
+  std::uint64_t ticks_ = 0;
+  std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;
   PhaseTiming timing_[5] = {};
 };
+
+/// Splits one --evaluate line into exactly P finite numbers, |θ_i| ≤
+/// Limits::kMaxAbsTheta. Returns false with a message otherwise.
+template <int P>
+bool parse_theta_line(const std::string& line, Eigen::Matrix<double, P, 1>& theta, bool& blank, std::string& err) {
+  std::string tok;
+  int n = 0;
+  blank = true;
+  const auto flush = [&]() {
+    if (tok.empty()) { return true; }
+    blank = false;
+    double v = 0;
+    if (!host_sim::parse_real(tok.c_str(), v)) {
+      err = "'" + tok + "' is not a finite number";
+      return false;
+    }
+    if (n >= P) {
+      err = "more than " + std::to_string(P) + " numbers";
+      return false;
+    }
+    if (!(std::fabs(v) <= host_sim::Limits::kMaxAbsTheta)) {
+      err = "'" + tok + "' exceeds |theta| <= 1e6";
+      return false;
+    }
+    theta[n++] = v;
+    tok.clear();
+    return true;
+  };
+  for (const char ch : line) {
+    if (ch == ' ' || ch == '\t' || ch == '\r' || ch == ',') {
+      if (!flush()) { return false; }
+    } else {
+      tok.push_back(ch);
+    }
+  }
+  if (!flush()) { return false; }
+  if (blank) { return true; }
+  if (n != P) {
+    err = "expected " + std::to_string(P) + " numbers, got " + std::to_string(n);
+    return false;
+  }
+  return true;
+}
+
+/// The hand-made exact-reach policy for the reaching task:
+/// ψ̇^des = −k(ψ − ψ*) with ψ* from damped least-squares inverse kinematics
+/// of the hand onto p_T within the controller's position limits.
+int print_reach_policy(double gain) {
+  using Task = iwpgpe::tasks::ReachingTask<double>;
+  using JV = Eigen::Matrix<double, 5, 1>;
+  iwpgpe::sim::ArmPlant<double> plant;
+  const auto& p = plant.params();
+  const JV lo = p.position_min_rad.array() + 0.02;
+  const JV hi = p.position_max_rad.array() - 0.02;
+  JV q = Task::start_posture_rad();
+  for (int it = 0; it < 500; ++it) {
+    (void)plant.reset(q, JV::Zero());
+    const Eigen::Vector3d e = Task::target_m() - plant.hand_position_m();
+    iwpgpe::sim::ArmPlant<double>::HandJacobian j;
+    plant.hand_jacobian(j);
+    const Eigen::Matrix<double, 3, 5> jp = j.topRows<3>();
+    const Eigen::Matrix3d m = jp * jp.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+    q += jp.transpose() * m.ldlt().solve(e);
+    q = q.cwiseMax(lo).cwiseMin(hi);
+  }
+  (void)plant.reset(q, JV::Zero());
+  const double dist = (plant.hand_position_m() - Task::target_m()).norm();
+  constexpr int F = Task::kFeatures;
+  Eigen::Matrix<double, Task::kParams, 1> theta = Eigen::Matrix<double, Task::kParams, 1>::Zero();
+  for (int a = 0; a < 5; ++a) {
+    theta[a * F + a] = -gain;             // Θ(ψ_a, a)
+    theta[a * F + (F - 1)] = gain * q[a];  // Θ(1, a)
+  }
+  std::fprintf(stderr, "reach policy: k = %g /s, psi* = [%.6f %.6f %.6f %.6f %.6f] rad, IK hand distance %.3g m\n",
+               gain, q[0], q[1], q[2], q[3], q[4], dist);
+  std::cout.precision(17);
+  for (int i = 0; i < Task::kParams; ++i) { std::cout << (i ? " " : "") << theta[i]; }
+  std::cout << "\n";
+  return 0;
+}
 
 template <class Env, class Learner>
 int run(const host_sim::Options& o) {
@@ -274,29 +511,36 @@ int run(const host_sim::Options& o) {
     return 2;
   }
   std::string err;
-  if (setup(runner->controller().learner(), o, err) != Status::kOk) {
-    std::cerr << err << "\n";
+  std::uint32_t n_per_update = 0;
+  if (setup(runner->controller().learner(), o, n_per_update, err) != Status::kOk) {
+    std::cerr << "iwpgpe-host-sim: " << err << "\n";
     return 2;
   }
+  if (o.print_config) { return 0; }
   constexpr int P = R::Ctl::kParams;
 
   if (o.evaluate) {
     std::string line;
     std::cout.precision(10);
+    std::uint64_t line_no = 0;
     while (std::getline(std::cin, line)) {
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::istringstream is(line);
+      ++line_no;
       typename R::Ctl::Parameters theta;
-      int n = 0;
-      double v = 0;
-      while (n < P && is >> v) { theta[n++] = v; }
-      if (n == 0 && line.find_first_not_of(" \t\r") == std::string::npos) { continue; }
-      if (n != P || (is >> v) || !theta.allFinite()) {
-        std::cerr << "expected " << P << " finite numbers per line\n";
+      bool blank = true;
+      if (!parse_theta_line<P>(line, theta, blank, err)) {
+        std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": " << err << " (expected " << P
+                  << " finite numbers per line)\n";
         return 2;
       }
+      if (blank) { continue; }
       const auto t = runner->evaluate(theta);
-      std::cout << t.return_value << " " << t.metric << "\n";
+      if (!t.completed || !std::isfinite(t.return_value) || !std::isfinite(t.metric)) {
+        std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": the trial "
+                  << (t.completed ? "gave a non-finite return or metric" : "did not complete (rollout faulted)")
+                  << "; rejected\n";
+        return 2;
+      }
+      std::cout << t.return_value << " " << t.metric << std::endl;  // flushed: one process serves a stream
     }
     return 0;
   }
@@ -308,15 +552,24 @@ int run(const host_sim::Options& o) {
   } else if (!o.csv.empty()) {
     file.open(o.csv);
     if (!file) {
-      std::cerr << "cannot write " << o.csv << "\n";
+      std::cerr << "iwpgpe-host-sim: cannot write " << o.csv << "\n";
       return 2;
     }
     csv = &file;
   }
+  std::ofstream trace;
+  if (!o.trace.empty()) {
+    trace.open(o.trace);
+    if (!trace) {
+      std::cerr << "iwpgpe-host-sim: cannot write " << o.trace << "\n";
+      return 2;
+    }
+    trace.precision(9);
+  }
   if (csv != nullptr) {
     csv->precision(8);
     *csv << "update,trials,mean_return_new,mean_policy_return,eta_norm,mean_tau,ess,window,update_status,"
-         << Env::kMetricName << ",elapsed_s\n";
+         << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,elapsed_s\n";
   }
   const auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -328,19 +581,47 @@ int run(const host_sim::Options& o) {
       *csv << k << "," << trials << "," << mean_new << "," << eval.return_value << "," << ctl.adapter().mean().norm()
            << "," << ctl.adapter().mean_exploration() << "," << (k > 0 ? u.effective_sample_size : 0.0) << ","
            << (k > 0 ? u.window : 0U) << "," << (k > 0 ? iwpgpe::status_name(u.status) : "none") << ","
-           << eval.metric << "," << elapsed() << "\n";
+           << eval.metric << "," << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0)
+           << "," << (k > 0 ? u.step_shrink : 0.0) << "," << elapsed() << "\n";
     }
     if (!o.quiet) {
       std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
                    o.updates, trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
     }
   };
-  row(0, std::numeric_limits<double>::quiet_NaN(), runner->evaluate_mean());
+  const auto evaluate_mean = [&](std::uint32_t k, typename R::Trial& t) {
+    if (k == o.updates && trace.is_open()) {
+      trace << "tick,t_s," << Env::trace_header() << "\n";
+      runner->trace_next_trial(&trace);
+    }
+    t = runner->evaluate_mean();
+    if (!t.completed) {
+      std::fprintf(stderr, "iwpgpe-host-sim: the mean-policy trial after update %u did not complete in %llu ticks\n",
+                   k, static_cast<unsigned long long>(kMaxTicksPerTrial));
+      return false;
+    }
+    return true;
+  };
+  typename R::Trial eval;
+  if (!evaluate_mean(0, eval)) { return 2; }
+  row(0, std::numeric_limits<double>::quiet_NaN(), eval);
   for (std::uint32_t k = 1; k <= o.updates; ++k) {
-    const double mean_new = runner->run_until_update(trials);
-    row(k, mean_new, runner->evaluate_mean());
+    double mean_new = 0;
+    const std::uint64_t t0 = runner->ticks();
+    if (!runner->run_until_update(n_per_update, trials, mean_new)) {
+      if (csv != nullptr) { csv->flush(); }
+      std::fprintf(stderr,
+                   "iwpgpe-host-sim: no update %u after %llu ticks (%u learning trials so far, %llu faults): the "
+                   "configuration keeps the rollouts from completing; giving up\n",
+                   k, static_cast<unsigned long long>(runner->ticks() - t0), trials,
+                   static_cast<unsigned long long>(runner->faults()));
+      return 2;
+    }
+    if (!evaluate_mean(k, eval)) { return 2; }
+    row(k, mean_new, eval);
   }
   if (csv != nullptr) { csv->flush(); }
+  if (trace.is_open()) { trace.flush(); }
   if (runner->faults() > 0 && !o.quiet) { std::fprintf(stderr, "faults (re-armed): %llu\n", static_cast<unsigned long long>(runner->faults())); }
   if (o.bench) {
     std::fprintf(stderr, "tick cost by phase (host, this build): phase ticks mean_ns max_ns\n");
@@ -367,13 +648,14 @@ int main(int argc, char** argv) {
   host_sim::Options o;
   std::string err;
   if (!host_sim::parse_options(argc, argv, o, err)) {
-    std::cerr << err << "\n" << host_sim::usage();
+    std::cerr << "iwpgpe-host-sim: " << err << "\n(--help lists the options)\n";
     return 2;
   }
   if (o.help) {
     std::cout << host_sim::usage();
     return 0;
   }
+  if (o.reach_policy_gain) { return print_reach_policy(*o.reach_policy_gain); }
   if (o.task == "reaching") { return dispatch_learner<ReachingEnv, 11>(o); }
   return dispatch_learner<CartPoleEnv, 15>(o);
 }

@@ -1,39 +1,81 @@
 // Command-line options of iwpgpe-host-sim.
+//
+// Learner fields are std::optional: unset means "the library's default"
+// (iwpgpe::PgpeLearner<...>::default_config(), PgpeConfig<S>::paper() under
+// --preset paper, or ReinforceConfig<S>{}), so no default value of a learner
+// is repeated here. parse_options() checks syntax and ranges; what depends on
+// the library's defaults (N' ≥ N once both are known) is checked where the
+// configuration is built (main.cpp), with the same exit code 2.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+
+#include "iwpgpe/learner_options.hpp"
 
 namespace host_sim {
 
+/// Bounds host-sim puts on its own arguments (the library checks the rest).
+struct Limits {
+  static constexpr std::uint32_t kMaxUpdates = 1000000;  ///< --updates
+  static constexpr std::uint32_t kRolloutCapacity = 64;  ///< ring / REINFORCE batch capacity: max N, N'
+  static constexpr double kMaxStddev = 1e3;              ///< τ, σ and their bounds, units of θ / u
+  static constexpr double kMaxRate = 1e3;                ///< ε, ε_τ
+  static constexpr double kMaxKl = 1e3;                  ///< max_kl_step, nats
+  static constexpr double kMaxReachGain = 1e3;           ///< --reach-policy k, 1/s
+  static constexpr double kMaxAbsTheta = 1e6;            ///< --evaluate inputs
+};
+
 struct Options {
-  std::string task = "reaching";      // reaching | cart-pole
-  std::string learner = "iwpgpe";     // iwpgpe | pgpe | reinforce | iwpgpe-adaptive
+  std::string task = "reaching";   // reaching | cart-pole
+  std::string learner = "iwpgpe";  // iwpgpe | pgpe | iwpgpe-paper | iwpgpe-adaptive | reinforce
+  bool paper_preset = false;       // --preset paper
   std::uint64_t seed = 1;
   std::uint32_t updates = 100;
-  std::uint32_t samples_per_update = 5;  // N
-  std::uint32_t reuse_window = 10;       // N'
-  double learning_rate = 0.6;            // ε of the normalised step (the paper's 0.1 belongs to its fixed step): from the sweep in README.md
-  double initial_stddev = 0.5;           // τ (PGPE) or σ (REINFORCE); the paper gives none: 0.5 from the sweep in README.md
-  double min_stddev = 1e-3;
-  double max_stddev = 10.0;
-  std::string weighting = "plain";       // plain | self-normalized | truncated | balance
-  std::string baseline = "optimal";      // optimal | zero | mean
-  std::string step_rule = "normalized";  // normalized | fixed
-  double min_ess_fraction = 0.5;
-  double truncation_factor = 0.0;
-  bool symmetric = false;
-  bool fixed_stddev = false;
-  std::string csv = "-";                 // file, "-" = stdout, "" = none
+
+  // ---- learner fields: unset = the library default -----------------------
+  std::optional<std::uint32_t> samples_per_update;  // --N
+  std::optional<std::uint32_t> reuse_window;        // --Nprime
+  std::optional<double> learning_rate;
+  std::optional<double> initial_stddev;
+  std::optional<double> min_stddev;
+  std::optional<double> max_stddev;
+  std::optional<iwpgpe::Weighting> weighting;
+  std::optional<iwpgpe::Baseline> baseline;
+  std::optional<iwpgpe::StepRule> step_rule;
+  std::optional<iwpgpe::ReuseWindow> window;
+  std::optional<double> min_ess_fraction;
+  std::optional<double> truncation_factor;
+  std::optional<bool> symmetric;     // --symmetric / --no-symmetric
+  std::optional<bool> learn_stddev;  // --fixed-stddev / --learn-stddev
+  std::optional<double> stddev_learning_rate;
+  std::optional<double> max_log_stddev_step;
+  std::optional<double> max_kl_step;
+  std::optional<double> min_update_ess;
+
+  // ---- program --------------------------------------------------------------
+  std::string csv = "-";    // file, "-" = stdout, "" = none
+  std::string trace;        // file for the final mean-policy trial, "" = none
   bool quiet = false;
   bool evaluate = false;
   bool bench = false;
+  bool print_config = false;
+  std::optional<double> reach_policy_gain;  // --reach-policy k: print the exact-reach θ
   bool help = false;
 };
 
-/// Parses argv. Returns false (and writes to `error`) on a bad option.
+/// Parses argv. Returns false (and writes a one-line message to `error`) on
+/// a bad option, value or combination.
 bool parse_options(int argc, char** argv, Options& o, std::string& error);
 /// The --help text.
 const char* usage();
+
+/// Strict number parsing, shared with --evaluate. The whole text must be the
+/// number (no leading/trailing junk); integers are decimal digits only (no
+/// sign, no exponent, no going through double) and must fit `max`; reals
+/// must be finite.
+bool parse_uint(const char* text, std::uint64_t max, std::uint64_t& out);
+bool parse_real(const char* text, double& out);
 
 }  // namespace host_sim

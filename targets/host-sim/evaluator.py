@@ -1,0 +1,36 @@
+"""One long-lived `iwpgpe-host-sim --evaluate` process: write one θ per
+line, read back "return metric". Shared by reference_search.py and
+cmaes_baseline.py (Debian's /usr/bin/python3, standard library only)."""
+import subprocess
+
+
+class Evaluator:
+    def __init__(self, binary, task):
+        self.task = task
+        self.trials = 0
+        self.proc = subprocess.Popen(
+            [binary, "--task", task, "--evaluate"],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+
+    def __call__(self, theta):
+        """Returns (return, metric) of one deterministic trial of θ."""
+        self.proc.stdin.write(" ".join(repr(float(v)) for v in theta) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            rc = self.proc.wait()
+            raise RuntimeError(f"iwpgpe-host-sim --evaluate exited ({rc}) on trial {self.trials + 1}")
+        self.trials += 1
+        r, m = line.split()
+        return float(r), float(m)
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            self.proc.wait()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
