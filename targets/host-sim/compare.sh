@@ -1,139 +1,105 @@
 #!/usr/bin/env bash
-# The learner comparison of issue 4: every method × SEEDS seeds on both
-# tasks through iwpgpe-host-sim, then per-update median and quartiles of the
-# mean-policy return, trials to a threshold, the paper's goals, and gnuplot
-# PNGs. Writes targets/host-sim/results/{table.md,*.png} (committed) and the
-# raw CSVs under build/compare/ (not committed).
+# The comparison of issue 7: host-sim's learners (the library default
+# `iwpgpe`, on-policy `pgpe` with the same step, the paper's `iwpgpe-paper`,
+# `reinforce`) and CMA-ES (python3-cmaes, popsize 5, 10 and its default, σ0 =
+# τ0, x0 = η0 = 0, through --evaluate) at the same trial budget and seeds on
+# both tasks; thresholds as 90 % / 95 % of the fixed reference returns
+# (results/reference_returns.csv, made by reference_search.py); trials to
+# threshold as first touch and sustained; a collapse check over
+# COLLAPSE_SEEDS seeds; gnuplot learning curves with quartile bands.
+# Writes targets/host-sim/results/{table.md,*-learning-curves.png} (committed)
+# and the raw CSVs under build/compare/ (not committed).
 #
-#   bash targets/host-sim/compare.sh            # 10 seeds (default)
-#   SEEDS=3 bash targets/host-sim/compare.sh    # a quick look
-#   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh   # re-tabulate build/compare
+#   bash targets/host-sim/compare.sh                     # 10 seeds, collapse check over 20
+#   SEEDS=3 COLLAPSE_SEEDS=3 bash targets/host-sim/compare.sh   # smoke test
+#   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh    # re-tabulate build/compare
+# Environment: SEEDS (10), COLLAPSE_SEEDS (20), JOBS (2), REACH_TRIALS (600),
+# CART_TRIALS (100), BIN (the release build's iwpgpe-host-sim), RAW (build/compare),
+# REFERENCE (results/reference_returns.csv).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SEEDS=${SEEDS:-10}
-JOBS=${JOBS:-$(nproc)}
-REACH_UPDATES=${REACH_UPDATES:-120}   # 600 trials: the paper's 120 updates × 5
-CART_UPDATES=${CART_UPDATES:-20}      # 100 trials: the paper's ~20 updates
-raw=build/compare
+COLLAPSE_SEEDS=${COLLAPSE_SEEDS:-20}
+JOBS=${JOBS:-2}
+REACH_TRIALS=${REACH_TRIALS:-600}   # the paper's 120 updates × 5
+CART_TRIALS=${CART_TRIALS:-100}     # the paper's ~20 updates × 5
+raw=${RAW:-build/compare}
 out=targets/host-sim/results
-bin=build/release/targets/host-sim/iwpgpe-host-sim
+py=/usr/bin/python3   # Debian's python3 (cmaes, numpy, scipy); not the first python3 on PATH
+here=targets/host-sim
 
-bash scripts/setup.sh
-cmake --preset release >/dev/null
-cmake --build --preset release --target iwpgpe-host-sim >/dev/null
+if [ -z "${BIN:-}" ]; then
+  bash scripts/setup.sh
+  cmake --preset release >/dev/null
+  cmake --build --preset release --target iwpgpe-host-sim >/dev/null
+  BIN=build/release/targets/host-sim/iwpgpe-host-sim
+fi
+ref=${REFERENCE:-$out/reference_returns.csv}
+[ -f "$ref" ] || { echo "compare: $ref missing: run $py $here/reference_search.py" >&2; exit 2; }
 mkdir -p "$raw" "$out"
+nseeds=$(( SEEDS > COLLAPSE_SEEDS ? SEEDS : COLLAPSE_SEEDS ))
 
-# name | options (beyond --task/--seed/--updates); ε = 0.6 and τ0 = 0.5
-# (host-sim defaults) for every method
-methods=(
-  "iwpgpe-paper|--learner iwpgpe --N 5 --Nprime 10"
-  "iwpgpe-bh40|--learner iwpgpe --N 5 --Nprime 40 --weighting balance"
-  "iwpgpe-adaptive|--learner iwpgpe-adaptive --N 5 --Nprime 40 --weighting balance"
-  "pgpe|--learner pgpe --N 5"
-  "pgpe-N10|--learner pgpe --N 10"
-  "reinforce|--learner reinforce --N 5"
+# name | host-sim options beyond --task/--seed/--updates
+learners=(
+  "iwpgpe|--learner iwpgpe"
+  "pgpe|--learner pgpe"
+  "iwpgpe-paper|--learner iwpgpe-paper"
+  "reinforce|--learner reinforce"
 )
+cmaes=("cmaes-p5|5" "cmaes-p10|10" "cmaes-pdefault|0")
 
 jobs_file=$(mktemp)
+trap 'rm -f "$jobs_file"' EXIT
 for task in reaching cart-pole; do
-  updates=$REACH_UPDATES; [ "$task" = cart-pole ] && updates=$CART_UPDATES
-  for m in "${methods[@]}"; do
+  budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
+  for c in "${cmaes[@]}"; do   # longest jobs first
+    echo "$py $here/cmaes_baseline.py --bin $BIN --task $task --popsize ${c#*|} --seeds 1-$nseeds --trials $budget --outdir $raw --name ${c%%|*}" >> "$jobs_file"
+  done
+  for m in "${learners[@]}"; do
     name=${m%%|*}; opts=${m#*|}
-    # same trial budget for every method: N = 10 gets half the updates
-    u=$updates; case "$opts" in *"--N 10"*) u=$((updates / 2)) ;; esac
-    for seed in $(seq 1 "$SEEDS"); do
-      echo "$bin --task $task --seed $seed --updates $u $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
+    # same trial budget for every learner: updates = budget / N of its configuration
+    n=$($BIN $opts --print-config | awk '$1 == "samples_per_update" { print $2 }')
+    for seed in $(seq 1 "$nseeds"); do
+      echo "$BIN --task $task --seed $seed --updates $((budget / n)) $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
     done
   done
 done
 start=$SECONDS
 [ -n "${AGGREGATE_ONLY:-}" ] || xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
-rm -f "$jobs_file"
-echo "compare: $(( SECONDS - start )) s of learning runs on $JOBS jobs" >&2
+runs_s=$(( SECONDS - start ))
+echo "compare: $runs_s s of runs on $JOBS jobs" >&2
 
-# --- aggregation (POSIX awk) ----------------------------------------------
-# per-update median / quartiles of column `col` across seeds, keyed by trials
-aggregate() {  # files... > dat: trials q1 median q3
-  awk -F, -v col="$AGG_COL" '
-    function sortn(a, n,   i, j, t) { for (i = 2; i <= n; i++) { t = a[i]; for (j = i - 1; j >= 1 && a[j] > t; j--) a[j+1] = a[j]; a[j+1] = t } }
-    function q(a, n, p,   h, lo) { h = (n - 1) * p + 1; lo = int(h); return (lo >= n) ? a[n] : a[lo] + (h - lo) * (a[lo+1] - a[lo]) }
-    FNR == 1 { next }
-    { n[$1]++; v[$1, n[$1]] = $col; trials[$1] = $2; if ($1 > maxu) maxu = $1 }
-    END { for (u = 0; u <= maxu; u++) { if (!(u in n)) continue; k = n[u]; for (i = 1; i <= k; i++) b[i] = v[u, i]; sortn(b, k)
-          printf "%d %.6g %.6g %.6g\n", trials[u], q(b, k, 0.25), q(b, k, 0.5), q(b, k, 0.75) } }' "$@"
-}
-# first trial count at which column `col` satisfies `cmp thr`, per seed; median over seeds (censored runs count as "not reached")
-first_hit() {  # files...: prints "median reached/total"
-  for f in "$@"; do
-    awk -F, -v col="$HIT_COL" -v thr="$HIT_THR" -v dir="$HIT_DIR" 'FNR > 1 && !h { if ((dir == "ge" && $col >= thr) || (dir == "lt" && $col < thr)) h = $2 } END { print (h == "" ? "inf" : h) }' "$f"
-  done | awk '{ if ($1 == "inf") { miss++; v[++n] = 1e18 } else v[++n] = $1 }
-    END { for (i = 2; i <= n; i++) { t = v[i]; for (j = i - 1; j >= 1 && v[j] > t; j--) v[j+1] = v[j]; v[j+1] = t }
-          hi = (n % 2) ? v[(n + 1) / 2] : v[n/2 + 1]; m = (n % 2) ? hi : (v[n/2] + hi) / 2
-          printf "%s %d/%d\n", (hi >= 1e18 ? "not_reached" : sprintf("%g", m)), n - miss, n }'
-}
-
+methods=""
+for m in "${learners[@]}" "${cmaes[@]}"; do methods+="${m%%|*},"; done
+methods=${methods%,}
 table=$out/table.md
-{
-  echo "# Learner comparison on the host simulation"
-  echo
-  echo "Made by \`bash targets/host-sim/compare.sh\` (SEEDS=$SEEDS; reaching $REACH_UPDATES updates × 5 trials, cart-pole $CART_UPDATES × 5; the N = 10 method gets half the updates, so every method has the same trial budget). Trials count learning rollouts only (the mean-policy evaluation after each update is not a learning sample). Machine: $(nproc) cores, $(date -u +%F)."
-  echo
-} > "$table"
+header="# Learner comparison on the host simulation
+
+Made by \`SEEDS=$SEEDS COLLAPSE_SEEDS=$COLLAPSE_SEEDS bash targets/host-sim/compare.sh\` ($runs_s s of runs on $JOBS jobs, $(nproc) cores, $(date -u +%F)). Methods: \`iwpgpe\` = the library default \`PgpeConfig{}\` (\`default_config()\`), \`pgpe\` = the same with the on-policy estimator, \`iwpgpe-paper\` = \`PgpeConfig::paper()\`, \`reinforce\` = \`ReinforceConfig{}\`; \`cmaes-p5/p10/pdefault\` = python3-cmaes with population 5, 10 and its default (16), σ0 = τ0, x0 = 0, through \`iwpgpe-host-sim --evaluate\` (\`cmaes_baseline.py\`). Every method gets the same learning-trial budget and seeds; the mean-policy (CMA-ES: distribution-mean) evaluation after each update is not counted as a learning trial. Reaching metric: final hand-to-target distance of the mean-policy trial; cart-pole metric: the longest time the pole stays within 0.3 rad of upright in it (a spin through upright scores ~0.6/ω s)."
+$py $here/aggregate.py "$raw" "$table" --methods "$methods" --seeds "$SEEDS" --collapse-seeds "$COLLAPSE_SEEDS" --reference "$ref" --header "$header"
 
 for task in reaching cart-pole; do
-  metric_col=10   # final_hand_distance_m (reaching) / min_abs_pole_angle_rad (cart-pole)
-  if [ "$task" = reaching ]; then goal="mean policy's hand within 2 cm of the target at the end of the trial"; goal_thr=0.02; metric="final hand distance (m)"
-  else goal="mean policy swings the pole up, |θ| < 0.3 rad at some point of the trial"; goal_thr=0.3; metric="min abs(θ) in the trial (rad)"; fi
-  # threshold: 90 % of the best median mean-policy return of any method at any update
-  best=0
-  for m in "${methods[@]}"; do
-    name=${m%%|*}
-    AGG_COL=4 aggregate "$raw/$task-$name.s"*.csv > "$raw/$task-$name.dat"
-    AGG_COL=$metric_col aggregate "$raw/$task-$name.s"*.csv > "$raw/$task-$name-metric.dat"
-    b=$(awk 'BEGIN { m = -1e300 } { if ($3 > m) m = $3 } END { print m }' "$raw/$task-$name.dat")
-    best=$(awk -v a="$best" -v b="$b" 'BEGIN { print (b > a ? b : a) }')
-  done
-  thr=$(awk -v b="$best" 'BEGIN { printf "%.4g", 0.9 * b }')
-  half=$(awk -v b="$best" 'BEGIN { printf "%.4g", 0.5 * b }')
-  {
-    echo "## $task"
-    echo
-    echo "Threshold: 90 % of the best median mean-policy return of any method = **$thr** (and 50 % = $half). Goal: $goal."
-    echo
-    echo "| method | median trials to 90 % (seeds reaching it) | median trials to 50 % (seeds reaching it) | median trials to goal (seeds reaching it) | final mean-policy return, median [q1, q3] | $metric after the last update, median |"
-    echo "| --- | --- | --- | --- | --- | --- |"
-  } >> "$table"
-  for m in "${methods[@]}"; do
-    name=${m%%|*}
-    to_thr=$(HIT_COL=4 HIT_THR=$thr HIT_DIR=ge first_hit "$raw/$task-$name.s"*.csv)
-    to_half=$(HIT_COL=4 HIT_THR=$half HIT_DIR=ge first_hit "$raw/$task-$name.s"*.csv)
-    to_goal=$(HIT_COL=$metric_col HIT_THR=$goal_thr HIT_DIR=lt first_hit "$raw/$task-$name.s"*.csv)
-    final=$(tail -1 "$raw/$task-$name.dat" | awk '{ printf "%.4g [%.4g, %.4g]", $3, $2, $4 }')
-    final_metric=$(tail -1 "$raw/$task-$name-metric.dat" | awk '{ printf "%.3g", $3 }')
-    echo "| $name | ${to_thr% *} (${to_thr##* }) | ${to_half% *} (${to_half##* }) | ${to_goal% *} (${to_goal##* }) | $final | $final_metric |" | sed 's/not_reached/not reached/g' >> "$table"
-  done
-  echo >> "$table"
-
+  R=$(awk -F, -v t="$task" '$1 == t { print $2 }' "$ref")
   plot="plot "
-  colors=(1 2 3 4 6 7)
+  colors=(1 2 3 4 6 7 8)
   i=0
-  for m in "${methods[@]}"; do
+  for m in "${learners[@]}" "${cmaes[@]}"; do
     name=${m%%|*}; c=${colors[$i]}
-    plot+="'$raw/$task-$name.dat' using 1:2:4 with filledcurves lc $c fs transparent solid 0.15 notitle, '' using 1:3 with lines lw 2 lc $c title '$name', "
+    dt=1; case $name in cmaes*) dt=2 ;; esac
+    plot+="'$raw/$task-$name.dat' using 1:2:4 with filledcurves lc $c fs transparent solid 0.12 notitle, '' using 1:3 with lines lw 2 dt $dt lc $c title '$name', "
     i=$((i + 1))
   done
+  plot+="$R * 0.9 with lines lc rgb 'gray40' dt 3 title '90 % of R*', $R * 0.95 with lines lc rgb 'black' dt 3 title '95 % of R*'"
   gnuplot <<GP
-set terminal pngcairo size 900,560 font ",11"
+set terminal pngcairo size 1000,620 font ",11"
 set output "$out/$task-learning-curves.png"
-set title "$task: mean-policy return, median and quartiles over $SEEDS seeds"
+set title "$task: mean-policy return, median and quartiles over $SEEDS seeds (R* = $R)"
 set xlabel "trials (learning rollouts)"
 set ylabel "return of the mean policy"
-set key left top
+set key right bottom
 set grid
-${plot%, }
+$plot
 GP
-  echo "![${task} learning curves](${task}-learning-curves.png)" >> "$table"
-  echo >> "$table"
 done
-echo "compare: wrote $table and $out/*.png" >&2
+echo "compare: wrote $table and $out/*-learning-curves.png" >&2
 cat "$table"
