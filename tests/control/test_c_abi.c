@@ -74,7 +74,12 @@ int main(void) {
   EXPECT(sizeof storage >= IWPGPE_CONTEXT_SIZE);
   EXPECT(iwpgpe_default_config(7, &cfg) == IWPGPE_INVALID_CONFIG);
   EXPECT(iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg) == IWPGPE_OK);
-  EXPECT(cfg.samples_per_update == 5u && cfg.reuse_window == 10u && cfg.rollout_ticks == 1000u);
+  EXPECT(cfg.abi_version == IWPGPE_ABI_VERSION && iwpgpe_abi_version() == IWPGPE_ABI_VERSION);
+  EXPECT(cfg.rollout_ticks == 1000u && cfg.reuse_window <= IWPGPE_RING_CAPACITY);
+  EXPECT(iwpgpe_paper_config(IWPGPE_TASK_REACHING, &cfg) == IWPGPE_OK);
+  EXPECT(cfg.samples_per_update == 5u && cfg.reuse_window == 10u && cfg.weighting == IWPGPE_WEIGHTING_PLAIN &&
+         cfg.step_rule == IWPGPE_STEP_FIXED);
+  EXPECT(iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg) == IWPGPE_OK);
   EXPECT(fabs(cfg.discount - 0.999f) < 1e-7); /* single precision */
   EXPECT(iwpgpe_init(&storage, 16u, &cfg, &ctx) == IWPGPE_INVALID_CONFIG);
   EXPECT(iwpgpe_init(storage.bytes + 1, sizeof storage - 1u, &cfg, &ctx) == IWPGPE_INVALID_CONFIG);
@@ -145,9 +150,41 @@ int main(void) {
   EXPECT(out.phase == IWPGPE_PHASE_FAULT && out.fault_reason == IWPGPE_STALE_INPUT);
   EXPECT(iwpgpe_status_count(ctx, IWPGPE_STALE_INPUT) == 1u);
 
+  /* No sample this period: a counted fault with zero torque. */
+  for (j = 0; j < IWPGPE_JOINTS; ++j) out.torque_Nm[j] = 123.0f;
+  iwpgpe_tick(ctx, NULL, &out);
+  EXPECT(out.phase == IWPGPE_PHASE_FAULT && out.status == IWPGPE_NON_FINITE_INPUT);
+  for (j = 0; j < IWPGPE_JOINTS; ++j) EXPECT(out.torque_Nm[j] == 0.0f);
+  EXPECT(iwpgpe_status_count(ctx, IWPGPE_NON_FINITE_INPUT) >= 2u);
+
+  /* A zeroed context is refused by every entry point, without a crash. */
+  {
+    static iwpgpe_storage zeroed;
+    iwpgpe_context* bogus = (iwpgpe_context*)(void*)&zeroed;
+    iwpgpe_tick(bogus, &in, &out);
+    EXPECT(out.phase == IWPGPE_PHASE_FAULT && out.status == IWPGPE_INVALID_CONFIG);
+    for (j = 0; j < IWPGPE_JOINTS; ++j) EXPECT(out.torque_Nm[j] == 0.0f);
+    EXPECT(iwpgpe_mean(bogus, theta, IWPGPE_MAX_PARAMS) == 0u);
+    EXPECT(iwpgpe_request_learning(bogus) == IWPGPE_INVALID_CONFIG);
+    EXPECT(iwpgpe_request_learning(NULL) == IWPGPE_INVALID_CONFIG);
+  }
+
   EXPECT(strcmp(iwpgpe_status_name(IWPGPE_WATCHDOG), "watchdog") == 0);
   EXPECT(strcmp(iwpgpe_status_name(99), "unknown") == 0);
   EXPECT(strcmp(iwpgpe_phase_name(IWPGPE_PHASE_ROLLOUT), "rollout") == 0);
+
+  /* A failed init leaves the live context exactly as it was. */
+  {
+    static iwpgpe_storage before;
+    iwpgpe_config bad;
+    iwpgpe_context* other = NULL;
+    EXPECT(iwpgpe_default_config(IWPGPE_TASK_REACHING, &bad) == IWPGPE_OK);
+    bad.discount = 2.0f;
+    memcpy(&before, &storage, sizeof storage);
+    EXPECT(iwpgpe_init(&storage, sizeof storage, &bad, &other) == IWPGPE_INVALID_CONFIG);
+    EXPECT(other == NULL);
+    EXPECT(memcmp(&before, &storage, sizeof storage) == 0);
+  }
 
   /* Cart-pole context in the same storage. */
   EXPECT(iwpgpe_default_config(IWPGPE_TASK_CART_POLE, &cfg) == IWPGPE_OK);

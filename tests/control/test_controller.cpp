@@ -200,7 +200,8 @@ TEST_CASE("stale input and the watchdog") {
     c.watchdog_timeout_s = 0.0045;
     REQUIRE(h->ctl.configure(c) == Status::kOk);
     h->step();
-    REQUIRE(h->out.phase == Phase::kHoming);
+    REQUIRE(h->out.phase == Phase::kFault);  // configure() disarms; enable held on does not re-arm
+    rearm();
     h->plant.sequence += 3U;
     h->plant.time_s += 0.003;
     h->step();
@@ -209,8 +210,8 @@ TEST_CASE("stale input and the watchdog") {
   SECTION("sequence wraps around") {
     h->plant.sequence = 0xFFFFFFFFU;
     h->ctl.configure(h->ctl.config());
-    h->step();
-    h->step();  // 0xFFFFFFFF → 0
+    h->step(false);
+    h->step();  // 0xFFFFFFFF → 0, and the rising edge
     CHECK(h->out.phase == Phase::kHoming);
   }
 }

@@ -55,12 +55,73 @@ TEST_CASE("events irrelevant to a phase do not move it") {
   e.rearm = true;
   e.update_due = true;
   e.update_done = true;
-  CHECK(next_phase(Phase::kHoming, e) == Phase::kHoming);
   CHECK(next_phase(Phase::kRollout, e) == Phase::kRollout);
+  e.update_due = false;
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kHoming);
   e = ev();
   e.homed = true;
   CHECK(next_phase(Phase::kRollout, e) == Phase::kRollout);
   CHECK(next_phase(static_cast<Phase>(200), e) == Phase::kFault);
+}
+
+TEST_CASE("issue 8 item 2: a due update runs from homing, before any rollout") {
+  // A fault on the tick after the N-th record skips kUpdate; after the
+  // recovery, homing must not go to kRollout (the learner would refuse to
+  // draw with kUpdateDue, fault, and learning would stop for good).
+  PhaseEvents e = ev();
+  e.update_due = true;
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kUpdate);
+  e.homed = true;
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kUpdate);  // the update wins over homed
+  e = ev();
+  e.update_done = true;
+  CHECK(next_phase(Phase::kUpdate, e) == Phase::kHoming);
+}
+
+TEST_CASE("the entry-refusal step lands in kFault") {
+  for (Phase p : {Phase::kFault, Phase::kHoming, Phase::kRollout, Phase::kRecord, Phase::kUpdate}) {
+    CHECK(iwpgpe::control::entered_phase(p, false) == p);
+    CHECK(iwpgpe::control::entered_phase(p, true) == Phase::kFault);
+  }
+}
+
+TEST_CASE("issue 8 item 2 as a property: no event sequence livelocks the phase machine") {
+  // Exhaustive over every phase and every one of the 64 event combinations:
+  // from any phase, once faults stop and one rearm is seen, a bounded number
+  // of ticks with the natural events (homed, rollout_done, update_done) and
+  // update_due as the learner would set it reaches kUpdate when due, and
+  // kRollout otherwise.
+  const Phase phases[] = {Phase::kFault, Phase::kHoming, Phase::kRollout, Phase::kRecord, Phase::kUpdate};
+  for (Phase start : phases) {
+    for (unsigned bits = 0; bits < 64U; ++bits) {
+      PhaseEvents first{(bits & 1U) != 0, (bits & 2U) != 0, (bits & 4U) != 0,
+                        (bits & 8U) != 0, (bits & 16U) != 0, (bits & 32U) != 0};
+      Phase p = next_phase(start, first);
+      bool due = first.update_due;
+      bool updated = false;
+      bool rolled_out = false;
+      for (int t = 0; t < 12; ++t) {
+        PhaseEvents e = ev();
+        e.rearm = t == 0;  // the operator re-arms once
+        e.homed = true;
+        e.rollout_done = true;
+        e.update_done = true;
+        e.update_due = due;
+        const Phase q = next_phase(p, e);
+        if (q == Phase::kRollout) {
+          CHECK_FALSE(due);  // never a rollout while an update is due
+          rolled_out = true;
+        }
+        if (q == Phase::kUpdate) {
+          updated = true;
+          due = false;
+        }
+        p = q;
+      }
+      CHECK(rolled_out);
+      if (first.update_due) { CHECK(updated); }
+    }
+  }
 }
 
 static_assert(next_phase(Phase::kFault, PhaseEvents{false, true, false, false, false, false}) == Phase::kHoming,

@@ -1,22 +1,54 @@
-/* iwpgpe_c/iwpgpe.h — C ABI of the iwpgpe tick controller (C99, C++).
+/* iwpgpe_c/iwpgpe.h — C ABI of the iwpgpe tick controller (C99 and C++).
  *
- * One fixed configuration: single precision (iwpgpe_real = float, so an
- * IW-PGPE update fits a 1 ms tick on a Cortex-M4F's single-precision FPU,
- * where iwpgpe_real is emulated in software); the paper's reaching task
- * (55 parameters) or Wii cart-pole swing-up (75 parameters); an IW-PGPE /
- * PGPE learner with a ring of IWPGPE_RING_CAPACITY rollouts. The context is
- * opaque and lives in storage the caller provides (no heap anywhere):
+ * WHAT IT IS
+ * A learning controller for one humanoid arm, run once per control period
+ * (1 kHz): it homes the arm to a start posture, runs T-tick trials of a
+ * linear policy u = Theta^T phi(x) drawn by IW-PGPE (importance-weighted
+ * policy gradients with parameter-based exploration), records each trial's
+ * discounted return and updates the policy distribution every N trials,
+ * with every safety check inside each tick. One fixed build: single
+ * precision (iwpgpe_real = float: an update fits a 1 ms tick on a
+ * Cortex-M4F's single-precision FPU); the paper's reaching task (55
+ * parameters) or Wii cart-pole swing-up (75); a learner keeping the newest
+ * IWPGPE_RING_CAPACITY trials and IWPGPE_GENERATION_CAPACITY past policy
+ * distributions. Semantics in full (phases, faults, clamps, costs):
+ * lib/include/iwpgpe/control/tick_controller.hpp and phase.hpp.
  *
- *   static iwpgpe_storage storage;               // size/alignment below
- *   iwpgpe_config cfg; iwpgpe_context* ctx;
- *   iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg);
- *   if (iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) != IWPGPE_OK) ...
- *   each 1 ms: fill iwpgpe_input, iwpgpe_tick(ctx, &in, &out), apply out.torque_Nm.
+ * USE
+ *   static iwpgpe_storage storage;            (static: ~IWPGPE_CONTEXT_SIZE bytes)
+ *   iwpgpe_config cfg; iwpgpe_context* ctx = NULL;
+ *   iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg);   then edit cfg
+ *   if (iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) != IWPGPE_OK) refuse to start;
+ *   every period: fill an iwpgpe_input; iwpgpe_tick(ctx, &in, &out); apply out.torque_Nm
+ *     (no sample this period: iwpgpe_tick(ctx, NULL, &out) and apply it all the same).
  *
- * Semantics (phases, faults, clamps, costs) are those of
- * iwpgpe::control::TickController; see lib/include/iwpgpe/control/tick_controller.hpp.
- * No function blocks or allocates; none is thread-safe on the same context.
- * Units are in the field names (_rad, _rad_s, _Nm, _s, _m). */
+ * GUARANTEES
+ * - No function allocates, blocks, throws or reads beyond its arguments.
+ *   None is thread-safe on the same context; different contexts are
+ *   independent. Every call is O(1) or O(P) except iwpgpe_init
+ *   (O(IWPGPE_RING_CAPACITY)) and an update tick (O(N' P), see the C++ header).
+ * - Every output of iwpgpe_tick is finite and inside the limits of the
+ *   configuration the context was built with, whatever the input.
+ * - A call that fails changes nothing, unless its comment says otherwise.
+ * - Units are in the field names: _rad, _rad_s, _Nm, _Nm_rad, _Nm_s_rad, _s, _m.
+ *
+ * NULL AND UNINITIALISED ARGUMENTS
+ * - A context pointer is valid only as set by a successful iwpgpe_init, and
+ *   while its storage is not overwritten. Every function checks a NULL or
+ *   misaligned context and the context's validity tag (a 64-bit value
+ *   written last by iwpgpe_init), so a zeroed or garbage context is
+ *   refused (to 1 in 2^63 odds) instead of being used; see each function.
+ *   A pointer to memory you do not own cannot be detected.
+ * - iwpgpe_config: must come from iwpgpe_default_config or
+ *   iwpgpe_paper_config (which set cfg.abi_version); iwpgpe_init refuses a
+ *   configuration whose abi_version is not IWPGPE_ABI_VERSION (an
+ *   uninitialised struct or one from another header version) and checks
+ *   every other field against its range.
+ * - iwpgpe_input: every field is read and checked every tick (see the
+ *   struct); an uninitialised input is checked like any other and almost
+ *   always faults. iwpgpe_output: every field is written by every
+ *   iwpgpe_tick with a non-NULL out, so it need not be initialised.
+ */
 #ifndef IWPGPE_C_IWPGPE_H
 #define IWPGPE_C_IWPGPE_H
 
@@ -27,13 +59,27 @@
 extern "C" {
 #endif
 
-#define IWPGPE_JOINTS 5
-#define IWPGPE_MAX_MEASUREMENTS 4
+/* ---- versions -------------------------------------------------------------
+ * IWPGPE_VERSION_*: the library release (the CMake package version).
+ * IWPGPE_ABI_VERSION: bumped whenever a struct layout or a value below
+ * changes meaning; iwpgpe_init refuses a config of another ABI version, and
+ * iwpgpe_abi_version() gives the value the library was built with. */
+#define IWPGPE_VERSION_MAJOR 0
+#define IWPGPE_VERSION_MINOR 1
+#define IWPGPE_VERSION_PATCH 0
+#define IWPGPE_ABI_VERSION 2u
+
+/* ---- dimensions (checked against the C++ types by static_assert) --------- */
+#define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
+#define IWPGPE_MAX_MEASUREMENTS 4       /* task measurements: reaching 3, cart-pole 4 */
+#define IWPGPE_REACHING_PARAMS 55       /* 11 features x 5 joints */
+#define IWPGPE_CART_POLE_PARAMS 75      /* 15 features x 5 joints */
 #define IWPGPE_MAX_PARAMS 75
-#define IWPGPE_RING_CAPACITY 32
-/** Bytes and alignment of the context storage (checked by static_assert in
- *  the implementation for every build of it). */
-#define IWPGPE_CONTEXT_SIZE 16384u
+#define IWPGPE_RING_CAPACITY 64         /* trials kept for reuse: reuse_window <= this */
+#define IWPGPE_GENERATION_CAPACITY 16   /* past distributions kept (balance heuristic) */
+/** Bytes and alignment of a context's storage; the implementation
+ *  static_asserts that both tasks' contexts fit. */
+#define IWPGPE_CONTEXT_SIZE 49152u
 #define IWPGPE_CONTEXT_ALIGN 8u
 
 /** The ABI's real type: float. The learner draws, weights and steps in it. */
@@ -49,126 +95,222 @@ typedef union iwpgpe_storage {
 
 typedef struct iwpgpe_context iwpgpe_context; /* opaque */
 
-/** Status codes: the same values as iwpgpe::Status. */
-enum {
-  IWPGPE_OK = 0,
-  IWPGPE_INVALID_CONFIG = 1,
-  IWPGPE_NON_FINITE_INPUT = 2,
-  IWPGPE_OUT_OF_RANGE = 3,
-  IWPGPE_NO_PENDING_ROLLOUT = 4,
-  IWPGPE_ROLLOUT_IN_PROGRESS = 5,
-  IWPGPE_UPDATE_DUE = 6,
-  IWPGPE_NOT_READY = 7,
-  IWPGPE_DEGENERATE_UPDATE = 8,
-  IWPGPE_NON_FINITE_UPDATE = 9,
-  IWPGPE_UNSUPPORTED = 10,
-  IWPGPE_STALE_INPUT = 11,
-  IWPGPE_DISABLED = 12,
-  IWPGPE_WATCHDOG = 13,
-  IWPGPE_MALFORMED_FRAME = 14,
-  IWPGPE_STATUS_COUNT = 15
-};
+/* ---- status codes ----------------------------------------------------------
+ * One table, X(C name, value, iwpgpe::Status enumerator, iwpgpe_status_name,
+ * meaning); the enum below and the implementation's static_asserts over
+ * every row are generated from it. */
+#define IWPGPE_STATUS_TABLE(X)                                                                          \
+  X(IWPGPE_OK, 0, kOk, "ok", "success")                                                                 \
+  X(IWPGPE_INVALID_CONFIG, 1, kInvalidConfig, "invalid_config",                                        \
+    "a configuration value out of range; also a NULL, uninitialised or invalid argument or context")    \
+  X(IWPGPE_NON_FINITE_INPUT, 2, kNonFiniteInput, "non_finite_input", "a NaN or Inf input, or no input") \
+  X(IWPGPE_OUT_OF_RANGE, 3, kOutOfRange, "out_of_range",                                               \
+    "an implausible reading, a settle timeout or a non-finite command")                                 \
+  X(IWPGPE_NO_PENDING_ROLLOUT, 4, kNoPendingRollout, "no_pending_rollout", "record without a drawn theta") \
+  X(IWPGPE_ROLLOUT_IN_PROGRESS, 5, kRolloutInProgress, "rollout_in_progress", "draw while one is pending") \
+  X(IWPGPE_UPDATE_DUE, 6, kUpdateDue, "update_due", "draw while an update is due")                      \
+  X(IWPGPE_NOT_READY, 7, kNotReady, "not_ready", "update before N new trials")                          \
+  X(IWPGPE_DEGENERATE_UPDATE, 8, kDegenerateUpdate, "degenerate_update", "update refused, policy unchanged") \
+  X(IWPGPE_NON_FINITE_UPDATE, 9, kNonFiniteUpdate, "non_finite_update", "step or draw overflowed, unchanged") \
+  X(IWPGPE_UNSUPPORTED, 10, kUnsupported, "unsupported", "option not available in this build")          \
+  X(IWPGPE_STALE_INPUT, 11, kStaleInput, "stale_input", "sequence or timestamp did not advance")        \
+  X(IWPGPE_DISABLED, 12, kDisabled, "disabled", "enable off (e-stop), or disarmed by a reconfiguration") \
+  X(IWPGPE_WATCHDOG, 13, kWatchdog, "watchdog", "sequence or timestamp jumped: missed ticks")           \
+  X(IWPGPE_MALFORMED_FRAME, 14, kMalformedFrame, "malformed_frame", "a bus frame was malformed (port)")
 
-/** Phases: the same values as iwpgpe::control::Phase. */
-enum { IWPGPE_PHASE_FAULT = 0, IWPGPE_PHASE_HOMING = 1, IWPGPE_PHASE_ROLLOUT = 2,
-       IWPGPE_PHASE_RECORD = 3, IWPGPE_PHASE_UPDATE = 4 };
+/* ---- phases: X(C name, value, iwpgpe::control::Phase enumerator, iwpgpe_phase_name, meaning) */
+#define IWPGPE_PHASE_TABLE(X)                                                                           \
+  X(IWPGPE_PHASE_FAULT, 0, kFault, "fault", "latched; left only on a rising edge of enable on valid input") \
+  X(IWPGPE_PHASE_HOMING, 1, kHoming, "homing", "min-jerk path to the start posture, then the settle check") \
+  X(IWPGPE_PHASE_ROLLOUT, 2, kRollout, "rollout", "T ticks of the policy under test")                    \
+  X(IWPGPE_PHASE_RECORD, 3, kRecord, "record", "one tick: the trial's return goes to the learner")       \
+  X(IWPGPE_PHASE_UPDATE, 4, kUpdate, "update", "one tick: the learner's update")
 
-enum { IWPGPE_TASK_REACHING = 0, IWPGPE_TASK_CART_POLE = 1 };
-enum { IWPGPE_ESTIMATOR_PGPE = 0, IWPGPE_ESTIMATOR_IWPGPE = 1 };
-enum { IWPGPE_FAULT_HOLD_POSTURE = 0, IWPGPE_FAULT_ZERO_TORQUE = 1 };
+/* ---- configuration choices: X(C name, value, C++ enumerator, name, meaning) */
+#define IWPGPE_FAULT_MODE_TABLE(X) /* iwpgpe::control::FaultMode */                                     \
+  X(IWPGPE_FAULT_HOLD_POSTURE, 0, kHoldPosture, "hold_posture", "PD to the posture latched at the fault") \
+  X(IWPGPE_FAULT_ZERO_TORQUE, 1, kZeroTorque, "zero_torque", "zero torque")
+#define IWPGPE_ESTIMATOR_TABLE(X) /* iwpgpe::Estimator */                                               \
+  X(IWPGPE_ESTIMATOR_PGPE, 0, kOnPolicy, "pgpe", "the newest N trials, w = 1")                          \
+  X(IWPGPE_ESTIMATOR_IWPGPE, 1, kImportanceWeighted, "iwpgpe", "the newest N' trials, importance weights")
+#define IWPGPE_WEIGHTING_TABLE(X) /* iwpgpe::Weighting */                                               \
+  X(IWPGPE_WEIGHTING_PLAIN, 0, kPlain, "plain", "w = p(theta|rho)/p(theta|rho'): the paper")           \
+  X(IWPGPE_WEIGHTING_SELF_NORMALIZED, 1, kSelfNormalized, "self_normalized", "w / mean(w)")            \
+  X(IWPGPE_WEIGHTING_TRUNCATED, 2, kTruncated, "truncated", "min(w, c mean(w))")                        \
+  X(IWPGPE_WEIGHTING_BALANCE_HEURISTIC, 3, kBalanceHeuristic, "balance_heuristic", "over the window's mixture")
+#define IWPGPE_BASELINE_TABLE(X) /* iwpgpe::Baseline */                                                 \
+  X(IWPGPE_BASELINE_OPTIMAL, 0, kOptimal, "optimal", "the variance-minimising b*")                      \
+  X(IWPGPE_BASELINE_ZERO, 1, kZero, "zero", "b = 0")                                                    \
+  X(IWPGPE_BASELINE_MEAN, 2, kMean, "mean", "weighted mean return")
+#define IWPGPE_STEP_RULE_TABLE(X) /* iwpgpe::StepRule */                                                \
+  X(IWPGPE_STEP_FIXED, 0, kFixed, "fixed", "rho += eps g: the paper")                                   \
+  X(IWPGPE_STEP_NORMALIZED, 1, kNormalized, "normalized", "standardised returns, inverse-Fisher step")  \
+  X(IWPGPE_STEP_NATURAL, 2, kNatural, "natural", "bounded natural step in (eta, log tau), KL trust region")
+#define IWPGPE_WINDOW_TABLE(X) /* iwpgpe::ReuseWindow */                                                \
+  X(IWPGPE_WINDOW_FIXED, 0, kFixed, "fixed", "the newest N' trials")                                    \
+  X(IWPGPE_WINDOW_ADAPTIVE_ESS, 1, kAdaptiveEss, "adaptive_ess", "largest M in [N, N'] with ESS >= fraction M")
 
+#define IWPGPE_ENUM_ROW_(name, value, cpp, text, doc) name = value,
+enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 15 */ };
+enum iwpgpe_phase { IWPGPE_PHASE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_PHASE_COUNT /* = 5 */ };
+enum iwpgpe_fault_mode { IWPGPE_FAULT_MODE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_FAULT_MODE_COUNT };
+enum iwpgpe_estimator { IWPGPE_ESTIMATOR_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_ESTIMATOR_COUNT };
+enum iwpgpe_weighting { IWPGPE_WEIGHTING_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_WEIGHTING_COUNT };
+enum iwpgpe_baseline { IWPGPE_BASELINE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_BASELINE_COUNT };
+enum iwpgpe_step_rule { IWPGPE_STEP_RULE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STEP_RULE_COUNT };
+enum iwpgpe_window { IWPGPE_WINDOW_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_WINDOW_COUNT };
+enum iwpgpe_task { IWPGPE_TASK_REACHING = 0, IWPGPE_TASK_CART_POLE = 1, IWPGPE_TASK_COUNT };
+
+/** Everything a context is built from. Get one from iwpgpe_default_config
+ *  or iwpgpe_paper_config, then edit fields; iwpgpe_init checks them all.
+ *  Ranges (inclusive unless "(" ) are those of ControllerConfig and
+ *  PgpeLearner::validate(): physically plausible, and chosen so that no
+ *  arithmetic in a tick can overflow. "bool" fields must be 0 or 1. */
 typedef struct iwpgpe_config {
+  uint32_t abi_version;                       /* = IWPGPE_ABI_VERSION, set by the *_config functions */
   int task;                                   /* IWPGPE_TASK_* */
-  /* controller */
-  iwpgpe_real kp_Nm_rad[IWPGPE_JOINTS];
-  iwpgpe_real kd_Nm_s_rad[IWPGPE_JOINTS];
-  iwpgpe_real position_min_rad[IWPGPE_JOINTS];
-  iwpgpe_real position_max_rad[IWPGPE_JOINTS];
-  iwpgpe_real velocity_max_rad_s[IWPGPE_JOINTS];
-  iwpgpe_real torque_max_Nm[IWPGPE_JOINTS];
-  iwpgpe_real start_posture_rad[IWPGPE_JOINTS];
-  uint32_t rollout_ticks;                     /* T */
-  iwpgpe_real period_s;
-  iwpgpe_real discount;                            /* gamma */
-  iwpgpe_real homing_min_duration_s;
-  iwpgpe_real homing_max_speed_rad_s;
-  iwpgpe_real settle_position_rad;
-  iwpgpe_real settle_velocity_rad_s;
-  uint32_t settle_ticks;
+  /* ---- controller ---- */
+  iwpgpe_real kp_Nm_rad[IWPGPE_JOINTS];       /* [0, 1e6] */
+  iwpgpe_real kd_Nm_s_rad[IWPGPE_JOINTS];     /* [0, 1e5] */
+  iwpgpe_real position_min_rad[IWPGPE_JOINTS];/* [-100, 100], < max: desired positions stay inside */
+  iwpgpe_real position_max_rad[IWPGPE_JOINTS];/* [-100, 100] */
+  iwpgpe_real velocity_max_rad_s[IWPGPE_JOINTS]; /* (0, 1000]: |desired velocity| bound */
+  iwpgpe_real torque_max_Nm[IWPGPE_JOINTS];   /* (0, 1e4]: |torque| bound */
+  iwpgpe_real start_posture_rad[IWPGPE_JOINTS];  /* within the position limits */
+  uint32_t rollout_ticks;                     /* T in [1, 2^24] */
+  iwpgpe_real period_s;                       /* [1e-5, 1] */
+  iwpgpe_real discount;                       /* gamma in (0, 1] */
+  iwpgpe_real homing_min_duration_s;          /* (0, 3600] */
+  iwpgpe_real homing_max_speed_rad_s;         /* [1e-3, 1000]; the widest path must fit 2^24 periods */
+  iwpgpe_real settle_position_rad;            /* (0, 200] */
+  iwpgpe_real settle_velocity_rad_s;          /* (0, 1000] */
+  uint32_t settle_ticks;                      /* >= 1 */
   uint32_t settle_timeout_ticks;              /* 0 = forever */
   int check_sequence;                         /* bool */
   int check_timestamp;                        /* bool */
-  uint32_t max_missed_ticks;
-  iwpgpe_real watchdog_timeout_s;
+  uint32_t max_missed_ticks;                  /* [0, 2^30] */
+  iwpgpe_real watchdog_timeout_s;             /* (period_s, 3600] */
+  iwpgpe_real reading_margin_rad;             /* [0, 100]: positions beyond the limits by more fault */
+  iwpgpe_real reading_velocity_max_rad_s;     /* (0, 1000]: faster readings fault */
   int fault_mode;                             /* IWPGPE_FAULT_* */
-  /* learner */
+  /* ---- learner: iwpgpe::PgpeConfig<float>, field by field ---- */
   int estimator;                              /* IWPGPE_ESTIMATOR_* */
-  uint32_t samples_per_update;                /* N */
-  uint32_t reuse_window;                      /* N' <= IWPGPE_RING_CAPACITY */
-  iwpgpe_real learning_rate;
-  iwpgpe_real initial_stddev;
-  iwpgpe_real min_stddev;
+  int weighting;                              /* IWPGPE_WEIGHTING_* */
+  int baseline;                               /* IWPGPE_BASELINE_* */
+  int step_rule;                              /* IWPGPE_STEP_* */
+  int window;                                 /* IWPGPE_WINDOW_* */
+  uint32_t samples_per_update;                /* N in [1, IWPGPE_RING_CAPACITY] */
+  uint32_t reuse_window;                      /* N' in [N, IWPGPE_RING_CAPACITY] */
+  iwpgpe_real learning_rate;                  /* eps > 0 */
+  iwpgpe_real initial_stddev;                 /* tau0, units of theta */
+  iwpgpe_real min_stddev;                     /* 1e-6 <= min <= initial <= max <= 1e6 */
   iwpgpe_real max_stddev;
+  iwpgpe_real min_ess_fraction;               /* (0, 1]: IWPGPE_WINDOW_ADAPTIVE_ESS */
+  iwpgpe_real truncation_factor;              /* 0 (= sqrt N') or >= 1: IWPGPE_WEIGHTING_TRUNCATED */
+  int symmetric_sampling;                     /* bool; needs N even */
+  int learn_stddev;                           /* bool */
+  iwpgpe_real stddev_learning_rate;           /* > 0: IWPGPE_STEP_NATURAL's rate of log tau */
+  iwpgpe_real max_log_stddev_step;            /* (0, ln2 / 2] */
+  iwpgpe_real max_kl_step;                    /* > 0, nats: trust region */
+  iwpgpe_real min_update_ess;                 /* [1, N']: updates below this ESS are refused */
   uint64_t seed;
 } iwpgpe_config;
 
+/** One sample, taken at the tick. Checked every tick, in this order:
+ *  non-finite anything (IWPGPE_NON_FINITE_INPUT), a position beyond the
+ *  limits by more than reading_margin_rad or a speed above
+ *  reading_velocity_max_rad_s (IWPGPE_OUT_OF_RANGE), sequence or timestamp
+ *  not advancing (IWPGPE_STALE_INPUT) or jumping (IWPGPE_WATCHDOG), enable
+ *  off (IWPGPE_DISABLED); any of them is a latched fault. */
 typedef struct iwpgpe_input {
-  uint32_t sequence;
-  double timestamp_s;                          /* double: a float clock is too coarse after 4.6 h */
+  uint32_t sequence;                          /* +1 per tick (wraps) */
+  double timestamp_s;                         /* double: a float clock is too coarse after 4.6 h */
   iwpgpe_real position_rad[IWPGPE_JOINTS];
   iwpgpe_real velocity_rad_s[IWPGPE_JOINTS];
   /* reaching: hand position p_E (x, y, z) in m, [3] unused;
    * cart-pole: z (m), z' (m/s), theta (rad, 0 upright), theta' (rad/s). */
   iwpgpe_real measurement[IWPGPE_MAX_MEASUREMENTS];
-  int enable;                                 /* 0 = e-stop */
+  int enable;                                 /* 1 = enabled; 0 or any other value = e-stop */
 } iwpgpe_input;
 
+/** What to command for the coming period; every field written every tick. */
 typedef struct iwpgpe_output {
-  iwpgpe_real desired_position_rad[IWPGPE_JOINTS];
-  iwpgpe_real desired_velocity_rad_s[IWPGPE_JOINTS];
-  iwpgpe_real torque_Nm[IWPGPE_JOINTS];            /* always finite and within limits */
-  int phase;                                  /* IWPGPE_PHASE_* */
-  int status;                                 /* this tick */
-  int fault_reason;                           /* latched, in IWPGPE_PHASE_FAULT */
-  uint32_t rollout_tick;
-  uint32_t rollouts_completed;
-  uint32_t updates;
-  int clamped;
+  iwpgpe_real desired_position_rad[IWPGPE_JOINTS];   /* within the position limits */
+  iwpgpe_real desired_velocity_rad_s[IWPGPE_JOINTS]; /* within +-velocity_max_rad_s */
+  iwpgpe_real torque_Nm[IWPGPE_JOINTS];              /* within +-torque_max_Nm: apply this */
+  int phase;                                  /* IWPGPE_PHASE_*: the phase this tick ran in */
+  int status;                                 /* this tick's worst event (IWPGPE_OK, a fault, a learner status) */
+  int fault_reason;                           /* in IWPGPE_PHASE_FAULT: why (latched at entry); else IWPGPE_OK */
+  uint32_t rollout_tick;                      /* t in [0, T) in IWPGPE_PHASE_ROLLOUT, else 0 */
+  uint32_t rollouts_completed;                /* trials that ran all T ticks */
+  uint32_t updates;                           /* updates made */
+  int clamped;                                /* 1 if a limit acted this tick */
 } iwpgpe_output;
 
-/** Fills `cfg` with the defaults for `task` (paper: N = 5, N' = 10,
- *  gamma = 0.999, T = 1000, IW-PGPE). Returns IWPGPE_INVALID_CONFIG for an
- *  unknown task or a null pointer. O(1). */
+/** IWPGPE_ABI_VERSION as the library was built. Cannot fail. O(1). */
+uint32_t iwpgpe_abi_version(void);
+
+/** Fills *cfg with the defaults for `task`: the task's start posture, T and
+ *  gamma, the C++ ControllerConfig defaults, and every learner field from
+ *  iwpgpe::PgpeConfig<float>{} (the tuned default: see pgpe_config.hpp),
+ *  seed 0, abi_version set. Returns IWPGPE_OK, or IWPGPE_INVALID_CONFIG
+ *  for a NULL cfg or an unknown task (then *cfg is untouched). O(1). */
 int iwpgpe_default_config(int task, iwpgpe_config* cfg);
 
+/** As iwpgpe_default_config, with the learner fields of the paper's literal
+ *  setting, iwpgpe::PgpeConfig<float>::paper() (N = 5, N' = 10, plain
+ *  weights, eps = 0.1 on the fixed step). Same failures. O(1). */
+int iwpgpe_paper_config(int task, iwpgpe_config* cfg);
+
 /** Builds a context in `storage` (>= IWPGPE_CONTEXT_SIZE bytes, aligned to
- *  IWPGPE_CONTEXT_ALIGN). Returns IWPGPE_OK and sets *ctx, or
- *  IWPGPE_INVALID_CONFIG (bad size/alignment/null/config; *ctx untouched).
- *  Starts in IWPGPE_PHASE_FAULT (reason IWPGPE_DISABLED): the first enabled
- *  tick arms it. O(ring capacity). */
+ *  IWPGPE_CONTEXT_ALIGN) and sets *ctx; the context starts in
+ *  IWPGPE_PHASE_FAULT (reason IWPGPE_DISABLED) and the first enabled tick
+ *  with valid input arms it; the learner starts at mean 0.
+ *  Returns IWPGPE_OK, or, checking everything before writing anything:
+ *  IWPGPE_INVALID_CONFIG (NULL storage, cfg or ctx; storage too small or
+ *  misaligned; abi_version not IWPGPE_ABI_VERSION; any field out of range)
+ *  or IWPGPE_UNSUPPORTED (an option this build lacks). On failure the
+ *  storage is left exactly as it was, byte for byte — a live context in it
+ *  goes on running with its own configuration — and *ctx is untouched.
+ *  On success over a live context, that context is replaced (same address).
+ *  Cost O(IWPGPE_RING_CAPACITY); no other memory than storage. */
 int iwpgpe_init(void* storage, size_t storage_size, const iwpgpe_config* cfg, iwpgpe_context** ctx);
 
-/** One control period. Cannot fail (see out->status). Bounded cost: see
- *  tick_controller.hpp (update tick: O(N' P)). */
+/** One control period: reads *in, writes every field of *out. Cannot fail
+ *  (events are reported in out->status and counted). in == NULL: the period
+ *  had no sample; it is handled as a non-finite input (fault
+ *  IWPGPE_NON_FINITE_INPUT, zero torque, counted). ctx NULL, misaligned or
+ *  not a valid context: *out is set to zero torque, zero desired position
+ *  and velocity, phase IWPGPE_PHASE_FAULT, status and fault_reason
+ *  IWPGPE_INVALID_CONFIG (nothing can be counted). out == NULL: nothing
+ *  happens (not even the tick). Cost: O(J) to O(N' P), tick_controller.hpp. */
 void iwpgpe_tick(iwpgpe_context* ctx, const iwpgpe_input* in, iwpgpe_output* out);
 
-/** Next rollouts: learning (default) or the mean policy (not recorded). O(1). */
-void iwpgpe_request_learning(iwpgpe_context* ctx);
-void iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx);
+/** The policy of the next trials (takes effect when a trial starts):
+ *  learning (the default) or the mean policy (not recorded). Returns
+ *  IWPGPE_OK, or IWPGPE_INVALID_CONFIG for a NULL/invalid ctx. O(1). */
+int iwpgpe_request_learning(iwpgpe_context* ctx);
+int iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx);
 
-/** Copies the mean policy theta (theta[a*F + f]) into `theta` (capacity
- *  entries). Returns the number of parameters (55 or 75), or 0 if capacity
- *  is too small. O(P). */
+/** Copies the mean policy theta (theta[a*F + f] = Theta(f, a)) into
+ *  `theta` (room for `capacity` entries). Returns the number of parameters
+ *  (IWPGPE_REACHING_PARAMS or IWPGPE_CART_POLE_PARAMS), or 0 — theta
+ *  untouched — if ctx is NULL/invalid, theta is NULL or capacity is too
+ *  small. O(P). */
 size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacity);
-/** Mean exploration stddev tau over the parameters. O(P). */
+/** Mean exploration stddev tau over the parameters; 0 for a NULL/invalid ctx. O(P). */
 iwpgpe_real iwpgpe_mean_stddev(const iwpgpe_context* ctx);
-/** Return of the last completed rollout (0 before the first). O(1). */
+/** Return of the last recorded trial (0 before the first, or for a NULL/invalid ctx). O(1). */
 iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx);
-/** Number of discarded (fault-interrupted) learning rollouts. O(1). */
+/** Learning trials discarded (cut short by a fault, or refused by the
+ *  learner); 0 for a NULL/invalid ctx. O(1). */
 uint32_t iwpgpe_discarded_rollouts(const iwpgpe_context* ctx);
-/** How many ticks ended with `status`. O(1). */
+/** How many ticks ended with `status` (saturating at UINT32_MAX); 0 for a
+ *  NULL/invalid ctx or an unknown status. O(1). */
 uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status);
 
+/** Stable lower-case names ("watchdog", "rollout"), from the tables above;
+ *  "unknown" for any other value. Never NULL. O(1). */
 const char* iwpgpe_status_name(int status);
 const char* iwpgpe_phase_name(int phase);
 

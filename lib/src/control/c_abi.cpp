@@ -1,7 +1,9 @@
 // The C ABI (iwpgpe_c/iwpgpe.h) over TickController for the two paper tasks,
-// single precision (iwpgpe_real = float), IW-PGPE/PGPE with a 32-rollout ring. The context is
-// built by placement new in caller storage; nothing is ever freed (every
-// type involved is trivially destructible, so re-init simply overwrites).
+// single precision, IW-PGPE/PGPE with IWPGPE_RING_CAPACITY trials and
+// IWPGPE_GENERATION_CAPACITY generations. The context is built by placement
+// new in caller storage, after everything has been validated; nothing is
+// ever freed (every type involved is trivially destructible). Every entry
+// point checks the context's tag, written last by iwpgpe_init.
 #include "iwpgpe_c/iwpgpe.h"
 
 #include <cstdint>
@@ -16,41 +18,106 @@ namespace {
 
 using iwpgpe::Status;
 using iwpgpe::control::CartPoleBinding;
+using iwpgpe::control::FaultMode;
 using iwpgpe::control::Phase;
 using iwpgpe::control::ReachingBinding;
 using iwpgpe::control::TickController;
 
-constexpr std::size_t kRing = IWPGPE_RING_CAPACITY;
 using Real = iwpgpe_real;
 static_assert(std::is_same<Real, float>::value, "the C ABI is single precision");
-using ReachingController = TickController<ReachingBinding<Real>, iwpgpe::PgpeLearner<Real, 55, kRing>>;
-using CartPoleController = TickController<CartPoleBinding<Real>, iwpgpe::PgpeLearner<Real, 75, kRing>>;
 
+template <class Binding>
+using LearnerFor = iwpgpe::PgpeLearner<Real, Binding::kFeatures * Binding::kJoints, IWPGPE_RING_CAPACITY,
+                                       IWPGPE_GENERATION_CAPACITY>;
+template <class Binding>
+using ControllerFor = TickController<Binding, LearnerFor<Binding>>;
+using ReachingController = ControllerFor<ReachingBinding<Real>>;
+using CartPoleController = ControllerFor<CartPoleBinding<Real>>;
+using LearnerConfig = iwpgpe::PgpeConfig<Real>;
+
+// ---- dimensions ------------------------------------------------------------
 static_assert(ReachingController::kJoints == IWPGPE_JOINTS && CartPoleController::kJoints == IWPGPE_JOINTS, "");
-static_assert(CartPoleController::kMeasurements <= IWPGPE_MAX_MEASUREMENTS &&
-                  ReachingController::kMeasurements <= IWPGPE_MAX_MEASUREMENTS, "");
-static_assert(CartPoleController::kParams <= IWPGPE_MAX_PARAMS && ReachingController::kParams <= IWPGPE_MAX_PARAMS, "");
+static_assert(ReachingController::kMeasurements <= IWPGPE_MAX_MEASUREMENTS &&
+                  CartPoleController::kMeasurements <= IWPGPE_MAX_MEASUREMENTS, "");
+static_assert(ReachingController::kParams == IWPGPE_REACHING_PARAMS &&
+                  CartPoleController::kParams == IWPGPE_CART_POLE_PARAMS, "");
+static_assert(IWPGPE_REACHING_PARAMS <= IWPGPE_MAX_PARAMS && IWPGPE_CART_POLE_PARAMS <= IWPGPE_MAX_PARAMS, "");
 static_assert(std::is_trivially_destructible<ReachingController>::value &&
                   std::is_trivially_destructible<CartPoleController>::value,
               "contexts are never destroyed");
-static_assert(static_cast<int>(Status::kCount_) == IWPGPE_STATUS_COUNT && IWPGPE_WATCHDOG == static_cast<int>(Status::kWatchdog) &&
-                  IWPGPE_DISABLED == static_cast<int>(Status::kDisabled) &&
-                  IWPGPE_STALE_INPUT == static_cast<int>(Status::kStaleInput),
-              "C status codes must mirror iwpgpe::Status");
-static_assert(IWPGPE_PHASE_UPDATE == static_cast<int>(Phase::kUpdate) &&
-                  IWPGPE_PHASE_FAULT == static_cast<int>(Phase::kFault) &&
-                  IWPGPE_PHASE_ROLLOUT == static_cast<int>(Phase::kRollout),
-              "C phases must mirror iwpgpe::control::Phase");
+// The storage holds what the C++ default needs: the default is never "fitted down".
+constexpr LearnerConfig kCppDefault{};
+static_assert(kCppDefault.samples_per_update <= IWPGPE_RING_CAPACITY &&
+                  kCppDefault.reuse_window <= IWPGPE_RING_CAPACITY,
+              "IWPGPE_RING_CAPACITY must hold the default reuse window of PgpeConfig<float>{}");
+static_assert(LearnerFor<ReachingBinding<Real>>::default_config().weighting == kCppDefault.weighting,
+              "IWPGPE_GENERATION_CAPACITY must allow the default weighting");
 
+// ---- every value of every table mirrors its C++ enumerator ------------------
+constexpr bool same_text(const char* a, const char* b) {
+  return *a == *b && (*a == '\0' || same_text(a + 1, b + 1));
+}
+#define IWPGPE_ROW_COUNT_(name, value, cpp, text, doc) +1
+#define IWPGPE_CHECK_STATUS_(name, value, cpp, text, doc)                                    \
+  static_assert(name == static_cast<int>(Status::cpp) && name < IWPGPE_STATUS_COUNT &&      \
+                    same_text(iwpgpe::status_name(Status::cpp), text),                     \
+                #name " must mirror iwpgpe::Status::" #cpp);
+#define IWPGPE_CHECK_PHASE_(name, value, cpp, text, doc)                                     \
+  static_assert(name == static_cast<int>(Phase::cpp) && name < IWPGPE_PHASE_COUNT &&        \
+                    same_text(iwpgpe::control::phase_name(Phase::cpp), text),              \
+                #name " must mirror iwpgpe::control::Phase::" #cpp);
+#define IWPGPE_CHECK_ENUM_(type, count, name, cpp) \
+  static_assert(name == static_cast<int>(type::cpp) && name < count, #name " must mirror " #type "::" #cpp);
+#define IWPGPE_CHECK_FAULT_MODE_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(FaultMode, IWPGPE_FAULT_MODE_COUNT, name, cpp)
+#define IWPGPE_CHECK_ESTIMATOR_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(iwpgpe::Estimator, IWPGPE_ESTIMATOR_COUNT, name, cpp)
+#define IWPGPE_CHECK_WEIGHTING_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(iwpgpe::Weighting, IWPGPE_WEIGHTING_COUNT, name, cpp)
+#define IWPGPE_CHECK_BASELINE_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(iwpgpe::Baseline, IWPGPE_BASELINE_COUNT, name, cpp)
+#define IWPGPE_CHECK_STEP_RULE_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(iwpgpe::StepRule, IWPGPE_STEP_RULE_COUNT, name, cpp)
+#define IWPGPE_CHECK_WINDOW_(name, value, cpp, text, doc) \
+  IWPGPE_CHECK_ENUM_(iwpgpe::ReuseWindow, IWPGPE_WINDOW_COUNT, name, cpp)
+
+IWPGPE_STATUS_TABLE(IWPGPE_CHECK_STATUS_)
+IWPGPE_PHASE_TABLE(IWPGPE_CHECK_PHASE_)
+IWPGPE_FAULT_MODE_TABLE(IWPGPE_CHECK_FAULT_MODE_)
+IWPGPE_ESTIMATOR_TABLE(IWPGPE_CHECK_ESTIMATOR_)
+IWPGPE_WEIGHTING_TABLE(IWPGPE_CHECK_WEIGHTING_)
+IWPGPE_BASELINE_TABLE(IWPGPE_CHECK_BASELINE_)
+IWPGPE_STEP_RULE_TABLE(IWPGPE_CHECK_STEP_RULE_)
+IWPGPE_WINDOW_TABLE(IWPGPE_CHECK_WINDOW_)
+// Each table has exactly one row per C++ value (rows are distinct because
+// the C++ enumerators they mirror are).
+static_assert(0 IWPGPE_STATUS_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_STATUS_COUNT &&
+                  IWPGPE_STATUS_COUNT == static_cast<int>(iwpgpe::kStatusCount), "status table incomplete");
+static_assert(0 IWPGPE_PHASE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_PHASE_COUNT &&
+                  IWPGPE_PHASE_COUNT == iwpgpe::control::kPhaseCount, "phase table incomplete");
+static_assert(0 IWPGPE_FAULT_MODE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_FAULT_MODE_COUNT &&
+                  0 IWPGPE_ESTIMATOR_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_ESTIMATOR_COUNT &&
+                  0 IWPGPE_WEIGHTING_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_WEIGHTING_COUNT &&
+                  0 IWPGPE_BASELINE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_BASELINE_COUNT &&
+                  0 IWPGPE_STEP_RULE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_STEP_RULE_COUNT &&
+                  0 IWPGPE_WINDOW_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_WINDOW_COUNT,
+              "option tables");
+static_assert(IWPGPE_WEIGHTING_COUNT == 4 && IWPGPE_BASELINE_COUNT == 3 && IWPGPE_STEP_RULE_COUNT == 3 &&
+                  IWPGPE_WINDOW_COUNT == 2 && IWPGPE_ESTIMATOR_COUNT == 2 && IWPGPE_FAULT_MODE_COUNT == 2,
+              "a C++ option was added or removed: update its table in iwpgpe.h and bump IWPGPE_ABI_VERSION");
+
+// ---- the context -------------------------------------------------------------
 constexpr std::size_t max_size(std::size_t a, std::size_t b) { return a > b ? a : b; }
 constexpr std::size_t kBodySize = max_size(sizeof(ReachingController), sizeof(CartPoleController));
 constexpr std::size_t kBodyAlign = max_size(alignof(ReachingController), alignof(CartPoleController));
+// Two 64-bit tags; anything else (zeroed or garbage storage) is not a context.
+constexpr std::uint64_t kTagReaching = 0x1B9E'4A5C'7D30'E8F1ULL;
+constexpr std::uint64_t kTagCartPole = 0x6C21'D7A3'09F4'B65EULL;
 
 }  // namespace
 
 struct iwpgpe_context {
-  ReachingController* reaching;  // exactly one of the two is set
-  CartPoleController* cart_pole;
+  std::uint64_t tag;  // kTagReaching or kTagCartPole, written last by iwpgpe_init
   alignas(kBodyAlign) unsigned char body[kBodySize];
 };
 
@@ -61,18 +128,62 @@ static_assert(alignof(iwpgpe_storage) >= IWPGPE_CONTEXT_ALIGN, "iwpgpe_storage u
 namespace {
 
 template <class Controller>
-Status configure(Controller& c, const iwpgpe_config& in) noexcept {
-  using Config = typename Controller::Config;
-  using Vec = typename Config::JointVector;
-  const auto vec = [](const Real* p) { return Vec(Eigen::Map<const Vec>(p)); };
-  Config k = Controller::default_config();
-  k.kp_Nm_rad = vec(in.kp_Nm_rad);
-  k.kd_Nm_s_rad = vec(in.kd_Nm_s_rad);
-  k.position_min_rad = vec(in.position_min_rad);
-  k.position_max_rad = vec(in.position_max_rad);
-  k.velocity_max_rad_s = vec(in.velocity_max_rad_s);
-  k.torque_max_Nm = vec(in.torque_max_Nm);
-  k.start_posture_rad = vec(in.start_posture_rad);
+Controller& body_as(iwpgpe_context* c) noexcept {
+  return *std::launder(reinterpret_cast<Controller*>(c->body));
+}
+template <class Controller>
+const Controller& body_as(const iwpgpe_context* c) noexcept {
+  return *std::launder(reinterpret_cast<const Controller*>(c->body));
+}
+
+bool valid(const iwpgpe_context* ctx) noexcept {
+  return ctx != nullptr && reinterpret_cast<std::uintptr_t>(ctx) % alignof(iwpgpe_context) == 0U &&
+         (ctx->tag == kTagReaching || ctx->tag == kTagCartPole);
+}
+
+/// f(controller) for a valid context (check valid() first).
+template <class F>
+auto visit(const iwpgpe_context* ctx, F&& f) noexcept {
+  return ctx->tag == kTagReaching ? f(body_as<ReachingController>(ctx)) : f(body_as<CartPoleController>(ctx));
+}
+template <class F>
+auto visit(iwpgpe_context* ctx, F&& f) noexcept {
+  return ctx->tag == kTagReaching ? f(body_as<ReachingController>(ctx)) : f(body_as<CartPoleController>(ctx));
+}
+
+template <class E>
+bool to_enum(int value, int count, E& out) noexcept {
+  if (value < 0 || value >= count) { return false; }
+  out = static_cast<E>(value);
+  return true;
+}
+bool to_bool(int value, bool& out) noexcept {
+  if (value != 0 && value != 1) { return false; }
+  out = value == 1;
+  return true;
+}
+
+template <class Vec>
+void to_vector(const Real (&src)[IWPGPE_JOINTS], Vec& dst) noexcept {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { dst[j] = src[j]; }
+}
+template <class Vec>
+void from_vector(const Vec& src, Real (&dst)[IWPGPE_JOINTS]) noexcept {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { dst[j] = src[j]; }
+}
+
+/// The two C++ configurations of `in`, validated; writes nothing else.
+template <class Controller>
+Status translate(const iwpgpe_config& in, typename Controller::Config& k, LearnerConfig& l) noexcept {
+  using Learner = typename std::remove_reference<decltype(std::declval<Controller&>().learner())>::type;
+  k = Controller::default_config();
+  to_vector(in.kp_Nm_rad, k.kp_Nm_rad);
+  to_vector(in.kd_Nm_s_rad, k.kd_Nm_s_rad);
+  to_vector(in.position_min_rad, k.position_min_rad);
+  to_vector(in.position_max_rad, k.position_max_rad);
+  to_vector(in.velocity_max_rad_s, k.velocity_max_rad_s);
+  to_vector(in.torque_max_Nm, k.torque_max_Nm);
+  to_vector(in.start_posture_rad, k.start_posture_rad);
   k.rollout_ticks = in.rollout_ticks;
   k.period_s = in.period_s;
   k.discount = in.discount;
@@ -82,52 +193,68 @@ Status configure(Controller& c, const iwpgpe_config& in) noexcept {
   k.settle_velocity_rad_s = in.settle_velocity_rad_s;
   k.settle_ticks = in.settle_ticks;
   k.settle_timeout_ticks = in.settle_timeout_ticks;
-  k.check_sequence = in.check_sequence != 0;
-  k.check_timestamp = in.check_timestamp != 0;
   k.max_missed_ticks = in.max_missed_ticks;
   k.watchdog_timeout_s = in.watchdog_timeout_s;
-  if (in.fault_mode != IWPGPE_FAULT_HOLD_POSTURE && in.fault_mode != IWPGPE_FAULT_ZERO_TORQUE) {
-    return Status::kInvalidConfig;
-  }
-  k.fault_mode = in.fault_mode == IWPGPE_FAULT_ZERO_TORQUE ? iwpgpe::control::FaultMode::kZeroTorque
-                                                           : iwpgpe::control::FaultMode::kHoldPosture;
-  if (in.estimator != IWPGPE_ESTIMATOR_PGPE && in.estimator != IWPGPE_ESTIMATOR_IWPGPE) {
-    return Status::kInvalidConfig;
-  }
-  typename std::remove_reference<decltype(c.learner())>::type::Config l;
-  l.estimator = in.estimator == IWPGPE_ESTIMATOR_PGPE ? iwpgpe::Estimator::kOnPolicy
-                                                      : iwpgpe::Estimator::kImportanceWeighted;
+  k.reading_margin_rad = in.reading_margin_rad;
+  k.reading_velocity_max_rad_s = in.reading_velocity_max_rad_s;
+  l = Learner::default_config();
   l.samples_per_update = in.samples_per_update;
   l.reuse_window = in.reuse_window;
   l.learning_rate = in.learning_rate;
   l.initial_stddev = in.initial_stddev;
   l.min_stddev = in.min_stddev;
   l.max_stddev = in.max_stddev;
+  l.min_ess_fraction = in.min_ess_fraction;
+  l.truncation_factor = in.truncation_factor;
+  l.stddev_learning_rate = in.stddev_learning_rate;
+  l.max_log_stddev_step = in.max_log_stddev_step;
+  l.max_kl_step = in.max_kl_step;
+  l.min_update_ess = in.min_update_ess;
+  if (!to_bool(in.check_sequence, k.check_sequence) || !to_bool(in.check_timestamp, k.check_timestamp) ||
+      !to_enum(in.fault_mode, IWPGPE_FAULT_MODE_COUNT, k.fault_mode) ||
+      !to_enum(in.estimator, IWPGPE_ESTIMATOR_COUNT, l.estimator) ||
+      !to_enum(in.weighting, IWPGPE_WEIGHTING_COUNT, l.weighting) ||
+      !to_enum(in.baseline, IWPGPE_BASELINE_COUNT, l.baseline) ||
+      !to_enum(in.step_rule, IWPGPE_STEP_RULE_COUNT, l.step_rule) ||
+      !to_enum(in.window, IWPGPE_WINDOW_COUNT, l.window) ||
+      !to_bool(in.symmetric_sampling, l.symmetric_sampling) || !to_bool(in.learn_stddev, l.learn_stddev)) {
+    return Status::kInvalidConfig;
+  }
   const Status ks = k.validate();
   if (ks != Status::kOk) { return ks; }
-  const Status ls = c.learner().configure(l, Controller::Parameters::Zero(), in.seed);
-  if (ls != Status::kOk) { return ls; }
-  return c.configure(k);
+  return Learner::validate(l);
+}
+
+/// Builds a controller in c->body from validated configurations. O(ring).
+template <class Controller>
+Status build(iwpgpe_context* c, const typename Controller::Config& k, const LearnerConfig& l,
+             std::uint64_t seed) noexcept {
+  auto* controller = ::new (static_cast<void*>(c->body)) Controller();
+  const Status ls = controller->learner().configure(l, Controller::Parameters::Zero(), seed);
+  if (ls != Status::kOk) { return ls; }  // unreachable: l is validated and the mean finite
+  return controller->configure(k);       // cannot fail either: k is validated
 }
 
 template <class Controller>
-void tick(Controller& c, const iwpgpe_input& in, iwpgpe_output& out) noexcept {
-  typename Controller::Input i;
+void tick(Controller& c, const iwpgpe_input* in, iwpgpe_output& out) noexcept {
   typename Controller::Output o;
-  i.sequence = in.sequence;
-  i.timestamp_s = in.timestamp_s;
-  for (int j = 0; j < Controller::kJoints; ++j) {
-    i.position_rad[j] = in.position_rad[j];
-    i.velocity_rad_s[j] = in.velocity_rad_s[j];
+  if (in == nullptr) {
+    c.tick_without_input(o);
+  } else {
+    typename Controller::Input i;
+    i.sequence = in->sequence;
+    i.timestamp_s = in->timestamp_s;
+    for (int j = 0; j < Controller::kJoints; ++j) {
+      i.position_rad[j] = in->position_rad[j];
+      i.velocity_rad_s[j] = in->velocity_rad_s[j];
+    }
+    for (int m = 0; m < Controller::kMeasurements; ++m) { i.measurement[m] = in->measurement[m]; }
+    i.enable = in->enable == 1;
+    c.tick(i, o);
   }
-  for (int m = 0; m < Controller::kMeasurements; ++m) { i.measurement[m] = in.measurement[m]; }
-  i.enable = in.enable != 0;
-  c.tick(i, o);
-  for (int j = 0; j < Controller::kJoints; ++j) {
-    out.desired_position_rad[j] = o.desired_position_rad[j];
-    out.desired_velocity_rad_s[j] = o.desired_velocity_rad_s[j];
-    out.torque_Nm[j] = o.torque_Nm[j];
-  }
+  from_vector(o.desired_position_rad, out.desired_position_rad);
+  from_vector(o.desired_velocity_rad_s, out.desired_velocity_rad_s);
+  from_vector(o.torque_Nm, out.torque_Nm);
   out.phase = static_cast<int>(o.phase);
   out.status = static_cast<int>(o.status);
   out.fault_reason = static_cast<int>(o.fault_reason);
@@ -137,35 +264,36 @@ void tick(Controller& c, const iwpgpe_input& in, iwpgpe_output& out) noexcept {
   out.clamped = o.clamped ? 1 : 0;
 }
 
-template <class F>
-auto visit(const iwpgpe_context* ctx, F&& f) noexcept {
-  return ctx->reaching != nullptr ? f(*ctx->reaching) : f(*ctx->cart_pole);
-}
-
-void copy(Real* dst, const Eigen::Matrix<Real, 5, 1>& v) noexcept {
-  for (int j = 0; j < 5; ++j) { dst[j] = v[j]; }
-}
-
-}  // namespace
-
-extern "C" {
-
-int iwpgpe_default_config(int task, iwpgpe_config* cfg) {
-  if (cfg == nullptr || (task != IWPGPE_TASK_REACHING && task != IWPGPE_TASK_CART_POLE)) {
-    return IWPGPE_INVALID_CONFIG;
+void safe_output(iwpgpe_output& out) noexcept {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+    out.desired_position_rad[j] = 0;
+    out.desired_velocity_rad_s[j] = 0;
+    out.torque_Nm[j] = 0;
   }
-  const auto k = task == IWPGPE_TASK_REACHING ? ReachingController::default_config()
-                                              : CartPoleController::default_config();
-  const iwpgpe::PgpeConfig<Real> l;
+  out.phase = IWPGPE_PHASE_FAULT;
+  out.status = IWPGPE_INVALID_CONFIG;
+  out.fault_reason = IWPGPE_INVALID_CONFIG;
+  out.rollout_tick = 0;
+  out.rollouts_completed = 0;
+  out.updates = 0;
+  out.clamped = 0;
+}
+
+template <class Controller>
+int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
+  using Learner = typename std::remove_reference<decltype(std::declval<Controller&>().learner())>::type;
+  const auto k = Controller::default_config();
+  const LearnerConfig l = paper ? LearnerConfig::paper() : Learner::default_config();
   *cfg = iwpgpe_config{};
+  cfg->abi_version = IWPGPE_ABI_VERSION;
   cfg->task = task;
-  copy(cfg->kp_Nm_rad, k.kp_Nm_rad);
-  copy(cfg->kd_Nm_s_rad, k.kd_Nm_s_rad);
-  copy(cfg->position_min_rad, k.position_min_rad);
-  copy(cfg->position_max_rad, k.position_max_rad);
-  copy(cfg->velocity_max_rad_s, k.velocity_max_rad_s);
-  copy(cfg->torque_max_Nm, k.torque_max_Nm);
-  copy(cfg->start_posture_rad, k.start_posture_rad);
+  from_vector(k.kp_Nm_rad, cfg->kp_Nm_rad);
+  from_vector(k.kd_Nm_s_rad, cfg->kd_Nm_s_rad);
+  from_vector(k.position_min_rad, cfg->position_min_rad);
+  from_vector(k.position_max_rad, cfg->position_max_rad);
+  from_vector(k.velocity_max_rad_s, cfg->velocity_max_rad_s);
+  from_vector(k.torque_max_Nm, cfg->torque_max_Nm);
+  from_vector(k.start_posture_rad, cfg->start_posture_rad);
   cfg->rollout_ticks = k.rollout_ticks;
   cfg->period_s = k.period_s;
   cfg->discount = k.discount;
@@ -179,65 +307,98 @@ int iwpgpe_default_config(int task, iwpgpe_config* cfg) {
   cfg->check_timestamp = k.check_timestamp ? 1 : 0;
   cfg->max_missed_ticks = k.max_missed_ticks;
   cfg->watchdog_timeout_s = k.watchdog_timeout_s;
-  cfg->fault_mode = IWPGPE_FAULT_HOLD_POSTURE;
-  cfg->estimator = IWPGPE_ESTIMATOR_IWPGPE;
+  cfg->reading_margin_rad = k.reading_margin_rad;
+  cfg->reading_velocity_max_rad_s = k.reading_velocity_max_rad_s;
+  cfg->fault_mode = static_cast<int>(k.fault_mode);
+  cfg->estimator = static_cast<int>(l.estimator);
+  cfg->weighting = static_cast<int>(l.weighting);
+  cfg->baseline = static_cast<int>(l.baseline);
+  cfg->step_rule = static_cast<int>(l.step_rule);
+  cfg->window = static_cast<int>(l.window);
   cfg->samples_per_update = l.samples_per_update;
   cfg->reuse_window = l.reuse_window;
   cfg->learning_rate = l.learning_rate;
   cfg->initial_stddev = l.initial_stddev;
   cfg->min_stddev = l.min_stddev;
   cfg->max_stddev = l.max_stddev;
+  cfg->min_ess_fraction = l.min_ess_fraction;
+  cfg->truncation_factor = l.truncation_factor;
+  cfg->symmetric_sampling = l.symmetric_sampling ? 1 : 0;
+  cfg->learn_stddev = l.learn_stddev ? 1 : 0;
+  cfg->stddev_learning_rate = l.stddev_learning_rate;
+  cfg->max_log_stddev_step = l.max_log_stddev_step;
+  cfg->max_kl_step = l.max_kl_step;
+  cfg->min_update_ess = l.min_update_ess;
   cfg->seed = 0;
   return IWPGPE_OK;
 }
 
+int fill(int task, bool paper, iwpgpe_config* cfg) noexcept {
+  if (cfg == nullptr) { return IWPGPE_INVALID_CONFIG; }
+  if (task == IWPGPE_TASK_REACHING) { return fill_config<ReachingController>(task, paper, cfg); }
+  if (task == IWPGPE_TASK_CART_POLE) { return fill_config<CartPoleController>(task, paper, cfg); }
+  return IWPGPE_INVALID_CONFIG;
+}
+
+}  // namespace
+
+extern "C" {
+
+uint32_t iwpgpe_abi_version(void) { return IWPGPE_ABI_VERSION; }
+
+int iwpgpe_default_config(int task, iwpgpe_config* cfg) { return fill(task, false, cfg); }
+
+int iwpgpe_paper_config(int task, iwpgpe_config* cfg) { return fill(task, true, cfg); }
+
 int iwpgpe_init(void* storage, size_t storage_size, const iwpgpe_config* cfg, iwpgpe_context** ctx) {
   if (storage == nullptr || cfg == nullptr || ctx == nullptr || storage_size < sizeof(iwpgpe_context) ||
       reinterpret_cast<std::uintptr_t>(storage) % alignof(iwpgpe_context) != 0U ||
+      cfg->abi_version != IWPGPE_ABI_VERSION ||
       (cfg->task != IWPGPE_TASK_REACHING && cfg->task != IWPGPE_TASK_CART_POLE)) {
     return IWPGPE_INVALID_CONFIG;
   }
-  auto* c = ::new (storage) iwpgpe_context{};
-  Status s;
-  if (cfg->task == IWPGPE_TASK_REACHING) {
-    c->reaching = ::new (static_cast<void*>(c->body)) ReachingController();
-    c->cart_pole = nullptr;
-    s = configure(*c->reaching, *cfg);
-  } else {
-    c->reaching = nullptr;
-    c->cart_pole = ::new (static_cast<void*>(c->body)) CartPoleController();
-    s = configure(*c->cart_pole, *cfg);
-  }
+  // Everything is validated before the storage is touched.
+  const bool reaching = cfg->task == IWPGPE_TASK_REACHING;
+  static_assert(std::is_same<ReachingController::Config, CartPoleController::Config>::value, "");
+  ReachingController::Config controller_config;
+  LearnerConfig learner_config;
+  const Status valid_config = reaching ? translate<ReachingController>(*cfg, controller_config, learner_config)
+                                       : translate<CartPoleController>(*cfg, controller_config, learner_config);
+  if (valid_config != Status::kOk) { return static_cast<int>(valid_config); }
+
+  auto* c = ::new (storage) iwpgpe_context;
+  c->tag = 0;  // not a context while it is being built
+  const Status s = reaching ? build<ReachingController>(c, controller_config, learner_config, cfg->seed)
+                            : build<CartPoleController>(c, controller_config, learner_config, cfg->seed);
   if (s != Status::kOk) { return static_cast<int>(s); }
+  c->tag = reaching ? kTagReaching : kTagCartPole;
   *ctx = c;
   return IWPGPE_OK;
 }
 
 void iwpgpe_tick(iwpgpe_context* ctx, const iwpgpe_input* in, iwpgpe_output* out) {
-  if (ctx == nullptr || in == nullptr || out == nullptr) { return; }
-  if (ctx->reaching != nullptr) {
-    tick(*ctx->reaching, *in, *out);
-  } else {
-    tick(*ctx->cart_pole, *in, *out);
+  if (out == nullptr) { return; }
+  if (!valid(ctx)) {
+    safe_output(*out);
+    return;
   }
+  visit(ctx, [&](auto& c) { tick(c, in, *out); });
 }
 
-void iwpgpe_request_learning(iwpgpe_context* ctx) {
-  if (ctx == nullptr) { return; }
-  if (ctx->reaching != nullptr) { ctx->reaching->request_learning(); } else { ctx->cart_pole->request_learning(); }
+int iwpgpe_request_learning(iwpgpe_context* ctx) {
+  if (!valid(ctx)) { return IWPGPE_INVALID_CONFIG; }
+  visit(ctx, [](auto& c) { c.request_learning(); });
+  return IWPGPE_OK;
 }
 
-void iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx) {
-  if (ctx == nullptr) { return; }
-  if (ctx->reaching != nullptr) {
-    ctx->reaching->request_evaluation_of_mean();
-  } else {
-    ctx->cart_pole->request_evaluation_of_mean();
-  }
+int iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx) {
+  if (!valid(ctx)) { return IWPGPE_INVALID_CONFIG; }
+  visit(ctx, [](auto& c) { c.request_evaluation_of_mean(); });
+  return IWPGPE_OK;
 }
 
 size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacity) {
-  if (ctx == nullptr || theta == nullptr) { return 0U; }
+  if (!valid(ctx) || theta == nullptr) { return 0U; }
   return visit(ctx, [&](const auto& c) -> size_t {
     const auto& m = c.learner().mean();
     const auto n = static_cast<size_t>(m.size());
@@ -248,33 +409,40 @@ size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacit
 }
 
 iwpgpe_real iwpgpe_mean_stddev(const iwpgpe_context* ctx) {
-  if (ctx == nullptr) { return 0.0; }
+  if (!valid(ctx)) { return 0; }
   return visit(ctx, [](const auto& c) { return c.adapter().mean_exploration(); });
 }
 
 iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx) {
-  if (ctx == nullptr) { return 0.0; }
+  if (!valid(ctx)) { return 0; }
   return visit(ctx, [](const auto& c) { return c.last_rollout().return_value; });
 }
 
 uint32_t iwpgpe_discarded_rollouts(const iwpgpe_context* ctx) {
-  if (ctx == nullptr) { return 0U; }
+  if (!valid(ctx)) { return 0U; }
   return visit(ctx, [](const auto& c) { return c.discarded_rollouts(); });
 }
 
 uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status) {
-  if (ctx == nullptr || status < 0 || status >= IWPGPE_STATUS_COUNT) { return 0U; }
+  if (!valid(ctx) || status < 0 || status >= IWPGPE_STATUS_COUNT) { return 0U; }
   return visit(ctx, [&](const auto& c) { return c.counters().count(static_cast<Status>(status)); });
 }
 
+#define IWPGPE_NAME_CASE_(name, value, cpp, text, doc) \
+  case name: return text;
+
 const char* iwpgpe_status_name(int status) {
-  if (status < 0 || status >= IWPGPE_STATUS_COUNT) { return "unknown"; }
-  return iwpgpe::status_name(static_cast<Status>(status));
+  switch (status) {
+    IWPGPE_STATUS_TABLE(IWPGPE_NAME_CASE_)
+    default: return "unknown";
+  }
 }
 
 const char* iwpgpe_phase_name(int phase) {
-  if (phase < 0 || phase > IWPGPE_PHASE_UPDATE) { return "unknown"; }
-  return iwpgpe::control::phase_name(static_cast<Phase>(phase));
+  switch (phase) {
+    IWPGPE_PHASE_TABLE(IWPGPE_NAME_CASE_)
+    default: return "unknown";
+  }
 }
 
 }  // extern "C"

@@ -1,5 +1,13 @@
 // iwpgpe/control/controller_config.hpp — run-time configuration of the tick
-// controller: PD gains, limits, timing, homing and safety options.
+// controller: PD gains, limits, timing, homing and safety options, and the
+// physically plausible ranges validate() accepts.
+//
+// Why ranges and not just "finite and positive": with every value inside
+// them, no arithmetic of the tick can overflow in float (the worst products
+// are K_P·(position span + 2·margin) ≤ 1e6 · 400 and K_D·(reading speed +
+// commanded speed) ≤ 1e5 · 2000, far below FLT_MAX), and the homing path
+// fits in kMaxHomingTicks ticks, so every output is finite by construction;
+// the NaN-proof clamps (clamp.hpp) are a second line of defence.
 #pragma once
 
 #include <cmath>
@@ -7,13 +15,14 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/control/homing.hpp"
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::control {
 
 /// What the output does in kFault.
 enum class FaultMode : std::uint8_t {
-  kHoldPosture,  ///< PD to the posture latched at fault entry, ψ̇^des = 0 (zero torque if the input is not finite)
+  kHoldPosture,  ///< PD to the posture latched at fault entry, ψ̇^des = 0 (zero torque if the reading is unusable)
   kZeroTorque,   ///< τ = 0
 };
 
@@ -21,63 +30,99 @@ template <typename Scalar, int J>
 struct ControllerConfig {
   using JointVector = Eigen::Matrix<Scalar, J, 1>;
 
+  // ---- accepted ranges (inclusive), stated in physical terms ---------------
+  static constexpr Scalar kMaxAbsPosition_rad = 100;      ///< |joint limit| ≤ 16 turns
+  static constexpr Scalar kMaxVelocity_rad_s = 1000;      ///< any speed limit or threshold
+  static constexpr Scalar kMinHomingSpeed_rad_s = static_cast<Scalar>(1e-3);
+  static constexpr Scalar kMaxTorque_Nm = 10000;
+  static constexpr Scalar kMaxStiffness_Nm_rad = 1e6;     ///< K_P
+  static constexpr Scalar kMaxDamping_Nm_s_rad = 1e5;     ///< K_D
+  static constexpr Scalar kMinPeriod_s = static_cast<Scalar>(1e-5);  ///< 100 kHz
+  static constexpr Scalar kMaxPeriod_s = 1;
+  static constexpr Scalar kMaxDuration_s = 3600;          ///< homing_min_duration_s, watchdog_timeout_s
+  static constexpr std::uint32_t kMaxRolloutTicks = 1U << 24;  ///< 4.6 h at 1 kHz
+  static constexpr std::uint32_t kMaxMissedTicks = 1U << 30;   ///< below the 2^31 "went back" threshold
+
   // ---- PD tracking: τ = −K_P(ψ − ψ^des) − K_D(ψ̇ − ψ̇^des) -------------------
-  JointVector kp_Nm_rad = JointVector::Constant(static_cast<Scalar>(300));
-  JointVector kd_Nm_s_rad = JointVector::Constant(static_cast<Scalar>(30));
+  JointVector kp_Nm_rad = JointVector::Constant(static_cast<Scalar>(300));    ///< [0, kMaxStiffness_Nm_rad]
+  JointVector kd_Nm_s_rad = JointVector::Constant(static_cast<Scalar>(30));   ///< [0, kMaxDamping_Nm_s_rad]
 
   // ---- limits enforced inside every tick, whatever θ says -------------------
-  JointVector position_min_rad = JointVector::Constant(static_cast<Scalar>(-1));  ///< ψ^des ≥ this
-  JointVector position_max_rad = JointVector::Constant(static_cast<Scalar>(1));   ///< ψ^des ≤ this
-  JointVector velocity_max_rad_s = JointVector::Constant(static_cast<Scalar>(5)); ///< |ψ̇^des| ≤ this
-  JointVector torque_max_Nm = JointVector::Constant(static_cast<Scalar>(50));     ///< |τ| ≤ this
+  /// ψ^des ∈ [min, max]; |min|, |max| ≤ kMaxAbsPosition_rad, min < max.
+  JointVector position_min_rad = JointVector::Constant(static_cast<Scalar>(-1));
+  JointVector position_max_rad = JointVector::Constant(static_cast<Scalar>(1));
+  JointVector velocity_max_rad_s = JointVector::Constant(static_cast<Scalar>(5)); ///< |ψ̇^des| ≤ this ∈ (0, kMaxVelocity_rad_s]
+  JointVector torque_max_Nm = JointVector::Constant(static_cast<Scalar>(50));     ///< |τ| ≤ this ∈ (0, kMaxTorque_Nm]
 
   // ---- rollout --------------------------------------------------------------
-  std::uint32_t rollout_ticks = 1000;                 ///< T ≥ 1 (paper: 1 s at 1 kHz)
-  Scalar period_s = static_cast<Scalar>(0.001);       ///< control period (> 0), integrates ψ^des
+  std::uint32_t rollout_ticks = 1000;                 ///< T ∈ [1, kMaxRolloutTicks] (paper: 1 s at 1 kHz)
+  Scalar period_s = static_cast<Scalar>(0.001);       ///< control period ∈ [kMinPeriod_s, kMaxPeriod_s], integrates ψ^des
   Scalar discount = static_cast<Scalar>(0.999);       ///< γ ∈ (0, 1]
 
   // ---- homing ---------------------------------------------------------------
   JointVector start_posture_rad = JointVector::Zero();///< target of homing, within the limits
-  Scalar homing_min_duration_s = static_cast<Scalar>(0.3);  ///< > 0
-  Scalar homing_max_speed_rad_s = static_cast<Scalar>(2);   ///< > 0: peak speed of the min-jerk path
-  Scalar settle_position_rad = static_cast<Scalar>(0.1);    ///< > 0: |ψ − ψ_start|∞ to count as settled
-  Scalar settle_velocity_rad_s = static_cast<Scalar>(0.05); ///< > 0: |ψ̇|∞ to count as settled
+  Scalar homing_min_duration_s = static_cast<Scalar>(0.3);  ///< (0, kMaxDuration_s]
+  /// Peak speed of the min-jerk path ∈ [kMinHomingSpeed_rad_s, kMaxVelocity_rad_s]; the longest
+  /// path (across the widest joint range) must also fit in kMaxHomingTicks periods.
+  Scalar homing_max_speed_rad_s = static_cast<Scalar>(2);
+  Scalar settle_position_rad = static_cast<Scalar>(0.1);    ///< (0, 2·kMaxAbsPosition_rad]: |ψ − ψ_start|∞ to count as settled
+  Scalar settle_velocity_rad_s = static_cast<Scalar>(0.05); ///< (0, kMaxVelocity_rad_s]: |ψ̇|∞ to count as settled
   std::uint32_t settle_ticks = 20;            ///< ≥ 1 consecutive settled ticks
   std::uint32_t settle_timeout_ticks = 5000;  ///< after the path ends; 0 = wait forever; exceeded → fault kOutOfRange
 
   // ---- input checks ---------------------------------------------------------
   bool check_sequence = true;    ///< stale if sequence does not advance; watchdog if it jumps by > 1 + max_missed_ticks
   bool check_timestamp = true;   ///< stale if timestamp does not advance; watchdog if it jumps by > watchdog_timeout_s
-  std::uint32_t max_missed_ticks = 0;
-  Scalar watchdog_timeout_s = static_cast<Scalar>(0.0025);  ///< > period_s
+  std::uint32_t max_missed_ticks = 0;                        ///< [0, kMaxMissedTicks]
+  Scalar watchdog_timeout_s = static_cast<Scalar>(0.0025);   ///< (period_s, kMaxDuration_s]
+  /// A position reading outside [position_min − margin, position_max + margin]
+  /// is implausible: fault kOutOfRange. ∈ [0, kMaxAbsPosition_rad].
+  Scalar reading_margin_rad = static_cast<Scalar>(0.5);
+  /// A velocity reading with |ψ̇| above this is implausible: fault kOutOfRange. ∈ (0, kMaxVelocity_rad_s].
+  Scalar reading_velocity_max_rad_s = static_cast<Scalar>(100);
   FaultMode fault_mode = FaultMode::kHoldPosture;
 
-  /// kOk or kInvalidConfig (non-finite or out-of-range value, start posture
-  /// outside the limits). Cannot modify anything. O(J).
+  /// kOk or kInvalidConfig (non-finite or outside the ranges above, start
+  /// posture outside the limits, a homing path longer than kMaxHomingTicks).
+  /// Cannot modify anything. O(J).
   Status validate() const noexcept {
-    const auto pos = [](Scalar x) { return std::isfinite(x) && x > 0; };
-    if (!kp_Nm_rad.allFinite() || !kd_Nm_s_rad.allFinite() || (kp_Nm_rad.array() < 0).any() ||
-        (kd_Nm_s_rad.array() < 0).any()) {
+    const auto in = [](Scalar x, Scalar lo, Scalar hi) { return x >= lo && x <= hi; };  // false for NaN
+    const auto pos = [](Scalar x, Scalar hi) { return x > 0 && x <= hi; };              // false for NaN
+    for (int i = 0; i < J; ++i) {
+      if (!in(kp_Nm_rad[i], 0, kMaxStiffness_Nm_rad) || !in(kd_Nm_s_rad[i], 0, kMaxDamping_Nm_s_rad)) {
+        return Status::kInvalidConfig;
+      }
+      if (!in(position_min_rad[i], -kMaxAbsPosition_rad, kMaxAbsPosition_rad) ||
+          !in(position_max_rad[i], -kMaxAbsPosition_rad, kMaxAbsPosition_rad) ||
+          !(position_min_rad[i] < position_max_rad[i]) ||
+          !in(start_posture_rad[i], position_min_rad[i], position_max_rad[i])) {
+        return Status::kInvalidConfig;
+      }
+      if (!pos(velocity_max_rad_s[i], kMaxVelocity_rad_s) || !pos(torque_max_Nm[i], kMaxTorque_Nm)) {
+        return Status::kInvalidConfig;
+      }
+    }
+    if (rollout_ticks < 1U || rollout_ticks > kMaxRolloutTicks || !in(period_s, kMinPeriod_s, kMaxPeriod_s) ||
+        !pos(discount, 1)) {
       return Status::kInvalidConfig;
     }
-    if (!position_min_rad.allFinite() || !position_max_rad.allFinite() ||
-        (position_min_rad.array() >= position_max_rad.array()).any()) {
+    if (!pos(homing_min_duration_s, kMaxDuration_s) ||
+        !in(homing_max_speed_rad_s, kMinHomingSpeed_rad_s, kMaxVelocity_rad_s) ||
+        !pos(settle_position_rad, 2 * kMaxAbsPosition_rad) || !pos(settle_velocity_rad_s, kMaxVelocity_rad_s) ||
+        settle_ticks < 1U) {
       return Status::kInvalidConfig;
     }
-    if (!velocity_max_rad_s.allFinite() || !torque_max_Nm.allFinite() ||
-        (velocity_max_rad_s.array() <= 0).any() || (torque_max_Nm.array() <= 0).any()) {
+    const Scalar widest_rad = (position_max_rad - position_min_rad).maxCoeff();
+    const Scalar path_ticks = MinJerkPath<Scalar, J>::period_count(widest_rad, homing_min_duration_s,
+                                                                    homing_max_speed_rad_s, period_s);
+    if (!(path_ticks <= static_cast<Scalar>(kMaxHomingTicks))) { return Status::kInvalidConfig; }
+    if (max_missed_ticks > kMaxMissedTicks || !(watchdog_timeout_s > period_s) ||
+        !(watchdog_timeout_s <= kMaxDuration_s)) {
       return Status::kInvalidConfig;
     }
-    if (!start_posture_rad.allFinite() || (start_posture_rad.array() < position_min_rad.array()).any() ||
-        (start_posture_rad.array() > position_max_rad.array()).any()) {
+    if (!in(reading_margin_rad, 0, kMaxAbsPosition_rad) || !pos(reading_velocity_max_rad_s, kMaxVelocity_rad_s)) {
       return Status::kInvalidConfig;
     }
-    if (rollout_ticks < 1U || !pos(period_s) || !pos(discount) || discount > 1) { return Status::kInvalidConfig; }
-    if (!pos(homing_min_duration_s) || !pos(homing_max_speed_rad_s) || !pos(settle_position_rad) ||
-        !pos(settle_velocity_rad_s) || settle_ticks < 1U) {
-      return Status::kInvalidConfig;
-    }
-    if (!pos(watchdog_timeout_s) || watchdog_timeout_s <= period_s) { return Status::kInvalidConfig; }
     if (fault_mode != FaultMode::kHoldPosture && fault_mode != FaultMode::kZeroTorque) {
       return Status::kInvalidConfig;
     }

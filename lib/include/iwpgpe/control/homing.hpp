@@ -5,29 +5,47 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
 
 namespace iwpgpe::control {
 
+/// Longest homing path, in periods (2^24: the tick index stays exact in
+/// float). ControllerConfig::validate() refuses a configuration whose
+/// widest path would need more.
+constexpr std::uint32_t kMaxHomingTicks = 1U << 24;
+
 template <typename Scalar, int J>
 class MinJerkPath {
  public:
   using JointVector = Eigen::Matrix<Scalar, J, 1>;
 
+  /// Periods a path over `distance_rad` needs, before rounding and
+  /// saturation: max(min_duration_s, 1.875 distance / max_speed) / period,
+  /// +Inf or NaN if that overflows. Cannot fail. O(1).
+  static Scalar period_count(Scalar distance_rad, Scalar min_duration_s, Scalar max_speed_rad_s,
+                             Scalar period_s) noexcept {
+    const Scalar by_speed_s = static_cast<Scalar>(1.875) * distance_rad / max_speed_rad_s;
+    return std::max(min_duration_s, by_speed_s) / period_s;
+  }
+
   /// Starts a path from `from_rad` to `to_rad` (both finite, rad). D =
   /// max(min_duration_s, 1.875 max|Δ| / max_speed_rad_s), rounded up to
-  /// whole periods. Cannot fail (preconditions checked by ControllerConfig).
-  /// O(J).
+  /// whole periods, saturated to [1, kMaxHomingTicks] periods (a NaN count
+  /// gives kMaxHomingTicks; a validated configuration never saturates high).
+  /// Cannot fail. O(J).
   void start(const JointVector& from_rad, const JointVector& to_rad, Scalar min_duration_s,
              Scalar max_speed_rad_s, Scalar period_s) noexcept {
     from_ = from_rad;
     delta_ = to_rad - from_rad;
-    const Scalar by_speed = static_cast<Scalar>(1.875) * delta_.cwiseAbs().maxCoeff() / max_speed_rad_s;
-    const Scalar duration_s = std::max(min_duration_s, by_speed);
-    ticks_ = static_cast<std::uint32_t>(std::ceil(duration_s / period_s));
-    ticks_ = std::max<std::uint32_t>(ticks_, 1U);
+    const Scalar count = std::ceil(period_count(delta_.cwiseAbs().maxCoeff(), min_duration_s, max_speed_rad_s, period_s));
+    if (count >= 1 && count <= static_cast<Scalar>(kMaxHomingTicks)) {
+      ticks_ = static_cast<std::uint32_t>(count);
+    } else {
+      ticks_ = count < 1 ? 1U : kMaxHomingTicks;  // NaN → the longest path
+    }
     duration_s_ = static_cast<Scalar>(ticks_) * period_s;
     tick_ = 0;
   }

@@ -1,6 +1,7 @@
 // iwpgpe/control/input_guard.hpp — per-tick validity checks on the
-// controller input: finiteness, staleness (sequence number / timestamp that
-// does not advance) and the missed-tick watchdog (a jump of either).
+// controller input: finiteness, plausibility (readings beyond the joint
+// limits by a margin, absurd speeds), staleness (sequence number / timestamp
+// that does not advance) and the missed-tick watchdog (a jump of either).
 #pragma once
 
 #include <cmath>
@@ -11,6 +12,12 @@
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::control {
+
+/// True if a guard status means the readings themselves cannot be used
+/// (for feedback or as a posture): non-finite or implausible. O(1).
+constexpr bool readings_unusable(Status guard_status) noexcept {
+  return guard_status == Status::kNonFiniteInput || guard_status == Status::kOutOfRange;
+}
 
 template <typename Scalar, int J, int M>
 class InputGuard {
@@ -23,14 +30,17 @@ class InputGuard {
   void reset() noexcept { has_previous_ = false; }
 
   /// Checks `in` against the previous sample and remembers it. Returns, in
-  /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere), kStaleInput
+  /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere),
+  /// kOutOfRange (a position reading outside [position_min − margin,
+  /// position_max + margin] or |ψ̇| > reading_velocity_max_rad_s), kStaleInput
   /// (sequence or timestamp did not advance), kWatchdog (sequence jumped by
   /// more than 1 + max_missed_ticks, or timestamp by more than
   /// watchdog_timeout_s), kDisabled (enable off), else kOk. A sample with a
   /// non-finite timestamp is not remembered; every other one is (a NaN
-  /// joint value does not make the next good sample look like a missed tick). Sequence numbers wrap
-  /// (differences are taken modulo 2^32; ≥ 2^31 counts as going back).
-  /// Cannot fail otherwise. O(J + M).
+  /// joint value does not make the next good sample look like a missed
+  /// tick, and one corrupt sequence/timestamp costs at most two ticks).
+  /// Sequence numbers wrap (differences are taken modulo 2^32; ≥ 2^31
+  /// counts as going back). Cannot fail otherwise. O(J + M).
   Status check(const Input& in, const Config& c) noexcept {
     if (!std::isfinite(in.timestamp_s)) { return Status::kNonFiniteInput; }
     const bool values_finite =
@@ -41,7 +51,8 @@ class InputGuard {
       const double dt = in.timestamp_s - previous_timestamp_s_;
       const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
       const bool time_stale = c.check_timestamp && !(dt > 0);
-      const bool seq_jump = c.check_sequence && !seq_stale && dseq > 1U + c.max_missed_ticks;
+      // dseq ≥ 1 here, so dseq − 1 cannot wrap (max_missed_ticks may be large).
+      const bool seq_jump = c.check_sequence && !seq_stale && dseq - 1U > c.max_missed_ticks;
       const bool time_jump = c.check_timestamp && !time_stale && dt > static_cast<double>(c.watchdog_timeout_s);
       if (seq_stale || time_stale) {
         s = Status::kStaleInput;
@@ -54,6 +65,8 @@ class InputGuard {
     previous_timestamp_s_ = in.timestamp_s;
     if (!values_finite) {
       s = Status::kNonFiniteInput;
+    } else if (!plausible(in, c)) {
+      s = Status::kOutOfRange;
     } else if (s == Status::kOk && !in.enable) {
       s = Status::kDisabled;
     }
@@ -61,6 +74,17 @@ class InputGuard {
   }
 
  private:
+  static bool plausible(const Input& in, const Config& c) noexcept {
+    for (int i = 0; i < J; ++i) {
+      if (!(in.position_rad[i] >= c.position_min_rad[i] - c.reading_margin_rad) ||
+          !(in.position_rad[i] <= c.position_max_rad[i] + c.reading_margin_rad) ||
+          !(std::abs(in.velocity_rad_s[i]) <= c.reading_velocity_max_rad_s)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   bool has_previous_ = false;
   std::uint32_t previous_sequence_ = 0;
   double previous_timestamp_s_ = 0;

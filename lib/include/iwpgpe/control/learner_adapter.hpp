@@ -3,9 +3,12 @@
 //   PGPE / IW-PGPE: θ drawn once per rollout (begin), u = Θᵀφ deterministic;
 //   REINFORCE:      Θ fixed per rollout, u = Θᵀφ + σξ drawn every tick.
 // Each adapter owns its learner by value (the controller lives in one block
-// of static storage). Interface (all noexcept, none allocates):
-//   Status begin();                         // start a learning rollout
-//   Status act(const Features&, Action&);   // one tick of the exploring policy
+// of static storage) and holds no rollout state of its own: the θ a rollout
+// acts with lives in the caller's slot (TickController's Rollout), the
+// learner keeps what it needs to record it. Interface (all noexcept, none
+// allocates):
+//   Status begin(Parameters& theta);        // start a learning rollout, θ out
+//   Status act(const Parameters& theta, const Features&, Action&);  // one tick
 //   Status finish(Scalar return_value);     // record the finished rollout
 //   Status discard();                       // drop a rollout cut short
 //   bool update_due() const;  Status update(Report*);
@@ -40,8 +43,9 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A> {
   using Report = UpdateReport<Scalar>;
   static constexpr bool kExploresPerTick = false;
 
-  Status begin() noexcept { return learner.draw(theta); }
-  Status act(const Features& phi, Action& u) noexcept {
+  /// θ ~ p(θ|ρ); on failure nothing is pending (θ is whatever draw() left). O(P).
+  Status begin(Parameters& theta) noexcept { return learner.draw(theta); }
+  Status act(const Parameters& theta, const Features& phi, Action& u) noexcept {
     Policy::act(theta, phi, u);
     return Status::kOk;
   }
@@ -54,11 +58,11 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A> {
   Scalar mean_exploration() const noexcept { return learner.stddev().mean(); }
 
   Learner learner{};
-  Parameters theta = Parameters::Zero();  ///< the θ of the current rollout
 };
 
 /// REINFORCE. Costs: begin O(P); act F·A multiply-adds + A normal deviates;
-/// finish O(P); update O(N·(P + A)).
+/// finish O(P); update O(N·(P + A)). θ is Θ, for the record only: the
+/// exploring policy acts with the learner's own Θ and noise.
 template <typename Scalar, int F, int A, std::size_t B>
 struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A> {
   using Learner = ReinforceLearner<Scalar, F, A, B>;
@@ -69,8 +73,12 @@ struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A> {
   using Report = UpdateReport<Scalar>;
   static constexpr bool kExploresPerTick = true;
 
-  Status begin() noexcept { return learner.begin_rollout(); }
-  Status act(const Features& phi, Action& u) noexcept { return learner.act(phi, u); }
+  Status begin(Parameters& theta) noexcept {
+    const Status s = learner.begin_rollout();
+    if (s == Status::kOk) { theta = learner.mean(); }
+    return s;
+  }
+  Status act(const Parameters&, const Features& phi, Action& u) noexcept { return learner.act(phi, u); }
   Status finish(Scalar return_value) noexcept { return learner.record_return(return_value); }
   Status discard() noexcept { return learner.discard_pending(); }
   bool in_rollout() const noexcept { return learner.in_rollout(); }

@@ -1,16 +1,34 @@
-// iwpgpe/control/phase.hpp — the tick controller's phases and the pure
-// transition function (phase, events) → phase, kept apart so that it can be
-// tested on its own.
+// iwpgpe/control/phase.hpp — the tick controller's phases and its
+// transition, in two pure steps kept apart so that they can be tested on
+// their own: next_phase() (phase, events) → phase, then entered_phase(),
+// which turns a refused entry into kFault.
 //
-//            ┌──────── fault (any phase) ─────────┐
-//            ▼                                    │
 //   kFault ──rearm──► kHoming ──homed──► kRollout ──rollout_done──► kRecord
-//                        ▲                                            │
-//                        ├───────────── not update_due ───────────────┤
-//                        └── update_done ── kUpdate ◄── update_due ───┘
+//     ▲               ▲ │   ▲               ┆                          │ │
+//     │               │ │   └──────────────────── not update_due ──────┘ │
+//     │   update_done │ │ update_due        ┆                            │
+//     │               │ ▼                   ┆                            │
+//     │              kUpdate ◄────────────────────── update_due ─────────┘
+//     │                                     ┆
+//     ├┄┄┄┄┄┄┄┄┄┄┄┄┄┄ entry refused ┄┄┄┄┄┄┄┄┘  (kRollout's entry: the learner drew no θ)
+//     └── fault (from any other phase)
+//
+//   from      event (the first that holds wins)   to
+//   kFault    rearm ∧ ¬fault                      kHoming
+//   other     fault                               kFault
+//   kHoming   update_due                          kUpdate  (an update a fault made us miss)
+//   kHoming   homed                               kRollout, or kFault if its entry is refused
+//   kRollout  rollout_done                        kRecord
+//   kRecord   update_due / otherwise              kUpdate / kHoming
+//   kUpdate   update_done                         kHoming
 //
 // kFault is latched: it is left only on `rearm` (a rising edge of the
-// external enable) in a tick without any fault condition.
+// external enable, seen on valid input) in a tick without any fault
+// condition. A due update runs before the next rollout whatever led there:
+// from kRecord after the N-th record, and from kHoming when the update was
+// missed (a fault on the tick after the N-th record, then a recovery), so no
+// sequence of enable/fault events can keep learning from progressing: after
+// any recovery, the first homing tick with an update due enters kUpdate.
 #pragma once
 
 #include <cstdint>
@@ -25,10 +43,13 @@ enum class Phase : std::uint8_t {
   kUpdate,     ///< the learner's update (one tick, see TickController's cost notes)
 };
 
+/// Number of Phase values (the C ABI mirrors every one).
+constexpr int kPhaseCount = 5;
+
 /// What happened, as the controller saw it at the start of a tick.
 struct PhaseEvents {
   bool fault = false;         ///< any fault condition (bad/stale input, e-stop, watchdog, settle timeout)
-  bool rearm = false;         ///< enable went from off to on
+  bool rearm = false;         ///< enable went from off to on (on valid input)
   bool homed = false;         ///< the homing trajectory ended and the settle check passed
   bool rollout_done = false;  ///< the T-th rollout tick has been executed
   bool update_due = false;    ///< the learner holds N new rollouts
@@ -40,13 +61,23 @@ constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
   if (phase == Phase::kFault) { return (e.rearm && !e.fault) ? Phase::kHoming : Phase::kFault; }
   if (e.fault) { return Phase::kFault; }
   switch (phase) {
-    case Phase::kHoming: return e.homed ? Phase::kRollout : Phase::kHoming;
+    case Phase::kHoming:
+      if (e.update_due) { return Phase::kUpdate; }  // an update missed by a fault runs first
+      return e.homed ? Phase::kRollout : Phase::kHoming;
     case Phase::kRollout: return e.rollout_done ? Phase::kRecord : Phase::kRollout;
     case Phase::kRecord: return e.update_due ? Phase::kUpdate : Phase::kHoming;
     case Phase::kUpdate: return e.update_done ? Phase::kHoming : Phase::kUpdate;
     case Phase::kFault: break;
   }
   return Phase::kFault;  // unknown value: fail safe
+}
+
+/// The second step: the phase after trying to enter `to`. An entry can be
+/// refused (today only kRollout's, when the learner refuses to draw θ); a
+/// refused entry lands in kFault, with the refusal as the fault reason.
+/// Pure, cannot fail, O(1).
+constexpr Phase entered_phase(Phase to, bool entry_refused) noexcept {
+  return entry_refused ? Phase::kFault : to;
 }
 
 /// Stable lower-case name ("fault", "homing", ...). Cannot fail. O(1).

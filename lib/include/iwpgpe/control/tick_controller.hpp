@@ -6,6 +6,7 @@
 //   c.learner().configure(pgpe_config, eta0, seed);   // only while in kFault
 //   c.configure(controller_config);
 //   every period: c.tick(input, output);  then apply output.torque_Nm
+//   (no sample this period: c.tick_without_input(output))
 //
 // Rollout tick t (t = 0 … T−1), x(t) the input of the tick:
 //   φ = φ(x(t)); ψ̇^des(t) = Θᵀφ (PGPE: the θ drawn at rollout start;
@@ -16,20 +17,38 @@
 //   ψ^des(t+1) = clamp(ψ^des(t) + Δt ψ̇^des(t), position limits); ψ^des(0) = ψ(0).
 //
 // Faults (checked every tick, before anything else; any phase → kFault):
-// non-finite input (kNonFiniteInput), sequence/timestamp not advancing
-// (kStaleInput), sequence/timestamp jump (kWatchdog), enable off
+// non-finite input or no input (kNonFiniteInput), implausible readings —
+// beyond the joint limits by reading_margin_rad, or faster than
+// reading_velocity_max_rad_s — (kOutOfRange), sequence/timestamp not
+// advancing (kStaleInput), sequence/timestamp jump (kWatchdog), enable off
 // (kDisabled), settle timeout or a non-finite command (kOutOfRange), a
 // learner refusing to start a rollout (its status). kFault is latched and is
-// left only on a rising edge of `enable` in a tick with valid input; the
-// controller starts in kFault (reason kDisabled), so the first enabled tick
-// arms it. A learning rollout cut short by a fault is not a sample: the
-// learner's pending rollout is dropped with discard_pending() (PGPE: the
-// drawn θ is forgotten, a symmetric pair is broken; REINFORCE: the
-// trajectory score is dropped) and counted in discarded_rollouts(); this
-// includes a fault on the tick right after the T-th rollout tick, before
-// kRecord ran (conservative: the last sample may already be bad). The
-// next rollout after homing draws afresh. Evaluation rollouts are never
-// recorded, so a fault only abandons them.
+// left only on a rising edge of `enable` seen on valid input (off in one
+// valid sample, on in a later one, no fault in between counts: samples that
+// fail a check do not enter the enable history), whatever else is called:
+// configure() keeps the latch, its reason and the enable history. The
+// controller starts in kFault (reason kDisabled) with the history "off", so
+// the first valid enabled tick arms it. A learning rollout cut short by a
+// fault is not a sample: the learner's pending rollout is dropped with
+// discard_pending() (PGPE: the drawn θ is forgotten, a symmetric pair is
+// broken; REINFORCE: the trajectory score is dropped) and counted in
+// discarded_rollouts(); this includes a fault on the tick right after the
+// T-th rollout tick, before kRecord ran (conservative: the last sample may
+// already be bad). The next rollout after homing draws afresh; an update a
+// fault made the controller miss runs on the first homing tick after the
+// recovery (phase.hpp), so learning always resumes.
+//
+// Ownership: the running rollout (mode, θ, return, tick) has one owner,
+// `rollout_` (struct Rollout below), from the entry of kRollout to its
+// record or abandonment; its state, not a flag, tells the next tick that
+// the T-th tick ran. The learner keeps only what it needs to record it (its
+// pending draw); a requested evaluation θ is a request, copied into the
+// rollout when one starts.
+//
+// Every output is finite and inside the configured limits for every
+// configuration validate() accepts, whatever the input: the ranges make the
+// arithmetic overflow-free, and every clamp is NaN-proof (clamp.hpp); a
+// non-finite intermediate gives zero torque this tick and a kOutOfRange fault.
 //
 // Cost per tick — bounded, data-independent, no memory, never blocks:
 //   fault/record/hold: O(J); homing: O(J) (+ the draw on the tick that
@@ -50,11 +69,11 @@
 //   during kRecord and kUpdate.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 
 #include <Eigen/Core>
 
+#include "iwpgpe/control/clamp.hpp"
 #include "iwpgpe/control/control_io.hpp"
 #include "iwpgpe/control/controller_config.hpp"
 #include "iwpgpe/control/homing.hpp"
@@ -92,7 +111,7 @@ class TickController {
   using Config = ControllerConfig<Scalar, kJoints>;
   using Report = UpdateReport<Scalar>;
 
-  /// The last rollout that ran all T ticks.
+  /// The last rollout that ran all T ticks and reached kRecord.
   struct RolloutSummary {
     Scalar return_value = 0;       ///< R = Σ γ^t r_t
     RolloutMode mode = RolloutMode::kLearn;
@@ -112,71 +131,45 @@ class TickController {
 
   TickController() noexcept { (void)configure(default_config()); }
 
-  /// Replaces the configuration and disarms: phase kFault (reason
-  /// kDisabled), input history forgotten, a pending learning rollout
-  /// discarded. Fails with kInvalidConfig (nothing changes). O(J).
+  /// Replaces the configuration and disarms: phase kFault. Coming from
+  /// another phase, the reason is kDisabled and a running learning rollout
+  /// is discarded; a fault already latched keeps its reason. The enable
+  /// history is kept (with enable held on, leaving kFault still takes enable
+  /// off, then on); the input history is forgotten (the next sample's
+  /// sequence and timestamp are accepted as they are); the hold posture is
+  /// clamped into the new limits. Fails with kInvalidConfig, and then nothing
+  /// changes. O(J).
   Status configure(const Config& c) noexcept {
     const Status s = c.validate();
     if (s != Status::kOk) { return counters_.note(s); }
     config_ = c;
-    if (phase_ == Phase::kRollout) { abandon_rollout(); }
-    phase_ = Phase::kFault;
-    fault_reason_ = Status::kDisabled;
-    guard_.reset();
-    enable_previous_ = false;
-    hold_rad_ = config_.start_posture_rad;
-    last_valid_rad_ = hold_rad_;
+    if (!has_reading_) { last_valid_rad_ = config_.start_posture_rad; }
+    (void)clamp_position(last_valid_rad_, config_.start_posture_rad);
+    if (phase_ != Phase::kFault) {
+      abandon_rollout();
+      phase_ = Phase::kFault;
+      latch(Status::kDisabled);
+    }
+    if (!has_reading_) { hold_rad_ = last_valid_rad_; }
+    (void)clamp_position(hold_rad_, config_.start_posture_rad);
     desired_rad_ = hold_rad_;
+    guard_.reset();
+    homed_ = false;
     pending_fault_ = Status::kOk;
     return Status::kOk;
   }
 
   /// One control period: reads `in`, writes every field of `out`. Cannot
-  /// fail (problems are reported in out.status and the counters; the torque
-  /// is always finite and within ±torque_max). Cost: see the file comment.
-  void tick(const Input& in, Output& out) noexcept {
-    const Status input_status = guard_.check(in, config_);
-    const bool rearm = in.enable && !enable_previous_;
-    enable_previous_ = in.enable;
-    const bool finite = input_status != Status::kNonFiniteInput;
-    if (finite) { last_valid_rad_ = clamp_position(in.position_rad); }
+  /// fail (problems are reported in out.status and the counters; every
+  /// output is finite and within its limits). Cost: see the file comment.
+  void tick(const Input& in, Output& out) noexcept { run_tick(in, true, out); }
 
-    Status cause = input_status != Status::kOk ? input_status : pending_fault_;
-    pending_fault_ = Status::kOk;
-    PhaseEvents e;
-    e.fault = cause != Status::kOk;
-    e.rearm = rearm;
-    e.homed = homed_;
-    e.rollout_done = rollout_done_;
-    e.update_due = adapter_.update_due();
-    e.update_done = true;
-    const Phase previous = phase_;
-    phase_ = next_phase(previous, e);
-    if (phase_ != previous) {
-      const Status entry = enter(previous, cause, in);
-      if (entry != Status::kOk) { cause = entry; }
-    }
-
-    out.clamped = false;
-    out.rollout_tick = 0;
-    out.status = cause;
-    switch (phase_) {
-      case Phase::kFault: run_fault(in, finite, out); break;
-      case Phase::kHoming: run_homing(in, out); break;
-      case Phase::kRollout: run_rollout(in, out); break;
-      case Phase::kRecord: run_record(in, out); break;
-      case Phase::kUpdate: run_update(in, out); break;
-    }
-    if (!out.torque_Nm.allFinite()) {  // only from absurd (finite) inputs: fail safe
-      out.torque_Nm.setZero();
-      pending_fault_ = Status::kOutOfRange;
-      if (out.status == Status::kOk) { out.status = Status::kOutOfRange; }
-    }
-    out.phase = phase_;
-    out.fault_reason = phase_ == Phase::kFault ? fault_reason_ : Status::kOk;
-    out.rollouts_completed = rollouts_completed_;
-    out.updates = updates_;
-    (void)counters_.note(out.status);
+  /// A control period without a sample: handled as a non-finite input
+  /// (fault kNonFiniteInput, zero torque, counted); the enable and input
+  /// histories are left as they were. Writes every field of `out`. O(J).
+  void tick_without_input(Output& out) noexcept {
+    const Input none{};
+    run_tick(none, false, out);
   }
 
   /// Selects the policy of the next rollouts (takes effect when a rollout
@@ -186,7 +179,7 @@ class TickController {
   /// As above with a given θ (θ[a·F + f] = Θ(f, a)). kNonFiniteInput: nothing changes. O(P).
   Status request_evaluation(const Parameters& theta) noexcept {
     if (!theta.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    fixed_theta_ = theta;
+    requested_theta_ = theta;
     requested_mode_ = RolloutMode::kEvaluateFixed;
     return Status::kOk;
   }
@@ -203,28 +196,97 @@ class TickController {
   std::uint32_t rollouts_completed() const noexcept { return rollouts_completed_; }
   std::uint32_t discarded_rollouts() const noexcept { return discarded_; }
   std::uint32_t updates() const noexcept { return updates_; }
-  /// Every tick's out.status, counted (kOk included). O(1).
+  /// Every tick's out.status, counted (kOk included), and refused configure()
+  /// / request_evaluation() calls. O(1).
   const StatusCounters& counters() const noexcept { return counters_; }
 
  private:
-  JointVector clamp_position(const JointVector& q) const noexcept {
-    return q.cwiseMax(config_.position_min_rad).cwiseMin(config_.position_max_rad);
+  /// The running rollout, from the entry of kRollout to its record (kRecord)
+  /// or abandonment (a fault): the one owner of the θ the policy acts with,
+  /// of the return being summed and of the end of the rollout.
+  struct Rollout {
+    enum class State : std::uint8_t {
+      kIdle,      ///< none: nothing pending in the learner on the controller's behalf
+      kRunning,   ///< t < T ticks done
+      kFinished,  ///< all T ticks done, awaiting kRecord (or a fault's discard)
+    };
+    State state = State::kIdle;
+    RolloutMode mode = RolloutMode::kLearn;
+    Parameters theta = Parameters::Zero();  ///< PGPE: the drawn θ; evaluation: η or the requested θ; REINFORCE: Θ
+    Scalar return_value = 0;
+    Scalar discount_power = 1;
+    std::uint32_t tick = 0;
+  };
+
+  static void bump(std::uint32_t& n) noexcept {
+    if (n != UINT32_MAX) { ++n; }
   }
 
-  void abandon_rollout() noexcept {
-    if (active_mode_ == RolloutMode::kLearn && adapter_.in_rollout()) {
-      (void)adapter_.discard();
-      if (discarded_ != UINT32_MAX) { ++discarded_; }
+  ClampResult clamp_position(JointVector& q, const JointVector& fallback) const noexcept {
+    return clamp_box<Scalar, kJoints>(q, config_.position_min_rad, config_.position_max_rad, fallback);
+  }
+
+  void run_tick(const Input& in, bool present, Output& out) noexcept {
+    const Status guard = present ? guard_.check(in, config_) : Status::kNonFiniteInput;
+    const bool usable = present && !readings_unusable(guard);
+    bool rearm = false;
+    if (present && (guard == Status::kOk || guard == Status::kDisabled)) {  // a valid sample
+      rearm = in.enable && !enable_previous_;
+      enable_previous_ = in.enable;
     }
+    if (usable) {
+      JointVector q = in.position_rad;
+      (void)clamp_position(q, last_valid_rad_);
+      last_valid_rad_ = q;
+      if (!has_reading_) { hold_rad_ = q; }
+      has_reading_ = true;
+    }
+    clamps_ = ClampResult{};
+
+    Status cause = guard != Status::kOk ? guard : pending_fault_;
+    pending_fault_ = Status::kOk;
+    PhaseEvents e;
+    e.fault = cause != Status::kOk;
+    e.rearm = rearm;
+    e.homed = homed_;
+    e.rollout_done = rollout_.state == Rollout::State::kFinished;
+    e.update_due = adapter_.update_due();
+    e.update_done = true;
+    const Phase previous = phase_;
+    phase_ = next_phase(previous, e);
+    if (phase_ != previous) {
+      const Status refusal = enter(cause);
+      phase_ = entered_phase(phase_, refusal != Status::kOk);
+      if (refusal != Status::kOk) {
+        latch(refusal);
+        cause = refusal;
+      }
+    }
+
+    out.rollout_tick = 0;
+    out.status = cause;
+    switch (phase_) {
+      case Phase::kFault: run_fault(in, usable, out); break;
+      case Phase::kHoming: run_homing(in, out); break;
+      case Phase::kRollout: run_rollout(in, out); break;
+      case Phase::kRecord: run_record(in, out); break;
+      case Phase::kUpdate: run_update(in, out); break;
+    }
+    finish_output(out);
+    out.phase = phase_;
+    out.fault_reason = phase_ == Phase::kFault ? fault_reason_ : Status::kOk;
+    out.rollouts_completed = rollouts_completed_;
+    out.updates = updates_;
+    (void)counters_.note(out.status);
   }
 
-  /// Entry actions of phase_ (left `previous`). Returns a fault cause if the
-  /// entry itself failed (then phase_ is kFault).
-  Status enter(Phase previous, Status cause, const Input& in) noexcept {
+  /// Entry actions of the new phase_. Returns kOk, or why the entry was
+  /// refused (only kRollout's can be: the learner drew no θ).
+  Status enter(Status cause) noexcept {
     switch (phase_) {
       case Phase::kFault:
-        if (previous == Phase::kRollout) { abandon_rollout(); }
-        enter_fault(cause);
+        abandon_rollout();
+        latch(cause);
         return Status::kOk;
       case Phase::kHoming:
         path_.start(last_valid_rad_, config_.start_posture_rad, config_.homing_min_duration_s,
@@ -233,52 +295,62 @@ class TickController {
         settled_ticks_ = 0;
         waited_ticks_ = 0;
         return Status::kOk;
-      case Phase::kRollout: {
-        active_mode_ = requested_mode_;
-        if (active_mode_ == RolloutMode::kLearn) {
-          const Status s = adapter_.begin();
-          if (s != Status::kOk) {
-            phase_ = Phase::kFault;
-            enter_fault(s);
-            return s;
-          }
-        } else if (active_mode_ == RolloutMode::kEvaluateMean) {
-          fixed_theta_ = adapter_.mean();
-        }
-        desired_rad_ = clamp_position(in.position_rad);
-        return_ = 0;
-        discount_power_ = 1;
-        tick_in_rollout_ = 0;
-        rollout_done_ = false;
-        return Status::kOk;
-      }
+      case Phase::kRollout: return start_rollout();
       case Phase::kRecord:
-      case Phase::kUpdate:
-        return Status::kOk;
+      case Phase::kUpdate: return Status::kOk;
     }
     return Status::kOk;
   }
 
-  void enter_fault(Status cause) noexcept {
+  Status start_rollout() noexcept {
+    rollout_.mode = requested_mode_;
+    rollout_.return_value = 0;
+    rollout_.discount_power = 1;
+    rollout_.tick = 0;
+    Status s = Status::kOk;
+    switch (rollout_.mode) {
+      case RolloutMode::kLearn: s = adapter_.begin(rollout_.theta); break;
+      case RolloutMode::kEvaluateMean: rollout_.theta = adapter_.mean(); break;
+      case RolloutMode::kEvaluateFixed: rollout_.theta = requested_theta_; break;
+    }
+    if (s != Status::kOk) {
+      if (rollout_.mode == RolloutMode::kLearn && adapter_.in_rollout()) { (void)adapter_.discard(); }
+      rollout_.state = Rollout::State::kIdle;
+      return s;
+    }
+    rollout_.state = Rollout::State::kRunning;
+    desired_rad_ = last_valid_rad_;  // ψ^des(0) = ψ(0), clamped into the limits
+    return Status::kOk;
+  }
+
+  void abandon_rollout() noexcept {
+    if (rollout_.state != Rollout::State::kIdle && rollout_.mode == RolloutMode::kLearn && adapter_.in_rollout()) {
+      (void)adapter_.discard();
+      bump(discarded_);
+    }
+    rollout_.state = Rollout::State::kIdle;
+  }
+
+  void latch(Status cause) noexcept {
     fault_reason_ = cause;
     hold_rad_ = last_valid_rad_;
     homed_ = false;
-    rollout_done_ = false;
   }
 
-  void pd(const Input& in, const JointVector& q_des, const JointVector& qd_des, Output& out) const noexcept {
+  void pd(const Input& in, const JointVector& q_des, const JointVector& qd_des, Output& out) noexcept {
     out.desired_position_rad = q_des;
     out.desired_velocity_rad_s = qd_des;
     out.torque_Nm.noalias() = -(config_.kp_Nm_rad.cwiseProduct(in.position_rad - q_des) +
                                 config_.kd_Nm_s_rad.cwiseProduct(in.velocity_rad_s - qd_des));
-    const JointVector limited = out.torque_Nm.cwiseMax(-config_.torque_max_Nm).cwiseMin(config_.torque_max_Nm);
-    out.clamped = out.clamped || (limited.array() != out.torque_Nm.array()).any();
-    out.torque_Nm = limited;
+    clamps_ |= clamp_abs<Scalar, kJoints>(out.torque_Nm, config_.torque_max_Nm);
   }
 
-  void run_fault(const Input& in, bool finite, Output& out) noexcept {
-    if (config_.fault_mode == FaultMode::kHoldPosture && finite) {
-      pd(in, hold_rad_, JointVector::Zero(), out);
+  void hold(const Input& in, Output& out) noexcept { pd(in, desired_rad_, JointVector::Zero(), out); }
+
+  void run_fault(const Input& in, bool usable, Output& out) noexcept {
+    desired_rad_ = hold_rad_;
+    if (config_.fault_mode == FaultMode::kHoldPosture && usable) {
+      hold(in, out);
     } else {
       out.desired_position_rad = hold_rad_;
       out.desired_velocity_rad_s.setZero();
@@ -290,19 +362,24 @@ class TickController {
     JointVector q_des;
     JointVector qd_des;
     path_.next(q_des, qd_des);
-    const JointVector limited = qd_des.cwiseMax(-config_.velocity_max_rad_s).cwiseMin(config_.velocity_max_rad_s);
-    out.clamped = (limited.array() != qd_des.array()).any();
-    pd(in, clamp_position(q_des), limited, out);
-    desired_rad_ = out.desired_position_rad;
+    clamps_ |= clamp_abs<Scalar, kJoints>(qd_des, config_.velocity_max_rad_s);
+    clamps_ |= clamp_position(q_des, desired_rad_);
+    pd(in, q_des, qd_des, out);
+    desired_rad_ = q_des;
     if (!path_.finished()) { return; }
     const bool settled =
         (in.position_rad - config_.start_posture_rad).cwiseAbs().maxCoeff() < config_.settle_position_rad &&
         in.velocity_rad_s.cwiseAbs().maxCoeff() < config_.settle_velocity_rad_s;
-    settled_ticks_ = settled ? settled_ticks_ + 1U : 0U;
+    if (settled) {
+      bump(settled_ticks_);
+    } else {
+      settled_ticks_ = 0;
+    }
     if (settled_ticks_ >= config_.settle_ticks) {
       homed_ = true;
-    } else if (config_.settle_timeout_ticks > 0U && ++waited_ticks_ > config_.settle_timeout_ticks) {
-      pending_fault_ = Status::kOutOfRange;
+    } else if (config_.settle_timeout_ticks > 0U) {
+      bump(waited_ticks_);
+      if (waited_ticks_ > config_.settle_timeout_ticks) { pending_fault_ = Status::kOutOfRange; }
     }
   }
 
@@ -311,84 +388,103 @@ class TickController {
     JointVector u;
     Status s = Binding::features(in.position_rad, in.velocity_rad_s, in.measurement, phi);
     if (s == Status::kOk) {
-      if (active_mode_ == RolloutMode::kLearn) {
-        s = adapter_.act(phi, u);
+      if (rollout_.mode == RolloutMode::kLearn) {
+        s = adapter_.act(rollout_.theta, phi, u);
       } else {
-        Policy::act(fixed_theta_, phi, u);
+        Policy::act(rollout_.theta, phi, u);
       }
     }
     if (s != Status::kOk || !u.allFinite()) {
       u.setZero();
       pending_fault_ = s != Status::kOk ? s : Status::kOutOfRange;
     }
-    JointVector qd_des = u.cwiseMax(-config_.velocity_max_rad_s).cwiseMin(config_.velocity_max_rad_s);
+    JointVector qd_des = u;
+    clamps_ |= clamp_abs<Scalar, kJoints>(qd_des, config_.velocity_max_rad_s);
     for (int i = 0; i < kJoints; ++i) {  // on a limit, do not push outward
       if ((desired_rad_[i] >= config_.position_max_rad[i] && qd_des[i] > 0) ||
           (desired_rad_[i] <= config_.position_min_rad[i] && qd_des[i] < 0)) {
         qd_des[i] = 0;
+        clamps_.limited = true;
       }
     }
-    out.clamped = (qd_des.array() != u.array()).any();
     pd(in, desired_rad_, qd_des, out);
 
     Scalar r = 0;
     if (Binding::reward(in.position_rad, desired_rad_, in.measurement, r) != Status::kOk) {
       pending_fault_ = Status::kNonFiniteInput;
+      r = 0;
     }
-    return_ += discount_power_ * r;
-    discount_power_ *= config_.discount;
+    rollout_.return_value += rollout_.discount_power * r;
+    rollout_.discount_power *= config_.discount;
 
-    desired_rad_ = clamp_position(desired_rad_ + config_.period_s * qd_des);
-    out.rollout_tick = tick_in_rollout_;
-    if (++tick_in_rollout_ >= config_.rollout_ticks) {
-      rollout_done_ = true;
-      if (rollouts_completed_ != UINT32_MAX) { ++rollouts_completed_; }
+    JointVector next = desired_rad_ + config_.period_s * qd_des;
+    clamps_ |= clamp_position(next, desired_rad_);
+    desired_rad_ = next;
+    out.rollout_tick = rollout_.tick;
+    if (++rollout_.tick >= config_.rollout_ticks) {
+      rollout_.state = Rollout::State::kFinished;
+      bump(rollouts_completed_);
     }
   }
 
   void run_record(const Input& in, Output& out) noexcept {
-    rollout_done_ = false;
     Status s = Status::kOk;
-    if (active_mode_ == RolloutMode::kLearn) {
-      s = adapter_.finish(return_);
-      if (s != Status::kOk) { (void)adapter_.discard(); ++discarded_; }
+    if (rollout_.mode == RolloutMode::kLearn) {
+      s = adapter_.finish(rollout_.return_value);
+      if (s != Status::kOk) {
+        (void)adapter_.discard();
+        bump(discarded_);
+      }
     }
-    last_rollout_.return_value = return_;
-    last_rollout_.mode = active_mode_;
+    rollout_.state = Rollout::State::kIdle;
+    last_rollout_.return_value = rollout_.return_value;
+    last_rollout_.mode = rollout_.mode;
     last_rollout_.record_status = s;
     last_rollout_.index = rollouts_completed_;
     if (out.status == Status::kOk) { out.status = s; }
-    pd(in, desired_rad_, JointVector::Zero(), out);
+    hold(in, out);
   }
 
   void run_update(const Input& in, Output& out) noexcept {
     const Status s = adapter_.update(&last_update_);
-    if (updates_ != UINT32_MAX) { ++updates_; }
+    bump(updates_);
     if (out.status == Status::kOk) { out.status = s; }
-    pd(in, desired_rad_, JointVector::Zero(), out);
+    hold(in, out);
+  }
+
+  /// The last line of defence: every output inside its limits, and a
+  /// non-finite value anywhere this tick gives zero torque and a fault.
+  void finish_output(Output& out) noexcept {
+    clamps_ |= clamp_abs<Scalar, kJoints>(out.torque_Nm, config_.torque_max_Nm);
+    clamps_ |= clamp_abs<Scalar, kJoints>(out.desired_velocity_rad_s, config_.velocity_max_rad_s);
+    clamps_ |= clamp_position(out.desired_position_rad, hold_rad_);
+    if (clamps_.non_finite) {
+      out.torque_Nm.setZero();
+      pending_fault_ = Status::kOutOfRange;
+      if (out.status == Status::kOk) { out.status = Status::kOutOfRange; }
+    }
+    out.clamped = clamps_.limited;
   }
 
   Config config_{};
   Adapter adapter_{};
   InputGuard<Scalar, kJoints, kMeasurements> guard_{};
   MinJerkPath<Scalar, kJoints> path_{};
+  Rollout rollout_{};
   Phase phase_ = Phase::kFault;
   Status fault_reason_ = Status::kDisabled;
   Status pending_fault_ = Status::kOk;
-  bool enable_previous_ = false;
+  ClampResult clamps_{};
+  bool enable_previous_ = false;  ///< enable of the last valid sample
+  bool has_reading_ = false;      ///< a usable reading has been seen
   bool homed_ = false;
-  bool rollout_done_ = false;
   std::uint32_t settled_ticks_ = 0;
   std::uint32_t waited_ticks_ = 0;
-  std::uint32_t tick_in_rollout_ = 0;
   RolloutMode requested_mode_ = RolloutMode::kLearn;
-  RolloutMode active_mode_ = RolloutMode::kLearn;
-  Parameters fixed_theta_ = Parameters::Zero();
-  JointVector desired_rad_ = JointVector::Zero();
-  JointVector hold_rad_ = JointVector::Zero();
-  JointVector last_valid_rad_ = JointVector::Zero();
-  Scalar return_ = 0;
-  Scalar discount_power_ = 1;
+  Parameters requested_theta_ = Parameters::Zero();
+  JointVector desired_rad_ = JointVector::Zero();     ///< the last ψ^des commanded (held in kRecord/kUpdate)
+  JointVector hold_rad_ = JointVector::Zero();        ///< the posture held in kFault
+  JointVector last_valid_rad_ = JointVector::Zero();  ///< the last usable reading, clamped into the limits
   RolloutSummary last_rollout_{};
   Report last_update_{};
   std::uint32_t rollouts_completed_ = 0;
