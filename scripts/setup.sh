@@ -13,6 +13,7 @@ packages=(
   gnuplot-nox                     # learning-curve plots
   can-utils                       # candump/cansend for CAN bring-up
   python3-cmaes python3-numpy python3-scipy  # host-sim CMA-ES baseline, reference returns, rank-sum test (/usr/bin/python3)
+  zlib1g-dev                      # host-sim filmstrip PNG compression
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -32,6 +32,8 @@ if [ -z "${BIN:-}" ]; then
   bash scripts/setup.sh
   cmake --preset release >/dev/null
   cmake --build --preset release --target iwpgpe-host-sim >/dev/null
+  cmake --build --preset release --target iwpgpe-host-sim-filmstrip >/dev/null 2>&1 ||
+    echo "compare: no iwpgpe-host-sim-filmstrip (needs MuJoCo, EGL, zlib); no filmstrip" >&2
   BIN=build/release/targets/host-sim/iwpgpe-host-sim
 fi
 ref=${REFERENCE:-$out/reference_returns.csv}
@@ -101,5 +103,18 @@ set grid
 $plot
 GP
 done
-echo "compare: wrote $table and $out/*-learning-curves.png" >&2
+# Filmstrip of the default learner's final mean-policy reaching trial, for
+# the seed with the median final return.
+film=$(dirname "$BIN")/iwpgpe-host-sim-filmstrip
+if [ -x "$film" ]; then
+  seed=$(for s in $(seq 1 "$SEEDS"); do tail -1 "$raw/reaching-iwpgpe.s$s.csv" | awk -F, -v s="$s" '{ print $4, s }'; done |
+         sort -g | awk '{ a[NR] = $2 } END { print a[int((NR + 1) / 2)] }')
+  n=$($BIN --learner iwpgpe --print-config | awk '$1 == "samples_per_update" { print $2 }')
+  $BIN --task reaching --learner iwpgpe --seed "$seed" --updates $((REACH_TRIALS / n)) --quiet --no-csv \
+       --trace "$raw/reaching-iwpgpe.s$seed.trace.csv"
+  "$film" "$raw/reaching-iwpgpe.s$seed.trace.csv" "$out/reaching-filmstrip.png" >&2
+  printf '\n## Filmstrip\n\nThe default learner'"'"'s mean policy after %s trials, reaching, seed %s (the median final return of %s seeds): `iwpgpe-host-sim --task reaching --seed %s --updates %s --trace FILE`, rendered by `iwpgpe-host-sim-filmstrip FILE OUT.png` (MuJoCo offscreen EGL, the model of sim/README'"'"'s picture). Red: the target; green: the hand path so far; grey: the rest of it.\n\n![filmstrip](reaching-filmstrip.png)\n' \
+    "$REACH_TRIALS" "$seed" "$SEEDS" "$seed" "$((REACH_TRIALS / n))" >> "$table"
+fi
+echo "compare: wrote $table and $out/*.png" >&2
 cat "$table"
