@@ -7,12 +7,13 @@
 namespace iwpgpe {
 
 // Reaching: 11 features × 5 actions = 55 parameters; cart-pole: 15 × 5 = 75.
+// The default 16 generations of behaviour distributions (balance heuristic).
 template class PgpeLearner<float, 55, 64>;
 template class PgpeLearner<double, 55, 64>;
 template class PgpeLearner<float, 75, 64>;
 template class PgpeLearner<double, 75, 64>;
-template class PgpeLearner<float, 55, 64, 16>;   // with balance-heuristic storage
-template class PgpeLearner<double, 75, 64, 16>;
+template class PgpeLearner<float, 55, 64, 0>;   // without generation storage
+template class PgpeLearner<double, 75, 64, 0>;
 template class ReinforceLearner<float, 11, 5, 16>;
 template class ReinforceLearner<double, 11, 5, 16>;
 template class ReinforceLearner<float, 15, 5, 16>;

@@ -12,8 +12,11 @@ TEST_CASE("a reaching rollout (float, P = 55) takes 232 bytes in the ring") {
   CHECK(PgpeLearner<double, 55, 64>::bytes_per_rollout() == 464U);
 }
 
-TEST_CASE("the reaching learner with 64 reused rollouts fits in 19 KiB") {
-  // 64 × 232 B ring + ~3.8 KB of ρ, scratch and state.
-  CHECK(sizeof(PgpeLearner<float, 55, 64>) <= 19U * 1024U);
-  CHECK(sizeof(PgpeLearner<float, 55, 64>) >= 64U * 232U);
+TEST_CASE("the reaching learner with 64 reused rollouts and 16 generations fits in 25 KiB") {
+  // 64 × 232 B ring + 16 × 448 B behaviour distributions (balance heuristic,
+  // the default) + ~3.8 KB of ρ, scratch and state.
+  CHECK(sizeof(PgpeLearner<float, 55, 64>) <= 25U * 1024U);
+  CHECK(sizeof(PgpeLearner<float, 55, 64>) >= 64U * 232U + 16U * 2U * 55U * 4U);
+  // Without generation storage (no balance heuristic) the ring dominates.
+  CHECK(sizeof(PgpeLearner<float, 55, 64, 0>) <= 19U * 1024U);
 }

@@ -272,8 +272,9 @@ TEST_CASE("balance-heuristic weights are bounded by window / newest-generation c
 }
 
 TEST_CASE("balance heuristic without generation storage is refused at configure") {
-  PgpeLearner<double, P, 16> learner;  // GenerationCapacity = 0
+  PgpeLearner<double, P, 16, 0> learner;  // no generation storage
   PgpeConfig<double> c;
+  c.reuse_window = 10;
   c.weighting = Weighting::kBalanceHeuristic;
   CHECK(learner.configure(c, Vec::Zero(), 1U) == Status::kUnsupported);
   CHECK(learner.counters().count(Status::kUnsupported) == 1U);

@@ -28,7 +28,7 @@ QuadraticProblem<double, P> toy_problem() {
 }
 
 PgpeConfig<double> toy_config() {
-  PgpeConfig<double> c;
+  PgpeConfig<double> c = Learner::default_config();
   c.learning_rate = 0.3;
   c.initial_stddev = 0.5;
   return c;
@@ -251,7 +251,7 @@ TEST_CASE("the float learner learns too") {
   using FloatLearner = PgpeLearner<float, P, 32>;
   QuadraticProblem<float, P> problem;
   problem.optimum = toy_problem().optimum.cast<float>();
-  PgpeConfig<float> c;
+  PgpeConfig<float> c = FloatLearner::default_config();
   c.learning_rate = 0.3f;
   c.initial_stddev = 0.5f;
   FloatLearner learner;

@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/detail/pgpe_estimator.hpp"
 #include "iwpgpe/diagonal_gaussian.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_config.hpp"
@@ -40,17 +41,6 @@
 #include "iwpgpe/update_report.hpp"
 
 namespace iwpgpe {
-
-/// One reused rollout: θ, its return and the log-density of θ under the
-/// distribution that drew it, stored at draw time (one scalar instead of a
-/// copy of ρ' = 2P scalars), plus the generation (update count) it belongs to.
-template <typename Scalar, int P>
-struct RolloutRecord {
-  Eigen::Matrix<Scalar, P, 1> theta;
-  Scalar return_value = 0;            ///< R = Σ γ^{t−1} r_t
-  Scalar behaviour_log_density = 0;   ///< log p(θ | ρ') at draw time
-  std::uint32_t generation = 0;       ///< number of successful updates before the draw
-};
 
 template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity = 16>
 class PgpeLearner {
@@ -93,6 +83,23 @@ class PgpeLearner {
   /// Checks every range of `config` against this compile-time capacity.
   /// Returns kOk, kInvalidConfig, or kUnsupported (balance heuristic without
   /// generation storage). Cannot modify anything. O(1).
+  /// Smallest and largest τ any configuration may use for this Scalar: above
+  /// the floor the scores (θ−η)/τ² and ((θ−η)²−τ²)/τ³ of a 40σ sample, times
+  /// a return of 1e6, stay finite; below the ceiling η + 40τ cannot overflow.
+  /// float: [1e-6, 1e6] units of θ; double: [1e-12, 1e12].
+  static constexpr Scalar kStddevFloor = sizeof(Scalar) >= 8 ? static_cast<Scalar>(1e-12) : static_cast<Scalar>(1e-6);
+  static constexpr Scalar kStddevCeiling = sizeof(Scalar) >= 8 ? static_cast<Scalar>(1e12) : static_cast<Scalar>(1e6);
+  /// Largest |Δ log τ_i| per update for which D₂(new ‖ old) stays finite: ½ ln 2.
+  static constexpr Scalar kMaxLogStddevStep = static_cast<Scalar>(0.34657359027997264);
+
+  /// Checks every range of `config` against this compile-time capacity and
+  /// this Scalar: N ∈ [1, Capacity], N' ∈ [N, Capacity]; ε, ε_τ,
+  /// max_kl_step > 0 and finite; kStddevFloor ≤ min_stddev ≤ initial_stddev ≤
+  /// max_stddev ≤ kStddevCeiling; max_log_stddev_step ∈ (0, kMaxLogStddevStep];
+  /// min_update_ess ∈ [1, N']; min_ess_fraction ∈ (0, 1]; truncation_factor 0
+  /// or ≥ 1; N even for symmetric sampling. Returns kOk, kInvalidConfig, or
+  /// kUnsupported (balance heuristic without generation storage). Cannot
+  /// modify anything. O(1).
   static Status validate(const Config& c) noexcept {
     const auto finite_positive = [](Scalar x) { return std::isfinite(x) && x > 0; };
     if (c.samples_per_update < 1U || c.samples_per_update > Capacity) { return Status::kInvalidConfig; }
@@ -100,9 +107,18 @@ class PgpeLearner {
         (c.reuse_window < c.samples_per_update || c.reuse_window > Capacity)) {
       return Status::kInvalidConfig;
     }
-    if (!finite_positive(c.learning_rate) || !finite_positive(c.min_stddev) ||
-        !std::isfinite(c.max_stddev) || !std::isfinite(c.initial_stddev) ||
-        c.min_stddev > c.initial_stddev || c.initial_stddev > c.max_stddev) {
+    if (!finite_positive(c.learning_rate) || !(c.min_stddev >= kStddevFloor) ||
+        !(c.max_stddev <= kStddevCeiling) || !(c.min_stddev <= c.initial_stddev) ||
+        !(c.initial_stddev <= c.max_stddev)) {
+      return Status::kInvalidConfig;
+    }
+    if (!finite_positive(c.stddev_learning_rate) || !finite_positive(c.max_kl_step) ||
+        !(c.max_log_stddev_step > 0) || !(c.max_log_stddev_step <= kMaxLogStddevStep)) {
+      return Status::kInvalidConfig;
+    }
+    const std::uint32_t window_max =
+        c.estimator == Estimator::kImportanceWeighted ? c.reuse_window : c.samples_per_update;
+    if (!(c.min_update_ess >= 1) || !(c.min_update_ess <= static_cast<Scalar>(window_max))) {
       return Status::kInvalidConfig;
     }
     if (!(c.min_ess_fraction > 0) || c.min_ess_fraction > 1) { return Status::kInvalidConfig; }
@@ -187,8 +203,8 @@ class PgpeLearner {
   /// Draws θ for the next rollout from the current ρ and keeps it pending
   /// until record_return() or discard_pending(). Fails with
   /// kRolloutInProgress (θ is set to the pending draw), or kUpdateDue (N
-  /// rollouts are in: call update() first; θ is set to η, the mean policy).
-  /// Cost: O(P), P normal deviates (none for the mirrored half of a
+  /// rollouts are in: call update() first; θ is set to η, the mean policy),
+  /// or kNonFiniteUpdate (η + τz overflowed; θ = η, nothing pending). Cost: O(P), P normal deviates (none for the mirrored half of a
   /// symmetric pair).
   Status draw(Vector& theta) noexcept {
     if (has_pending_) {
@@ -210,6 +226,11 @@ class PgpeLearner {
       }
     } else {
       distribution_.sample(normal_, theta);
+    }
+    if (!theta.allFinite()) {  // η + τz overflowed: nothing is pending
+      has_mirror_ = false;
+      theta = distribution_.mean;
+      return counters_.note(Status::kNonFiniteUpdate);
     }
     pending_theta_ = theta;
     pending_log_density_ = distribution_.log_density(theta, log_normaliser_);
@@ -291,12 +312,11 @@ class PgpeLearner {
   Status gradient(Vector& d_mean, Vector& d_stddev, Report* report = nullptr) noexcept {
     Report r;
     r.generation = generation_;
-    r.status = estimate(r);
+    r.status = estimator_.estimate(view(), r);
     d_mean.setZero();
     d_stddev.setZero();
     if (r.status == Status::kOk) {
-      d_mean.noalias() = gradient_scale_ * gradient_mean_;
-      d_stddev.noalias() = gradient_scale_ * gradient_stddev_;
+      estimator_.scaled_gradient(d_mean, d_stddev);
       if (!d_mean.allFinite() || !d_stddev.allFinite()) {
         d_mean.setZero();
         d_stddev.setZero();
@@ -319,14 +339,9 @@ class PgpeLearner {
   bool has_pending() const noexcept { return has_pending_; }
 
  private:
-  struct GenerationRecord {
-    DiagonalGaussian<Scalar, P> distribution;
-    Scalar log_normaliser = 0;
-    std::uint32_t generation = 0;
-  };
+  using GenerationRecord = detail::GenerationRecord<Scalar, P>;
   static constexpr std::size_t kGenerationSlots = GenerationCapacity > 0 ? GenerationCapacity : 1U;
-
-  static constexpr Scalar kTiny = std::numeric_limits<Scalar>::min();
+  using EstimatorMath = detail::PgpeEstimator<Scalar, P, Capacity, kGenerationSlots>;
 
   void push_record(const Vector& theta, Scalar return_value, Scalar log_density) noexcept {
     Record record;
@@ -355,217 +370,16 @@ class PgpeLearner {
     has_mirror_ = false;
   }
 
-  /// Behaviour distribution of generation `g`, or nullptr if not stored.
-  const GenerationRecord* find_generation(std::uint32_t g) const noexcept {
-    if (g > generation_) { return nullptr; }
-    const GenerationRecord* rec = generations_.newest(generation_ - g);
-    return (rec != nullptr && rec->generation == g) ? rec : nullptr;
-  }
-
-  /// How many of the newest rollouts the estimate uses (before ESS selection).
-  std::size_t candidate_window() const noexcept {
-    const std::size_t n = config_.samples_per_update;
-    std::size_t m = config_.estimator == Estimator::kOnPolicy ? n : config_.reuse_window;
-    m = std::min(m, ring_.size());
-    if (config_.estimator == Estimator::kImportanceWeighted &&
-        config_.weighting == Weighting::kBalanceHeuristic) {
-      std::size_t usable = 0;  // stop at the first rollout whose ρ' is no longer stored
-      while (usable < m && find_generation(ring_.at_age(usable).generation) != nullptr) { ++usable; }
-      m = usable;
-    }
-    return m;
-  }
-
-  /// Fills log_weight_[0..m) (newest first) and returns the maximum.
-  Scalar compute_log_weights(std::size_t m) noexcept {
-    Scalar max_lw = -std::numeric_limits<Scalar>::infinity();
-    for (std::size_t i = 0; i < m; ++i) {
-      const Record& rec = ring_.at_age(i);
-      Scalar lw = 0;
-      if (config_.estimator == Estimator::kImportanceWeighted) {
-        const Scalar log_target = distribution_.log_density(rec.theta, log_normaliser_);
-        lw = log_target - (config_.weighting == Weighting::kBalanceHeuristic
-                               ? mixture_log_density(rec.theta, m)
-                               : rec.behaviour_log_density);
-      }
-      log_weight_[i] = lw;
-      max_lw = std::max(max_lw, lw);
-    }
-    return max_lw;
-  }
-
-  /// log Σ_k (n_k/m) p(θ | ρ'_k) over the generations k of the newest m rollouts.
-  Scalar mixture_log_density(const Vector& theta, std::size_t m) const noexcept {
-    // Generations are non-increasing with age: walk runs of equal generation.
-    Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
-    std::array<Scalar, kGenerationSlots> log_terms{};
-    std::size_t runs = 0;
-    for (std::size_t i = 0; i < m && runs < kGenerationSlots;) {
-      const std::uint32_t g = ring_.at_age(i).generation;
-      std::size_t count = 0;
-      while (i < m && ring_.at_age(i).generation == g) { ++i; ++count; }
-      const GenerationRecord* gen = find_generation(g);
-      if (gen == nullptr) { continue; }  // excluded by candidate_window(); defensive
-      const Scalar lp = gen->distribution.log_density(theta, gen->log_normaliser);
-      log_terms[runs] = lp + std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
-      terms_max = std::max(terms_max, log_terms[runs]);
-      ++runs;
-    }
-    Scalar sum = 0;
-    for (std::size_t k = 0; k < runs; ++k) { sum += std::exp(log_terms[k] - terms_max); }
-    return terms_max + std::log(sum);
-  }
-
-  /// Running Σw and Σw² of weights given as log weights relative to their
-  /// maximum (scale-free: ESS = (Σw)²/Σw² does not depend on the scale).
-  struct WeightSums {
-    Scalar sum = 0;
-    Scalar sum_sq = 0;
-    void add(Scalar log_weight, Scalar max_log_weight) noexcept {
-      const Scalar w = std::exp(log_weight - max_log_weight);
-      sum += w;
-      sum_sq += w * w;
-    }
-    Scalar ess() const noexcept { return sum_sq > 0 ? sum * sum / sum_sq : 0; }
-  };
-
-  /// ESS of the newest m weights.
-  Scalar ess_of_prefix(std::size_t m, Scalar max_lw) const noexcept {
-    WeightSums sums;
-    for (std::size_t i = 0; i < m; ++i) { sums.add(log_weight_[i], max_lw); }
-    return sums.ess();
-  }
-
-  /// Largest window M in [N, m] with ESS(M) ≥ min_ess_fraction·M, in one pass.
-  std::size_t adaptive_window(std::size_t m) noexcept {
-    const Scalar max_lw = compute_log_weights(m);
-    std::size_t best = std::min<std::size_t>(config_.samples_per_update, m);
-    WeightSums sums;
-    for (std::size_t i = 0; i < m; ++i) {
-      sums.add(log_weight_[i], max_lw);
-      const std::size_t size = i + 1U;
-      if (size >= config_.samples_per_update && sums.ess() >= config_.min_ess_fraction * static_cast<Scalar>(size)) {
-        best = size;
-      }
-    }
-    return best;
-  }
-
-  /// Fills gradient_mean_/gradient_stddev_ with g in relative weight scale
-  /// and sets scale_ so that g = scale_ · gradient_*. Does not change ρ.
-  Status estimate(Report& r) noexcept {
-    std::size_t m = candidate_window();
-    if (m == 0U) { return Status::kDegenerateUpdate; }
-    if (config_.estimator == Estimator::kImportanceWeighted && config_.window == ReuseWindow::kAdaptiveEss) {
-      m = adaptive_window(m);
-    }
-    const Scalar max_lw = compute_log_weights(m);
-    const Scalar m_s = static_cast<Scalar>(m);
-    r.window = static_cast<std::uint32_t>(m);
-    r.max_log_weight = max_lw;
-    r.effective_sample_size = ess_of_prefix(m, max_lw);
-    if (!std::isfinite(max_lw)) { return Status::kDegenerateUpdate; }
-
-    // Weights. weight_[i] is the weight in absolute scale, relative_[i] the
-    // same divided by the largest (used wherever only ratios matter, so a
-    // huge max weight cannot overflow b*).
-    Scalar sum_relative = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      relative_[i] = std::exp(log_weight_[i] - max_lw);
-      sum_relative += relative_[i];
-    }
-    Scalar absolute_scale = std::exp(max_lw);  // may overflow to Inf for kPlain
-    if (config_.estimator == Estimator::kImportanceWeighted) {
-      if (config_.weighting == Weighting::kSelfNormalized) {
-        absolute_scale = m_s / sum_relative;  // mean weight becomes 1
-      } else if (config_.weighting == Weighting::kTruncated) {
-        const Scalar c = config_.truncation_factor > 0 ? config_.truncation_factor : std::sqrt(m_s);
-        const Scalar cap = c * sum_relative / m_s;
-        sum_relative = 0;
-        for (std::size_t i = 0; i < m; ++i) {
-          relative_[i] = std::min(relative_[i], cap);
-          sum_relative += relative_[i];
-        }
-      }
-    }
-    if (!(absolute_scale > 0)) { return Status::kDegenerateUpdate; }  // every weight underflowed
-
-    // Weighted return statistics and the baseline.
-    Scalar mean_r = 0;
-    for (std::size_t i = 0; i < m; ++i) { mean_r += relative_[i] * ring_.at_age(i).return_value; }
-    mean_r /= sum_relative;
-    Scalar var_r = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      const Scalar d = ring_.at_age(i).return_value - mean_r;
-      var_r += relative_[i] * d * d;
-    }
-    var_r /= sum_relative;
-    r.mean_return = mean_r;
-    r.return_stddev = std::sqrt(var_r);
-
-    Scalar b = 0;
-    if (config_.baseline == Baseline::kMean) {
-      b = mean_r;
-    } else if (config_.baseline == Baseline::kOptimal) {
-      Scalar num = 0;
-      Scalar den = 0;
-      for (std::size_t i = 0; i < m; ++i) {
-        const Record& rec = ring_.at_age(i);
-        const Scalar q = relative_[i] * relative_[i] * distribution_.score_norm_squared(rec.theta);
-        num += q * rec.return_value;
-        den += q;
-      }
-      b = den > 0 ? num / den : 0;
-    }
-    r.baseline = b;
-
-    // g = (1/M) Σ (R − b) w ∇ρ log p(θ|ρ), accumulated in relative scale.
-    gradient_mean_.setZero();
-    gradient_stddev_.setZero();
-    for (std::size_t i = 0; i < m; ++i) {
-      const Record& rec = ring_.at_age(i);
-      distribution_.scores(rec.theta, score_mean_, score_stddev_);
-      const Scalar coefficient = (rec.return_value - b) * relative_[i];
-      gradient_mean_.noalias() += coefficient * score_mean_;
-      gradient_stddev_.noalias() += coefficient * score_stddev_;
-    }
-    gradient_scale_ = absolute_scale / m_s;
-    return Status::kOk;
+  /// The view of the learner's state the estimator reads.
+  typename EstimatorMath::View view() const noexcept {
+    return typename EstimatorMath::View{config_, distribution_, log_normaliser_, ring_, generations_, generation_};
   }
 
   Status compute_step(Report& r) noexcept {
-    const Status estimated = estimate(r);
-    if (estimated != Status::kOk) { return estimated; }
-    const Scalar mean_r = r.mean_return;
-    Scalar factor = gradient_scale_;
-    if (config_.step_rule == StepRule::kNormalized) {
-      if (!(r.return_stddev > std::numeric_limits<Scalar>::epsilon() * (std::fabs(mean_r) + 1))) {
-        return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
-      }
-      factor /= r.return_stddev;
-    }
-    const Scalar step = config_.learning_rate * factor;
-    if (config_.step_rule == StepRule::kNormalized) {
-      const auto tau2 = distribution_.stddev.array().square();
-      step_mean_.array() = step * tau2 * gradient_mean_.array();
-      step_stddev_.array() = (step * static_cast<Scalar>(0.5)) * tau2 * gradient_stddev_.array();
-    } else {
-      step_mean_.noalias() = step * gradient_mean_;
-      step_stddev_.noalias() = step * gradient_stddev_;
-    }
-    if (!config_.learn_stddev) { step_stddev_.setZero(); }
-    if (!step_mean_.allFinite() || !step_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
-
-    next_mean_.noalias() = distribution_.mean + step_mean_;
-    next_stddev_.noalias() = distribution_.stddev + step_stddev_;
-    next_stddev_ = next_stddev_.cwiseMax(config_.min_stddev).cwiseMin(config_.max_stddev);
-    if (!next_mean_.allFinite()) { return Status::kNonFiniteUpdate; }
-    const Scalar applied = std::sqrt((next_mean_ - distribution_.mean).squaredNorm() +
-                                     (next_stddev_ - distribution_.stddev).squaredNorm());
-    if (!(applied > 0)) { return Status::kDegenerateUpdate; }
-    r.step_norm = applied;
-    distribution_.mean = next_mean_;
-    distribution_.stddev = next_stddev_;
+    const Status proposed = estimator_.propose_step(view(), r);
+    if (proposed != Status::kOk) { return proposed; }
+    distribution_.mean = estimator_.next_mean();
+    distribution_.stddev = estimator_.next_stddev();
     start_new_generation();
     return Status::kOk;
   }
@@ -584,13 +398,7 @@ class PgpeLearner {
   Vector mirror_z_ = Vector::Zero();
   bool has_mirror_ = false;
   StatusCounters counters_{};
-  // Update scratch, kept in the object so update() uses no stack arrays of
-  // size Capacity and no heap.
-  std::array<Scalar, Capacity> log_weight_{};
-  std::array<Scalar, Capacity> relative_{};
-  Vector gradient_mean_, gradient_stddev_, score_mean_, score_stddev_;
-  Vector step_mean_, step_stddev_, next_mean_, next_stddev_;
-  Scalar gradient_scale_ = 0;
+  EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
 };
 
 }  // namespace iwpgpe

@@ -6,7 +6,7 @@
 // component (Peters & Schaal 2008): b_i = Σ_n s_{n,i}² R_n / Σ_n s_{n,i}².
 //
 // Control-loop use:
-//   learner.begin_rollout();
+//   learner.draw(theta);                      // θ = Θ, the rollout's mean policy
 //   each tick: learner.act(phi, u);           // O(F·A)
 //   learner.record_return(R);                 // or discard_pending()
 //   if (learner.update_due()) learner.update(&report);   // O(N·(F+1)·A)
@@ -89,6 +89,19 @@ class ReinforceLearner {
     generation_ = 0;
     return Status::kOk;
   }
+
+  /// Starts a rollout, with the same verb as PgpeLearner::draw(): `theta`
+  /// is set to Θ, which stays fixed for the rollout (exploration is on the
+  /// actions, drawn by act()). Fails, changing nothing but `theta` (= Θ),
+  /// with kRolloutInProgress or kUpdateDue. O(P).
+  Status draw(Vector& theta) noexcept {
+    theta = theta_;
+    return begin_rollout();
+  }
+
+  /// True while a rollout is started and not yet recorded or discarded
+  /// (PgpeLearner's name for in_rollout()). O(1).
+  bool has_pending() const noexcept { return in_rollout_; }
 
   /// Starts a rollout: clears the trajectory's score. Fails with
   /// kRolloutInProgress or kUpdateDue. O(P).
