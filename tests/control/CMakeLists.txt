@@ -1,7 +1,17 @@
 # tests/control — the tick controller, its safety logic and the C ABI.
 iwpgpe_add_test(test_control
-  SOURCES test_phase.cpp test_guard_homing.cpp test_controller.cpp
+  SOURCES test_phase.cpp test_guard_homing.cpp test_controller.cpp test_issue8.cpp
   LIBS iwpgpe::iwpgpe)
+
+# The C ABI's contract from C++ (failed init, NULL and garbage arguments,
+# defaults equal to the C++ defaults field by field).
+iwpgpe_add_test(test_control_c_abi_contract
+  SOURCES test_c_abi_contract.cpp
+  LIBS iwpgpe::iwpgpe)
+target_compile_definitions(test_control_c_abi_contract PRIVATE
+  IWPGPE_PROJECT_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
+  IWPGPE_PROJECT_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+  IWPGPE_PROJECT_VERSION_PATCH=${PROJECT_VERSION_PATCH})
 
 iwpgpe_add_no_alloc_test(test_control_no_alloc
   SOURCES test_no_alloc_control.cpp

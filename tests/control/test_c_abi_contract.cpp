@@ -1,0 +1,313 @@
+// The C ABI's contract as iwpgpe.h states it: a failed init leaves the
+// storage byte for byte as it was (issue 8 item 1), a NULL input gives a
+// safe, counted command (item 5), a zeroed or garbage context is refused by
+// every entry point (item 7), and the C defaults are the C++ defaults field
+// by field.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <memory>
+#include <vector>
+
+#include "iwpgpe/control/controller_config.hpp"
+#include "iwpgpe/control/task_bindings.hpp"
+#include "iwpgpe/pgpe_config.hpp"
+#include "iwpgpe/rng.hpp"
+#include "iwpgpe_c/iwpgpe.h"
+
+namespace {
+
+struct Plant {
+  double q[IWPGPE_JOINTS] = {};
+  double qd[IWPGPE_JOINTS] = {};
+  std::uint32_t sequence = 0;
+  double time_s = 0;
+  iwpgpe_input input(int enable) const {
+    iwpgpe_input in{};
+    in.sequence = sequence;
+    in.timestamp_s = time_s;
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      in.position_rad[j] = static_cast<float>(q[j]);
+      in.velocity_rad_s[j] = static_cast<float>(qd[j]);
+    }
+    in.enable = enable;
+    return in;
+  }
+  void step(const float* tau_Nm) {
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      qd[j] += 0.001 * (static_cast<double>(tau_Nm[j]) - qd[j]) / 0.2;
+      q[j] += 0.001 * qd[j];
+    }
+    ++sequence;
+    time_s += 0.001;
+  }
+};
+
+struct Storage {
+  iwpgpe_storage s;
+};
+
+bool output_within(const iwpgpe_config& c, const iwpgpe_output& o) {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+    if (!(std::fabs(o.torque_Nm[j]) <= c.torque_max_Nm[j])) { return false; }
+    if (!(std::fabs(o.desired_velocity_rad_s[j]) <= c.velocity_max_rad_s[j])) { return false; }
+    if (!(o.desired_position_rad[j] >= c.position_min_rad[j] && o.desired_position_rad[j] <= c.position_max_rad[j])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+iwpgpe_config small(int task) {
+  iwpgpe_config c;
+  REQUIRE(iwpgpe_default_config(task, &c) == IWPGPE_OK);
+  c.rollout_ticks = 30;
+  c.samples_per_update = 2;
+  c.reuse_window = 4;
+  c.homing_min_duration_s = 0.02f;
+  c.settle_ticks = 2;
+  c.settle_position_rad = 1.0f;
+  c.settle_velocity_rad_s = 10.0f;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("issue 8 item 1: a failed iwpgpe_init leaves a live context exactly as it was") {
+  auto st = std::make_unique<Storage>();
+  iwpgpe_config good = small(IWPGPE_TASK_REACHING);
+  for (float& t : good.torque_max_Nm) { t = 5.0f; }
+  iwpgpe_context* ctx = nullptr;
+  REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &good, &ctx) == IWPGPE_OK);
+  Plant p;
+  iwpgpe_output out;
+  for (int i = 0; i < 200; ++i) {
+    const iwpgpe_input in = p.input(1);
+    iwpgpe_tick(ctx, &in, &out);
+    p.step(out.torque_Nm);
+  }
+  iwpgpe_input off = p.input(0);
+  iwpgpe_tick(ctx, &off, &out);
+  p.step(out.torque_Nm);
+  REQUIRE(out.phase == IWPGPE_PHASE_FAULT);
+  p.q[0] += 1.0;  // pushed away: the hold torque saturates at the configured 5 N·m
+
+  // Every way an init can fail, on the live storage.
+  std::vector<std::function<void(iwpgpe_config&)>> breakers = {
+      [](iwpgpe_config& c) { c.discount = 2.0f; },
+      [](iwpgpe_config& c) { c.abi_version = 0u; },
+      [](iwpgpe_config& c) { c.task = 9; },
+      [](iwpgpe_config& c) { c.fault_mode = 7; },
+      [](iwpgpe_config& c) { c.check_sequence = 2; },
+      [](iwpgpe_config& c) { c.weighting = IWPGPE_WEIGHTING_COUNT; },
+      [](iwpgpe_config& c) { c.step_rule = -1; },
+      [](iwpgpe_config& c) { c.reuse_window = IWPGPE_RING_CAPACITY + 1u; },
+      [](iwpgpe_config& c) { c.min_stddev = 1e-20f; c.initial_stddev = 1e-20f; },
+      [](iwpgpe_config& c) { c.position_max_rad[3] = 3e38f; },
+      [](iwpgpe_config& c) { c.homing_max_speed_rad_s = 1e-30f; },
+      [](iwpgpe_config& c) { c.max_missed_ticks = UINT32_MAX; },
+      [](iwpgpe_config& c) { c.learning_rate = NAN; },
+  };
+  auto before = std::make_unique<Storage>();
+  std::memcpy(&before->s, &st->s, sizeof st->s);
+  for (std::size_t k = 0; k < breakers.size(); ++k) {
+    iwpgpe_config bad = good;
+    breakers[k](bad);
+    for (float& t : bad.torque_max_Nm) { t = 50.0f; }
+    iwpgpe_context* other = nullptr;
+    CAPTURE(k);
+    CHECK(iwpgpe_init(&st->s, sizeof st->s, &bad, &other) != IWPGPE_OK);
+    CHECK(other == nullptr);
+    CHECK(std::memcmp(&before->s, &st->s, sizeof st->s) == 0);
+  }
+  CHECK(iwpgpe_init(&st->s, sizeof st->s, nullptr, &ctx) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_init(&st->s, sizeof st->s, &good, nullptr) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_init(&st->s, 100u, &good, &ctx) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_init(st->s.bytes + 4, sizeof st->s - 4u, &good, &ctx) == IWPGPE_INVALID_CONFIG);
+  CHECK(std::memcmp(&before->s, &st->s, sizeof st->s) == 0);
+
+  // The live context still runs with its own limits, and does not re-arm on
+  // a held enable (the reported failure: −50 N·m, then re-armed).
+  for (int i = 0; i < 100; ++i) {
+    const iwpgpe_input in = p.input(i == 0 ? 0 : 1);
+    iwpgpe_tick(ctx, &in, &out);
+    p.step(out.torque_Nm);
+    REQUIRE(output_within(good, out));
+    if (i > 1) { REQUIRE(out.phase != IWPGPE_PHASE_FAULT); }  // armed by the one edge
+  }
+}
+
+TEST_CASE("issue 8 item 5: iwpgpe_tick with a NULL input writes a safe, counted command") {
+  auto st = std::make_unique<Storage>();
+  iwpgpe_config c = small(IWPGPE_TASK_CART_POLE);
+  iwpgpe_context* ctx = nullptr;
+  REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
+  Plant p;
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { p.q[j] = c.start_posture_rad[j]; }
+  iwpgpe_output out;
+  for (int i = 0; i < 300; ++i) {
+    const iwpgpe_input in = p.input(1);
+    iwpgpe_tick(ctx, &in, &out);
+    p.step(out.torque_Nm);
+  }
+  REQUIRE(out.phase != IWPGPE_PHASE_FAULT);
+  std::memset(&out, 0x7F, sizeof out);  // the previous command must not survive
+  iwpgpe_tick(ctx, nullptr, &out);
+  CHECK(out.phase == IWPGPE_PHASE_FAULT);
+  CHECK(out.status == IWPGPE_NON_FINITE_INPUT);
+  CHECK(out.fault_reason == IWPGPE_NON_FINITE_INPUT);
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { CHECK(out.torque_Nm[j] == 0.0f); }
+  CHECK(output_within(c, out));
+  CHECK(out.clamped == 0);
+  CHECK(iwpgpe_status_count(ctx, IWPGPE_NON_FINITE_INPUT) == 1u);
+  iwpgpe_tick(ctx, nullptr, nullptr);  // nothing to write: nothing happens
+  CHECK(iwpgpe_status_count(ctx, IWPGPE_NON_FINITE_INPUT) == 1u);
+}
+
+TEST_CASE("issue 8 item 7: a zeroed, garbage or misaligned context is refused by every entry point") {
+  auto st = std::make_unique<Storage>();
+  iwpgpe::Pcg32 rng(99U);
+  for (int round = 0; round < 3; ++round) {
+    if (round == 0) {
+      std::memset(&st->s, 0, sizeof st->s);
+    } else {
+      for (auto& b : st->s.bytes) { b = static_cast<unsigned char>(rng.next_u32()); }
+    }
+    iwpgpe_context* ctx = reinterpret_cast<iwpgpe_context*>(round == 2 ? st->s.bytes + 1 : st->s.bytes);
+    iwpgpe_output out;
+    std::memset(&out, 0x55, sizeof out);
+    const iwpgpe_input in = Plant{}.input(1);
+    iwpgpe_tick(ctx, &in, &out);
+    CHECK(out.phase == IWPGPE_PHASE_FAULT);
+    CHECK(out.status == IWPGPE_INVALID_CONFIG);
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      CHECK(out.torque_Nm[j] == 0.0f);
+      CHECK(out.desired_velocity_rad_s[j] == 0.0f);
+    }
+    iwpgpe_tick(ctx, nullptr, &out);
+    CHECK(out.status == IWPGPE_INVALID_CONFIG);
+    float theta[IWPGPE_MAX_PARAMS] = {};
+    CHECK(iwpgpe_mean(ctx, theta, IWPGPE_MAX_PARAMS) == 0u);
+    CHECK(iwpgpe_mean_stddev(ctx) == 0.0f);
+    CHECK(iwpgpe_last_return(ctx) == 0.0f);
+    CHECK(iwpgpe_discarded_rollouts(ctx) == 0u);
+    CHECK(iwpgpe_status_count(ctx, IWPGPE_OK) == 0u);
+    CHECK(iwpgpe_request_learning(ctx) == IWPGPE_INVALID_CONFIG);
+    CHECK(iwpgpe_request_evaluation_of_mean(ctx) == IWPGPE_INVALID_CONFIG);
+  }
+  iwpgpe_output out;
+  iwpgpe_tick(nullptr, nullptr, &out);
+  CHECK(out.status == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_mean(nullptr, nullptr, 0) == 0u);
+  // A failed init on zeroed storage leaves it zeroed: still not a context.
+  std::memset(&st->s, 0, sizeof st->s);
+  iwpgpe_config bad = small(IWPGPE_TASK_REACHING);
+  bad.discount = -1.0f;
+  iwpgpe_context* ctx = nullptr;
+  CHECK(iwpgpe_init(&st->s, sizeof st->s, &bad, &ctx) == IWPGPE_INVALID_CONFIG);
+  iwpgpe_tick(reinterpret_cast<iwpgpe_context*>(&st->s), nullptr, &out);
+  CHECK(out.status == IWPGPE_INVALID_CONFIG);
+}
+
+TEST_CASE("the C default configuration is the C++ default, field by field") {
+  using Cpp = iwpgpe::PgpeConfig<float>;
+  const auto same_learner = [](const iwpgpe_config& c, const Cpp& l) {
+    CHECK(c.estimator == static_cast<int>(l.estimator));
+    CHECK(c.weighting == static_cast<int>(l.weighting));
+    CHECK(c.baseline == static_cast<int>(l.baseline));
+    CHECK(c.step_rule == static_cast<int>(l.step_rule));
+    CHECK(c.window == static_cast<int>(l.window));
+    CHECK(c.samples_per_update == l.samples_per_update);
+    CHECK(c.reuse_window == l.reuse_window);
+    CHECK(c.learning_rate == l.learning_rate);
+    CHECK(c.initial_stddev == l.initial_stddev);
+    CHECK(c.min_stddev == l.min_stddev);
+    CHECK(c.max_stddev == l.max_stddev);
+    CHECK(c.min_ess_fraction == l.min_ess_fraction);
+    CHECK(c.truncation_factor == l.truncation_factor);
+    CHECK(c.symmetric_sampling == (l.symmetric_sampling ? 1 : 0));
+    CHECK(c.learn_stddev == (l.learn_stddev ? 1 : 0));
+    CHECK(c.stddev_learning_rate == l.stddev_learning_rate);
+    CHECK(c.max_log_stddev_step == l.max_log_stddev_step);
+    CHECK(c.max_kl_step == l.max_kl_step);
+    CHECK(c.min_update_ess == l.min_update_ess);
+  };
+  const auto same_controller = [](const iwpgpe_config& c, const auto& binding_start_rad, std::uint32_t ticks,
+                                  float gamma) {
+    const iwpgpe::control::ControllerConfig<float, IWPGPE_JOINTS> k;
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      CHECK(c.kp_Nm_rad[j] == k.kp_Nm_rad[j]);
+      CHECK(c.kd_Nm_s_rad[j] == k.kd_Nm_s_rad[j]);
+      CHECK(c.position_min_rad[j] == k.position_min_rad[j]);
+      CHECK(c.position_max_rad[j] == k.position_max_rad[j]);
+      CHECK(c.velocity_max_rad_s[j] == k.velocity_max_rad_s[j]);
+      CHECK(c.torque_max_Nm[j] == k.torque_max_Nm[j]);
+      CHECK(c.start_posture_rad[j] == binding_start_rad[j]);
+    }
+    CHECK(c.rollout_ticks == ticks);
+    CHECK(c.period_s == k.period_s);
+    CHECK(c.discount == gamma);
+    CHECK(c.homing_min_duration_s == k.homing_min_duration_s);
+    CHECK(c.homing_max_speed_rad_s == k.homing_max_speed_rad_s);
+    CHECK(c.settle_position_rad == k.settle_position_rad);
+    CHECK(c.settle_velocity_rad_s == k.settle_velocity_rad_s);
+    CHECK(c.settle_ticks == k.settle_ticks);
+    CHECK(c.settle_timeout_ticks == k.settle_timeout_ticks);
+    CHECK(c.check_sequence == (k.check_sequence ? 1 : 0));
+    CHECK(c.check_timestamp == (k.check_timestamp ? 1 : 0));
+    CHECK(c.max_missed_ticks == k.max_missed_ticks);
+    CHECK(c.watchdog_timeout_s == k.watchdog_timeout_s);
+    CHECK(c.reading_margin_rad == k.reading_margin_rad);
+    CHECK(c.reading_velocity_max_rad_s == k.reading_velocity_max_rad_s);
+    CHECK(c.fault_mode == static_cast<int>(k.fault_mode));
+  };
+  using Reach = iwpgpe::control::ReachingBinding<float>;
+  using Cart = iwpgpe::control::CartPoleBinding<float>;
+  iwpgpe_config c;
+  REQUIRE(iwpgpe_default_config(IWPGPE_TASK_REACHING, &c) == IWPGPE_OK);
+  CHECK(c.abi_version == IWPGPE_ABI_VERSION);
+  CHECK(c.task == IWPGPE_TASK_REACHING);
+  CHECK(c.seed == 0u);
+  same_learner(c, Cpp{});
+  same_controller(c, Reach::start_posture_rad(), static_cast<std::uint32_t>(Reach::kTicks), Reach::kGamma);
+  REQUIRE(iwpgpe_default_config(IWPGPE_TASK_CART_POLE, &c) == IWPGPE_OK);
+  same_learner(c, Cpp{});
+  same_controller(c, Cart::start_posture_rad(), static_cast<std::uint32_t>(Cart::kTicks), Cart::kGamma);
+  REQUIRE(iwpgpe_paper_config(IWPGPE_TASK_REACHING, &c) == IWPGPE_OK);
+  same_learner(c, Cpp::paper());
+  same_controller(c, Reach::start_posture_rad(), static_cast<std::uint32_t>(Reach::kTicks), Reach::kGamma);
+
+  // Both presets build a context; NULL or an unknown task is refused and writes nothing.
+  auto st = std::make_unique<Storage>();
+  iwpgpe_context* ctx = nullptr;
+  for (int task : {IWPGPE_TASK_REACHING, IWPGPE_TASK_CART_POLE}) {
+    REQUIRE(iwpgpe_default_config(task, &c) == IWPGPE_OK);
+    CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
+    REQUIRE(iwpgpe_paper_config(task, &c) == IWPGPE_OK);
+    CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
+  }
+  iwpgpe_config untouched;
+  std::memset(&untouched, 0x3C, sizeof untouched);
+  iwpgpe_config copy = untouched;
+  CHECK(iwpgpe_default_config(IWPGPE_TASK_COUNT, &copy) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_paper_config(-1, &copy) == IWPGPE_INVALID_CONFIG);
+  CHECK(std::memcmp(&copy, &untouched, sizeof copy) == 0);
+  CHECK(iwpgpe_default_config(IWPGPE_TASK_REACHING, nullptr) == IWPGPE_INVALID_CONFIG);
+}
+
+TEST_CASE("C names come from the tables; versions") {
+  CHECK(std::string(iwpgpe_status_name(IWPGPE_MALFORMED_FRAME)) == "malformed_frame");
+  CHECK(std::string(iwpgpe_status_name(IWPGPE_STATUS_COUNT)) == "unknown");
+  CHECK(std::string(iwpgpe_phase_name(IWPGPE_PHASE_UPDATE)) == "update");
+  CHECK(std::string(iwpgpe_phase_name(IWPGPE_PHASE_COUNT)) == "unknown");
+  CHECK(iwpgpe_abi_version() == IWPGPE_ABI_VERSION);
+#ifdef IWPGPE_PROJECT_VERSION_MAJOR
+  CHECK(IWPGPE_VERSION_MAJOR == IWPGPE_PROJECT_VERSION_MAJOR);
+  CHECK(IWPGPE_VERSION_MINOR == IWPGPE_PROJECT_VERSION_MINOR);
+  CHECK(IWPGPE_VERSION_PATCH == IWPGPE_PROJECT_VERSION_PATCH);
+#endif
+}
