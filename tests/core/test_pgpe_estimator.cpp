@@ -39,6 +39,7 @@ PgpeConfig<double> off_policy_config(std::uint32_t window, Baseline baseline) {
   c.initial_stddev = 0.5;
   c.min_stddev = 1e-3;
   c.baseline = baseline;
+  c.weighting = Weighting::kPlain;  // the paper's estimator, whose unbiasedness is tested
   c.step_rule = StepRule::kFixed;
   return c;
 }
