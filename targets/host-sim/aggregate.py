@@ -26,7 +26,7 @@ from scipy.stats import mannwhitneyu
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT = "iwpgpe"
 BUDGET = {"reaching": 600, "cart-pole": 100}
-UPRIGHT_GOAL_S = 0.2  # cart-pole goal: the pole stays within 0.3 rad of upright for ≥ 0.2 s in one stretch
+UPRIGHT_GOAL_S = 0.5  # cart-pole goal: the pole stays within 0.3 rad of upright for ≥ 0.5 s in one stretch
 
 
 def read(path):

@@ -83,19 +83,20 @@ $py $here/aggregate.py "$raw" "$table" --methods "$methods" --seeds "$SEEDS" --c
 for task in reaching cart-pole; do
   R=$(awk -F, -v t="$task" '$1 == t { print $2 }' "$ref")
   plot="plot "
-  colors=(1 2 3 4 6 7 8)
+  colors=("#c0392b" "#27ae60" "#5dade2" "#e67e22" "#1f3a93" "#8e44ad" "#7b5b2e")
   i=0
   for m in "${learners[@]}" "${cmaes[@]}"; do
     name=${m%%|*}; c=${colors[$i]}
     dt=1; case $name in cmaes*) dt=2 ;; esac
-    plot+="'$raw/$task-$name.dat' using 1:2:4 with filledcurves lc $c fs transparent solid 0.12 notitle, '' using 1:3 with lines lw 2 dt $dt lc $c title '$name', "
+    plot+="'$raw/$task-$name.dat' using 1:2:4 with filledcurves lc rgb '$c' fs transparent solid 0.12 notitle, '' using 1:3 with lines lw 2 dt $dt lc rgb '$c' title '$name', "
     i=$((i + 1))
   done
-  plot+="$R * 0.9 with lines lc rgb 'gray40' dt 3 title '90 % of R*', $R * 0.95 with lines lc rgb 'black' dt 3 title '95 % of R*'"
+  plot+="$R * 0.9 with lines lc rgb 'gray50' dt 3 lw 1.5 title '90 % of R*', $R * 0.95 with lines lc rgb 'gray20' dt 3 lw 1.5 title '95 % of R*'"
   gnuplot <<GP
 set terminal pngcairo size 1000,620 font ",11"
 set output "$out/$task-learning-curves.png"
-set title "$task: mean-policy return, median and quartiles over $SEEDS seeds (R* = $R)"
+set title sprintf("$task: mean-policy return, median and quartile band over $SEEDS seeds (CMA-ES dashed; R* = %.1f)", $R)
+set yrange [0:$R * 1.05]
 set xlabel "trials (learning rollouts)"
 set ylabel "return of the mean policy"
 set key right bottom

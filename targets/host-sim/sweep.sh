@@ -3,7 +3,7 @@
 # prints, per seed, the trials until the mean-policy return first reaches
 # THR (default 200) and until the task goal metric first meets GOAL
 # (reaching: final hand distance < GOAL = 0.02 m; cart-pole: the pole within
-# 0.3 rad of upright for ≥ GOAL = 0.2 s in one stretch), then each seed's
+# 0.3 rad of upright for ≥ GOAL = 0.5 s in one stretch), then each seed's
 # final return / metric. "-" = not reached.
 #
 #   targets/host-sim/sweep.sh TASK UPDATES "SEEDS" [host-sim options...]
@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 task=$1; updates=$2; seeds=$3; shift 3
 bin=build/release/targets/host-sim/iwpgpe-host-sim
-goal=${GOAL:-$([ "$task" = reaching ] && echo 0.02 || echo 0.2)}
+goal=${GOAL:-$([ "$task" = reaching ] && echo 0.02 || echo 0.5)}
 dir_lt=$([ "$task" = reaching ] && echo 1 || echo 0)
 dir=$(mktemp -d)
 for s in $seeds; do
