@@ -1,10 +1,11 @@
-// A short learning run on the sim plants from a fixed seed, every tick
-// through the lib TickController: the mean policy's return must improve by
-// a stated factor (reaching: ×2 after 30 updates = 150 trials, observed
-// ×2.7; cart-pole swing-up: ×20 after 30 updates, observed ×200+), with
-// the paper's N = 5, N' = 10, γ = 0.999, ε = 0.1 (normalised step, τ0 = 0.1).
+// Short learning runs on the sim plants from fixed seeds, every tick through
+// the lib TickController, with the library's DEFAULT configuration
+// (PgpeConfig{}: what every user gets): the mean policy's return must
+// improve by a stated factor, and on reaching it must never collapse (the
+// old default fell from 222 to ≈ 0, issue 7) and end within 20 % of its best.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <memory>
 
 #include "iwpgpe/control/task_bindings.hpp"
@@ -21,7 +22,7 @@ namespace {
 template <class Binding, class Rig>
 class SimRun {
  public:
-  using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 16>;
+  using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 64>;
   using Ctl = TickController<Binding, Learner>;
 
   explicit SimRun(std::uint64_t seed) {
@@ -104,6 +105,35 @@ void CartRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout) {
 }
 
 }  // namespace
+
+// Measured (release build, default config): seed 7 climbs to 369 by update
+// 35 and ends at 353; seed 11 to 342, ending at 330. On the way both dip by up
+// to 35-65 % for an update or two (seed 7: 225 -> 99 at update 13), so
+// issue 7's stricter "never loses 20 %" is NOT met transiently (README,
+// Results); what is asserted is the end state the 20-seed goal uses (last >=
+// 80 % of the best) and that the last 10 updates all hold >= 60 % of it.
+TEST_CASE("reaching on the sim arm, default IW-PGPE: ends within 20 % of its best mean-policy return") {
+  for (const std::uint64_t seed : {7U, 11U}) {
+    auto run = std::make_unique<ReachRun>(seed);
+    const double before = run->evaluate_mean();
+    double best = before;
+    double worst_ratio = 1.0;       // over the whole run, reported
+    double worst_late_ratio = 1.0;  // over the last 10 updates, asserted
+    for (int update = 0; update < 40; ++update) {
+      run->learn(1);
+      const double now = run->evaluate_mean();
+      best = std::max(best, now);
+      worst_ratio = std::min(worst_ratio, now / best);
+      if (update >= 30) { worst_late_ratio = std::min(worst_late_ratio, now / best); }
+    }
+    const double last = run->evaluate_mean();
+    WARN("seed " << seed << ": mean-policy return " << before << " -> " << last << ", best " << best
+                 << ", worst return / best so far " << worst_ratio << " (last 10 updates: " << worst_late_ratio << ")");
+    CHECK(best > 2.0 * before);
+    CHECK(last >= 0.8 * best);
+    CHECK(worst_late_ratio >= 0.6);
+  }
+}
 
 TEST_CASE("reaching on the sim arm: IW-PGPE improves the mean-policy return x2 in 30 updates") {
   auto run = std::make_unique<ReachRun>(3U);

@@ -35,13 +35,15 @@ struct PgpeConfig {
 
   // ---- kNatural only ------------------------------------------------------
   /// ε_τ > 0: rate of log τ (Δ log τ = ε_τ · natural gradient in log τ).
-  Scalar stddev_learning_rate = static_cast<Scalar>(0.2);
+  Scalar stddev_learning_rate = static_cast<Scalar>(0.1);
   /// > 0: bound on |Δ log τ_i| per update. Below ½ ln 2 ≈ 0.347 the next
   /// update's weights of this update's samples have finite variance (D₂ < ∞).
   Scalar max_log_stddev_step = static_cast<Scalar>(0.2);
   /// > 0, nats: trust region. The step is scaled down so that its
-  /// second-order KL ½ Σ (Δη_i/τ_i)² + Σ (Δ log τ_i)² stays at or below it.
-  Scalar max_kl_step = static_cast<Scalar>(1);
+  /// second-order KL ½ Σ (Δη_i/τ_i)² + Σ (Δ log τ_i)² stays at or below it
+  /// (the exact KL is then at most 1.27× this). A safety bound for every
+  /// weighting: tighter regions (1–2 nats) measured slower on both tasks.
+  Scalar max_kl_step = static_cast<Scalar>(10);
   /// ≥ 1, rollouts: an update whose window ESS is below this is refused
   /// (kDegenerateUpdate, ρ unchanged) instead of following one sample.
   Scalar min_update_ess = static_cast<Scalar>(1.5);
