@@ -364,6 +364,13 @@ class Runner {
       }
     }
     trace_ = nullptr;
+    // Put the plant back at the exact start state (at rest) before the next
+    // trial; the controller still homes to it. Without this a trial's start
+    // depends on where the previous one ended (homing settles within a
+    // tolerance), and the chaotic cart-pole swing-up turns that residual
+    // into returns that differ by 30 % for the same θ: every trial would
+    // depend on the history, and --evaluate would not be a function of θ.
+    (void)env_.reset(ctl_.config().start_posture_rad);
     return t;
   }
 
