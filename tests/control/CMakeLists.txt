@@ -31,3 +31,10 @@ if(TARGET iwpgpe::sim)
     SOURCES test_learning_sim.cpp
     LIBS iwpgpe::iwpgpe iwpgpe::sim)
 endif()
+
+# Randomized property test against a reference model (issue 8). Fixed seeds;
+# IWPGPE_PROPERTY_CASES=<n> for a longer run. Counted allocations: linked
+# with the allocation counter.
+iwpgpe_add_no_alloc_test(test_control_property
+  SOURCES test_property.cpp
+  LIBS iwpgpe::iwpgpe)
