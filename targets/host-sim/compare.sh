@@ -67,9 +67,12 @@ for task in reaching cart-pole; do
   done
 done
 start=$SECONDS
-[ -n "${AGGREGATE_ONLY:-}" ] || xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
-runs_s=$(( SECONDS - start ))
-echo "compare: $runs_s s of runs on $JOBS jobs" >&2
+if [ -z "${AGGREGATE_ONLY:-}" ]; then
+  xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
+  echo "$(( SECONDS - start )) s of runs on $JOBS jobs" > "$raw/runs.txt"
+fi
+runs=$(cat "$raw/runs.txt" 2>/dev/null || echo "runs of an earlier invocation")
+echo "compare: $runs" >&2
 
 methods=""
 for m in "${learners[@]}" "${cmaes[@]}"; do methods+="${m%%|*},"; done
@@ -77,7 +80,7 @@ methods=${methods%,}
 table=$out/table.md
 header="# Learner comparison on the host simulation
 
-Made by \`SEEDS=$SEEDS COLLAPSE_SEEDS=$COLLAPSE_SEEDS bash targets/host-sim/compare.sh\` ($runs_s s of runs on $JOBS jobs, $(nproc) cores, $(date -u +%F)). Methods: \`iwpgpe\` = the library default \`PgpeConfig{}\` (\`default_config()\`), \`pgpe\` = the same with the on-policy estimator, \`iwpgpe-paper\` = \`PgpeConfig::paper()\`, \`reinforce\` = \`ReinforceConfig{}\`; \`cmaes-p5/p10/pdefault\` = python3-cmaes with population 5, 10 and its default (16), σ0 = τ0, x0 = 0, through \`iwpgpe-host-sim --evaluate\` (\`cmaes_baseline.py\`). Every method gets the same learning-trial budget and seeds; the mean-policy (CMA-ES: distribution-mean) evaluation after each update is not counted as a learning trial. Reaching metric: final hand-to-target distance of the mean-policy trial; cart-pole metric: the longest time the pole stays within 0.3 rad of upright in it (a spin through upright scores ~0.6/ω s)."
+Made by \`SEEDS=$SEEDS COLLAPSE_SEEDS=$COLLAPSE_SEEDS bash targets/host-sim/compare.sh\` ($runs, $(nproc) cores, $(date -u +%F)). Methods: \`iwpgpe\` = the library default \`PgpeConfig{}\` (\`default_config()\`), \`pgpe\` = the same with the on-policy estimator, \`iwpgpe-paper\` = \`PgpeConfig::paper()\`, \`reinforce\` = \`ReinforceConfig{}\`; \`cmaes-p5/p10/pdefault\` = python3-cmaes with population 5, 10 and its default (16), σ0 = τ0, x0 = 0, through \`iwpgpe-host-sim --evaluate\` (\`cmaes_baseline.py\`). Every method gets the same learning-trial budget and seeds; the mean-policy (CMA-ES: distribution-mean) evaluation after each update is not counted as a learning trial. Reaching metric: final hand-to-target distance of the mean-policy trial; cart-pole metric: the longest time the pole stays within 0.3 rad of upright in it (a spin through upright scores ~0.6/ω s)."
 $py $here/aggregate.py "$raw" "$table" --methods "$methods" --seeds "$SEEDS" --collapse-seeds "$COLLAPSE_SEEDS" --reference "$ref" --header "$header"
 
 for task in reaching cart-pole; do

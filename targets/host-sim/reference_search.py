@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Reference returns: a long, bounded search for the best-known return of
 each host-sim task, through one streaming `iwpgpe-host-sim --evaluate`
-process per task (deterministic trials, ~10 ms each).
+process per task (deterministic trials: host-sim resets the plant to the
+exact start state after every trial; ~2–4 ms each).
 
   * CMA-ES (Debian's python3-cmaes) from several starts: x0 = 0 with
     σ0 = 0.5 (the default τ0) and two seeds, x0 = 0 with a larger population
