@@ -96,13 +96,13 @@ for task in reaching cart-pole; do
   done
   plot+="$R * 0.9 with lines lc rgb 'gray50' dt 3 lw 1.5 title '90 % of R*', $R * 0.95 with lines lc rgb 'gray20' dt 3 lw 1.5 title '95 % of R*'"
   gnuplot <<GP
-set terminal pngcairo size 1000,620 font ",11"
+set terminal pngcairo size 1150,620 font ",11"
 set output "$out/$task-learning-curves.png"
 set title sprintf("$task: mean-policy return, median and quartile band over $SEEDS seeds (CMA-ES dashed; R* = %.1f)", $R)
 set yrange [0:$R * 1.05]
 set xlabel "trials (learning rollouts)"
 set ylabel "return of the mean policy"
-set key right bottom
+set key outside right top
 set grid
 $plot
 GP
