@@ -91,3 +91,22 @@ TEST_CASE("a float controller's clock keeps 1 ms resolution after a day of runni
   }
   CHECK(static_cast<float>(day_s + 0.001) == static_cast<float>(day_s));  // why it must be double
 }
+
+TEST_CASE("input guard: implausible readings rank after non-finite, before stale") {
+  using Guard = InputGuard<float, 2, 1>;
+  Guard g;
+  ControllerConfig<float, 2> c;
+  Guard::Input in;
+  in.enable = true;
+  in.sequence = 5;
+  in.timestamp_s = 2.0;
+  CHECK(g.check(in, c) == Status::kOk);
+  in.position_rad[1] = c.position_max_rad[1] + 2 * c.reading_margin_rad;  // and stale (same sample)
+  CHECK(g.check(in, c) == Status::kOutOfRange);
+  in.velocity_rad_s[0] = NAN;
+  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+  CHECK(readings_unusable(Status::kOutOfRange));
+  CHECK(readings_unusable(Status::kNonFiniteInput));
+  CHECK_FALSE(readings_unusable(Status::kStaleInput));
+  CHECK_FALSE(readings_unusable(Status::kDisabled));
+}

@@ -15,7 +15,7 @@
  * lib/include/iwpgpe/control/tick_controller.hpp and phase.hpp.
  *
  * USE
- *   static iwpgpe_storage storage;            (static: ~IWPGPE_CONTEXT_SIZE bytes)
+ *   static iwpgpe_storage storage;            (static: IWPGPE_CONTEXT_SIZE bytes)
  *   iwpgpe_config cfg; iwpgpe_context* ctx = NULL;
  *   iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg);   then edit cfg
  *   if (iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) != IWPGPE_OK) refuse to start;
@@ -77,9 +77,11 @@ extern "C" {
 #define IWPGPE_MAX_PARAMS 75
 #define IWPGPE_RING_CAPACITY 64         /* trials kept for reuse: reuse_window <= this */
 #define IWPGPE_GENERATION_CAPACITY 16   /* past distributions kept (balance heuristic) */
-/** Bytes and alignment of a context's storage; the implementation
- *  static_asserts that both tasks' contexts fit. */
-#define IWPGPE_CONTEXT_SIZE 49152u
+/** Bytes and alignment of a context's storage (40 KiB: the cart-pole
+ *  context takes about 35.1 KB, the reaching one 26.3 KB, almost all of it
+ *  the learner's ring of 64 trials and 16 generations); the implementation
+ *  static_asserts that both fit. */
+#define IWPGPE_CONTEXT_SIZE 40960u
 #define IWPGPE_CONTEXT_ALIGN 8u
 
 /** The ABI's real type: float. The learner draws, weights and steps in it. */

@@ -2,11 +2,13 @@
 // learner families, so the same tick drives either:
 //   PGPE / IW-PGPE: θ drawn once per rollout (begin), u = Θᵀφ deterministic;
 //   REINFORCE:      Θ fixed per rollout, u = Θᵀφ + σξ drawn every tick.
-// Each adapter owns its learner by value (the controller lives in one block
-// of static storage) and holds no rollout state of its own: the θ a rollout
-// acts with lives in the caller's slot (TickController's Rollout), the
-// learner keeps what it needs to record it. Interface (all noexcept, none
-// allocates):
+// Both learners have the same verbs (draw, record_return, discard_pending,
+// ...), so only act() and mean_exploration() differ. Each adapter owns its
+// learner by value (the controller lives in one block of static storage)
+// and holds no rollout state of its own: the θ a rollout acts with lives in
+// the caller's slot (TickController's Rollout), the learner keeps what it
+// needs to record it. Interface (all noexcept, none allocates, none fails
+// unless it returns a Status):
 //   Status begin(Parameters& theta);        // start a learning rollout, θ out
 //   Status act(const Parameters& theta, const Features&, Action&);  // one tick
 //   Status finish(Scalar return_value);     // record the finished rollout
@@ -27,67 +29,68 @@
 
 namespace iwpgpe::control {
 
-template <class Learner, int F, int A>
-struct LearnerAdapter;  // specialised below; a learner not listed here does not compile
-
-/// PGPE / IW-PGPE. Costs: begin O(P) (P normal deviates, one log-density);
-/// act F·A multiply-adds; finish O(P); update O(N'·P) + N' exponentials.
-template <typename Scalar, int P, std::size_t C, std::size_t G, int F, int A>
-struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A> {
-  static_assert(P == F * A, "learner parameter count must equal features × actions");
-  using Learner = PgpeLearner<Scalar, P, C, G>;
-  using Policy = LinearPolicy<Scalar, F, A>;
+/// The verbs both learner families share: draw(θ) to start a rollout,
+/// record_return, discard_pending, has_pending, update_due, update, mean.
+template <class L, typename S, int F, int A>
+struct LearnerAdapterBase {
+  using Learner = L;
+  using Scalar = S;
+  using Policy = LinearPolicy<S, F, A>;
   using Parameters = typename Policy::Parameters;
   using Features = typename Policy::Features;
   using Action = typename Policy::Action;
-  using Report = UpdateReport<Scalar>;
-  static constexpr bool kExploresPerTick = false;
+  using Report = UpdateReport<S>;
 
-  /// θ ~ p(θ|ρ); on failure nothing is pending (θ is whatever draw() left). O(P).
+  /// Starts a learning rollout; θ out (PGPE: θ ~ p(θ|ρ); REINFORCE: Θ). On
+  /// failure nothing is pending. O(P) (PGPE: P normal deviates, one log-density).
   Status begin(Parameters& theta) noexcept { return learner.draw(theta); }
-  Status act(const Parameters& theta, const Features& phi, Action& u) noexcept {
-    Policy::act(theta, phi, u);
-    return Status::kOk;
-  }
+  /// Records the finished rollout's return. O(P).
   Status finish(Scalar return_value) noexcept { return learner.record_return(return_value); }
+  /// Drops a rollout cut short. O(1).
   Status discard() noexcept { return learner.discard_pending(); }
   bool in_rollout() const noexcept { return learner.has_pending(); }
   bool update_due() const noexcept { return learner.update_due(); }
+  /// PGPE: O(N'·P) + N' exponentials; REINFORCE: O(N·(P + A)).
   Status update(Report* report) noexcept { return learner.update(report); }
   const Parameters& mean() const noexcept { return learner.mean(); }
-  Scalar mean_exploration() const noexcept { return learner.stddev().mean(); }
 
   Learner learner{};
 };
 
-/// REINFORCE. Costs: begin O(P); act F·A multiply-adds + A normal deviates;
-/// finish O(P); update O(N·(P + A)). θ is Θ, for the record only: the
-/// exploring policy acts with the learner's own Θ and noise.
+template <class Learner, int F, int A>
+struct LearnerAdapter;  // specialised below; a learner not listed here does not compile
+
+/// PGPE / IW-PGPE: u = Θᵀφ with the drawn θ, F·A multiply-adds per tick.
+template <typename Scalar, int P, std::size_t C, std::size_t G, int F, int A>
+struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A>
+    : LearnerAdapterBase<PgpeLearner<Scalar, P, C, G>, Scalar, F, A> {
+  static_assert(P == F * A, "learner parameter count must equal features × actions");
+  using Base = LearnerAdapterBase<PgpeLearner<Scalar, P, C, G>, Scalar, F, A>;
+  static constexpr bool kExploresPerTick = false;
+
+  Status act(const typename Base::Parameters& theta, const typename Base::Features& phi,
+             typename Base::Action& u) noexcept {
+    Base::Policy::act(theta, phi, u);
+    return Status::kOk;
+  }
+  /// Mean of τ. O(P).
+  Scalar mean_exploration() const noexcept { return this->learner.stddev().mean(); }
+};
+
+/// REINFORCE: u = Θᵀφ + σξ with the learner's own Θ and noise (θ unused),
+/// F·A multiply-adds + A normal deviates per tick.
 template <typename Scalar, int F, int A, std::size_t B>
-struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A> {
-  using Learner = ReinforceLearner<Scalar, F, A, B>;
-  using Policy = LinearPolicy<Scalar, F, A>;
-  using Parameters = typename Policy::Parameters;
-  using Features = typename Policy::Features;
-  using Action = typename Policy::Action;
-  using Report = UpdateReport<Scalar>;
+struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A>
+    : LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A> {
+  using Base = LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A>;
   static constexpr bool kExploresPerTick = true;
 
-  Status begin(Parameters& theta) noexcept {
-    const Status s = learner.begin_rollout();
-    if (s == Status::kOk) { theta = learner.mean(); }
-    return s;
+  Status act(const typename Base::Parameters&, const typename Base::Features& phi,
+             typename Base::Action& u) noexcept {
+    return this->learner.act(phi, u);
   }
-  Status act(const Parameters&, const Features& phi, Action& u) noexcept { return learner.act(phi, u); }
-  Status finish(Scalar return_value) noexcept { return learner.record_return(return_value); }
-  Status discard() noexcept { return learner.discard_pending(); }
-  bool in_rollout() const noexcept { return learner.in_rollout(); }
-  bool update_due() const noexcept { return learner.update_due(); }
-  Status update(Report* report) noexcept { return learner.update(report); }
-  const Parameters& mean() const noexcept { return learner.mean(); }
-  Scalar mean_exploration() const noexcept { return learner.action_stddev().mean(); }
-
-  Learner learner{};
+  /// Mean of σ. O(A).
+  Scalar mean_exploration() const noexcept { return this->learner.action_stddev().mean(); }
 };
 
 }  // namespace iwpgpe::control
