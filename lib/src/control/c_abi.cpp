@@ -102,9 +102,9 @@ static_assert(0 IWPGPE_FAULT_MODE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_FAULT_MODE_
                   0 IWPGPE_STEP_RULE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_STEP_RULE_COUNT &&
                   0 IWPGPE_WINDOW_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_WINDOW_COUNT,
               "option tables");
-static_assert(IWPGPE_WEIGHTING_COUNT == 4 && IWPGPE_BASELINE_COUNT == 3 && IWPGPE_STEP_RULE_COUNT == 3 &&
-                  IWPGPE_WINDOW_COUNT == 2 && IWPGPE_ESTIMATOR_COUNT == 2 && IWPGPE_FAULT_MODE_COUNT == 2,
-              "a C++ option was added or removed: update its table in iwpgpe.h and bump IWPGPE_ABI_VERSION");
+// The C++ option enums (learner_options.hpp) have no count enumerator, so a
+// value added there cannot be detected here: add its row to the table in
+// iwpgpe.h (the row's static_assert then checks it) and bump IWPGPE_ABI_VERSION.
 
 // ---- the context -------------------------------------------------------------
 constexpr std::size_t max_size(std::size_t a, std::size_t b) { return a > b ? a : b; }
@@ -129,11 +129,11 @@ namespace {
 
 template <class Controller>
 Controller& body_as(iwpgpe_context* c) noexcept {
-  return *std::launder(reinterpret_cast<Controller*>(c->body));
+  return *std::launder(static_cast<Controller*>(static_cast<void*>(c->body)));  // body is aligned for it
 }
 template <class Controller>
 const Controller& body_as(const iwpgpe_context* c) noexcept {
-  return *std::launder(reinterpret_cast<const Controller*>(c->body));
+  return *std::launder(static_cast<const Controller*>(static_cast<const void*>(c->body)));
 }
 
 bool valid(const iwpgpe_context* ctx) noexcept {
