@@ -30,6 +30,12 @@ enum class Status : std::uint8_t {
   kDisabled,           ///< the external enable is off (e-stop)
   kWatchdog,           ///< the control loop missed its deadline
   kMalformedFrame,     ///< a bus frame had the wrong id, length or content
+  kCorruptData,        ///< stored data failed its magic number, checksum or consistency checks
+  kVersionMismatch,    ///< stored data is of another format version
+  kShapeMismatch,      ///< stored data is of another learner kind, scalar, dimension or capacity
+  kTruncated,          ///< fewer bytes than the format needs, or an output buffer too small
+  kStorageError,       ///< the storage backend failed (I/O error, erase/program failure)
+  kNoData,             ///< the storage holds no complete record yet
   kCount_              ///< number of codes; not a status
 };
 
@@ -54,6 +60,12 @@ constexpr const char* status_name(Status s) noexcept {
     case Status::kDisabled: return "disabled";
     case Status::kWatchdog: return "watchdog";
     case Status::kMalformedFrame: return "malformed_frame";
+    case Status::kCorruptData: return "corrupt_data";
+    case Status::kVersionMismatch: return "version_mismatch";
+    case Status::kShapeMismatch: return "shape_mismatch";
+    case Status::kTruncated: return "truncated";
+    case Status::kStorageError: return "storage_error";
+    case Status::kNoData: return "no_data";
     case Status::kCount_: break;
   }
   return "unknown";

@@ -131,7 +131,14 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_STALE_INPUT, 11, kStaleInput, "stale_input", "sequence or timestamp did not advance")        \
   X(IWPGPE_DISABLED, 12, kDisabled, "disabled", "enable off (e-stop), or disarmed by a reconfiguration") \
   X(IWPGPE_WATCHDOG, 13, kWatchdog, "watchdog", "sequence or timestamp jumped: missed ticks")           \
-  X(IWPGPE_MALFORMED_FRAME, 14, kMalformedFrame, "malformed_frame", "a bus frame was malformed (port)")
+  X(IWPGPE_MALFORMED_FRAME, 14, kMalformedFrame, "malformed_frame", "a bus frame was malformed (port)")  \
+  X(IWPGPE_CORRUPT_DATA, 15, kCorruptData, "corrupt_data", "checkpoint: bad magic, checksum or content") \
+  X(IWPGPE_VERSION_MISMATCH, 16, kVersionMismatch, "version_mismatch", "checkpoint of another format version") \
+  X(IWPGPE_SHAPE_MISMATCH, 17, kShapeMismatch, "shape_mismatch",                                       \
+    "checkpoint of another learner, scalar type, dimension or capacity")                                \
+  X(IWPGPE_TRUNCATED, 18, kTruncated, "truncated", "checkpoint data too short, or buffer too small")   \
+  X(IWPGPE_STORAGE_ERROR, 19, kStorageError, "storage_error", "storage backend failed (port)")          \
+  X(IWPGPE_NO_DATA, 20, kNoData, "no_data", "storage holds no complete checkpoint (port)")
 
 /* ---- phases: X(C name, value, iwpgpe::control::Phase enumerator, iwpgpe_phase_name, meaning) */
 #define IWPGPE_PHASE_TABLE(X)                                                                           \
@@ -166,7 +173,7 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_WINDOW_ADAPTIVE_ESS, 1, kAdaptiveEss, "adaptive_ess", "largest M in [N, N'] with ESS >= fraction M")
 
 #define IWPGPE_ENUM_ROW_(name, value, cpp, text, doc) name = value,
-enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 15 */ };
+enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 21 */ };
 enum iwpgpe_phase { IWPGPE_PHASE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_PHASE_COUNT /* = 5 */ };
 enum iwpgpe_fault_mode { IWPGPE_FAULT_MODE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_FAULT_MODE_COUNT };
 enum iwpgpe_estimator { IWPGPE_ESTIMATOR_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_ESTIMATOR_COUNT };
