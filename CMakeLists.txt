@@ -15,6 +15,7 @@ option(IWPGPE_BUILD_SIM "Build the host/target simulation library sim/" ON)
 option(IWPGPE_BUILD_FIRMWARE "Build targets/cortex-m: the firmware images (arm-none-eabi) or, on a host, their twins" ON)
 option(IWPGPE_SANITIZE "Build everything with ASan+UBSan" OFF)
 option(IWPGPE_MUJOCO_CHECKS "Cross-check sim/ against MuJoCo in the tests" ON)
+option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(IwpgpeFlags)
@@ -27,8 +28,20 @@ if(IWPGPE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::function
   # in <regex>, pulled in by Catch2) under -fsanitize at -O2; the Release
-  # build keeps the warning as an error for our own code.
-  add_compile_options(-Wno-maybe-uninitialized)
+  # build keeps the warning as an error for our own code. (GCC only: clang
+  # has no such warning and would reject the option under -Werror.)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
+if(IWPGPE_FUZZ)
+  # tests/fuzz/README.md: every object gets libFuzzer's coverage
+  # instrumentation (on top of IWPGPE_SANITIZE's ASan + UBSan); the fuzz
+  # executables alone link the libFuzzer runtime (-fsanitize=fuzzer).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "IWPGPE_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -46,6 +59,9 @@ endif()
 if(IWPGPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(IWPGPE_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)   # the fuzz preset: the fuzzers and nothing else of tests/
 endif()
 # The Cortex-M firmware: images and their QEMU ctests in an arm-none-eabi
 # build, the same mains as host programs elsewhere (targets/cortex-m/README.md).

@@ -64,7 +64,7 @@ function(iwpgpe_runner target var)
 endfunction()
 
 # One folder per area; each is owned by the code it tests.
-foreach(area core sim control port vm)
+foreach(area core sim control port vm fuzz)
   if(area STREQUAL "sim" AND NOT TARGET iwpgpe::sim)
     continue()   # configured with -DIWPGPE_BUILD_SIM=OFF
   endif()
