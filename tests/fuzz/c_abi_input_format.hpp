@@ -95,7 +95,8 @@ inline constexpr std::uint8_t kCfgModeRaw = 0;
 
 /// Setup byte.
 constexpr std::uint8_t setup(int task, int variant, unsigned seed) noexcept {
-  return static_cast<std::uint8_t>((task & 1) | ((variant & 3) << 1) | ((seed & 0x1FU) << 3U));
+  return static_cast<std::uint8_t>((static_cast<unsigned>(task) & 1U) | ((static_cast<unsigned>(variant) & 3U) << 1U) |
+                                   ((seed & 0x1FU) << 3U));
 }
 constexpr std::uint8_t reinit_op(unsigned mutations) noexcept {
   return static_cast<std::uint8_t>(kOpReinit | (((mutations - 1U) & 7U) << 4U));

@@ -47,7 +47,7 @@ namespace {
 namespace fmt = iwpgpe::fuzz::c_abi_format;
 using iwpgpe::fuzz::Reader;
 
-constexpr std::uint32_t kMaxTicksPerInput = 1U << 16;
+constexpr std::uint32_t kMaxTicksPerInput = 1U << 15;  // ~0.2 s under ASan + UBSan
 constexpr float kInfF = std::numeric_limits<float>::infinity();
 constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
 constexpr double kInfD = std::numeric_limits<double>::infinity();
@@ -444,14 +444,14 @@ class Harness {
   double special_value(int field, std::uint8_t i) const {
     const double seq = plant_sequence_;
     const double ts = plant_timestamp_;
-    const double period = cfg_.period_s;
+    const auto period = static_cast<double>(cfg_.period_s);
     if (field == fmt::kFieldSequence) {
       const double table[] = {seq, seq + 1, seq + 2, seq + 2 + cfg_.max_missed_ticks, seq + 1 + cfg_.max_missed_ticks,
                               seq - 1, seq + 2147483648.0, seq + 2147483647.0, 0, 4294967295.0};
       return table[i % (sizeof table / sizeof table[0])];
     }
     if (field == fmt::kFieldTimestamp) {
-      const double w = cfg_.watchdog_timeout_s;
+      const auto w = static_cast<double>(cfg_.watchdog_timeout_s);
       const double table[] = {ts,
                               ts - period,
                               ts + w,

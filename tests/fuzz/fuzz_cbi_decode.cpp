@@ -43,7 +43,8 @@ std::uint8_t ref_crc8(const std::uint8_t* bytes, std::size_t n, std::uint8_t crc
   for (std::size_t i = 0; i < n; ++i) {
     crc = static_cast<std::uint8_t>(crc ^ bytes[i]);
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x80U) != 0U ? static_cast<std::uint8_t>((crc << 1U) ^ 0x1DU) : static_cast<std::uint8_t>(crc << 1U);
+      const unsigned c = crc;
+      crc = static_cast<std::uint8_t>((c & 0x80U) != 0U ? (c << 1U) ^ 0x1DU : c << 1U);
     }
   }
   return crc;
