@@ -5,6 +5,11 @@ iwpgpe_add_test(test_control
 
 # The C ABI's contract from C++ (failed init, NULL and garbage arguments,
 # defaults equal to the C++ defaults field by field).
+# iwpgpe_save / iwpgpe_load: round trip, continuation, refusals.
+iwpgpe_add_test(test_control_c_abi_checkpoint
+  SOURCES test_c_abi_checkpoint.cpp
+  LIBS iwpgpe::iwpgpe)
+
 iwpgpe_add_test(test_control_c_abi_contract
   SOURCES test_c_abi_contract.cpp
   LIBS iwpgpe::iwpgpe)

@@ -116,6 +116,25 @@ int main(void) {
   EXPECT(iwpgpe_mean_stddev(ctx) > 0.0);
   EXPECT(iwpgpe_status_count(ctx, IWPGPE_OK) > 0u);
 
+  /* A checkpoint from C: static buffer, fixed size, a reload refused once
+   * damaged; loading discards a running trial. */
+  uint32_t discarded_after_load = 0u;
+  {
+    static unsigned char checkpoint[IWPGPE_CHECKPOINT_SIZE];
+    size_t written = 0u;
+    EXPECT(iwpgpe_save(ctx, checkpoint, sizeof checkpoint, &written) == IWPGPE_OK);
+    EXPECT(written == IWPGPE_REACHING_CHECKPOINT_SIZE && written == iwpgpe_checkpoint_size(IWPGPE_TASK_REACHING));
+    checkpoint[40] ^= 1u;
+    EXPECT(iwpgpe_load(ctx, checkpoint, written) == IWPGPE_CORRUPT_DATA);
+    checkpoint[40] ^= 1u;
+    EXPECT(iwpgpe_load(ctx, checkpoint, written) == IWPGPE_OK);
+    discarded_after_load = iwpgpe_discarded_rollouts(ctx);
+    EXPECT(discarded_after_load <= 1u);
+    plant_input(&p, 0, &in); /* loading disarmed it: enable off, then on */
+    iwpgpe_tick(ctx, &in, &out);
+    plant_step(&p, out.torque_Nm);
+  }
+
   /* Run into a rollout, then a NaN. */
   do {
     plant_input(&p, 1, &in);
@@ -127,7 +146,7 @@ int main(void) {
   iwpgpe_tick(ctx, &in, &out);
   EXPECT(out.phase == IWPGPE_PHASE_FAULT);
   EXPECT(out.fault_reason == IWPGPE_NON_FINITE_INPUT);
-  EXPECT(iwpgpe_discarded_rollouts(ctx) == 1u);
+  EXPECT(iwpgpe_discarded_rollouts(ctx) == discarded_after_load + 1u);
   for (j = 0; j < IWPGPE_JOINTS; ++j) EXPECT(out.torque_Nm[j] == 0.0);
   plant_step(&p, out.torque_Nm);
   plant_input(&p, 1, &in);

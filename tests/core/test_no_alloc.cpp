@@ -99,3 +99,26 @@ TEST_CASE("REINFORCE begin, act, record and update allocate nothing") {
   }
   CHECK(window.allocations() == 0U);
 }
+
+TEST_CASE("checkpoint save, check and load allocate nothing, for both learner families") {
+  static Learner learner;
+  static Learner restored;
+  REQUIRE(learner.configure(Learner::default_config(), Learner::Vector::Constant(0.5), 3U) == Status::kOk);
+  run_updates(learner, 3);
+  static std::uint8_t blob[Learner::kCheckpointBytes];
+  using R = ReinforceLearner<float, 3, 2, 6>;
+  static R reinforce;
+  static std::uint8_t reinforce_blob[R::kCheckpointBytes];
+  AllocationWindow window;
+  {
+    EigenMallocForbidden guard;
+    REQUIRE(learner.save(blob, sizeof blob) == Status::kOk);
+    REQUIRE(Learner::check_checkpoint(blob, sizeof blob) == Status::kOk);
+    REQUIRE(restored.load(blob, sizeof blob) == Status::kOk);
+    blob[100] = static_cast<std::uint8_t>(blob[100] ^ 1U);
+    REQUIRE(restored.load(blob, sizeof blob) == Status::kCorruptData);
+    REQUIRE(reinforce.save(reinforce_blob, sizeof reinforce_blob) == Status::kOk);
+    REQUIRE(reinforce.load(reinforce_blob, sizeof reinforce_blob) == Status::kOk);
+  }
+  CHECK(window.allocations() == 0U);
+}

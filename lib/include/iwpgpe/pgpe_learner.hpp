@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/detail/pgpe_checkpoint.hpp"
 #include "iwpgpe/detail/pgpe_estimator.hpp"
 #include "iwpgpe/diagonal_gaussian.hpp"
 #include "iwpgpe/learner_options.hpp"
@@ -54,6 +55,7 @@ class PgpeLearner {
   using Config = PgpeConfig<Scalar>;
   using Record = RolloutRecord<Scalar, P>;
   using Report = UpdateReport<Scalar>;
+  using ScalarType = Scalar;
   static constexpr int kParams = P;
   static constexpr std::size_t kCapacity = Capacity;
   static constexpr std::size_t kGenerationCapacity = GenerationCapacity;
@@ -327,6 +329,54 @@ class PgpeLearner {
     return counters_.note(r.status);
   }
 
+  // ---- checkpoints (format: iwpgpe/checkpoint.hpp, detail/pgpe_checkpoint.hpp)
+
+  /// Size of every checkpoint of this learner type, in bytes (fixed: the
+  /// whole ring and generation store are written, unused slots as zeros).
+  /// P = 55, ring 64, 16 generations: 22,818 bytes float, 45,154 double.
+  static constexpr std::size_t kCheckpointBytes = detail::PgpeCheckpoint<PgpeLearner>::kBytes;
+  /// The signature this learner type writes and accepts (bytes 6..15).
+  static constexpr checkpoint::Signature checkpoint_signature() noexcept {
+    return detail::PgpeCheckpoint<PgpeLearner>::signature();
+  }
+
+  /// Writes the whole learning state (ρ, ring, generations, generator, pair
+  /// state, counters, configuration, update count) into `out`. A rollout
+  /// pending now is not written: a learner loaded from this checkpoint has
+  /// nothing pending and counts it in lost_rollouts(). This learner is not
+  /// changed. Fails with kTruncated (out null or capacity <
+  /// kCheckpointBytes; nothing written). `written` (may be null) gets the
+  /// size, 0 on failure. Cost: O(kCheckpointBytes), one CRC pass; no memory.
+  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept {
+    return detail::PgpeCheckpoint<PgpeLearner>::save(*this, out, capacity, written);
+  }
+
+  /// Checks `size` bytes as a checkpoint of this learner type without
+  /// loading it. Returns kOk, kTruncated (too short), kCorruptData (magic,
+  /// CRC, or a field out of range / inconsistent), kVersionMismatch or
+  /// kShapeMismatch (another learner kind, Scalar, P or capacity). Bytes
+  /// past kCheckpointBytes are ignored. Cannot modify anything (it is not
+  /// counted). Cost: O(kCheckpointBytes), no memory beyond ~3P scalars of stack.
+  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept {
+    return detail::PgpeCheckpoint<PgpeLearner>::template parse<false>(data, size, nullptr);
+  }
+
+  /// Replaces the whole state with a checkpoint's: the learner continues
+  /// exactly as the one that saved it would have (same draws, same updates),
+  /// counters included (they are the saved learner's history). Fails with
+  /// check_checkpoint()'s codes and then changes nothing (not even the
+  /// counters). A pending θ is dropped on success. Cost: two passes of
+  /// O(kCheckpointBytes) and 1 + G·P logarithms; no memory.
+  Status load(const std::uint8_t* data, std::size_t size) noexcept {
+    const Status checked = check_checkpoint(data, size);
+    if (checked != Status::kOk) { return checked; }
+    return detail::PgpeCheckpoint<PgpeLearner>::template parse<true>(data, size, this);
+  }
+
+  /// Rollouts that were pending when a checkpoint in this learner's history
+  /// was saved, and so were lost on loading it. Only goes up (saturates).
+  std::uint32_t lost_rollouts() const noexcept { return lost_rollouts_; }
+
   // ---- read-only access ---------------------------------------------------
   const Vector& mean() const noexcept { return distribution_.mean; }
   const Vector& stddev() const noexcept { return distribution_.stddev; }
@@ -339,6 +389,7 @@ class PgpeLearner {
   bool has_pending() const noexcept { return has_pending_; }
 
  private:
+  template <class> friend struct detail::PgpeCheckpoint;
   using GenerationRecord = detail::GenerationRecord<Scalar, P>;
   static constexpr std::size_t kGenerationSlots = GenerationCapacity > 0 ? GenerationCapacity : 1U;
   using EstimatorMath = detail::PgpeEstimator<Scalar, P, Capacity, kGenerationSlots>;
@@ -398,6 +449,7 @@ class PgpeLearner {
   Vector mirror_z_ = Vector::Zero();
   bool has_mirror_ = false;
   StatusCounters counters_{};
+  std::uint32_t lost_rollouts_ = 0;
   EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
 };
 

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/detail/reinforce_checkpoint.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/rng.hpp"
 #include "iwpgpe/status.hpp"
@@ -49,6 +50,8 @@ class ReinforceLearner {
   static_assert(MaxBatch > 0, "need room for at least one rollout per update");
 
  public:
+  using ScalarType = Scalar;
+  static constexpr std::size_t kMaxBatch = MaxBatch;
   static constexpr int kFeatures = F;
   static constexpr int kActions = A;
   static constexpr int kParams = F * A;
@@ -183,6 +186,36 @@ class ReinforceLearner {
     return r.status;
   }
 
+  // ---- checkpoints (format: iwpgpe/checkpoint.hpp, detail/reinforce_checkpoint.hpp)
+
+  /// Size of every checkpoint of this learner type, in bytes (fixed).
+  static constexpr std::size_t kCheckpointBytes = detail::ReinforceCheckpoint<ReinforceLearner>::kBytes;
+  static constexpr checkpoint::Signature checkpoint_signature() noexcept {
+    return detail::ReinforceCheckpoint<ReinforceLearner>::signature();
+  }
+  /// Writes Θ, σ, the batch of recorded rollouts, the generator, counters,
+  /// configuration and update count. A rollout in progress is not written
+  /// (a learner loaded from it counts it in lost_rollouts()). Fails with
+  /// kTruncated (out null or capacity < kCheckpointBytes). O(kCheckpointBytes).
+  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept {
+    return detail::ReinforceCheckpoint<ReinforceLearner>::save(*this, out, capacity, written);
+  }
+  /// Checks a checkpoint without loading it: kOk, kTruncated, kCorruptData,
+  /// kVersionMismatch or kShapeMismatch. Cannot modify anything. O(kCheckpointBytes).
+  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept {
+    return detail::ReinforceCheckpoint<ReinforceLearner>::template parse<false>(data, size, nullptr);
+  }
+  /// Replaces the whole state with a checkpoint's (counters included); on
+  /// failure nothing changes. An open rollout is dropped on success.
+  /// Two passes of O(kCheckpointBytes); no memory.
+  Status load(const std::uint8_t* data, std::size_t size) noexcept {
+    const Status checked = check_checkpoint(data, size);
+    if (checked != Status::kOk) { return checked; }
+    return detail::ReinforceCheckpoint<ReinforceLearner>::template parse<true>(data, size, this);
+  }
+  /// Rollouts open when a checkpoint in this learner's history was saved.
+  std::uint32_t lost_rollouts() const noexcept { return lost_rollouts_; }
+
   const Vector& mean() const noexcept { return theta_; }
   const Action& action_stddev() const noexcept { return action_stddev_; }
   const StatusCounters& counters() const noexcept { return counters_; }
@@ -191,6 +224,8 @@ class ReinforceLearner {
   bool in_rollout() const noexcept { return in_rollout_; }
 
  private:
+  template <class> friend struct detail::ReinforceCheckpoint;
+
   Status compute_step(Report& r) noexcept {
     const std::size_t n = batch_size_;
     const Scalar n_s = static_cast<Scalar>(n);
@@ -263,6 +298,7 @@ class ReinforceLearner {
   std::size_t batch_size_ = 0;
   std::uint32_t generation_ = 0;
   StatusCounters counters_{};
+  std::uint32_t lost_rollouts_ = 0;
   ScoreVector gradient_, fisher_, step_;
 };
 

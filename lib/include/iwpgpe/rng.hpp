@@ -101,6 +101,18 @@ class NormalSampler {
     return radius * std::cos(angle);
   }
 
+  /// The cached second deviate of the last Box–Muller pair and whether it is
+  /// pending, for checkpointing: from_raw(generator(), cached(), has_cached())
+  /// continues the sequence exactly. Cannot fail. O(1).
+  Scalar cached() const noexcept { return cached_; }
+  bool has_cached() const noexcept { return has_cached_; }
+  static NormalSampler from_raw(Pcg32 generator, Scalar cached, bool has_cached) noexcept {
+    NormalSampler n(generator);
+    n.cached_ = cached;
+    n.has_cached_ = has_cached;
+    return n;
+  }
+
   /// Forgets the cached deviate so the next draw starts a fresh pair.
   void reset_cache() noexcept { has_cached_ = false; }
   Pcg32& generator() noexcept { return generator_; }

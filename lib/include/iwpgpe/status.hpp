@@ -88,6 +88,12 @@ class StatusCounters {
     const auto i = static_cast<std::size_t>(s);
     return i < kStatusCount ? counts_[i] : 0U;
   }
+  /// The counts as stored by a checkpoint: restoring them is the one way a
+  /// counter can change other than by note() (a learner loaded from a
+  /// checkpoint takes the history it was saved with). Cannot fail. O(1).
+  constexpr void restore(std::size_t i, std::uint32_t count) noexcept {
+    if (i < kStatusCount) { counts_[i] = count; }
+  }
   /// Sum over every failure code (everything but kOk), saturating. O(kStatusCount).
   constexpr std::uint32_t failures() const noexcept {
     std::uint64_t sum = 0;

@@ -68,7 +68,7 @@ extern "C" {
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION 3u
+#define IWPGPE_ABI_VERSION 4u
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -88,6 +88,10 @@ extern "C" {
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 36864u  /* 36 KiB */
 #define IWPGPE_CONTEXT_SIZE 36864u            /* the larger of the two */
 #define IWPGPE_CONTEXT_ALIGN 8u
+/* Learner checkpoints (iwpgpe_save / iwpgpe_load): fixed sizes, float learner. */
+#define IWPGPE_REACHING_CHECKPOINT_SIZE 22818u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 30738u
+#define IWPGPE_CHECKPOINT_SIZE 30738u         /* the larger of the two */
 
 /** The ABI's real type: float. The learner draws, weights and steps in it. */
 typedef float iwpgpe_real;
@@ -331,6 +335,40 @@ uint32_t iwpgpe_discarded_rollouts(const iwpgpe_context* ctx);
 /** How many ticks ended with `status` (saturating at UINT32_MAX); 0 for a
  *  NULL/invalid ctx or an unknown status. O(1). */
 uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status);
+
+/* ---- checkpoints -------------------------------------------------------------
+ * The learner's whole state (rho, the ring of past trials with their
+ * behaviour densities, the stored distributions, the generator, counters,
+ * options, update count) as a fixed-size little-endian blob with magic,
+ * version, a learner/scalar/dimension signature and a CRC-32
+ * (lib/include/iwpgpe/checkpoint.hpp has the layout). A checkpoint of this
+ * float ABI is refused by a double learner and vice versa (signature).
+ * Durable storage is the integrator's (port/: file and two-slot flash). */
+
+/** Bytes of a checkpoint of `task` (IWPGPE_REACHING_CHECKPOINT_SIZE or
+ *  IWPGPE_CART_POLE_CHECKPOINT_SIZE); 0 for an unknown task. O(1). */
+size_t iwpgpe_checkpoint_size(int task);
+
+/** Writes the learner's state into `buffer` (`capacity` bytes) and sets
+ *  *written (may be NULL) to its size. The trial running now, if any, is not
+ *  in it (a context loaded from it counts it as lost) and keeps running:
+ *  saving changes nothing. Returns IWPGPE_OK, IWPGPE_INVALID_CONFIG (NULL or
+ *  invalid ctx) or IWPGPE_TRUNCATED (NULL buffer or capacity below
+ *  iwpgpe_checkpoint_size of the ctx's task; nothing written, *written 0).
+ *  Cost O(checkpoint size), one CRC pass; no memory; may run inside a tick
+ *  budget (~23 KB for reaching). */
+int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t* written);
+
+/** Replaces the learner's state with the checkpoint in `data` (`size`
+ *  bytes, extra bytes ignored) and disarms: phase IWPGPE_PHASE_FAULT, reason
+ *  IWPGPE_DISABLED, a running learning trial discarded; re-arm with enable
+ *  off then on (the arm homes first). Returns IWPGPE_OK,
+ *  IWPGPE_INVALID_CONFIG (NULL or invalid ctx), IWPGPE_TRUNCATED (NULL
+ *  data or too short), IWPGPE_CORRUPT_DATA (magic, CRC or content),
+ *  IWPGPE_VERSION_MISMATCH or IWPGPE_SHAPE_MISMATCH (another task, scalar
+ *  type or capacity); on any failure the context is unchanged and keeps
+ *  running. Cost O(checkpoint size), two passes; no memory. */
+int iwpgpe_load(iwpgpe_context* ctx, const void* data, size_t size);
 
 /** Stable lower-case names ("watchdog", "rollout"), from the tables above;
  *  "unknown" for any other value. Never NULL. O(1). */

@@ -126,6 +126,11 @@ struct iwpgpe_context {
   std::uint64_t tag;  // kTagReaching or kTagCartPole, written last by iwpgpe_init; the body follows
 };
 
+static_assert(LearnerFor<ReachingBinding<Real>>::kCheckpointBytes == IWPGPE_REACHING_CHECKPOINT_SIZE &&
+                  LearnerFor<CartPoleBinding<Real>>::kCheckpointBytes == IWPGPE_CART_POLE_CHECKPOINT_SIZE &&
+                  IWPGPE_CHECKPOINT_SIZE >= IWPGPE_REACHING_CHECKPOINT_SIZE &&
+                  IWPGPE_CHECKPOINT_SIZE >= IWPGPE_CART_POLE_CHECKPOINT_SIZE,
+              "IWPGPE_*_CHECKPOINT_SIZE out of date");
 static_assert(kReachingBytes <= IWPGPE_REACHING_CONTEXT_SIZE, "IWPGPE_REACHING_CONTEXT_SIZE too small");
 static_assert(kCartPoleBytes <= IWPGPE_CART_POLE_CONTEXT_SIZE, "IWPGPE_CART_POLE_CONTEXT_SIZE too small");
 static_assert(IWPGPE_CONTEXT_SIZE >= IWPGPE_REACHING_CONTEXT_SIZE &&
@@ -444,6 +449,29 @@ uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status) {
 
 #define IWPGPE_NAME_CASE_(name, value, cpp, text, doc) \
   case name: return text;
+
+size_t iwpgpe_checkpoint_size(int task) {
+  switch (task) {
+    case IWPGPE_TASK_REACHING: return LearnerFor<ReachingBinding<Real>>::kCheckpointBytes;
+    case IWPGPE_TASK_CART_POLE: return LearnerFor<CartPoleBinding<Real>>::kCheckpointBytes;
+    default: return 0U;
+  }
+}
+
+int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t* written) {
+  if (written != nullptr) { *written = 0U; }
+  if (!valid(ctx)) { return IWPGPE_INVALID_CONFIG; }
+  return visit(ctx, [&](const auto& c) {
+    return static_cast<int>(c.learner().save(static_cast<std::uint8_t*>(buffer), capacity, written));
+  });
+}
+
+int iwpgpe_load(iwpgpe_context* ctx, const void* data, size_t size) {
+  if (!valid(ctx)) { return IWPGPE_INVALID_CONFIG; }
+  return visit(ctx, [&](auto& c) {
+    return static_cast<int>(c.restore_learner(static_cast<const std::uint8_t*>(data), size));
+  });
+}
 
 const char* iwpgpe_status_name(int status) {
   switch (status) {

@@ -159,6 +159,26 @@ class TickController {
     return Status::kOk;
   }
 
+  /// Replaces the learner's whole state with a checkpoint (Learner::load:
+  /// ρ, the ring of past rollouts, generator, counters, ...) and disarms as
+  /// configure() does: phase kFault, reason kDisabled, a running learning
+  /// rollout discarded and counted (its θ belonged to the replaced state);
+  /// the operator re-arms (enable off, then on) and the arm homes first.
+  /// Fails with the checkpoint codes kTruncated, kCorruptData,
+  /// kVersionMismatch or kShapeMismatch (counted here) and then changes
+  /// nothing, the learner included. Cost: O(Learner::kCheckpointBytes), no memory.
+  Status restore_learner(const std::uint8_t* data, std::size_t size) noexcept {
+    const Status checked = Learner::check_checkpoint(data, size);
+    if (checked != Status::kOk) { return counters_.note(checked); }
+    if (phase_ != Phase::kFault) {
+      abandon_rollout();
+      phase_ = Phase::kFault;
+      latch(Status::kDisabled);
+    }
+    homed_ = false;
+    return adapter_.learner.load(data, size);
+  }
+
   /// One control period: reads `in`, writes every field of `out`. Cannot
   /// fail (problems are reported in out.status and the counters; every
   /// output is finite and within its limits). Cost: see the file comment.

@@ -1,0 +1,304 @@
+// iwpgpe/detail/pgpe_checkpoint.hpp — PgpeLearner's state in the checkpoint
+// format of iwpgpe/checkpoint.hpp. Not a public interface: use
+// PgpeLearner::save() / load() / check_checkpoint().
+//
+// Payload after the 24-byte header, in order (S = bytes per scalar, P, C =
+// ring capacity, G = generation capacity):
+//   config        2 u32 (N, N'), 4 S (ε, τ₀, τ_min, τ_max), 5 u8 (estimator,
+//                 weighting, baseline, step rule, window), 2 S (ESS fraction,
+//                 truncation), 2 bool (symmetric, learn τ), 4 S (ε_τ,
+//                 max Δlog τ, max KL, min ESS)                  15 + 10 S
+//   ρ             η[P], τ[P]                                    2 P S
+//   generator     PCG32 state u64, increment u64, cached normal S, bool 17 + S
+//   progress      generation u32, rollouts since update u32      8
+//   pair          mirror pending bool, z[P]                     1 + P S
+//   lost          rollouts pending at a save (and so lost) u32  4
+//   counters      u8 count (= kStatusCount), u32 each           1 + 4·21
+//   ring          u16 size, C slots oldest first: θ[P], R S,
+//                 log p(θ|ρ') S, generation u32; unused zero   2 + C (P S + 2 S + 4)
+//   generations   u16 size, G slots oldest first: η[P], τ[P],
+//                 generation u32; unused zero                   2 + G (2 P S + 4)
+// log-normalisers are not stored: they are recomputed from τ on load, by
+// the same code that computed them, so a loaded learner continues bit for
+// bit. The pending θ is not stored: a rollout pending at save time is lost,
+// and counted in `lost`.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "iwpgpe/checkpoint.hpp"
+#include "iwpgpe/learner_options.hpp"
+#include "iwpgpe/rng.hpp"
+#include "iwpgpe/status.hpp"
+
+namespace iwpgpe::detail {
+
+template <class Learner>
+struct PgpeCheckpoint {
+  using Scalar = typename Learner::ScalarType;
+  using Vector = typename Learner::Vector;
+  using Config = typename Learner::Config;
+  using Record = typename Learner::Record;
+  static constexpr int P = Learner::kParams;
+  static constexpr std::size_t C = Learner::kCapacity;
+  static constexpr std::size_t G = Learner::kGenerationCapacity;
+  static constexpr std::size_t S = checkpoint::scalar_bytes<Scalar>();
+  static constexpr std::size_t kP = static_cast<std::size_t>(P);
+
+  static constexpr std::size_t kConfigBytes = 15U + 10U * S;
+  static constexpr std::size_t kRecordBytes = kP * S + 2U * S + 4U;
+  static constexpr std::size_t kGenerationBytes = 2U * kP * S + 4U;
+  static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + (17U + S) + 8U + (1U + kP * S) + 4U +
+                                               checkpoint::kCountersBytes + 2U + C * kRecordBytes + 2U +
+                                               G * kGenerationBytes;
+  static constexpr std::size_t kBytes = checkpoint::kHeaderBytes + kPayloadBytes + checkpoint::kTrailerBytes;
+  static_assert(kBytes <= UINT32_MAX, "checkpoint too large for its size field");
+
+  static constexpr checkpoint::Signature signature() noexcept {
+    checkpoint::Signature s;
+    s.kind = checkpoint::LearnerKind::kPgpe;
+    s.scalar_bytes = static_cast<std::uint8_t>(S);
+    s.dimension0 = static_cast<std::uint16_t>(P);
+    s.dimension1 = 0U;
+    s.capacity = static_cast<std::uint16_t>(C);
+    s.generation_capacity = static_cast<std::uint16_t>(G);
+    return s;
+  }
+
+  static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {
+    if (written != nullptr) { *written = 0U; }
+    if (out == nullptr || capacity < kBytes) { return Status::kTruncated; }
+    checkpoint::Writer w(out, kBytes);
+    checkpoint::write_header(w, signature(), kBytes);
+    write_config(w, l.config_);
+    w.reals(l.distribution_.mean, P);
+    w.reals(l.distribution_.stddev, P);
+    w.u64(l.normal_.generator().state());
+    w.u64(l.normal_.generator().increment());
+    w.real(l.normal_.cached());
+    w.boolean(l.normal_.has_cached());
+    w.u32(l.generation_);
+    w.u32(l.new_rollouts_);
+    // A pending draw is lost: the pair it belonged to is broken, as by
+    // discard_pending().
+    const bool mirror = l.has_mirror_ && !l.has_pending_;
+    w.boolean(mirror);
+    if (mirror) {
+      w.reals(l.mirror_z_, P);
+    } else {
+      w.zeros(kP * S);
+    }
+    w.u32(l.has_pending_ && l.lost_rollouts_ != UINT32_MAX ? l.lost_rollouts_ + 1U : l.lost_rollouts_);
+    w.u8(static_cast<std::uint8_t>(kStatusCount));
+    for (std::size_t i = 0; i < kStatusCount; ++i) { w.u32(l.counters_.count(static_cast<Status>(i))); }
+    w.u16(static_cast<std::uint16_t>(l.ring_.size()));
+    for (std::size_t i = 0; i < C; ++i) {
+      const Record* rec = l.ring_.oldest(i);
+      if (rec == nullptr) {
+        w.zeros(kRecordBytes);
+        continue;
+      }
+      w.reals(rec->theta, P);
+      w.real(rec->return_value);
+      w.real(rec->behaviour_log_density);
+      w.u32(rec->generation);
+    }
+    w.u16(static_cast<std::uint16_t>(G > 0U ? l.generations_.size() : 0U));
+    for (std::size_t i = 0; i < G; ++i) {
+      const auto* g = l.generations_.oldest(i);
+      if (g == nullptr) {
+        w.zeros(kGenerationBytes);
+        continue;
+      }
+      w.reals(g->distribution.mean, P);
+      w.reals(g->distribution.stddev, P);
+      w.u32(g->generation);
+    }
+    w.zeros(checkpoint::kTrailerBytes);
+    if (!w.ok() || w.position() != kBytes) { return Status::kTruncated; }  // unreachable: sized above
+    checkpoint::seal(out, kBytes);
+    if (written != nullptr) { *written = kBytes; }
+    return Status::kOk;
+  }
+
+  /// Framing, then every field (kApply = false: nothing is written). With
+  /// kApply = true the checked blob is stored into `l`; only called after a
+  /// kOk pass without it, so it cannot fail half-way.
+  template <bool kApply>
+  static Status parse(const std::uint8_t* data, std::size_t size, Learner* target) noexcept {
+    const Status framed = checkpoint::check_frame(data, size, signature(), kBytes);
+    if (framed != Status::kOk) { return framed; }
+    checkpoint::Reader r(data + checkpoint::kHeaderBytes, kPayloadBytes);
+    bool valid = true;
+    Config c{};
+    if (!read_config(r, c, valid) || Learner::validate(c) != Status::kOk) { return Status::kCorruptData; }
+
+    const std::uint8_t* rho_bytes = r.peek(2U * kP * S);
+    Vector mean, stddev;
+    r.reals(mean, P);
+    r.reals(stddev, P);
+    if (!mean.allFinite() || !stddev.allFinite() || (stddev.array() < c.min_stddev).any() ||
+        (stddev.array() > c.max_stddev).any()) {
+      return Status::kCorruptData;
+    }
+    const std::uint64_t rng_state = r.u64();
+    const std::uint64_t rng_increment = r.u64();
+    const Scalar cached = r.template real<Scalar>();
+    const bool has_cached = r.boolean(valid);
+    if ((rng_increment & 1U) == 0U || !std::isfinite(cached)) { return Status::kCorruptData; }
+    const std::uint32_t generation = r.u32();
+    const std::uint32_t new_rollouts = r.u32();
+    if (new_rollouts > c.samples_per_update) { return Status::kCorruptData; }
+    const bool mirror = r.boolean(valid);
+    Vector mirror_z;
+    if (mirror) {
+      r.reals(mirror_z, P);
+      if (!c.symmetric_sampling || !mirror_z.allFinite()) { return Status::kCorruptData; }
+    } else {
+      mirror_z.setZero();
+      if (!r.zeros(kP * S)) { return Status::kCorruptData; }
+    }
+    const std::uint32_t lost = r.u32();
+    if (r.u8() != kStatusCount) { return Status::kCorruptData; }
+    std::uint32_t counts[kStatusCount] = {};
+    for (std::size_t i = 0; i < kStatusCount; ++i) { counts[i] = r.u32(); }
+
+    const std::size_t ring_size = r.u16();
+    if (ring_size > C || new_rollouts > ring_size) { return Status::kCorruptData; }
+    if constexpr (kApply) { target->ring_.clear(); }
+    for (std::size_t i = 0; i < C; ++i) {
+      if (i >= ring_size) {
+        if (!r.zeros(kRecordBytes)) { return Status::kCorruptData; }
+        continue;
+      }
+      Record rec;
+      r.reals(rec.theta, P);
+      rec.return_value = r.template real<Scalar>();
+      rec.behaviour_log_density = r.template real<Scalar>();
+      rec.generation = r.u32();
+      if (!rec.theta.allFinite() || !std::isfinite(rec.return_value) || !std::isfinite(rec.behaviour_log_density) ||
+          rec.generation > generation) {
+        return Status::kCorruptData;
+      }
+      if constexpr (kApply) { (void)target->ring_.push(rec); }
+    }
+
+    const std::size_t generations = r.u16();
+    if ((G == 0U && generations != 0U) || (G > 0U && (generations < 1U || generations > G))) {
+      return Status::kCorruptData;
+    }
+    if constexpr (kApply) { target->generations_.clear(); }
+    std::uint32_t previous = 0;
+    for (std::size_t i = 0; i < G; ++i) {
+      if (i >= generations) {
+        if (!r.zeros(kGenerationBytes)) { return Status::kCorruptData; }
+        continue;
+      }
+      const std::uint8_t* g_bytes = r.peek(2U * kP * S);
+      typename Learner::GenerationRecord g;
+      r.reals(g.distribution.mean, P);
+      r.reals(g.distribution.stddev, P);
+      g.generation = r.u32();
+      if (!g.distribution.mean.allFinite() || !g.distribution.stddev.allFinite() ||
+          (g.distribution.stddev.array() < Learner::kStddevFloor).any() ||
+          (g.distribution.stddev.array() > Learner::kStddevCeiling).any() ||
+          (i > 0U && g.generation <= previous) || g.generation > generation) {
+        return Status::kCorruptData;
+      }
+      // The newest stored generation is the current ρ itself.
+      if (i + 1U == generations &&
+          (g.generation != generation || g_bytes == nullptr || rho_bytes == nullptr ||
+           std::memcmp(g_bytes, rho_bytes, 2U * kP * S) != 0)) {
+        return Status::kCorruptData;
+      }
+      previous = g.generation;
+      if constexpr (kApply) {
+        g.log_normaliser = g.distribution.log_normaliser();
+        (void)target->generations_.push(g);
+      }
+    }
+    if (!valid || !r.ok() || r.position() != kPayloadBytes) { return Status::kCorruptData; }
+
+    if constexpr (kApply) {
+      target->config_ = c;
+      target->distribution_.mean = mean;
+      target->distribution_.stddev = stddev;
+      target->log_normaliser_ = target->distribution_.log_normaliser();
+      target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
+      target->generation_ = generation;
+      target->new_rollouts_ = new_rollouts;
+      target->has_pending_ = false;
+      target->pending_theta_.setZero();
+      target->pending_log_density_ = 0;
+      target->has_mirror_ = mirror;
+      target->mirror_z_ = mirror_z;
+      target->lost_rollouts_ = lost;
+      for (std::size_t i = 0; i < kStatusCount; ++i) { target->counters_.restore(i, counts[i]); }
+    }
+    return Status::kOk;
+  }
+
+ private:
+  static void write_config(checkpoint::Writer& w, const Config& c) noexcept {
+    w.u32(c.samples_per_update);
+    w.u32(c.reuse_window);
+    w.real(c.learning_rate);
+    w.real(c.initial_stddev);
+    w.real(c.min_stddev);
+    w.real(c.max_stddev);
+    w.u8(static_cast<std::uint8_t>(c.estimator));
+    w.u8(static_cast<std::uint8_t>(c.weighting));
+    w.u8(static_cast<std::uint8_t>(c.baseline));
+    w.u8(static_cast<std::uint8_t>(c.step_rule));
+    w.u8(static_cast<std::uint8_t>(c.window));
+    w.real(c.min_ess_fraction);
+    w.real(c.truncation_factor);
+    w.boolean(c.symmetric_sampling);
+    w.boolean(c.learn_stddev);
+    w.real(c.stddev_learning_rate);
+    w.real(c.max_log_stddev_step);
+    w.real(c.max_kl_step);
+    w.real(c.min_update_ess);
+  }
+
+  /// Reads the config; false if an enumerator is out of range.
+  static bool read_config(checkpoint::Reader& r, Config& c, bool& valid) noexcept {
+    c.samples_per_update = r.u32();
+    c.reuse_window = r.u32();
+    c.learning_rate = r.template real<Scalar>();
+    c.initial_stddev = r.template real<Scalar>();
+    c.min_stddev = r.template real<Scalar>();
+    c.max_stddev = r.template real<Scalar>();
+    const std::uint8_t estimator = r.u8();
+    const std::uint8_t weighting = r.u8();
+    const std::uint8_t baseline = r.u8();
+    const std::uint8_t step_rule = r.u8();
+    const std::uint8_t window = r.u8();
+    c.min_ess_fraction = r.template real<Scalar>();
+    c.truncation_factor = r.template real<Scalar>();
+    c.symmetric_sampling = r.boolean(valid);
+    c.learn_stddev = r.boolean(valid);
+    c.stddev_learning_rate = r.template real<Scalar>();
+    c.max_log_stddev_step = r.template real<Scalar>();
+    c.max_kl_step = r.template real<Scalar>();
+    c.min_update_ess = r.template real<Scalar>();
+    if (estimator > static_cast<std::uint8_t>(Estimator::kImportanceWeighted) ||
+        weighting > static_cast<std::uint8_t>(Weighting::kBalanceHeuristic) ||
+        baseline > static_cast<std::uint8_t>(Baseline::kMean) ||
+        step_rule > static_cast<std::uint8_t>(StepRule::kNatural) ||
+        window > static_cast<std::uint8_t>(ReuseWindow::kAdaptiveEss)) {
+      return false;
+    }
+    c.estimator = static_cast<Estimator>(estimator);
+    c.weighting = static_cast<Weighting>(weighting);
+    c.baseline = static_cast<Baseline>(baseline);
+    c.step_rule = static_cast<StepRule>(step_rule);
+    c.window = static_cast<ReuseWindow>(window);
+    return valid;
+  }
+};
+
+}  // namespace iwpgpe::detail

@@ -1,0 +1,190 @@
+// The C ABI's checkpoints: iwpgpe_save / iwpgpe_load move a context's
+// learning state to another context (a restarted controller) so that it
+// learns on exactly as the saved one would; a bad blob is refused with its
+// reason and the context keeps running untouched.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "iwpgpe_c/iwpgpe.h"
+
+namespace {
+
+/// A first-order joint model at 1 kHz, deterministic: a trial is a pure
+/// function of the commanded torques.
+struct Plant {
+  double q[IWPGPE_JOINTS] = {};
+  double qd[IWPGPE_JOINTS] = {};
+  std::uint32_t sequence = 0;
+  iwpgpe_input input(int enable) const {
+    iwpgpe_input in{};
+    in.sequence = sequence;
+    in.timestamp_s = 0.001 * sequence;
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      in.position_rad[j] = static_cast<float>(q[j]);
+      in.velocity_rad_s[j] = static_cast<float>(qd[j]);
+    }
+    in.enable = enable;
+    return in;
+  }
+  void step(const float* tau_Nm) {
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      qd[j] += 0.001 * (static_cast<double>(tau_Nm[j]) - qd[j]) / 0.2;
+      q[j] += 0.001 * qd[j];
+    }
+    ++sequence;
+  }
+};
+
+struct Context {
+  std::unique_ptr<iwpgpe_storage> storage = std::make_unique<iwpgpe_storage>();
+  iwpgpe_context* ctx = nullptr;
+  Plant plant;
+  iwpgpe_config config;
+  explicit Context(const iwpgpe_config& c) : config(c) {
+    REQUIRE(iwpgpe_init(storage.get(), sizeof *storage, &c, &ctx) == IWPGPE_OK);
+    reset_plant();
+  }
+  /// Back at rest at the start posture (the sequence runs on), as the host
+  /// sim does between trials: every trial then starts from the same state
+  /// and is a pure function of its θ.
+  void reset_plant() {
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      plant.q[j] = config.start_posture_rad[j];
+      plant.qd[j] = 0;
+    }
+  }
+  /// `ticks` periods; the enable drops for one tick whenever a fault is
+  /// latched; outside homing and trials the plant is put back at rest.
+  iwpgpe_output run(int ticks) {
+    iwpgpe_output out{};
+    for (int i = 0; i < ticks; ++i) {
+      const iwpgpe_input in = plant.input(enable);
+      iwpgpe_tick(ctx, &in, &out);
+      plant.step(out.torque_Nm);
+      enable = out.phase == IWPGPE_PHASE_FAULT && enable == 1 ? 0 : 1;
+      if (out.phase != IWPGPE_PHASE_HOMING && out.phase != IWPGPE_PHASE_ROLLOUT) { reset_plant(); }
+    }
+    return out;
+  }
+  /// Runs until `trials` more trials have completed.
+  void run_trials(std::uint32_t trials) {
+    iwpgpe_output out = run(1);
+    const std::uint32_t target = out.rollouts_completed + trials;
+    for (int i = 0; i < 200000 && out.rollouts_completed < target; ++i) { out = run(1); }
+    REQUIRE(out.rollouts_completed == target);
+  }
+  int enable = 1;
+  std::vector<std::uint8_t> save() const {
+    std::vector<std::uint8_t> b(IWPGPE_CHECKPOINT_SIZE);
+    std::size_t written = 0;
+    REQUIRE(iwpgpe_save(ctx, b.data(), b.size(), &written) == IWPGPE_OK);
+    b.resize(written);
+    return b;
+  }
+};
+
+iwpgpe_config small(int task) {
+  iwpgpe_config c;
+  REQUIRE(iwpgpe_default_config(task, &c) == IWPGPE_OK);
+  c.rollout_ticks = 30;
+  c.samples_per_update = 2;
+  c.reuse_window = 6;
+  c.homing_min_duration_s = 0.02f;
+  c.settle_ticks = 2;
+  c.settle_position_rad = 1.0f;
+  c.settle_velocity_rad_s = 10.0f;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("checkpoint sizes per task", "[checkpoint]") {
+  CHECK(iwpgpe_checkpoint_size(IWPGPE_TASK_REACHING) == IWPGPE_REACHING_CHECKPOINT_SIZE);
+  CHECK(iwpgpe_checkpoint_size(IWPGPE_TASK_CART_POLE) == IWPGPE_CART_POLE_CHECKPOINT_SIZE);
+  CHECK(iwpgpe_checkpoint_size(IWPGPE_TASK_COUNT) == 0u);
+  CHECK(iwpgpe_checkpoint_size(-1) == 0u);
+}
+
+TEST_CASE("a context loaded from another's checkpoint learns on exactly as that one", "[checkpoint]") {
+  for (int task : {IWPGPE_TASK_REACHING, IWPGPE_TASK_CART_POLE}) {
+    CAPTURE(task);
+    const iwpgpe_config c = small(task);
+    Context a(c);
+    a.run_trials(9);  // several updates (N = 2), a ring that holds 6
+    // Saved on the first homing tick after a trial: nothing is pending, so
+    // the saved state is complete and a restarted context draws next what
+    // `a` draws next.
+    while (a.run(1).phase != IWPGPE_PHASE_HOMING) {}
+    const std::vector<std::uint8_t> saved = a.save();
+    REQUIRE(saved.size() == iwpgpe_checkpoint_size(task));
+
+    Context b(c);  // the restarted controller
+    REQUIRE(iwpgpe_load(b.ctx, saved.data(), saved.size()) == IWPGPE_OK);
+    CHECK((b.save() == saved));
+    a.run_trials(8);
+    b.run_trials(8);
+    const std::vector<std::uint8_t> a_end = a.save();
+    CHECK((b.save() == a_end));
+    CHECK_FALSE((a_end == saved));  // it did learn on
+  }
+}
+
+TEST_CASE("loading mid-trial discards that trial and disarms; saving mid-trial loses only it", "[checkpoint]") {
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  Context a(c);
+  a.run(400);
+  iwpgpe_output out = a.run(1);
+  while (out.phase != IWPGPE_PHASE_ROLLOUT) { out = a.run(1); }
+  const std::vector<std::uint8_t> mid = a.save();  // the running trial is not in it
+  out = a.run(1);
+  CHECK(out.phase == IWPGPE_PHASE_ROLLOUT);        // saving did not disturb it
+  const std::uint32_t discarded = iwpgpe_discarded_rollouts(a.ctx);
+  REQUIRE(iwpgpe_load(a.ctx, mid.data(), mid.size()) == IWPGPE_OK);
+  CHECK(iwpgpe_discarded_rollouts(a.ctx) == discarded + 1u);
+  const iwpgpe_input in = a.plant.input(1);
+  iwpgpe_tick(a.ctx, &in, &out);
+  CHECK(out.phase == IWPGPE_PHASE_FAULT);
+  CHECK(out.fault_reason == IWPGPE_DISABLED);
+  out = a.run(600);  // re-armed by the enable edge, homes, learns on
+  CHECK(iwpgpe_status_count(a.ctx, IWPGPE_OK) > 0u);
+  CHECK(out.phase != IWPGPE_PHASE_FAULT);
+}
+
+TEST_CASE("a bad checkpoint is refused with its reason and the context runs on untouched", "[checkpoint]") {
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  Context a(c);
+  a.run(800);
+  std::vector<std::uint8_t> good = a.save();
+  Context other(small(IWPGPE_TASK_CART_POLE));
+  const std::vector<std::uint8_t> cart_pole = other.save();
+  const iwpgpe_output before_out = a.run(1);
+  const std::vector<std::uint8_t> before = a.save();
+
+  CHECK(iwpgpe_load(a.ctx, cart_pole.data(), cart_pole.size()) == IWPGPE_SHAPE_MISMATCH);
+  CHECK(iwpgpe_load(a.ctx, good.data(), good.size() - 1u) == IWPGPE_TRUNCATED);
+  CHECK(iwpgpe_load(a.ctx, nullptr, good.size()) == IWPGPE_TRUNCATED);
+  std::vector<std::uint8_t> flipped = good;
+  flipped[1000] ^= 0x10u;
+  CHECK(iwpgpe_load(a.ctx, flipped.data(), flipped.size()) == IWPGPE_CORRUPT_DATA);
+  std::vector<std::uint8_t> newer = good;
+  newer[4] = 9u;
+  CHECK(iwpgpe_load(a.ctx, newer.data(), newer.size()) == IWPGPE_VERSION_MISMATCH);
+  CHECK(a.save() == before);
+  const iwpgpe_output after_out = a.run(1);
+  CHECK(after_out.phase == before_out.phase);  // not disarmed
+
+  std::size_t written = 99;
+  std::vector<std::uint8_t> small_buffer(100);
+  CHECK(iwpgpe_save(a.ctx, small_buffer.data(), small_buffer.size(), &written) == IWPGPE_TRUNCATED);
+  CHECK(written == 0u);
+  CHECK(iwpgpe_save(a.ctx, nullptr, 0, &written) == IWPGPE_TRUNCATED);
+  CHECK(iwpgpe_save(nullptr, good.data(), good.size(), &written) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_load(nullptr, good.data(), good.size()) == IWPGPE_INVALID_CONFIG);
+  CHECK(std::string(iwpgpe_status_name(IWPGPE_SHAPE_MISMATCH)) == "shape_mismatch");
+}
