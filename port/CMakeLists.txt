@@ -1,11 +1,15 @@
-# port/ — the CB-i bus port. Depends on iwpgpe::core only (the shared build
-# settings; no lib/ header is needed yet).
+# port/ — the CB-i bus port and the checkpoint storage. Depends on
+# iwpgpe::core only (the shared build settings; iwpgpe/status.hpp and
+# iwpgpe/crc32.hpp).
 #
 # iwpgpe::port            the CAN frame, the transport interface and the CB-i
-#                         protocol codec: portable, heap-free, no OS header
-#                         (built for microcontrollers too).
+#                         protocol codec; the checkpoint store interface, the
+#                         two-slot NOR flash store and the RAM flash model:
+#                         portable, heap-free, no OS header (built for
+#                         microcontrollers too).
 # iwpgpe::port_socketcan  the SocketCAN transport (Linux hosts only).
-add_library(iwpgpe_port STATIC src/cbi_codec.cpp)
+# iwpgpe::port_file       the file checkpoint store (Linux hosts only).
+add_library(iwpgpe_port STATIC src/cbi_codec.cpp src/two_slot_store.cpp src/ram_flash.cpp)
 add_library(iwpgpe::port ALIAS iwpgpe_port)
 iwpgpe_embedded_target(iwpgpe_port)
 target_include_directories(iwpgpe_port PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -16,4 +20,11 @@ if(IWPGPE_HOST AND CMAKE_SYSTEM_NAME STREQUAL "Linux" AND EXISTS ${CMAKE_CURRENT
   add_library(iwpgpe::port_socketcan ALIAS iwpgpe_port_socketcan)
   iwpgpe_embedded_target(iwpgpe_port_socketcan)
   target_link_libraries(iwpgpe_port_socketcan PUBLIC iwpgpe::port)
+endif()
+
+if(IWPGPE_HOST AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_library(iwpgpe_port_file STATIC src/file_store.cpp)
+  add_library(iwpgpe::port_file ALIAS iwpgpe_port_file)
+  iwpgpe_embedded_target(iwpgpe_port_file)
+  target_link_libraries(iwpgpe_port_file PUBLIC iwpgpe::port)
 endif()

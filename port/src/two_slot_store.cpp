@@ -1,0 +1,207 @@
+// two_slot_store.cpp — TwoSlotStoreBase: finding the newest valid record,
+// writing a record to the other slot (erase, payload, read-back, header,
+// read-back), loading with fall-back. Portable: no OS header, no heap, no
+// exceptions; built for Cortex-M4F too. The format is in two_slot_store.hpp.
+#include <cstring>
+
+#include "iwpgpe/crc32.hpp"
+#include "iwpgpe/port/detail/storage_bytes.hpp"
+#include "iwpgpe/port/two_slot_store.hpp"
+
+namespace iwpgpe::port {
+namespace {
+
+using detail::bump;
+using detail::get_le32;
+using detail::put_le32;
+
+constexpr std::size_t kChunk = 64;  // stack buffer for CRC passes and read-back
+
+// a is newer than b (serial-number arithmetic, RFC 1982 style).
+constexpr bool newer(std::uint32_t a, std::uint32_t b) noexcept { return a != b && (a - b) < 0x80000000U; }
+
+// The header fields at h[0..19]; the caller pads to the program unit.
+void encode_header(std::uint8_t* h, std::uint32_t sequence, std::uint32_t length, std::uint32_t payload_crc) noexcept {
+  put_le32(h + 0, kTwoSlotMagic);
+  put_le32(h + 4, sequence);
+  put_le32(h + 8, length);
+  put_le32(h + 12, payload_crc);
+  put_le32(h + 16, crc32(h, 16));
+}
+
+}  // namespace
+
+struct TwoSlotStoreBase::Found {
+  bool seen_something = false;  // a slot that is not erased (a record or debris)
+  bool found = false;           // a valid record
+  bool fits = false;            // its payload is in `out`
+  bool older = false;           // a newer record was rejected on its payload CRC
+  unsigned slot = 0;
+  std::uint32_t sequence = 0;
+  std::size_t length = 0;
+};
+
+Status TwoSlotStoreBase::check_flash() const noexcept {
+  const std::size_t unit = flash_.program_unit_bytes();
+  if (flash_.sector_bytes() != sector_bytes_ || unit == 0U || unit_ % unit != 0U) { return Status::kInvalidConfig; }
+  const std::size_t sectors = flash_.sector_count();
+  if (first_sector_ > sectors || sectors - first_sector_ < 2U * sectors_per_slot_) { return Status::kInvalidConfig; }
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::payload_crc(std::size_t offset, std::size_t length, std::uint8_t* out,
+                                     std::uint32_t& crc) noexcept {
+  if (out != nullptr) {
+    if (flash_.read(offset, out, length) != Status::kOk) { return Status::kStorageError; }
+    crc = crc32(out, length);
+    return Status::kOk;
+  }
+  std::uint8_t buf[kChunk];
+  std::uint32_t c = kCrc32Initial;
+  for (std::size_t done = 0; done < length;) {
+    const std::size_t n = length - done < kChunk ? length - done : kChunk;
+    if (flash_.read(offset + done, buf, n) != Status::kOk) { return Status::kStorageError; }
+    c = crc32_update(c, buf, n);
+    done += n;
+  }
+  crc = crc32_finish(c);
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::verify(std::size_t offset, const std::uint8_t* expected, std::size_t size) noexcept {
+  std::uint8_t buf[kChunk];
+  for (std::size_t done = 0; done < size;) {
+    const std::size_t n = size - done < kChunk ? size - done : kChunk;
+    if (flash_.read(offset + done, buf, n) != Status::kOk) { return Status::kStorageError; }
+    if (std::memcmp(buf, expected + done, n) != 0) { return Status::kStorageError; }
+    done += n;
+  }
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept {
+  bool valid[2] = {false, false};
+  std::uint32_t sequence[2] = {0, 0};
+  std::uint32_t length[2] = {0, 0};
+  std::uint32_t crc[2] = {0, 0};
+  for (unsigned s = 0; s < 2U; ++s) {
+    std::uint8_t h[kTwoSlotHeaderBytes];
+    if (flash_.read(slot_offset(s), h, sizeof h) != Status::kOk) { return Status::kStorageError; }
+    bool erased = true;
+    for (const std::uint8_t b : h) { erased = erased && b == 0xFFU; }
+    if (erased) { continue; }
+    found.seen_something = true;
+    sequence[s] = get_le32(h + 4);
+    length[s] = get_le32(h + 8);
+    crc[s] = get_le32(h + 12);
+    valid[s] = get_le32(h + 0) == kTwoSlotMagic && get_le32(h + 16) == crc32(h, 16) && length[s] <= max_blob_bytes();
+    if (!valid[s]) { bump(counters_.corrupt_records); }
+  }
+  // Newest first; equal numbers: slot 0 first.
+  const unsigned first = valid[0] && valid[1] && newer(sequence[1], sequence[0]) ? 1U : 0U;
+  const unsigned order[2] = {first, 1U - first};
+  bool rejected = false;
+  for (const unsigned s : order) {
+    if (!valid[s]) { continue; }
+    const bool fits = length[s] <= capacity;
+    std::uint32_t actual = 0;
+    const Status st = payload_crc(slot_offset(s) + header_region_, length[s],
+                                  fits && length[s] > 0U ? out : nullptr, actual);
+    if (st != Status::kOk) { return st; }
+    if (actual != crc[s]) {
+      bump(counters_.corrupt_records);
+      rejected = true;
+      continue;
+    }
+    found.found = true;
+    found.fits = fits;
+    found.older = rejected;
+    found.slot = s;
+    found.sequence = sequence[s];
+    found.length = length[s];
+    break;
+  }
+  known_ = true;
+  known_has_record_ = found.found;
+  known_slot_ = found.slot;
+  known_sequence_ = found.sequence;
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size) noexcept {
+  if (check_flash() != Status::kOk) { return Status::kInvalidConfig; }
+  if (data == nullptr && size > 0U) { return Status::kInvalidConfig; }
+  if (size > max_blob_bytes()) { return Status::kTruncated; }
+  if (!known_) {
+    Found f;
+    const Status st = find_newest(nullptr, 0, f);
+    if (st != Status::kOk) { return st; }
+  }
+  const unsigned target = known_has_record_ ? 1U - known_slot_ : 0U;
+  const std::uint32_t sequence = known_has_record_ ? known_sequence_ + 1U : 1U;
+  known_ = false;  // until the new record is committed and verified
+
+  const std::uint32_t crc = crc32(data, size);
+  const std::size_t base = slot_offset(target);
+  const std::size_t full = size - size % unit_;
+  const std::size_t tail = size - full;
+  const std::size_t used = header_region_ + full + (tail > 0U ? unit_ : 0U);
+  const std::size_t sectors = (used + sector_bytes_ - 1U) / sector_bytes_;
+  for (std::size_t i = 0; i < sectors; ++i) {  // the header's sector first
+    if (flash_.erase(base / sector_bytes_ + i) != Status::kOk) { return Status::kStorageError; }
+  }
+  if (full > 0U && flash_.program(base + header_region_, data, full) != Status::kOk) {
+    return Status::kStorageError;
+  }
+  std::uint8_t unit_buf[kTwoSlotMaxProgramUnit];
+  if (tail > 0U) {
+    std::memset(unit_buf, 0xFF, sizeof unit_buf);
+    std::memcpy(unit_buf, data + full, tail);
+    if (flash_.program(base + header_region_ + full, unit_buf, unit_) != Status::kOk) { return Status::kStorageError; }
+  }
+  if (verify(base + header_region_, data, size) != Status::kOk) { return Status::kStorageError; }
+
+  // The commit: the header, programmed last.
+  std::memset(unit_buf, 0xFF, sizeof unit_buf);
+  encode_header(unit_buf, sequence, static_cast<std::uint32_t>(size), crc);
+  if (flash_.program(base, unit_buf, header_region_) != Status::kOk) { return Status::kStorageError; }
+  if (verify(base, unit_buf, header_region_) != Status::kOk) { return Status::kStorageError; }
+
+  known_ = true;
+  known_has_record_ = true;
+  known_slot_ = target;
+  known_sequence_ = sequence;
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::save(const std::uint8_t* data, std::size_t size) noexcept {
+  const Status st = save_record(data, size);
+  bump(st == Status::kOk ? counters_.saves : counters_.save_failures);
+  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
+  return st;
+}
+
+Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
+  if (size == nullptr) { return Status::kInvalidConfig; }
+  *size = 0;
+  if (out == nullptr && capacity > 0U) { return Status::kInvalidConfig; }
+  if (check_flash() != Status::kOk) { return Status::kInvalidConfig; }
+  Found f;
+  const Status st = find_newest(out, capacity, f);
+  if (st != Status::kOk) { return st; }
+  if (!f.found) { return f.seen_something ? Status::kCorruptData : Status::kNoData; }
+  *size = f.length;
+  if (!f.fits) { return Status::kTruncated; }
+  if (f.older) { bump(counters_.older_record_loads); }
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
+  const Status st = load_record(out, capacity, size);
+  bump(st == Status::kOk ? counters_.loads : counters_.load_failures);
+  if (st == Status::kNoData) { bump(counters_.no_data); }
+  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
+  return st;
+}
+
+}  // namespace iwpgpe::port
