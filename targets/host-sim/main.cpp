@@ -29,6 +29,7 @@
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 #include "options.hpp"
+#include "resume.hpp"
 
 namespace {
 
@@ -326,6 +327,11 @@ class Runner {
     const bool rollout = out_.phase == Phase::kRollout;
 
     env_.step(out_.torque_Nm, rollout);
+    // Outside homing and trials the arm waits at rest at the start posture:
+    // every homing, and so every trial, then starts from the same state
+    // whatever came before (an update, a fault, a restart from a
+    // checkpoint), and a trial is a pure function of its θ.
+    if (!rollout && out_.phase != Phase::kHoming) { (void)env_.reset(ctl_.config().start_posture_rad); }
     if (rollout) {
       env_.metric_tick();
       if (trace_ != nullptr) {
@@ -345,6 +351,7 @@ class Runner {
   /// tick), at most kMaxTicksPerTrial ticks. Returns its return and the task
   /// metric; completed = false if it did not end in time.
   Trial run_trial() {
+    ++attempts_;
     const std::uint32_t done = ctl_.rollouts_completed();
     bool started = false;
     Trial t;
@@ -375,26 +382,32 @@ class Runner {
   }
 
   /// Learning rollouts until one update ran, within a budget of 2N + 10
-  /// trials (kMaxTicksPerTrial ticks each). Returns false if the budget ran
-  /// out without an update (`mean_new` is then NaN).
-  bool run_until_update(std::uint32_t n_per_update, std::uint32_t& trials, double& mean_new) {
+  /// trials (kMaxTicksPerTrial ticks each). Each recorded learning trial is
+  /// counted in `p` (trials, batch_trials, batch_return_sum) and then
+  /// `on_recorded()` runs (the checkpoint). An update already due (a run
+  /// resumed from a checkpoint taken after the N-th trial) is made first,
+  /// without a trial. Returns false if the budget ran out without an update.
+  template <class OnRecorded>
+  bool run_until_update(std::uint32_t n_per_update, host_sim::Progress& p, OnRecorded&& on_recorded) {
     const std::uint32_t updates = ctl_.updates();
     const std::uint64_t attempts = 2ULL * n_per_update + 10ULL;
     const std::uint64_t tick_budget = attempts * kMaxTicksPerTrial;
     const std::uint64_t start_ticks = ticks_;
-    double sum = 0;
-    std::uint32_t n = 0;
     for (std::uint64_t a = 0; ctl_.updates() == updates && a < attempts && ticks_ - start_ticks < tick_budget; ++a) {
+      if (ctl_.adapter().update_due()) {
+        for (std::uint64_t i = 0; ctl_.updates() == updates && i < kMaxTicksPerTrial; ++i) { tick(); }
+        continue;
+      }
       const Trial t = run_trial();
       if (t.completed && ctl_.last_rollout().mode == RolloutMode::kLearn &&
           ctl_.last_rollout().record_status == Status::kOk) {
-        sum += t.return_value;
-        ++n;
-        ++trials;
+        p.batch_return_sum += t.return_value;
+        ++p.batch_trials;
+        ++p.trials;
+        on_recorded();
       }
       if (ctl_.phase() == Phase::kUpdate || ctl_.adapter().update_due()) { tick(); }
     }
-    mean_new = n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
     return ctl_.updates() != updates;
   }
 
@@ -410,6 +423,12 @@ class Runner {
   }
 
   std::uint64_t faults() const { return faults_; }
+  std::uint64_t attempts() const { return attempts_; }
+  /// The counters of a run resumed from a checkpoint.
+  void restore_counts(std::uint64_t attempts, std::uint64_t faults) {
+    attempts_ = attempts;
+    faults_ = faults;
+  }
   std::uint64_t ticks() const { return ticks_; }
   const PhaseTiming* timing() const { return timing_; }
 
@@ -423,6 +442,7 @@ class Runner {
   bool bench_ = false;
   double metric_ = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t faults_ = 0;
+  std::uint64_t attempts_ = 0;  ///< trials started (learning and evaluation)
   std::uint64_t ticks_ = 0;
   std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;
@@ -552,12 +572,54 @@ int run(const host_sim::Options& o) {
     return 0;
   }
 
+  // ---- resume from a checkpoint ------------------------------------------
+  auto& ctl = runner->controller();
+  host_sim::Progress prog;
+  const std::uint64_t fp = host_sim::fingerprint(o);
+  if (o.resume) {
+    std::vector<std::uint8_t> record;
+    std::vector<std::uint8_t> learner;
+    const int got = host_sim::load_record(o.checkpoint, record, err);
+    if (got < 0 || (got == 1 && !host_sim::decode_record(record, fp, prog, learner, err))) {
+      std::cerr << "iwpgpe-host-sim: --resume: " << err << "\n";
+      return 2;
+    }
+    if (got == 1) {
+      const Status s = ctl.restore_learner(learner.data(), learner.size());
+      if (s != Status::kOk) {
+        std::cerr << "iwpgpe-host-sim: --resume: the checkpoint's learner was refused: " << iwpgpe::status_name(s)
+                  << "\n";
+        return 2;
+      }
+      runner->restore_counts(prog.attempts, prog.faults);
+      if (!o.quiet) { std::fprintf(stderr, "resumed: rows %u trials %u\n", prog.rows, prog.trials); }
+    }
+  }
+  std::vector<std::uint8_t> learner_blob(Learner::kCheckpointBytes);
+  const auto checkpoint_now = [&]() -> bool {
+    if (o.checkpoint.empty()) { return true; }
+    prog.attempts = runner->attempts();
+    prog.faults = runner->faults();
+    std::size_t written = 0;
+    if (ctl.learner().save(learner_blob.data(), learner_blob.size(), &written) != Status::kOk ||
+        !host_sim::save_record(o.checkpoint, host_sim::encode_record(fp, prog, learner_blob.data(), written), err)) {
+      std::cerr << "iwpgpe-host-sim: " << (err.empty() ? "the learner's checkpoint failed" : err) << "\n";
+      return false;
+    }
+    if (!o.quiet) { std::fprintf(stderr, "checkpoint: rows %u trials %u\n", prog.rows, prog.trials); }
+    return true;
+  };
+
   std::ofstream file;
   std::ostream* csv = nullptr;
   if (o.csv == "-") {
     csv = &std::cout;
   } else if (!o.csv.empty()) {
-    file.open(o.csv);
+    if (prog.rows > 0 && !host_sim::truncate_csv(o.csv, prog.rows, err)) {
+      std::cerr << "iwpgpe-host-sim: --resume: " << err << "\n";
+      return 2;
+    }
+    file.open(o.csv, prog.rows > 0 ? std::ios::app : std::ios::trunc);
     if (!file) {
       std::cerr << "iwpgpe-host-sim: cannot write " << o.csv << "\n";
       return 2;
@@ -573,27 +635,29 @@ int run(const host_sim::Options& o) {
     }
     trace.precision(9);
   }
-  if (csv != nullptr) {
-    csv->precision(8);
+  if (csv != nullptr) { csv->precision(8); }
+  if (csv != nullptr && prog.rows == 0) {
     *csv << "update,trials,mean_return_new,mean_policy_return,eta_norm,mean_tau,ess,window,update_status,"
          << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,elapsed_s\n";
   }
   const auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  std::uint32_t trials = 0;
-  auto& ctl = runner->controller();
   const auto row = [&](std::uint32_t k, double mean_new, const typename R::Trial& eval) {
     const auto& u = ctl.last_update();
     if (csv != nullptr) {
-      *csv << k << "," << trials << "," << mean_new << "," << eval.return_value << "," << ctl.adapter().mean().norm()
-           << "," << ctl.adapter().mean_exploration() << "," << (k > 0 ? u.effective_sample_size : 0.0) << ","
-           << (k > 0 ? u.window : 0U) << "," << (k > 0 ? iwpgpe::status_name(u.status) : "none") << ","
-           << eval.metric << "," << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0)
-           << "," << (k > 0 ? u.step_shrink : 0.0) << "," << elapsed() << "\n";
+      *csv << k << "," << prog.trials << "," << mean_new << "," << eval.return_value << ","
+           << ctl.adapter().mean().norm() << "," << ctl.adapter().mean_exploration() << ","
+           << (k > 0 ? u.effective_sample_size : 0.0) << "," << (k > 0 ? u.window : 0U) << ","
+           << (k > 0 ? iwpgpe::status_name(u.status) : "none") << "," << eval.metric << ","
+           << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0) << ","
+           << (k > 0 ? u.step_shrink : 0.0) << "," << elapsed() << "\n";
+      // On disk before the checkpoint that counts it (a resume cuts rows
+      // the checkpoint does not count, never needs one it lacks).
+      if (!o.checkpoint.empty()) { csv->flush(); }
     }
     if (!o.quiet) {
       std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
-                   o.updates, trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
+                   o.updates, prog.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
     }
   };
   const auto evaluate_mean = [&](std::uint32_t k, typename R::Trial& t) {
@@ -610,22 +674,34 @@ int run(const host_sim::Options& o) {
     return true;
   };
   typename R::Trial eval;
-  if (!evaluate_mean(0, eval)) { return 2; }
-  row(0, std::numeric_limits<double>::quiet_NaN(), eval);
-  for (std::uint32_t k = 1; k <= o.updates; ++k) {
-    double mean_new = 0;
+  if (prog.rows == 0) {
+    if (!evaluate_mean(0, eval)) { return 2; }
+    row(0, std::numeric_limits<double>::quiet_NaN(), eval);
+    prog.rows = 1;
+    if (!checkpoint_now()) { return 2; }
+  }
+  const auto after_trial = [&]() {
+    if (!o.checkpoint_every_update && !checkpoint_now()) { std::exit(2); }
+  };
+  for (std::uint32_t k = prog.rows; k <= o.updates; ++k) {
     const std::uint64_t t0 = runner->ticks();
-    if (!runner->run_until_update(n_per_update, trials, mean_new)) {
+    if (!runner->run_until_update(n_per_update, prog, after_trial)) {
       if (csv != nullptr) { csv->flush(); }
       std::fprintf(stderr,
                    "iwpgpe-host-sim: no update %u after %llu ticks (%u learning trials so far, %llu faults): the "
                    "configuration keeps the rollouts from completing; giving up\n",
-                   k, static_cast<unsigned long long>(runner->ticks() - t0), trials,
+                   k, static_cast<unsigned long long>(runner->ticks() - t0), prog.trials,
                    static_cast<unsigned long long>(runner->faults()));
       return 2;
     }
+    const double mean_new = prog.batch_trials > 0 ? prog.batch_return_sum / prog.batch_trials
+                                                  : std::numeric_limits<double>::quiet_NaN();
     if (!evaluate_mean(k, eval)) { return 2; }
     row(k, mean_new, eval);
+    prog.rows = k + 1U;
+    prog.batch_trials = 0;
+    prog.batch_return_sum = 0;
+    if (!checkpoint_now()) { return 2; }
   }
   if (csv != nullptr) { csv->flush(); }
   if (trace.is_open()) { trace.flush(); }

@@ -53,6 +53,15 @@ const char* usage() {
          "                                   dpsi_des = -k (psi - psi*), psi* from inverse kinematics\n"
          "  --print-config                   print the learner configuration that would run, and exit\n"
          "  --bench                          report per-phase tick cost after the run\n"
+         "checkpoint and resume:\n"
+         "  --checkpoint FILE                write the learner and the run's progress to FILE, atomically\n"
+         "                                   (temporary, fsync, rename, fsync of the directory)\n"
+         "  --checkpoint-every trial|update  after every recorded learning trial (default) or update\n"
+         "  --resume                         continue from --checkpoint FILE if it exists (same options;\n"
+         "                                   the CSV must be a file: its extra rows are cut)\n"
+         "fault injection (learning runs):\n"
+         "  --fault-rate r                   random sensor/actuator faults, r expected per trial, [0, 10] (0)\n"
+         "  --fault-seed S                   their schedule's seed (1)\n"
          "Exit status: 0 done, 2 bad command line, configuration, input or a run that cannot progress.\n";
 }
 
@@ -236,6 +245,26 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     else if (a == "--reach-policy") { ok = real(o.reach_policy_gain, 0, true, Limits::kMaxReachGain); }
     else if (a == "--print-config") { o.print_config = true; }
     else if (a == "--bench") { o.bench = true; }
+    else if (a == "--checkpoint") {
+      ok = text(o.checkpoint);
+      if (ok && o.checkpoint.empty()) { error = "--checkpoint needs a file name"; ok = false; }
+    }
+    else if (a == "--checkpoint-every") {
+      std::string every;
+      ok = text(every);
+      if (ok && every != "trial" && every != "update") {
+        error = "unknown --checkpoint-every '" + every + "' (expected trial|update)";
+        ok = false;
+      }
+      o.checkpoint_every_update = every == "update";
+    }
+    else if (a == "--resume") { o.resume = true; }
+    else if (a == "--fault-rate") {
+      std::optional<double> r;
+      ok = real(r, 0, false, 10);
+      if (ok) { o.fault_rate = *r; }
+    }
+    else if (a == "--fault-seed") { ok = integer(o.fault_seed, 0, UINT64_MAX); }
     else if (a == "--help" || a == "-h") { o.help = true; }
     else {
       error = "unknown option " + a;
@@ -282,6 +311,18 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
   }
   if (o.evaluate && !o.trace.empty()) {
     error = "--trace records the final mean-policy trial of a learning run, not --evaluate";
+    return false;
+  }
+  if (o.resume && o.checkpoint.empty()) {
+    error = "--resume needs --checkpoint FILE";
+    return false;
+  }
+  if (o.resume && o.csv == "-") {
+    error = "--resume needs --csv FILE or --no-csv (a resumed run cuts the rows a kill left in the file)";
+    return false;
+  }
+  if ((!o.checkpoint.empty() || o.fault_rate > 0) && (o.evaluate || o.reach_policy_gain || o.print_config)) {
+    error = "--checkpoint, --resume and --fault-rate are for learning runs";
     return false;
   }
   const int modes = int(o.evaluate) + int(o.reach_policy_gain.has_value()) + int(o.print_config);

@@ -61,6 +61,13 @@ struct Options {
   bool evaluate = false;
   bool bench = false;
   bool print_config = false;
+  // ---- checkpoint and resume (resume.hpp) ------------------------------------
+  std::string checkpoint;                 // --checkpoint FILE: "" = none
+  bool checkpoint_every_update = false;   // --checkpoint-every update (default: every recorded trial)
+  bool resume = false;                    // --resume: continue from --checkpoint FILE if it exists
+  // ---- fault injection (sim/fault_injector) ----------------------------------
+  double fault_rate = 0;                  // --fault-rate r: expected faults per trial, [0, 10]
+  std::uint64_t fault_seed = 1;           // --fault-seed S
   std::optional<double> reach_policy_gain;  // --reach-policy k: print the exact-reach θ
   bool help = false;
 };

@@ -1,0 +1,197 @@
+// host-sim's checkpoint record and CSV bookkeeping (resume.hpp).
+#include "resume.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "iwpgpe/checkpoint.hpp"
+#include "iwpgpe/port/file_store.hpp"
+
+namespace host_sim {
+namespace {
+
+constexpr std::uint32_t kRecordMagic = 0x53485749U;  // "IWHS"
+constexpr std::uint16_t kRecordVersion = 1U;
+constexpr std::size_t kRecordHeaderBytes = 4U + 2U + 2U + 8U + 4U * 3U + 8U + 8U + 8U + 4U;
+
+template <class T>
+void mix(std::uint64_t& h, const T& value) {
+  std::ostringstream s;
+  s.precision(17);
+  s << value << '|';
+  for (const char c : s.str()) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001B3ULL;
+  }
+}
+template <class T>
+void mix(std::uint64_t& h, const std::optional<T>& value) {
+  if (value) {
+    mix(h, *value);
+  } else {
+    mix(h, "-");
+  }
+}
+template <class E>
+void mix_enum(std::uint64_t& h, const std::optional<E>& value) {
+  if (value) {
+    mix(h, static_cast<int>(*value));
+  } else {
+    mix(h, "-");
+  }
+}
+
+}  // namespace
+
+std::uint64_t fingerprint(const Options& o) {
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  mix(h, o.task);
+  mix(h, o.learner);
+  mix(h, o.paper_preset);
+  mix(h, o.seed);
+  mix(h, o.updates);
+  mix(h, o.samples_per_update);
+  mix(h, o.reuse_window);
+  mix(h, o.learning_rate);
+  mix(h, o.initial_stddev);
+  mix(h, o.min_stddev);
+  mix(h, o.max_stddev);
+  mix_enum(h, o.weighting);
+  mix_enum(h, o.baseline);
+  mix_enum(h, o.step_rule);
+  mix_enum(h, o.window);
+  mix(h, o.min_ess_fraction);
+  mix(h, o.truncation_factor);
+  mix(h, o.symmetric);
+  mix(h, o.learn_stddev);
+  mix(h, o.stddev_learning_rate);
+  mix(h, o.max_log_stddev_step);
+  mix(h, o.max_kl_step);
+  mix(h, o.min_update_ess);
+  mix(h, o.fault_rate);
+  mix(h, o.fault_seed);
+  return h;
+}
+
+std::vector<std::uint8_t> encode_record(std::uint64_t fp, const Progress& p, const std::uint8_t* learner,
+                                        std::size_t learner_size) {
+  std::vector<std::uint8_t> out(kRecordHeaderBytes + learner_size);
+  iwpgpe::checkpoint::Writer w(out.data(), out.size());
+  w.u32(kRecordMagic);
+  w.u16(kRecordVersion);
+  w.u16(0U);
+  w.u64(fp);
+  w.u32(p.rows);
+  w.u32(p.trials);
+  w.u32(p.batch_trials);
+  w.real(p.batch_return_sum);
+  w.u64(p.attempts);
+  w.u64(p.faults);
+  w.u32(static_cast<std::uint32_t>(learner_size));
+  std::memcpy(out.data() + kRecordHeaderBytes, learner, learner_size);
+  return out;
+}
+
+bool decode_record(const std::vector<std::uint8_t>& record, std::uint64_t fp, Progress& p,
+                   std::vector<std::uint8_t>& learner, std::string& error) {
+  if (record.size() < kRecordHeaderBytes) {
+    error = "the checkpoint is too short to be host-sim's";
+    return false;
+  }
+  iwpgpe::checkpoint::Reader r(record.data(), record.size());
+  if (r.u32() != kRecordMagic) {
+    error = "the checkpoint is not host-sim's (magic)";
+    return false;
+  }
+  if (r.u16() != kRecordVersion || r.u16() != 0U) {
+    error = "the checkpoint is of another host-sim version";
+    return false;
+  }
+  if (r.u64() != fp) {
+    error = "the checkpoint was written by a run with other options (task, learner, seed, updates, learner or "
+            "fault options): resume with the same ones";
+    return false;
+  }
+  Progress q;
+  q.rows = r.u32();
+  q.trials = r.u32();
+  q.batch_trials = r.u32();
+  q.batch_return_sum = r.real<double>();
+  q.attempts = r.u64();
+  q.faults = r.u64();
+  const std::uint32_t size = r.u32();
+  if (size != record.size() - kRecordHeaderBytes) {
+    error = "the checkpoint's learner part has the wrong size";
+    return false;
+  }
+  learner.assign(record.begin() + static_cast<std::ptrdiff_t>(kRecordHeaderBytes), record.end());
+  p = q;
+  return true;
+}
+
+bool save_record(const std::string& path, const std::vector<std::uint8_t>& record, std::string& error) {
+  iwpgpe::port::FileStore store;
+  iwpgpe::Status s = store.init(path.c_str());
+  if (s == iwpgpe::Status::kOk) { s = store.save(record.data(), record.size()); }
+  if (s != iwpgpe::Status::kOk) {
+    error = std::string("cannot write the checkpoint ") + path + ": " + iwpgpe::status_name(s) + " (" +
+            std::strerror(store.last_errno()) + ")";
+    return false;
+  }
+  return true;
+}
+
+int load_record(const std::string& path, std::vector<std::uint8_t>& record, std::string& error) {
+  iwpgpe::port::FileStore store;
+  iwpgpe::Status s = store.init(path.c_str());
+  if (s != iwpgpe::Status::kOk) {
+    error = std::string("bad checkpoint path ") + path + ": " + iwpgpe::status_name(s);
+    return -1;
+  }
+  record.assign(1U << 20U, 0U);
+  std::size_t size = 0;
+  s = store.load(record.data(), record.size(), &size);
+  if (s == iwpgpe::Status::kNoData) { return 0; }
+  if (s != iwpgpe::Status::kOk) {
+    error = std::string("cannot read the checkpoint ") + path + ": " + iwpgpe::status_name(s);
+    return -1;
+  }
+  record.resize(size);
+  return 1;
+}
+
+bool truncate_csv(const std::string& path, std::uint32_t rows, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = "cannot read " + path + " to resume its rows";
+    return false;
+  }
+  // Bytes of the header and the first `rows` complete lines; the cut is
+  // one truncate(2), so a kill during it leaves the file long or cut, never
+  // without the rows the checkpoint counts.
+  std::uint64_t keep = 0;
+  std::string line;
+  std::uint32_t lines = 0;
+  while (lines < rows + 1U && std::getline(in, line)) {
+    if (in.eof()) { break; }  // a last line without its newline is not complete
+    keep += line.size() + 1U;
+    ++lines;
+  }
+  if (lines != rows + 1U) {
+    error = path + " has fewer rows than the checkpoint accounts for";
+    return false;
+  }
+  in.close();
+  if (::truncate(path.c_str(), static_cast<off_t>(keep)) != 0) {
+    error = "cannot cut " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace host_sim
