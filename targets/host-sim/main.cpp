@@ -27,6 +27,7 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/reinforce_learner.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
+#include "iwpgpe_sim/fault_injector.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 #include "options.hpp"
 #include "resume.hpp"
@@ -54,6 +55,7 @@ struct ReachingEnv {
     in.measurement = arm.hand_position_m();
   }
   void step(const Eigen::Matrix<double, 5, 1>& tau, bool /*rollout*/) { (void)arm.step(tau); }
+  iwpgpe::sim::ArmPlant<double>& plant_arm() { return arm; }
   // Metric of an evaluation trial: hand-to-target distance at its end.
   void metric_begin() {}
   void metric_tick() {}
@@ -97,6 +99,7 @@ struct CartPoleEnv {
       rig.cart_pole().reset_hanging();
     }
   }
+  iwpgpe::sim::ArmPlant<double>& plant_arm() { return rig.arm(); }
   // Called once per rollout tick after the plant step: one tick = 1 ms.
   void metric_begin() { run_s = best_run_s = 0; }
   void metric_tick() {
@@ -312,21 +315,32 @@ class Runner {
     in_.timestamp_s = static_cast<double>(in_.sequence) * ctl_.config().period_s;
     env_.fill(in_);
     in_.enable = enable_;
+    const bool present = fault_rate_ <= 0 || injector_.sense(trial_tick_, in_);
     if (bench_) {
       const auto t0 = Clock::now();
-      ctl_.tick(in_, out_);
+      present ? ctl_.tick(in_, out_) : ctl_.tick_without_input(out_);
       const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
       PhaseTiming& pt = timing_[static_cast<std::size_t>(out_.phase)];
       pt.total_ns += ns;
       pt.max_ns = std::max(pt.max_ns, ns);
       ++pt.ticks;
     } else {
-      ctl_.tick(in_, out_);
+      present ? ctl_.tick(in_, out_) : ctl_.tick_without_input(out_);
     }
     ++ticks_;
     const bool rollout = out_.phase == Phase::kRollout;
 
-    env_.step(out_.torque_Nm, rollout);
+    if (fault_rate_ > 0) {
+      Eigen::Matrix<double, 5, 1> delivered_Nm;
+      injector_.actuate(trial_tick_, out_.torque_Nm, delivered_Nm);
+      env_.step(delivered_Nm, rollout);
+      auto& arm = env_.plant_arm();
+      Eigen::Matrix<double, 5, 1> q = arm.position_rad(), qd = arm.velocity_rad_s();
+      if (injector_.constrain(trial_tick_, q, qd)) { (void)arm.reset(q, qd); }
+    } else {
+      env_.step(out_.torque_Nm, rollout);
+    }
+    ++trial_tick_;
     // Outside homing and trials the arm waits at rest at the start posture:
     // every homing, and so every trial, then starts from the same state
     // whatever came before (an update, a fault, a restart from a
@@ -350,8 +364,18 @@ class Runner {
   /// Runs until the next rollout of any kind has been recorded (its kRecord
   /// tick), at most kMaxTicksPerTrial ticks. Returns its return and the task
   /// metric; completed = false if it did not end in time.
+  /// Random faults, `rate` expected per trial attempt (0: none), their
+  /// schedule a function of (seed, attempt number) only: a run resumed from
+  /// a checkpoint meets the same faults as the uninterrupted one.
+  void inject_faults(double rate, std::uint64_t seed) {
+    fault_rate_ = rate;
+    fault_seed_ = seed;
+  }
+
   Trial run_trial() {
     ++attempts_;
+    trial_tick_ = 0;
+    if (fault_rate_ > 0) { schedule_faults(); }
     const std::uint32_t done = ctl_.rollouts_completed();
     bool started = false;
     Trial t;
@@ -422,6 +446,21 @@ class Runner {
     return run_trial();
   }
 
+  void schedule_faults() {
+    iwpgpe::Pcg32 g(fault_seed_, attempts_);
+    const double whole = std::floor(fault_rate_);
+    const double u = g.uniform_closed_open<double>();
+    iwpgpe::sim::RandomFaults<double> r;
+    r.count = static_cast<std::uint32_t>(whole) + (u < fault_rate_ - whole ? 1U : 0U);
+    r.horizon_ticks = 4000;       // homing (≤ 3 s) and the 1 s trial
+    r.max_duration_ticks = 300;
+    r.max_torque_gain = 0.3;
+    r.max_torque_limit_Nm = 2;
+    (void)injector_.randomize(g.next_u32() | (static_cast<std::uint64_t>(g.next_u32()) << 32U), r);
+    injected_ += r.count;
+  }
+  std::uint64_t injected_faults() const { return injected_; }
+
   std::uint64_t faults() const { return faults_; }
   std::uint64_t attempts() const { return attempts_; }
   /// The counters of a run resumed from a checkpoint.
@@ -443,6 +482,11 @@ class Runner {
   double metric_ = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t faults_ = 0;
   std::uint64_t attempts_ = 0;  ///< trials started (learning and evaluation)
+  std::uint32_t trial_tick_ = 0;  ///< ticks since the attempt began: the fault schedule's clock
+  double fault_rate_ = 0;
+  std::uint64_t fault_seed_ = 1;
+  std::uint64_t injected_ = 0;
+  iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements> injector_{};
   std::uint64_t ticks_ = 0;
   std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;
@@ -572,6 +616,7 @@ int run(const host_sim::Options& o) {
     return 0;
   }
 
+  runner->inject_faults(o.fault_rate, o.fault_seed);
   // ---- resume from a checkpoint ------------------------------------------
   auto& ctl = runner->controller();
   host_sim::Progress prog;
@@ -705,6 +750,10 @@ int run(const host_sim::Options& o) {
   }
   if (csv != nullptr) { csv->flush(); }
   if (trace.is_open()) { trace.flush(); }
+  if (o.fault_rate > 0 && !o.quiet) {
+    std::fprintf(stderr, "faults injected in this process: %llu\n",
+                 static_cast<unsigned long long>(runner->injected_faults()));
+  }
   if (runner->faults() > 0 && !o.quiet) { std::fprintf(stderr, "faults (re-armed): %llu\n", static_cast<unsigned long long>(runner->faults())); }
   if (o.bench) {
     std::fprintf(stderr, "tick cost by phase (host, this build): phase ticks mean_ns max_ns\n");

@@ -12,11 +12,14 @@ set_tests_properties(host-sim:bad-command-lines PROPERTIES TIMEOUT 120)
 # SIGKILL at random points, 100 times, and --resume (issue 11): the final
 # learner state and the curve equal the uninterrupted run's byte for byte;
 # at most the trial in progress is lost per kill. Both tasks, and the
-# once-per-update checkpoint (fewer kills: a kill there loses the batch).
+# once-per-update checkpoint (fewer kills: a kill there loses the batch);
+# the cart-pole run also meets random sensor and actuator faults
+# (--fault-rate), whose schedule a resumed run meets again.
 add_test(NAME host-sim:kill-resume-reaching
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-reaching 100 reaching 80)
 add_test(NAME host-sim:kill-resume-cart-pole
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-cart-pole 100 cart-pole 80)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-cart-pole 100 cart-pole 80
+          --fault-rate 0.5)
 add_test(NAME host-sim:kill-resume-every-update
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-update 30 reaching 80
           --checkpoint-every update)
