@@ -1,6 +1,7 @@
 # tests/fuzz — libFuzzer targets, one per input path (README.md here):
 #   fuzz_cbi_decode        the CB-i CAN codec (port/)
 #   fuzz_c_abi_input       the C ABI's input path (iwpgpe_c/iwpgpe.h)
+#   fuzz_checkpoint_load   the learners' and the C ABI's checkpoint loaders
 # Each target is one LLVMFuzzerTestOneInput that asserts the contracts.
 #
 # The `fuzz` preset (clang, IWPGPE_FUZZ=ON): each target linked with
@@ -12,9 +13,10 @@
 # Every other host build: the same sources linked with regression_main.cpp,
 # and the ctests fuzz:<target>:corpus and fuzz:<target>:regressions run
 # every file of corpus/<target>/ and regressions/<target>/ through it.
-set(IWPGPE_FUZZ_TARGETS fuzz_cbi_decode fuzz_c_abi_input)
+set(IWPGPE_FUZZ_TARGETS fuzz_cbi_decode fuzz_c_abi_input fuzz_checkpoint_load)
 set(IWPGPE_FUZZ_LIBS_fuzz_cbi_decode iwpgpe::port)
 set(IWPGPE_FUZZ_LIBS_fuzz_c_abi_input iwpgpe::iwpgpe)
+set(IWPGPE_FUZZ_LIBS_fuzz_checkpoint_load iwpgpe::iwpgpe)
 
 set(_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(_regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions)

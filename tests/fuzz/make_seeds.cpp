@@ -16,11 +16,14 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <sys/stat.h>
 #include <vector>
 
 #include "c_abi_input_format.hpp"
 #include "cbi_decode_format.hpp"
+#include "checkpoint_bases.hpp"
+#include "checkpoint_format.hpp"
 #include "fuzz_support.hpp"
 #include "iwpgpe/port/cbi_protocol.hpp"
 #include "iwpgpe_c/iwpgpe.h"
@@ -480,6 +483,111 @@ bool c_abi_seeds() {
   return ok;
 }
 
+// ---- fuzz_checkpoint_load ---------------------------------------------------------------
+
+namespace kf = iwpgpe::fuzz::checkpoint_format;
+namespace kb = iwpgpe::fuzz::checkpoint_bases;
+
+template <class L>
+kb::Bytes blob_of(int base) {
+  L l;
+  kb::make_state(l, base, 1U);
+  return kb::save_of(l);
+}
+
+kb::Bytes abi_blob_of(int task, int base) {
+  static iwpgpe_storage storage;
+  const iwpgpe_context* ctx = kb::make_abi_state(storage, task, base, 1U);
+  return ctx != nullptr ? kb::abi_save_of(ctx, task) : kb::Bytes{};
+}
+
+/// One patch record: offset (u24), 1..16 bytes.
+void patch(Bytes& b, std::size_t offset, const std::uint8_t* bytes, std::size_t n) {
+  b.u16(static_cast<std::uint16_t>(offset & 0xFFFFU));
+  b.u8(static_cast<std::uint8_t>(offset >> 16U));
+  b.u8(static_cast<std::uint8_t>(n - 1U));
+  for (std::size_t i = 0; i < n; ++i) { b.u8(bytes[i]); }
+}
+
+bool checkpoint_seeds() {
+  const char* t = "fuzz_checkpoint_load";
+  bool ok = true;
+  const char* loaders[kf::kLoaderCount] = {"pgpe_float", "pgpe_double", "pgpe_no_generations", "pgpe_small",
+                                           "reinforce_float", "reinforce_small", "abi_reaching", "abi_cart_pole"};
+  const char* base_names[kf::kBaseCount] = {"trained", "options", "fresh"};
+  // Every loader and base: the valid base blob as it is (patch mode, no
+  // patch: the accepted path), and with a field changed and the CRC fixed.
+  for (int l = 0; l < kf::kLoaderCount; ++l) {
+    for (int base = 0; base < kf::kBaseCount; ++base) {
+      char name[64];
+      Bytes b;
+      b.u8(kf::setup(l, kf::kModePatchCrcFixed, base, l >= 6 && base == 0));
+      b.u8(kf::kSizeExact);
+      std::snprintf(name, sizeof name, "%s_%s", loaders[l], base_names[base]);
+      ok = write(t, name, b) && ok;
+    }
+    // The version (offset 4), the total size (16) and the first payload
+    // byte (24: N of the configuration) changed, the CRC recomputed.
+    const std::uint8_t two[2] = {2, 0};
+    const std::uint8_t big[4] = {0xFF, 0xFF, 0, 0};
+    const std::uint8_t n0[4] = {0, 0, 0, 0};
+    const std::pair<const char*, std::pair<std::size_t, const std::uint8_t*>> edits[] = {
+        {"version", {4, two}}, {"size_field", {16, big}}, {"config_n0", {24, n0}}};
+    for (const auto& e : edits) {
+      Bytes b;
+      b.u8(kf::setup(l, kf::kModePatchCrcFixed, 0));
+      b.u8(kf::kSizeExact);
+      patch(b, e.second.first, e.second.second, e.first[0] == 'v' ? 2U : 4U);
+      char name[64];
+      std::snprintf(name, sizeof name, "%s_edit_%s", loaders[l], e.first);
+      ok = write(t, name, b) && ok;
+    }
+    // Truncated by one byte, and one extra byte (ignored).
+    Bytes shorter;
+    shorter.u8(kf::setup(l, kf::kModePatchCrcFixed, 0));
+    shorter.u8(kf::kSizeTruncated);
+    const std::size_t total = l == 6 ? IWPGPE_REACHING_CHECKPOINT_SIZE : 0U;
+    shorter.u16(static_cast<std::uint16_t>(total == 0U ? 0xFFFFU : total - 1U));
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_truncated", loaders[l]);
+    ok = write(t, name, shorter) && ok;
+    Bytes longer;
+    longer.u8(kf::setup(l, kf::kModePatchCrcFixed, 0));
+    longer.u8(kf::kSizeExtended);
+    longer.u8(0);
+    std::snprintf(name, sizeof name, "%s_extended", loaders[l]);
+    ok = write(t, name, longer) && ok;
+  }
+  // Whole blobs for the raw and CRC-fixed modes (the framing checks):
+  // the small learners in every base, the C ABI's reaching learner once.
+  const auto whole = [&](int loader, unsigned mode, int base, const kb::Bytes& blob, const char* name) {
+    Bytes b;
+    b.u8(kf::setup(loader, mode, base));
+    b.v.insert(b.v.end(), blob.begin(), blob.end());
+    ok = write(t, name, b) && ok;
+  };
+  for (int base = 0; base < kf::kBaseCount; ++base) {
+    char name[64];
+    std::snprintf(name, sizeof name, "raw_pgpe_small_%s", base_names[base]);
+    whole(3, kf::kModeRaw, base, blob_of<kb::PgpeSmall>(base), name);
+    std::snprintf(name, sizeof name, "raw_reinforce_small_%s", base_names[base]);
+    whole(5, kf::kModeRaw, base, blob_of<kb::ReinforceSmall>(base), name);
+  }
+  const kb::Bytes reaching = abi_blob_of(IWPGPE_TASK_REACHING, 0);
+  whole(6, kf::kModeBlobCrcFixed, 0, reaching, "blob_abi_reaching_trained");
+  // Raw framing failures: empty, a header only, the wrong magic.
+  {
+    Bytes b;
+    b.u8(kf::setup(0, kf::kModeRaw, 0));
+    ok = write(t, "raw_empty", b) && ok;
+    whole(0, kf::kModeRaw, 0, kb::Bytes(reaching.begin(), reaching.begin() + 24), "raw_header_only");
+    kb::Bytes bad = reaching;
+    bad[0] = 'X';
+    whole(6, kf::kModeRaw, 0, bad, "raw_abi_bad_magic");
+  }
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -490,6 +598,7 @@ int main(int argc, char** argv) {
   g_root = argv[1];
   bool ok = cbi_seeds();
   ok = c_abi_seeds() && ok;
+  ok = checkpoint_seeds() && ok;
   std::printf("%d seeds written under %s\n", g_written, g_root.c_str());
   return ok ? 0 : 1;
 }

@@ -332,8 +332,9 @@ iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx);
 /** Learning trials discarded (cut short by a fault, or refused by the
  *  learner); 0 for a NULL/invalid ctx. O(1). */
 uint32_t iwpgpe_discarded_rollouts(const iwpgpe_context* ctx);
-/** How many ticks ended with `status` (saturating at UINT32_MAX); 0 for a
- *  NULL/invalid ctx or an unknown status. O(1). */
+/** How many ticks ended with `status`, plus the iwpgpe_load calls refused
+ *  with it (saturating at UINT32_MAX); 0 for a NULL/invalid ctx or an
+ *  unknown status. O(1). */
 uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status);
 
 /* ---- checkpoints -------------------------------------------------------------
@@ -366,8 +367,9 @@ int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t
  *  IWPGPE_INVALID_CONFIG (NULL or invalid ctx), IWPGPE_TRUNCATED (NULL
  *  data or too short), IWPGPE_CORRUPT_DATA (magic, CRC or content),
  *  IWPGPE_VERSION_MISMATCH or IWPGPE_SHAPE_MISMATCH (another task, scalar
- *  type or capacity); on any failure the context is unchanged and keeps
- *  running. Cost O(checkpoint size), two passes; no memory. */
+ *  type or capacity); on any failure the context is unchanged but for
+ *  that status's count (iwpgpe_status_count) and keeps running.
+ *  Cost O(checkpoint size), two passes; no memory. */
 int iwpgpe_load(iwpgpe_context* ctx, const void* data, size_t size);
 
 /** Stable lower-case names ("watchdog", "rollout"), from the tables above;
