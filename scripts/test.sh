@@ -3,10 +3,12 @@
 #   1. installs what is missing (scripts/setup.sh, apt-get),
 #   2. host Release build with warnings as errors, every ctest,
 #   3. the same suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
-#   4. lib/, sim/, port/ and the firmware images cross-compiled for a
+#   4. the libFuzzer targets of tests/fuzz built with clang and each run for
+#      20 s from its seed corpus and kept regressions (preset fuzz),
+#   5. lib/, sim/, port/ and the firmware images cross-compiled for a
 #      Cortex-M4F and a Cortex-M7, the images run under qemu-system-arm, and
 #      the archives checked for heap, exception and RTTI symbols,
-#   5. everything cross-compiled for aarch64 Linux and the suite run under
+#   6. everything cross-compiled for aarch64 Linux and the suite run under
 #      qemu-aarch64 (without the MuJoCo cross-checks, the VM test and the
 #      three long learning runs: preset aarch64-ci).
 set -euo pipefail
@@ -23,6 +25,8 @@ echo "== host release build + tests"
 cmake --workflow --preset release 2>&1 | tee -a "$log"
 echo "== ASan + UBSan build + tests"
 cmake --workflow --preset sanitize 2>&1 | tee -a "$log"
+echo "== libFuzzer (clang) short runs"
+cmake --workflow --preset fuzz 2>&1 | tee -a "$log"
 echo "== Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
 cmake --workflow --preset cortex-m4f 2>&1 | tee -a "$log"
 echo "== Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"

@@ -53,11 +53,14 @@ else()
   # into the build tree and fails if the committed one differs, e.g. after
   # a change to a target's input format or to the checkpoint layout:
   # re-run `<build>/tests/fuzz/fuzz_make_seeds tests/fuzz/corpus` then.
+  # Host builds only: the checkpoint seeds are trained learners, and another
+  # libm (aarch64) may round a sin/exp/log differently.
   add_executable(fuzz_make_seeds make_seeds.cpp)
   target_link_libraries(fuzz_make_seeds PRIVATE iwpgpe::iwpgpe iwpgpe::port)
   iwpgpe_host_target(fuzz_make_seeds)
-  iwpgpe_runner(fuzz_make_seeds _make_seeds)
-  set(_fresh ${CMAKE_CURRENT_BINARY_DIR}/fresh-corpus)
-  add_test(NAME fuzz:seeds_up_to_date
-    COMMAND sh -c "rm -rf '${_fresh}' && '${_make_seeds}' '${_fresh}' && diff -r '${_fresh}' '${_corpus}'")
+  if(NOT CMAKE_CROSSCOMPILING)
+    set(_fresh ${CMAKE_CURRENT_BINARY_DIR}/fresh-corpus)
+    add_test(NAME fuzz:seeds_up_to_date
+      COMMAND sh -c "rm -rf '${_fresh}' && '$<TARGET_FILE:fuzz_make_seeds>' '${_fresh}' && diff -r '${_fresh}' '${_corpus}'")
+  endif()
 endif()
