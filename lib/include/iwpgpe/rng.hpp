@@ -83,8 +83,13 @@ class NormalSampler {
  public:
   constexpr explicit NormalSampler(Pcg32 generator = Pcg32{}) noexcept : generator_(generator) {}
 
-  /// One N(0,1) deviate. Always finite (|z| ≤ 5.6 for float, ≤ 6.7 for
-  /// double, the largest Box–Muller radius from the grid of uniforms).
+  /// A bound on |next()| with room to spare: a deviate beyond it (in a
+  /// checkpoint) cannot have come from a sampler.
+  static constexpr Scalar kMaxAbsDeviate = 8;
+
+  /// One N(0,1) deviate. Always finite (|z| ≤ 5.8 for float, ≤ 6.7 for
+  /// double, the largest Box–Muller radius √(−2 ln u) from the grid of
+  /// uniforms u ≥ 2⁻²⁴ / 2⁻³²; see kMaxAbsDeviate).
   /// Cannot fail. Cost: every second call one log, sqrt, sin and cos.
   Scalar next() noexcept {
     if (has_cached_) {

@@ -148,7 +148,9 @@ struct PgpeCheckpoint {
     const std::uint64_t rng_increment = r.u64();
     const Scalar cached = r.template real<Scalar>();
     const bool has_cached = r.boolean(valid);
-    if ((rng_increment & 1U) == 0U || !std::isfinite(cached)) { return Status::kCorruptData; }
+    if ((rng_increment & 1U) == 0U || !(std::fabs(cached) <= NormalSampler<Scalar>::kMaxAbsDeviate)) {
+      return Status::kCorruptData;
+    }
     const std::uint32_t generation = r.u32();
     const std::uint32_t new_rollouts = r.u32();
     if (new_rollouts > c.samples_per_update) { return Status::kCorruptData; }
@@ -156,7 +158,11 @@ struct PgpeCheckpoint {
     Vector mirror_z;
     if (mirror) {
       r.reals(mirror_z, P);
-      if (!c.symmetric_sampling || !mirror_z.allFinite()) { return Status::kCorruptData; }
+      // A deviate of the sampler: finite and bounded (a huge z would give the
+      // mirrored draw an overflowing log-density).
+      if (!c.symmetric_sampling || !(mirror_z.array().abs() <= NormalSampler<Scalar>::kMaxAbsDeviate).all()) {
+        return Status::kCorruptData;
+      }
     } else {
       mirror_z.setZero();
       if (!r.zeros(kP * S)) { return Status::kCorruptData; }

@@ -132,7 +132,9 @@ struct ReinforceCheckpoint {
     const std::uint64_t rng_increment = r.u64();
     const Scalar cached = r.template real<Scalar>();
     const bool has_cached = r.boolean(valid);
-    if ((rng_increment & 1U) == 0U || !std::isfinite(cached)) { return Status::kCorruptData; }
+    if ((rng_increment & 1U) == 0U || !(std::fabs(cached) <= NormalSampler<Scalar>::kMaxAbsDeviate)) {
+      return Status::kCorruptData;
+    }
     const std::uint32_t generation = r.u32();
     const std::size_t batch = r.u16();
     if (batch > c.samples_per_update) { return Status::kCorruptData; }
