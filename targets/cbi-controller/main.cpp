@@ -23,7 +23,10 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <vector>
 
+#include "checkpoint_writer.hpp"
 #include "controller_loop.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
 
@@ -50,6 +53,9 @@ struct Options {
   bool lockstep = false;           // no deadlines: each cycle starts when the last one's state arrived
   double torque_scale = 1.0;       // fraction of the arm's torque limits the controller may command
   double velocity_scale = 0.8;     // fraction of the arm's speed limits
+  std::string checkpoint;          // "": none
+  bool checkpoint_every_update = false;
+  bool resume = false;
 };
 
 const char* kUsage =
@@ -69,6 +75,10 @@ const char* kUsage =
     "  --no-realtime        do not ask for SCHED_FIFO / mlockall\n"
     "  --no-evaluate        no mean-policy trial after each update\n"
     "  --quiet              no progress lines on stderr\n"
+    "  --checkpoint FILE    the learner and the run's progress, after every recorded trial, written\n"
+    "                       atomically by a normal-priority thread (the loop never waits)   [none]\n"
+    "  --checkpoint-every trial|update                                                 [trial]\n"
+    "  --resume             continue from --checkpoint FILE if it exists (the robot re-arms it)\n"
     "  --lockstep           simulation only: no deadlines; a cycle waits for the robot's answer\n"
     "                       (--state-wait-us, default 20 ms) and the next starts at once, so the\n"
     "                       loop keeps a simulated robot's pace on a machine too slow for real\n"
@@ -137,6 +147,16 @@ bool parse(int argc, char** argv, Options& o, std::string& err) {
     } else if (a == "--csv") {
       if (!value(v)) { return false; }
       o.csv = v;
+    } else if (a == "--checkpoint") {
+      if (!value(v) || *v == '\0') { return err.empty() ? (err = "--checkpoint needs a file", false) : false; }
+      o.checkpoint = v;
+    } else if (a == "--checkpoint-every") {
+      if (!value(v) || (std::strcmp(v, "trial") != 0 && std::strcmp(v, "update") != 0)) {
+        return err.empty() ? (err = "--checkpoint-every needs trial or update", false) : false;
+      }
+      o.checkpoint_every_update = std::strcmp(v, "update") == 0;
+    } else if (a == "--resume") {
+      o.resume = true;
     } else if (a == "--state-wait-us") {
       if (!value(v) || !parse_double(v, d) || d < 0) { return err.empty() ? (err = "--state-wait-us needs a number >= 0", false) : false; }
       o.state_wait_us = d;
@@ -167,6 +187,10 @@ bool parse(int argc, char** argv, Options& o, std::string& err) {
       err = "unknown option '" + a + "'";
       return false;
     }
+  }
+  if (o.resume && o.checkpoint.empty()) {
+    err = "--resume needs --checkpoint FILE";
+    return false;
   }
   return true;
 }
@@ -241,15 +265,59 @@ int run(const Options& o) {
     return 2;
   }
 
+  // ---- checkpoint and resume --------------------------------------------
+  using Learner = std::remove_reference_t<decltype(loop->controller().learner())>;
+  const std::uint16_t task_id = std::strcmp(Task::kName, "reaching") == 0 ? 0U : 1U;
+  cbi::RunProgress resumed;
+  resumed.task = task_id;
+  if (o.resume) {
+    iwpgpe::port::FileStore in;
+    std::vector<std::uint8_t> record(cbi::kRunRecordHeaderBytes + Learner::kCheckpointBytes);
+    std::size_t size = 0;
+    iwpgpe::Status ls = in.init(o.checkpoint.c_str());
+    if (ls == iwpgpe::Status::kOk) { ls = in.load(record.data(), record.size(), &size); }
+    if (ls == iwpgpe::Status::kOk) {
+      const std::uint8_t* learner = nullptr;
+      std::size_t learner_size = 0;
+      if (!cbi::decode_run_record(record.data(), size, task_id, resumed, learner, learner_size)) {
+        std::fprintf(stderr, "cbi-controller: --resume: %s is not a checkpoint of this program and task\n",
+                     o.checkpoint.c_str());
+        return 2;
+      }
+      ls = loop->controller().restore_learner(learner, learner_size);
+      if (ls != iwpgpe::Status::kOk) {
+        std::fprintf(stderr, "cbi-controller: --resume: the learner refused %s: %s\n", o.checkpoint.c_str(),
+                     iwpgpe::status_name(ls));
+        return 2;
+      }
+      std::fprintf(stderr, "cbi-controller: resumed: updates %u trials %u\n", resumed.updates, resumed.trials);
+    } else if (ls != iwpgpe::Status::kNoData) {
+      std::fprintf(stderr, "cbi-controller: --resume: cannot read %s: %s\n", o.checkpoint.c_str(),
+                   iwpgpe::status_name(ls));
+      return 2;
+    }
+  }
+  std::unique_ptr<cbi::CheckpointWriter> writer;
+  if (!o.checkpoint.empty()) {
+    writer = std::make_unique<cbi::CheckpointWriter>();
+    std::string werr;
+    // Started before try_realtime(): the thread keeps normal scheduling.
+    if (!writer->start(o.checkpoint, Learner::kCheckpointBytes, werr)) {
+      std::fprintf(stderr, "cbi-controller: %s\n", werr.c_str());
+      return 2;
+    }
+  }
+
   std::ofstream csv;
   if (!o.csv.empty()) {
-    csv.open(o.csv);
+    const bool append = resumed.updates > 0 || resumed.trials > 0;
+    csv.open(o.csv, append ? std::ios::app : std::ios::trunc);
     if (!csv) {
       std::fprintf(stderr, "cbi-controller: cannot write %s\n", o.csv.c_str());
       return 2;
     }
     csv.precision(8);
-    csv << "update,trials,mean_return_new,mean_policy_return,ess,update_status,elapsed_s\n";
+    if (!append) { csv << "update,trials,mean_return_new,mean_policy_return,ess,update_status,elapsed_s\n"; }
   }
   try_realtime(o.realtime);
   std::signal(SIGINT, on_signal);
@@ -263,9 +331,10 @@ int run(const Options& o) {
   std::uint32_t cycle = 0;
   std::uint64_t deadline_misses = 0;
   std::uint64_t skipped_cycles = 0;
-  std::uint32_t trials = 0;
-  double sum_new = 0;
-  std::uint32_t n_new = 0;
+  std::uint32_t trials = resumed.trials;
+  double sum_new = resumed.batch_return_sum;
+  std::uint32_t n_new = resumed.batch_trials;
+  const std::uint32_t updates_before = resumed.updates;  // a resumed run counts on from there
   double pending_mean_new = std::nan("");
   const auto& ctl = loop->controller();
   while (g_stop == 0) {
@@ -280,6 +349,7 @@ int run(const Options& o) {
       sum_new += p.return_value;
       ++n_new;
     }
+    const std::uint32_t updates_now = updates_before + p.updates;
     bool row = false;
     double mean_policy = std::nan("");
     if (p.update) {
@@ -292,19 +362,28 @@ int run(const Options& o) {
       mean_policy = p.return_value;
       row = true;
     }
+    if (writer != nullptr) {
+      if ((p.rollout_recorded && !o.checkpoint_every_update) || (p.update && o.checkpoint_every_update)) {
+        // Serialise now (tens of µs, no system call); the thread writes it.
+        (void)ctl.learner().save(writer->learner_buffer(), Learner::kCheckpointBytes);
+        writer->offer(cbi::RunProgress{task_id, trials, updates_now, sum_new, n_new});
+      } else {
+        writer->poll();
+      }
+    }
     if (row) {
 
       const auto& u = ctl.last_update();
       if (csv.is_open()) {
-        csv << p.updates << "," << trials << "," << pending_mean_new << "," << mean_policy << ","
+        csv << updates_now << "," << trials << "," << pending_mean_new << "," << mean_policy << ","
             << u.effective_sample_size << "," << iwpgpe::status_name(u.status) << "," << elapsed << std::endl;
       }
       if (!o.quiet) {
-        std::fprintf(stderr, "update %u  trials %u  mean return %.4f  mean-policy return %.4f  %.1f s\n", p.updates,
+        std::fprintf(stderr, "update %u  trials %u  mean return %.4f  mean-policy return %.4f  %.1f s\n", updates_now,
                      trials, pending_mean_new, mean_policy, elapsed);
       }
     }
-    if (o.updates > 0 && row && p.updates >= o.updates) { break; }  // the row of update N is out
+    if (o.updates > 0 && row && updates_now >= o.updates) { break; }  // the row of update N is out
     if (o.duration_s > 0 && elapsed >= o.duration_s) { break; }
     // Next absolute deadline; a whole missed period is counted and skipped.
     deadline += period_ns;
@@ -320,6 +399,15 @@ int run(const Options& o) {
   }
   loop->send_final_stop(bus);
   if (csv.is_open()) { csv.flush(); }
+  if (writer != nullptr) {
+    const bool flushed = writer->flush();
+    std::printf("summary: checkpoints_written=%llu checkpoint_failures=%llu superseded=%llu resumed_trials=%u%s\n",
+                static_cast<unsigned long long>(writer->written()),
+                static_cast<unsigned long long>(writer->failures()),
+                static_cast<unsigned long long>(writer->superseded()), resumed.trials,
+                flushed ? "" : " (the last write failed)");
+    writer->stop();
+  }
 
   const auto& s = loop->stats();
   const auto& d = loop->decoder_counters();
@@ -328,7 +416,7 @@ int run(const Options& o) {
   const auto rej = [&](CS code) { return d.rejected[static_cast<int>(code)]; };
   std::printf("summary: mode=%s\n", o.lockstep ? "lockstep" : "real-time");
   std::printf("summary: task=%s rate_hz=%g cycles=%llu updates=%u trials=%u rollouts=%u discarded_rollouts=%u\n",
-              Task::kName, o.rate_hz, static_cast<unsigned long long>(s.cycles), ctl.updates(), trials,
+              Task::kName, o.rate_hz, static_cast<unsigned long long>(s.cycles), updates_before + ctl.updates(), trials,
               ctl.rollouts_completed(), ctl.discarded_rollouts());
   std::printf("summary: deadline_misses=%llu skipped_cycles=%llu states=%llu missed_states=%llu late_states=%llu\n",
               static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(skipped_cycles),

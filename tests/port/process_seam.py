@@ -11,11 +11,14 @@ trials), while the robot is frozen (SIGSTOP) for 0.5 s mid-run: the
 controller must report a safe stop and a resumption and still finish, exit 0,
 CSV with the learning curve. Run 2: the controller is stopped by SIGTERM: a
 clean exit 0 with its summary, and the robot saw the final heartbeat with the
-enable request off (it brakes). Standard library only; exits non-zero on any
-failure.
+enable request off (it brakes). Run 3: the controller checkpoints after
+every recorded trial (--checkpoint), is killed with SIGKILL mid-run, and a new
+one started with --resume continues from the checkpointed trial count to its
+update. Standard library only; exits non-zero on any failure.
 """
 import os
 import signal
+import struct
 import socket
 import subprocess
 import sys
@@ -104,6 +107,44 @@ def main():
     check(rc == 0 and "cycles" in s, "controller: SIGTERM gives a clean exit 0 with its summary (rc %d)" % rc, failures)
     check(int(rs.get("heartbeats", "0")) >= 1, "the robot received heartbeats", failures)
     check(int(s.get("commands_sent", "0")) > 0, "commands were sent", failures)
+
+    # Run 3: SIGKILL and --resume. The checkpoint file is the port FileStore's
+    # (16-byte header) around the controller's record: trials at byte 16 + 8.
+    ckpt = os.path.join(work, "seam.ckpt")
+    for f in (ckpt, ckpt + ".tmp"):
+        if os.path.exists(f):
+            os.remove(f)
+    t0 = time.monotonic()
+    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--quiet"])
+    deadline = time.monotonic() + 60
+    trials = 0
+    while time.monotonic() < deadline and trials < 2:
+        time.sleep(0.2)
+        if os.path.exists(ckpt):
+            with open(ckpt, "rb") as fh:
+                head = fh.read(16 + 12)
+            if len(head) == 28:
+                trials = struct.unpack_from("<I", head, 24)[0]
+    ctl.send_signal(signal.SIGKILL)
+    finish(ctl, 10)
+    rob.send_signal(signal.SIGTERM)
+    finish(rob, 10)
+    with open(ckpt, "rb") as fh:
+        checkpointed = struct.unpack_from("<I", fh.read(28), 24)[0]
+    check(checkpointed >= 2, "the killed controller had checkpointed %d trials" % checkpointed, failures)
+    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--resume", "--updates", "1", "--quiet",
+                                         "--no-evaluate"])
+    rc, out, err = finish(ctl, 120)
+    rob.send_signal(signal.SIGTERM)
+    finish(rob, 10)
+    s = summary(out)
+    print("run 3: %.1f s" % (time.monotonic() - t0))
+    check(rc == 0, "the resumed controller finished its update (rc %d; stderr: %s)" % (rc, err.strip()[-300:]), failures)
+    check(("resumed: updates 0 trials %d" % checkpointed) in err, "it resumed from the %d checkpointed trials" % checkpointed, failures)
+    check(s.get("resumed_trials") == str(checkpointed) and s.get("updates") == "1",
+          "summary: resumed_trials=%s updates=%s" % (s.get("resumed_trials"), s.get("updates")), failures)
+    check(int(s.get("trials", "0")) == 5 and int(s.get("checkpoint_failures", "1")) == 0,
+          "5 trials in all for the update (%s), every checkpoint written" % s.get("trials"), failures)
 
     print("process seam: %d failed" % len(failures))
     return 1 if failures else 0
