@@ -21,10 +21,14 @@ Status RamFlashBase::rejected(Status s) noexcept {
 }
 
 std::uint8_t RamFlashBase::random_byte() noexcept {
-  rng_ ^= rng_ << 13U;
-  rng_ ^= rng_ >> 17U;
-  rng_ ^= rng_ << 5U;
-  return static_cast<std::uint8_t>(rng_ >> 24U);
+  // A Weyl sequence through MurmurHash3's 32-bit finaliser: every seed,
+  // small ones included, gives well-mixed bytes.
+  rng_ += 0x9E3779B9U;
+  std::uint32_t z = rng_;
+  z = (z ^ (z >> 16U)) * 0x85EBCA6BU;
+  z = (z ^ (z >> 13U)) * 0xC2B2AE35U;
+  z ^= z >> 16U;
+  return static_cast<std::uint8_t>(z >> 24U);
 }
 
 void RamFlashBase::cut() noexcept {
@@ -40,14 +44,14 @@ void RamFlashBase::cut_power_after_programmed_bytes(std::size_t bytes, PowerCutD
   arm_ = Arm::kProgrammedBytes;
   arm_count_ = bytes;
   damage_ = damage;
-  rng_ = seed != 0U ? seed : 1U;
+  rng_ = seed;
 }
 
 void RamFlashBase::cut_power_at_erase(std::size_t erases, PowerCutDamage damage, std::uint32_t seed) noexcept {
   arm_ = Arm::kErase;
   arm_count_ = erases;
   damage_ = damage;
-  rng_ = seed != 0U ? seed : 1U;
+  rng_ = seed;
 }
 
 void RamFlashBase::power_on() noexcept {
@@ -62,7 +66,7 @@ void RamFlashBase::clear_faults() noexcept {
   stuck_mask_ = 0;
 }
 
-Status RamFlashBase::erase(std::size_t sector) noexcept {
+Status RamFlashBase::erase_sector(std::size_t sector) noexcept {
   if (!powered_) { return device_error(); }
   if (sector >= sector_count_) { return rejected(Status::kOutOfRange); }
   if (sector == fail_erase_sector_) { return device_error(); }
@@ -82,7 +86,7 @@ Status RamFlashBase::erase(std::size_t sector) noexcept {
   return Status::kOk;
 }
 
-Status RamFlashBase::program(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept {
+Status RamFlashBase::program_bytes(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept {
   if (!powered_) { return device_error(); }
   if (data == nullptr && size > 0U) { return rejected(Status::kInvalidConfig); }
   if (offset % unit_ != 0U || size % unit_ != 0U) { return rejected(Status::kInvalidConfig); }
@@ -129,7 +133,7 @@ Status RamFlashBase::program(std::size_t offset, const std::uint8_t* data, std::
   return Status::kOk;
 }
 
-Status RamFlashBase::read(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept {
+Status RamFlashBase::read_bytes(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept {
   if (!powered_) { return device_error(); }
   if (out == nullptr && size > 0U) { return rejected(Status::kInvalidConfig); }
   if (offset > size_bytes() || size > size_bytes() - offset) { return rejected(Status::kOutOfRange); }

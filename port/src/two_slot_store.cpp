@@ -15,7 +15,8 @@ using detail::bump;
 using detail::get_le32;
 using detail::put_le32;
 
-constexpr std::size_t kChunk = 64;  // stack buffer for CRC passes and read-back
+constexpr std::size_t kChunk = 64;          // stack buffer for CRC passes and read-back
+constexpr std::size_t kProgramChunk = 256;  // payload bytes per program() call (a multiple of any unit <= 64)
 
 // a is newer than b (serial-number arithmetic, RFC 1982 style).
 constexpr bool newer(std::uint32_t a, std::uint32_t b) noexcept { return a != b && (a - b) < 0x80000000U; }
@@ -137,12 +138,13 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
     const Status st = find_newest(nullptr, 0, f);
     if (st != Status::kOk) { return st; }
   }
+  // The newest record stays where it is whatever happens below (only the
+  // target slot is touched), so what known_ says survives a failure.
   const unsigned target = known_has_record_ ? 1U - known_slot_ : 0U;
   const std::uint32_t sequence = known_has_record_ ? known_sequence_ + 1U : 1U;
-  known_ = false;  // until the new record is committed and verified
 
-  const std::uint32_t crc = crc32(data, size);
   const std::size_t base = slot_offset(target);
+  const std::size_t payload = base + header_region_;
   const std::size_t full = size - size % unit_;
   const std::size_t tail = size - full;
   const std::size_t used = header_region_ + full + (tail > 0U ? unit_ : 0U);
@@ -150,16 +152,24 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
   for (std::size_t i = 0; i < sectors; ++i) {  // the header's sector first
     if (flash_.erase(base / sector_bytes_ + i) != Status::kOk) { return Status::kStorageError; }
   }
-  if (full > 0U && flash_.program(base + header_region_, data, full) != Status::kOk) {
-    return Status::kStorageError;
+  // The payload in pieces: CRC, program, read back (one pass over the blob).
+  std::uint32_t crc = kCrc32Initial;
+  for (std::size_t done = 0; done < full;) {
+    const std::size_t n = full - done < kProgramChunk ? full - done : kProgramChunk;
+    crc = crc32_update(crc, data + done, n);
+    if (flash_.program(payload + done, data + done, n) != Status::kOk) { return Status::kStorageError; }
+    if (verify(payload + done, data + done, n) != Status::kOk) { return Status::kStorageError; }
+    done += n;
   }
   std::uint8_t unit_buf[kTwoSlotMaxProgramUnit];
   if (tail > 0U) {
+    crc = crc32_update(crc, data + full, tail);
     std::memset(unit_buf, 0xFF, sizeof unit_buf);
     std::memcpy(unit_buf, data + full, tail);
-    if (flash_.program(base + header_region_ + full, unit_buf, unit_) != Status::kOk) { return Status::kStorageError; }
+    if (flash_.program(payload + full, unit_buf, unit_) != Status::kOk) { return Status::kStorageError; }
+    if (verify(payload + full, unit_buf, tail) != Status::kOk) { return Status::kStorageError; }
   }
-  if (verify(base + header_region_, data, size) != Status::kOk) { return Status::kStorageError; }
+  crc = crc32_finish(crc);
 
   // The commit: the header, programmed last.
   std::memset(unit_buf, 0xFF, sizeof unit_buf);
@@ -174,7 +184,7 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
   return Status::kOk;
 }
 
-Status TwoSlotStoreBase::save(const std::uint8_t* data, std::size_t size) noexcept {
+Status TwoSlotStoreBase::counted_save(const std::uint8_t* data, std::size_t size) noexcept {
   const Status st = save_record(data, size);
   bump(st == Status::kOk ? counters_.saves : counters_.save_failures);
   if (st == Status::kStorageError) { bump(counters_.storage_errors); }
@@ -196,7 +206,7 @@ Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, st
   return Status::kOk;
 }
 
-Status TwoSlotStoreBase::load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
+Status TwoSlotStoreBase::counted_load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
   const Status st = load_record(out, capacity, size);
   bump(st == Status::kOk ? counters_.loads : counters_.load_failures);
   if (st == Status::kNoData) { bump(counters_.no_data); }

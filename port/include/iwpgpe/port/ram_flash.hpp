@@ -56,17 +56,21 @@ class RamFlashBase : public NorFlash {
   std::size_t program_unit_bytes() const noexcept override { return unit_; }
   /// NorFlash::erase. Also fails (kStorageError) while the power is off or on
   /// the sector given to fail_erase(). Cost: O(sector_bytes) memset.
-  Status erase(std::size_t sector) noexcept override;
+  Status erase(std::size_t sector) noexcept override { return erase_sector(sector); }
   /// NorFlash::program. Also fails (kStorageError) while the power is off, at
   /// the byte given to fail_program_at() (the bytes before it in the call are
   /// programmed), when a power cut falls in the call, and with
   /// set_require_erased(true) on a range that is not all 0xFF (nothing
   /// programmed). Bits given to stick_bits_at_one() stay 1 silently (kOk).
   /// Cost: O(size).
-  Status program(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept override;
+  Status program(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept override {
+    return program_bytes(offset, data, size);
+  }
   /// NorFlash::read. Also fails (kStorageError) while the power is off.
   /// Cost: O(size) memcpy.
-  Status read(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept override;
+  Status read(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept override {
+    return read_bytes(offset, out, size);
+  }
 
   /// Bytes in the device. Cannot fail. O(1).
   std::size_t size_bytes() const noexcept { return sector_bytes_ * sector_count_; }
@@ -81,7 +85,7 @@ class RamFlashBase : public NorFlash {
 
   /// Arms the power cut after `bytes` more programmed bytes (0 = the very
   /// next programmed byte is the interrupted one). Replaces any armed cut.
-  /// `seed` drives kPartial's random bits (0 is taken as 1). Cannot fail. O(1).
+  /// `seed` drives kPartial's random bits. Cannot fail. O(1).
   void cut_power_after_programmed_bytes(std::size_t bytes, PowerCutDamage damage, std::uint32_t seed = 1) noexcept;
   /// Arms the power cut at the erase after `erases` more completed erases
   /// (0 = the next erase). Replaces any armed cut. Cannot fail. O(1).
@@ -132,6 +136,12 @@ class RamFlashBase : public NorFlash {
   enum class Arm : std::uint8_t { kNone, kProgrammedBytes, kErase };
   static constexpr std::size_t kNoFault = static_cast<std::size_t>(-1);
 
+  // The overrides are inline (no key function), so that the vtable and the
+  // type information go wherever a RamFlash<…> is used: code built with RTTI
+  // (the tests) can then derive from this -fno-rtti archive's class.
+  Status erase_sector(std::size_t sector) noexcept;
+  Status program_bytes(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept;
+  Status read_bytes(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept;
   Status device_error() noexcept;
   Status rejected(Status s) noexcept;
   std::uint8_t random_byte() noexcept;
@@ -146,7 +156,7 @@ class RamFlashBase : public NorFlash {
   Arm arm_ = Arm::kNone;
   PowerCutDamage damage_ = PowerCutDamage::kNone;
   std::size_t arm_count_ = 0;  // bytes / erases still allowed before the cut
-  std::uint32_t rng_ = 1;      // xorshift32 state
+  std::uint32_t rng_ = 0;      // random_byte()'s Weyl sequence
   std::size_t fail_erase_sector_ = kNoFault;
   std::size_t fail_program_offset_ = kNoFault;
   std::size_t stuck_offset_ = kNoFault;

@@ -63,13 +63,15 @@ class TwoSlotStoreBase : public CheckpointStore {
   /// record before the call is intact and still the one load() returns; the
   /// target slot holds no valid record unless the failure came after its
   /// header was fully programmed — then the new record is valid and newer).
+  /// Only the target slot is ever erased or programmed.
   /// Cost: erases ceil((H + size rounded up to the unit) / sector) sectors of
-  /// one slot; programs and reads back size + H bytes (rounded up) in 2–3
-  /// calls; one CRC-32 over `size` bytes. The first save after construction
-  /// or after a failed call first finds the newest record: two 20-byte
-  /// header reads and a CRC over each valid record's payload. Stack: about
-  /// 200 bytes. No heap.
-  Status save(const std::uint8_t* data, std::size_t size) noexcept override;
+  /// the target slot; programs the payload in pieces of 256 bytes, each read
+  /// back right after (CRC-32 computed in the same pass), then the H header
+  /// bytes, read back. The first save after construction (unless a load()
+  /// came first) also finds the newest record: two 20-byte header reads and
+  /// a CRC over the newest valid record's payload (and the other's if that
+  /// one is corrupt). Stack: about 200 bytes. No heap.
+  Status save(const std::uint8_t* data, std::size_t size) noexcept override { return counted_save(data, size); }
 
   /// CheckpointStore::load. Takes the newest valid record; when its payload
   /// fails its CRC, the other slot's (counted in older_record_loads).
@@ -81,7 +83,9 @@ class TwoSlotStoreBase : public CheckpointStore {
   /// payload read into `out` and its CRC per record tried (at most two);
   /// a record longer than `capacity` is CRC-checked through a 64-byte stack
   /// buffer instead (kTruncated only if it is valid). No heap.
-  Status load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept override;
+  Status load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept override {
+    return counted_load(out, capacity, size);
+  }
 
   /// Slot bytes minus the header region. Cannot fail. O(1).
   std::size_t max_blob_bytes() const noexcept override { return slot_bytes() - header_region_; }
@@ -113,6 +117,11 @@ class TwoSlotStoreBase : public CheckpointStore {
 
  private:
   struct Found;
+  // The overrides are inline (no key function), so that the vtable and the
+  // type information go wherever a TwoSlotStore<…> is used: code built with
+  // RTTI (the tests) can then derive from this -fno-rtti archive's class.
+  Status counted_save(const std::uint8_t* data, std::size_t size) noexcept;
+  Status counted_load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept;
   Status save_record(const std::uint8_t* data, std::size_t size) noexcept;
   Status load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept;
   Status find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept;
@@ -125,8 +134,9 @@ class TwoSlotStoreBase : public CheckpointStore {
   std::size_t unit_;
   std::size_t header_region_;
   std::size_t first_sector_;
-  // What the last scan or successful save established (the next save's
-  // target); dropped by any failure so that the next call looks again.
+  // Where the newest valid record is (the next save's target is the other
+  // slot): set by every scan (load(), a save's first look) and by every
+  // successful save; a failed save keeps it (it touches only the target).
   bool known_ = false;
   bool known_has_record_ = false;
   unsigned known_slot_ = 0;

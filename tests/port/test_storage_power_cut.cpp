@@ -1,0 +1,219 @@
+// The power-cut test of issue 11: the two-slot store's save is interrupted at
+// every byte offset of what it programs (and at each of its erases); after
+// the "reboot" (power back, a new store object over the same flash) load
+// returns exactly the last complete blob — or the new one, but only once the
+// cut came after the header CRC began to be programmed — never anything
+// else, never an error while an intact older record exists; and a save
+// after the reboot succeeds and is what load then returns.
+//
+// Each cut starts from the same flash image (a memcpy of a snapshot), so
+// every case is the same save interrupted at a different point.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "iwpgpe/port/ram_flash.hpp"
+#include "iwpgpe/port/two_slot_store.hpp"
+#include "storage_support.hpp"
+
+using iwpgpe::Status;
+using iwpgpe::port::PowerCutDamage;
+using iwpgpe::port::RamFlash;
+using iwpgpe::port::TwoSlotStore;
+using storage_test::make_blob;
+
+namespace {
+
+struct SweepResult {
+  std::size_t cuts = 0;             // interrupted saves checked
+  std::size_t program_bytes = 0;    // bytes the save programs (cut points 0 .. program_bytes - 1)
+  std::size_t erases = 0;           // erases the save does
+  std::size_t new_after_cut = 0;    // cuts after which the new blob was loaded
+  std::size_t first_new_cut = 0;    // smallest K (damage kNone) after which the new blob was loaded
+  std::size_t failures = 0;
+  std::string first_failure;
+};
+
+enum class Before { kThreeSaves, kNothing };
+
+// `prev_size` / `new_size`: the committed blobs' and the interrupted save's
+// lengths. kNothing: the interrupted save is the flash's first.
+template <class Flash, class Store>
+SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::uint8_t* prev, std::uint8_t* next,
+                  std::uint8_t* after, std::size_t prev_size, std::size_t new_size, Before before,
+                  bool both_damages, std::size_t post_save_stride) {
+  SweepResult r;
+  auto fail = [&r](const std::string& what) {
+    if (r.failures++ == 0) { r.first_failure = what; }
+  };
+  flash.erase_all();
+  flash.set_require_erased(true);
+  make_blob(3, prev, prev_size);
+  make_blob(4, next, new_size);
+  make_blob(5, after, new_size);
+  if (before == Before::kThreeSaves) {
+    Store s(flash);
+    for (std::uint32_t id = 1; id <= 3; ++id) {
+      make_blob(id, buf, prev_size);
+      REQUIRE(s.save(buf, prev_size) == Status::kOk);
+    }
+  }
+  std::memcpy(snapshot, flash.data(), Flash::kSizeBytes);
+
+  // The uninterrupted save, to learn how much it programs and erases.
+  {
+    const auto c0 = flash.counters();
+    Store s(flash);
+    REQUIRE(s.save(next, new_size) == Status::kOk);
+    r.program_bytes = flash.counters().bytes_programmed - c0.bytes_programmed;
+    r.erases = flash.counters().erases - c0.erases;
+  }
+  // The store the interrupted saves run on: like the controller's, it has
+  // loaded at boot (so its save goes straight to the write; a failed save
+  // keeps what it knows, and every cut starts from the same image).
+  std::memcpy(flash.data(), snapshot, Flash::kSizeBytes);
+  Store primed(flash);
+  {
+    std::size_t n = 0;
+    REQUIRE(primed.load(buf, Store::kMaxBlobBytes, &n) ==
+            (before == Before::kThreeSaves ? Status::kOk : Status::kNoData));
+  }
+  const std::size_t unit = flash.program_unit_bytes();
+  const std::size_t payload_programmed = (new_size + unit - 1) / unit * unit;
+  REQUIRE(r.program_bytes == payload_programmed + Store::kHeaderRegionBytes);
+  // The new record can only be valid once its header CRC (header bytes
+  // 16..19, programmed after the payload and header bytes 0..15) has begun.
+  const std::size_t commit_lower = payload_programmed + 16;
+  r.first_new_cut = r.program_bytes + 1;
+
+  // After a cut: power back, a new store; check the load, then a save.
+  auto reboot_and_check = [&](std::size_t k, bool may_be_new, bool must_be_new, bool save_after,
+                              const char* where) {
+    flash.power_on();
+    Store s(flash);
+    std::size_t n = 0;
+    const Status st = s.load(buf, Store::kMaxBlobBytes, &n);
+    const bool is_prev = before == Before::kThreeSaves && st == Status::kOk && n == prev_size &&
+                         std::memcmp(buf, prev, n) == 0;
+    const bool is_new = st == Status::kOk && n == new_size && std::memcmp(buf, next, n) == 0;
+    const bool nothing = before == Before::kNothing && (st == Status::kNoData || st == Status::kCorruptData);
+    std::ostringstream o;
+    o << where << " K=" << k << ": load " << iwpgpe::status_name(st) << " n=" << n;
+    if (!(is_prev || is_new || nothing)) { fail(o.str() + " (neither the previous nor the new blob)"); }
+    if (is_new && !may_be_new) { fail(o.str() + " (the new blob before its commit point)"); }
+    if (!is_new && must_be_new) { fail(o.str() + " (the completed save was lost)"); }
+    if (is_new) { ++r.new_after_cut; }
+    if (save_after) {
+      if (s.save(after, new_size) != Status::kOk) { fail(o.str() + ": the save after the reboot failed"); }
+      Store t(flash);
+      const Status st2 = t.load(buf, Store::kMaxBlobBytes, &n);
+      if (st2 != Status::kOk || n != new_size || std::memcmp(buf, after, n) != 0) {
+        fail(o.str() + ": the save after the reboot did not load back");
+      }
+    }
+    return is_new;
+  };
+
+  // Cuts at each erase of the save.
+  for (std::size_t e = 0; e < r.erases; ++e) {
+    for (const PowerCutDamage d : {PowerCutDamage::kNone, PowerCutDamage::kPartial}) {
+      std::memcpy(flash.data(), snapshot, Flash::kSizeBytes);
+      flash.cut_power_at_erase(e, d, static_cast<std::uint32_t>(e + 1));
+      if (primed.save(next, new_size) != Status::kStorageError || flash.powered()) {
+        fail("erase " + std::to_string(e) + ": the cut save did not fail");
+      }
+      reboot_and_check(e, false, false, true, "erase cut");
+      ++r.cuts;
+    }
+  }
+
+  // Cuts after every programmed byte K (K = program_bytes: the save completes).
+  for (std::size_t k = 0; k <= r.program_bytes; ++k) {
+    const bool completes = k == r.program_bytes;
+    for (int pass = 0; pass < (both_damages ? 2 : 1); ++pass) {
+      // One damage per K (alternating) or both.
+      const PowerCutDamage d = (both_damages ? pass == 1 : k % 2U == 1U) ? PowerCutDamage::kPartial
+                                                                         : PowerCutDamage::kNone;
+      std::memcpy(flash.data(), snapshot, Flash::kSizeBytes);
+      flash.cut_power_after_programmed_bytes(k, d, static_cast<std::uint32_t>(k * 2654435761U + 1U));
+      // (The save that completes would move `primed` on: a fresh store then.)
+      Store fresh(flash);
+      const Status st = (completes ? static_cast<iwpgpe::port::TwoSlotStoreBase&>(fresh) : primed).save(next, new_size);
+      if (st != (completes ? Status::kOk : Status::kStorageError) || flash.powered() == !completes) {
+        fail("K=" + std::to_string(k) + ": save returned " + iwpgpe::status_name(st));
+      }
+      flash.disarm_power_cut();
+      const bool save_after = k % post_save_stride == 0U || k + 32U >= r.program_bytes;
+      const bool is_new = reboot_and_check(k, k >= commit_lower, completes, save_after, "program cut");
+      if (is_new && d == PowerCutDamage::kNone && k < r.first_new_cut) { r.first_new_cut = k; }
+      ++r.cuts;
+    }
+  }
+  return r;
+}
+
+void report(const char* name, const SweepResult& r) {
+  INFO(name << ": " << r.cuts << " cuts, " << r.program_bytes << " bytes programmed, " << r.erases
+            << " erases, new blob after " << r.new_after_cut << " cuts (first at K=" << r.first_new_cut << ")");
+  INFO("first failure: " << r.first_failure);
+  CHECK(r.failures == 0U);
+}
+
+// Big: a realistic checkpoint (24,000 bytes; the float learner's is ~22 KB),
+// slots of 6 sectors of 4 KiB, an 8-byte program unit (STM32L4-style
+// double-word programming).
+using BigFlash = RamFlash<4096, 12, 8>;
+using BigStore = TwoSlotStore<4096, 6, 8>;
+BigFlash g_big_flash;
+std::uint8_t g_big_snapshot[BigFlash::kSizeBytes];
+std::uint8_t g_buf[BigStore::kMaxBlobBytes];
+std::uint8_t g_prev[BigStore::kMaxBlobBytes];
+std::uint8_t g_next[BigStore::kMaxBlobBytes];
+std::uint8_t g_after[BigStore::kMaxBlobBytes];
+
+}  // namespace
+
+TEST_CASE("power cut: a 300-byte save cut at every byte and every erase, 1-byte unit, both kinds of damage") {
+  static RamFlash<256, 4, 1> flash;
+  static std::uint8_t snapshot[1024];
+  using Store = TwoSlotStore<256, 2, 1>;
+  const SweepResult r = sweep<RamFlash<256, 4, 1>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 297, 300,
+                                                           Before::kThreeSaves, true, 1);
+  report("small, unit 1", r);
+  CHECK(r.program_bytes == 320U);
+  CHECK(r.erases == 2U);
+  CHECK(r.cuts == 2U * 2U + 2U * 321U);
+  CHECK(r.first_new_cut >= 316U);  // not before the header CRC
+}
+
+TEST_CASE("power cut: a 333-byte save cut at every byte and every erase, 16-byte unit (padded header)") {
+  static RamFlash<128, 8, 16> flash;
+  static std::uint8_t snapshot[1024];
+  using Store = TwoSlotStore<128, 4, 16>;
+  const SweepResult r = sweep<RamFlash<128, 8, 16>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 330,
+                                                            333, Before::kThreeSaves, true, 1);
+  report("small, unit 16", r);
+  CHECK(r.program_bytes == 336U + 32U);
+  CHECK(r.erases == 3U);
+}
+
+TEST_CASE("power cut: the very first save cut at every byte leaves no data (or, past the commit, the blob)") {
+  static RamFlash<256, 4, 1> flash;
+  static std::uint8_t snapshot[1024];
+  using Store = TwoSlotStore<256, 2, 1>;
+  const SweepResult r = sweep<RamFlash<256, 4, 1>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 0, 300,
+                                                           Before::kNothing, true, 1);
+  report("first save", r);
+}
+
+TEST_CASE("power cut: a 24,000-byte save cut at every one of its 24,024 programmed bytes and 6 erases") {
+  const SweepResult r = sweep<BigFlash, BigStore>(g_big_flash, g_big_snapshot, g_buf, g_prev, g_next, g_after,
+                                                  23997, 24000, Before::kThreeSaves, false, 64);
+  report("24,000 bytes, unit 8", r);
+  CHECK(r.program_bytes == 24024U);
+  CHECK(r.erases == 6U);
+  CHECK(r.cuts == 2U * 6U + 24025U);
+}
