@@ -9,7 +9,7 @@
 #                         microcontrollers too).
 # iwpgpe::port_socketcan  the SocketCAN transport (Linux hosts only).
 # iwpgpe::port_file       the file checkpoint store (Linux hosts only).
-add_library(iwpgpe_port STATIC src/cbi_codec.cpp src/two_slot_store.cpp src/ram_flash.cpp)
+add_library(iwpgpe_port STATIC src/cbi_codec.cpp src/two_slot_store.cpp src/ram_flash.cpp src/storage_templates.cpp)
 add_library(iwpgpe::port ALIAS iwpgpe_port)
 iwpgpe_embedded_target(iwpgpe_port)
 target_include_directories(iwpgpe_port PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -51,7 +51,7 @@ std::vector<std::uint8_t> read_file(const std::string& p) {
 void write_file(const std::string& p, const std::vector<std::uint8_t>& d) {
   FILE* f = std::fopen(p.c_str(), "wb");
   REQUIRE(f != nullptr);
-  REQUIRE(std::fwrite(d.data(), 1, d.size(), f) == d.size());
+  if (!d.empty()) { REQUIRE(std::fwrite(d.data(), 1, d.size(), f) == d.size()); }
   std::fclose(f);
 }
 
@@ -76,7 +76,7 @@ double now_s() {
 
 }  // namespace
 
-TEST_CASE("file store: a saved blob loads back byte for byte; each save replaces the last") {
+TEST_CASE("file store: a saved blob loads back byte for byte, each save replaces the last") {
   TempDir dir;
   FileStore s;
   REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
@@ -113,7 +113,7 @@ TEST_CASE("file store: the file is the byte table of file_store.hpp") {
   CHECK(std::equal(d.begin(), d.end(), f.begin() + 16));
 }
 
-TEST_CASE("file store: a missing file is kNoData (errno ENOENT); a load too small is kTruncated with the length") {
+TEST_CASE("file store: a missing file is kNoData (errno ENOENT), a load too small is kTruncated with the length") {
   TempDir dir;
   FileStore s;
   REQUIRE(s.init(dir.file("none").c_str()) == Status::kOk);
@@ -225,7 +225,7 @@ TEST_CASE("file store: a save into a directory that does not exist is kStorageEr
   CHECK(s.counters().save_failures == 1U);
 }
 
-TEST_CASE("file store: a rename that fails (the path is a directory) is kStorageError; no .tmp is left") {
+TEST_CASE("file store: a rename that fails (the path is a directory) is kStorageError and leaves no .tmp") {
   TempDir dir;
   REQUIRE(::mkdir(dir.file("ckpt").c_str(), 0755) == 0);
   FileStore s;
@@ -270,7 +270,7 @@ TEST_CASE("file store: a write cut short by the file size limit (short write, th
   CHECK(got == d);
 }
 
-TEST_CASE("file store: init checks the path; the directory to fsync is derived from it") {
+TEST_CASE("file store: init checks the path and derives the directory to fsync from it") {
   FileStore s;
   std::size_t n = 0;
   const std::uint8_t b[1] = {0};

@@ -10,7 +10,9 @@
 // every case is the same save interrupted at a different point.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 #include <string>
@@ -31,6 +33,7 @@ struct SweepResult {
   std::size_t cuts = 0;             // interrupted saves checked
   std::size_t program_bytes = 0;    // bytes the save programs (cut points 0 .. program_bytes - 1)
   std::size_t erases = 0;           // erases the save does
+  std::size_t program_calls = 0;    // program() calls the save makes
   std::size_t new_after_cut = 0;    // cuts after which the new blob was loaded
   std::size_t first_new_cut = 0;    // smallest K (damage kNone) after which the new blob was loaded
   std::size_t failures = 0;
@@ -70,6 +73,7 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
     REQUIRE(s.save(next, new_size) == Status::kOk);
     r.program_bytes = flash.counters().bytes_programmed - c0.bytes_programmed;
     r.erases = flash.counters().erases - c0.erases;
+    r.program_calls = flash.counters().programs - c0.programs;
   }
   // The store the interrupted saves run on: like the controller's, it has
   // loaded at boot (so its save goes straight to the write; a failed save
@@ -210,9 +214,16 @@ TEST_CASE("power cut: the very first save cut at every byte leaves no data (or, 
 }
 
 TEST_CASE("power cut: a 24,000-byte save cut at every one of its 24,024 programmed bytes and 6 erases") {
+  // The save after each reboot (and its load) at every 64th cut and the
+  // last 32 bytes; the load after the reboot at every cut.
+  const auto t0 = std::chrono::steady_clock::now();
   const SweepResult r = sweep<BigFlash, BigStore>(g_big_flash, g_big_snapshot, g_buf, g_prev, g_next, g_after,
                                                   23997, 24000, Before::kThreeSaves, false, 64);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report("24,000 bytes, unit 8", r);
+  std::printf("power cut sweep, 24,000-byte blob: %zu cuts (%zu erases, %zu bytes in %zu program calls per save), "
+              "new blob loaded after %zu of them, first at K=%zu; %.2f s\n",
+              r.cuts, r.erases, r.program_bytes, r.program_calls, r.new_after_cut, r.first_new_cut, s);
   CHECK(r.program_bytes == 24024U);
   CHECK(r.erases == 6U);
   CHECK(r.cuts == 2U * 6U + 24025U);

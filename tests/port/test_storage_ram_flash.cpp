@@ -40,7 +40,7 @@ TEST_CASE("ram flash: starts erased, erase sets a sector to 0xFF and only that s
   CHECK(f.counters().rejected_calls == 1U);
 }
 
-TEST_CASE("ram flash: program only clears bits; programming over programmed bytes ANDs them") {
+TEST_CASE("ram flash: program only clears bits, programming over programmed bytes ANDs them") {
   Flash f;
   const std::uint8_t a[4] = {0xF0, 0x0F, 0xAA, 0xFF};
   const std::uint8_t b[4] = {0x3C, 0xFF, 0x55, 0x00};
@@ -55,7 +55,7 @@ TEST_CASE("ram flash: program only clears bits; programming over programmed byte
   CHECK(f.counters().bytes_programmed == 8U);
 }
 
-TEST_CASE("ram flash: program needs whole units inside the device; read takes any range inside it") {
+TEST_CASE("ram flash: program needs whole units inside the device, read takes any range inside it") {
   Flash f;
   const std::uint8_t d[8] = {};
   std::uint8_t r[8] = {};

@@ -275,7 +275,7 @@ TEST_CASE("two-slot: load into a buffer that is too small says kTruncated and th
   CHECK(b.store.counters().load_failures == 2U);
 }
 
-TEST_CASE("two-slot: an erased flash has no data; a flash of debris is corrupt") {
+TEST_CASE("two-slot: an erased flash has no data, a flash of debris is corrupt") {
   Bench b;
   std::vector<std::uint8_t> got;
   std::size_t n = 99;
