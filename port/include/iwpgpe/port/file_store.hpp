@@ -45,8 +45,8 @@ inline constexpr std::size_t kFileStoreDefaultMaxBlobBytes = std::size_t{16} << 
 class FileStore final : public CheckpointStore {
  public:
   /// Not configured: save() and load() answer kInvalidConfig until init().
-  /// Cannot fail; no system call. Memory: the object is about 850 bytes
-  /// (three path buffers, counters).
+  /// Cannot fail; no system call. Memory: the object is 840 bytes on a
+  /// 64-bit host (three 256-byte path buffers, counters).
   FileStore() noexcept = default;
   FileStore(const FileStore&) = delete;
   FileStore& operator=(const FileStore&) = delete;

@@ -166,8 +166,8 @@ class RamFlashBase : public NorFlash {
 
 /// A RAM flash of kSectorCount sectors of kSectorBytes bytes, programmed in
 /// units of kProgramUnit bytes. Memory: the image (kSectorBytes *
-/// kSectorCount bytes) plus about 80 bytes, in the object (place big ones in
-/// static storage). Starts erased (all 0xFF), powered, without faults.
+/// kSectorCount bytes) plus 76 bytes (Cortex-M4F; 120 on a 64-bit host),
+/// in the object (place big ones in static storage). Starts erased (all 0xFF), powered, without faults.
 template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kProgramUnit = 1>
 class RamFlash final : public RamFlashBase {
   static_assert(kSectorBytes > 0 && kSectorCount > 0, "a flash has at least one non-empty sector");

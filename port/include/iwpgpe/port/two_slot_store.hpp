@@ -149,9 +149,9 @@ class TwoSlotStoreBase : public CheckpointStore {
 
 /// Two slots of kSectorsPerSlot sectors of kSectorBytes bytes each, on a
 /// flash whose program unit divides kProgramUnit, from sector `first_sector`
-/// on (2 * kSectorsPerSlot sectors in all). Memory: about 80 bytes (a
-/// reference to the flash, the geometry, the counters); no buffer of the
-/// blob's size. The constructor touches nothing (cannot fail; O(1)).
+/// on (2 * kSectorsPerSlot sectors in all). Memory: 72 bytes on the
+/// Cortex-M4F, 104 on a 64-bit host (a reference to the flash, the
+/// geometry, the counters); no buffer of the blob's size. The constructor touches nothing (cannot fail; O(1)).
 template <std::size_t kSectorBytes, std::size_t kSectorsPerSlot, std::size_t kProgramUnit = 1>
 class TwoSlotStore final : public TwoSlotStoreBase {
   static_assert(kProgramUnit > 0 && (kProgramUnit & (kProgramUnit - 1)) == 0, "program unit: a power of two");
