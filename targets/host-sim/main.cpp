@@ -641,13 +641,15 @@ int run(const host_sim::Options& o) {
     }
   }
   std::vector<std::uint8_t> learner_blob(Learner::kCheckpointBytes);
+  std::vector<std::uint8_t> record_blob;
   const auto checkpoint_now = [&]() -> bool {
     if (o.checkpoint.empty()) { return true; }
     prog.attempts = runner->attempts();
     prog.faults = runner->faults();
     std::size_t written = 0;
     if (ctl.learner().save(learner_blob.data(), learner_blob.size(), &written) != Status::kOk ||
-        !host_sim::save_record(o.checkpoint, host_sim::encode_record(fp, prog, learner_blob.data(), written), err)) {
+        (host_sim::encode_record(fp, prog, learner_blob.data(), written, record_blob),
+         !host_sim::save_record(o.checkpoint, record_blob, err))) {
       std::cerr << "iwpgpe-host-sim: " << (err.empty() ? "the learner's checkpoint failed" : err) << "\n";
       return false;
     }

@@ -78,9 +78,9 @@ std::uint64_t fingerprint(const Options& o) {
   return h;
 }
 
-std::vector<std::uint8_t> encode_record(std::uint64_t fp, const Progress& p, const std::uint8_t* learner,
-                                        std::size_t learner_size) {
-  std::vector<std::uint8_t> out(kRecordHeaderBytes + learner_size);
+void encode_record(std::uint64_t fp, const Progress& p, const std::uint8_t* learner, std::size_t learner_size,
+                   std::vector<std::uint8_t>& out) {
+  out.resize(kRecordHeaderBytes + learner_size);
   iwpgpe::checkpoint::Writer w(out.data(), out.size());
   w.u32(kRecordMagic);
   w.u16(kRecordVersion);
@@ -94,7 +94,6 @@ std::vector<std::uint8_t> encode_record(std::uint64_t fp, const Progress& p, con
   w.u64(p.faults);
   w.u32(static_cast<std::uint32_t>(learner_size));
   std::memcpy(out.data() + kRecordHeaderBytes, learner, learner_size);
-  return out;
 }
 
 bool decode_record(const std::vector<std::uint8_t>& record, std::uint64_t fp, Progress& p,

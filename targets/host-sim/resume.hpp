@@ -35,9 +35,10 @@ struct Progress {
 /// not the output options. A checkpoint is resumed only by the same run.
 std::uint64_t fingerprint(const Options& o);
 
-/// The record of (fingerprint, progress, learner checkpoint).
-std::vector<std::uint8_t> encode_record(std::uint64_t fingerprint, const Progress& p,
-                                        const std::uint8_t* learner, std::size_t learner_size);
+/// The record of (fingerprint, progress, learner checkpoint), into `out`
+/// (resized; no allocation once it has the capacity: the soak checks RSS).
+void encode_record(std::uint64_t fingerprint, const Progress& p, const std::uint8_t* learner,
+                   std::size_t learner_size, std::vector<std::uint8_t>& out);
 /// Parses a record; false (and a message) on a wrong magic, version, size
 /// or fingerprint. `learner` gets the learner checkpoint's bytes.
 bool decode_record(const std::vector<std::uint8_t>& record, std::uint64_t fingerprint, Progress& p,

@@ -18,7 +18,7 @@ add_test(NAME core:layering_includes_detects_control_including_tasks
 set_tests_properties(core:layering_includes_detects_control_including_tasks PROPERTIES WILL_FAIL TRUE)
 
 set(_outside "")
-foreach(t iwpgpe_sim iwpgpe_port iwpgpe_port_socketcan)
+foreach(t iwpgpe_sim iwpgpe_port iwpgpe_port_socketcan iwpgpe_port_file)
   if(TARGET ${t})
     list(APPEND _outside "$<TARGET_FILE:${t}>")
   endif()
