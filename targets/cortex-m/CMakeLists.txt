@@ -55,6 +55,7 @@ endfunction()
 iwpgpe_fw_program(iwpgpe-fw-reaching SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim)
 iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_PRESET_PAPER=1)
 iwpgpe_fw_program(iwpgpe-fw-selftest SOURCES selftest.cpp)
+target_link_libraries(iwpgpe-fw-selftest PRIVATE iwpgpe::port)  # the two-slot store and its RAM flash model
 
 if(IWPGPE_HOST)
   if(IWPGPE_BUILD_TESTS)

@@ -2,7 +2,7 @@
 // on-target runner: Catch2 needs a heap). Each case prints "ok" or "FAIL"
 // with its name; the last line is "selftest: N passed, M failed" and the
 // exit status is 0 iff none failed. The same file builds for the host.
-// The checks mirror tests/core and tests/control (fewer samples).
+// The checks mirror tests/core, tests/control and tests/port (fewer samples).
 #include <cmath>
 #include <cstdint>
 
@@ -13,6 +13,8 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/ring_buffer.hpp"
 #include "iwpgpe/rng.hpp"
+#include "iwpgpe/port/ram_flash.hpp"
+#include "iwpgpe/port/two_slot_store.hpp"
 
 namespace {
 
@@ -178,6 +180,76 @@ bool controller_limits(bool inject_non_finite) {
   return ok && rollout_ticks > (inject_non_finite ? 100U : 2000U) && (faults > 0U) == inject_non_finite;
 }
 
+// tests/core/test_checkpoint.cpp on the MCU: a float learner saved and
+// loaded continues to the same bytes; a damaged copy is refused, unchanged.
+using SmallLearner = iwpgpe::PgpeLearner<float, 8, 16, 4>;
+SmallLearner g_saved_learner, g_loaded_learner;
+std::uint8_t g_blob[SmallLearner::kCheckpointBytes], g_blob2[SmallLearner::kCheckpointBytes];
+
+void learn_small(SmallLearner& l, int rollouts) {
+  SmallLearner::Vector theta;
+  for (int i = 0; i < rollouts; ++i) {
+    if (l.update_due()) { (void)l.update(); }
+    if (l.draw(theta) != Status::kOk) { return; }
+    (void)l.record_return(-(theta - SmallLearner::Vector::Constant(0.5f)).squaredNorm());
+  }
+}
+bool same_bytes(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a[i] != b[i]) { return false; }
+  }
+  return true;
+}
+
+bool checkpoint_round_trip() {
+  learn_small(g_saved_learner, 23);
+  bool ok = g_saved_learner.save(g_blob, sizeof g_blob) == Status::kOk;
+  ok = ok && g_loaded_learner.load(g_blob, sizeof g_blob) == Status::kOk;
+  learn_small(g_saved_learner, 19);
+  learn_small(g_loaded_learner, 19);
+  ok = ok && g_saved_learner.save(g_blob, sizeof g_blob) == Status::kOk;
+  ok = ok && g_loaded_learner.save(g_blob2, sizeof g_blob2) == Status::kOk;
+  ok = ok && same_bytes(g_blob, g_blob2, sizeof g_blob) && g_loaded_learner.generation() > 3U;
+  g_blob2[40] = static_cast<std::uint8_t>(g_blob2[40] ^ 4U);
+  ok = ok && g_loaded_learner.load(g_blob2, sizeof g_blob2) == Status::kCorruptData;
+  ok = ok && g_loaded_learner.save(g_blob2, sizeof g_blob2) == Status::kOk && same_bytes(g_blob, g_blob2, sizeof g_blob);
+  return ok;
+}
+
+// The two-slot store on the MCU over its RAM model of NOR flash: a power
+// cut in the middle of a save, then a reboot, loads the previous checkpoint.
+iwpgpe::port::RamFlash<1024, 8> g_flash;
+std::uint8_t g_read[SmallLearner::kCheckpointBytes];
+
+bool two_slot_power_cut() {
+  using Store = iwpgpe::port::TwoSlotStore<1024, 4>;
+  static_assert(Store::kMaxBlobBytes >= SmallLearner::kCheckpointBytes, "a slot holds the checkpoint");
+  bool ok = true;
+  {
+    Store store(g_flash);
+    ok = g_saved_learner.save(g_blob, sizeof g_blob) == Status::kOk && store.save(g_blob, sizeof g_blob) == Status::kOk;
+  }
+  learn_small(g_saved_learner, 7);
+  ok = ok && g_saved_learner.save(g_blob2, sizeof g_blob2) == Status::kOk && !same_bytes(g_blob, g_blob2, sizeof g_blob);
+  for (std::size_t cut : {std::size_t{1}, sizeof g_blob / 2, sizeof g_blob - 1}) {
+    g_flash.cut_power_after_programmed_bytes(cut, iwpgpe::port::PowerCutDamage::kPartial, 3U);
+    {
+      Store store(g_flash);
+      ok = ok && store.save(g_blob2, sizeof g_blob2) != Status::kOk;
+    }
+    g_flash.power_on();  // the reboot
+    Store rebooted(g_flash);
+    std::size_t size = 0;
+    ok = ok && rebooted.load(g_read, sizeof g_read, &size) == Status::kOk && size == sizeof g_blob &&
+         same_bytes(g_read, g_blob, size) && g_loaded_learner.load(g_read, size) == Status::kOk;
+  }
+  Store store(g_flash);
+  std::size_t size = 0;
+  ok = ok && store.save(g_blob2, sizeof g_blob2) == Status::kOk &&
+       store.load(g_read, sizeof g_read, &size) == Status::kOk && same_bytes(g_read, g_blob2, sizeof g_blob2);
+  return ok;
+}
+
 }  // namespace
 
 extern "C" int main(void);
@@ -190,6 +262,8 @@ extern "C" int main(void) {
   report("importance weights: mean 1 under the behaviour distribution", importance_weights_unbiased());
   report("controller: extreme theta, random input: outputs inside the limits", controller_limits(false));
   report("controller: non-finite input: no NaN leaves the tick", controller_limits(true));
+  report("checkpoint: a float learner saved and loaded continues bit for bit; damage refused", checkpoint_round_trip());
+  report("two-slot store: power cut mid-save, reboot loads the last complete checkpoint", two_slot_power_cut());
   fw_puts("selftest: ");
   fw_put_u32(std::uint32_t(g_passed));
   fw_puts(" passed, ");

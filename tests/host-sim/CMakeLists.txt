@@ -9,6 +9,11 @@ add_test(NAME host-sim:bad-command-lines
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_command_lines.sh ${host_sim})
 set_tests_properties(host-sim:bad-command-lines PROPERTIES TIMEOUT 120)
 
+# Host release builds only: under ASan the same is scripts/soak.sh's job
+# (hours of it), under qemu-user the kill timing would measure the emulator.
+if(IWPGPE_SANITIZE OR CMAKE_CROSSCOMPILING)
+  return()
+endif()
 # SIGKILL at random points, 100 times, and --resume (issue 11): the final
 # learner state and the curve equal the uninterrupted run's byte for byte;
 # at most the trial in progress is lost per kill. Both tasks, and the
