@@ -5,8 +5,9 @@
 # KILL_MIN_S..KILL_MAX_S seconds and resumed. Next to it the same run is left
 # alone. Checks, per task:
 #   - zero sanitizer reports in every process's output;
-#   - flat memory: the resident set size, sampled every RSS_EVERY_S seconds,
-#     grows by at most RSS_SLACK_KB after the first sample;
+#   - flat memory: the resident set size of the uninterrupted run, sampled
+#     every RSS_EVERY_S seconds, grows by at most RSS_SLACK_KB after its
+#     first sample past RSS_WARMUP_S (start-up: loading, ASan's shadow);
 #   - the killed run's learning curve equals the uninterrupted one's (every
 #     column but elapsed_s) and its final checkpoint is the same bytes;
 #   - the final checkpoint reloads (a --resume of the finished run).
@@ -14,6 +15,7 @@
 #
 #   bash scripts/soak.sh                         # 10,000 trials per task (about an hour on 2 cores)
 #   ROLLOUTS=500 KILL_MAX_S=20 bash scripts/soak.sh   # a short one
+#   SOAK_REPORT_ONLY=1 bash scripts/soak.sh      # the report again from build/soak's data
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROLLOUTS=${ROLLOUTS:-10000}
@@ -22,11 +24,14 @@ KILL_MIN_S=${KILL_MIN_S:-20}
 KILL_MAX_S=${KILL_MAX_S:-120}
 RSS_EVERY_S=${RSS_EVERY_S:-5}
 RSS_SLACK_KB=${RSS_SLACK_KB:-4096}
+RSS_WARMUP_S=${RSS_WARMUP_S:-30}
 out=build/soak
 mkdir -p "$out"
 
-cmake --preset sanitize > /dev/null
-cmake --build build/sanitize -j2 --target iwpgpe-host-sim > /dev/null
+if [ -z "${SOAK_REPORT_ONLY:-}" ]; then
+  cmake --preset sanitize > /dev/null
+  cmake --build build/sanitize -j2 --target iwpgpe-host-sim > /dev/null
+fi
 sim=build/sanitize/targets/host-sim/iwpgpe-host-sim
 updates=$(( (ROLLOUTS + 4) / 5 ))  # N = 5 learning trials per update (the default)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
@@ -79,7 +84,17 @@ soak_task() {
   wait "$alone" || rc=$?
   [ "$rc" -eq 0 ] || echo "$task: the uninterrupted run exited $rc" >> "$dir/failure"
   wait "$sampler" 2> /dev/null || true
+  echo "$kills $((SECONDS - start))" > "$dir/run.info"
 
+}
+
+# soak_result TASK: checks and figures of one task's data; writes $out/TASK/result.
+soak_result() {
+  local task=$1 dir="$out/$1"
+  local common=(--task "$task" --updates "$updates" --seed 11 --fault-rate "$FAULT_RATE" --fault-seed 5)
+  local kills wall
+  read -r kills wall < "$dir/run.info"
+  local reports curve state trials rss_first rss_max rss_growth samples
   # The finished run's checkpoint reloads.
   local reload=fail
   cp "$dir/killed.ckpt" "$dir/reload.ckpt"
@@ -89,16 +104,15 @@ soak_task() {
     reload=ok
   fi
 
-  local reports curve state trials rss_first rss_max rss_growth samples
   reports=$(cat "$dir"/*.err | grep -cE 'ERROR: (Address|Leak)Sanitizer|runtime error:|SUMMARY: (Address|Undefined)' || true)
   curve=differs
   diff -q <(cut -d, -f1-13 "$dir/alone.csv") <(cut -d, -f1-13 "$dir/killed.csv") > /dev/null && curve=identical
   state=differs
   cmp -s "$dir/alone.ckpt" "$dir/killed.ckpt" && state=identical
   trials=$(tail -n 1 "$dir/alone.csv" | cut -d, -f2)
-  samples=$(wc -l < "$dir/rss.csv")
-  rss_first=$(head -n 1 "$dir/rss.csv" | cut -d, -f2)
-  rss_max=$(cut -d, -f2 "$dir/rss.csv" | sort -n | tail -n 1)
+  samples=$(awk -F, -v w="$RSS_WARMUP_S" '$1 >= w' "$dir/rss.csv" | wc -l)
+  rss_first=$(awk -F, -v w="$RSS_WARMUP_S" '$1 >= w { print $2; exit }' "$dir/rss.csv")
+  rss_max=$(awk -F, -v w="$RSS_WARMUP_S" '$1 >= w' "$dir/rss.csv" | cut -d, -f2 | sort -n | tail -n 1)
   rss_growth=$((rss_max - rss_first))
   local verdict=PASS
   if [ "$reports" -ne 0 ] || [ "$curve" != identical ] || [ "$state" != identical ] || [ "$reload" != ok ] ||
@@ -107,21 +121,25 @@ soak_task() {
   fi
   printf '| %s | %s | %s | %s | %s | %s | %s | %s kB → %s kB (+%s kB, %s samples) | %s | %s s | %s |\n' \
     "$task" "$trials" "$FAULT_RATE" "$kills" "$reports" "$curve" "$state" "$rss_first" "$rss_max" "$rss_growth" \
-    "$samples" "$reload" "$((SECONDS - start))" "$verdict" > "$dir/result"
+    "$samples" "$reload" "$wall" "$verdict" > "$dir/result"
 }
 
-soak_task reaching &
-p1=$!
-soak_task cart-pole &
-p2=$!
-wait "$p1" "$p2"
+if [ -z "${SOAK_REPORT_ONLY:-}" ]; then
+  soak_task reaching &
+  p1=$!
+  soak_task cart-pole &
+  p2=$!
+  wait "$p1" "$p2"
+fi
+soak_result reaching
+soak_result cart-pole
 
 {
-  echo "# Soak: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, ROLLOUTS=$ROLLOUTS (updates $updates), ASan+UBSan (build/sanitize)"
+  echo "# Soak: report of $(date -u -r "$out/reaching/alone.csv" +%Y-%m-%dT%H:%MZ), $(nproc) cores, ROLLOUTS=$ROLLOUTS (updates $updates), ASan+UBSan (build/sanitize)"
   echo
   echo "Command: \`ROLLOUTS=$ROLLOUTS FAULT_RATE=$FAULT_RATE KILL_MIN_S=$KILL_MIN_S KILL_MAX_S=$KILL_MAX_S bash scripts/soak.sh\`"
   echo
-  echo "| task | learning trials | faults / trial | SIGKILLs | sanitizer reports | curve vs uninterrupted | final state | RSS (uninterrupted run) | final checkpoint reloads | wall | verdict |"
+  echo "| task | learning trials | faults / trial | SIGKILLs | sanitizer reports | curve vs uninterrupted | final state | RSS of the uninterrupted run after ${RSS_WARMUP_S} s | final checkpoint reloads | wall | verdict |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|"
   cat "$out/reaching/result" "$out/cart-pole/result"
   cat "$out"/*/failure 2> /dev/null || true
