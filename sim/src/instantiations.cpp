@@ -4,6 +4,7 @@
 #include "iwpgpe_sim/arm_dynamics.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/cart_pole_plant.hpp"
+#include "iwpgpe_sim/fault_injector.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 
 namespace iwpgpe::sim {
@@ -15,6 +16,10 @@ template class CartPolePlant<float>;
 template class CartPolePlant<double>;
 template class WiiCartPoleRig<float>;
 template class WiiCartPoleRig<double>;
+template class FaultInjector<float, 5, 3>;
+template class FaultInjector<double, 5, 3>;
+template class FaultInjector<float, 5, 4>;
+template class FaultInjector<double, 5, 4>;
 template ArmParams<float> default_arm_params<float>() noexcept;
 template ArmParams<double> default_arm_params<double>() noexcept;
 }  // namespace iwpgpe::sim
