@@ -111,6 +111,11 @@ TEST_CASE("issue 8 item 1: a failed iwpgpe_init leaves a live context exactly as
       [](iwpgpe_config& c) { c.homing_max_speed_rad_s = 1e-30f; },
       [](iwpgpe_config& c) { c.max_missed_ticks = UINT32_MAX; },
       [](iwpgpe_config& c) { c.learning_rate = NAN; },
+      [](iwpgpe_config& c) { c.check_tracking = 3; },
+      [](iwpgpe_config& c) { c.tracking_error_max_rad = 0.0f; },
+      [](iwpgpe_config& c) { c.tracking_error_ticks = 0u; },
+      [](iwpgpe_config& c) { c.check_stuck_reading = -1; },
+      [](iwpgpe_config& c) { c.stuck_reading_motion_rad = NAN; },
   };
   auto before = std::make_unique<Storage>();
   std::memcpy(&before->s, &st->s, sizeof st->s);
@@ -264,6 +269,11 @@ TEST_CASE("the C default configuration is the C++ default, field by field") {
     CHECK(c.reading_margin_rad == k.reading_margin_rad);
     CHECK(c.reading_velocity_max_rad_s == k.reading_velocity_max_rad_s);
     CHECK(c.fault_mode == static_cast<int>(k.fault_mode));
+    CHECK(c.check_tracking == (k.check_tracking ? 1 : 0));
+    CHECK(c.tracking_error_max_rad == k.tracking_error_max_rad);
+    CHECK(c.tracking_error_ticks == k.tracking_error_ticks);
+    CHECK(c.check_stuck_reading == (k.check_stuck_reading ? 1 : 0));
+    CHECK(c.stuck_reading_motion_rad == k.stuck_reading_motion_rad);
   };
   using Reach = iwpgpe::control::ReachingBinding<float>;
   using Cart = iwpgpe::control::CartPoleBinding<float>;

@@ -26,7 +26,7 @@ enum class Status : std::uint8_t {
   kDegenerateUpdate,   ///< weights all underflowed or the gradient is zero: rho unchanged
   kNonFiniteUpdate,    ///< the computed step was not finite: rho unchanged
   kUnsupported,        ///< option not available in this compile-time configuration
-  kStaleInput,         ///< sensor sequence number / timestamp did not advance
+  kStaleInput,         ///< sensor sequence number / timestamp did not advance, or a reading stood still while commanded to move
   kDisabled,           ///< the external enable is off (e-stop)
   kWatchdog,           ///< the control loop missed its deadline
   kMalformedFrame,     ///< a bus frame had the wrong id, length or content

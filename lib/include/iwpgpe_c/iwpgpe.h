@@ -68,7 +68,7 @@ extern "C" {
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION 3u
+#define IWPGPE_ABI_VERSION 4u
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -236,6 +236,13 @@ typedef struct iwpgpe_config {
   iwpgpe_real max_kl_step;                    /* > 0, nats: trust region */
   iwpgpe_real min_update_ess;                 /* [1, N']: updates below this ESS are refused */
   uint64_t seed;
+  /* ---- controller, appended in ABI 4: the tracking monitor, outside
+   * IWPGPE_PHASE_FAULT (C++: iwpgpe/control/tracking_monitor.hpp) ---- */
+  int check_tracking;                         /* bool: IWPGPE_OUT_OF_RANGE when |desired - measured position| */
+  iwpgpe_real tracking_error_max_rad;         /* (0, 200]: is above this */
+  uint32_t tracking_error_ticks;              /* [1, 2^24]: on this many consecutive ticks */
+  int check_stuck_reading;                    /* bool: IWPGPE_STALE_INPUT when a position reading inside the limits */
+  iwpgpe_real stuck_reading_motion_rad;       /* (0, 200]: stood still while commanded to move this far */
 } iwpgpe_config;
 
 /** One sample, taken at the tick. Checked every tick, in this order:

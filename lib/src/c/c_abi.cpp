@@ -210,6 +210,9 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
   k.watchdog_timeout_s = in.watchdog_timeout_s;
   k.reading_margin_rad = in.reading_margin_rad;
   k.reading_velocity_max_rad_s = in.reading_velocity_max_rad_s;
+  k.tracking_error_max_rad = in.tracking_error_max_rad;
+  k.tracking_error_ticks = in.tracking_error_ticks;
+  k.stuck_reading_motion_rad = in.stuck_reading_motion_rad;
   l = Learner::default_config();
   l.samples_per_update = in.samples_per_update;
   l.reuse_window = in.reuse_window;
@@ -224,6 +227,7 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
   l.max_kl_step = in.max_kl_step;
   l.min_update_ess = in.min_update_ess;
   if (!to_bool(in.check_sequence, k.check_sequence) || !to_bool(in.check_timestamp, k.check_timestamp) ||
+      !to_bool(in.check_tracking, k.check_tracking) || !to_bool(in.check_stuck_reading, k.check_stuck_reading) ||
       !to_enum(in.fault_mode, IWPGPE_FAULT_MODE_COUNT, k.fault_mode) ||
       !to_enum(in.estimator, IWPGPE_ESTIMATOR_COUNT, l.estimator) ||
       !to_enum(in.weighting, IWPGPE_WEIGHTING_COUNT, l.weighting) ||
@@ -343,6 +347,11 @@ int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
   cfg->max_kl_step = l.max_kl_step;
   cfg->min_update_ess = l.min_update_ess;
   cfg->seed = 0;
+  cfg->check_tracking = k.check_tracking ? 1 : 0;
+  cfg->tracking_error_max_rad = k.tracking_error_max_rad;
+  cfg->tracking_error_ticks = k.tracking_error_ticks;
+  cfg->check_stuck_reading = k.check_stuck_reading ? 1 : 0;
+  cfg->stuck_reading_motion_rad = k.stuck_reading_motion_rad;
   return IWPGPE_OK;
 }
 

@@ -8,6 +8,7 @@
 #include "iwpgpe/control/controller_config.hpp"
 #include "iwpgpe/control/homing.hpp"
 #include "iwpgpe/control/input_guard.hpp"
+#include "iwpgpe/control/tracking_monitor.hpp"
 
 namespace iwpgpe::control {
 
@@ -15,6 +16,8 @@ template class InputGuard<float, 5, 3>;
 template class InputGuard<double, 5, 3>;
 template class InputGuard<float, 5, 4>;
 template class InputGuard<double, 5, 4>;
+template class TrackingMonitor<float, 5>;
+template class TrackingMonitor<double, 5>;
 template class MinJerkPath<float, 5>;
 template class MinJerkPath<double, 5>;
 template struct ControllerConfig<float, 5>;

@@ -82,6 +82,34 @@ struct ControllerConfig {
   Scalar reading_velocity_max_rad_s = static_cast<Scalar>(100);
   FaultMode fault_mode = FaultMode::kHoldPosture;
 
+  // ---- tracking monitor (tracking_monitor.hpp), every phase but kFault ------
+  // Measured on the sim arm (tests/control/fault_loop.hpp: host-sim's limits,
+  // these defaults, the default IW-PGPE learner), no faults, 100 seeds × 40
+  // updates on each task, homing from the exact start state (host-sim) and
+  // from where each rollout ended (the robot): 80 000 rollouts, 167 M ticks,
+  //   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
+  // (release, ≈ 7 min): |ψ^des − ψ| ≤ 0.80 rad — the torso reversing at the
+  // 4.8 rad/s speed limit with its 150 N·m saturated lags that far; the other
+  // joints ≤ 0.53 rad —, above 0.8 rad on at most 18 consecutive ticks, never
+  // above 1.0 rad; in homing ≤ 0.29 rad. A position reading inside the
+  // limits never stood still on a tick with a commanded motion (0 rad).
+  /// Fault kOutOfRange when |ψ^des − ψ| > tracking_error_max_rad on
+  /// tracking_error_ticks consecutive ticks (a joint that does not follow).
+  bool check_tracking = true;
+  /// (0, 2·kMaxAbsPosition_rad]. 1 rad: 1.25 × the largest lag measured, and
+  /// held 5 × longer than any lag above 0.8 rad. The lag of a healthy joint
+  /// grows with the speed limit and shrinks with the torque limits: re-measure
+  /// for other limits and gains.
+  Scalar tracking_error_max_rad = 1;
+  std::uint32_t tracking_error_ticks = 100;  ///< [1, kMaxRolloutTicks]: 0.1 s at 1 kHz
+  /// Fault kStaleInput when a position reading strictly inside the limits
+  /// has not changed at all while the command moved by more than
+  /// stuck_reading_motion_rad since it last did (a frozen sensor).
+  bool check_stuck_reading = true;
+  /// (0, 2·kMaxAbsPosition_rad]. 0.05 rad: 500 steps of the CB-i bus's
+  /// 1e-4 rad position resolution; 10 ticks at 4.8 rad/s, 100 at 0.5 rad/s.
+  Scalar stuck_reading_motion_rad = static_cast<Scalar>(0.05);
+
   /// kOk or kInvalidConfig (non-finite or outside the ranges above, start
   /// posture outside the limits, a homing path longer than kMaxHomingTicks).
   /// Cannot modify anything. O(J).
@@ -121,6 +149,10 @@ struct ControllerConfig {
       return Status::kInvalidConfig;
     }
     if (!in(reading_margin_rad, 0, kMaxAbsPosition_rad) || !pos(reading_velocity_max_rad_s, kMaxVelocity_rad_s)) {
+      return Status::kInvalidConfig;
+    }
+    if (!pos(tracking_error_max_rad, 2 * kMaxAbsPosition_rad) || tracking_error_ticks < 1U ||
+        tracking_error_ticks > kMaxRolloutTicks || !pos(stuck_reading_motion_rad, 2 * kMaxAbsPosition_rad)) {
       return Status::kInvalidConfig;
     }
     if (fault_mode != FaultMode::kHoldPosture && fault_mode != FaultMode::kZeroTorque) {

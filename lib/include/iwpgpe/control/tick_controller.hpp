@@ -22,7 +22,11 @@
 // reading_velocity_max_rad_s — (kOutOfRange), sequence/timestamp not
 // advancing (kStaleInput), sequence/timestamp jump (kWatchdog), enable off
 // (kDisabled), settle timeout or a non-finite command (kOutOfRange), a
-// learner refusing to start a rollout (its status). kFault is latched and is
+// learner refusing to start a rollout (its status); and, from the tracking
+// monitor (tracking_monitor.hpp) on the ticks outside kFault, a position
+// reading that stands still while commanded to move (kStaleInput) or a joint
+// that does not follow its command (kOutOfRange), both on the tick after the
+// finding, like the settle timeout. kFault is latched and is
 // left only on a rising edge of `enable` seen on valid input (off in one
 // valid sample, on in a later one, no fault in between counts: samples that
 // fail a check do not enter the enable history), whatever else is called:
@@ -80,6 +84,7 @@
 #include "iwpgpe/control/input_guard.hpp"
 #include "iwpgpe/control/learner_adapter.hpp"
 #include "iwpgpe/control/phase.hpp"
+#include "iwpgpe/control/tracking_monitor.hpp"
 #include "iwpgpe/linear_policy.hpp"
 #include "iwpgpe/status.hpp"
 
@@ -154,6 +159,7 @@ class TickController {
     (void)clamp_position(hold_rad_, config_.start_posture_rad);
     desired_rad_ = hold_rad_;
     guard_.reset();
+    monitor_.reset();
     homed_ = false;
     pending_fault_ = Status::kOk;
     return Status::kOk;
@@ -273,6 +279,7 @@ class TickController {
       case Phase::kUpdate: run_update(in, out); break;
     }
     finish_output(out);
+    if (phase_ != Phase::kFault) { monitor(in, out); }
     out.phase = phase_;
     out.fault_reason = phase_ == Phase::kFault ? fault_reason_ : Status::kOk;
     out.rollouts_completed = rollouts_completed_;
@@ -287,6 +294,7 @@ class TickController {
       case Phase::kFault:
         abandon_rollout();
         latch(cause);
+        monitor_.reset();
         return Status::kOk;
       case Phase::kHoming:
         path_.start(last_valid_rad_, config_.start_posture_rad, config_.homing_min_duration_s,
@@ -452,6 +460,14 @@ class TickController {
     hold(in, out);
   }
 
+  /// Outside kFault the input was valid (any guard failure faults): does
+  /// each joint follow this tick's command? A finding faults on the next
+  /// tick, like a settle timeout.
+  void monitor(const Input& in, const Output& out) noexcept {
+    const Status s = monitor_.check(in.position_rad, out.desired_position_rad, out.desired_velocity_rad_s, config_);
+    if (s != Status::kOk && pending_fault_ == Status::kOk) { pending_fault_ = s; }
+  }
+
   /// The last line of defence: every output inside its limits, and a
   /// non-finite value anywhere this tick gives zero torque and a fault.
   void finish_output(Output& out) noexcept {
@@ -469,6 +485,7 @@ class TickController {
   Config config_{};
   Adapter adapter_{};
   InputGuard<Scalar, kJoints, kMeasurements> guard_{};
+  TrackingMonitor<Scalar, kJoints> monitor_{};
   MinJerkPath<Scalar, kJoints> path_{};
   Rollout rollout_{};
   Phase phase_ = Phase::kFault;

@@ -1,0 +1,96 @@
+// iwpgpe/control/tracking_monitor.hpp — does each joint follow its command?
+// Two checks on the ticks the controller commands motion (every phase but
+// kFault), for the faults the input guard cannot see because every sample
+// is finite, fresh and plausible:
+//
+//  * stuck reading (kStaleInput): a joint's position reading has not
+//    changed, not by one bit, while the command asked it to move by more
+//    than stuck_reading_motion_rad since it last did (Σ |ψ̇^des| Δt over
+//    the ticks since). A frozen encoder or bus value, or a joint held by a
+//    brake with a noise-free sensor: from the readings alone the two look
+//    the same. Readings on or beyond the position limits are exempt (the
+//    joint may rest on a mechanical stop there).
+//  * tracking error (kOutOfRange): |ψ^des − ψ| > tracking_error_max_rad on
+//    tracking_error_ticks consecutive ticks: a joint that does not follow —
+//    limp, torque-starved (the drive delivers far less than commanded), or
+//    blocked — once the command has moved away from it by the bound.
+//
+// Not detected (see tests/control/test_fault_injection.cpp): a stuck reading
+// while the command stands still (a still joint and a frozen sensor give the
+// same samples), a frozen velocity reading alone (the position check sees
+// only what it does to the position), a drive that delivers less torque but
+// still keeps the error inside the bound: the trajectory differs from a
+// healthy one, and nothing in the samples says so without a plant model.
+// The defaults (controller_config.hpp) are measured against normal learning.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "iwpgpe/control/controller_config.hpp"
+#include "iwpgpe/status.hpp"
+
+namespace iwpgpe::control {
+
+template <typename Scalar, int J>
+class TrackingMonitor {
+ public:
+  using JointVector = Eigen::Matrix<Scalar, J, 1>;
+  using Config = ControllerConfig<Scalar, J>;
+
+  /// Forgets the history: the next check() starts both checks afresh.
+  /// Cannot fail. O(J).
+  void reset() noexcept {
+    has_previous_ = false;
+    unchanged_motion_rad_.setZero();
+    over_ticks_.setZero();
+  }
+
+  /// One commanding tick: `position_rad` the reading (finite), and the
+  /// command computed from it, `desired_position_rad` (rad) and
+  /// `desired_velocity_rad_s` (rad/s). Returns kStaleInput (stuck reading),
+  /// kOutOfRange (tracking error), both as in the file comment, stale first;
+  /// else kOk. A check switched off in `c` never fires. Cannot fail
+  /// otherwise. O(J), no memory.
+  Status check(const JointVector& position_rad, const JointVector& desired_position_rad,
+               const JointVector& desired_velocity_rad_s, const Config& c) noexcept {
+    Status s = Status::kOk;
+    for (int i = 0; i < J; ++i) {
+      const Scalar q = position_rad[i];
+      const bool inside = q > c.position_min_rad[i] && q < c.position_max_rad[i];
+      if (!has_previous_ || !inside || q != previous_rad_[i]) { unchanged_motion_rad_[i] = 0; }
+      if (c.check_stuck_reading) {
+        if (unchanged_motion_rad_[i] > c.stuck_reading_motion_rad) { s = Status::kStaleInput; }
+        // Bounded: the sum faults once above stuck_reading_motion_rad, and
+        // each term is at most kMaxVelocity_rad_s · kMaxPeriod_s.
+        unchanged_motion_rad_[i] += std::abs(desired_velocity_rad_s[i]) * c.period_s;
+      }
+      if (std::abs(desired_position_rad[i] - q) > c.tracking_error_max_rad) {
+        if (over_ticks_[i] != UINT32_MAX) { ++over_ticks_[i]; }
+      } else {
+        over_ticks_[i] = 0;
+      }
+      if (c.check_tracking && s == Status::kOk && over_ticks_[i] >= c.tracking_error_ticks) {
+        s = Status::kOutOfRange;
+      }
+    }
+    previous_rad_ = position_rad;
+    has_previous_ = true;
+    return s;
+  }
+
+ private:
+  JointVector previous_rad_ = JointVector::Zero();
+  JointVector unchanged_motion_rad_ = JointVector::Zero();  ///< Σ|ψ̇^des|Δt since the reading last changed
+  Eigen::Matrix<std::uint32_t, J, 1> over_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
+  bool has_previous_ = false;
+};
+
+// The robot's shape (5 joints), compiled once into the iwpgpe::control archive
+// (src/control/instantiations.cpp).
+extern template class TrackingMonitor<float, 5>;
+extern template class TrackingMonitor<double, 5>;
+
+}  // namespace iwpgpe::control

@@ -1,0 +1,115 @@
+// TrackingMonitor on its own: the stuck-reading and the tracking-error
+// checks, their switches and precedence, and the configuration ranges.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "iwpgpe/control/tracking_monitor.hpp"
+
+using iwpgpe::Status;
+using namespace iwpgpe::control;
+
+namespace {
+
+using Monitor = TrackingMonitor<double, 2>;
+using V = Monitor::JointVector;
+using Config = ControllerConfig<double, 2>;
+
+Config config() {
+  Config c;
+  c.period_s = 0.001;
+  c.stuck_reading_motion_rad = 0.0105;  // 10.5 ticks at 1 rad/s
+  c.tracking_error_max_rad = 0.5;
+  c.tracking_error_ticks = 3;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("stuck reading: a position that stands still while commanded to move faults stale_input") {
+  Monitor m;
+  const Config c = config();
+  const V q(0.2, 0.3);
+  const V moving(1.0, 0.0);  // joint 0 commanded at 1 rad/s, joint 1 still
+  int ticks = 0;
+  Status s = Status::kOk;
+  while (s == Status::kOk && ticks < 100) {
+    s = m.check(q, q, moving, c);
+    ++ticks;
+  }
+  CHECK(s == Status::kStaleInput);
+  CHECK(ticks == 12);  // the first check has no history; the 12th has 11 ticks (0.011 rad) of commanded motion behind it
+
+  m.reset();
+  V reading = q;
+  for (int t = 0; t < 100; ++t) {  // a reading that changes, however little, never faults
+    reading[0] += 1e-9;
+    REQUIRE(m.check(reading, reading, moving, c) == Status::kOk);
+  }
+  m.reset();
+  for (int t = 0; t < 100; ++t) { REQUIRE(m.check(q, q, V::Zero(), c) == Status::kOk); }  // no command: no fault
+}
+
+TEST_CASE("stuck reading: exempt on and beyond the position limits (a mechanical stop), and when switched off") {
+  Config c = config();
+  Monitor m;
+  const V on_limit(c.position_max_rad[0], 0.0);
+  const V beyond(c.position_min_rad[0] - 0.01, 0.0);
+  const V moving(1.0, 0.0);
+  for (int t = 0; t < 100; ++t) { REQUIRE(m.check(on_limit, on_limit, moving, c) == Status::kOk); }
+  m.reset();
+  for (int t = 0; t < 100; ++t) { REQUIRE(m.check(beyond, beyond, moving, c) == Status::kOk); }
+  c.check_stuck_reading = false;
+  m.reset();
+  const V inside(0.2, 0.3);
+  for (int t = 0; t < 100; ++t) { REQUIRE(m.check(inside, inside, moving, c) == Status::kOk); }
+}
+
+TEST_CASE("tracking error: beyond the bound on tracking_error_ticks consecutive ticks faults out_of_range") {
+  Config c = config();
+  Monitor m;
+  const V q(0.0, 0.0);
+  const V far(0.0, 0.6);  // joint 1 0.6 rad behind its command
+  const V near(0.0, 0.4);
+  const V v(0.0, 0.0);
+  CHECK(m.check(q, far, v, c) == Status::kOk);
+  CHECK(m.check(q, far, v, c) == Status::kOk);
+  CHECK(m.check(q, near, v, c) == Status::kOk);  // back inside: the count starts again
+  CHECK(m.check(q, far, v, c) == Status::kOk);
+  CHECK(m.check(q, far, v, c) == Status::kOk);
+  CHECK(m.check(q, far, v, c) == Status::kOutOfRange);  // the third in a row
+  CHECK(m.check(q, -far, v, c) == Status::kOutOfRange);  // either side
+  c.check_tracking = false;
+  CHECK(m.check(q, far, v, c) == Status::kOk);
+  c.check_tracking = true;
+  m.reset();
+  CHECK(m.check(q, far, v, c) == Status::kOk);  // reset forgets the count
+}
+
+TEST_CASE("a stuck reading ranks before a tracking error") {
+  Config c = config();
+  c.tracking_error_ticks = 1;
+  Monitor m;
+  const V q(0.2, 0.3);
+  const V command(0.2, 1.0);  // joint 1 far off, joint 0 stuck under a moving command
+  const V moving(1.0, 0.0);
+  Status s = Status::kOk;
+  for (int t = 0; t < 20; ++t) { s = m.check(q, command, moving, c); }
+  CHECK(s == Status::kStaleInput);
+}
+
+TEST_CASE("monitor configuration: ranges refused by validate()") {
+  const auto refused = [](void (*edit)(ControllerConfig<float, 5>&)) {
+    ControllerConfig<float, 5> c;
+    edit(c);
+    return c.validate() == Status::kInvalidConfig;
+  };
+  CHECK(ControllerConfig<float, 5>{}.validate() == Status::kOk);
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_max_rad = 0.0f; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_max_rad = 201.0f; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_max_rad = NAN; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_ticks = 0U; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_ticks = (1U << 24) + 1U; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.stuck_reading_motion_rad = -1.0f; }));
+  CHECK(refused([](ControllerConfig<float, 5>& c) { c.stuck_reading_motion_rad = INFINITY; }));
+}
