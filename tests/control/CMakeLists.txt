@@ -39,3 +39,10 @@ iwpgpe_add_no_alloc_test(test_control_property
   SOURCES test_property.cpp
   LIBS iwpgpe::iwpgpe)
 
+# Fault injection in the simulated loop (issue 11): every fault kind on the
+# sim arm / cart-pole rig with the real TickController and the default learner.
+if(TARGET iwpgpe::sim)
+  iwpgpe_add_test(test_control_faults
+    SOURCES test_fault_injection.cpp
+    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+endif()

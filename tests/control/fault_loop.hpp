@@ -1,0 +1,330 @@
+// tests/control/fault_loop.hpp — the simulated loop of targets/host-sim
+// (sim arm or Wii cart-pole rig, the real TickController, the default
+// IW-PGPE learner, an operator who re-arms after every fault: enable off for
+// one tick, then on) with a FaultInjector between plant and controller, and
+// what the fault tests check on it: every output finite and inside the
+// configured limits, each entry into kFault with the phase it cut short, and
+// each recorded rollout against the same θ on a clean plant.
+//
+// A rollout is a pure function of θ and of the plant's state at its first
+// sample (the controller starts ψ^des at that reading; the cart-pole hangs at
+// rest whenever no rollout runs). The loop keeps a copy of the plant taken
+// at the first sample of every rollout, and clean_return(θ, plant) re-runs θ
+// on a fresh, fault-free loop whose plant is replaced by that copy just
+// before its own first rollout sample: equal returns, bit for bit, mean the
+// recorded rollout saw only a healthy plant through healthy sensors.
+//
+// canonical_trials (default): as host-sim, the plant is put back at the
+// exact start state after the ticks that precede a homing (kUpdate, kRecord
+// without a due update, kFault), so every homing takes the same path; off,
+// homing starts wherever the arm is, as on the robot.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "iwpgpe/control/tick_controller.hpp"
+#include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe/tasks/task_bindings.hpp"
+#include "iwpgpe_sim/arm_plant.hpp"
+#include "iwpgpe_sim/fault_injector.hpp"
+#include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+
+namespace iwpgpe_test::faults {
+
+using iwpgpe::Status;
+using iwpgpe::control::Phase;
+using JointVector = Eigen::Matrix<double, 5, 1>;
+
+struct ReachingEnv {
+  using Binding = iwpgpe::control::ReachingBinding<double>;
+  static constexpr const char* kName = "reaching";
+  iwpgpe::sim::ArmPlant<double> arm_plant;
+
+  iwpgpe::sim::ArmPlant<double>& arm() { return arm_plant; }
+  Status reset(const JointVector& q) { return arm_plant.reset(q, JointVector::Zero()); }
+  template <class Input>
+  void fill(Input& in) const {
+    in.position_rad = arm_plant.position_rad();
+    in.velocity_rad_s = arm_plant.velocity_rad_s();
+    in.measurement = arm_plant.hand_position_m();
+  }
+  void step(const JointVector& tau, bool /*rollout*/) { (void)arm_plant.step(tau); }
+};
+
+struct CartPoleEnv {
+  using Binding = iwpgpe::control::CartPoleBinding<double>;
+  static constexpr const char* kName = "cart-pole";
+  iwpgpe::sim::WiiCartPoleRig<double> rig;
+
+  iwpgpe::sim::ArmPlant<double>& arm() { return rig.arm(); }
+  Status reset(const JointVector& q) { return rig.reset(q); }
+  template <class Input>
+  void fill(Input& in) const {
+    const auto& cp = rig.cart_pole();
+    in.position_rad = rig.arm().position_rad();
+    in.velocity_rad_s = rig.arm().velocity_rad_s();
+    in.measurement << cp.cart_position_m(), cp.cart_velocity_m_s(), cp.pole_angle_rad(), cp.pole_rate_rad_s();
+  }
+  // The virtual cart-pole runs only during rollouts; otherwise it hangs at rest.
+  void step(const JointVector& tau, bool rollout) {
+    if (rollout) {
+      (void)rig.step(tau);
+    } else {
+      (void)rig.arm().step(tau);
+      rig.cart_pole().reset_hanging();
+    }
+  }
+};
+
+/// One entry into kFault.
+struct FaultEntry {
+  std::uint32_t tick = 0;
+  Status reason = Status::kOk;
+  Phase cut = Phase::kFault;  ///< the phase of the tick before (kRollout: a rollout was cut short)
+};
+
+/// The tracking quantities the controller's monitor bounds, over every
+/// tick outside kFault (tracking_monitor.hpp has the definitions).
+struct TrackingStats {
+  static constexpr int kBounds = 4;
+  static constexpr double kBounds_rad[kBounds] = {0.6, 0.8, 1.0, 1.2};
+  double max_error_rad = 0;             ///< max |ψ^des − ψ|
+  double max_error_by_joint_rad[5] = {};
+  double max_homing_error_rad = 0;      ///< the same in kHoming
+  std::uint32_t longest_run_over[kBounds] = {};  ///< consecutive ticks with |ψ^des − ψ| > kBounds_rad[k], one joint
+  double max_unchanged_motion_rad = 0;  ///< max Σ|ψ̇^des|Δt while a reading inside the limits stood still
+  std::uint64_t ticks = 0;
+};
+
+template <class Env>
+class FaultLoop {
+ public:
+  using Binding = typename Env::Binding;
+  using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 64, 16>;
+  using Ctl = iwpgpe::control::TickController<Binding, Learner>;
+  using Config = typename Ctl::Config;
+  using Injector = iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements>;
+  using Parameters = typename Ctl::Parameters;
+
+  /// host-sim's configuration: the arm's limits less 0.02 rad, 80 % of its
+  /// speed limit, its torque limits.
+  static Config config() {
+    const iwpgpe::sim::ArmPlant<double> plant;
+    const auto& p = plant.params();
+    Config c = Ctl::default_config();
+    c.position_min_rad = p.position_min_rad.array() + 0.02;
+    c.position_max_rad = p.position_max_rad.array() - 0.02;
+    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
+    c.torque_max_Nm = p.torque_max_Nm;
+    return c;
+  }
+
+  /// The default learner with `seed`, config() for the controller.
+  explicit FaultLoop(std::uint64_t seed, bool canonical_trials = true) : canonical_(canonical_trials) {
+    const Config c = config();
+    configure_status_ = ctl.configure(c);
+    if (configure_status_ == Status::kOk) {
+      configure_status_ = ctl.learner().configure(Learner::default_config(), Learner::Vector::Zero(), seed);
+    }
+    if (configure_status_ == Status::kOk) { configure_status_ = env.reset(c.start_posture_rad); }
+  }
+  Status configure_status() const { return configure_status_; }
+
+  /// One tick of the loop; the injector's faults for this tick apply.
+  void tick() {
+    typename Ctl::Input in;
+    in.sequence = tick_;
+    in.timestamp_s = static_cast<double>(tick_) * static_cast<double>(ctl.config().period_s);
+    env.fill(in);
+    in.enable = enable_;
+    const bool present = injector.sense(tick_, in);
+    if (present) {
+      ctl.tick(in, out);
+    } else {
+      ctl.tick_without_input(out);
+    }
+    check_output();
+    if (out.phase == Phase::kFault && previous_phase_ != Phase::kFault) {
+      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_});
+    }
+    phases.push_back(out.phase);
+    if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
+      rollout_start_ = env;
+      rollout_first_tick_ = tick_;
+    }
+    if (out.phase == Phase::kRecord && ctl.last_rollout().record_status == Status::kOk) {
+      const auto* newest = ctl.learner().rollouts().newest(0);
+      if (newest != nullptr) { starts_.push_back(Start{newest->theta, rollout_start_, rollout_first_tick_}); }
+    }
+    if (out.phase == Phase::kFault) {
+      has_previous_ = false;  // as the monitor: reset in kFault
+      for (auto& r : run_) { for (auto& n : r) { n = 0; } }
+    } else {
+      observe(in);  // outside kFault the sample was present and valid
+    }
+    JointVector tau;
+    injector.actuate(tick_, out.torque_Nm, tau);
+    env.step(tau, out.phase == Phase::kRollout);
+    JointVector q = env.arm().position_rad();
+    JointVector qd = env.arm().velocity_rad_s();
+    if (injector.constrain(tick_, q, qd)) { (void)env.arm().reset(q, qd); }
+    if (canonical_ && (out.phase == Phase::kFault || out.phase == Phase::kUpdate ||
+                       (out.phase == Phase::kRecord && !ctl.adapter().update_due()))) {
+      (void)env.reset(ctl.config().start_posture_rad);
+    }
+    enable_ = !(out.phase == Phase::kFault && enable_ && out.fault_reason != Status::kDisabled);
+    previous_phase_ = out.phase;
+    ++tick_;
+  }
+
+  /// Ticks until `n` more updates have run or `max_ticks` ticks have passed.
+  /// Returns true if the updates ran.
+  bool run_updates(std::uint32_t n, std::uint32_t max_ticks) {
+    const std::uint32_t target = ctl.updates() + n;
+    for (std::uint32_t i = 0; i < max_ticks && ctl.updates() < target; ++i) { tick(); }
+    return ctl.updates() >= target;
+  }
+  /// Ticks until a tick in kRollout at rollout tick `rollout_tick`, at most
+  /// `max_ticks`. Returns true if it came.
+  bool run_to_rollout_tick(std::uint32_t rollout_tick, std::uint32_t max_ticks) {
+    for (std::uint32_t i = 0; i < max_ticks; ++i) {
+      tick();
+      if (out.phase == Phase::kRollout && out.rollout_tick == rollout_tick) { return true; }
+    }
+    return false;
+  }
+
+  /// The return of θ on a fresh, fault-free loop (kEvaluateFixed) whose
+  /// plant is `start` at the first rollout sample, or NaN if that trial
+  /// faulted or did not finish.
+  static double clean_return(const Parameters& theta, const Env& start) {
+    auto clean = std::make_unique<FaultLoop>(0U);
+    if (clean->ctl.request_evaluation(theta) != Status::kOk) { return NAN; }
+    const std::uint32_t homing = homing_ticks();
+    for (std::uint32_t i = 0; i < homing; ++i) { clean->tick(); }
+    clean->env = start;
+    for (std::uint32_t i = 0; i < 2000U; ++i) {
+      clean->tick();
+      if (!clean->entries.empty() || (i == 0U && clean->out.phase != Phase::kRollout)) { return NAN; }
+      if (clean->out.phase == Phase::kRecord) { return clean->ctl.last_rollout().return_value; }
+    }
+    return NAN;
+  }
+
+  /// Records in the learner's ring whose return is not, bit for bit, that
+  /// of their θ re-run by clean_return() from their own start state.
+  std::uint32_t corrupted_records() const { return static_cast<std::uint32_t>(corrupted_rollout_ticks().size()); }
+  /// The first tick of the rollout of each such record (its record tick is
+  /// that + T; UINT32_MAX if its start was not seen).
+  std::vector<std::uint32_t> corrupted_rollout_ticks() const {
+    std::vector<std::uint32_t> bad;
+    const auto& ring = ctl.learner().rollouts();
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      const auto* r = ring.oldest(i);
+      const Start* s = start_of(r->theta);
+      const double clean = s != nullptr ? clean_return(r->theta, s->plant) : std::nan("");
+      if (std::memcmp(&clean, &r->return_value, sizeof clean) != 0) {
+        bad.push_back(s != nullptr ? s->first_tick : UINT32_MAX);
+      }
+    }
+    return bad;
+  }
+  /// Entries into kFault that cut a rollout short (every rollout here learns).
+  std::uint32_t cut_rollouts() const {
+    std::uint32_t n = 0;
+    for (const auto& e : entries) { n += e.cut == Phase::kRollout ? 1U : 0U; }
+    return n;
+  }
+
+  std::uint32_t ticks() const { return tick_; }
+  std::uint64_t limit_violations() const { return limit_violations_; }
+
+  Env env;
+  Ctl ctl;
+  Injector injector;
+  typename Ctl::Output out;
+  std::vector<FaultEntry> entries;
+  std::vector<Phase> phases;  ///< the phase of every tick
+  TrackingStats stats;
+
+ private:
+  struct Start {
+    Parameters theta;
+    Env plant;
+    std::uint32_t first_tick;
+  };
+
+  /// Ticks from a fresh loop's first tick to its first rollout sample.
+  static std::uint32_t homing_ticks() {
+    static const std::uint32_t ticks = [] {
+      auto loop = std::make_unique<FaultLoop>(0U);
+      return loop->run_to_rollout_tick(0, 20000U) ? loop->ticks() - 1U : 0U;
+    }();
+    return ticks;
+  }
+
+  const Start* start_of(const Parameters& theta) const {
+    for (auto it = starts_.rbegin(); it != starts_.rend(); ++it) {
+      if (std::memcmp(it->theta.data(), theta.data(), sizeof(double) * static_cast<std::size_t>(theta.size())) == 0) {
+        return &*it;
+      }
+    }
+    return nullptr;
+  }
+
+  void check_output() {
+    const Config& c = ctl.config();
+    bool ok = out.torque_Nm.allFinite() && out.desired_velocity_rad_s.allFinite() &&
+              out.desired_position_rad.allFinite();
+    for (int j = 0; j < 5; ++j) {
+      ok = ok && std::abs(out.torque_Nm[j]) <= c.torque_max_Nm[j] &&
+           std::abs(out.desired_velocity_rad_s[j]) <= c.velocity_max_rad_s[j] &&
+           out.desired_position_rad[j] >= c.position_min_rad[j] && out.desired_position_rad[j] <= c.position_max_rad[j];
+    }
+    if (!ok) { ++limit_violations_; }
+  }
+
+  void observe(const typename Ctl::Input& in) {
+    ++stats.ticks;
+    const Config& c = ctl.config();
+    for (int j = 0; j < 5; ++j) {
+      const double q = in.position_rad[j];
+      const double e = std::abs(out.desired_position_rad[j] - q);
+      stats.max_error_rad = std::max(stats.max_error_rad, e);
+      stats.max_error_by_joint_rad[j] = std::max(stats.max_error_by_joint_rad[j], e);
+      if (out.phase == Phase::kHoming) { stats.max_homing_error_rad = std::max(stats.max_homing_error_rad, e); }
+      for (int k = 0; k < TrackingStats::kBounds; ++k) {
+        run_[k][j] = e > TrackingStats::kBounds_rad[k] ? run_[k][j] + 1U : 0U;
+        stats.longest_run_over[k] = std::max(stats.longest_run_over[k], run_[k][j]);
+      }
+      const bool inside = q > c.position_min_rad[j] && q < c.position_max_rad[j];
+      if (!has_previous_ || !inside || q != previous_rad_[j]) { unchanged_motion_rad_[j] = 0; }
+      stats.max_unchanged_motion_rad = std::max(stats.max_unchanged_motion_rad, unchanged_motion_rad_[j]);
+      unchanged_motion_rad_[j] += std::abs(out.desired_velocity_rad_s[j]) * static_cast<double>(c.period_s);
+    }
+    previous_rad_ = in.position_rad;
+    has_previous_ = true;
+  }
+
+  bool canonical_ = true;
+  Status configure_status_ = Status::kOk;
+  std::uint32_t tick_ = 0;
+  bool enable_ = true;
+  Phase previous_phase_ = Phase::kFault;
+  std::uint64_t limit_violations_ = 0;
+  Env rollout_start_;
+  std::uint32_t rollout_first_tick_ = 0;
+  std::vector<Start> starts_;
+  std::uint32_t run_[TrackingStats::kBounds][5] = {};
+  double unchanged_motion_rad_[5] = {};
+  JointVector previous_rad_ = JointVector::Zero();
+  bool has_previous_ = false;
+};
+
+}  // namespace iwpgpe_test::faults

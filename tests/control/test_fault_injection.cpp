@@ -1,0 +1,460 @@
+// Fault injection in the simulated loop (issue 11): each fault kind on the
+// sim arm / Wii cart-pole rig, through the real TickController with the
+// default IW-PGPE learner and host-sim's operator (re-arm after a fault).
+// Each scenario asserts:
+//  * the controller enters kFault with the expected reason within a stated
+//    number of ticks of the fault's first tick;
+//  * every output of every tick is finite and inside the configured limits
+//    (|τ| ≤ torque_max, |ψ̇^des| ≤ velocity_max, ψ^des within the position
+//    limits: clamp.hpp's contract), faulted or not;
+//  * after the fault clears and the re-arm, learning goes on: rollouts are
+//    recorded and updates run;
+//  * no corrupted rollout is recorded: every return in the learner's ring is,
+//    bit for bit, that of its θ re-run on a clean plant from the same start
+//    state, and every rollout a fault cut short was discarded.
+// What the controller cannot see (tracking_monitor.hpp) is pinned down at
+// the end of the file.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+
+#include "fault_loop.hpp"
+
+using namespace iwpgpe_test::faults;
+using iwpgpe::sim::Channel;
+using iwpgpe::sim::FaultKind;
+using Spec = iwpgpe::sim::FaultSpec<double>;
+
+namespace {
+
+/// What a scenario saw of its fault.
+struct Seen {
+  std::uint32_t start = 0;  ///< the fault's first tick
+  std::uint32_t end = 0;    ///< the first tick after it
+  bool detected = false;
+  std::uint32_t delay = 0;  ///< ticks from start to the first entry into kFault
+  Status reason = Status::kOk;
+  std::uint32_t updates_at_end = 0;
+  std::uint32_t rollouts_at_end = 0;
+};
+
+Spec spec(FaultKind kind, std::uint32_t duration_ticks, int index = 0, Channel channel = Channel::kPosition) {
+  Spec f;
+  f.kind = kind;
+  f.duration_ticks = duration_ticks;
+  f.index = index;
+  f.channel = channel;
+  return f;
+}
+
+/// Learns `warm_updates` updates, runs to rollout tick `at_tick` of the next
+/// rollout, schedules `f` from the next tick on (its start_tick is
+/// overwritten), runs through it and then `after_updates` more updates.
+template <class Env>
+std::unique_ptr<FaultLoop<Env>> run_scenario(std::uint64_t seed, Spec f, std::uint32_t warm_updates,
+                                             std::uint32_t at_tick, Seen& seen, std::uint32_t after_updates = 2) {
+  seen = Seen{};
+  auto loop = std::make_unique<FaultLoop<Env>>(seed);
+  REQUIRE(loop->configure_status() == Status::kOk);
+  REQUIRE(loop->run_updates(warm_updates, warm_updates * 20000U));
+  REQUIRE(loop->run_to_rollout_tick(at_tick, 20000U));
+  REQUIRE(loop->entries.empty());
+  f.start_tick = loop->ticks();
+  REQUIRE(loop->injector.add(f) == Status::kOk);
+  seen.start = f.start_tick;
+  seen.end = f.start_tick + f.duration_ticks;
+  while (loop->ticks() < seen.end) { loop->tick(); }
+  seen.updates_at_end = loop->ctl.updates();
+  seen.rollouts_at_end = loop->ctl.rollouts_completed();
+  REQUIRE(loop->run_updates(after_updates, (after_updates + 1U) * 20000U));
+  for (const auto& e : loop->entries) {
+    if (e.tick >= seen.start) {
+      seen.detected = true;
+      seen.delay = e.tick - seen.start;
+      seen.reason = e.reason;
+      break;
+    }
+  }
+  return loop;
+}
+
+/// The four promises of the file comment, for a fault that began in a rollout.
+template <class Env>
+void check_scenario(const FaultLoop<Env>& loop, const Seen& seen, Status reason, std::uint32_t max_delay) {
+  INFO(Env::kName << ": fault on ticks [" << seen.start << ", " << seen.end << "), " << loop.entries.size()
+                  << " entries into kFault, the first " << seen.delay << " ticks after its start");
+  CHECK(loop.limit_violations() == 0U);
+  REQUIRE(seen.detected);
+  CHECK(iwpgpe::status_name(seen.reason) == iwpgpe::status_name(reason));
+  CHECK(seen.delay <= max_delay);
+  CHECK(loop.ctl.updates() > seen.updates_at_end);
+  CHECK(loop.ctl.rollouts_completed() > seen.rollouts_at_end);
+  CHECK(loop.cut_rollouts() >= 1U);
+  CHECK(loop.ctl.discarded_rollouts() == loop.cut_rollouts());
+  CHECK(loop.ctl.learner().rollouts().size() > 0U);
+  CHECK(loop.corrupted_records() == 0U);
+}
+
+template <class Env>
+void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
+  TrackingStats all;
+  for (std::uint32_t s = 1; s <= seeds; ++s) {
+    auto loop = std::make_unique<FaultLoop<Env>>(s, canonical);
+    REQUIRE(loop->configure_status() == Status::kOk);
+    REQUIRE(loop->run_updates(updates, updates * 20000U));
+    CHECK(loop->entries.empty());
+    const TrackingStats& t = loop->stats;
+    all.max_error_rad = std::max(all.max_error_rad, t.max_error_rad);
+    all.max_homing_error_rad = std::max(all.max_homing_error_rad, t.max_homing_error_rad);
+    all.max_unchanged_motion_rad = std::max(all.max_unchanged_motion_rad, t.max_unchanged_motion_rad);
+    for (int k = 0; k < TrackingStats::kBounds; ++k) {
+      all.longest_run_over[k] = std::max(all.longest_run_over[k], t.longest_run_over[k]);
+    }
+    for (int j = 0; j < 5; ++j) {
+      all.max_error_by_joint_rad[j] = std::max(all.max_error_by_joint_rad[j], t.max_error_by_joint_rad[j]);
+    }
+    all.ticks += t.ticks;
+  }
+  const double* by_joint = all.max_error_by_joint_rad;
+  WARN(Env::kName << (canonical ? ", canonical trials" : ", homing from where the rollout ended") << ": " << seeds
+                  << " seeds x " << updates << " updates, " << all.ticks << " ticks outside kFault: max |q_des - q| "
+                  << all.max_error_rad << " rad (by joint " << by_joint[0] << " " << by_joint[1] << " " << by_joint[2]
+                  << " " << by_joint[3] << " " << by_joint[4] << "; in homing " << all.max_homing_error_rad
+                  << "), longest run over 0.6/0.8/1.0/1.2 rad: " << all.longest_run_over[0] << "/"
+                  << all.longest_run_over[1] << "/" << all.longest_run_over[2] << "/" << all.longest_run_over[3]
+                  << " ticks; max commanded motion while a reading inside the limits stood still "
+                  << all.max_unchanged_motion_rad << " rad");
+}
+
+}  // namespace
+
+// ---- the injector on its own ---------------------------------------------
+
+TEST_CASE("fault injector: each kind does what it says, on its ticks only") {
+  using Injector = iwpgpe::sim::FaultInjector<double, 5, 3>;
+  using Input = FaultLoop<ReachingEnv>::Ctl::Input;
+  Injector inj;
+  Spec nan = spec(FaultKind::kNanBurst, 2, 2, Channel::kMeasurement);
+  nan.start_tick = 3;
+  Spec stuck = spec(FaultKind::kStuckSensor, 3, 1, Channel::kPositionAndVelocity);
+  stuck.start_tick = 2;
+  Spec sat = spec(FaultKind::kTorqueSaturation, 1, 4);
+  sat.start_tick = 1;
+  sat.torque_gain = 0.5;
+  sat.torque_limit_Nm = 2;
+  Spec lock = spec(FaultKind::kJointLocked, 2, 0);
+  lock.start_tick = 1;
+  for (const Spec& f : {nan, stuck, sat, lock}) { REQUIRE(inj.add(f) == Status::kOk); }
+  CHECK(inj.add(spec(FaultKind::kStuckSensor, 1, 1, Channel::kMeasurement)) == Status::kInvalidConfig);
+  CHECK(inj.add(spec(FaultKind::kNanBurst, 0)) == Status::kInvalidConfig);
+  CHECK(inj.add(spec(FaultKind::kDropout, 1, 5)) == Status::kInvalidConfig);
+  CHECK(inj.size() == 4U);
+
+  Input in;
+  for (std::uint32_t t = 0; t < 6; ++t) {
+    in.sequence = t;
+    in.position_rad.setConstant(0.1 * t);
+    in.velocity_rad_s.setConstant(t);
+    in.measurement.setConstant(t);
+    REQUIRE(inj.sense(t, in));
+    CHECK(std::isnan(in.measurement[2]) == (t == 3 || t == 4));
+    CHECK(in.position_rad[1] == Approx(t >= 2 && t < 5 ? 0.1 : 0.1 * t));  // frozen at tick 1's value
+    CHECK(in.velocity_rad_s[1] == (t >= 2 && t < 5 ? 1.0 : t));
+    CHECK(in.position_rad[0] == Approx(0.1 * t));  // the other joints untouched
+  }
+  const JointVector tau = JointVector::Constant(10.0);
+  JointVector got;
+  inj.actuate(1, tau, got);
+  CHECK(got[4] == 2.0);  // 0.5 · 10, clipped at 2
+  CHECK(got[0] == 0.0);  // locked: no torque
+  CHECK(got[1] == 10.0);
+  inj.actuate(2, tau, got);
+  CHECK(got[4] == 10.0);
+  JointVector q = JointVector::Constant(0.3);
+  JointVector qd = JointVector::Constant(1.0);
+  CHECK_FALSE(inj.constrain(0, q, qd));
+  CHECK(inj.constrain(1, q, qd));  // holds 0.3 and stops the joint
+  CHECK(qd[0] == 0.0);
+  q[0] = 0.35;
+  qd[0] = 0.2;
+  CHECK(inj.constrain(2, q, qd));
+  CHECK(q[0] == 0.3);
+  CHECK(qd[0] == 0.0);
+  CHECK(qd[1] == 1.0);
+
+  Injector drop;
+  Spec d = spec(FaultKind::kDropout, 2);
+  d.start_tick = 1;
+  Spec r = spec(FaultKind::kRepeatedSample, 1);
+  r.start_tick = 3;
+  REQUIRE(drop.add(d) == Status::kOk);
+  REQUIRE(drop.add(r) == Status::kOk);
+  bool present[5] = {};
+  std::uint32_t sequence[5] = {};
+  for (std::uint32_t t = 0; t < 5; ++t) {
+    in.sequence = 100U + t;
+    present[t] = drop.sense(t, in);
+    sequence[t] = in.sequence;
+  }
+  CHECK(present[0]);
+  CHECK_FALSE(present[1]);
+  CHECK_FALSE(present[2]);
+  CHECK(present[3]);
+  CHECK(sequence[3] == 100U);  // the last delivered sample again
+  CHECK(sequence[4] == 104U);
+
+  iwpgpe::sim::RandomFaults<double> rf;
+  rf.count = 10;
+  Injector a;
+  Injector b;
+  REQUIRE(a.randomize(7U, rf) == Status::kOk);
+  REQUIRE(b.randomize(7U, rf) == Status::kOk);
+  REQUIRE(a.size() == 10U);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a.fault(i).kind == b.fault(i).kind);
+    CHECK(a.fault(i).start_tick == b.fault(i).start_tick);
+    CHECK(a.fault(i).duration_ticks == b.fault(i).duration_ticks);
+    CHECK(a.fault(i).index == b.fault(i).index);
+  }
+  rf.count = 33;
+  CHECK(a.randomize(7U, rf) == Status::kInvalidConfig);
+  CHECK(a.size() == 10U);
+}
+
+// ---- no false alarms ------------------------------------------------------
+
+// The monitor's defaults against normal learning, in short (the full
+// measurement behind them is the hidden case below): no fault at all, and
+// the quantities it bounds well inside its bounds.
+TEST_CASE("normal learning on both tasks never trips the tracking monitor") {
+  const auto c = FaultLoop<ReachingEnv>::config();
+  for (const std::uint64_t seed : {1U, 2U}) {
+    for (const bool canonical : {true, false}) {
+      auto reach = std::make_unique<FaultLoop<ReachingEnv>>(seed, canonical);
+      REQUIRE(reach->run_updates(6, 6U * 20000U));
+      CHECK(reach->entries.empty());
+      CHECK(reach->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
+      CHECK(reach->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
+      auto cart = std::make_unique<FaultLoop<CartPoleEnv>>(seed, canonical);
+      REQUIRE(cart->run_updates(6, 6U * 20000U));
+      CHECK(cart->entries.empty());
+      CHECK(cart->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
+      CHECK(cart->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
+      if (canonical) {
+        CHECK(reach->corrupted_records() == 0U);  // the comparison itself: a healthy run is clean
+        CHECK(cart->corrupted_records() == 0U);
+      }
+    }
+  }
+}
+
+// The measurement behind ControllerConfig's monitor defaults (release build):
+//   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
+TEST_CASE("measure: tracking errors of the default learner on the sim, no faults", "[.measure]") {
+  const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
+  const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 20U;
+  for (const bool canonical : {true, false}) {
+    measure<ReachingEnv>(seeds, 40U, canonical);
+    measure<CartPoleEnv>(seeds, 40U, canonical);
+  }
+}
+
+// ---- one fault kind at a time ----------------------------------------------
+
+TEST_CASE("sensor dropout: no sample, or the last sample again, faults on the very tick") {
+  for (const std::uint64_t seed : {3U, 4U}) {
+    Seen seen;
+    auto reach = run_scenario<ReachingEnv>(seed, spec(FaultKind::kDropout, 40), 2, 300, seen);
+    check_scenario(*reach, seen, Status::kNonFiniteInput, 0);
+    auto cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kDropout, 3), 2, 999, seen);
+    check_scenario(*cart, seen, Status::kNonFiniteInput, 0);  // on the record tick: that rollout is dropped
+    reach = run_scenario<ReachingEnv>(seed, spec(FaultKind::kRepeatedSample, 40), 2, 300, seen);
+    check_scenario(*reach, seen, Status::kStaleInput, 0);
+    cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kRepeatedSample, 40), 2, 600, seen);
+    check_scenario(*cart, seen, Status::kStaleInput, 0);
+  }
+}
+
+TEST_CASE("NaN bursts in a position, a velocity or the task measurement fault on the very tick") {
+  const Channel channels[] = {Channel::kPosition, Channel::kVelocity, Channel::kMeasurement};
+  int index = 0;
+  for (const Channel ch : channels) {
+    Seen seen;
+    auto reach = run_scenario<ReachingEnv>(5U, spec(FaultKind::kNanBurst, 5, index, ch), 2, 200, seen);
+    check_scenario(*reach, seen, Status::kNonFiniteInput, 0);
+    auto cart = run_scenario<CartPoleEnv>(5U, spec(FaultKind::kNanBurst, 5, index + 1, ch), 2, 700, seen);
+    check_scenario(*cart, seen, Status::kNonFiniteInput, 0);
+    ++index;
+  }
+}
+
+TEST_CASE("a stuck sensor (a reading that stops changing while the joint moves) faults with stale_input") {
+  // Detected once the command has moved the joint by stuck_reading_motion_rad
+  // (0.05 rad) with the reading standing still: ≤ 100 ticks at ≥ 0.5 rad/s.
+  for (int joint = 0; joint < 5; ++joint) {
+    Seen seen;
+    auto reach = run_scenario<ReachingEnv>(
+        6U, spec(FaultKind::kStuckSensor, 400, joint, Channel::kPositionAndVelocity), 2, 100, seen);
+    check_scenario(*reach, seen, Status::kStaleInput, 100);
+    if (joint == 4) { continue; }  // in these cart-pole rollouts the elbow rests on its limit: exempt (see the end)
+    auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 400, joint, Channel::kPosition), 2, 100,
+                                          seen);
+    check_scenario(*cart, seen, Status::kStaleInput, 100);
+  }
+}
+
+TEST_CASE("a joint that stops responding: locked faults with stale_input, limp with out_of_range") {
+  // Locked (a brake, the reading exactly still): the stuck-reading check,
+  // within 100 ticks as above.
+  for (int joint = 0; joint < 5; ++joint) {
+    Seen seen;
+    auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLocked, 600, joint), 2, 100, seen);
+    check_scenario(*cart, seen, Status::kStaleInput, 100);
+  }
+  Seen seen;
+  auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 600, 1), 10, 100, seen);
+  check_scenario(*reach, seen, Status::kStaleInput, 100);
+  // Limp (no torque; gravity and the other joints move it): the tracking
+  // check, once the joint lags its command by more than 1 rad for 100 ticks —
+  // here the shoulder (1) and the elbow (4) of a policy that swings them.
+  reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 800, 1), 10, 100, seen);
+  check_scenario(*reach, seen, Status::kOutOfRange, 700);
+  reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 800, 4), 20, 100, seen);
+  check_scenario(*reach, seen, Status::kOutOfRange, 700);
+  auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLimp, 800, 1), 2, 100, seen);
+  check_scenario(*cart, seen, Status::kOutOfRange, 700);
+}
+
+TEST_CASE("torque saturation: commands stay within torque_max and a drive starved to 2 % faults with out_of_range") {
+  // The command is clamped to ±torque_max on every tick of every scenario
+  // (check_scenario: limit_violations); here the drive delivers far less.
+  for (const int joint : {2, 3}) {
+    Seen seen;
+    Spec f = spec(FaultKind::kTorqueSaturation, 800, joint);
+    f.torque_gain = 0.02;
+    auto reach = run_scenario<ReachingEnv>(7U, f, 20, 100, seen);
+    check_scenario(*reach, seen, Status::kOutOfRange, 700);
+  }
+  Seen seen;
+  Spec clip = spec(FaultKind::kTorqueSaturation, 800, 1);
+  clip.torque_gain = 1;
+  clip.torque_limit_Nm = 1;  // the shoulder cannot hold the arm up
+  auto reach = run_scenario<ReachingEnv>(7U, clip, 10, 100, seen);
+  check_scenario(*reach, seen, Status::kOutOfRange, 700);
+}
+
+// ---- random mixes ------------------------------------------------------------
+
+namespace {
+
+bool sensing(FaultKind k) {
+  return k == FaultKind::kDropout || k == FaultKind::kRepeatedSample || k == FaultKind::kNanBurst;
+}
+
+/// Runs `count` random faults of `kind_mask` over ~8 updates' worth of ticks,
+/// then 2 more updates; checks what holds for every kind. Returns the loop.
+template <class Env>
+std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask, std::uint32_t& detected_sensing,
+                                     std::uint32_t& sensing_faults) {
+  auto loop = std::make_unique<FaultLoop<Env>>(seed);
+  REQUIRE(loop->configure_status() == Status::kOk);
+  iwpgpe::sim::RandomFaults<double> rf;
+  rf.count = 16;
+  rf.kind_mask = kind_mask;
+  rf.first_tick = 2000;
+  rf.horizon_ticks = 50000;
+  rf.max_duration_ticks = 400;
+  REQUIRE(loop->injector.randomize(seed, rf) == Status::kOk);
+  const std::uint32_t end = rf.first_tick + rf.horizon_ticks + rf.max_duration_ticks;
+  while (loop->ticks() < end) { loop->tick(); }
+  const std::uint32_t updates = loop->ctl.updates();
+  REQUIRE(loop->run_updates(2, 3U * 20000U));  // learning resumes after the last fault
+  CHECK(loop->ctl.updates() >= updates + 2U);
+  CHECK(loop->limit_violations() == 0U);
+  CHECK(loop->ctl.discarded_rollouts() == loop->cut_rollouts());
+  CHECK(loop->cut_rollouts() >= 1U);
+  // A sensing fault that starts on a tick outside kFault faults that tick.
+  for (std::size_t i = 0; i < loop->injector.size(); ++i) {
+    const auto& f = loop->injector.fault(i);
+    if (!sensing(f.kind) || f.start_tick == 0U || loop->phases[f.start_tick - 1U] == Phase::kFault) { continue; }
+    ++sensing_faults;
+    const bool faulted = loop->phases[f.start_tick] == Phase::kFault;
+    detected_sensing += faulted ? 1U : 0U;
+    CHECK(faulted);
+  }
+  return loop;
+}
+
+}  // namespace
+
+TEST_CASE("random mix of sensor faults (dropouts, repeated samples, NaN bursts): never a corrupted record") {
+  const std::uint32_t mask = (1U << static_cast<int>(FaultKind::kDropout)) |
+                             (1U << static_cast<int>(FaultKind::kRepeatedSample)) |
+                             (1U << static_cast<int>(FaultKind::kNanBurst));
+  std::uint32_t detected = 0;
+  std::uint32_t faults = 0;
+  for (const std::uint64_t seed : {21U, 22U}) {
+    auto reach = soak<ReachingEnv>(seed, mask, detected, faults);
+    CHECK(reach->corrupted_records() == 0U);
+    auto cart = soak<CartPoleEnv>(seed, mask, detected, faults);
+    CHECK(cart->corrupted_records() == 0U);
+  }
+  CHECK(faults >= 40U);
+  CHECK(detected == faults);
+}
+
+TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corruption only from unseen plant faults") {
+  std::uint32_t detected = 0;
+  std::uint32_t faults = 0;
+  std::uint32_t corrupted = 0;
+  std::uint32_t records = 0;
+  for (const std::uint64_t seed : {31U, 32U}) {
+    auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    // A corrupted record's rollout overlapped a stuck-sensor or plant fault
+    // (the kinds the monitor sees only once they show, or not at all).
+    const auto check_corruption = [&](const auto& loop) {
+      const std::uint32_t t_ticks = loop.ctl.config().rollout_ticks;
+      for (const std::uint32_t first : loop.corrupted_rollout_ticks()) {
+        bool explained = false;
+        for (std::size_t i = 0; i < loop.injector.size(); ++i) {
+          const auto& f = loop.injector.fault(i);
+          const bool overlaps = f.start_tick <= first + t_ticks && first < f.start_tick + f.duration_ticks;
+          explained = explained || (overlaps && !sensing(f.kind));
+        }
+        CHECK(explained);
+        ++corrupted;
+      }
+      records += static_cast<std::uint32_t>(loop.ctl.learner().rollouts().size());
+    };
+    check_corruption(*reach);
+    check_corruption(*cart);
+  }
+  WARN("every kind, 4 runs: " << corrupted << " of " << records << " records in the rings corrupted, each by a "
+                              << "stuck-sensor or plant fault the monitor did not see in time");
+  CHECK(detected == faults);
+}
+
+// ---- what the controller cannot see ------------------------------------------
+
+TEST_CASE("not detected: a drive that delivers half the torque, and a fault in a rollout's last ticks") {
+  // A weaker drive changes the trajectory but keeps the lag under the bound:
+  // no fault, and the rollout is recorded with another return than on a
+  // healthy plant (tracking_monitor.hpp, "Not detected").
+  Seen seen;
+  Spec half = spec(FaultKind::kTorqueSaturation, 600, 3);
+  half.torque_gain = 0.5;
+  auto reach = run_scenario<ReachingEnv>(7U, half, 2, 100, seen);
+  CHECK_FALSE(seen.detected);
+  CHECK(reach->limit_violations() == 0U);
+  CHECK(reach->corrupted_records() == 1U);
+  // A stuck reading from rollout tick 995 on: 5 ticks of frozen feedback,
+  // too little commanded motion (< 0.05 rad) to be told from a joint that
+  // moves, and the rollout is recorded on the tick after.
+  auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 5, 0, Channel::kPositionAndVelocity), 2,
+                                        994, seen);
+  CHECK_FALSE(seen.detected);
+  CHECK(cart->corrupted_records() == 1U);
+}
