@@ -218,16 +218,22 @@ class FaultLoop {
   }
 
   /// Records in the learner's ring whose return is not, bit for bit, that
-  /// of their θ re-run by clean_return() from their own start state.
-  std::uint32_t corrupted_records() const { return static_cast<std::uint32_t>(corrupted_rollout_ticks().size()); }
+  /// of their θ re-run by clean_return() from their own start state; only
+  /// those recorded on or after `since_tick` (the ones before it predate
+  /// every fault scheduled from there on: the loop is deterministic).
+  std::uint32_t corrupted_records(std::uint32_t since_tick = 0) const {
+    return static_cast<std::uint32_t>(corrupted_rollout_ticks(since_tick).size());
+  }
   /// The first tick of the rollout of each such record (its record tick is
   /// that + T; UINT32_MAX if its start was not seen).
-  std::vector<std::uint32_t> corrupted_rollout_ticks() const {
+  std::vector<std::uint32_t> corrupted_rollout_ticks(std::uint32_t since_tick = 0) const {
     std::vector<std::uint32_t> bad;
     const auto& ring = ctl.learner().rollouts();
+    const std::uint32_t t_ticks = ctl.config().rollout_ticks;
     for (std::size_t i = 0; i < ring.size(); ++i) {
       const auto* r = ring.oldest(i);
       const Start* s = start_of(r->theta);
+      if (s != nullptr && s->first_tick + t_ticks < since_tick) { continue; }
       const double clean = s != nullptr ? clean_return(r->theta, s->plant) : std::nan("");
       if (std::memcmp(&clean, &r->return_value, sizeof clean) != 0) {
         bad.push_back(s != nullptr ? s->first_tick : UINT32_MAX);
