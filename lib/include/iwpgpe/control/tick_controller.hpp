@@ -54,7 +54,8 @@
 // arithmetic overflow-free, and every clamp is NaN-proof (clamp.hpp); a
 // non-finite intermediate gives zero torque this tick and a kOutOfRange fault.
 //
-// Cost per tick — bounded, data-independent, no memory, never blocks:
+// Cost per tick — bounded, data-independent, no memory, never blocks (the
+// tracking monitor adds O(J) outside kFault):
 //   fault/record/hold: O(J); homing: O(J) (+ the draw on the tick that
 //   enters kRollout: O(P), P Box–Muller deviates and one log-density);
 //   rollout: F·J multiply-adds + O(J) + one exp (+ J deviates for REINFORCE);

@@ -15,12 +15,22 @@
 //    limp, torque-starved (the drive delivers far less than commanded), or
 //    blocked — once the command has moved away from it by the bound.
 //
-// Not detected (see tests/control/test_fault_injection.cpp): a stuck reading
-// while the command stands still (a still joint and a frozen sensor give the
-// same samples), a frozen velocity reading alone (the position check sees
-// only what it does to the position), a drive that delivers less torque but
-// still keeps the error inside the bound: the trajectory differs from a
-// healthy one, and nothing in the samples says so without a plant model.
+// How fast, with the defaults, on the sim arm (tests/control/
+// test_fault_injection.cpp): a frozen reading or a locked joint in 10-50
+// ticks while the policy moves it; a limp or torque-starved joint only once
+// its command leads it by 1 rad for 0.1 s — 500-800 ticks for a shoulder or
+// elbow the policy swings, not at all for one it hardly moves.
+//
+// Not detected: a stuck reading while the command stands still (a still
+// joint and a frozen sensor give the same samples) or on a position limit; a
+// frozen velocity reading alone (only its effect on the position shows); a
+// drive that delivers less torque but keeps the lag under the bound; any of
+// these faults in the last few ticks of a rollout, before it is recorded.
+// Each changes the trajectory, so the rollout it touches is recorded with a
+// return a healthy plant would not give (in the random mix of every kind in
+// that test, 10 of 60 records) — the samples do not say so without a plant
+// model. Dropouts, repeated samples and NaN readings are the input guard's
+// (input_guard.hpp): caught on the tick, never recorded.
 // The defaults (controller_config.hpp) are measured against normal learning.
 #pragma once
 
