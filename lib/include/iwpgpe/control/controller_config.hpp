@@ -90,7 +90,7 @@ struct ControllerConfig {
   //   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
   // (release, ≈ 7 min): |ψ^des − ψ| ≤ 0.80 rad — the torso reversing at the
   // 4.8 rad/s speed limit with its 150 N·m saturated lags that far; the other
-  // joints ≤ 0.53 rad —, above 0.8 rad on at most 18 consecutive ticks, never
+  // joints ≤ 0.54 rad —, above 0.8 rad on at most 18 consecutive ticks, never
   // above 1.0 rad; in homing ≤ 0.29 rad. A position reading inside the
   // limits never stood still on a tick with a commanded motion (0 rad).
   /// Fault kOutOfRange when |ψ^des − ψ| > tracking_error_max_rad on
