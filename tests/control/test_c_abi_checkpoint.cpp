@@ -135,7 +135,7 @@ TEST_CASE("a context loaded from another's checkpoint learns on exactly as that 
   }
 }
 
-TEST_CASE("loading mid-trial discards that trial and disarms; saving mid-trial loses only it", "[checkpoint]") {
+TEST_CASE("loading mid-trial discards that trial and disarms, saving mid-trial loses only it", "[checkpoint]") {
   const iwpgpe_config c = small(IWPGPE_TASK_REACHING);
   Context a(c);
   a.run(400);

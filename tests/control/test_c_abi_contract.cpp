@@ -309,7 +309,7 @@ TEST_CASE("the C default configuration is the C++ default, field by field") {
   CHECK(iwpgpe_default_config(IWPGPE_TASK_REACHING, nullptr) == IWPGPE_INVALID_CONFIG);
 }
 
-TEST_CASE("C names come from the tables; versions") {
+TEST_CASE("C names come from the tables, versions") {
   CHECK(std::string(iwpgpe_status_name(IWPGPE_MALFORMED_FRAME)) == "malformed_frame");
   CHECK(std::string(iwpgpe_status_name(IWPGPE_STATUS_COUNT)) == "unknown");
   CHECK(std::string(iwpgpe_phase_name(IWPGPE_PHASE_UPDATE)) == "update");

@@ -130,7 +130,7 @@ TEST_CASE("over the seam, the cart-pole runs in the controller from the gyro fra
   CHECK(rig.evaluations[0] != rig.evaluations[1]);
 }
 
-TEST_CASE("states that stop arriving give a safe stop; when they return, learning resumes", "[port][loop]") {
+TEST_CASE("states that stop arriving give a safe stop, when they return, learning resumes", "[port][loop]") {
   Rig<cbi::ReachingMeasurement> rig;
   REQUIRE(rig.run_until(1));
   // Freeze the robot mid-run for 300 cycles: no JointState arrives.

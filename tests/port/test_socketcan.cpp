@@ -364,7 +364,7 @@ TEST_CASE("software ID filter drops unexpected IDs (counted) and lets error fram
   CHECK(s.a.counters().filtered_out == 3);
 }
 
-TEST_CASE("receive timeout is honoured; 0 polls once; negative is rejected") {
+TEST_CASE("receive timeout is honoured, 0 polls once, negative is rejected") {
   Seam s;
   CanFrame got;
   got.id = 0x55;
@@ -428,7 +428,7 @@ TEST_CASE("signals (EINTR) during the wait do not extend the deadline") {
   CHECK(elapsed < 150 * kMs);
 }
 
-TEST_CASE("kWouldBlock when the peer does not drain; sending resumes after draining") {
+TEST_CASE("kWouldBlock when the peer does not drain, sending resumes after draining") {
   SocketCanOptions small;
   small.send_buffer_bytes = 4096;
   Seam s(small);

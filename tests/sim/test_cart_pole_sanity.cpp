@@ -50,7 +50,7 @@ TEST_CASE("constant remote rate drives the cart to ż = kαω/(k + b)") {
   CHECK(plant.cart_position_m() > 0.0);
 }
 
-TEST_CASE("rail ends stop the cart; the pole keeps its generalised momentum") {
+TEST_CASE("rail ends stop the cart, the pole keeps its generalised momentum") {
   Plant plant;
   const auto& p = plant.params();
   const double e = p.rail_half_length_m;
