@@ -1,6 +1,6 @@
 # tests/control — the tick controller, its safety logic and the C ABI.
 iwpgpe_add_test(test_control
-  SOURCES test_phase.cpp test_guard_homing.cpp test_controller.cpp test_issue8.cpp
+  SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_issue8.cpp
   LIBS iwpgpe::iwpgpe)
 
 # The C ABI's contract from C++ (failed init, NULL and garbage arguments,
@@ -43,3 +43,11 @@ endif()
 iwpgpe_add_no_alloc_test(test_control_property
   SOURCES test_property.cpp
   LIBS iwpgpe::iwpgpe)
+
+# Fault injection in the simulated loop (issue 11): every fault kind on the
+# sim arm / cart-pole rig with the real TickController and the default learner.
+if(TARGET iwpgpe::sim)
+  iwpgpe_add_test(test_control_faults
+    SOURCES test_fault_injection.cpp
+    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+endif()
