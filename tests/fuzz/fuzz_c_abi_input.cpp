@@ -190,12 +190,17 @@ constexpr ConfigField kConfigFields[] = {
     IWPGPE_FIELD_(max_kl_step, kF32),
     IWPGPE_FIELD_(min_update_ess, kF32),
     IWPGPE_FIELD_(seed, kU64),
+    IWPGPE_FIELD_(check_tracking, kI32),
+    IWPGPE_FIELD_(tracking_error_max_rad, kF32),
+    IWPGPE_FIELD_(tracking_error_ticks, kU32),
+    IWPGPE_FIELD_(check_stuck_reading, kI32),
+    IWPGPE_FIELD_(stuck_reading_motion_rad, kF32),
 };
 #undef IWPGPE_JOINT_FIELDS_
 #undef IWPGPE_JOINT_FIELD_
 #undef IWPGPE_FIELD_
 constexpr std::size_t kConfigFieldCount = sizeof kConfigFields / sizeof kConfigFields[0];
-static_assert(kConfigFieldCount == 73, "every field of iwpgpe_config");
+static_assert(kConfigFieldCount == 78, "every field of iwpgpe_config (ABI 4)");
 #define IWPGPE_CHECK_INDEX_(i, m) \
   static_assert(kConfigFields[fmt::i].offset == offsetof(iwpgpe_config, m), "fmt::" #i " is " #m)
 IWPGPE_CHECK_INDEX_(kCfgAbiVersion, abi_version);
