@@ -464,6 +464,35 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
   CHECK(detected == faults);
 }
 
+// How many records the random mix of every kind corrupts, over many seeds
+// (release build; the figure in tracking_monitor.hpp and the README):
+//   IWPGPE_MEASURE_SEEDS=20 ./build/release/tests/control/test_control_faults "[.corruption]"
+TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.corruption]") {
+  const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
+  const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 10U;
+  std::uint32_t detected = 0;
+  std::uint32_t faults = 0;
+  std::uint32_t corrupted[2] = {};
+  std::uint32_t records[2] = {};
+  std::uint32_t runs_with_corruption[2] = {};
+  for (std::uint64_t seed = 101; seed < 101U + seeds; ++seed) {
+    auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    const std::uint32_t bad[2] = {reach->corrupted_records(), cart->corrupted_records()};
+    for (int k = 0; k < 2; ++k) {
+      corrupted[k] += bad[k];
+      runs_with_corruption[k] += bad[k] > 0U ? 1U : 0U;
+    }
+    records[0] += static_cast<std::uint32_t>(reach->ctl.learner().rollouts().size());
+    records[1] += static_cast<std::uint32_t>(cart->ctl.learner().rollouts().size());
+  }
+  WARN("every kind, seeds 101-" << 100U + seeds << ": reaching " << corrupted[0] << " of " << records[0]
+                                << " records corrupted (" << runs_with_corruption[0] << " runs), cart-pole "
+                                << corrupted[1] << " of " << records[1] << " (" << runs_with_corruption[1]
+                                << " runs)");
+  CHECK(detected == faults);
+}
+
 // ---- what the controller cannot see ------------------------------------------
 
 TEST_CASE("not detected: a drive that delivers half the torque, and a fault in a rollout's last ticks") {
