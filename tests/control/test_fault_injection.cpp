@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <utility>
@@ -384,7 +385,8 @@ bool sensing(FaultKind k) {
 /// then 2 more updates; checks what holds for every kind. Returns the loop.
 template <class Env>
 std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask, std::uint32_t& detected_sensing,
-                                     std::uint32_t& sensing_faults) {
+                                     std::uint32_t& sensing_faults, std::uint32_t min_duration_ticks = 1,
+                                     std::uint32_t max_duration_ticks = 400) {
   auto loop = std::make_unique<FaultLoop<Env>>(seed);
   REQUIRE(loop->configure_status() == Status::kOk);
   iwpgpe::sim::RandomFaults<double> rf;
@@ -392,7 +394,8 @@ std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask
   rf.kind_mask = kind_mask;
   rf.first_tick = 2000;
   rf.horizon_ticks = 40000;
-  rf.max_duration_ticks = 400;
+  rf.min_duration_ticks = min_duration_ticks;
+  rf.max_duration_ticks = max_duration_ticks;
   REQUIRE(loop->injector.randomize(seed, rf) == Status::kOk);
   const std::uint32_t end = rf.first_tick + rf.horizon_ticks + rf.max_duration_ticks;
   while (loop->ticks() < end) { loop->tick(); }
@@ -470,14 +473,39 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
 TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.corruption]") {
   const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
   const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 10U;
+  const char* d = std::getenv("IWPGPE_MEASURE_DURATIONS");  // "min,max" ticks; default 1,400 (transients)
+  std::uint32_t min_ticks = 1;
+  std::uint32_t max_ticks = 400;
+  if (d != nullptr) {
+    min_ticks = static_cast<std::uint32_t>(std::strtoul(d, nullptr, 10));
+    const char* comma = std::strchr(d, ',');
+    max_ticks = comma != nullptr ? static_cast<std::uint32_t>(std::strtoul(comma + 1, nullptr, 10)) : min_ticks;
+  }
   std::uint32_t detected = 0;
   std::uint32_t faults = 0;
   std::uint32_t corrupted[2] = {};
   std::uint32_t records[2] = {};
   std::uint32_t runs_with_corruption[2] = {};
+  std::uint32_t by_kind[iwpgpe::sim::kFaultKindCount][2] = {};  // [kind][fault outlasts the rollout]
   for (std::uint64_t seed = 101; seed < 101U + seeds; ++seed) {
-    auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
-    auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
+                                   max_ticks);
+    auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
+                                  max_ticks);
+    const auto classify = [&](const auto& loop) {
+      const std::uint32_t t_ticks = loop.ctl.config().rollout_ticks;
+      for (const std::uint32_t first : loop.corrupted_rollout_ticks()) {
+        for (std::size_t i = 0; i < loop.injector.size(); ++i) {
+          const auto& f = loop.injector.fault(i);
+          if (f.start_tick <= first + t_ticks && first < f.start_tick + f.duration_ticks) {
+            const bool outlasts = f.start_tick + f.duration_ticks > first + t_ticks;
+            ++by_kind[static_cast<int>(f.kind)][outlasts ? 1 : 0];
+          }
+        }
+      }
+    };
+    classify(*reach);
+    classify(*cart);
     const std::uint32_t bad[2] = {reach->corrupted_records(), cart->corrupted_records()};
     for (int k = 0; k < 2; ++k) {
       corrupted[k] += bad[k];
@@ -486,10 +514,15 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
     records[0] += static_cast<std::uint32_t>(reach->ctl.learner().rollouts().size());
     records[1] += static_cast<std::uint32_t>(cart->ctl.learner().rollouts().size());
   }
-  WARN("every kind, seeds 101-" << 100U + seeds << ": reaching " << corrupted[0] << " of " << records[0]
+  WARN("every kind, durations " << min_ticks << "-" << max_ticks << " ticks, seeds 101-" << 100U + seeds
+                                 << ": reaching " << corrupted[0] << " of " << records[0]
                                 << " records corrupted (" << runs_with_corruption[0] << " runs), cart-pole "
                                 << corrupted[1] << " of " << records[1] << " (" << runs_with_corruption[1]
                                 << " runs)");
+  for (int k = 0; k < iwpgpe::sim::kFaultKindCount; ++k) {
+    WARN("  overlapping fault kind " << k << ": ended within the rollout " << by_kind[k][0]
+                                     << ", outlasted it " << by_kind[k][1]);
+  }
   CHECK(detected == faults);
 }
 
