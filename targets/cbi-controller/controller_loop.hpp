@@ -214,8 +214,9 @@ class ControllerLoop {
       }
     }
     if (ctl_.phase() == Phase::kFault && phase_before != Phase::kFault) { ++stats_.faults; }
-    // A rollout is reported at its kRecord tick, when last_rollout() describes
-    // it (rollouts_completed() already counts it one tick earlier).
+    // A rollout is reported at its kRecord tick, after the homing that
+    // confirmed the arm, when last_rollout() describes it
+    // (rollouts_completed() already counts it from its T-th tick on).
     if (ctl_.last_rollout().index != last_recorded_index_) {
       const auto& r = ctl_.last_rollout();
       last_recorded_index_ = r.index;

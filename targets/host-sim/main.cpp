@@ -341,10 +341,13 @@ class Runner {
       env_.step(out_.torque_Nm, rollout);
     }
     ++trial_tick_;
-    // Outside homing and trials the arm waits at rest at the start posture:
-    // every homing, and so every trial, then starts from the same state
-    // whatever came before (an update, a fault, a restart from a
-    // checkpoint), and a trial is a pure function of its θ.
+    // Outside homing and trials (kRecord, kUpdate, kFault) the arm waits at
+    // rest at the start posture: every homing before a rollout, and so every
+    // rollout, then starts from the same state whatever came before (a
+    // record, an update, a fault, a restart from a checkpoint), and a trial
+    // is a pure function of its θ. The homing after a rollout, which
+    // confirms the arm before the record, drives it back from where the
+    // rollout ended.
     if (!rollout && out_.phase != Phase::kHoming) { (void)env_.reset(ctl_.config().start_posture_rad); }
     if (rollout) {
       env_.metric_tick();

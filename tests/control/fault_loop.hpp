@@ -15,9 +15,11 @@
 // recorded rollout saw only a healthy plant through healthy sensors.
 //
 // canonical_trials (default): as host-sim, the plant is put back at the
-// exact start state after the ticks that precede a homing (kUpdate, kRecord
-// without a due update, kFault), so every homing takes the same path; off,
-// homing starts wherever the arm is, as on the robot.
+// exact start state on the ticks outside rollouts and homing (kRecord,
+// kUpdate, kFault), so every homing before a rollout, and so every rollout,
+// starts from the same state, while the homing after a rollout still drives
+// the arm back from where it ended (and so confirms it before the record);
+// off, nothing is reset, as on the robot.
 #pragma once
 
 #include <cmath>
@@ -86,7 +88,8 @@ struct CartPoleEnv {
 struct FaultEntry {
   std::uint32_t tick = 0;
   Status reason = Status::kOk;
-  Phase cut = Phase::kFault;  ///< the phase of the tick before (kRollout: a rollout was cut short)
+  Phase cut = Phase::kFault;  ///< the phase of the tick before
+  bool discarded = false;     ///< a learning rollout was cut short, or its homing before the record faulted
 };
 
 /// The tracking quantities the controller's monitor bounds, over every
@@ -151,8 +154,11 @@ class FaultLoop {
     }
     check_output();
     if (out.phase == Phase::kFault && previous_phase_ != Phase::kFault) {
-      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_});
+      const bool discarded = previous_phase_ == Phase::kRollout || (previous_phase_ == Phase::kHoming && awaiting_record_);
+      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_, discarded});
     }
+    if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { awaiting_record_ = true; }
+    if (out.phase == Phase::kRecord || out.phase == Phase::kFault) { awaiting_record_ = false; }
     phases.push_back(out.phase);
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
@@ -174,8 +180,7 @@ class FaultLoop {
     JointVector q = env.arm().position_rad();
     JointVector qd = env.arm().velocity_rad_s();
     if (injector.constrain(tick_, q, qd)) { (void)env.arm().reset(q, qd); }
-    if (canonical_ && (out.phase == Phase::kFault || out.phase == Phase::kUpdate ||
-                       (out.phase == Phase::kRecord && !ctl.adapter().update_due()))) {
+    if (canonical_ && (out.phase == Phase::kFault || out.phase == Phase::kUpdate || out.phase == Phase::kRecord)) {
       (void)env.reset(ctl.config().start_posture_rad);
     }
     enable_ = !(out.phase == Phase::kFault && enable_ && out.fault_reason != Status::kDisabled);
@@ -209,7 +214,7 @@ class FaultLoop {
     const std::uint32_t homing = homing_ticks();
     for (std::uint32_t i = 0; i < homing; ++i) { clean->tick(); }
     clean->env = start;
-    for (std::uint32_t i = 0; i < 2000U; ++i) {
+    for (std::uint32_t i = 0; i < 20000U; ++i) {  // the rollout, then the homing before its record
       clean->tick();
       if (!clean->entries.empty() || (i == 0U && clean->out.phase != Phase::kRollout)) { return NAN; }
       if (clean->out.phase == Phase::kRecord) { return clean->ctl.last_rollout().return_value; }
@@ -241,10 +246,17 @@ class FaultLoop {
     }
     return bad;
   }
-  /// Entries into kFault that cut a rollout short (every rollout here learns).
+  /// Entries into kFault that discarded a learning rollout (every rollout
+  /// here learns): one cut short, or one whose homing before its record faulted.
   std::uint32_t cut_rollouts() const {
     std::uint32_t n = 0;
-    for (const auto& e : entries) { n += e.cut == Phase::kRollout ? 1U : 0U; }
+    for (const auto& e : entries) { n += e.discarded ? 1U : 0U; }
+    return n;
+  }
+  /// Of those, the ones whose homing faulted (the rollout had run all T ticks).
+  std::uint32_t discarded_in_homing() const {
+    std::uint32_t n = 0;
+    for (const auto& e : entries) { n += e.discarded && e.cut == Phase::kHoming ? 1U : 0U; }
     return n;
   }
 
@@ -319,6 +331,7 @@ class FaultLoop {
   }
 
   bool canonical_ = true;
+  bool awaiting_record_ = false;  ///< a rollout has run all T ticks, its record not yet seen
   Status configure_status_ = Status::kOk;
   std::uint32_t tick_ = 0;
   bool enable_ = true;

@@ -96,7 +96,7 @@ int main(void) {
 
   memset(&p, 0, sizeof p);
   for (j = 0; j < IWPGPE_JOINTS; ++j) p.q[j] = cfg.start_posture_rad[j];
-  for (i = 0; i < 200000 && transitions < 40; ++i) {
+  for (i = 0; i < 400000 && transitions < 60; ++i) { /* 9 phase changes per update of 2 trials */
     plant_input(&p, 1, &in);
     iwpgpe_tick(ctx, &in, &out);
     if (!within_limits(&cfg, &out)) limits_ok = 0;

@@ -117,10 +117,10 @@ TEST_CASE("a context loaded from another's checkpoint learns on exactly as that 
     const iwpgpe_config c = small(task);
     Context a(c);
     a.run_trials(9);  // several updates (N = 2), a ring that holds 6
-    // Saved on the first homing tick after a trial: nothing is pending, so
-    // the saved state is complete and a restarted context draws next what
-    // `a` draws next.
-    while (a.run(1).phase != IWPGPE_PHASE_HOMING) {}
+    // Saved on the record tick of that trial (after the homing that
+    // confirmed it): nothing is pending, so the saved state is complete and
+    // a restarted context draws next what `a` draws next.
+    while (a.run(1).phase != IWPGPE_PHASE_RECORD) {}
     const std::vector<std::uint8_t> saved = a.save();
     REQUIRE(saved.size() == iwpgpe_checkpoint_size(task));
 

@@ -79,8 +79,11 @@ TEST_CASE("phase sequence over several trials") {
       ++rollout_ticks;
     }
   }
-  const std::vector<Phase> cycle = {Phase::kHoming, Phase::kRollout, Phase::kRecord,
-                                    Phase::kHoming, Phase::kRollout, Phase::kRecord, Phase::kUpdate};
+  // A rollout is recorded after the homing that follows it; every rollout
+  // starts from a homing of its own.
+  const std::vector<Phase> cycle = {Phase::kHoming, Phase::kRollout, Phase::kHoming, Phase::kRecord,
+                                    Phase::kHoming, Phase::kRollout, Phase::kHoming, Phase::kRecord,
+                                    Phase::kUpdate};
   REQUIRE(seq.size() == 3 * cycle.size());
   for (std::size_t i = 0; i < seq.size(); ++i) { CHECK(seq[i] == cycle[i % cycle.size()]); }
   CHECK(rollout_ticks == 6U * 50U);
@@ -153,7 +156,11 @@ TEST_CASE("NaN input enters fault, discards the rollout, recovers on enable") {
     h->step();
     REQUIRE(h->out.phase != Phase::kFault);
   }
-  h->step();
+  CHECK(h->ctl.learner().rollouts().size() == 0U);  // finished, homing: not a sample yet
+  while (h->out.phase != Phase::kRecord) {
+    h->step();
+    REQUIRE(h->out.phase != Phase::kFault);
+  }
   CHECK(h->ctl.learner().rollouts().size() == 1U);
 }
 

@@ -373,6 +373,33 @@ TEST_CASE("torque saturation: commands stay within torque_max and a drive starve
   check_scenario(*reach, seen, Status::kOutOfRange, 800);
 }
 
+// ---- a fault in a rollout's last ticks that lasts -----------------------------
+
+TEST_CASE("a fault that begins in a rollout's last ticks and lasts is caught by the homing after it: discarded") {
+  // The rollout ends before the monitor can see the fault; the record waits
+  // for the homing after it (phase.hpp), which drives every joint back and
+  // must settle: the fault shows there and the rollout is discarded instead
+  // of being recorded with a return the healthy arm would not give. Before
+  // the record moved behind the homing, each of these was recorded corrupted.
+  for (int joint = 0; joint < 5; ++joint) {
+    CAPTURE(joint);
+    Seen seen;
+    auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 3000, joint), 10, 950, seen);
+    REQUIRE(seen.detected);
+    CHECK(seen.delay < 1000U);  // the rollout's last 49 ticks, then the homing: at most ~1000 ticks
+    CHECK(reach->discarded_in_homing() == 1U);
+    check_scenario(*reach, seen, seen.reason, 1000);
+    if (joint == 0) { continue; }  // the torso ends these rollouts near its start: its frozen reading passes (see below)
+    // A frozen reading away from the start posture: the homing cannot settle
+    // (the tracking check or the settle timeout, 5000 ticks after the path).
+    auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 8000, joint, Channel::kPositionAndVelocity),
+                                          2, 994, seen);
+    REQUIRE(seen.detected);
+    CHECK(cart->discarded_in_homing() == 1U);
+    check_scenario(*cart, seen, seen.reason, 8000);
+  }
+}
+
 // ---- random mixes ------------------------------------------------------------
 
 namespace {
@@ -528,7 +555,7 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
 
 // ---- what the controller cannot see ------------------------------------------
 
-TEST_CASE("not detected: a drive that delivers half the torque, and a fault in a rollout's last ticks") {
+TEST_CASE("not detected: a drive that delivers half the torque, a short fault in a rollout's last ticks, a limp joint gravity brings home") {
   // A weaker drive changes the trajectory but keeps the lag under the bound:
   // no fault, and the rollout is recorded with another return than on a
   // healthy plant (tracking_monitor.hpp, "Not detected").
@@ -546,5 +573,11 @@ TEST_CASE("not detected: a drive that delivers half the torque, and a fault in a
                                         994, seen);
   CHECK_FALSE(seen.detected);
   CHECK(cart->corrupted_records() == 1U);
+  // A joint gone limp in a rollout's last ticks that gravity alone brings
+  // back to the start posture (the arm hangs there): the homing after the
+  // rollout settles, and the rollout is recorded.
+  auto limp = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 3000, 1), 10, 950, seen);
+  CHECK_FALSE(seen.detected);
+  CHECK(limp->corrupted_records() == 1U);
 }
 

@@ -31,7 +31,7 @@ TEST_CASE("any fault wins in every phase") {
   }
 }
 
-TEST_CASE("nominal cycle homing → rollout → record → (update) → homing") {
+TEST_CASE("nominal cycle homing → rollout → homing → record → homing …, and → update when due") {
   PhaseEvents e = ev();
   CHECK(next_phase(Phase::kHoming, e) == Phase::kHoming);
   e.homed = true;
@@ -39,15 +39,29 @@ TEST_CASE("nominal cycle homing → rollout → record → (update) → homing")
   e = ev();
   CHECK(next_phase(Phase::kRollout, e) == Phase::kRollout);
   e.rollout_done = true;
-  CHECK(next_phase(Phase::kRollout, e) == Phase::kRecord);
+  CHECK(next_phase(Phase::kRollout, e) == Phase::kHoming);  // home first: the record waits for the arm
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kHoming);   // not homed yet
+  e.homed = true;
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kRecord);   // homed with a rollout pending
   e = ev();
-  CHECK(next_phase(Phase::kRecord, e) == Phase::kHoming);
+  CHECK(next_phase(Phase::kRecord, e) == Phase::kHoming);  // the next rollout starts from a homing of its own
   e.update_due = true;
   CHECK(next_phase(Phase::kRecord, e) == Phase::kUpdate);
   e = ev();
   CHECK(next_phase(Phase::kUpdate, e) == Phase::kUpdate);
   e.update_done = true;
   CHECK(next_phase(Phase::kUpdate, e) == Phase::kHoming);
+}
+
+TEST_CASE("a fault in the homing after a rollout discards it: that rollout never reaches kRecord") {
+  PhaseEvents e = ev();
+  e.rollout_done = true;
+  e.homed = true;
+  e.fault = true;
+  CHECK(next_phase(Phase::kHoming, e) == Phase::kFault);
+  e.fault = false;
+  e.rearm = true;
+  CHECK(next_phase(Phase::kFault, e) == Phase::kHoming);  // the controller has abandoned it by then (tick_controller)
 }
 
 TEST_CASE("events irrelevant to a phase do not move it") {
@@ -100,14 +114,19 @@ TEST_CASE("issue 8 item 2 as a property: no event sequence livelocks the phase m
       bool due = first.update_due;
       bool updated = false;
       bool rolled_out = false;
+      // rollout_done as the controller sets it: a rollout that ran (here in
+      // one tick) stays done until it is recorded or a fault discards it.
+      bool pending = first.rollout_done && (start == Phase::kRollout || start == Phase::kHoming) && p != Phase::kFault;
       for (int t = 0; t < 12; ++t) {
         PhaseEvents e = ev();
         e.rearm = t == 0;  // the operator re-arms once
         e.homed = true;
-        e.rollout_done = true;
+        e.rollout_done = pending || p == Phase::kRollout;
         e.update_done = true;
         e.update_due = due;
         const Phase q = next_phase(p, e);
+        if (p == Phase::kRollout) { pending = true; }
+        if (q == Phase::kRecord || q == Phase::kFault) { pending = false; }
         if (q == Phase::kRollout) {
           CHECK_FALSE(due);  // never a rollout while an update is due
           rolled_out = true;

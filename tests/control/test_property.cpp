@@ -56,6 +56,7 @@ struct Reference {
   Status reason = Status::kDisabled;
   bool enable_previous = false;
   std::uint32_t rollout_tick = 0;
+  bool awaiting_record = false;  ///< a rollout ran all T ticks; its homing has not ended yet
   std::uint32_t new_records = 0;
   std::uint32_t updates = 0;
   std::uint32_t samples_per_update = 1;
@@ -63,8 +64,13 @@ struct Reference {
   Eigen::Matrix<float, 5, 1> previous_desired = Eigen::Matrix<float, 5, 1>::Zero();
 };
 
+// kStaleInput is the tracking monitor's stuck reading: this plant follows
+// ψ^des and ignores ψ̇^des, so with rollouts of a tick or two (ψ^des(t+1) is
+// never commanded before the homing starts from the reading) its readings
+// can stand still while the commands ask for motion.
 bool internal_fault_reason(Status s) {
-  return s == Status::kOutOfRange || s == Status::kNonFiniteInput || s == Status::kNonFiniteUpdate;
+  return s == Status::kOutOfRange || s == Status::kNonFiniteInput || s == Status::kNonFiniteUpdate ||
+         s == Status::kStaleInput;
 }
 
 struct Runner {
@@ -142,16 +148,18 @@ struct Runner {
         case Phase::kHoming:
           if (due) {
             v.expect(to == Phase::kUpdate, "a due update runs from homing");
+          } else if (ref.awaiting_record) {
+            v.expect(to == Phase::kHoming || to == Phase::kRecord, "the homing after a rollout goes to its record");
           } else {
             v.expect(to == Phase::kHoming || to == Phase::kRollout, "homing goes to rollout");
           }
           break;
         case Phase::kRollout:
-          v.expect(to == (ref.rollout_tick == cfg.rollout_ticks ? Phase::kRecord : Phase::kRollout),
-                   "a rollout lasts exactly T ticks");
+          v.expect(to == (ref.rollout_tick == cfg.rollout_ticks ? Phase::kHoming : Phase::kRollout),
+                   "a rollout lasts exactly T ticks, then homes");
           break;
         case Phase::kRecord:
-          v.expect(to == (due ? Phase::kUpdate : Phase::kHoming), "record goes to update iff due");
+          v.expect(to == (due ? Phase::kUpdate : Phase::kHoming), "record goes to update iff due, else to homing");
           break;
         case Phase::kUpdate: v.expect(to == Phase::kHoming, "update lasts one tick"); break;
         case Phase::kFault: break;
@@ -164,6 +172,12 @@ struct Runner {
       v.expect(out.rollout_tick == ref.rollout_tick, "rollout ticks count 0 … T−1");
       ++ref.rollout_tick;
     }
+    if (from == Phase::kRollout && to == Phase::kHoming) { ref.awaiting_record = true; }
+    if (to == Phase::kRecord) {
+      v.expect(from == Phase::kHoming && ref.awaiting_record, "a record only after the homing that follows a rollout");
+      ref.awaiting_record = false;
+    }
+    if (to == Phase::kFault) { ref.awaiting_record = false; }  // the rollout is discarded
     if (to == Phase::kRecord) {
       const auto& last = ctl->last_rollout();
       if (last.mode == RolloutMode::kLearn && last.record_status == Status::kOk) { ++ref.new_records; }

@@ -112,9 +112,9 @@ bool allowed_transition(int from, int to) {
   switch (from) {
     case IWPGPE_PHASE_FAULT: return to == IWPGPE_PHASE_FAULT || to == IWPGPE_PHASE_HOMING;
     case IWPGPE_PHASE_HOMING:
-      return to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_ROLLOUT || to == IWPGPE_PHASE_UPDATE ||
-             to == IWPGPE_PHASE_FAULT;
-    case IWPGPE_PHASE_ROLLOUT: return to == IWPGPE_PHASE_ROLLOUT || to == IWPGPE_PHASE_RECORD || to == IWPGPE_PHASE_FAULT;
+      return to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_ROLLOUT || to == IWPGPE_PHASE_RECORD ||
+             to == IWPGPE_PHASE_UPDATE || to == IWPGPE_PHASE_FAULT;
+    case IWPGPE_PHASE_ROLLOUT: return to == IWPGPE_PHASE_ROLLOUT || to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
     case IWPGPE_PHASE_RECORD: return to == IWPGPE_PHASE_UPDATE || to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
     case IWPGPE_PHASE_UPDATE: return to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
     default: return false;

@@ -189,6 +189,8 @@ TEST_CASE("malformed frames on the bus are rejected and counted while control go
   CHECK(rig.controller_bus.counters().filtered_out == unknown);
   CHECK(rig.loop->stats().missed_states == 0U);
   CHECK(rig.loop->stats().safe_stops == 0U);
-  CHECK(rig.loop->controller().rollouts_completed() >= 10U);
+  // 20 s of control; a trial is about 2.2 s: the 1 s rollout, the homing
+  // that confirms it, its record and the short homing before the next one.
+  CHECK(rig.loop->controller().rollouts_completed() >= 8U);
   CHECK(rig.commands_outside_limits == 0U);
 }

@@ -149,7 +149,7 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_PHASE_FAULT, 0, kFault, "fault", "latched; left only on a rising edge of enable on valid input") \
   X(IWPGPE_PHASE_HOMING, 1, kHoming, "homing", "min-jerk path to the start posture, then the settle check") \
   X(IWPGPE_PHASE_ROLLOUT, 2, kRollout, "rollout", "T ticks of the policy under test")                    \
-  X(IWPGPE_PHASE_RECORD, 3, kRecord, "record", "one tick: the trial's return goes to the learner")       \
+  X(IWPGPE_PHASE_RECORD, 3, kRecord, "record", "one tick after the homing that confirmed the arm: the trial's return goes to the learner") \
   X(IWPGPE_PHASE_UPDATE, 4, kUpdate, "update", "one tick: the learner's update")
 
 /* ---- configuration choices: X(C name, value, C++ enumerator, name, meaning) */

@@ -3,24 +3,38 @@
 // their own: next_phase() (phase, events) → phase, then entered_phase(),
 // which turns a refused entry into kFault.
 //
-//   kFault ──rearm──► kHoming ──homed──► kRollout ──rollout_done──► kRecord
-//     ▲               ▲ │   ▲               ┆                          │ │
-//     │               │ │   └──────────────────── not update_due ──────┘ │
-//     │   update_done │ │ update_due        ┆                            │
-//     │               │ ▼                   ┆                            │
-//     │              kUpdate ◄────────────────────── update_due ─────────┘
-//     │                                     ┆
-//     ├┄┄┄┄┄┄┄┄┄┄┄┄┄┄ entry refused ┄┄┄┄┄┄┄┄┘  (kRollout's entry: the learner drew no θ)
+//   kFault ──rearm──► kHoming ──homed, nothing pending──► kRollout
+//     ▲               ▲ │ ▲ │                                  │
+//     │               │ │ │ └──────────── rollout_done ────────┘
+//     │   update_done │ │ │
+//     │               │ │ └──── not update_due ────┐
+//     │               │ └──homed, a finished ──► kRecord
+//     │               │ ▼   rollout pending        │
+//     │              kUpdate ◄──── update_due ─────┘
+//     ├┄┄┄┄┄┄┄┄┄┄┄┄┄┄ entry refused ┄┄┄┄  (kRollout's entry: the learner drew no θ)
 //     └── fault (from any other phase)
 //
 //   from      event (the first that holds wins)   to
 //   kFault    rearm ∧ ¬fault                      kHoming
 //   other     fault                               kFault
 //   kHoming   update_due                          kUpdate  (an update a fault made us miss)
+//   kHoming   homed ∧ rollout_done                kRecord  (the rollout before this homing)
 //   kHoming   homed                               kRollout, or kFault if its entry is refused
-//   kRollout  rollout_done                        kRecord
+//   kRollout  rollout_done                        kHoming
 //   kRecord   update_due / otherwise              kUpdate / kHoming
 //   kUpdate   update_done                         kHoming
+//
+// A rollout is recorded only after the homing that follows it: the arm must
+// come back to the start posture and pass the settle check, with no fault
+// (input guard, tracking monitor, settle timeout) on the way, before its
+// return goes to the learner. A fault that outlasts the rollout — a frozen
+// reading or a locked joint the homing has to move, a limp or starved drive
+// that cannot bring the arm home — then discards it instead of recording a
+// return the healthy robot would not give. Every rollout still starts from a
+// homing of its own (after kRecord the arm is already home, so that one is
+// the shortest path: homing_min_duration_s plus the settle ticks), so what
+// precedes a rollout is the same whether it follows a record, an update or a
+// fault.
 //
 // kFault is latched: it is left only on `rearm` (a rising edge of the
 // external enable, seen on valid input) in a tick without any fault
@@ -39,7 +53,7 @@ enum class Phase : std::uint8_t {
   kFault = 0,  ///< holding posture or zero torque; waits for a rising edge of enable
   kHoming,     ///< smooth trajectory back to the start posture, then the settle check
   kRollout,    ///< T ticks of the policy under test
-  kRecord,     ///< one tick: the finished rollout's return goes into the learner
+  kRecord,     ///< one tick after the homing that confirmed the arm: the rollout's return goes into the learner
   kUpdate,     ///< the learner's update (one tick, see TickController's cost notes)
 };
 
@@ -51,7 +65,7 @@ struct PhaseEvents {
   bool fault = false;         ///< any fault condition (bad/stale input, e-stop, watchdog, settle timeout)
   bool rearm = false;         ///< enable went from off to on (on valid input)
   bool homed = false;         ///< the homing trajectory ended and the settle check passed
-  bool rollout_done = false;  ///< the T-th rollout tick has been executed
+  bool rollout_done = false;  ///< a rollout has run all T ticks and is not recorded yet
   bool update_due = false;    ///< the learner holds N new rollouts
   bool update_done = false;   ///< the update finished (always true one tick after kUpdate starts)
 };
@@ -63,8 +77,9 @@ constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
   switch (phase) {
     case Phase::kHoming:
       if (e.update_due) { return Phase::kUpdate; }  // an update missed by a fault runs first
-      return e.homed ? Phase::kRollout : Phase::kHoming;
-    case Phase::kRollout: return e.rollout_done ? Phase::kRecord : Phase::kRollout;
+      if (!e.homed) { return Phase::kHoming; }
+      return e.rollout_done ? Phase::kRecord : Phase::kRollout;
+    case Phase::kRollout: return e.rollout_done ? Phase::kHoming : Phase::kRollout;
     case Phase::kRecord: return e.update_due ? Phase::kUpdate : Phase::kHoming;
     case Phase::kUpdate: return e.update_done ? Phase::kHoming : Phase::kUpdate;
     case Phase::kFault: break;

@@ -1,5 +1,6 @@
 // iwpgpe/control/tick_controller.hpp — the learning controller run once per
-// control period (1 kHz by default): homing → rollout → record → update,
+// control period (1 kHz by default): homing → rollout → homing → record →
+// (update →) ..., the record only once the homing after a rollout passed,
 // with the safety checks inside every tick.
 //
 //   TickController<ReachingBinding<double>, PgpeLearner<double, 55, 64>> c;
@@ -32,13 +33,16 @@
 // fail a check do not enter the enable history), whatever else is called:
 // configure() keeps the latch, its reason and the enable history. The
 // controller starts in kFault (reason kDisabled) with the history "off", so
-// the first valid enabled tick arms it. A learning rollout cut short by a
-// fault is not a sample: the learner's pending rollout is dropped with
-// discard_pending() (PGPE: the drawn θ is forgotten, a symmetric pair is
-// broken; REINFORCE: the trajectory score is dropped) and counted in
-// discarded_rollouts(); this includes a fault on the tick right after the
-// T-th rollout tick, before kRecord ran (conservative: the last sample may
-// already be bad). The next rollout after homing draws afresh; an update a
+// the first valid enabled tick arms it. A learning rollout is a sample only
+// once the homing after it has brought the arm back and passed the settle
+// check without a fault: it is recorded on the kRecord tick that follows
+// that homing (phase.hpp). A rollout cut short by a fault, or whose homing
+// faults (a limp joint that cannot settle, a frozen reading or a locked
+// joint the homing path moves, a fault that began in the rollout's last
+// ticks and lasts), is not a sample: the learner's pending rollout is
+// dropped with discard_pending() (PGPE: the drawn θ is forgotten, a
+// symmetric pair is broken; REINFORCE: the trajectory score is dropped) and
+// counted in discarded_rollouts(). The next rollout draws afresh; an update a
 // fault made the controller miss runs on the first homing tick after the
 // recovery (phase.hpp), so learning always resumes.
 //
@@ -228,14 +232,15 @@ class TickController {
   const StatusCounters& counters() const noexcept { return counters_; }
 
  private:
-  /// The running rollout, from the entry of kRollout to its record (kRecord)
+  /// The running rollout, from the entry of kRollout to its record (kRecord,
+  /// after the homing that follows it)
   /// or abandonment (a fault): the one owner of the θ the policy acts with,
   /// of the return being summed and of the end of the rollout.
   struct Rollout {
     enum class State : std::uint8_t {
       kIdle,      ///< none: nothing pending in the learner on the controller's behalf
       kRunning,   ///< t < T ticks done
-      kFinished,  ///< all T ticks done, awaiting kRecord (or a fault's discard)
+      kFinished,  ///< all T ticks done; homing back, then kRecord (or a fault's discard)
     };
     State state = State::kIdle;
     RolloutMode mode = RolloutMode::kLearn;
