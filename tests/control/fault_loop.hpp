@@ -89,7 +89,8 @@ struct FaultEntry {
   std::uint32_t tick = 0;
   Status reason = Status::kOk;
   Phase cut = Phase::kFault;  ///< the phase of the tick before
-  bool discarded = false;     ///< a learning rollout was cut short, or its homing before the record faulted
+  bool discarded = false;     ///< the controller discarded a learning rollout on this entry
+  bool awaiting = false;      ///< a finished rollout was awaiting its confirming homing
 };
 
 /// The tracking quantities the controller's monitor bounds, over every
@@ -147,6 +148,7 @@ class FaultLoop {
     env.fill(in);
     in.enable = enable_;
     const bool present = injector.sense(tick_, in);
+    const std::uint32_t discarded_before = ctl.discarded_rollouts();
     if (present) {
       ctl.tick(in, out);
     } else {
@@ -154,11 +156,11 @@ class FaultLoop {
     }
     check_output();
     if (out.phase == Phase::kFault && previous_phase_ != Phase::kFault) {
-      const bool discarded = previous_phase_ == Phase::kRollout || (previous_phase_ == Phase::kHoming && awaiting_record_);
-      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_, discarded});
+      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_,
+                                   ctl.discarded_rollouts() != discarded_before, awaiting_record_});
     }
     if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { awaiting_record_ = true; }
-    if (out.phase == Phase::kRecord || out.phase == Phase::kFault) { awaiting_record_ = false; }
+    if (out.phase == Phase::kRecord || ctl.discarded_rollouts() != discarded_before) { awaiting_record_ = false; }
     phases.push_back(out.phase);
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
@@ -247,16 +249,23 @@ class FaultLoop {
     return bad;
   }
   /// Entries into kFault that discarded a learning rollout (every rollout
-  /// here learns): one cut short, or one whose homing before its record faulted.
+  /// here learns): one cut short, or one whose confirming homing faulted.
   std::uint32_t cut_rollouts() const {
     std::uint32_t n = 0;
     for (const auto& e : entries) { n += e.discarded ? 1U : 0U; }
     return n;
   }
-  /// Of those, the ones whose homing faulted (the rollout had run all T ticks).
+  /// Of those, the ones whose confirming homing faulted (the rollout had run all T ticks).
   std::uint32_t discarded_in_homing() const {
     std::uint32_t n = 0;
-    for (const auto& e : entries) { n += e.discarded && e.cut == Phase::kHoming ? 1U : 0U; }
+    for (const auto& e : entries) { n += e.discarded && e.cut == Phase::kHoming && e.awaiting ? 1U : 0U; }
+    return n;
+  }
+  /// Entries that broke the rule: a rollout cut short (before its T-th tick)
+  /// and not discarded.
+  std::uint32_t kept_cut_rollouts() const {
+    std::uint32_t n = 0;
+    for (const auto& e : entries) { n += e.cut == Phase::kRollout && !e.awaiting && !e.discarded ? 1U : 0U; }
     return n;
   }
 

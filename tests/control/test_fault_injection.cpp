@@ -121,6 +121,7 @@ void check_scenario(const FaultLoop<Env>& loop, const Seen& seen, Status reason,
   CHECK(loop.ctl.updates() > seen.updates_at_end);
   CHECK(loop.ctl.rollouts_completed() > seen.rollouts_at_end);
   CHECK(loop.cut_rollouts() >= 1U);
+  CHECK(loop.kept_cut_rollouts() == 0U);
   CHECK(loop.ctl.discarded_rollouts() == loop.cut_rollouts());
   CHECK(loop.ctl.learner().rollouts().size() > 0U);
   CHECK(loop.corrupted_records(seen.start) == 0U);
@@ -297,8 +298,18 @@ TEST_CASE("sensor dropout: no sample, or the last sample again, faults on the ve
     Seen seen;
     auto reach = run_scenario<ReachingEnv>(seed, spec(FaultKind::kDropout, 40), 2, 300, seen);
     check_scenario(*reach, seen, Status::kNonFiniteInput, 0);
-    auto cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kDropout, 3), 2, 999, seen);
-    check_scenario(*cart, seen, Status::kNonFiniteInput, 0);  // on the record tick: that rollout is dropped
+    auto cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kDropout, 3), 2, 998, seen);
+    check_scenario(*cart, seen, Status::kNonFiniteInput, 0);  // on the rollout's last tick: that rollout is dropped
+    // On the tick after the last: the rollout's samples were all good, so it
+    // waits through the fault and is recorded after the homing that follows
+    // the re-arm.
+    cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kDropout, 3), 2, 999, seen);
+    REQUIRE(seen.detected);
+    CHECK(seen.delay == 0U);
+    CHECK(cart->ctl.discarded_rollouts() == 0U);
+    CHECK(cart->cut_rollouts() == 0U);
+    CHECK(cart->ctl.updates() > seen.updates_at_end);
+    CHECK(cart->corrupted_records() == 0U);
     reach = run_scenario<ReachingEnv>(seed, spec(FaultKind::kRepeatedSample, 40), 2, 300, seen);
     check_scenario(*reach, seen, Status::kStaleInput, 0);
     cart = run_scenario<CartPoleEnv>(seed, spec(FaultKind::kRepeatedSample, 40), 2, 600, seen);
@@ -431,6 +442,7 @@ std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask
   CHECK(loop->ctl.rollouts_completed() > rollouts);
   CHECK(loop->limit_violations() == 0U);
   CHECK(loop->ctl.discarded_rollouts() == loop->cut_rollouts());
+  CHECK(loop->kept_cut_rollouts() == 0U);
   CHECK(loop->cut_rollouts() >= 1U);
   // A sensing fault that starts on a tick outside kFault faults that tick.
   for (std::size_t i = 0; i < loop->injector.size(); ++i) {

@@ -102,6 +102,7 @@ struct Runner {
     if (s != Status::kOk) { return false; }
     cfg = c;
     ref.guard.reset();
+    ref.awaiting_record = false;  // configure() discards a pending rollout
     if (ref.phase != Phase::kFault) {
       ref.phase = Phase::kFault;
       ref.reason = Status::kDisabled;
@@ -171,13 +172,15 @@ struct Runner {
       if (from != Phase::kRollout) { ref.rollout_tick = 0; }
       v.expect(out.rollout_tick == ref.rollout_tick, "rollout ticks count 0 … T−1");
       ++ref.rollout_tick;
+      if (ref.rollout_tick == cfg.rollout_ticks) { ref.awaiting_record = true; }  // finished: awaits its homing
     }
-    if (from == Phase::kRollout && to == Phase::kHoming) { ref.awaiting_record = true; }
     if (to == Phase::kRecord) {
       v.expect(from == Phase::kHoming && ref.awaiting_record, "a record only after the homing that follows a rollout");
       ref.awaiting_record = false;
     }
-    if (to == Phase::kFault) { ref.awaiting_record = false; }  // the rollout is discarded
+    // Entering kFault discards a finished rollout unless the input guard
+    // raised the fault (then it waits for the homing after the re-arm).
+    if (to == Phase::kFault && from != Phase::kFault && cause == Status::kOk) { ref.awaiting_record = false; }
     if (to == Phase::kRecord) {
       const auto& last = ctl->last_rollout();
       if (last.mode == RolloutMode::kLearn && last.record_status == Status::kOk) { ++ref.new_records; }

@@ -15,5 +15,5 @@ if(TARGET iwpgpe-cbi-controller AND TARGET iwpgpe-virtual-cbi)
   add_test(NAME port:process_seam
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/process_seam.py
       ${_controller} ${_robot} ${CMAKE_CURRENT_BINARY_DIR}/process-seam)
-  set_tests_properties(port:process_seam PROPERTIES TIMEOUT 180 RUN_SERIAL ON)
+  set_tests_properties(port:process_seam PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 endif()

@@ -11,7 +11,7 @@
 # Knobs (can-vm.sh --env NAME=VALUE):
 #   VM_RATE_HZ      controller --rate-hz (default: the program's own, 1 kHz)
 #   VM_UPDATES      learner updates for the loop check (2)
-#   VM_FLOOD_S      how long the controller runs in the flood check (45 s: the
+#   VM_FLOOD_S      how long the controller runs in the flood check (65 s: the
 #                   flood, the stall, the re-arm and one whole trial after it)
 #   VM_FLOOD_N      frames per cangen run in the flood (200)
 #   VM_FLOOD_GAP_MS cangen -g (1)
@@ -26,7 +26,7 @@ iface=vcan0
 task=reaching
 rate_hz=${VM_RATE_HZ:-}
 updates=${VM_UPDATES:-2}
-flood_s=${VM_FLOOD_S:-45}
+flood_s=${VM_FLOOD_S:-65}
 flood_n=${VM_FLOOD_N:-200}
 flood_gap=${VM_FLOOD_GAP_MS:-1}
 stall_s=${VM_STALL_S:-1}

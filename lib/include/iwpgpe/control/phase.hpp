@@ -27,7 +27,9 @@
 // A rollout is recorded only after the homing that follows it: the arm must
 // come back to the start posture and pass the settle check, with no fault
 // (input guard, tracking monitor, settle timeout) on the way, before its
-// return goes to the learner. A fault that outlasts the rollout — a frozen
+// return goes to the learner (a fault of the input guard there keeps the
+// rollout pending for the homing after the re-arm: tick_controller.hpp).
+// A fault that outlasts the rollout — a frozen
 // reading or a locked joint the homing has to move, a limp or starved drive
 // that cannot bring the arm home — then discards it instead of recording a
 // return the healthy robot would not give. Every rollout still starts from a
@@ -65,7 +67,7 @@ struct PhaseEvents {
   bool fault = false;         ///< any fault condition (bad/stale input, e-stop, watchdog, settle timeout)
   bool rearm = false;         ///< enable went from off to on (on valid input)
   bool homed = false;         ///< the homing trajectory ended and the settle check passed
-  bool rollout_done = false;  ///< a rollout has run all T ticks and is not recorded yet
+  bool rollout_done = false;  ///< a rollout has run all T ticks and is not recorded (nor discarded) yet
   bool update_due = false;    ///< the learner holds N new rollouts
   bool update_done = false;   ///< the update finished (always true one tick after kUpdate starts)
 };

@@ -42,7 +42,12 @@
 // ticks and lasts), is not a sample: the learner's pending rollout is
 // dropped with discard_pending() (PGPE: the drawn θ is forgotten, a
 // symmetric pair is broken; REINFORCE: the trajectory score is dropped) and
-// counted in discarded_rollouts(). The next rollout draws afresh; an update a
+// counted in discarded_rollouts(). A fault of the input guard during that
+// homing (no or bad sample, a stale or jumping stream, enable off) says
+// nothing about the finished rollout — the guard would have caught it in
+// the rollout — so the rollout stays pending through kFault and is recorded
+// after the homing that follows the re-arm; configure() and
+// restore_learner() discard it. The next rollout draws afresh; an update a
 // fault made the controller miss runs on the first homing tick after the
 // recovery (phase.hpp), so learning always resumes.
 //
@@ -142,8 +147,9 @@ class TickController {
   TickController() noexcept { (void)configure(default_config()); }
 
   /// Replaces the configuration and disarms: phase kFault. Coming from
-  /// another phase, the reason is kDisabled and a running learning rollout
-  /// is discarded; a fault already latched keeps its reason. The enable
+  /// another phase, the reason is kDisabled; a fault already latched keeps
+  /// its reason. A learning rollout running or awaiting its record is
+  /// discarded (counted), in any phase. The enable
   /// history is kept (with enable held on, leaving kFault still takes enable
   /// off, then on); the input history is forgotten (the next sample's
   /// sequence and timestamp are accepted as they are); the hold posture is
@@ -155,8 +161,8 @@ class TickController {
     config_ = c;
     if (!has_reading_) { last_valid_rad_ = config_.start_posture_rad; }
     (void)clamp_position(last_valid_rad_, config_.start_posture_rad);
+    abandon_rollout();  // also one kept pending through an input fault in kFault
     if (phase_ != Phase::kFault) {
-      abandon_rollout();
       phase_ = Phase::kFault;
       latch(Status::kDisabled);
     }
@@ -181,8 +187,8 @@ class TickController {
   Status restore_learner(const std::uint8_t* data, std::size_t size) noexcept {
     const Status checked = Learner::check_checkpoint(data, size);
     if (checked != Status::kOk) { return counters_.note(checked); }
+    abandon_rollout();
     if (phase_ != Phase::kFault) {
-      abandon_rollout();
       phase_ = Phase::kFault;
       latch(Status::kDisabled);
     }
@@ -287,7 +293,7 @@ class TickController {
     const Phase previous = phase_;
     phase_ = next_phase(previous, e);
     if (phase_ != previous) {
-      const Status refusal = enter(cause);
+      const Status refusal = enter(cause, guard != Status::kOk);
       phase_ = entered_phase(phase_, refusal != Status::kOk);
       if (refusal != Status::kOk) {
         latch(refusal);
@@ -313,12 +319,18 @@ class TickController {
     (void)counters_.note(out.status);
   }
 
-  /// Entry actions of the new phase_. Returns kOk, or why the entry was
-  /// refused (only kRollout's can be: the learner drew no θ).
-  Status enter(Status cause) noexcept {
+  /// Entry actions of the new phase_; `input_fault`: the cause is the input
+  /// guard's (this tick's sample). Returns kOk, or why the entry was refused
+  /// (only kRollout's can be: the learner drew no θ).
+  Status enter(Status cause, bool input_fault) noexcept {
     switch (phase_) {
       case Phase::kFault:
-        abandon_rollout();
+        // A finished rollout awaiting its confirming homing survives a fault
+        // of the input (no or bad sample, a stale or jumping stream, enable
+        // off): the guard sees those on the tick, so none of them can have
+        // hidden in the rollout; the next homing confirms it. Any other
+        // fault (tracking monitor, settle timeout) discards it.
+        if (!(input_fault && rollout_.state == Rollout::State::kFinished)) { abandon_rollout(); }
         latch(cause);
         monitor_.reset();
         return Status::kOk;

@@ -25,12 +25,17 @@
 // joint and a frozen sensor give the same samples) or on a position limit; a
 // frozen velocity reading alone (only its effect on the position shows); a
 // drive that delivers less torque but keeps the lag under the bound; any of
-// these faults in the last few ticks of a rollout, before it is recorded.
+// these faults while it lasts less than the bounds take to fill. A fault that
+// outlasts its rollout is caught by the homing after it, which the record
+// waits for (phase.hpp), unless the homing does not show it either (a torso
+// reading frozen near the start posture, a limp joint gravity brings home).
 // Each changes the trajectory, so the rollout it touches is recorded with a
-// return a healthy plant would not give (in the random mix of every kind in
-// that test, 10 of 60 records) — the samples do not say so without a plant
-// model. Dropouts, repeated samples and NaN readings are the input guard's
-// (input_guard.hpp): caught on the tick, never recorded.
+// return a healthy plant would not give: in random mixes of every kind (40
+// seeds, test_fault_injection.cpp "[.corruption]"), 12.4 % of the records
+// for faults of 1–400 ticks and 10.2 % for faults of 2–4 s — the samples do
+// not say so without a plant model or a measured torque. Dropouts, repeated
+// samples and NaN readings are the input guard's (input_guard.hpp): caught
+// on the tick, never recorded.
 // The defaults (controller_config.hpp) are measured against normal learning.
 #pragma once
 
