@@ -18,8 +18,10 @@
 // exact start state on the ticks outside rollouts and homing (kRecord,
 // kUpdate, kFault), so every homing before a rollout, and so every rollout,
 // starts from the same state, while the homing after a rollout still drives
-// the arm back from where it ended (and so confirms it before the record);
-// off, nothing is reset, as on the robot.
+// the arm back from where it ended (and so confirms it before the record;
+// not in kFault while a finished rollout awaits that confirmation, so the
+// homing after the re-arm confirms the real arm); off, nothing is reset, as
+// on the robot.
 #pragma once
 
 #include <cmath>
@@ -182,7 +184,8 @@ class FaultLoop {
     JointVector q = env.arm().position_rad();
     JointVector qd = env.arm().velocity_rad_s();
     if (injector.constrain(tick_, q, qd)) { (void)env.arm().reset(q, qd); }
-    if (canonical_ && (out.phase == Phase::kFault || out.phase == Phase::kUpdate || out.phase == Phase::kRecord)) {
+    if (canonical_ && ((out.phase == Phase::kFault && !awaiting_record_) || out.phase == Phase::kUpdate ||
+                       out.phase == Phase::kRecord)) {
       (void)env.reset(ctl.config().start_posture_rad);
     }
     enable_ = !(out.phase == Phase::kFault && enable_ && out.fault_reason != Status::kDisabled);

@@ -437,13 +437,18 @@ std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask
   REQUIRE(loop->injector.randomize(seed, rf) == Status::kOk);
   const std::uint32_t end = rf.first_tick + rf.horizon_ticks + rf.max_duration_ticks;
   while (loop->ticks() < end) { loop->tick(); }
+  // Learning resumes after the last fault: a rollout and an update.
   const std::uint32_t rollouts = loop->ctl.rollouts_completed();
-  CHECK(loop->run_updates(1, 20000U));  // learning resumes after the last fault
+  const std::uint32_t updates = loop->ctl.updates();
+  for (std::uint32_t i = 0; i < 60000U && (loop->ctl.rollouts_completed() == rollouts || loop->ctl.updates() == updates);
+       ++i) {
+    loop->tick();
+  }
   CHECK(loop->ctl.rollouts_completed() > rollouts);
+  CHECK(loop->ctl.updates() > updates);
   CHECK(loop->limit_violations() == 0U);
   CHECK(loop->ctl.discarded_rollouts() == loop->cut_rollouts());
   CHECK(loop->kept_cut_rollouts() == 0U);
-  CHECK(loop->cut_rollouts() >= 1U);
   // A sensing fault that starts on a tick outside kFault faults that tick.
   for (std::size_t i = 0; i < loop->injector.size(); ++i) {
     const auto& f = loop->injector.fault(i);
@@ -469,6 +474,8 @@ TEST_CASE("random mix of sensor faults (dropouts, repeated samples, NaN bursts):
     CHECK(reach->corrupted_records() == 0U);
     auto cart = soak<CartPoleEnv>(seed, mask, detected, faults);
     CHECK(cart->corrupted_records() == 0U);
+    CHECK(reach->cut_rollouts() >= 1U);  // the faults did cut rollouts short
+    CHECK(cart->cut_rollouts() >= 1U);
   }
   CHECK(faults >= 20U);
   CHECK(detected == faults);
@@ -482,6 +489,8 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
   for (const std::uint64_t seed : {31U}) {
     auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
     auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+    CHECK(reach->cut_rollouts() >= 1U);
+    CHECK(cart->cut_rollouts() >= 1U);
     // A corrupted record's rollout overlapped a stuck-sensor or plant fault
     // (the kinds the monitor sees only once they show, or not at all).
     const auto check_corruption = [&](const auto& loop) {

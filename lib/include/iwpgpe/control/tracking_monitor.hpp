@@ -31,8 +31,8 @@
 // reading frozen near the start posture, a limp joint gravity brings home).
 // Each changes the trajectory, so the rollout it touches is recorded with a
 // return a healthy plant would not give: in random mixes of every kind (40
-// seeds, test_fault_injection.cpp "[.corruption]"), 12.4 % of the records
-// for faults of 1–400 ticks and 10.2 % for faults of 2–4 s — the samples do
+// seeds, test_fault_injection.cpp "[.corruption]"), 11.7 % of the records
+// for faults of 1–400 ticks and 11.9 % for faults of 2–4 s — the samples do
 // not say so without a plant model or a measured torque. Dropouts, repeated
 // samples and NaN readings are the input guard's (input_guard.hpp): caught
 // on the tick, never recorded.
