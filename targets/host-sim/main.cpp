@@ -350,10 +350,7 @@ class Runner {
     // rollout ended; while a finished rollout still awaits that (an input
     // fault in its homing keeps it pending), the arm stays where it is, so
     // the homing after the re-arm confirms the real arm.
-    if (rollout && out_.rollout_tick + 1U == ctl_.config().rollout_ticks) { awaiting_record_ = true; }
-    if (out_.phase == Phase::kRecord || ctl_.discarded_rollouts() != discarded_seen_) { awaiting_record_ = false; }
-    discarded_seen_ = ctl_.discarded_rollouts();
-    if (!rollout && out_.phase != Phase::kHoming && !awaiting_record_) {
+    if (!rollout && out_.phase != Phase::kHoming && !ctl_.record_pending()) {
       (void)env_.reset(ctl_.config().start_posture_rad);
     }
     if (rollout) {
@@ -488,8 +485,6 @@ class Runner {
   typename Ctl::Output out_;
   std::uint32_t sequence_ = 0;
   bool enable_ = true;
-  bool awaiting_record_ = false;      ///< a rollout ran all T ticks; its record has not come yet
-  std::uint32_t discarded_seen_ = 0;  ///< ctl_.discarded_rollouts() after the last tick
   bool bench_ = false;
   double metric_ = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t faults_ = 0;

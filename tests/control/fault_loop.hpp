@@ -151,6 +151,7 @@ class FaultLoop {
     in.enable = enable_;
     const bool present = injector.sense(tick_, in);
     const std::uint32_t discarded_before = ctl.discarded_rollouts();
+    const bool awaiting_before = ctl.record_pending();
     if (present) {
       ctl.tick(in, out);
     } else {
@@ -159,10 +160,8 @@ class FaultLoop {
     check_output();
     if (out.phase == Phase::kFault && previous_phase_ != Phase::kFault) {
       entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_,
-                                   ctl.discarded_rollouts() != discarded_before, awaiting_record_});
+                                   ctl.discarded_rollouts() != discarded_before, awaiting_before});
     }
-    if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { awaiting_record_ = true; }
-    if (out.phase == Phase::kRecord || ctl.discarded_rollouts() != discarded_before) { awaiting_record_ = false; }
     phases.push_back(out.phase);
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
@@ -184,7 +183,7 @@ class FaultLoop {
     JointVector q = env.arm().position_rad();
     JointVector qd = env.arm().velocity_rad_s();
     if (injector.constrain(tick_, q, qd)) { (void)env.arm().reset(q, qd); }
-    if (canonical_ && ((out.phase == Phase::kFault && !awaiting_record_) || out.phase == Phase::kUpdate ||
+    if (canonical_ && ((out.phase == Phase::kFault && !ctl.record_pending()) || out.phase == Phase::kUpdate ||
                        out.phase == Phase::kRecord)) {
       (void)env.reset(ctl.config().start_posture_rad);
     }
@@ -343,7 +342,6 @@ class FaultLoop {
   }
 
   bool canonical_ = true;
-  bool awaiting_record_ = false;  ///< a rollout has run all T ticks, its record not yet seen
   Status configure_status_ = Status::kOk;
   std::uint32_t tick_ = 0;
   bool enable_ = true;

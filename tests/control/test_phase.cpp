@@ -53,15 +53,14 @@ TEST_CASE("nominal cycle homing → rollout → homing → record → homing …
   CHECK(next_phase(Phase::kUpdate, e) == Phase::kHoming);
 }
 
-TEST_CASE("a fault in the homing after a rollout discards it: that rollout never reaches kRecord") {
+TEST_CASE("a fault in the homing after a rollout wins over its record") {
+  // Whether the rollout is then discarded or kept for the homing after the
+  // re-arm is the controller's (tick_controller.hpp; test_fault_injection.cpp).
   PhaseEvents e = ev();
   e.rollout_done = true;
   e.homed = true;
   e.fault = true;
   CHECK(next_phase(Phase::kHoming, e) == Phase::kFault);
-  e.fault = false;
-  e.rearm = true;
-  CHECK(next_phase(Phase::kFault, e) == Phase::kHoming);  // the controller has abandoned it by then (tick_controller)
 }
 
 TEST_CASE("events irrelevant to a phase do not move it") {

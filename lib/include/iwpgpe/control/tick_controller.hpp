@@ -232,6 +232,9 @@ class TickController {
   const Report& last_update() const noexcept { return last_update_; }
   std::uint32_t rollouts_completed() const noexcept { return rollouts_completed_; }
   std::uint32_t discarded_rollouts() const noexcept { return discarded_; }
+  /// A rollout has run all T ticks and awaits its record (the homing after
+  /// it, or the one after a re-arm, has not passed yet). O(1).
+  bool record_pending() const noexcept { return rollout_.state == Rollout::State::kFinished; }
   std::uint32_t updates() const noexcept { return updates_; }
   /// Every tick's out.status, counted (kOk included), and refused configure()
   /// / request_evaluation() calls. O(1).
