@@ -106,7 +106,7 @@ soak_result() {
 
   reports=$(cat "$dir"/*.err | grep -cE 'ERROR: (Address|Leak)Sanitizer|runtime error:|SUMMARY: (Address|Undefined)' || true)
   curve=differs
-  diff -q <(cut -d, -f1-13 "$dir/alone.csv") <(cut -d, -f1-13 "$dir/killed.csv") > /dev/null && curve=identical
+  diff -q <(awk -F, -v OFS=, '{ NF--; print }' "$dir/alone.csv") <(awk -F, -v OFS=, '{ NF--; print }' "$dir/killed.csv") > /dev/null && curve=identical
   state=differs
   cmp -s "$dir/alone.ckpt" "$dir/killed.ckpt" && state=identical
   trials=$(tail -n 1 "$dir/alone.csv" | cut -d, -f2)

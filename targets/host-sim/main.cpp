@@ -11,6 +11,7 @@
 // the paper's rewards (lib/include/iwpgpe/tasks/). No per-tick I/O except
 // --trace of the final mean-policy trial.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "iwpgpe/tasks/task_bindings.hpp"
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/reinforce_learner.hpp"
@@ -164,7 +166,12 @@ void print_config(const iwpgpe::PgpeConfig<S>& c, std::ostream& os) {
      << c.truncation_factor << "\nsymmetric_sampling " << c.symmetric_sampling << "\nlearn_stddev "
      << c.learn_stddev << "\nstddev_learning_rate " << c.stddev_learning_rate << "\nmax_log_stddev_step "
      << c.max_log_stddev_step << "\nmax_kl_step " << c.max_kl_step << "\nmin_update_ess " << c.min_update_ess
-     << "\n";
+     << "\ninner_steps " << c.inner_steps << "\ninner_min_ess_fraction " << c.inner_min_ess_fraction
+     << "\nmax_backtracks " << c.max_backtracks << "\ness_rate_exponent " << c.ess_rate_exponent
+     << "\nstddev_path_rate " << c.stddev_path_rate << "\nstddev_path_gain " << c.stddev_path_gain
+     << "\nscale_initial_stddev " << c.scale_initial_stddev << "\ninitial_stddev_position "
+     << c.initial_stddev_position << "\ninitial_stddev_velocity " << c.initial_stddev_velocity
+     << "\ninitial_stddev_bias " << c.initial_stddev_bias << "\n";
 }
 template <typename S>
 void print_config(const iwpgpe::ReinforceConfig<S>& c, std::ostream& os) {
@@ -204,15 +211,28 @@ bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::
   override_field(c.max_log_stddev_step, o.max_log_stddev_step);
   override_field(c.max_kl_step, o.max_kl_step);
   override_field(c.min_update_ess, o.min_update_ess);
+  override_field(c.inner_steps, o.inner_steps);
+  override_field(c.inner_min_ess_fraction, o.inner_min_ess_fraction);
+  override_field(c.max_backtracks, o.max_backtracks);
+  override_field(c.ess_rate_exponent, o.ess_rate_exponent);
+  override_field(c.stddev_path_rate, o.stddev_path_rate);
+  override_field(c.stddev_path_gain, o.stddev_path_gain);
+  override_field(c.scale_initial_stddev, o.scale_initial_stddev);
+  override_field(c.initial_stddev_position, o.initial_stddev_position);
+  override_field(c.initial_stddev_velocity, o.initial_stddev_velocity);
+  override_field(c.initial_stddev_bias, o.initial_stddev_bias);
   if (c.estimator == iwpgpe::Estimator::kImportanceWeighted && c.reuse_window < c.samples_per_update) {
     err = "--Nprime " + std::to_string(c.reuse_window) + " is below N = " + std::to_string(c.samples_per_update) +
           (o.reuse_window ? "" : " (the default N'; give --Nprime too)") + ": N' must be at least N";
     return false;
   }
   if (c.step_rule != iwpgpe::StepRule::kNatural &&
-      (o.stddev_learning_rate || o.max_log_stddev_step || o.max_kl_step || o.min_update_ess)) {
-    err = std::string("--stddev-learning-rate, --max-log-stddev-step, --max-kl-step and --min-update-ess need "
-                      "the natural step; the step rule is ") + name(c.step_rule);
+      (o.stddev_learning_rate || o.max_log_stddev_step || o.max_kl_step || o.min_update_ess || o.inner_steps ||
+       o.inner_min_ess_fraction || o.max_backtracks || o.ess_rate_exponent || o.stddev_path_rate ||
+       o.stddev_path_gain)) {
+    err = std::string("--stddev-learning-rate, --max-log-stddev-step, --max-kl-step, --min-update-ess, "
+                      "--inner-steps, --inner-min-ess-fraction, --max-backtracks, --ess-rate-exponent and "
+                      "--stddev-path-* need the natural step; the step rule is ") + name(c.step_rule);
     return false;
   }
   if (c.symmetric_sampling && c.samples_per_update % 2U != 0U) {
@@ -227,8 +247,9 @@ bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::
   return true;
 }
 
-template <typename S, int P, std::size_t C, std::size_t G>
-Status setup(iwpgpe::PgpeLearner<S, P, C, G>& l, const host_sim::Options& o, std::uint32_t& n, std::string& err) {
+template <class Ctl, typename S, int P, std::size_t C, std::size_t G>
+Status setup(Ctl& ctl, iwpgpe::PgpeLearner<S, P, C, G>& l, const host_sim::Options& o, std::uint32_t& n,
+             std::string& err) {
   using L = iwpgpe::PgpeLearner<S, P, C, G>;
   typename L::Config c;
   if (!build_config<L>(o, c, err)) { return Status::kInvalidConfig; }
@@ -237,13 +258,19 @@ Status setup(iwpgpe::PgpeLearner<S, P, C, G>& l, const host_sim::Options& o, std
     std::cout << "learner " << o.learner << "\nseed " << o.seed << "\n";
     print_config(c, std::cout);
   }
-  const Status s = l.configure(c, L::Vector::Zero(), o.seed);
+  const Status s = iwpgpe::control::configure_learner(ctl, c, ctl.config(), L::Vector::Zero(), o.seed);
   if (s != Status::kOk) { err = std::string("learner configuration refused: ") + iwpgpe::status_name(s); }
+  if (s == Status::kOk && o.print_initial_stddev) {
+    std::cout.precision(17);
+    for (int i = 0; i < P; ++i) { std::cout << (i ? " " : "") << l.stddev()[i]; }
+    std::cout << "\n";
+  }
   return s;
 }
 
-template <typename S, int F, int A, std::size_t B>
-Status setup(iwpgpe::ReinforceLearner<S, F, A, B>& l, const host_sim::Options& o, std::uint32_t& n, std::string& err) {
+template <class Ctl, typename S, int F, int A, std::size_t B>
+Status setup(Ctl&, iwpgpe::ReinforceLearner<S, F, A, B>& l, const host_sim::Options& o, std::uint32_t& n,
+             std::string& err) {
   using L = iwpgpe::ReinforceLearner<S, F, A, B>;
   typename L::Config c{};
   override_field(c.samples_per_update, o.samples_per_update);
@@ -580,8 +607,21 @@ int print_reach_policy(double gain) {
   return 0;
 }
 
+/// Median τ per feature group (positions, velocities, bias); NaN for REINFORCE.
+template <class Binding, typename S, int P, std::size_t C, std::size_t G>
+std::array<double, 3> group_medians_of(const iwpgpe::PgpeLearner<S, P, C, G>& l) {
+  const auto m = iwpgpe::control::median_stddev_by_group<Binding>(l.stddev());
+  return {m[0], m[1], m[2]};
+}
+template <class Binding, class L>
+std::array<double, 3> group_medians_of(const L&) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {nan, nan, nan};
+}
+
 template <class Env, class Learner>
 int run(const host_sim::Options& o) {
+  const auto group_medians = [](const Learner& l) { return group_medians_of<typename Env::Binding>(l); };
   using R = Runner<Env, Learner>;
   auto runner = std::make_unique<R>(o.bench);
   if (runner->config_status() != Status::kOk) {
@@ -590,11 +630,11 @@ int run(const host_sim::Options& o) {
   }
   std::string err;
   std::uint32_t n_per_update = 0;
-  if (setup(runner->controller().learner(), o, n_per_update, err) != Status::kOk) {
+  if (setup(runner->controller(), runner->controller().learner(), o, n_per_update, err) != Status::kOk) {
     std::cerr << "iwpgpe-host-sim: " << err << "\n";
     return 2;
   }
-  if (o.print_config) { return 0; }
+  if (o.print_config || o.print_initial_stddev) { return 0; }
   constexpr int P = R::Ctl::kParams;
 
   if (o.evaluate) {
@@ -692,7 +732,9 @@ int run(const host_sim::Options& o) {
   if (csv != nullptr) { csv->precision(8); }
   if (csv != nullptr && prog.rows == 0) {
     *csv << "update,trials,mean_return_new,mean_policy_return,eta_norm,mean_tau,ess,window,update_status,"
-         << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,elapsed_s\n";
+         << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,return_spread,step_z_norm,"
+         << "step_cosine,inner_steps,final_ess,rate_factor,path_length,median_tau_position,median_tau_velocity,"
+         << "median_tau_bias,elapsed_s\n";
   }
   const auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -704,7 +746,12 @@ int run(const host_sim::Options& o) {
            << (k > 0 ? u.effective_sample_size : 0.0) << "," << (k > 0 ? u.window : 0U) << ","
            << (k > 0 ? iwpgpe::status_name(u.status) : "none") << "," << eval.metric << ","
            << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0) << ","
-           << (k > 0 ? u.step_shrink : 0.0) << "," << elapsed() << "\n";
+           << (k > 0 ? u.step_shrink : 0.0) << "," << (k > 0 ? u.return_stddev : 0.0) << ","
+           << (k > 0 ? u.step_z_norm : 0.0) << "," << (k > 0 ? u.step_cosine : 0.0) << ","
+           << (k > 0 ? u.inner_steps : 0U) << "," << (k > 0 ? u.final_ess : 0.0) << ","
+           << (k > 0 ? u.rate_factor : 0.0) << "," << (k > 0 ? u.path_length : 0.0) << ",";
+      const auto med = group_medians(ctl.learner());
+      *csv << med[0] << "," << med[1] << "," << med[2] << "," << elapsed() << "\n";
       // On disk before the checkpoint that counts it (a resume cuts rows
       // the checkpoint does not count, never needs one it lacks).
       if (!o.checkpoint.empty()) { csv->flush(); }

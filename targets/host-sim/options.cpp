@@ -41,6 +41,17 @@ const char* usage() {
          "  --max-log-stddev-step d          bound on |d log tau_i| per update, (0, 10]\n"
          "  --max-kl-step k                  trust region per update, nats, (0, 1000]\n"
          "  --min-update-ess n               refuse updates whose window ESS is below n, [1, 64]\n"
+         "  --inner-steps K                  natural steps per update on the window's surrogate, 1 .. 16\n"
+         "  --inner-min-ess-fraction f       ESS an inner step must keep, fraction of the window, (0, 1]\n"
+         "  --max-backtracks n               halvings of a rejected inner step, 0 .. 16\n"
+         "  --ess-rate-exponent b            rates x (ESS/N)^b, [0, 2]\n"
+         "  --stddev-path-rate c             rate of the step-size path, (0, 1]\n"
+         "  --stddev-path-gain k             log tau += k (|path|/sqrt(P) - 1) per update, [0, 1]\n"
+         "exploration (PGPE):\n"
+         "  --feature-stddev | --uniform-stddev   tau0 per parameter from the feature scales / initial-stddev for all\n"
+         "  --initial-stddev-position s      tau0 scale of position-feature gains, (0, 1000]\n"
+         "  --initial-stddev-velocity s      tau0 scale of velocity-feature gains, (0, 1000]\n"
+         "  --initial-stddev-bias s          tau0 scale of the bias, (0, 1000]\n"
          "program:\n"
          "  --csv FILE|-                     learning curve, one row per update (-: stdout, the default)\n"
          "  --no-csv                         no learning curve\n"
@@ -52,6 +63,7 @@ const char* usage() {
          "  --reach-policy k                 print the hand-made exact-reach theta for reaching:\n"
          "                                   dpsi_des = -k (psi - psi*), psi* from inverse kinematics\n"
          "  --print-config                   print the learner configuration that would run, and exit\n"
+         "  --print-initial-stddev           print tau0 of every parameter (one line, theta's layout), and exit\n"
          "  --bench                          report per-phase tick cost after the run\n"
          "checkpoint and resume:\n"
          "  --checkpoint FILE                write the learner and the run's progress to FILE, atomically\n"
@@ -234,6 +246,18 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     else if (a == "--max-log-stddev-step") { ok = real(o.max_log_stddev_step, 0, true, 10); note(pgpe_only); }
     else if (a == "--max-kl-step") { ok = real(o.max_kl_step, 0, true, Limits::kMaxKl); note(pgpe_only); }
     else if (a == "--min-update-ess") { ok = real(o.min_update_ess, 1, false, cap); note(pgpe_only); }
+    else if (a == "--inner-steps") { ok = count32(o.inner_steps, 1, 16); note(pgpe_only); }
+    else if (a == "--inner-min-ess-fraction") { ok = real(o.inner_min_ess_fraction, 0, true, 1); note(pgpe_only); }
+    else if (a == "--max-backtracks") { ok = count32(o.max_backtracks, 0, 16); note(pgpe_only); }
+    else if (a == "--ess-rate-exponent") { ok = real(o.ess_rate_exponent, 0, false, 2); note(pgpe_only); }
+    else if (a == "--stddev-path-rate") { ok = real(o.stddev_path_rate, 0, true, 1); note(pgpe_only); }
+    else if (a == "--stddev-path-gain") { ok = real(o.stddev_path_gain, 0, false, 1); note(pgpe_only); }
+    else if (a == "--feature-stddev") { o.scale_initial_stddev = true; note(pgpe_only); }
+    else if (a == "--uniform-stddev") { o.scale_initial_stddev = false; note(pgpe_only); }
+    else if (a == "--initial-stddev-position") { ok = real(o.initial_stddev_position, 0, true, Limits::kMaxStddev); note(pgpe_only); }
+    else if (a == "--initial-stddev-velocity") { ok = real(o.initial_stddev_velocity, 0, true, Limits::kMaxStddev); note(pgpe_only); }
+    else if (a == "--initial-stddev-bias") { ok = real(o.initial_stddev_bias, 0, true, Limits::kMaxStddev); note(pgpe_only); }
+    else if (a == "--print-initial-stddev") { o.print_initial_stddev = true; note(pgpe_only); }
     else if (a == "--csv") { ok = text(o.csv); }
     else if (a == "--no-csv") { o.csv.clear(); }
     else if (a == "--trace") {
@@ -321,13 +345,15 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     error = "--resume needs --csv FILE or --no-csv (a resumed run cuts the rows a kill left in the file)";
     return false;
   }
-  if ((!o.checkpoint.empty() || o.fault_rate > 0) && (o.evaluate || o.reach_policy_gain || o.print_config)) {
+  if ((!o.checkpoint.empty() || o.fault_rate > 0) &&
+      (o.evaluate || o.reach_policy_gain || o.print_config || o.print_initial_stddev)) {
     error = "--checkpoint, --resume and --fault-rate are for learning runs";
     return false;
   }
-  const int modes = int(o.evaluate) + int(o.reach_policy_gain.has_value()) + int(o.print_config);
+  const int modes =
+      int(o.evaluate) + int(o.reach_policy_gain.has_value()) + int(o.print_config) + int(o.print_initial_stddev);
   if (modes > 1) {
-    error = "--evaluate, --reach-policy and --print-config exclude each other";
+    error = "--evaluate, --reach-policy, --print-config and --print-initial-stddev exclude each other";
     return false;
   }
   return true;

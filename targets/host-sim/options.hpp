@@ -53,6 +53,16 @@ struct Options {
   std::optional<double> max_log_stddev_step;
   std::optional<double> max_kl_step;
   std::optional<double> min_update_ess;
+  std::optional<std::uint32_t> inner_steps;        // --inner-steps K
+  std::optional<double> inner_min_ess_fraction;
+  std::optional<std::uint32_t> max_backtracks;
+  std::optional<double> ess_rate_exponent;
+  std::optional<double> stddev_path_rate;
+  std::optional<double> stddev_path_gain;
+  std::optional<bool> scale_initial_stddev;        // --feature-stddev / --uniform-stddev
+  std::optional<double> initial_stddev_position;
+  std::optional<double> initial_stddev_velocity;
+  std::optional<double> initial_stddev_bias;
 
   // ---- program --------------------------------------------------------------
   std::string csv = "-";    // file, "-" = stdout, "" = none
@@ -61,6 +71,7 @@ struct Options {
   bool evaluate = false;
   bool bench = false;
   bool print_config = false;
+  bool print_initial_stddev = false;  // --print-initial-stddev: τ₀ per parameter, one line
   // ---- checkpoint and resume (resume.hpp) ------------------------------------
   std::string checkpoint;                 // --checkpoint FILE: "" = none
   bool checkpoint_every_update = false;   // --checkpoint-every update (default: every recorded trial)

@@ -73,6 +73,16 @@ std::uint64_t fingerprint(const Options& o) {
   mix(h, o.max_log_stddev_step);
   mix(h, o.max_kl_step);
   mix(h, o.min_update_ess);
+  mix(h, o.inner_steps);
+  mix(h, o.inner_min_ess_fraction);
+  mix(h, o.max_backtracks);
+  mix(h, o.ess_rate_exponent);
+  mix(h, o.stddev_path_rate);
+  mix(h, o.stddev_path_gain);
+  mix(h, o.scale_initial_stddev);
+  mix(h, o.initial_stddev_position);
+  mix(h, o.initial_stddev_velocity);
+  mix(h, o.initial_stddev_bias);
   mix(h, o.fault_rate);
   mix(h, o.fault_seed);
   return h;

@@ -97,7 +97,7 @@ if [ "$killed" -lt "$kills" ]; then
   echo "FAIL: the run ended after only $killed of $kills kills (raise UPDATES)"; exit 1
 fi
 cmp "$work/ref.ckpt" "$work/k.ckpt" || { echo "FAIL: the final checkpoints differ"; exit 1; }
-if ! diff <(cut -d, -f1-13 "$work/ref.csv") <(cut -d, -f1-13 "$work/k.csv") > "$work/curve.diff"; then
+if ! diff <(awk -F, -v OFS=, '{ NF--; print }' "$work/ref.csv") <(awk -F, -v OFS=, '{ NF--; print }' "$work/k.csv") > "$work/curve.diff"; then
   echo "FAIL: the learning curves differ"; head -20 "$work/curve.diff"; exit 1
 fi
 echo "PASS: $killed SIGKILLs, $lives lives ($resumed_checks resumed), final state identical byte for byte ($(stat -c %s "$work/k.ckpt") B), curve identical ($(($(wc -l < "$work/k.csv") - 1)) rows)"

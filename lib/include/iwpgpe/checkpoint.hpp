@@ -39,7 +39,9 @@
 namespace iwpgpe::checkpoint {
 
 constexpr std::uint32_t kMagic = 0x43505749U;
-constexpr std::uint16_t kFormatVersion = 1U;
+/// 2: the learner's config gained the recursive step, the step-size path
+/// and per-feature τ₀ fields, its state the path and the previous step.
+constexpr std::uint16_t kFormatVersion = 2U;
 constexpr std::size_t kHeaderBytes = 24U;
 constexpr std::size_t kTrailerBytes = 4U;
 

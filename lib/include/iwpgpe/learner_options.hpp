@@ -58,4 +58,13 @@ enum class ReuseWindow : std::uint8_t {
                  ///< ESS = (Σw)²/Σw² is at least min_ess_fraction·M
 };
 
+/// What a feature φ_f of a linear policy u = Θᵀφ measures, for per-feature
+/// exploration (PgpeConfig::scale_initial_stddev): each group has its own τ₀
+/// scale (initial_stddev_position / _velocity / _bias).
+enum class FeatureGroup : std::uint8_t {
+  kPosition,  ///< a position-like state: a joint angle, the cart position, the pole angle
+  kVelocity,  ///< its rate
+  kBias,      ///< the constant feature 1
+};
+
 }  // namespace iwpgpe

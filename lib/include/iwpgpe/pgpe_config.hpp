@@ -48,9 +48,50 @@ struct PgpeConfig {
   /// (kDegenerateUpdate, ρ unchanged) instead of following one sample.
   Scalar min_update_ess = static_cast<Scalar>(1.5);
 
+  // ---- recursive updates (kNatural only) ------------------------------------
+  /// K ∈ [1, 16]: natural steps per update on the window's importance-
+  /// weighted surrogate (Sugimoto et al. 2016's recursive IW-PGPE; PB-POIS,
+  /// Metelli et al. 2018). Steps 2..K re-weight the window under the
+  /// candidate and are accepted only while its ESS stays ≥
+  /// inner_min_ess_fraction·M and the surrogate Σ w R / Σ w grows, all inside
+  /// the same |Δ log τ| clip and KL region around the update's start.
+  /// 1: the single step, bit for bit.
+  std::uint32_t inner_steps = 1;
+  /// (0, 1]: the ESS an inner candidate must keep, as a fraction of the window M.
+  Scalar inner_min_ess_fraction = static_cast<Scalar>(0.3);
+  /// [0, 16]: halvings of a rejected inner step before the inner loop stops.
+  std::uint32_t max_backtracks = 3;
+
+  // ---- step length from evidence (kNatural only) ------------------------------
+  /// β ∈ [0, 2]: ε and ε_τ are multiplied by (ESS/N)^β, ESS the window's at
+  /// the update's start (a window worth more than N fresh rollouts takes a
+  /// longer step). 0: off.
+  Scalar ess_rate_exponent = 0;
+  /// c ∈ (0, 1]: rate of the cumulative step path s (CMA-ES's step-size
+  /// adaptation): s ← (1−c) s + √(c(2−c)) √P u/‖u‖, u = Δη/τ.
+  Scalar stddev_path_rate = static_cast<Scalar>(0.3);
+  /// κ ∈ [0, 1]: every log τ moves by κ (‖s‖/√P − 1) per update (τ grows
+  /// when successive steps agree, shrinks when they cancel), inside the
+  /// |Δ log τ| clip and the KL region. 0: off.
+  Scalar stddev_path_gain = 0;
+
+  // ---- exploration per feature ------------------------------------------------
+  /// true: τ₀ per parameter from the task's feature scales, τ₀(f, a) =
+  /// s_g · u_a / φ_f (u_a the action's bound, φ_f the feature's scale, g its
+  /// group), applied by whoever knows the features (control/exploration.hpp:
+  /// configure_learner(), the C ABI, host-sim); PgpeLearner::configure()
+  /// without a τ₀ vector uses initial_stddev for every parameter.
+  bool scale_initial_stddev = false;
+  /// s_g > 0, dimensionless: τ₀ of the gains of position-like features
+  /// (joint angles, cart position, pole angle), of velocity-like features,
+  /// and of the bias, as a fraction of the action bound per feature scale.
+  Scalar initial_stddev_position = static_cast<Scalar>(0.1);
+  Scalar initial_stddev_velocity = static_cast<Scalar>(0.1);
+  Scalar initial_stddev_bias = static_cast<Scalar>(0.1);
+
   /// The paper's literal setting: N = 5, N' = 10, plain weights, b*, ε = 0.1
-  /// on the fixed step ρ ← ρ + ε ĝ. τ₀, which the paper does not
-  /// give, stays the default's. Cannot fail. O(1).
+  /// on the fixed step ρ ← ρ + ε ĝ, one step per update. τ₀, which the paper
+  /// does not give, is the default's uniform initial_stddev. Cannot fail. O(1).
   static constexpr PgpeConfig paper() noexcept {
     PgpeConfig c{};
     c.samples_per_update = 5;
@@ -60,6 +101,10 @@ struct PgpeConfig {
     c.step_rule = StepRule::kFixed;
     c.window = ReuseWindow::kFixed;
     c.min_update_ess = 1;
+    c.inner_steps = 1;
+    c.ess_rate_exponent = 0;
+    c.stddev_path_gain = 0;
+    c.scale_initial_stddev = false;
     return c;
   }
 };

@@ -99,7 +99,10 @@ class PgpeLearner {
   /// max_kl_step > 0 and finite; kStddevFloor ≤ min_stddev ≤ initial_stddev ≤
   /// max_stddev ≤ kStddevCeiling; max_log_stddev_step ∈ (0, kMaxLogStddevStep];
   /// min_update_ess ∈ [1, N']; min_ess_fraction ∈ (0, 1]; truncation_factor 0
-  /// or ≥ 1; N even for symmetric sampling. Returns kOk, kInvalidConfig, or
+  /// or ≥ 1; N even for symmetric sampling; inner_steps ∈ [1, 16],
+  /// max_backtracks ≤ 16, inner_min_ess_fraction ∈ (0, 1]; ess_rate_exponent
+  /// ∈ [0, 2], stddev_path_rate ∈ (0, 1], stddev_path_gain ∈ [0, 1]; the
+  /// three initial_stddev_* scales finite, > 0 and ≤ kStddevCeiling. Returns kOk, kInvalidConfig, or
   /// kUnsupported (balance heuristic without generation storage). Cannot
   /// modify anything. O(1).
   static Status validate(const Config& c) noexcept {
@@ -129,11 +132,26 @@ class PgpeLearner {
       return Status::kInvalidConfig;
     }
     if (c.symmetric_sampling && (c.samples_per_update % 2U) != 0U) { return Status::kInvalidConfig; }
+    if (c.inner_steps < 1U || c.inner_steps > kMaxInnerSteps || c.max_backtracks > kMaxBacktracks ||
+        !(c.inner_min_ess_fraction > 0) || !(c.inner_min_ess_fraction <= 1)) {
+      return Status::kInvalidConfig;
+    }
+    if (!(c.ess_rate_exponent >= 0) || !(c.ess_rate_exponent <= 2) || !(c.stddev_path_rate > 0) ||
+        !(c.stddev_path_rate <= 1) || !(c.stddev_path_gain >= 0) || !(c.stddev_path_gain <= 1)) {
+      return Status::kInvalidConfig;
+    }
+    const auto scale_ok = [&](Scalar x) { return finite_positive(x) && x <= kStddevCeiling; };
+    if (!scale_ok(c.initial_stddev_position) || !scale_ok(c.initial_stddev_velocity) ||
+        !scale_ok(c.initial_stddev_bias)) {
+      return Status::kInvalidConfig;
+    }
     if (c.weighting == Weighting::kBalanceHeuristic && GenerationCapacity == 0U) {
       return Status::kUnsupported;
     }
     return Status::kOk;
   }
+  static constexpr std::uint32_t kMaxInnerSteps = 16U;
+  static constexpr std::uint32_t kMaxBacktracks = 16U;
 
   /// Starts learning afresh: η = initial_mean, τ = initial_stddev, empty
   /// ring, generator seeded with `seed`. On any failure (invalid config,
@@ -147,13 +165,35 @@ class PgpeLearner {
     return Status::kOk;
   }
 
+  /// As configure(), with τ₀ given per parameter (e.g. from the task's
+  /// feature scales: control/exploration.hpp) instead of config.initial_stddev
+  /// for all. Fails, changing nothing, with validate()'s codes,
+  /// kNonFiniteInput (non-finite mean or τ₀) or kOutOfRange (some τ₀ outside
+  /// [min_stddev, max_stddev]). O(Capacity), P logarithms.
+  Status configure(const Config& config, const Vector& initial_mean, const Vector& initial_stddev,
+                   std::uint64_t seed) noexcept {
+    const Status valid = validate(config);
+    if (valid != Status::kOk) { return counters_.note(valid); }
+    if (!initial_mean.allFinite() || !initial_stddev.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+    if ((initial_stddev.array() < config.min_stddev).any() || (initial_stddev.array() > config.max_stddev).any()) {
+      return counters_.note(Status::kOutOfRange);
+    }
+    reset(config, initial_mean, seed, &initial_stddev);
+    return Status::kOk;
+  }
+
 
  private:
   // configure()'s body, shared with the constructor; `config` already valid.
-  void reset(const Config& config, const Vector& initial_mean, std::uint64_t seed) noexcept {
+  void reset(const Config& config, const Vector& initial_mean, std::uint64_t seed,
+             const Vector* initial_stddev = nullptr) noexcept {
     config_ = config;
     distribution_.mean = initial_mean;
-    distribution_.stddev.setConstant(config.initial_stddev);
+    if (initial_stddev != nullptr) {
+      distribution_.stddev = *initial_stddev;
+    } else {
+      distribution_.stddev.setConstant(config.initial_stddev);
+    }
     log_normaliser_ = distribution_.log_normaliser();
     normal_ = NormalSampler<Scalar>(Pcg32(seed));
     ring_.clear();
@@ -163,6 +203,9 @@ class PgpeLearner {
     has_pending_ = false;
     has_mirror_ = false;
     new_rollouts_ = 0;
+    stddev_path_.setZero();
+    previous_step_.setZero();
+    estimator_.forget_table();
   }
 
  public:
@@ -382,6 +425,8 @@ class PgpeLearner {
   const Vector& stddev() const noexcept { return distribution_.stddev; }
   const DiagonalGaussian<Scalar, P>& distribution() const noexcept { return distribution_; }
   const Config& config() const noexcept { return config_; }
+  /// The step-size path s after the last update (zero after configure()).
+  const Vector& stddev_path() const noexcept { return stddev_path_; }
   const RingBuffer<Record, Capacity>& rollouts() const noexcept { return ring_; }
   const StatusCounters& counters() const noexcept { return counters_; }
   std::uint32_t generation() const noexcept { return generation_; }
@@ -392,7 +437,7 @@ class PgpeLearner {
   template <class> friend struct detail::PgpeCheckpoint;
   using GenerationRecord = detail::GenerationRecord<Scalar, P>;
   static constexpr std::size_t kGenerationSlots = GenerationCapacity > 0 ? GenerationCapacity : 1U;
-  using EstimatorMath = detail::PgpeEstimator<Scalar, P, Capacity, kGenerationSlots>;
+  using EstimatorMath = detail::PgpeEstimator<Scalar, P, Capacity, kGenerationSlots, GenerationCapacity>;
 
   void push_record(const Vector& theta, Scalar return_value, Scalar log_density) noexcept {
     Record record;
@@ -400,6 +445,7 @@ class PgpeLearner {
     record.return_value = return_value;
     record.behaviour_log_density = log_density;
     record.generation = generation_;
+    estimator_.forget_row(ring_.next_slot());
     (void)ring_.push(record);
     ++new_rollouts_;
   }
@@ -423,7 +469,8 @@ class PgpeLearner {
 
   /// The view of the learner's state the estimator reads.
   typename EstimatorMath::View view() const noexcept {
-    return typename EstimatorMath::View{config_, distribution_, log_normaliser_, ring_, generations_, generation_};
+    return typename EstimatorMath::View{config_, distribution_, log_normaliser_, ring_,
+                                        generations_, generation_, stddev_path_, previous_step_};
   }
 
   Status compute_step(Report& r) noexcept {
@@ -431,6 +478,8 @@ class PgpeLearner {
     if (proposed != Status::kOk) { return proposed; }
     distribution_.mean = estimator_.next_mean();
     distribution_.stddev = estimator_.next_stddev();
+    stddev_path_ = estimator_.next_path();
+    previous_step_ = estimator_.step_z();
     start_new_generation();
     return Status::kOk;
   }
@@ -450,6 +499,8 @@ class PgpeLearner {
   bool has_mirror_ = false;
   StatusCounters counters_{};
   std::uint32_t lost_rollouts_ = 0;
+  Vector stddev_path_ = Vector::Zero();    ///< the step-size path s (PgpeConfig::stddev_path_rate)
+  Vector previous_step_ = Vector::Zero();  ///< Δη/τ of the last successful update
   EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
 };
 

@@ -41,6 +41,13 @@ class RingBuffer {
   const T& at_age(std::size_t age) const noexcept {
     return slots_[(head_ + Capacity - 1U - age) % Capacity];
   }
+  /// The storage slot (0 … Capacity−1) of the element `age` steps back from
+  /// the newest, unchecked: precondition age < size(). An element keeps its
+  /// slot until it is overwritten, so callers may key side tables by slot.
+  /// O(1).
+  std::size_t slot_of_age(std::size_t age) const noexcept { return (head_ + Capacity - 1U - age) % Capacity; }
+  /// The slot the next push() writes (the oldest element's when full). O(1).
+  std::size_t next_slot() const noexcept { return head_; }
   /// Element `index` steps after the oldest (0 = oldest), or nullptr when
   /// index ≥ size(). Cannot fail. O(1).
   const T* oldest(std::size_t index) const noexcept {

@@ -25,6 +25,13 @@ struct UpdateReport {
   Scalar renyi2_divergence = 0;      ///< D₂(ρ_new ‖ ρ_old), nats: E_old[w²] = exp(D₂) for the next
                                      ///< update's weights of this update's samples (+Inf: unbounded variance)
   std::uint32_t generation = 0;      ///< successful updates so far, after this one
+  // ---- step diagnostics (kNatural fills all; other rules the step's z norm and cosine)
+  Scalar step_z_norm = 0;            ///< ‖Δη/τ‖ of the applied step, in units of the old τ
+  Scalar step_cosine = 0;            ///< cosine of Δη/τ with the previous update's (0 for the first)
+  std::uint32_t inner_steps = 0;     ///< natural steps taken (1 … K)
+  Scalar final_ess = 0;              ///< ESS of the window under the proposed ρ (the candidate's), rollouts
+  Scalar rate_factor = 0;            ///< (ESS/N)^β the rates were multiplied by (1: off)
+  Scalar path_length = 0;            ///< ‖s‖/√P of the step-size path after this update (≈ 1: unrelated steps)
 };
 
 }  // namespace iwpgpe

@@ -68,7 +68,7 @@ extern "C" {
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION 4u
+#define IWPGPE_ABI_VERSION 5u
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -84,14 +84,14 @@ extern "C" {
  *  IWPGPE_REACHING_CONTEXT_SIZE, a cart-pole one IWPGPE_CART_POLE_CONTEXT_SIZE;
  *  IWPGPE_CONTEXT_SIZE (iwpgpe_storage) holds either. Alignment
  *  IWPGPE_CONTEXT_ALIGN for both. */
-#define IWPGPE_REACHING_CONTEXT_SIZE 27648u   /* 27 KiB */
-#define IWPGPE_CART_POLE_CONTEXT_SIZE 36864u  /* 36 KiB */
-#define IWPGPE_CONTEXT_SIZE 36864u            /* the larger of the two */
+#define IWPGPE_REACHING_CONTEXT_SIZE 33792u   /* 33 KiB */
+#define IWPGPE_CART_POLE_CONTEXT_SIZE 43008u  /* 42 KiB */
+#define IWPGPE_CONTEXT_SIZE 43008u            /* the larger of the two */
 #define IWPGPE_CONTEXT_ALIGN 8u
 /* Learner checkpoints (iwpgpe_save / iwpgpe_load): fixed sizes, float learner. */
-#define IWPGPE_REACHING_CHECKPOINT_SIZE 22818u
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 30738u
-#define IWPGPE_CHECKPOINT_SIZE 30738u         /* the larger of the two */
+#define IWPGPE_REACHING_CHECKPOINT_SIZE 23295u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 31375u
+#define IWPGPE_CHECKPOINT_SIZE 31375u         /* the larger of the two */
 
 /** The ABI's real type: float. The learner draws, weights and steps in it. */
 typedef float iwpgpe_real;
@@ -247,6 +247,17 @@ typedef struct iwpgpe_config {
   uint32_t tracking_error_ticks;              /* [1, 2^24]: on this many consecutive ticks */
   int check_stuck_reading;                    /* bool: IWPGPE_STALE_INPUT when a position reading inside the limits */
   iwpgpe_real stuck_reading_motion_rad;       /* (0, 200]: stood still while commanded to move this far */
+  /* ---- learner, appended in ABI 5 (C++: iwpgpe/pgpe_config.hpp) ---- */
+  uint32_t inner_steps;                       /* K in [1, 16]: natural steps per update on the window's surrogate */
+  iwpgpe_real inner_min_ess_fraction;         /* (0, 1]: ESS an inner step keeps, fraction of the window */
+  uint32_t max_backtracks;                    /* [0, 16]: halvings of a rejected inner step */
+  iwpgpe_real ess_rate_exponent;              /* [0, 2]: rates x (ESS/N)^this */
+  iwpgpe_real stddev_path_rate;               /* (0, 1]: rate of the step-size path */
+  iwpgpe_real stddev_path_gain;               /* [0, 1]: log tau += gain (|path|/sqrt(P) - 1) per update */
+  int scale_initial_stddev;                   /* bool: tau0 per parameter from the task's feature scales */
+  iwpgpe_real initial_stddev_position;        /* (0, 1e6]: tau0 scale of position-feature gains, dimensionless */
+  iwpgpe_real initial_stddev_velocity;        /* (0, 1e6]: of velocity-feature gains */
+  iwpgpe_real initial_stddev_bias;            /* (0, 1e6]: of the bias */
 } iwpgpe_config;
 
 /** One sample, taken at the tick. Checked every tick, in this order:

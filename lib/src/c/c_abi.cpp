@@ -10,6 +10,7 @@
 #include <new>
 #include <type_traits>
 
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
@@ -231,6 +232,15 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
   l.max_log_stddev_step = in.max_log_stddev_step;
   l.max_kl_step = in.max_kl_step;
   l.min_update_ess = in.min_update_ess;
+  l.inner_steps = in.inner_steps;
+  l.inner_min_ess_fraction = in.inner_min_ess_fraction;
+  l.max_backtracks = in.max_backtracks;
+  l.ess_rate_exponent = in.ess_rate_exponent;
+  l.stddev_path_rate = in.stddev_path_rate;
+  l.stddev_path_gain = in.stddev_path_gain;
+  l.initial_stddev_position = in.initial_stddev_position;
+  l.initial_stddev_velocity = in.initial_stddev_velocity;
+  l.initial_stddev_bias = in.initial_stddev_bias;
   if (!to_bool(in.check_sequence, k.check_sequence) || !to_bool(in.check_timestamp, k.check_timestamp) ||
       !to_bool(in.check_tracking, k.check_tracking) || !to_bool(in.check_stuck_reading, k.check_stuck_reading) ||
       !to_enum(in.fault_mode, IWPGPE_FAULT_MODE_COUNT, k.fault_mode) ||
@@ -239,12 +249,17 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
       !to_enum(in.baseline, IWPGPE_BASELINE_COUNT, l.baseline) ||
       !to_enum(in.step_rule, IWPGPE_STEP_RULE_COUNT, l.step_rule) ||
       !to_enum(in.window, IWPGPE_WINDOW_COUNT, l.window) ||
-      !to_bool(in.symmetric_sampling, l.symmetric_sampling) || !to_bool(in.learn_stddev, l.learn_stddev)) {
+      !to_bool(in.symmetric_sampling, l.symmetric_sampling) || !to_bool(in.learn_stddev, l.learn_stddev) ||
+      !to_bool(in.scale_initial_stddev, l.scale_initial_stddev)) {
     return Status::kInvalidConfig;
   }
   const Status ks = k.validate();
   if (ks != Status::kOk) { return ks; }
-  return Learner::validate(l);
+  const Status lv = Learner::validate(l);
+  if (lv != Status::kOk || !l.scale_initial_stddev) { return lv; }
+  typename Controller::Parameters tau0;  // the feature-scaled τ₀ must be computable from these limits
+  return iwpgpe::control::feature_initial_stddev<typename Controller::BindingType>(
+      l, k.position_min_rad, k.position_max_rad, k.velocity_max_rad_s, tau0);
 }
 
 /// Builds a controller at c + kBodyOffset from validated configurations. O(ring).
@@ -252,7 +267,7 @@ template <class Controller>
 Status build(iwpgpe_context* c, const typename Controller::Config& k, const LearnerConfig& l,
              std::uint64_t seed) noexcept {
   auto* controller = ::new (static_cast<void*>(reinterpret_cast<unsigned char*>(c) + kBodyOffset)) Controller();
-  const Status ls = controller->learner().configure(l, Controller::Parameters::Zero(), seed);
+  const Status ls = iwpgpe::control::configure_learner(*controller, l, k, Controller::Parameters::Zero(), seed);
   if (ls != Status::kOk) { return ls; }  // unreachable: l is validated and the mean finite
   return controller->configure(k);       // cannot fail either: k is validated
 }
@@ -357,6 +372,16 @@ int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
   cfg->tracking_error_ticks = k.tracking_error_ticks;
   cfg->check_stuck_reading = k.check_stuck_reading ? 1 : 0;
   cfg->stuck_reading_motion_rad = k.stuck_reading_motion_rad;
+  cfg->inner_steps = l.inner_steps;
+  cfg->inner_min_ess_fraction = l.inner_min_ess_fraction;
+  cfg->max_backtracks = l.max_backtracks;
+  cfg->ess_rate_exponent = l.ess_rate_exponent;
+  cfg->stddev_path_rate = l.stddev_path_rate;
+  cfg->stddev_path_gain = l.stddev_path_gain;
+  cfg->scale_initial_stddev = l.scale_initial_stddev ? 1 : 0;
+  cfg->initial_stddev_position = l.initial_stddev_position;
+  cfg->initial_stddev_velocity = l.initial_stddev_velocity;
+  cfg->initial_stddev_bias = l.initial_stddev_bias;
   return IWPGPE_OK;
 }
 

@@ -111,6 +111,7 @@ template <class Binding, class Learner>
 class TickController {
  public:
   using Scalar = typename Binding::Scalar;
+  using BindingType = Binding;
   static constexpr int kJoints = Binding::kJoints;
   static constexpr int kFeatures = Binding::kFeatures;
   static constexpr int kMeasurements = Binding::kMeasurements;

@@ -7,8 +7,12 @@
 //   config        2 u32 (N, N'), 4 S (ε, τ₀, τ_min, τ_max), 5 u8 (estimator,
 //                 weighting, baseline, step rule, window), 2 S (ESS fraction,
 //                 truncation), 2 bool (symmetric, learn τ), 4 S (ε_τ,
-//                 max Δlog τ, max KL, min ESS)                  15 + 10 S
+//                 max Δlog τ, max KL, min ESS), 2 u32 (K, max backtracks),
+//                 1 bool (scale τ₀), 7 S (inner ESS fraction, ESS rate
+//                 exponent, path rate, path gain, τ₀ scales of positions,
+//                 velocities, bias)                              24 + 17 S
 //   ρ             η[P], τ[P]                                    2 P S
+//   step path     s[P], previous Δη/τ [P]                       2 P S
 //   generator     PCG32 state u64, increment u64, cached normal S, bool 17 + S
 //   progress      generation u32, rollouts since update u32      8
 //   pair          mirror pending bool, z[P]                     1 + P S
@@ -48,10 +52,10 @@ struct PgpeCheckpoint {
   static constexpr std::size_t S = checkpoint::scalar_bytes<Scalar>();
   static constexpr std::size_t kP = static_cast<std::size_t>(P);
 
-  static constexpr std::size_t kConfigBytes = 15U + 10U * S;
+  static constexpr std::size_t kConfigBytes = 24U + 17U * S;
   static constexpr std::size_t kRecordBytes = kP * S + 2U * S + 4U;
   static constexpr std::size_t kGenerationBytes = 2U * kP * S + 4U;
-  static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + (17U + S) + 8U + (1U + kP * S) + 4U +
+  static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + 2U * kP * S + (17U + S) + 8U + (1U + kP * S) + 4U +
                                                checkpoint::kCountersBytes + 2U + C * kRecordBytes + 2U +
                                                G * kGenerationBytes;
   static constexpr std::size_t kBytes = checkpoint::kHeaderBytes + kPayloadBytes + checkpoint::kTrailerBytes;
@@ -76,6 +80,8 @@ struct PgpeCheckpoint {
     write_config(w, l.config_);
     w.reals(l.distribution_.mean, P);
     w.reals(l.distribution_.stddev, P);
+    w.reals(l.stddev_path_, P);
+    w.reals(l.previous_step_, P);
     w.u64(l.normal_.generator().state());
     w.u64(l.normal_.generator().increment());
     w.real(l.normal_.cached());
@@ -144,6 +150,10 @@ struct PgpeCheckpoint {
         (stddev.array() > c.max_stddev).any()) {
       return Status::kCorruptData;
     }
+    Vector path, previous_step;
+    r.reals(path, P);
+    r.reals(previous_step, P);
+    if (!path.allFinite() || !previous_step.allFinite()) { return Status::kCorruptData; }
     const std::uint64_t rng_state = r.u64();
     const std::uint64_t rng_increment = r.u64();
     const Scalar cached = r.template real<Scalar>();
@@ -233,6 +243,9 @@ struct PgpeCheckpoint {
       target->distribution_.mean = mean;
       target->distribution_.stddev = stddev;
       target->log_normaliser_ = target->distribution_.log_normaliser();
+      target->stddev_path_ = path;
+      target->previous_step_ = previous_step;
+      target->estimator_.forget_table();
       target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
       target->generation_ = generation;
       target->new_rollouts_ = new_rollouts;
@@ -268,6 +281,16 @@ struct PgpeCheckpoint {
     w.real(c.max_log_stddev_step);
     w.real(c.max_kl_step);
     w.real(c.min_update_ess);
+    w.u32(c.inner_steps);
+    w.u32(c.max_backtracks);
+    w.boolean(c.scale_initial_stddev);
+    w.real(c.inner_min_ess_fraction);
+    w.real(c.ess_rate_exponent);
+    w.real(c.stddev_path_rate);
+    w.real(c.stddev_path_gain);
+    w.real(c.initial_stddev_position);
+    w.real(c.initial_stddev_velocity);
+    w.real(c.initial_stddev_bias);
   }
 
   /// Reads the config; false if an enumerator is out of range.
@@ -291,6 +314,16 @@ struct PgpeCheckpoint {
     c.max_log_stddev_step = r.template real<Scalar>();
     c.max_kl_step = r.template real<Scalar>();
     c.min_update_ess = r.template real<Scalar>();
+    c.inner_steps = r.u32();
+    c.max_backtracks = r.u32();
+    c.scale_initial_stddev = r.boolean(valid);
+    c.inner_min_ess_fraction = r.template real<Scalar>();
+    c.ess_rate_exponent = r.template real<Scalar>();
+    c.stddev_path_rate = r.template real<Scalar>();
+    c.stddev_path_gain = r.template real<Scalar>();
+    c.initial_stddev_position = r.template real<Scalar>();
+    c.initial_stddev_velocity = r.template real<Scalar>();
+    c.initial_stddev_bias = r.template real<Scalar>();
     if (estimator > static_cast<std::uint8_t>(Estimator::kImportanceWeighted) ||
         weighting > static_cast<std::uint8_t>(Weighting::kBalanceHeuristic) ||
         baseline > static_cast<std::uint8_t>(Baseline::kMean) ||

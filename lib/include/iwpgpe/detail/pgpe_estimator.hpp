@@ -2,8 +2,10 @@
 // PgpeLearner::update(): importance weights (plain, self-normalised,
 // truncated, balance heuristic), the ESS-selected window, the weighted return
 // statistics, the optimal baseline b*, the gradient, and the three step rules
-// with their trust region and divergences. Not a public interface: it reads
-// the learner's state through a View and keeps only scratch.
+// with their trust region and divergences; for the natural rule also the
+// recursive inner steps on the window's importance-weighted surrogate and the
+// step-size path. Not a public interface: it reads the learner's state
+// through a View and keeps only scratch.
 #pragma once
 
 #include <algorithm>
@@ -45,7 +47,35 @@ struct GenerationRecord {
   std::uint32_t generation = 0;
 };
 
-template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationSlots>
+/// A cache of log p(θ_n | ρ_g) for ring slot n and generation slot g, for
+/// the balance heuristic. Each row keeps the range [lo, hi] of generation
+/// numbers its cells hold; an update fills only what its window lacks — the
+/// new rollouts' rows and the newest generation's column — so the mixture
+/// costs O((M + N·G)·P) multiply-adds and M·G exponentials instead of
+/// O(M·G·P). A cell of generation g is valid while g is stored: its slot is
+/// overwritten only by generation g + G, when g is no longer stored.
+/// Memory: C·G scalars + 2C u32. The G = 0 specialisation holds nothing.
+template <typename Scalar, std::size_t Capacity, std::size_t GenerationCapacity>
+struct DensityTable {
+  std::array<std::array<Scalar, GenerationCapacity>, Capacity> log_density{};
+  std::array<std::uint32_t, Capacity> lo{};  ///< lo > hi: the row holds nothing
+  std::array<std::uint32_t, Capacity> hi{};
+  DensityTable() noexcept { forget_all(); }
+  void forget(std::size_t slot) noexcept {
+    lo[slot] = 1U;
+    hi[slot] = 0U;
+  }
+  void forget_all() noexcept {
+    for (std::size_t i = 0; i < Capacity; ++i) { forget(i); }
+  }
+};
+template <typename Scalar, std::size_t Capacity>
+struct DensityTable<Scalar, Capacity, 0U> {
+  void forget(std::size_t) noexcept {}
+  void forget_all() noexcept {}
+};
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationSlots, std::size_t GenerationCapacity>
 class PgpeEstimator {
  public:
   using Vector = Eigen::Matrix<Scalar, P, 1>;
@@ -53,19 +83,24 @@ class PgpeEstimator {
   using Record = RolloutRecord<Scalar, P>;
   using Report = UpdateReport<Scalar>;
   using GenerationRecord = detail::GenerationRecord<Scalar, P>;
+  using Table = DensityTable<Scalar, Capacity, GenerationCapacity>;
+  using Gaussian = DiagonalGaussian<Scalar, P>;
 
   /// What the estimator reads of the learner (references into it).
   struct View {
     const Config& config;
-    const DiagonalGaussian<Scalar, P>& distribution;
+    const Gaussian& distribution;
     Scalar log_normaliser;
     const RingBuffer<Record, Capacity>& ring;
     const RingBuffer<GenerationRecord, GenerationSlots>& generations;
     std::uint32_t generation;
+    const Vector& stddev_path;    ///< the cumulative step path s (kNatural)
+    const Vector& previous_step;  ///< Δη/τ of the previous successful update (zero before it)
   };
 
   /// Estimate, then the configured step rule; on kOk next_mean()/next_stddev()
-  /// hold the proposed ρ and `r` its step size and divergences.
+  /// hold the proposed ρ, next_path()/step_z() the path and step to keep,
+  /// and `r` the step's size, divergences and diagnostics.
   Status propose_step(const View& v, Report& r) noexcept {
     const Status estimated = estimate(v, r);
     if (estimated != Status::kOk) { return estimated; }
@@ -83,17 +118,21 @@ class PgpeEstimator {
     if (!(applied > 0)) { return Status::kDegenerateUpdate; }
     r.step_norm = applied;
     divergences(v, next_mean_, next_stddev_, r.kl_divergence, r.renyi2_divergence);
+    step_diagnostics(v, r);
     return Status::kOk;
   }
 
   const Vector& next_mean() const noexcept { return next_mean_; }
   const Vector& next_stddev() const noexcept { return next_stddev_; }
+  /// The step-size path after the proposed step (kNatural; else unchanged).
+  const Vector& next_path() const noexcept { return next_path_; }
+  /// The proposed step of η in units of the old τ, Δη/τ.
+  const Vector& step_z() const noexcept { return step_z_; }
   /// The last estimate's gradient in absolute units (return units per unit of η, τ).
   void scaled_gradient(Vector& d_mean, Vector& d_stddev) const noexcept {
     d_mean.noalias() = gradient_scale_ * gradient_mean_;
     d_stddev.noalias() = gradient_scale_ * gradient_stddev_;
   }
-
 
  private:
   /// Behaviour distribution of generation `g`, or nullptr if not stored.
@@ -117,44 +156,104 @@ class PgpeEstimator {
     return m;
   }
 
-  /// Fills log_weight_[0..m) (newest first) and returns the maximum.
-  Scalar compute_log_weights(const View& v, std::size_t m) noexcept {
+  /// log_behaviour_[0..m) (newest first): log of the density each rollout's
+  /// weight divides by — its own behaviour density, or the balance
+  /// heuristic's mixture over the newest m. Fixed for the whole update.
+  /// For the balance heuristic also log_target_[0..m) = log p(θ|ρ₀) from the
+  /// table (the current ρ is the newest stored generation).
+  void compute_behaviour(const View& v, std::size_t m) noexcept {
+    if (v.config.estimator != Estimator::kImportanceWeighted) { return; }
+    if (v.config.weighting != Weighting::kBalanceHeuristic) {
+      for (std::size_t i = 0; i < m; ++i) { log_behaviour_[i] = v.ring.at_age(i).behaviour_log_density; }
+      return;
+    }
+    if constexpr (GenerationCapacity > 0U) {
+      // Runs of equal generation (non-increasing with age) and their counts.
+      runs_ = 0;
+      for (std::size_t i = 0; i < m && runs_ < GenerationSlots;) {
+        const std::uint32_t g = v.ring.at_age(i).generation;
+        std::size_t count = 0;
+        while (i < m && v.ring.at_age(i).generation == g) { ++i; ++count; }
+        if (find_generation(v, g) == nullptr) { continue; }  // excluded by candidate_window(); defensive
+        run_generation_[runs_] = g;
+        run_log_share_[runs_] = std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
+        ++runs_;
+      }
+      const std::uint32_t oldest = runs_ > 0U ? run_generation_[runs_ - 1U] : v.generation;
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t slot = v.ring.slot_of_age(i);
+        fill_row(v, slot, v.ring.at_age(i).theta, oldest, v.generation);
+        Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
+        std::array<Scalar, GenerationSlots> log_terms{};
+        for (std::size_t k = 0; k < runs_; ++k) {
+          log_terms[k] = table_.log_density[slot][generation_slot(v, run_generation_[k])] + run_log_share_[k];
+          terms_max = std::max(terms_max, log_terms[k]);
+        }
+        Scalar sum = 0;
+        for (std::size_t k = 0; k < runs_; ++k) { sum += std::exp(log_terms[k] - terms_max); }
+        log_behaviour_[i] = terms_max + std::log(sum);
+        log_target_[i] = table_.log_density[slot][generation_slot(v, v.generation)];
+      }
+    } else {
+      (void)m;  // unreachable: validate() refuses the balance heuristic without generations
+    }
+  }
+
+  static std::size_t generation_slot(const View& v, std::uint32_t g) noexcept {
+    return v.generations.slot_of_age(v.generation - g);
+  }
+
+  /// Makes the cells of ring slot `slot` for generations [lo, hi] (all
+  /// stored) valid, computing only those the row lacks. O(P) per new cell.
+  void fill_row(const View& v, std::size_t slot, const Vector& theta, std::uint32_t lo, std::uint32_t hi) noexcept {
+    if constexpr (GenerationCapacity > 0U) {
+      std::uint32_t& row_lo = table_.lo[slot];
+      std::uint32_t& row_hi = table_.hi[slot];
+      const auto compute = [&](std::uint32_t g) {
+        const GenerationRecord& gen = v.generations.at_age(v.generation - g);
+        table_.log_density[slot][generation_slot(v, g)] = gen.distribution.log_density(theta, gen.log_normaliser);
+      };
+      if (row_lo > row_hi || hi + 1U < row_lo || lo > row_hi + 1U) {  // nothing usable: the whole range
+        for (std::uint32_t g = lo; g <= hi; ++g) { compute(g); }
+        row_lo = lo;
+        row_hi = hi;
+        return;
+      }
+      for (std::uint32_t g = lo; g < row_lo; ++g) { compute(g); }
+      for (std::uint32_t g = row_hi + 1U; g <= hi; ++g) { compute(g); }
+      row_lo = std::min(row_lo, lo);
+      row_hi = std::max(row_hi, hi);
+    } else {
+      (void)v;
+      (void)slot;
+      (void)theta;
+      (void)lo;
+      (void)hi;
+    }
+  }
+
+ public:
+  /// The learner pushed a rollout into ring slot `slot`: its row is stale.
+  void forget_row(std::size_t slot) noexcept { table_.forget(slot); }
+  /// The ring or the generations were replaced (configure, load).
+  void forget_table() noexcept { table_.forget_all(); }
+
+ private:
+  /// Fills log_weight_[0..m) under `d` and returns the maximum. `at_rho0`:
+  /// d is the current ρ, whose densities the balance heuristic's table has.
+  Scalar compute_log_weights(const View& v, const Gaussian& d, Scalar log_norm, std::size_t m,
+                             bool at_rho0 = false) noexcept {
+    const bool from_table = at_rho0 && GenerationCapacity > 0U && v.config.weighting == Weighting::kBalanceHeuristic;
     Scalar max_lw = -std::numeric_limits<Scalar>::infinity();
     for (std::size_t i = 0; i < m; ++i) {
-      const Record& rec = v.ring.at_age(i);
       Scalar lw = 0;
       if (v.config.estimator == Estimator::kImportanceWeighted) {
-        const Scalar log_target = v.distribution.log_density(rec.theta, v.log_normaliser);
-        lw = log_target - (v.config.weighting == Weighting::kBalanceHeuristic
-                               ? mixture_log_density(v, rec.theta, m)
-                               : rec.behaviour_log_density);
+        lw = (from_table ? log_target_[i] : d.log_density(v.ring.at_age(i).theta, log_norm)) - log_behaviour_[i];
       }
       log_weight_[i] = lw;
       max_lw = std::max(max_lw, lw);
     }
     return max_lw;
-  }
-
-  /// log Σ_k (n_k/m) p(θ | ρ'_k) over the generations k of the newest m rollouts.
-  static Scalar mixture_log_density(const View& v, const Vector& theta, std::size_t m) noexcept {
-    // Generations are non-increasing with age: walk runs of equal generation.
-    Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
-    std::array<Scalar, GenerationSlots> log_terms{};
-    std::size_t runs = 0;
-    for (std::size_t i = 0; i < m && runs < GenerationSlots;) {
-      const std::uint32_t g = v.ring.at_age(i).generation;
-      std::size_t count = 0;
-      while (i < m && v.ring.at_age(i).generation == g) { ++i; ++count; }
-      const GenerationRecord* gen = find_generation(v, g);
-      if (gen == nullptr) { continue; }  // excluded by candidate_window(); defensive
-      const Scalar lp = gen->distribution.log_density(theta, gen->log_normaliser);
-      log_terms[runs] = lp + std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
-      terms_max = std::max(terms_max, log_terms[runs]);
-      ++runs;
-    }
-    Scalar sum = 0;
-    for (std::size_t k = 0; k < runs; ++k) { sum += std::exp(log_terms[k] - terms_max); }
-    return terms_max + std::log(sum);
   }
 
   /// Running Σw and Σw² of weights given as log weights relative to their
@@ -179,7 +278,8 @@ class PgpeEstimator {
 
   /// Largest window M in [N, m] with ESS(M) ≥ min_ess_fraction·M, in one pass.
   std::size_t adaptive_window(const View& v, std::size_t m) noexcept {
-    const Scalar max_lw = compute_log_weights(v, m);
+    compute_behaviour(v, m);
+    const Scalar max_lw = compute_log_weights(v, v.distribution, v.log_normaliser, m, true);
     std::size_t best = std::min<std::size_t>(v.config.samples_per_update, m);
     WeightSums sums;
     for (std::size_t i = 0; i < m; ++i) {
@@ -192,25 +292,29 @@ class PgpeEstimator {
     return best;
   }
 
- public:
-  /// Fills gradient_mean_/gradient_stddev_ with g in relative weight scale
-  /// and sets scale_ so that g = scale_ · gradient_*. Does not change ρ.
-  Status estimate(const View& v, Report& r) noexcept {
-    std::size_t m = candidate_window(v);
-    if (m == 0U) { return Status::kDegenerateUpdate; }
-    if (v.config.estimator == Estimator::kImportanceWeighted && v.config.window == ReuseWindow::kAdaptiveEss) {
-      m = adaptive_window(v, m);
-    }
-    const Scalar max_lw = compute_log_weights(v, m);
-    const Scalar m_s = static_cast<Scalar>(m);
-    r.window = static_cast<std::uint32_t>(m);
-    r.max_log_weight = max_lw;
-    r.effective_sample_size = ess_of_prefix(m, max_lw);
-    if (!std::isfinite(max_lw)) { return Status::kDegenerateUpdate; }
+  /// The weights of the window under `d`: what weigh() leaves for gradient_at().
+  struct Weighing {
+    Scalar max_log_weight = 0;
+    Scalar ess = 0;
+    Scalar sum_relative = 0;
+    Scalar absolute_scale = 0;
+    Scalar mean_return = 0;  ///< Σ w R / Σ w: the self-normalised surrogate of J at d
+    Scalar var_return = 0;
+  };
 
-    // Weights. weight_[i] is the weight in absolute scale, relative_[i] the
-    // same divided by the largest (used wherever only ratios matter, so a
-    // huge max weight cannot overflow b*).
+  /// Importance weights of the window_ newest rollouts under `d` (relative_
+  /// and log_weight_) and their return statistics. kDegenerateUpdate when
+  /// every weight underflows.
+  Status weigh(const View& v, const Gaussian& d, Scalar log_norm, Weighing& out, bool at_rho0 = false) noexcept {
+    const std::size_t m = window_;
+    const Scalar max_lw = compute_log_weights(v, d, log_norm, m, at_rho0);
+    const Scalar m_s = static_cast<Scalar>(m);
+    out.max_log_weight = max_lw;
+    out.ess = ess_of_prefix(m, max_lw);
+    if (!std::isfinite(max_lw)) { return Status::kDegenerateUpdate; }
+    // Weights. relative_[i] is the weight divided by the largest (used
+    // wherever only ratios matter, so a huge max weight cannot overflow b*);
+    // absolute_scale turns it back into the absolute weight.
     Scalar sum_relative = 0;
     for (std::size_t i = 0; i < m; ++i) {
       relative_[i] = std::exp(log_weight_[i] - max_lw);
@@ -230,55 +334,82 @@ class PgpeEstimator {
         }
       }
     }
+    out.sum_relative = sum_relative;
+    out.absolute_scale = absolute_scale;
     if (!(absolute_scale > 0)) { return Status::kDegenerateUpdate; }  // every weight underflowed
-
-    // Weighted return statistics and the baseline.
     Scalar mean_r = 0;
     for (std::size_t i = 0; i < m; ++i) { mean_r += relative_[i] * v.ring.at_age(i).return_value; }
     mean_r /= sum_relative;
     Scalar var_r = 0;
     for (std::size_t i = 0; i < m; ++i) {
-      const Scalar d = v.ring.at_age(i).return_value - mean_r;
-      var_r += relative_[i] * d * d;
+      const Scalar dr = v.ring.at_age(i).return_value - mean_r;
+      var_r += relative_[i] * dr * dr;
     }
     var_r /= sum_relative;
-    r.mean_return = mean_r;
-    r.return_stddev = std::sqrt(var_r);
+    out.mean_return = mean_r;
+    out.var_return = var_r;
+    return Status::kOk;
+  }
 
+  /// The baseline and g = (1/M) Σ (R − b) w ∇ρ log p(θ|ρ) at `d`, from the
+  /// weights weigh() left, accumulated in relative scale. Returns b.
+  Scalar gradient_at(const View& v, const Gaussian& d, const Weighing& w) noexcept {
+    const std::size_t m = window_;
     Scalar b = 0;
     if (v.config.baseline == Baseline::kMean) {
-      b = mean_r;
+      b = w.mean_return;
     } else if (v.config.baseline == Baseline::kOptimal) {
       Scalar num = 0;
       Scalar den = 0;
       for (std::size_t i = 0; i < m; ++i) {
         const Record& rec = v.ring.at_age(i);
-        const Scalar q = relative_[i] * relative_[i] * v.distribution.score_norm_squared(rec.theta);
+        const Scalar q = relative_[i] * relative_[i] * d.score_norm_squared(rec.theta);
         num += q * rec.return_value;
         den += q;
       }
       b = den > 0 ? num / den : 0;
     }
-    r.baseline = b;
-
-    // g = (1/M) Σ (R − b) w ∇ρ log p(θ|ρ), accumulated in relative scale.
     gradient_mean_.setZero();
     gradient_stddev_.setZero();
     for (std::size_t i = 0; i < m; ++i) {
       const Record& rec = v.ring.at_age(i);
-      v.distribution.scores(rec.theta, score_mean_, score_stddev_);
+      d.scores(rec.theta, score_mean_, score_stddev_);
       const Scalar coefficient = (rec.return_value - b) * relative_[i];
       gradient_mean_.noalias() += coefficient * score_mean_;
       gradient_stddev_.noalias() += coefficient * score_stddev_;
     }
-    gradient_scale_ = absolute_scale / m_s;
+    gradient_scale_ = w.absolute_scale / static_cast<Scalar>(m);
+    return b;
+  }
+
+ public:
+  /// Fills gradient_mean_/gradient_stddev_ with g in relative weight scale
+  /// and sets scale_ so that g = scale_ · gradient_*. Does not change ρ.
+  Status estimate(const View& v, Report& r) noexcept {
+    std::size_t m = candidate_window(v);
+    if (m == 0U) { return Status::kDegenerateUpdate; }
+    if (v.config.estimator == Estimator::kImportanceWeighted && v.config.window == ReuseWindow::kAdaptiveEss) {
+      m = adaptive_window(v, m);
+    }
+    window_ = m;
+    compute_behaviour(v, m);
+    Weighing w;
+    const Status weighed = weigh(v, v.distribution, v.log_normaliser, w, true);
+    r.window = static_cast<std::uint32_t>(m);
+    r.max_log_weight = w.max_log_weight;
+    r.effective_sample_size = w.ess;
+    if (weighed != Status::kOk) { return weighed; }
+    r.mean_return = w.mean_return;
+    r.return_stddev = std::sqrt(w.var_return);
+    r.baseline = gradient_at(v, v.distribution, w);
     return Status::kOk;
   }
 
  private:
   /// Standard deviation of the window's returns without weights: the scale
   /// of the natural step. A dominant weight cannot shrink it.
-  static Scalar unweighted_return_stddev(const View& v, std::size_t m) noexcept {
+  Scalar unweighted_return_stddev(const View& v) const noexcept {
+    const std::size_t m = window_;
     Scalar mean = 0;
     for (std::size_t i = 0; i < m; ++i) { mean += v.ring.at_age(i).return_value; }
     mean /= static_cast<Scalar>(m);
@@ -290,40 +421,178 @@ class PgpeEstimator {
     return std::sqrt(var / static_cast<Scalar>(m));
   }
 
+  /// Second-order KL in the Fisher metric of (η, log τ) at ρ₀ of the step
+  /// (dm, ds): ½ Σ (dm_i/τ₀_i)² + Σ ds_i².
+  static Scalar kl2(const Vector& tau0, const Vector& dm, const Vector& ds) noexcept {
+    return static_cast<Scalar>(0.5) * dm.cwiseQuotient(tau0).squaredNorm() + ds.squaredNorm();
+  }
+
+  /// Largest t ∈ [0, 1] with kl2(D + tΔ) ≤ bound, for D = (dm, ds) already
+  /// inside it and Δ = (em, es): the root of a quadratic. 0 if D is not inside.
+  static Scalar region_fraction(const Vector& tau0, const Vector& dm, const Vector& ds, const Vector& em,
+                                const Vector& es, Scalar bound) noexcept {
+    const Scalar c = kl2(tau0, dm, ds) - bound;
+    if (!(c <= 0)) { return 0; }
+    const Scalar a = kl2(tau0, em, es);
+    if (!(a > 0)) { return 1; }
+    const Scalar b = static_cast<Scalar>(0.5) * dm.cwiseQuotient(tau0).dot(em.cwiseQuotient(tau0)) + ds.dot(es);
+    // a t² + 2 b t + c = 0, c ≤ 0 < a: the positive root.
+    const Scalar t = (-b + std::sqrt(b * b - a * c)) / a;
+    return std::isfinite(t) ? std::min<Scalar>(1, std::max<Scalar>(0, t)) : 0;
+  }
+
+  /// The natural direction at `d` from the gradient gradient_at() left:
+  /// Δη = ε τ² g_η·f, Δ log τ = ε_τ τ g_τ f / 2, f = scale / σ_R.
+  bool natural_direction(const View& v, const Gaussian& d, Scalar rate_factor, Scalar spread) noexcept {
+    const Scalar factor = gradient_scale_ / spread;  // absolute weights / M / σ_R
+    if (!std::isfinite(factor)) { return false; }
+    const auto tau = d.stddev.array();
+    step_mean_.array() = (rate(v.config.learning_rate, rate_factor) * factor) * tau.square() * gradient_mean_.array();
+    step_stddev_.array() = (rate(v.config.stddev_learning_rate, rate_factor) * factor * static_cast<Scalar>(0.5)) *
+                           tau * gradient_stddev_.array();  // Δ log τ
+    if (!v.config.learn_stddev) { step_stddev_.setZero(); }
+    return step_mean_.allFinite() && step_stddev_.allFinite();
+  }
+  static Scalar rate(Scalar base, Scalar factor) noexcept { return factor == 1 ? base : base * factor; }
+
   /// kNatural: Δη = ε τ ⊙ ĝ_z, Δ log τ = ε_τ ĝ_logτ with the returns
   /// standardised by their unweighted spread; |Δ log τ_i| clipped, then the
   /// whole step scaled into the KL trust region (second-order KL in the
-  /// Fisher metric of (η, log τ): ½ Σ (Δη/τ)² + Σ (Δ log τ)²).
+  /// Fisher metric of (η, log τ): ½ Σ (Δη/τ)² + Σ (Δ log τ)²). Then, for
+  /// inner_steps > 1, further natural steps from the candidate on the same
+  /// window, each re-weighted under it and accepted only if the candidate's
+  /// ESS stays ≥ inner_min_ess_fraction·M and the surrogate Σ w R / Σ w
+  /// grows (halving the step up to max_backtracks times), all inside the
+  /// same bounds around ρ₀. Last the step-size path.
   Status propose_natural_step(const View& v, Report& r) noexcept {
     if (r.effective_sample_size < v.config.min_update_ess) { return Status::kDegenerateUpdate; }
-    const std::size_t m = r.window;
-    const Scalar spread = unweighted_return_stddev(v, m);
+    const Scalar spread = unweighted_return_stddev(v);
     if (!(spread > std::numeric_limits<Scalar>::epsilon() * (std::fabs(r.mean_return) + 1))) {
       return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
     }
     r.return_stddev = spread;
-    const Scalar factor = gradient_scale_ / spread;  // absolute weights / M / σ_R
-    if (!std::isfinite(factor)) { return Status::kNonFiniteUpdate; }
-    // gradient_mean_ = Σ c w̃ (θ−η)/τ², gradient_stddev_ = Σ c w̃ ((θ−η)²−τ²)/τ³:
-    // the natural directions are τ² g_η (so Δη = ε τ² g_η) and τ g_τ / 2 in log τ.
-    const auto tau = v.distribution.stddev.array();
-    step_mean_.array() = (v.config.learning_rate * factor) * tau.square() * gradient_mean_.array();
-    step_stddev_.array() = (v.config.stddev_learning_rate * factor * static_cast<Scalar>(0.5)) * tau *
-                           gradient_stddev_.array();  // Δ log τ
-    if (!v.config.learn_stddev) { step_stddev_.setZero(); }
-    if (!step_mean_.allFinite() || !step_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
+    Scalar rate_factor = 1;
+    if (v.config.ess_rate_exponent > 0) {
+      rate_factor = std::pow(r.effective_sample_size / static_cast<Scalar>(v.config.samples_per_update),
+                             v.config.ess_rate_exponent);
+      if (!std::isfinite(rate_factor)) { return Status::kNonFiniteUpdate; }
+    }
+    r.rate_factor = rate_factor;
+    if (!natural_direction(v, v.distribution, rate_factor, spread)) { return Status::kNonFiniteUpdate; }
+    const Vector& tau0 = v.distribution.stddev;
     const Scalar clip = v.config.max_log_stddev_step;
     step_stddev_ = step_stddev_.cwiseMax(-clip).cwiseMin(clip);
-    const Scalar kl = static_cast<Scalar>(0.5) * step_mean_.cwiseQuotient(v.distribution.stddev).squaredNorm() +
+    const Scalar kl = static_cast<Scalar>(0.5) * step_mean_.cwiseQuotient(tau0).squaredNorm() +
                       step_stddev_.squaredNorm();
     if (!std::isfinite(kl)) { return Status::kNonFiniteUpdate; }
     Scalar shrink = 1;
     if (kl > v.config.max_kl_step) { shrink = std::sqrt(v.config.max_kl_step / kl); }
     r.step_shrink = shrink;
     next_mean_.noalias() = v.distribution.mean + shrink * step_mean_;
-    next_stddev_.array() = tau * (shrink * step_stddev_.array()).exp();
+    next_stddev_.array() = tau0.array() * (shrink * step_stddev_.array()).exp();
     next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
+    r.inner_steps = 1;
+    r.final_ess = r.effective_sample_size;
+    if (v.config.inner_steps > 1U) { inner_steps(v, r, rate_factor, spread); }
+    stddev_path(v, r);
     return Status::kOk;
+  }
+
+  /// The recursive steps 2..K (see propose_natural_step). Works on
+  /// next_mean_/next_stddev_; never fails (a step that cannot be taken ends
+  /// the loop at the last accepted candidate).
+  void inner_steps(const View& v, Report& r, Scalar rate_factor, Scalar spread) noexcept {
+    const Vector& tau0 = v.distribution.stddev;
+    const Scalar clip = v.config.max_log_stddev_step;
+    const Scalar ess_floor = v.config.inner_min_ess_fraction * static_cast<Scalar>(window_);
+    Gaussian current;
+    current.mean = next_mean_;
+    current.stddev = next_stddev_;
+    Weighing w;
+    if (weigh(v, current, current.log_normaliser(), w) != Status::kOk || !(w.ess >= ess_floor)) { return; }
+    r.final_ess = w.ess;
+    Scalar surrogate = w.mean_return;
+    Gaussian candidate;
+    for (std::uint32_t k = 1; k < v.config.inner_steps; ++k) {
+      (void)gradient_at(v, current, w);
+      if (!natural_direction(v, current, rate_factor, spread)) { return; }
+      offset_mean_ = current.mean - v.distribution.mean;
+      offset_log_stddev_.array() = (current.stddev.array() / tau0.array()).log();
+      // Per coordinate, the total |Δ log τ| from ρ₀ stays within the clip.
+      step_stddev_.array() =
+        step_stddev_.array().max((-clip) - offset_log_stddev_.array()).min(clip - offset_log_stddev_.array());
+      Scalar t = region_fraction(tau0, offset_mean_, offset_log_stddev_, step_mean_, step_stddev_, v.config.max_kl_step);
+      bool accepted = false;
+      Weighing wc;
+      for (std::uint32_t b = 0; t > 0 && b <= v.config.max_backtracks; ++b, t *= static_cast<Scalar>(0.5)) {
+        candidate.mean.noalias() = current.mean + t * step_mean_;
+        candidate.stddev.array() = current.stddev.array() * (t * step_stddev_.array()).exp();
+        candidate.stddev = candidate.stddev.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
+        if (!candidate.mean.allFinite() || !candidate.stddev.allFinite()) { continue; }
+        if (weigh(v, candidate, candidate.log_normaliser(), wc) == Status::kOk && wc.ess >= ess_floor &&
+            wc.mean_return > surrogate) {
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) {
+        // relative_ may hold a rejected candidate's weights: weigh the
+        // current one again if anything later needs them (nothing does).
+        break;
+      }
+      current = candidate;
+      w = wc;
+      surrogate = wc.mean_return;
+      r.final_ess = wc.ess;
+      ++r.inner_steps;
+    }
+    next_mean_ = current.mean;
+    next_stddev_ = current.stddev;
+  }
+
+  /// The step-size path (cumulative step adaptation in the style of CMA-ES,
+  /// Hansen & Ostermeier 2001): s ← (1 − c) s + √(c(2 − c)) √P u/‖u‖ with
+  /// u = Δη/τ₀ of this update, ℓ = ‖s‖/√P (≈ 1 when successive directions
+  /// are unrelated, up to √((2 − c)/c) when they agree), and every log τ
+  /// moved by κ (ℓ − 1) on top of the natural step, inside the same
+  /// per-coordinate clip and KL region. κ = 0 leaves τ as the natural step set it.
+  void stddev_path(const View& v, Report& r) noexcept {
+    const Vector& tau0 = v.distribution.stddev;
+    step_z_ = (next_mean_ - v.distribution.mean).cwiseQuotient(tau0);
+    const Scalar norm = step_z_.norm();
+    next_path_ = v.stddev_path;
+    if (!(norm > 0) || !std::isfinite(norm)) {
+      r.path_length = next_path_.norm() / std::sqrt(static_cast<Scalar>(P));
+      return;
+    }
+    const Scalar c = v.config.stddev_path_rate;
+    const Scalar gain = std::sqrt(c * (2 - c) * static_cast<Scalar>(P)) / norm;
+    next_path_ = (1 - c) * v.stddev_path + gain * step_z_;
+    const Scalar length = next_path_.norm() / std::sqrt(static_cast<Scalar>(P));
+    r.path_length = length;
+    if (!(v.config.stddev_path_gain > 0) || !v.config.learn_stddev || !std::isfinite(length)) { return; }
+    const Scalar clip = v.config.max_log_stddev_step;
+    offset_mean_ = next_mean_ - v.distribution.mean;
+    offset_log_stddev_.array() = (next_stddev_.array() / tau0.array()).log();
+    step_stddev_.setConstant(v.config.stddev_path_gain * (length - 1));
+    step_stddev_.array() =
+        step_stddev_.array().max((-clip) - offset_log_stddev_.array()).min(clip - offset_log_stddev_.array());
+    step_mean_.setZero();
+    const Scalar t = region_fraction(tau0, offset_mean_, offset_log_stddev_, step_mean_, step_stddev_, v.config.max_kl_step);
+    if (!(t > 0)) { return; }
+    next_stddev_.array() = next_stddev_.array() * (t * step_stddev_.array()).exp();
+    next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
+  }
+
+  /// ‖Δη/τ‖ and its cosine with the previous update's.
+  void step_diagnostics(const View& v, Report& r) noexcept {
+    if (v.config.step_rule != StepRule::kNatural) {
+      step_z_ = (next_mean_ - v.distribution.mean).cwiseQuotient(v.distribution.stddev);
+      next_path_ = v.stddev_path;
+    }
+    r.step_z_norm = step_z_.norm();
+    const Scalar previous = v.previous_step.norm();
+    r.step_cosine = (r.step_z_norm > 0 && previous > 0) ? step_z_.dot(v.previous_step) / (r.step_z_norm * previous) : 0;
   }
 
   /// kNormalized: Δη = ε τ² g_η / σ_R, Δτ = ε τ²/2 g_τ / σ_R, σ_R weighted.
@@ -375,13 +644,21 @@ class PgpeEstimator {
     }
   }
 
-
   std::array<Scalar, Capacity> log_weight_{};
   std::array<Scalar, Capacity> relative_{};
+  std::array<Scalar, Capacity> log_behaviour_{};
+  std::array<Scalar, Capacity> log_target_{};
+  std::array<std::uint32_t, GenerationSlots> run_generation_{};
+  std::array<Scalar, GenerationSlots> run_log_share_{};
+  std::size_t runs_ = 0;
+  std::size_t window_ = 0;
+  Table table_{};
   Vector gradient_mean_ = Vector::Zero(), gradient_stddev_ = Vector::Zero();
   Vector score_mean_ = Vector::Zero(), score_stddev_ = Vector::Zero();
   Vector step_mean_ = Vector::Zero(), step_stddev_ = Vector::Zero();
+  Vector offset_mean_ = Vector::Zero(), offset_log_stddev_ = Vector::Zero();
   Vector next_mean_ = Vector::Zero(), next_stddev_ = Vector::Zero();
+  Vector next_path_ = Vector::Zero(), step_z_ = Vector::Zero();
   Scalar gradient_scale_ = 0;
 };
 

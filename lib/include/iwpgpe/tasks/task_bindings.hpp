@@ -6,13 +6,21 @@
 //   static Status features(ψ, ψ̇, measurement, φ);
 //   static Status reward(ψ, ψ^des, measurement, r);
 //   static JointVector start_posture_rad();
+//   static FeatureGroup feature_group(int f);
+//   static S feature_scale(int f, ψ_min, ψ_max, ψ̇_max);
 // A binding only reorders arguments; the task headers hold the definitions.
+// Feature scales (per-feature exploration, control/exploration.hpp) are
+// orders of magnitude of each feature in a trial, from the task's
+// definition and the configured joint limits, never from any policy: a
+// joint angle's is half its configured range (rad), a joint rate's its
+// configured velocity bound (rad/s), the bias's 1.
 #pragma once
 
 #include <cmath>
 
 #include <Eigen/Core>
 
+#include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/status.hpp"
 #include "iwpgpe/tasks/cart_pole_task.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
@@ -43,6 +51,19 @@ struct ReachingBinding {
     return Task::reward(m, q_rad, q_des_rad, r);
   }
   static JointVector start_posture_rad() noexcept { return Task::start_posture_rad(); }
+
+  /// φ = [ψ (5), ψ̇ (5), 1]. Cannot fail (f outside [0, F) is the bias). O(1).
+  static FeatureGroup feature_group(int f) noexcept {
+    return f < kJoints ? FeatureGroup::kPosition : f < 2 * kJoints ? FeatureGroup::kVelocity : FeatureGroup::kBias;
+  }
+  /// Scale of φ_f: half the joint's configured range (rad), its velocity
+  /// bound (rad/s), 1. Cannot fail. O(1).
+  static S feature_scale(int f, const JointVector& position_min_rad, const JointVector& position_max_rad,
+                         const JointVector& velocity_max_rad_s) noexcept {
+    if (f < kJoints) { return static_cast<S>(0.5) * (position_max_rad[f] - position_min_rad[f]); }
+    if (f < 2 * kJoints) { return velocity_max_rad_s[f - kJoints]; }
+    return static_cast<S>(1);
+  }
 };
 
 /// Cart-pole swing-up: measurement = (z m, ż m/s, θ rad, θ̇ rad/s) of the
@@ -78,6 +99,34 @@ struct CartPoleBinding {
     return Task::reward(m[0], wrap_angle_rad(m[2]), q_rad, q_des_rad, r);
   }
   static JointVector start_posture_rad() noexcept { return Task::start_posture_rad(); }
+
+  /// Scales of the virtual cart-pole's features, from the task's definition:
+  /// the cart position's is the reward's length scale 1/√α = 1 m, the pole
+  /// angle's π rad (its wrapped range), the cart velocity's the coupling's
+  /// α × 1 rad/s = 5 m/s (F = −k(ż − αω) drives ż towards αω), the pole
+  /// rate's 2π rad/s (one turn in the 1 s trial).
+  static constexpr S kCartPositionScale_m = static_cast<S>(1);
+  static constexpr S kPoleAngleScale_rad = static_cast<S>(3.14159265358979323846);
+  static constexpr S kCartVelocityScale_m_s = Task::kCouplingAlpha_m_rad;
+  static constexpr S kPoleRateScale_rad_s = static_cast<S>(6.28318530717958647692);
+
+  /// φ = [ψ (5), z, θ, ψ̇ (5), ż, θ̇, 1]. Cannot fail. O(1).
+  static FeatureGroup feature_group(int f) noexcept {
+    return f < Task::kState ? FeatureGroup::kPosition
+                            : f < 2 * Task::kState ? FeatureGroup::kVelocity : FeatureGroup::kBias;
+  }
+  /// Scale of φ_f: the joints' as for reaching, the cart-pole's the
+  /// constants above. Cannot fail. O(1).
+  static S feature_scale(int f, const JointVector& position_min_rad, const JointVector& position_max_rad,
+                         const JointVector& velocity_max_rad_s) noexcept {
+    if (f < kJoints) { return static_cast<S>(0.5) * (position_max_rad[f] - position_min_rad[f]); }
+    if (f == kJoints) { return kCartPositionScale_m; }
+    if (f == kJoints + 1) { return kPoleAngleScale_rad; }
+    if (f < Task::kState + kJoints) { return velocity_max_rad_s[f - Task::kState]; }
+    if (f == Task::kState + kJoints) { return kCartVelocityScale_m_s; }
+    if (f == Task::kState + kJoints + 1) { return kPoleRateScale_rad_s; }
+    return static_cast<S>(1);
+  }
 };
 
 // Compiled once into the iwpgpe::tasks archive (src/tasks/instantiations.cpp).
