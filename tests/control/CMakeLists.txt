@@ -1,6 +1,7 @@
 # tests/control — the tick controller, its safety logic and the C ABI.
 iwpgpe_add_test(test_control
   SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_issue8.cpp
+          test_exploration.cpp
   LIBS iwpgpe::iwpgpe)
 
 # The C ABI's contract from C++ (failed init, NULL and garbage arguments,

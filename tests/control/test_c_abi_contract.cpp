@@ -240,6 +240,16 @@ TEST_CASE("the C default configuration is the C++ default, field by field") {
     CHECK(c.max_log_stddev_step == l.max_log_stddev_step);
     CHECK(c.max_kl_step == l.max_kl_step);
     CHECK(c.min_update_ess == l.min_update_ess);
+    CHECK(c.inner_steps == l.inner_steps);
+    CHECK(c.inner_min_ess_fraction == l.inner_min_ess_fraction);
+    CHECK(c.max_backtracks == l.max_backtracks);
+    CHECK(c.ess_rate_exponent == l.ess_rate_exponent);
+    CHECK(c.stddev_path_rate == l.stddev_path_rate);
+    CHECK(c.stddev_path_gain == l.stddev_path_gain);
+    CHECK(c.scale_initial_stddev == (l.scale_initial_stddev ? 1 : 0));
+    CHECK(c.initial_stddev_position == l.initial_stddev_position);
+    CHECK(c.initial_stddev_velocity == l.initial_stddev_velocity);
+    CHECK(c.initial_stddev_bias == l.initial_stddev_bias);
   };
   const auto same_controller = [](const iwpgpe_config& c, const auto& binding_start_rad, std::uint32_t ticks,
                                   float gamma) {

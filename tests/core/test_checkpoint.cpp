@@ -83,10 +83,10 @@ TEST_CASE("CRC-32 is the IEEE / zlib one", "[checkpoint]") {
 }
 
 TEST_CASE("checkpoint sizes of the robot's learners are fixed and pinned", "[checkpoint]") {
-  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 22818U);
-  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 45154U);
-  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 30738U);
-  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 60994U);
+  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23295U);
+  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46099U);
+  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31375U);
+  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62259U);
   // A double host checkpoint and a float Cortex-M one differ in the signature.
   STATIC_REQUIRE(!(PgpeLearner<float, 55, 64>::checkpoint_signature() ==
                    PgpeLearner<double, 55, 64>::checkpoint_signature()));
@@ -221,7 +221,10 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     b[0] = 'X';
     refused(b, Status::kCorruptData);
     b = good;
-    b[4] = 2;
+    b[4] = 3;
+    refused(b, Status::kVersionMismatch);
+    b = good;
+    b[4] = 1;  // the format before the recursive step: refused as a version, not as corrupt
     refused(b, Status::kVersionMismatch);
     const Bytes f = save_of(PgpeLearner<float, 8, 16, 4>{});
     refused(f, Status::kShapeMismatch);  // float into double
@@ -231,8 +234,9 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
   }
   SECTION("resealed content out of range or inconsistent") {
     constexpr std::size_t kConfig = checkpoint::kHeaderBytes;
-    constexpr std::size_t kRho = kConfig + 15U + 10U * 8U;
-    constexpr std::size_t kRng = kRho + 2U * 8U * 8U;
+    constexpr std::size_t kRho = kConfig + 24U + 17U * 8U;
+    constexpr std::size_t kPath = kRho + 2U * 8U * 8U;
+    constexpr std::size_t kRng = kPath + 2U * 8U * 8U;
     const auto edited = [&](std::size_t at, const void* value, std::size_t n) {
       Bytes b = good;
       std::memcpy(b.data() + at, value, n);
@@ -251,6 +255,10 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     refused(edited(kConfig + 8U + 32U, &bad_enum, 1), Status::kCorruptData);// estimator 9
     refused(edited(kConfig + 8U + 32U + 5U + 16U, &two, 1), Status::kCorruptData);  // bool 2
     refused(edited(kRng + 8U, &even, 8), Status::kCorruptData);             // PCG increment even
+    refused(edited(kPath, &nan, 8), Status::kCorruptData);                  // step path NaN
+    refused(edited(kPath + 8U * 8U, &nan, 8), Status::kCorruptData);        // previous step NaN
+    const std::uint32_t many = 17;
+    refused(edited(kConfig + 8U + 32U + 5U + 16U + 2U + 32U, &many, 4), Status::kCorruptData);  // K = 17
     const std::size_t ring = kRng + 25U + 8U + (1U + 64U) + 4U + checkpoint::kCountersBytes;
     const std::uint16_t too_many = 17;
     refused(edited(ring, &too_many, 2), Status::kCorruptData);              // ring size > capacity

@@ -195,12 +195,22 @@ constexpr ConfigField kConfigFields[] = {
     IWPGPE_FIELD_(tracking_error_ticks, kU32),
     IWPGPE_FIELD_(check_stuck_reading, kI32),
     IWPGPE_FIELD_(stuck_reading_motion_rad, kF32),
+    IWPGPE_FIELD_(inner_steps, kU32),
+    IWPGPE_FIELD_(inner_min_ess_fraction, kF32),
+    IWPGPE_FIELD_(max_backtracks, kU32),
+    IWPGPE_FIELD_(ess_rate_exponent, kF32),
+    IWPGPE_FIELD_(stddev_path_rate, kF32),
+    IWPGPE_FIELD_(stddev_path_gain, kF32),
+    IWPGPE_FIELD_(scale_initial_stddev, kI32),
+    IWPGPE_FIELD_(initial_stddev_position, kF32),
+    IWPGPE_FIELD_(initial_stddev_velocity, kF32),
+    IWPGPE_FIELD_(initial_stddev_bias, kF32),
 };
 #undef IWPGPE_JOINT_FIELDS_
 #undef IWPGPE_JOINT_FIELD_
 #undef IWPGPE_FIELD_
 constexpr std::size_t kConfigFieldCount = sizeof kConfigFields / sizeof kConfigFields[0];
-static_assert(kConfigFieldCount == 78, "every field of iwpgpe_config (ABI 4)");
+static_assert(kConfigFieldCount == 88, "every field of iwpgpe_config (ABI 5)");
 #define IWPGPE_CHECK_INDEX_(i, m) \
   static_assert(kConfigFields[fmt::i].offset == offsetof(iwpgpe_config, m), "fmt::" #i " is " #m)
 IWPGPE_CHECK_INDEX_(kCfgAbiVersion, abi_version);
