@@ -14,7 +14,7 @@ packages=(
   qemu-system-arm                 # run the Cortex-M4/M7 firmware images (mps2-an386/an500, semihosting)
   gnuplot-nox                     # learning-curve plots
   can-utils                       # candump/cansend for CAN bring-up
-  python3-cmaes python3-numpy python3-scipy  # host-sim CMA-ES baseline, reference returns, rank-sum test (/usr/bin/python3)
+  python3-cmaes python3-numpy python3-scipy python3-optuna  # host-sim CMA-ES baseline, reference returns, rank-sum test, the hyper-parameter search (/usr/bin/python3)
   zlib1g-dev                      # host-sim filmstrip PNG compression
   python3-venv                    # scripts/cantools-venv.sh (cantools is not in Debian 12)
   qemu-system-x86 busybox-static cpio  # tests/vm: boot a stock Debian kernel with the real CAN stack (vcan)

@@ -1,104 +1,186 @@
 #!/usr/bin/env bash
-# The comparison of issue 7: host-sim's learners (the library default
-# `iwpgpe`, on-policy `pgpe` with the same step, the paper's `iwpgpe-paper`,
-# `reinforce`) and CMA-ES (python3-cmaes, popsize 5, 10 and its default, σ0 =
-# τ0, x0 = η0 = 0, through --evaluate) at the same trial budget and seeds on
-# both tasks; thresholds as 90 % / 95 % of the fixed reference returns
-# (results/reference_returns.csv, made by reference_search.py); trials to
-# threshold as first touch and sustained; a collapse check over
-# COLLAPSE_SEEDS seeds; gnuplot learning curves with quartile bands.
-# Writes targets/host-sim/results/{table.md,*-learning-curves.png} (committed)
-# and the raw CSVs under build/compare/ (not committed).
+# The held-out comparison of issue 17, on both tasks at the same learning-
+# trial budget (reaching 600, cart-pole 100) and on seeds the search never saw
+# (SEED_FIRST.. = 101..120; search.py tunes on 1-10):
+#   iwpgpe           the library default (`--learner iwpgpe`, nothing else)
+#   iwpgpe-paper     `--learner iwpgpe-paper` (PgpeConfig::paper())
+#   pgpe             the library default's on-policy ablation (`--learner pgpe`)
+#   pgpe-tuned       best_flags of SEARCH_DIR/pgpe-best.json
+#   reinforce-tuned  best_flags of SEARCH_DIR/reinforce-best.json
+#   cmaes-tuned      cmaes_baseline.py --best-json SEARCH_DIR/cmaes-best.json
+#   cmaes-default    cmaes_baseline.py --library-default --popsize 0
+# A tuned method whose best JSON is missing is skipped with a message. Host-sim
+# learners run budget / N updates (N = samples_per_update of `--print-config`
+# with the method's flags); CMA-ES runs full generations within the budget.
+# aggregate.py tabulates trials to 80 / 90 / 95 % of the fixed reference
+# returns R* (results/reference_returns.csv, made by reference_search.py) as
+# first touch and sustained, final-return quartiles, Mann–Whitney p-values
+# against iwpgpe, a collapse check over COLLAPSE_SEEDS seeds and issue 17's
+# goals table for iwpgpe; this script then draws the gnuplot learning curves
+# (median + quartile band, CMA-ES dashed, 80/90/95 % lines) and the filmstrip
+# of iwpgpe's median-seed final reaching trial (skipped, with a message, when
+# iwpgpe-host-sim-filmstrip is not built).
 #
-#   bash targets/host-sim/compare.sh                     # 10 seeds, collapse check over 20
-#   SEEDS=3 COLLAPSE_SEEDS=3 bash targets/host-sim/compare.sh   # smoke test
-#   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh    # re-tabulate build/compare
-# Environment: SEEDS (10), COLLAPSE_SEEDS (20), JOBS (2), REACH_TRIALS (600),
-# CART_TRIALS (100), BIN (the release build's iwpgpe-host-sim), RAW (build/compare),
-# REFERENCE (results/reference_returns.csv).
+# Writes OUT/{table.md,summary.json,<task>-learning-curves.png,reaching-filmstrip.png}
+# and, under RAW, the per-seed CSVs, the .dat curves, methods.tsv (what ran,
+# with which options), stamp.tsv (commit, "-dirty" if tracked files were
+# modified, date, this command line with its environment, seconds of runs)
+# and search/ (copies of the best JSONs used). Every table in table.md carries
+# that stamp.
+#
+#   bash targets/host-sim/compare.sh                         # 20 held-out seeds, collapse check over the same
+#   OUT=/tmp/cmp-out RAW=/tmp/cmp-raw SEEDS=2 REACH_TRIALS=60 CART_TRIALS=30 JOBS=1 \
+#     bash targets/host-sim/compare.sh                       # smoke test
+#   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh        # re-tabulate RAW (its stamp.tsv, methods.tsv)
+# Environment: SEED_FIRST (101), SEEDS (20), COLLAPSE_SEEDS (= SEEDS; seeds
+# SEED_FIRST..), JOBS (2), REACH_TRIALS (600), CART_TRIALS (100), BIN (the
+# release build's iwpgpe-host-sim; when unset it is built first), RAW
+# (build/compare), OUT (targets/host-sim/results), SEARCH_DIR
+# (targets/host-sim/results/search), REFERENCE (results/reference_returns.csv),
+# AGGREGATE_ONLY (1: no runs; seeds, budgets and methods come from RAW).
+# Paths are relative to the repository root.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-SEEDS=${SEEDS:-10}
-COLLAPSE_SEEDS=${COLLAPSE_SEEDS:-20}
+# this command line with the environment variables that shape it, for the stamp
+cmdline=""
+for v in SEED_FIRST SEEDS COLLAPSE_SEEDS JOBS REACH_TRIALS CART_TRIALS BIN RAW OUT SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
+  if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
+done
+cmdline+="bash targets/host-sim/compare.sh"
+SEED_FIRST=${SEED_FIRST:-101}
+SEEDS=${SEEDS:-20}
+COLLAPSE_SEEDS=${COLLAPSE_SEEDS:-$SEEDS}
 JOBS=${JOBS:-2}
 REACH_TRIALS=${REACH_TRIALS:-600}   # the paper's 120 updates × 5
 CART_TRIALS=${CART_TRIALS:-100}     # the paper's ~20 updates × 5
 raw=${RAW:-build/compare}
-out=targets/host-sim/results
-py=/usr/bin/python3   # Debian's python3 (cmaes, numpy, scipy); not the first python3 on PATH
+out=${OUT:-targets/host-sim/results}
+search=${SEARCH_DIR:-targets/host-sim/results/search}
+py=/usr/bin/python3   # Debian's python3 (cmaes, numpy, scipy, optuna); not the first python3 on PATH
 here=targets/host-sim
+ref=${REFERENCE:-$here/results/reference_returns.csv}
+[ -f "$ref" ] || { echo "compare: $ref missing: run $py $here/reference_search.py" >&2; exit 2; }
+
+commit_stamp() {
+  local c; c=$(git rev-parse --short HEAD)
+  if git status --porcelain | grep -qv '^??'; then c+="-dirty"; fi
+  echo "$c"
+}
+stamp_get() { awk -F'\t' -v k="$1" '$1 == k { print $2 }' "$raw/stamp.tsv"; }
 
 if [ -z "${BIN:-}" ]; then
-  bash scripts/setup.sh
-  cmake --preset release >/dev/null
-  cmake --build --preset release --target iwpgpe-host-sim >/dev/null
-  cmake --build --preset release --target iwpgpe-host-sim-filmstrip >/dev/null 2>&1 ||
-    echo "compare: no iwpgpe-host-sim-filmstrip (needs MuJoCo, EGL, zlib); no filmstrip" >&2
   BIN=build/release/targets/host-sim/iwpgpe-host-sim
+  if [ -z "${AGGREGATE_ONLY:-}" ]; then
+    bash scripts/setup.sh
+    cmake --preset release >/dev/null
+    cmake --build --preset release --target iwpgpe-host-sim >/dev/null
+    cmake --build --preset release --target iwpgpe-host-sim-filmstrip >/dev/null 2>&1 || true
+  fi
 fi
-ref=${REFERENCE:-$out/reference_returns.csv}
-[ -f "$ref" ] || { echo "compare: $ref missing: run $py $here/reference_search.py" >&2; exit 2; }
 mkdir -p "$raw" "$out"
-nseeds=$(( SEEDS > COLLAPSE_SEEDS ? SEEDS : COLLAPSE_SEEDS ))
 
-# name | host-sim options beyond --task/--seed/--updates
-learners=(
-  "iwpgpe|--learner iwpgpe"
-  "pgpe|--learner pgpe"
-  "iwpgpe-paper|--learner iwpgpe-paper"
-  "reinforce|--learner reinforce"
-)
-cmaes=("cmaes-p5|5" "cmaes-p10|10" "cmaes-pdefault|0")
-
-jobs_file=$(mktemp)
-trap 'rm -f "$jobs_file"' EXIT
-for task in reaching cart-pole; do
-  budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
-  for c in "${cmaes[@]}"; do   # longest jobs first
-    echo "$py $here/cmaes_baseline.py --bin $BIN --task $task --popsize ${c#*|} --seeds 1-$nseeds --trials $budget --outdir $raw --name ${c%%|*}" >> "$jobs_file"
+if [ -z "${AGGREGATE_ONLY:-}" ]; then
+  commit=$(commit_stamp)
+  date=$(date -u '+%F %H:%M UTC')
+  rm -rf "$raw/search" "$raw/stamp.tsv"; mkdir -p "$raw/search"   # no stamp until every run has finished
+  # name | kind | options (host: host-sim flags beyond --task/--seed/--updates; cmaes: cmaes_baseline.py's)
+  methods=("iwpgpe|host|--learner iwpgpe" "iwpgpe-paper|host|--learner iwpgpe-paper" "pgpe|host|--learner pgpe")
+  skipped=()
+  for s in pgpe reinforce; do
+    f=$search/$s-best.json
+    flags=""
+    [ -f "$f" ] && flags=$($py -c 'import json, sys; print(json.load(open(sys.argv[1])).get("best_flags") or "")' "$f")
+    if [ -n "$flags" ]; then
+      cp "$f" "$raw/search/"; methods+=("$s-tuned|host|$flags")
+    else
+      echo "compare: $f missing (or without best_flags): $s-tuned skipped" >&2; skipped+=("$s-tuned")
+    fi
   done
-  for m in "${learners[@]}"; do
-    name=${m%%|*}; opts=${m#*|}
-    # same trial budget for every learner: updates = budget / N of its configuration
-    n=$($BIN $opts --print-config | awk '$1 == "samples_per_update" { print $2 }')
-    for seed in $(seq 1 "$nseeds"); do
-      echo "$BIN --task $task --seed $seed --updates $((budget / n)) $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
+  f=$search/cmaes-best.json
+  if [ -f "$f" ] && $py -c 'import json, sys; sys.exit(0 if "popsize" in (json.load(open(sys.argv[1])).get("best_params") or {}) else 1)' "$f"; then
+    cp "$f" "$raw/search/"; methods+=("cmaes-tuned|cmaes|--best-json $f")
+  else
+    echo "compare: $f missing (or without best_params): cmaes-tuned skipped" >&2; skipped+=("cmaes-tuned")
+  fi
+  methods+=("cmaes-default|cmaes|--library-default --popsize 0")
+
+  nseeds=$(( SEEDS > COLLAPSE_SEEDS ? SEEDS : COLLAPSE_SEEDS ))
+  last=$(( SEED_FIRST + nseeds - 1 ))
+  jobs_file=$(mktemp)
+  trap 'rm -f "$jobs_file"' EXIT
+  : > "$raw/methods.tsv"
+  declare -A per_update
+  for m in "${methods[@]}"; do
+    IFS='|' read -r name k opts <<< "$m"
+    if [ "$k" = cmaes ]; then
+      case $opts in
+        --best-json*) n="tuned: $($py -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_params"]["popsize"])' "${opts#--best-json }")" ;;
+        *) n="default (4 + ⌊3 ln n⌋ = 16)" ;;
+      esac
+    else
+      # same trial budget for every learner: updates = budget / N of its configuration
+      n=$($BIN $opts --print-config | awk '$1 == "samples_per_update" { print $2 }') || n=""
+      [ -n "$n" ] || { echo "compare: $name: iwpgpe-host-sim --print-config rejects '$opts'" >&2; exit 2; }
+    fi
+    per_update[$name]=$n
+    printf '%s\t%s\t%s\t%s\n' "$name" "$k" "$n" "$opts" >> "$raw/methods.tsv"
+  done
+  for kind in cmaes host; do   # CMA-ES first: one process per task and method, the longest jobs
+    for m in "${methods[@]}"; do
+      IFS='|' read -r name k opts <<< "$m"
+      [ "$k" = "$kind" ] || continue
+      for task in reaching cart-pole; do
+        budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
+        if [ "$k" = cmaes ]; then
+          echo "$py $here/cmaes_baseline.py --bin $BIN --task $task $opts --seeds $SEED_FIRST-$last --trials $budget --outdir $raw --name $name" >> "$jobs_file"
+        else
+          for seed in $(seq "$SEED_FIRST" "$last"); do
+            echo "$BIN --task $task --seed $seed --updates $((budget / ${per_update[$name]})) $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
+          done
+        fi
+      done
     done
   done
-done
-start=$SECONDS
-if [ -z "${AGGREGATE_ONLY:-}" ]; then
+  start=$SECONDS
   xargs -P "$JOBS" -I{} sh -c '{}' < "$jobs_file"
-  echo "$(( SECONDS - start )) s of runs on $JOBS jobs" > "$raw/runs.txt"
+  {
+    printf 'commit\t%s\ndate\t%s\ncommand\t%s\nrun_seconds\t%s\njobs\t%s\ncores\t%s\n' \
+      "$commit" "$date" "$cmdline" "$(( SECONDS - start ))" "$JOBS" "$(nproc)"
+    printf 'seed_first\t%s\nseeds\t%s\ncollapse_seeds\t%s\nreach_trials\t%s\ncart_trials\t%s\nbin\t%s\nskipped\t%s\n' \
+      "$SEED_FIRST" "$SEEDS" "$COLLAPSE_SEEDS" "$REACH_TRIALS" "$CART_TRIALS" "$BIN" "${skipped[*]:-}"
+  } > "$raw/stamp.tsv"
+  tabulated=""
+else
+  [ -f "$raw/stamp.tsv" ] && [ -f "$raw/methods.tsv" ] ||
+    { echo "compare: AGGREGATE_ONLY: $raw/stamp.tsv or methods.tsv missing (run without AGGREGATE_ONLY first)" >&2; exit 2; }
+  # the run's seeds and budgets, whatever the environment says now
+  SEED_FIRST=$(stamp_get seed_first); SEEDS=$(stamp_get seeds); REACH_TRIALS=$(stamp_get reach_trials)
+  tabulated="commit \`$(commit_stamp)\` on $(date -u '+%F %H:%M UTC') by \`$cmdline\`"
 fi
-runs=$(cat "$raw/runs.txt" 2>/dev/null || echo "runs of an earlier invocation")
-echo "compare: $runs" >&2
+commit=$(stamp_get commit)
+echo "compare: $(stamp_get run_seconds) s of runs (JOBS = $(stamp_get jobs)) at $commit" >&2
 
-methods=""
-for m in "${learners[@]}" "${cmaes[@]}"; do methods+="${m%%|*},"; done
-methods=${methods%,}
+$py $here/aggregate.py "$raw" "$out" --reference "$ref" ${tabulated:+--tabulated "$tabulated"}
 table=$out/table.md
-header="# Learner comparison on the host simulation
 
-Made by \`SEEDS=$SEEDS COLLAPSE_SEEDS=$COLLAPSE_SEEDS bash targets/host-sim/compare.sh\` ($runs, $(nproc) cores, $(date -u +%F)). Methods: \`iwpgpe\` = the library default \`PgpeConfig{}\` (\`default_config()\`), \`pgpe\` = the same with the on-policy estimator, \`iwpgpe-paper\` = \`PgpeConfig::paper()\`, \`reinforce\` = \`ReinforceConfig{}\`; \`cmaes-p5/p10/pdefault\` = python3-cmaes with population 5, 10 and its default (16), σ0 = τ0, x0 = 0, through \`iwpgpe-host-sim --evaluate\` (\`cmaes_baseline.py\`). Every method gets the same learning-trial budget and seeds; the mean-policy (CMA-ES: distribution-mean) evaluation after each update is not counted as a learning trial. Reaching metric: final hand-to-target distance of the mean-policy trial; cart-pole metric: the longest time the pole stays within 0.3 rad of upright in it (a spin through upright scores ~0.6/ω s)."
-$py $here/aggregate.py "$raw" "$table" --methods "$methods" --seeds "$SEEDS" --collapse-seeds "$COLLAPSE_SEEDS" --reference "$ref" --header "$header"
-
+colors=("#c0392b" "#e67e22" "#27ae60" "#7b5b2e" "#8e44ad" "#1f3a93" "#5dade2" "#16a085")
 for task in reaching cart-pole; do
   R=$(awk -F, -v t="$task" '$1 == t { print $2 }' "$ref")
   plot="plot "
-  colors=("#c0392b" "#27ae60" "#5dade2" "#e67e22" "#1f3a93" "#8e44ad" "#7b5b2e")
   i=0
-  for m in "${learners[@]}" "${cmaes[@]}"; do
-    name=${m%%|*}; c=${colors[$i]}
-    dt=1; case $name in cmaes*) dt=2 ;; esac
+  while IFS=$'\t' read -r name k n opts; do
+    c=${colors[$((i % ${#colors[@]}))]}
+    dt=1; [ "$k" = cmaes ] && dt=2
     plot+="'$raw/$task-$name.dat' using 1:2:4 with filledcurves lc rgb '$c' fs transparent solid 0.12 notitle, '' using 1:3 with lines lw 2 dt $dt lc rgb '$c' title '$name', "
     i=$((i + 1))
-  done
-  plot+="$R * 0.9 with lines lc rgb 'gray50' dt 3 lw 1.5 title '90 % of R*', $R * 0.95 with lines lc rgb 'gray20' dt 3 lw 1.5 title '95 % of R*'"
+  done < "$raw/methods.tsv"
+  plot+="$R * 0.8 with lines lc rgb 'gray55' dt 4 lw 1.5 title '80 % of R*', "
+  plot+="$R * 0.9 with lines lc rgb 'gray35' dt 2 lw 1.5 title '90 % of R*', "
+  plot+="$R * 0.95 with lines lc rgb 'gray10' dt 3 lw 2 title '95 % of R*'"
   gnuplot <<GP
 set terminal pngcairo size 1150,620 font ",11"
 set output "$out/$task-learning-curves.png"
-set title sprintf("$task: mean-policy return, median and quartile band over $SEEDS seeds (CMA-ES dashed; R* = %.1f)", $R)
+set title sprintf("$task: mean-policy return, median and quartile band over $SEEDS held-out seeds (CMA-ES dashed; R* = %.1f; $commit)", $R)
 set yrange [0:$R * 1.05]
 set xlabel "trials (learning rollouts)"
 set ylabel "return of the mean policy"
@@ -107,18 +189,22 @@ set grid
 $plot
 GP
 done
-# Filmstrip of the default learner's final mean-policy reaching trial, for
-# the seed with the median final return.
+
+# Filmstrip of the default learner's final mean-policy reaching trial, for the
+# held-out seed with the median final return.
 film=$(dirname "$BIN")/iwpgpe-host-sim-filmstrip
 if [ -x "$film" ]; then
-  seed=$(for s in $(seq 1 "$SEEDS"); do tail -1 "$raw/reaching-iwpgpe.s$s.csv" | awk -F, -v s="$s" '{ print $4, s }'; done |
+  seed=$(for s in $(seq "$SEED_FIRST" $((SEED_FIRST + SEEDS - 1))); do
+           tail -1 "$raw/reaching-iwpgpe.s$s.csv" | awk -F, -v s="$s" '{ print $4, s }'; done |
          sort -g | awk '{ a[NR] = $2 } END { print a[int((NR + 1) / 2)] }')
-  n=$($BIN --learner iwpgpe --print-config | awk '$1 == "samples_per_update" { print $2 }')
+  n=$(awk -F'\t' '$1 == "iwpgpe" { print $3 }' "$raw/methods.tsv")
   $BIN --task reaching --learner iwpgpe --seed "$seed" --updates $((REACH_TRIALS / n)) --quiet --no-csv \
        --trace "$raw/reaching-iwpgpe.s$seed.trace.csv"
   "$film" "$raw/reaching-iwpgpe.s$seed.trace.csv" "$out/reaching-filmstrip.png" >&2
-  printf '\n## Filmstrip\n\nThe default learner'"'"'s mean policy after %s trials, reaching, seed %s (the median final return of %s seeds): `iwpgpe-host-sim --task reaching --seed %s --updates %s --trace FILE`, rendered by `iwpgpe-host-sim-filmstrip FILE OUT.png` (MuJoCo offscreen EGL, the model of sim/README'"'"'s picture). Red: the target; green: the hand path so far; grey: the rest of it.\n\n![filmstrip](reaching-filmstrip.png)\n' \
+  printf '\n## Filmstrip\n\nThe default learner'"'"'s mean policy after %s trials, reaching, held-out seed %s (the median final return of %s seeds): `iwpgpe-host-sim --task reaching --learner iwpgpe --seed %s --updates %s --trace FILE`, rendered by `iwpgpe-host-sim-filmstrip FILE OUT.png` (MuJoCo offscreen EGL, the model of sim/README'"'"'s picture). Red: the target; green: the hand path so far; grey: the rest of it.\n\n![filmstrip](reaching-filmstrip.png)\n' \
     "$REACH_TRIALS" "$seed" "$SEEDS" "$seed" "$((REACH_TRIALS / n))" >> "$table"
+else
+  echo "compare: no $film (needs MuJoCo, EGL, zlib): no filmstrip" >&2
 fi
-echo "compare: wrote $table and $out/*.png" >&2
+echo "compare: wrote $table, $out/summary.json and $out/*-learning-curves.png" >&2
 cat "$table"

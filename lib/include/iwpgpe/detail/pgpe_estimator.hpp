@@ -199,6 +199,11 @@ class PgpeEstimator {
     }
   }
 
+  /// theta_[0..m): the newest m rollouts' θ (the window), newest first.
+  void point_at_window(const View& v, std::size_t m) noexcept {
+    for (std::size_t n = 0; n < m; ++n) { theta_[n] = v.ring.at_age(n).theta.data(); }
+  }
+
   static std::size_t generation_slot(const View& v, std::uint32_t g) noexcept {
     return v.generations.slot_of_age(v.generation - g);
   }
@@ -248,7 +253,7 @@ class PgpeEstimator {
     for (std::size_t i = 0; i < m; ++i) {
       Scalar lw = 0;
       if (v.config.estimator == Estimator::kImportanceWeighted) {
-        lw = (from_table ? log_target_[i] : d.log_density(v.ring.at_age(i).theta, log_norm)) - log_behaviour_[i];
+        lw = (from_table ? log_target_[i] : log_density(d, theta_[i], log_norm)) - log_behaviour_[i];
       }
       log_weight_[i] = lw;
       max_lw = std::max(max_lw, lw);
@@ -278,6 +283,7 @@ class PgpeEstimator {
 
   /// Largest window M in [N, m] with ESS(M) ≥ min_ess_fraction·M, in one pass.
   std::size_t adaptive_window(const View& v, std::size_t m) noexcept {
+    point_at_window(v, m);
     compute_behaviour(v, m);
     const Scalar max_lw = compute_log_weights(v, v.distribution, v.log_normaliser, m, true);
     std::size_t best = std::min<std::size_t>(v.config.samples_per_update, m);
@@ -353,6 +359,10 @@ class PgpeEstimator {
 
   /// The baseline and g = (1/M) Σ (R − b) w ∇ρ log p(θ|ρ) at `d`, from the
   /// weights weigh() left, accumulated in relative scale. Returns b.
+  /// The gradient is accumulated parameter by parameter (each θ_i over the
+  /// window in age order, the sums in registers): the same operations in the
+  /// same order per coefficient as a sample-by-sample loop over score
+  /// vectors, so the same bits, with a third of the memory traffic.
   Scalar gradient_at(const View& v, const Gaussian& d, const Weighing& w) noexcept {
     const std::size_t m = window_;
     Scalar b = 0;
@@ -361,25 +371,57 @@ class PgpeEstimator {
     } else if (v.config.baseline == Baseline::kOptimal) {
       Scalar num = 0;
       Scalar den = 0;
-      for (std::size_t i = 0; i < m; ++i) {
-        const Record& rec = v.ring.at_age(i);
-        const Scalar q = relative_[i] * relative_[i] * d.score_norm_squared(rec.theta);
-        num += q * rec.return_value;
+      for (std::size_t n = 0; n < m; ++n) {
+        const Scalar q = relative_[n] * relative_[n] * score_norm_squared(d, theta_[n]);
+        num += q * v.ring.at_age(n).return_value;
         den += q;
       }
       b = den > 0 ? num / den : 0;
     }
-    gradient_mean_.setZero();
-    gradient_stddev_.setZero();
-    for (std::size_t i = 0; i < m; ++i) {
-      const Record& rec = v.ring.at_age(i);
-      d.scores(rec.theta, score_mean_, score_stddev_);
-      const Scalar coefficient = (rec.return_value - b) * relative_[i];
-      gradient_mean_.noalias() += coefficient * score_mean_;
-      gradient_stddev_.noalias() += coefficient * score_stddev_;
+    for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = (v.ring.at_age(n).return_value - b) * relative_[n]; }
+    for (int i = 0; i < P; ++i) {
+      const Scalar eta = d.mean(i);
+      const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
+      Scalar gm = 0;
+      Scalar gs = 0;
+      for (std::size_t n = 0; n < m; ++n) {
+        // As DiagonalGaussian::scores(): ∂η = diff/τ², ∂τ = (diff²/τ² − 1)/τ.
+        const Scalar diff = theta_[n][i] - eta;
+        const Scalar d_mean = diff * inv_tau2;
+        const Scalar d_stddev = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+        gm += coefficient_[n] * d_mean;
+        gs += coefficient_[n] * d_stddev;
+      }
+      gradient_mean_(i) = gm;
+      gradient_stddev_(i) = gs;
     }
     gradient_scale_ = w.absolute_scale / static_cast<Scalar>(m);
     return b;
+  }
+
+  /// DiagonalGaussian::score_norm_squared() on a raw θ (the same operations).
+  static Scalar score_norm_squared(const Gaussian& d, const Scalar* theta) noexcept {
+    Scalar sum = 0;
+    for (int i = 0; i < P; ++i) {
+      const Scalar diff = theta[i] - d.mean(i);
+      const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
+      const Scalar d_eta = diff * inv_tau2;
+      const Scalar d_tau = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+      sum += d_eta * d_eta + d_tau * d_tau;
+    }
+    return sum;
+  }
+
+  /// DiagonalGaussian::log_density() on a raw θ (the same operations).
+  static Scalar log_density(const Gaussian& d, const Scalar* theta, Scalar log_norm) noexcept {
+    Scalar quadratic = 0;
+    for (int i = 0; i < P; ++i) {
+      const Scalar z = (theta[i] - d.mean(i)) / d.stddev(i);
+      quadratic += z * z;
+    }
+    return static_cast<Scalar>(-0.5) * quadratic - log_norm;
   }
 
  public:
@@ -392,6 +434,7 @@ class PgpeEstimator {
       m = adaptive_window(v, m);
     }
     window_ = m;
+    point_at_window(v, m);
     compute_behaviour(v, m);
     Weighing w;
     const Status weighed = weigh(v, v.distribution, v.log_normaliser, w, true);
@@ -648,13 +691,14 @@ class PgpeEstimator {
   std::array<Scalar, Capacity> relative_{};
   std::array<Scalar, Capacity> log_behaviour_{};
   std::array<Scalar, Capacity> log_target_{};
+  std::array<Scalar, Capacity> coefficient_{};
+  std::array<const Scalar*, Capacity> theta_{};
   std::array<std::uint32_t, GenerationSlots> run_generation_{};
   std::array<Scalar, GenerationSlots> run_log_share_{};
   std::size_t runs_ = 0;
   std::size_t window_ = 0;
   Table table_{};
   Vector gradient_mean_ = Vector::Zero(), gradient_stddev_ = Vector::Zero();
-  Vector score_mean_ = Vector::Zero(), score_stddev_ = Vector::Zero();
   Vector step_mean_ = Vector::Zero(), step_stddev_ = Vector::Zero();
   Vector offset_mean_ = Vector::Zero(), offset_log_stddev_ = Vector::Zero();
   Vector next_mean_ = Vector::Zero(), next_stddev_ = Vector::Zero();
