@@ -253,7 +253,7 @@ def study_for(a, worker_seed):
     sampler = optuna.samplers.TPESampler(multivariate=True, group=True, constant_liar=True,
                                          n_startup_trials=a.startup, seed=worker_seed)
     pruner = optuna.pruners.MedianPruner(n_startup_trials=a.startup, n_warmup_steps=2)
-    return optuna.create_study(study_name=a.method, storage=storage_for(a), sampler=sampler, pruner=pruner,
+    return optuna.create_study(study_name=a.study or a.method, storage=storage_for(a), sampler=sampler, pruner=pruner,
                                direction="maximize", load_if_exists=True)
 
 
@@ -273,7 +273,7 @@ def report(a):
             "best_number": best.number, "best_value": best.value, "best_params": best.params,
             "best_flags": best.user_attrs.get("flags")}
     os.makedirs(OUT, exist_ok=True)
-    with open(os.path.join(OUT, f"{a.method}-best.json"), "w") as f:
+    with open(os.path.join(OUT, f"{a.study or a.method}-best.json"), "w") as f:
         json.dump(info, f, indent=1, sort_keys=True)
         f.write("\n")
     print(json.dumps(info, indent=1, sort_keys=True))
@@ -283,7 +283,7 @@ def report(a):
 
 
 def main():
-    global BIN
+    global BIN, OUT
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--method", required=True, choices=["iwpgpe", "pgpe", "reinforce", "cmaes"])
     ap.add_argument("--trials", type=int, default=150, help="total Optuna trials of the study (all workers)")
@@ -296,8 +296,11 @@ def main():
     ap.add_argument("--report", action="store_true", help="print and write the best trial")
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--bin", default=BIN)
+    ap.add_argument("--study", default=None, help="study name (default: the method)")
+    ap.add_argument("--out", default=OUT, help="where the log and the best trial go (default results/search)")
     a = ap.parse_args()
     BIN = a.bin
+    OUT = os.path.abspath(a.out)
     if a.report:
         report(a)
         return
@@ -308,7 +311,8 @@ def main():
     t0 = time.time()
     procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--method", a.method, "--trials", str(a.trials),
                                "--seeds", a.seeds, "--startup", str(a.startup), "--sampler-seed",
-                               str(a.sampler_seed * 10 + i), "--bin", BIN]
+                               str(a.sampler_seed * 10 + i), "--bin", BIN, "--out", OUT]
+                              + (["--study", a.study] if a.study else [])
                               + (["--storage", a.storage] if a.storage else []))
              for i in range(a.workers)]
     rc = max(p.wait() for p in procs)

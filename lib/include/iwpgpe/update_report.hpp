@@ -32,6 +32,10 @@ struct UpdateReport {
   Scalar final_ess = 0;              ///< ESS of the window under the proposed ρ (the candidate's), rollouts
   Scalar rate_factor = 0;            ///< (ESS/N)^β the rates were multiplied by (1: off)
   Scalar path_length = 0;            ///< ‖s‖/√P of the step-size path after this update (≈ 1: unrelated steps)
+  // ---- filled by the tick controller, which knows the task's feature groups (0 from a learner alone)
+  Scalar median_stddev_position = 0;  ///< median τ over the gains of position-like features after the update
+  Scalar median_stddev_velocity = 0;  ///< … of velocity-like features
+  Scalar median_stddev_bias = 0;      ///< … of the bias
 };
 
 }  // namespace iwpgpe

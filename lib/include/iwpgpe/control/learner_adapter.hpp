@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/linear_policy.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/reinforce_learner.hpp"
@@ -75,6 +76,14 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A>
   }
   /// Mean of τ. O(P).
   Scalar mean_exploration() const noexcept { return this->learner.stddev().mean(); }
+  /// The report's median τ per feature group (Binding's groups). O(P).
+  template <class Binding>
+  void describe(typename Base::Report& r) const noexcept {
+    const auto m = median_stddev_by_group<Binding>(this->learner.stddev());
+    r.median_stddev_position = m[0];
+    r.median_stddev_velocity = m[1];
+    r.median_stddev_bias = m[2];
+  }
 };
 
 /// REINFORCE: u = Θᵀφ + σξ with the learner's own Θ and noise (θ unused),
@@ -91,6 +100,9 @@ struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A>
   }
   /// Mean of σ. O(A).
   Scalar mean_exploration() const noexcept { return this->learner.action_stddev().mean(); }
+  /// REINFORCE explores the actions, not θ: no per-feature τ to report.
+  template <class Binding>
+  void describe(typename Base::Report&) const noexcept {}
 };
 
 }  // namespace iwpgpe::control

@@ -497,6 +497,7 @@ class TickController {
 
   void run_update(const Input& in, Output& out) noexcept {
     const Status s = adapter_.update(&last_update_);
+    adapter_.template describe<Binding>(last_update_);
     bump(updates_);
     if (out.status == Status::kOk) { out.status = s; }
     hold(in, out);

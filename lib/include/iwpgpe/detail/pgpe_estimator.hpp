@@ -676,13 +676,13 @@ class PgpeEstimator {
       const Scalar so2 = v.distribution.stddev(i) * v.distribution.stddev(i);
       const Scalar sn2 = stddev(i) * stddev(i);
       const Scalar dm = mean(i) - v.distribution.mean(i);
-      kl += static_cast<Scalar>(0.5) * (std::log(so2 / sn2) + (sn2 + dm * dm) / so2 - 1);
+      const Scalar log_ratio = std::log(so2 / sn2);  // once: math-errno keeps the compiler from merging calls
+      kl += static_cast<Scalar>(0.5) * (log_ratio + (sn2 + dm * dm) / so2 - 1);
       const Scalar mix = 2 * so2 - sn2;
       if (!(mix > 0)) {
         d2 = std::numeric_limits<Scalar>::infinity();
       } else if (std::isfinite(d2)) {
-        d2 += static_cast<Scalar>(0.5) * std::log(so2 / sn2) + static_cast<Scalar>(0.5) * std::log(so2 / mix) +
-              dm * dm / mix;
+        d2 += static_cast<Scalar>(0.5) * log_ratio + static_cast<Scalar>(0.5) * std::log(so2 / mix) + dm * dm / mix;
       }
     }
   }
