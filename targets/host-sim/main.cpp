@@ -635,6 +635,7 @@ int run(const host_sim::Options& o) {
     return 2;
   }
   if (o.print_config || o.print_initial_stddev) { return 0; }
+  const std::uint32_t updates = o.trials ? *o.trials / n_per_update : o.updates;
   constexpr int P = R::Ctl::kParams;
 
   if (o.evaluate) {
@@ -758,11 +759,11 @@ int run(const host_sim::Options& o) {
     }
     if (!o.quiet) {
       std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
-                   o.updates, prog.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
+                   updates, prog.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
     }
   };
   const auto evaluate_mean = [&](std::uint32_t k, typename R::Trial& t) {
-    if (k == o.updates && trace.is_open()) {
+    if (k == updates && trace.is_open()) {
       trace << "tick,t_s," << Env::trace_header() << "\n";
       runner->trace_next_trial(&trace);
     }
@@ -784,7 +785,7 @@ int run(const host_sim::Options& o) {
   const auto after_trial = [&]() {
     if (!o.checkpoint_every_update && !checkpoint_now()) { std::exit(2); }
   };
-  for (std::uint32_t k = prog.rows; k <= o.updates; ++k) {
+  for (std::uint32_t k = prog.rows; k <= updates; ++k) {
     const std::uint64_t t0 = runner->ticks();
     if (!runner->run_until_update(n_per_update, prog, after_trial)) {
       if (csv != nullptr) { csv->flush(); }

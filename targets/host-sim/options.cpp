@@ -23,6 +23,7 @@ const char* usage() {
          "  --preset paper                   start from PgpeConfig::paper() instead of the default\n"
          "  --seed S                         0 .. 2^64-1 (1)\n"
          "  --updates K                      0 .. 1000000 (100)\n"
+         "  --trials T                       learning-trial budget instead: updates = T / N, 0 .. 1000000\n"
          "  --N n                            new rollouts per update, 1 .. 64\n"
          "  --Nprime n                       reused rollouts (IW-PGPE), N .. 64\n"
          "  --learning-rate e                rate of eta (all step rules), (0, 1000]\n"
@@ -142,6 +143,7 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
   // Options only some learners understand; checked against --learner below.
   std::string iw_only;   // reuse: IW-PGPE learners only
   std::string pgpe_only; // PGPE family only (not REINFORCE)
+  bool updates_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&](const char*& out) {
@@ -218,6 +220,12 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
       std::optional<std::uint32_t> u;
       ok = count32(u, 0, Limits::kMaxUpdates);
       if (ok) { o.updates = *u; }
+      if (ok && o.trials) { error = "--trials and --updates exclude each other"; ok = false; }
+      updates_given = true;
+    }
+    else if (a == "--trials") {
+      ok = count32(o.trials, 0, Limits::kMaxUpdates);
+      if (ok && updates_given) { error = "--trials and --updates exclude each other"; ok = false; }
     }
     else if (a == "--N") { ok = count32(o.samples_per_update, 1, cap); }
     else if (a == "--Nprime") { ok = count32(o.reuse_window, 1, cap); note(iw_only); }

@@ -33,6 +33,7 @@ struct Options {
   bool paper_preset = false;       // --preset paper
   std::uint64_t seed = 1;
   std::uint32_t updates = 100;
+  std::optional<std::uint32_t> trials;  // --trials T: updates = T / N (the budget in learning trials)
 
   // ---- learner fields: unset = the library default -----------------------
   std::optional<std::uint32_t> samples_per_update;  // --N

@@ -55,6 +55,7 @@ std::uint64_t fingerprint(const Options& o) {
   mix(h, o.paper_preset);
   mix(h, o.seed);
   mix(h, o.updates);
+  mix(h, o.trials);
   mix(h, o.samples_per_update);
   mix(h, o.reuse_window);
   mix(h, o.learning_rate);

@@ -26,6 +26,17 @@ expect_2() {
 }
 # the list
 expect_2 - "bad value for --updates" --updates 4294967296
+expect_2 - "exclude each other" --updates 3 --trials 10
+expect_2 - "exclude each other" --trials 10 --updates 3
+expect_2 - "bad value for --trials" --trials -1
+expect_2 - "bad value for --inner-steps" --inner-steps 0
+expect_2 - "bad value for --inner-steps" --inner-steps 17
+expect_2 - "out of range" --ess-rate-exponent 2.5
+expect_2 - "out of range" --stddev-path-gain 1.5
+expect_2 - "out of range" --initial-stddev-bias 0
+expect_2 - "does not apply to --learner reinforce" --learner reinforce --inner-steps 2
+expect_2 - "does not apply to --learner reinforce" --learner reinforce --feature-stddev
+expect_2 - "need the natural step" --step-rule fixed --ess-rate-exponent 0.5
 expect_2 - "bad value for --N" --N 4294967297
 expect_2 - "bad value for --seed" --seed 18446744073709551616
 expect_2 - "bad value for --seed" --seed -1
@@ -43,7 +54,7 @@ expect_2 - "does not apply to --learner reinforce" --learner reinforce --weighti
 expect_2 - "unknown value for --weighting" --learner reinforce --weighting foo
 expect_2 - "does not apply to --learner reinforce" --learner reinforce --step-rule natural
 expect_2 - "bad value for --Nprime" --Nprime 0
-expect_2 - "below N" --Nprime 3
+expect_2 - "below N" --N 4 --Nprime 3
 expect_2 - "below N" --N 10 --Nprime 5
 # more of the same kind
 expect_2 - "unknown value for --step-rule" --step-rule bogus

@@ -1,7 +1,9 @@
 // iwpgpe/pgpe_config.hpp — the run-time hyper-parameters of PGPE / IW-PGPE.
 //
-// PgpeConfig<S>{} is the configuration that won the comparison on the host
-// simulation (targets/host-sim/results/table.md); PgpeConfig<S>::paper() is
+// PgpeConfig<S>{} is the configuration that won the hyper-parameter search
+// on the host simulation (targets/host-sim/search.py, both tasks, training
+// seeds 1–10; results/search/) and is reported on held-out seeds
+// (targets/host-sim/results/table.md); PgpeConfig<S>::paper() is
 // the paper's literal setting (N = 5, N' = 10, plain weights, ε = 0.1 on the
 // fixed step), kept for reproduction — it is known to collapse on the sim
 // reaching task (README, "Results"). Ranges are checked by
@@ -16,11 +18,13 @@ namespace iwpgpe {
 
 template <typename Scalar>
 struct PgpeConfig {
-  std::uint32_t samples_per_update = 5;   ///< N ≥ 1: new rollouts per update (paper: 5)
-  std::uint32_t reuse_window = 40;        ///< N' ∈ [N, Capacity]: rollouts reused (paper: 10); the
-                                          ///< maximum window under ReuseWindow::kAdaptiveEss
-  Scalar learning_rate = static_cast<Scalar>(0.6);     ///< ε > 0: rate of η (and of τ under kFixed / kNormalized)
-  Scalar initial_stddev = static_cast<Scalar>(0.5);    ///< τ at configure(), units of θ
+  std::uint32_t samples_per_update = 2;   ///< N ≥ 1: new rollouts per update (paper: 5); default: one symmetric pair
+  std::uint32_t reuse_window = 32;        ///< N' ∈ [N, Capacity]: rollouts reused (paper: 10); the
+                                          ///< maximum window under ReuseWindow::kAdaptiveEss. With the
+                                          ///< balance heuristic the window also ends at the oldest stored
+                                          ///< generation: 16 generations × N = 2 = 32.
+  Scalar learning_rate = static_cast<Scalar>(0.26);    ///< ε > 0: rate of η (and of τ under kFixed / kNormalized)
+  Scalar initial_stddev = static_cast<Scalar>(0.22);   ///< τ at configure(), units of θ
   Scalar min_stddev = static_cast<Scalar>(1e-3);       ///< τ is clamped to [min, max] after each step
   Scalar max_stddev = static_cast<Scalar>(10);
   Estimator estimator = Estimator::kImportanceWeighted;
@@ -30,19 +34,20 @@ struct PgpeConfig {
   ReuseWindow window = ReuseWindow::kFixed;
   Scalar min_ess_fraction = static_cast<Scalar>(0.5);  ///< (0, 1]: kAdaptiveEss acceptance ratio
   Scalar truncation_factor = 0;                        ///< kTruncated cap c; 0 means √(window)
-  bool symmetric_sampling = false;  ///< θ = η ± τ⊙z in pairs (needs N even)
+  bool symmetric_sampling = true;   ///< θ = η ± τ⊙z in pairs (needs N even)
   bool learn_stddev = true;         ///< false: τ stays at initial_stddev (only η is learned)
 
   // ---- kNatural only ------------------------------------------------------
   /// ε_τ > 0: rate of log τ (Δ log τ = ε_τ · natural gradient in log τ).
-  Scalar stddev_learning_rate = static_cast<Scalar>(0.1);
+  Scalar stddev_learning_rate = static_cast<Scalar>(0.43);
   /// > 0: bound on |Δ log τ_i| per update. Below ½ ln 2 ≈ 0.347 the next
   /// update's weights of this update's samples have finite variance (D₂ < ∞).
-  Scalar max_log_stddev_step = static_cast<Scalar>(0.2);
+  Scalar max_log_stddev_step = static_cast<Scalar>(0.076);
   /// > 0, nats: trust region. The step is scaled down so that its
   /// second-order KL ½ Σ (Δη_i/τ_i)² + Σ (Δ log τ_i)² stays at or below it
   /// (the exact KL is then at most 1.27× this). A safety bound for every
-  /// weighting: tighter regions (1–2 nats) measured slower on both tasks.
+  /// weighting: 3 and 5 nats measured slower on the cart-pole, 20 and 93
+  /// no better (targets/host-sim/results/search/ablation.md).
   Scalar max_kl_step = static_cast<Scalar>(10);
   /// ≥ 1, rollouts: an update whose window ESS is below this is refused
   /// (kDegenerateUpdate, ρ unchanged) instead of following one sample.
@@ -58,7 +63,7 @@ struct PgpeConfig {
   /// 1: the single step, bit for bit.
   std::uint32_t inner_steps = 1;
   /// (0, 1]: the ESS an inner candidate must keep, as a fraction of the window M.
-  Scalar inner_min_ess_fraction = static_cast<Scalar>(0.3);
+  Scalar inner_min_ess_fraction = static_cast<Scalar>(0.4);
   /// [0, 16]: halvings of a rejected inner step before the inner loop stops.
   std::uint32_t max_backtracks = 3;
 
@@ -66,7 +71,7 @@ struct PgpeConfig {
   /// β ∈ [0, 2]: ε and ε_τ are multiplied by (ESS/N)^β, ESS the window's at
   /// the update's start (a window worth more than N fresh rollouts takes a
   /// longer step). 0: off.
-  Scalar ess_rate_exponent = 0;
+  Scalar ess_rate_exponent = static_cast<Scalar>(0.55);
   /// c ∈ (0, 1]: rate of the cumulative step path s (CMA-ES's step-size
   /// adaptation): s ← (1−c) s + √(c(2−c)) √P u/‖u‖, u = Δη/τ.
   Scalar stddev_path_rate = static_cast<Scalar>(0.3);
@@ -95,6 +100,9 @@ struct PgpeConfig {
   static constexpr PgpeConfig paper() noexcept {
     PgpeConfig c{};
     c.samples_per_update = 5;
+    c.symmetric_sampling = false;
+    c.stddev_learning_rate = static_cast<Scalar>(0.1);  // unused by kFixed: the natural step's earlier values
+    c.max_log_stddev_step = static_cast<Scalar>(0.2);
     c.reuse_window = 10;
     c.learning_rate = static_cast<Scalar>(0.1);
     c.weighting = Weighting::kPlain;
