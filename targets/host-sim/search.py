@@ -32,6 +32,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -260,7 +261,8 @@ def study_for(a, worker_seed):
 def worker(a):
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = study_for(a, a.sampler_seed)
-    cb = optuna.study.MaxTrialsCallback(a.trials, states=None)
+    cb = optuna.study.MaxTrialsCallback(a.trials, states=(optuna.trial.TrialState.COMPLETE,
+                                                          optuna.trial.TrialState.PRUNED))
     study.optimize(make_objective(a.method, seeds(a.seeds)), n_trials=a.trials, callbacks=[cb, log_line])
 
 
@@ -308,6 +310,13 @@ def main():
         worker(a)
         return
     study_for(a, a.sampler_seed)  # create it once before the workers race for it
+    # The workers run a private copy of the binary: a rebuild of the release
+    # tree during a search (the linker replaces the file) cannot fail a trial.
+    private = os.path.join(ROOT, "build", "search", "bin", f"{a.study or a.method}-iwpgpe-host-sim")
+    os.makedirs(os.path.dirname(private), exist_ok=True)
+    shutil.copy2(BIN, private + ".tmp")
+    os.replace(private + ".tmp", private)
+    BIN = private
     t0 = time.time()
     procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--method", a.method, "--trials", str(a.trials),
                                "--seeds", a.seeds, "--startup", str(a.startup), "--sampler-seed",

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "iwpgpe/tasks/task_bindings.hpp"
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
@@ -33,7 +34,8 @@ class SimRun {
     c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
     c.torque_max_Nm = p.torque_max_Nm;
     REQUIRE(ctl.configure(c) == Status::kOk);
-    REQUIRE(ctl.learner().configure(iwpgpe::PgpeConfig<double>{}, Learner::Vector::Zero(), seed) == Status::kOk);
+    REQUIRE(iwpgpe::control::configure_learner(ctl, iwpgpe::PgpeConfig<double>{}, c, Learner::Vector::Zero(), seed) ==
+            Status::kOk);
     REQUIRE(arm().reset(c.start_posture_rad, Eigen::Matrix<double, 5, 1>::Zero()) == Status::kOk);
   }
 
@@ -61,6 +63,11 @@ class SimRun {
   void learn(std::uint32_t updates) {
     const std::uint32_t target = ctl.updates() + updates;
     while (ctl.updates() < target) { tick(); }
+  }
+  /// Updates until at least `trials` more learning trials went in (whole updates).
+  void learn_trials(std::uint32_t trials) {
+    const std::uint32_t n = ctl.learner().config().samples_per_update;
+    learn((trials + n - 1U) / n);
   }
 
   Ctl ctl;
@@ -106,51 +113,50 @@ void CartRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout) {
 
 }  // namespace
 
-// Measured (release build, default config): seed 7 climbs to 369 by update
-// 35 and ends at 353; seed 11 to 342, ending at 330. On the way both dip by up
-// to 35-65 % for an update or two (seed 7: 225 -> 99 at update 13), so
-// issue 7's stricter "never loses 20 %" is NOT met transiently (README,
-// Results); what is asserted is the end state the 20-seed goal uses (last >=
-// 80 % of the best) and that the last 10 updates all hold >= 60 % of it.
+// The default learner's end state on two seeds the search never saw (it
+// tuned on seeds 1-10): over 200 learning trials, the mean policy evaluated
+// every 10 trials. What is asserted is the end state the collapse check uses
+// (last >= 80 % of the best) and that the last 50 trials all hold >= 60 % of
+// it; transient dips are reported, not asserted.
 TEST_CASE("reaching on the sim arm, default IW-PGPE: ends within 20 % of its best mean-policy return") {
-  for (const std::uint64_t seed : {7U, 11U}) {
+  for (const std::uint64_t seed : {107U, 111U}) {
     auto run = std::make_unique<ReachRun>(seed);
     const double before = run->evaluate_mean();
     double best = before;
     double worst_ratio = 1.0;       // over the whole run, reported
-    double worst_late_ratio = 1.0;  // over the last 10 updates, asserted
-    for (int update = 0; update < 40; ++update) {
-      run->learn(1);
+    double worst_late_ratio = 1.0;  // over the last 50 trials, asserted
+    for (int block = 0; block < 20; ++block) {
+      run->learn_trials(10);
       const double now = run->evaluate_mean();
       best = std::max(best, now);
       worst_ratio = std::min(worst_ratio, now / best);
-      if (update >= 30) { worst_late_ratio = std::min(worst_late_ratio, now / best); }
+      if (block >= 15) { worst_late_ratio = std::min(worst_late_ratio, now / best); }
     }
     const double last = run->evaluate_mean();
     WARN("seed " << seed << ": mean-policy return " << before << " -> " << last << ", best " << best
-                 << ", worst return / best so far " << worst_ratio << " (last 10 updates: " << worst_late_ratio << ")");
+                 << ", worst return / best so far " << worst_ratio << " (last 50 trials: " << worst_late_ratio << ")");
     CHECK(best > 2.0 * before);
     CHECK(last >= 0.8 * best);
     CHECK(worst_late_ratio >= 0.6);
   }
 }
 
-TEST_CASE("reaching on the sim arm: IW-PGPE improves the mean-policy return x2 in 30 updates") {
+TEST_CASE("reaching on the sim arm: IW-PGPE improves the mean-policy return x2 in 150 trials") {
   auto run = std::make_unique<ReachRun>(3U);
   const double before = run->evaluate_mean();
-  run->learn(30);
+  run->learn_trials(150);
   const double after = run->evaluate_mean();
   WARN("reaching mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
   CHECK(before > 0.0);
   CHECK(after > 2.0 * before);
   CHECK(run->ctl.discarded_rollouts() == 0U);
-  CHECK(run->ctl.learner().generation() == 30U);
+  CHECK(run->ctl.learner().generation() == run->ctl.updates());
 }
 
-TEST_CASE("cart-pole swing-up on the sim rig: IW-PGPE improves the mean-policy return x20 in 30 updates") {
+TEST_CASE("cart-pole swing-up on the sim rig: IW-PGPE improves the mean-policy return x20 in 150 trials") {
   auto run = std::make_unique<CartRun>(1U);
   const double before = run->evaluate_mean();
-  run->learn(30);
+  run->learn_trials(150);
   const double after = run->evaluate_mean();
   WARN("cart-pole mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
   CHECK(before > 0.0);

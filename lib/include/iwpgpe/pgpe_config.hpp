@@ -23,8 +23,8 @@ struct PgpeConfig {
                                           ///< maximum window under ReuseWindow::kAdaptiveEss. With the
                                           ///< balance heuristic the window also ends at the oldest stored
                                           ///< generation: 16 generations × N = 2 = 32.
-  Scalar learning_rate = static_cast<Scalar>(0.26);    ///< ε > 0: rate of η (and of τ under kFixed / kNormalized)
-  Scalar initial_stddev = static_cast<Scalar>(0.22);   ///< τ at configure(), units of θ
+  Scalar learning_rate = static_cast<Scalar>(0.260913);  ///< ε > 0: rate of η (and of τ under kFixed / kNormalized)
+  Scalar initial_stddev = static_cast<Scalar>(0.222576);  ///< τ at configure(), units of θ
   Scalar min_stddev = static_cast<Scalar>(1e-3);       ///< τ is clamped to [min, max] after each step
   Scalar max_stddev = static_cast<Scalar>(10);
   Estimator estimator = Estimator::kImportanceWeighted;
@@ -39,10 +39,10 @@ struct PgpeConfig {
 
   // ---- kNatural only ------------------------------------------------------
   /// ε_τ > 0: rate of log τ (Δ log τ = ε_τ · natural gradient in log τ).
-  Scalar stddev_learning_rate = static_cast<Scalar>(0.43);
+  Scalar stddev_learning_rate = static_cast<Scalar>(0.425513);
   /// > 0: bound on |Δ log τ_i| per update. Below ½ ln 2 ≈ 0.347 the next
   /// update's weights of this update's samples have finite variance (D₂ < ∞).
-  Scalar max_log_stddev_step = static_cast<Scalar>(0.076);
+  Scalar max_log_stddev_step = static_cast<Scalar>(0.0759098);
   /// > 0, nats: trust region. The step is scaled down so that its
   /// second-order KL ½ Σ (Δη_i/τ_i)² + Σ (Δ log τ_i)² stays at or below it
   /// (the exact KL is then at most 1.27× this). A safety bound for every
@@ -71,7 +71,7 @@ struct PgpeConfig {
   /// β ∈ [0, 2]: ε and ε_τ are multiplied by (ESS/N)^β, ESS the window's at
   /// the update's start (a window worth more than N fresh rollouts takes a
   /// longer step). 0: off.
-  Scalar ess_rate_exponent = static_cast<Scalar>(0.55);
+  Scalar ess_rate_exponent = static_cast<Scalar>(0.554023);
   /// c ∈ (0, 1]: rate of the cumulative step path s (CMA-ES's step-size
   /// adaptation): s ← (1−c) s + √(c(2−c)) √P u/‖u‖, u = Δη/τ.
   Scalar stddev_path_rate = static_cast<Scalar>(0.3);
