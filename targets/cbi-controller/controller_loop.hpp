@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "iwpgpe/tasks/task_bindings.hpp"
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/port/can_transport.hpp"
@@ -164,7 +165,7 @@ class ControllerLoop {
     if (!(lc.period_s > 0) || lc.heartbeat_every == 0 || lc.stale_cycles == 0) { return Status::kInvalidConfig; }
     Status s = ctl_.configure(c);
     if (s != Status::kOk) { return s; }
-    s = ctl_.learner().configure(Learner::default_config(), Learner::Vector::Zero(), seed);
+    s = iwpgpe::control::configure_learner(ctl_, Learner::default_config(), c, Learner::Vector::Zero(), seed);
     if (s != Status::kOk) { return s; }
     loop_ = lc;
     if (loop_.evaluate_mean) { ctl_.request_evaluation_of_mean(); }  // the curve's row 0: θ = η₀

@@ -54,10 +54,10 @@ endfunction()
 
 iwpgpe_fw_program(iwpgpe-fw-reaching SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim)
 iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_PRESET_PAPER=1)
-# The cost bench: the default learner over 12 updates, so the update ticks
-# include full windows (N' = 40 after 8 updates); not a ctest of its own
-# (the costs are figures for targets/cortex-m/README.md).
-iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_UPDATES=12)
+# The cost bench: the default learner over 24 updates, so most update ticks
+# see a full window (N' = 32 = 16 generations of N = 2 after 16 updates);
+# not a ctest of its own (the costs are figures for targets/cortex-m/README.md).
+iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_UPDATES=24)
 iwpgpe_fw_program(iwpgpe-fw-selftest SOURCES selftest.cpp)
 target_link_libraries(iwpgpe-fw-selftest PRIVATE iwpgpe::port)  # the two-slot store and its RAM flash model
 

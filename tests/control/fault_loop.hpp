@@ -131,12 +131,35 @@ class FaultLoop {
     return c;
   }
 
-  /// The default learner with `seed`, config() for the controller.
+  /// The learner these scenarios were written against: the library default
+  /// of 2026-12-17 (N = 5, N' = 40, ε 0.6, τ₀ 0.5, ε_τ 0.1, |Δ log τ| ≤ 0.2),
+  /// spelled out so that a new default does not move the learned motions the
+  /// fault scenarios rely on (which joints swing, when a joint rests on its
+  /// limit). The safety promises do not depend on the learner's settings.
+  static typename Learner::Config learner_config() {
+    typename Learner::Config l = Learner::default_config();
+    l.samples_per_update = 5;
+    l.reuse_window = 40;
+    l.learning_rate = 0.6;
+    l.initial_stddev = 0.5;
+    l.symmetric_sampling = false;
+    l.stddev_learning_rate = 0.1;
+    l.max_log_stddev_step = 0.2;
+    l.max_kl_step = 10;
+    l.min_update_ess = 1.5;
+    l.inner_steps = 1;
+    l.ess_rate_exponent = 0;
+    l.stddev_path_gain = 0;
+    l.scale_initial_stddev = false;
+    return l;
+  }
+
+  /// learner_config() with `seed`, config() for the controller.
   explicit FaultLoop(std::uint64_t seed, bool canonical_trials = true) : canonical_(canonical_trials) {
     const Config c = config();
     configure_status_ = ctl.configure(c);
     if (configure_status_ == Status::kOk) {
-      configure_status_ = ctl.learner().configure(Learner::default_config(), Learner::Vector::Zero(), seed);
+      configure_status_ = ctl.learner().configure(learner_config(), Learner::Vector::Zero(), seed);
     }
     if (configure_status_ == Status::kOk) { configure_status_ = env.reset(c.start_posture_rad); }
   }

@@ -235,6 +235,7 @@ void run_case(Runner* r, std::uint64_t seed, Violations& v, CaseStats& stats) {
                     rng.next_u32() % (static_cast<std::uint32_t>(Learner::kCapacity) - lc.samples_per_update + 1U);
   lc.initial_stddev = log_uniform(rng, 0.01f, 5.0f);
   lc.min_update_ess = 1;
+  lc.symmetric_sampling = lc.symmetric_sampling && lc.samples_per_update % 2U == 0U;  // pairs need an even N
   Learner::Vector eta = Learner::Vector::Zero();
   if (chance(rng, 0.15f)) { eta.setConstant((chance(rng, 0.5f) ? 1.0f : -1.0f) * log_uniform(rng, 1e3f, 1e30f)); }
   v.expect(r->ctl->learner().configure(lc, eta, rng.next_u32()) == Status::kOk, "learner configure");
@@ -408,6 +409,7 @@ TEST_CASE("property: C ABI re-init with random configurations on live storage") 
     live_cfg.samples_per_update = 1U + rng.next_u32() % 3U;
     live_cfg.reuse_window = live_cfg.samples_per_update + rng.next_u32() % 8U;
     live_cfg.min_update_ess = 1.0f;
+    if (live_cfg.samples_per_update % 2U != 0U) { live_cfg.symmetric_sampling = 0; }  // pairs need an even N
     live_cfg.seed = rng.next_u32();
     for (int attempt = 0; iwpgpe_init(&st->live, sizeof st->live, &live_cfg, &ctx) != IWPGPE_OK; ++attempt) {
       REQUIRE(attempt < 100);

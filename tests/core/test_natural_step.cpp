@@ -114,6 +114,7 @@ TEST_CASE("τ cannot reach a clamp in one update from the middle of its range, w
     c.max_stddev = 10;
     c.initial_stddev = 0.1;  // geometric middle of [1e-3, 10]
     c.samples_per_update = 5;
+    c.symmetric_sampling = false;
     c.reuse_window = 5 + 5 * static_cast<std::uint32_t>(trial % 4);
     c.learning_rate = 0.1 + 5.0 * g.uniform_closed_open<double>();
     c.stddev_learning_rate = 0.1 + 50.0 * g.uniform_closed_open<double>();

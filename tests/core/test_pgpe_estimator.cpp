@@ -158,6 +158,7 @@ TEST_CASE("with N' = N and identical behaviour IW-PGPE reduces exactly to PGPE")
   problem.optimum = Vec(0.7, -0.4, 1.1);
   PgpeConfig<double> c;
   c.samples_per_update = 5;
+  c.symmetric_sampling = false;
   c.reuse_window = 5;
   c.learning_rate = 0.3;
   c.initial_stddev = 0.5;
@@ -252,6 +253,7 @@ TEST_CASE("balance-heuristic weights are bounded by window / newest-generation c
   problem.optimum = Vec(2.0, -2.0, 1.0);
   PgpeConfig<double> c;
   c.samples_per_update = 5;
+  c.symmetric_sampling = false;
   c.reuse_window = 15;
   c.learning_rate = 0.5;
   c.initial_stddev = 0.3;
@@ -286,6 +288,7 @@ TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") 
   problem.optimum = Vec(1.0, 1.0, 1.0);
   PgpeConfig<double> c;
   c.samples_per_update = 5;
+  c.symmetric_sampling = false;
   c.reuse_window = 30;
   c.initial_stddev = 0.2;
   c.window = ReuseWindow::kAdaptiveEss;
@@ -314,6 +317,7 @@ TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") 
 TEST_CASE("the adaptive window keeps reusing when the distribution barely moved") {
   PgpeConfig<double> c;
   c.samples_per_update = 5;
+  c.symmetric_sampling = false;
   c.reuse_window = 20;
   c.initial_stddev = 0.5;
   c.window = ReuseWindow::kAdaptiveEss;

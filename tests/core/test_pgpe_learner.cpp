@@ -140,7 +140,7 @@ TEST_CASE("draw, record and update refuse to run out of order") {
   CHECK(learner.draw(again) == Status::kRolloutInProgress);
   CHECK(again == theta);
   REQUIRE(learner.record_return(1.0) == Status::kOk);
-  for (int n = 1; n < 5; ++n) {
+  for (std::uint32_t n = 1; n < learner.config().samples_per_update; ++n) {
     REQUIRE(learner.draw(theta) == Status::kOk);
     REQUIRE(learner.record_return(static_cast<double>(n)) == Status::kOk);
   }
@@ -151,6 +151,7 @@ TEST_CASE("draw, record and update refuse to run out of order") {
 TEST_CASE("an update whose weights all underflow leaves rho unchanged and says so") {
   PgpeConfig<double> c = toy_config();
   c.samples_per_update = 5;
+  c.symmetric_sampling = false;
   c.reuse_window = 5;
   c.step_rule = StepRule::kFixed;
   Learner learner;
@@ -235,7 +236,7 @@ TEST_CASE("configuration ranges are checked and a refused configure changes noth
   PgpeConfig<double> c = toy_config();
   c.samples_per_update = 0; refused(c);
   c = toy_config(); c.samples_per_update = 33; refused(c);           // above capacity
-  c = toy_config(); c.reuse_window = 4; refused(c);                  // N' < N
+  c = toy_config(); c.reuse_window = c.samples_per_update - 1U; refused(c);  // N' < N
   c = toy_config(); c.reuse_window = 33; refused(c);                 // N' > capacity
   c = toy_config(); c.learning_rate = 0; refused(c);
   c = toy_config(); c.learning_rate = kNaN; refused(c);

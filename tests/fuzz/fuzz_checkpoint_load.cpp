@@ -54,7 +54,7 @@ Status expected_framing(const std::uint8_t* data, std::size_t size, const Bytes&
   const std::size_t total = valid.size();
   if (data == nullptr || size < 24U) { return Status::kTruncated; }
   if (le32(data) != 0x43505749U) { return Status::kCorruptData; }
-  if (le16(data + 4) != 1U) { return Status::kVersionMismatch; }
+  if (le16(data + 4) != 2U) { return Status::kVersionMismatch; }  // format 2 (checkpoint.hpp)
   if (std::memcmp(data + 6, valid.data() + 6, 10) != 0) { return Status::kShapeMismatch; }
   if (le32(data + 16) != total) { return Status::kCorruptData; }
   if (size < total) { return Status::kTruncated; }
@@ -73,7 +73,7 @@ void check_header(const Bytes& b, unsigned kind, unsigned scalar_bytes, unsigned
                   unsigned generations) {
   IWPGPE_FUZZ_CHECK(b.size() >= 28U);
   IWPGPE_FUZZ_CHECK(le32(b.data()) == 0x43505749U && std::memcmp(b.data(), "IWPC", 4) == 0);
-  IWPGPE_FUZZ_CHECK(le16(b.data() + 4) == 1U && b[6] == kind && b[7] == scalar_bytes);
+  IWPGPE_FUZZ_CHECK(le16(b.data() + 4) == 2U && b[6] == kind && b[7] == scalar_bytes);
   IWPGPE_FUZZ_CHECK(le16(b.data() + 8) == d0 && le16(b.data() + 10) == d1 && le16(b.data() + 12) == capacity &&
                     le16(b.data() + 14) == generations);
   IWPGPE_FUZZ_CHECK(le32(b.data() + 16) == b.size() && le32(b.data() + 20) == 0U);

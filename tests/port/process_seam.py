@@ -88,6 +88,8 @@ def main():
     check(rc == 0, "controller exit 0 after --updates 1 (rc %d; stderr: %s)" % (rc, err.strip()[-300:]), failures)
     check(rrc == 0, "virtual robot exit 0 on SIGTERM (rc %d)" % rrc, failures)
     check(s.get("updates") == "1", "one learner update", failures)
+    n_per_update = int(s.get("trials", "0"))  # the default learner's N: the trials of its one update
+    check(n_per_update >= 2, "the update took N = %d >= 2 trials" % n_per_update, failures)
     check(int(s.get("safe_stops", "0")) >= 1, "a safe stop while the robot was frozen", failures)
     check(int(s.get("resumptions", "0")) >= 1, "a resumption when its states came back", failures)
     check(s.get("malformed_frames") == "0", "no malformed frames on a clean seam", failures)
@@ -118,7 +120,8 @@ def main():
     ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--quiet"])
     deadline = time.monotonic() + 60
     trials = 0
-    while time.monotonic() < deadline and trials < 2:
+    part = max(1, n_per_update - 1)  # kill it with part of an update's trials checkpointed
+    while time.monotonic() < deadline and trials < part:
         time.sleep(0.2)
         if os.path.exists(ckpt):
             with open(ckpt, "rb") as fh:
@@ -131,7 +134,8 @@ def main():
     finish(rob, 10)
     with open(ckpt, "rb") as fh:
         checkpointed = struct.unpack_from("<I", fh.read(28), 24)[0]
-    check(checkpointed >= 2, "the killed controller had checkpointed %d trials" % checkpointed, failures)
+    check(1 <= checkpointed < max(2, n_per_update), "the killed controller had checkpointed %d trials" % checkpointed,
+          failures)
     ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--resume", "--updates", "1", "--quiet",
                                          "--no-evaluate"])
     rc, out, err = finish(ctl, 120)
@@ -143,8 +147,8 @@ def main():
     check(("resumed: updates 0 trials %d" % checkpointed) in err, "it resumed from the %d checkpointed trials" % checkpointed, failures)
     check(s.get("resumed_trials") == str(checkpointed) and s.get("updates") == "1",
           "summary: resumed_trials=%s updates=%s" % (s.get("resumed_trials"), s.get("updates")), failures)
-    check(int(s.get("trials", "0")) == 5 and int(s.get("checkpoint_failures", "1")) == 0,
-          "5 trials in all for the update (%s), every checkpoint written" % s.get("trials"), failures)
+    check(int(s.get("trials", "0")) == n_per_update and int(s.get("checkpoint_failures", "1")) == 0,
+          "%d trials in all for the update (%s), every checkpoint written" % (n_per_update, s.get("trials")), failures)
 
     print("process seam: %d failed" % len(failures))
     return 1 if failures else 0

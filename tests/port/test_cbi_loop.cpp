@@ -98,18 +98,22 @@ struct Rig {
 
 TEST_CASE("over the seam, the controller learns reaching from the virtual CB-i", "[port][loop]") {
   Rig<cbi::ReachingMeasurement> rig;
-  REQUIRE(rig.run_until(4));
+  // 20 learning trials (whole updates of the default's N), a mean-policy
+  // evaluation after each update.
+  const std::uint32_t n = rig.loop->controller().learner().config().samples_per_update;
+  const std::uint32_t updates = (20U + n - 1U) / n;
+  REQUIRE(rig.run_until(updates, 400000));
   const auto& s = rig.loop->stats();
   const auto& ctl = rig.loop->controller();
   INFO("cycles " << s.cycles << " evaluations " << rig.evaluations.size());
-  CHECK(ctl.updates() == 4U);
-  CHECK(ctl.rollouts_completed() >= 20U + 5U);  // 4 × N = 5 learning rollouts + 5 evaluations
+  CHECK(ctl.updates() == updates);
+  CHECK(ctl.rollouts_completed() >= updates * n + updates + 1U);  // learning rollouts + evaluations
   CHECK(s.missed_states == 0U);
   CHECK(s.safe_stops == 0U);
   CHECK(rig.loop->decoder_counters().malformed() == 0U);
   CHECK(rig.robot->decoder_counters().malformed() == 0U);
   CHECK(rig.commands_outside_limits == 0U);
-  REQUIRE(rig.evaluations.size() == 5U);
+  REQUIRE(rig.evaluations.size() == updates + 1U);
   double best_after = -1e300;
   for (std::size_t k = 1; k < rig.evaluations.size(); ++k) { best_after = std::max(best_after, rig.evaluations[k]); }
   INFO("mean-policy return before learning " << rig.evaluations[0] << ", best after " << best_after);

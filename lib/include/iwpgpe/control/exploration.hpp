@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -27,6 +28,14 @@
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::control {
+
+/// Whether a binding declares feature groups and scales (feature_group(f),
+/// feature_scale(f, ...)): the paper's tasks do; a custom binding need not,
+/// and then gets no per-feature τ₀ and no per-group τ medians.
+template <class Binding, class = void>
+struct HasFeatureGroups : std::false_type {};
+template <class Binding>
+struct HasFeatureGroups<Binding, std::void_t<decltype(Binding::feature_group(0))>> : std::true_type {};
 
 /// Fills τ₀ (θ[a·F + f] layout) from the binding's feature scales and the
 /// joint limits. Fails, writing nothing, with kInvalidConfig when a feature
@@ -64,17 +73,24 @@ Status feature_initial_stddev(const PgpeConfig<S>& c, const JointVector& positio
 /// scales and `limits` (the controller configuration the learner will run
 /// under: position and velocity bounds), else config.initial_stddev for
 /// every parameter. Returns the learner's configure() status or
-/// feature_initial_stddev()'s; on failure nothing changes. Reconfigure the
+/// feature_initial_stddev()'s, or kUnsupported (scale_initial_stddev with a
+/// binding that has no feature scales); on failure nothing changes. Reconfigure the
 /// learner only while the controller is in kFault. O(Capacity + P).
 template <class Controller, typename S, class Limits>
 Status configure_learner(Controller& controller, const PgpeConfig<S>& config, const Limits& limits,
                          const typename Controller::Parameters& mean, std::uint64_t seed) noexcept {
   if (!config.scale_initial_stddev) { return controller.learner().configure(config, mean, seed); }
-  typename Controller::Parameters tau0;
-  const Status s = feature_initial_stddev<typename Controller::BindingType>(
-      config, limits.position_min_rad, limits.position_max_rad, limits.velocity_max_rad_s, tau0);
-  if (s != Status::kOk) { return s; }
-  return controller.learner().configure(config, mean, tau0, seed);
+  using Binding = typename Controller::BindingType;
+  if constexpr (HasFeatureGroups<Binding>::value) {
+    typename Controller::Parameters tau0;
+    const Status s = feature_initial_stddev<Binding>(config, limits.position_min_rad, limits.position_max_rad,
+                                                     limits.velocity_max_rad_s, tau0);
+    if (s != Status::kOk) { return s; }
+    return controller.learner().configure(config, mean, tau0, seed);
+  } else {
+    (void)limits;
+    return Status::kUnsupported;  // the binding has no feature scales
+  }
 }
 
 /// Median τ over the parameters of each feature group (index: FeatureGroup

@@ -77,12 +77,17 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A>
   /// Mean of τ. O(P).
   Scalar mean_exploration() const noexcept { return this->learner.stddev().mean(); }
   /// The report's median τ per feature group (Binding's groups). O(P).
+  /// Nothing for a binding without feature groups (HasFeatureGroups).
   template <class Binding>
   void describe(typename Base::Report& r) const noexcept {
-    const auto m = median_stddev_by_group<Binding>(this->learner.stddev());
-    r.median_stddev_position = m[0];
-    r.median_stddev_velocity = m[1];
-    r.median_stddev_bias = m[2];
+    if constexpr (HasFeatureGroups<Binding>::value) {
+      const auto m = median_stddev_by_group<Binding>(this->learner.stddev());
+      r.median_stddev_position = m[0];
+      r.median_stddev_velocity = m[1];
+      r.median_stddev_bias = m[2];
+    } else {
+      (void)r;
+    }
   }
 };
 
