@@ -51,7 +51,7 @@ PgpeConfig<double> single_step_config() {
   return c;
 }
 
-std::uint64_t fnv(const Vec& v, std::uint64_t h) {
+[[maybe_unused]] std::uint64_t fnv(const Vec& v, std::uint64_t h) {  // used where the hash is pinned (x86-64)
   for (int i = 0; i < P; ++i) {
     std::uint64_t b = 0;
     const double d = v[i];
