@@ -9,7 +9,7 @@
 # terminal, the learning curve to build/host-sim.csv. Extra arguments go to
 # iwpgpe-host-sim (try --help), e.g.
 #   bash scripts/run.sh --task cart-pole --trials 100
-#   bash scripts/run.sh --preset paper          # the paper's literal N = 5, N' = 10, eps = 0.1
+#   bash scripts/run.sh --preset paper          # the paper's literal N = 5, N' = 10, eps = 0.1 (the default is the search's winner)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

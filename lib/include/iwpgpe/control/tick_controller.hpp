@@ -68,19 +68,14 @@
 //   fault/record/hold: O(J); homing: O(J) (+ the draw on the tick that
 //   enters kRollout: O(P), P Box–Muller deviates and one log-density);
 //   rollout: F·J multiply-adds + O(J) + one exp (+ J deviates for REINFORCE);
-//   update: the learner's update, O(N'·P) + N' exps. IW-PGPE, N' = 10,
-//   P = 75: ≈ 13 000 flops (10 log-densities, 10 score norms for b*, 10
-//   score vectors, the step; 3–6 flops per parameter each) + 10 exps + 75
-//   logs for the new normaliser. Measured on the host (AMD EPYC, -O3,
-//   `iwpgpe-host-sim --task cart-pole --updates 50 --bench`): update tick
-//   5.0 µs mean / 8.0 µs max; rollout tick 0.17 µs (REINFORCE 0.35 µs);
-//   adaptive window + balance heuristic 12 µs mean / 50 µs max. This is far
-//   inside a 1 ms tick on an FPU-equipped MCU in the learner's Scalar (an
-//   M7 with a double FPU: ~0.1 ms); with double on a single-precision-only
-//   core (Cortex-M4F, soft double) it may approach or exceed the 1 ms tick:
-//   use float there. The update therefore runs in one tick (kUpdate), not
-//   spread over the homing ticks; the plant is held at the last ψ^des
-//   during kRecord and kUpdate.
+//   update: the learner's update (PgpeLearner::update's contract): with the
+//   balance heuristic O((M + N·G)·P) for the density table, M·G exps for the
+//   mixture, O(M·P) for b* and the gradient, O(P) exps/logs for the step
+//   (M the window, G the stored generations). It runs in one tick
+//   (kUpdate), not spread over the homing ticks; the plant is held at the
+//   last ψ^des during kRecord and kUpdate. Measured figures (host and
+//   Cortex-M) are in the README's "Update cost" and
+//   targets/cortex-m/README.md.
 #pragma once
 
 #include <cstdint>
