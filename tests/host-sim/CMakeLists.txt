@@ -19,11 +19,12 @@ endif()
 # at most the trial in progress is lost per kill. Both tasks, and the
 # once-per-update checkpoint (fewer kills: a kill there loses the batch);
 # the cart-pole run also meets random sensor and actuator faults
-# (--fault-rate), whose schedule a resumed run meets again.
+# (--fault-rate), whose schedule a resumed run meets again. UPDATES leaves
+# work for every kill: 200 updates of the default pair = 400 trials.
 add_test(NAME host-sim:kill-resume-reaching
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-reaching 100 reaching 80)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-reaching 100 reaching 200)
 add_test(NAME host-sim:kill-resume-cart-pole
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-cart-pole 100 cart-pole 80
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-cart-pole 100 cart-pole 200
           --fault-rate 0.5)
 add_test(NAME host-sim:kill-resume-every-update
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${host_sim} ${CMAKE_CURRENT_BINARY_DIR}/kill-update 30 reaching 80
