@@ -7,7 +7,9 @@
 #      20 s from its seed corpus and kept regressions (preset fuzz),
 #   5. lib/, sim/, port/ and the firmware images cross-compiled for a
 #      Cortex-M4F and a Cortex-M7, the images run under qemu-system-arm, and
-#      the archives checked for heap, exception and RTTI symbols,
+#      the archives checked for heap, exception and RTTI symbols, and the
+#      M4F images again at -O2; each board's tick cost checked against
+#      targets/cortex-m/cost_baseline.txt (fw-cost-*: +10 % fails),
 #   6. everything cross-compiled for aarch64 Linux and the suite run under
 #      qemu-aarch64 (without the MuJoCo cross-checks, the VM test and the
 #      three long learning runs: preset aarch64-ci).
@@ -33,6 +35,8 @@ echo "== Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"
 cmake --workflow --preset cortex-m7 2>&1 | tee -a "$log"
 archives=$(find build/cortex-m4f -name '*.a' -not -path '*/CMakeFiles/*' | sort | tr '\n' ';')
 cmake -DNM=arm-none-eabi-nm -DARCHIVES="${archives%;}" -P cmake/CheckNoHeapSymbols.cmake
+echo "== Cortex-M4F at -O2: the same images and tests, its own cost baseline"
+cmake --workflow --preset cortex-m4f-o2 2>&1 | tee -a "$log"
 echo "== aarch64 Linux cross build + tests under qemu-aarch64"
 cmake --workflow --preset aarch64-ci 2>&1 | tee -a "$log"
 echo "== all test stages passed in $((SECONDS - start)) s"

@@ -81,6 +81,14 @@ set_tests_properties(fw-reaching-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXP
 add_test(NAME fw-selftest-${board} COMMAND iwpgpe-fw-selftest)
 set_tests_properties(fw-selftest-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION " 0 failed")
 
+# Cost regression: the reaching image's per-phase tick cost under -icount
+# (deterministic) against cost_baseline.txt, +10 % allowed (check_cost.cmake).
+add_test(NAME fw-cost-${board}
+  COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
+    -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
+    -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
+set_tests_properties(fw-cost-${board} PROPERTIES TIMEOUT 180)
+
 # Host vs target: the host twins come from a host build of the same tree
 # (the release preset's by default); without one the tests are skipped.
 set(IWPGPE_FW_HOST_TWIN_DIR "${PROJECT_SOURCE_DIR}/build/release/targets/cortex-m" CACHE PATH

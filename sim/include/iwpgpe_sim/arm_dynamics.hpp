@@ -337,7 +337,7 @@ class ArmDynamics {
         m[back][back] += p_.armature_kg_m2[static_cast<int>(jn)];
         // LDLᵀ pivot j = back.
         const std::size_t j = back;
-        Scalar lj[kLinks];  // L(j, k), k < j
+        Scalar lj[kLinks] = {};  // L(j, k), k < j (only k < j is read; zeroed so every path is defined)
         Scalar dj = m[j][j];
         for (std::size_t k = 0; k < j; ++k) {
           lj[k] = m[j][k] * dinv[k];
