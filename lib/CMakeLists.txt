@@ -6,6 +6,8 @@
 #                    and their controller bindings
 #   iwpgpe::control  tick controller, guard, homing, clamps      core (never tasks)
 #   iwpgpe::c        the C ABI (iwpgpe_c/iwpgpe.h)               control + tasks + core
+#   iwpgpe::c_reaching  the same ABI for reaching only (no cart-pole code;
+#                    firmware links it instead of iwpgpe::c)
 #   iwpgpe::iwpgpe   all four (INTERFACE umbrella)
 #
 # Headers stay in one tree (include/iwpgpe/{,control/,tasks/,detail/},
@@ -40,13 +42,15 @@ iwpgpe_lib_part(tasks SOURCES src/tasks/instantiations.cpp DEPENDS iwpgpe_core)
 iwpgpe_lib_part(control SOURCES src/control/instantiations.cpp DEPENDS iwpgpe_core)
 iwpgpe_lib_part(c SOURCES src/c/c_abi.cpp src/c/paper_controllers.cpp
   DEPENDS iwpgpe_control iwpgpe_tasks iwpgpe_core)
+iwpgpe_lib_part(c_reaching SOURCES src/c/c_abi.cpp DEPENDS iwpgpe_control iwpgpe_tasks iwpgpe_core)
+target_compile_definitions(iwpgpe_c_reaching PRIVATE IWPGPE_C_CART_POLE=0)
 
 add_library(iwpgpe INTERFACE)
 add_library(iwpgpe::iwpgpe ALIAS iwpgpe)
 target_link_libraries(iwpgpe INTERFACE iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c)
 set_target_properties(iwpgpe PROPERTIES EXPORT_NAME iwpgpe)
 
-install(TARGETS iwpgpe iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c EXPORT iwpgpeTargets
+install(TARGETS iwpgpe iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c iwpgpe_c_reaching EXPORT iwpgpeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/iwpgpe include/iwpgpe_c DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT iwpgpeTargets NAMESPACE iwpgpe::

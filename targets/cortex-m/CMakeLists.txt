@@ -27,12 +27,16 @@ endif()
 add_library(iwpgpe_fw_sim OBJECT sim_arm.cpp)
 foreach(lib iwpgpe_fw_base iwpgpe_fw_sim)
   iwpgpe_fw_flags(${lib})
-  target_link_libraries(${lib} PRIVATE iwpgpe::sim iwpgpe::iwpgpe)
+  target_link_libraries(${lib} PRIVATE iwpgpe::sim iwpgpe::core)
 endforeach()
 
-# One program: its sources, object libraries, and -D definitions for the main.
+# One program: its sources, object libraries, -D definitions for the main,
+# and its C ABI archive (ABI: iwpgpe::c, both tasks, by default).
 function(iwpgpe_fw_program name)
-  cmake_parse_arguments(P "" "" "SOURCES;OBJECTS;DEFINES" ${ARGN})
+  cmake_parse_arguments(P "" "ABI" "SOURCES;OBJECTS;DEFINES" ${ARGN})
+  if(NOT P_ABI)
+    set(P_ABI iwpgpe::c)
+  endif()
   add_executable(${name} ${P_SOURCES})
   iwpgpe_fw_flags(${name})
   target_compile_definitions(${name} PRIVATE ${P_DEFINES})
@@ -40,7 +44,7 @@ function(iwpgpe_fw_program name)
   # INTERFACE target, whose archives CMake would place after the libm/libc
   # group below.
   target_link_libraries(${name} PRIVATE iwpgpe_fw_base ${P_OBJECTS} iwpgpe::sim
-    iwpgpe::c iwpgpe::control iwpgpe::tasks iwpgpe::core)
+    ${P_ABI} iwpgpe::control iwpgpe::tasks iwpgpe::core)
   if(NOT IWPGPE_HOST)
     set(ld ${CMAKE_CURRENT_SOURCE_DIR}/${IWPGPE_QEMU_MACHINE}.ld)
     # -nostdlib: no crt0, no libnosys (so no _sbrk: a malloc fails to link),
@@ -52,12 +56,17 @@ function(iwpgpe_fw_program name)
   endif()
 endfunction()
 
-iwpgpe_fw_program(iwpgpe-fw-reaching SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim)
-iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_PRESET_PAPER=1)
+# The reaching images carry the reaching-only ABI (no cart-pole code) and
+# no calibration loop.
+iwpgpe_fw_program(iwpgpe-fw-reaching SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching)
+iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching
+  DEFINES FW_PRESET_PAPER=1)
 # The cost bench: the default learner over 24 updates, so most update ticks
-# see a full window (N' = 32 = 16 generations of N = 2 after 16 updates);
-# not a ctest of its own (the costs are figures for targets/cortex-m/README.md).
-iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim DEFINES FW_UPDATES=24)
+# see a full window (N' = 32 = 16 generations of N = 2 after 16 updates), and
+# the 1024-NOP calibration row; not a ctest of its own (the costs are
+# figures for targets/cortex-m/README.md).
+iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching
+  DEFINES FW_UPDATES=24 FW_CALIBRATION=1)
 iwpgpe_fw_program(iwpgpe-fw-selftest SOURCES selftest.cpp)
 target_link_libraries(iwpgpe-fw-selftest PRIVATE iwpgpe::port)  # the two-slot store and its RAM flash model
 
@@ -73,6 +82,12 @@ endif()
 foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-selftest)
   add_test(NAME ${image}-no-heap-symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake)
+endforeach()
+# The reaching images: no cart-pole symbol, no calibration loop.
+foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper)
+  add_test(NAME ${image}-reaching-only
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}> "-DFORBID=CartPole|fw_calibrate"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake)
 endforeach()
 set(board ${IWPGPE_QEMU_MACHINE})

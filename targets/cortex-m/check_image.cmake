@@ -1,10 +1,12 @@
-# cmake -DNM=arm-none-eabi-nm -DIMAGE=x.elf -P check_image.cmake
+# cmake -DNM=arm-none-eabi-nm -DIMAGE=x.elf [-DFORBID=regex] -P check_image.cmake
 #
 # Fails if the linked firmware image contains (defines or references) any
 # heap, exception or RTTI symbol: malloc/free and newlib's reentrant
 # _malloc_r/_free_r, _sbrk, operator new/delete, __cxa_throw,
 # __cxa_allocate_exception and the rest of the C++ exception runtime,
-# typeinfo objects. Prints the image's symbol count and any offender.
+# typeinfo objects, and any symbol matching FORBID (e.g. "CartPole" for a
+# reaching-only image; mangled names hold the identifiers verbatim).
+# Prints the image's symbol count and any offender.
 if(NOT NM OR NOT IMAGE)
   message(FATAL_ERROR "usage: cmake -DNM=nm -DIMAGE=image.elf -P check_image.cmake")
 endif()
@@ -18,6 +20,9 @@ set(forbidden
   "^_Znw" "^_Zna" "^_Zdl" "^_Zda"
   "^__cxa_(throw|allocate_exception|free_exception|begin_catch|end_catch|rethrow|guard_acquire|atexit)$"
   "^__gxx_personality" "^_Unwind_" "^__aeabi_unwind_cpp_pr" "^_ZTI" "^__dynamic_cast$")
+if(FORBID)
+  list(APPEND forbidden "${FORBID}")
+endif()
 string(REPLACE "\n" ";" lines "${out}")
 set(count 0)
 set(failed FALSE)
@@ -37,6 +42,6 @@ if(count EQUAL 0)
   message(FATAL_ERROR "${IMAGE}: no symbols read")
 endif()
 if(failed)
-  message(FATAL_ERROR "heap, exception or RTTI symbols in the image")
+  message(FATAL_ERROR "forbidden symbols in the image (heap, exception, RTTI or FORBID)")
 endif()
 message(STATUS "${IMAGE}: ${count} symbols, none on the heap/exception/RTTI list")

@@ -12,7 +12,8 @@
  * then the cost figures (cost,... rows; see README.md), and the exit
  * status is 0 iff the last return beats the first (1 if not, 2 on error).
  * Build-time choices: FW_UPDATES (3), FW_SEED (1), FW_PRESET_PAPER (0: the
- * library default learner; 1: iwpgpe_paper_config). */
+ * library default learner; 1: iwpgpe_paper_config), FW_CALIBRATION (0; 1:
+ * also the cost of 1024 NOPs, the bench image's -icount calibration). */
 #include <stdint.h>
 #include <string.h>
 
@@ -28,6 +29,9 @@
 #endif
 #ifndef FW_PRESET_PAPER
 #define FW_PRESET_PAPER 0
+#endif
+#ifndef FW_CALIBRATION
+#define FW_CALIBRATION 0
 #endif
 #define FW_MAX_TICKS_PER_TRIAL 20000u
 
@@ -184,9 +188,11 @@ int main(void) {
   fw_puts("# cost,phase,calls,mean_counts,max_counts (instructions only under -icount)\n");
   for (j = 0; j < IWPGPE_PHASE_COUNT; ++j) { put_cost_row(iwpgpe_phase_name((int)j), &r.cost[j]); }
   put_cost_row("rollout_first_tick", &r.cost[IWPGPE_PHASE_COUNT]);
+#if FW_CALIBRATION
   fw_puts("cost,calibration_1024_nops,1,");
   fw_put_u32(fw_calibrate());
   fw_puts(",0\n");
+#endif
   fw_puts("stack_peak_bytes,");
   fw_put_u32(fw_stack_peak());
   fw_puts("\nfaults,");

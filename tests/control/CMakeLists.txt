@@ -31,6 +31,13 @@ set_target_properties(test_c_abi PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
 target_compile_options(test_c_abi PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
 target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
 add_test(NAME control:c_abi COMMAND test_c_abi)
+# The reaching-only archive: the same header, cart-pole refused.
+add_executable(test_c_abi_reaching_only test_c_abi_reaching_only.c)
+set_target_properties(test_c_abi_reaching_only PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  LINKER_LANGUAGE CXX)
+target_compile_options(test_c_abi_reaching_only PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
+target_link_libraries(test_c_abi_reaching_only PRIVATE iwpgpe::c_reaching iwpgpe::control iwpgpe::tasks iwpgpe::core)
+add_test(NAME control:c_abi_reaching_only COMMAND test_c_abi_reaching_only)
 
 if(TARGET iwpgpe::sim)
   iwpgpe_add_test(test_control_learning

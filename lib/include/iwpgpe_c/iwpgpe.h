@@ -298,7 +298,10 @@ uint32_t iwpgpe_abi_version(void);
  *  gamma, the C++ ControllerConfig defaults, and every learner field from
  *  iwpgpe::PgpeConfig<float>{} (the tuned default: see pgpe_config.hpp),
  *  seed 0, abi_version set. Returns IWPGPE_OK, or IWPGPE_INVALID_CONFIG
- *  for a NULL cfg or an unknown task (then *cfg is untouched). O(1). */
+ *  for a NULL cfg or an unknown task, or IWPGPE_UNSUPPORTED for the
+ *  cart-pole in the reaching-only archive (iwpgpe::c_reaching, for
+ *  firmware that must carry no cart-pole code); then *cfg is untouched.
+ *  O(1). */
 int iwpgpe_default_config(int task, iwpgpe_config* cfg);
 
 /** As iwpgpe_default_config, with the learner fields of the paper's literal
@@ -314,7 +317,8 @@ int iwpgpe_paper_config(int task, iwpgpe_config* cfg);
  *  Returns IWPGPE_OK, or, checking everything before writing anything:
  *  IWPGPE_INVALID_CONFIG (NULL storage, cfg or ctx; storage too small or
  *  misaligned; abi_version not IWPGPE_ABI_VERSION; any field out of range)
- *  or IWPGPE_UNSUPPORTED (an option this build lacks). On failure the
+ *  or IWPGPE_UNSUPPORTED (an option this build lacks, or the cart-pole in
+ *  the reaching-only archive iwpgpe::c_reaching). On failure the
  *  storage is left exactly as it was, byte for byte — a live context in it
  *  goes on running with its own configuration — and *ctx is untouched.
  *  On success over a live context, that context is replaced (same address).
@@ -365,7 +369,8 @@ uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status);
  * Durable storage is the integrator's (port/: file and two-slot flash). */
 
 /** Bytes of a checkpoint of `task` (IWPGPE_REACHING_CHECKPOINT_SIZE or
- *  IWPGPE_CART_POLE_CHECKPOINT_SIZE); 0 for an unknown task. O(1). */
+ *  IWPGPE_CART_POLE_CHECKPOINT_SIZE); 0 for an unknown task, and for the
+ *  cart-pole in the reaching-only archive. O(1). */
 size_t iwpgpe_checkpoint_size(int task);
 
 /** Writes the learner's state into `buffer` (`capacity` bytes) and sets

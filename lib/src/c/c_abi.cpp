@@ -4,6 +4,11 @@
 // new in caller storage, after everything has been validated; nothing is
 // ever freed (every type involved is trivially destructible). Every entry
 // point checks the context's tag, written last by iwpgpe_init.
+//
+// IWPGPE_C_CART_POLE=0 (the iwpgpe::c_reaching archive) builds the same ABI
+// for reaching only: no cart-pole code is generated, cart-pole requests get
+// IWPGPE_UNSUPPORTED (iwpgpe_checkpoint_size: 0), a cart-pole context's tag
+// is not recognised.
 #include "iwpgpe_c/iwpgpe.h"
 
 #include <cstdint>
@@ -35,6 +40,11 @@ using ControllerFor = TickController<Binding, LearnerFor<Binding>>;
 using ReachingController = ControllerFor<ReachingBinding<Real>>;
 using CartPoleController = ControllerFor<CartPoleBinding<Real>>;
 using LearnerConfig = iwpgpe::PgpeConfig<Real>;
+
+#ifndef IWPGPE_C_CART_POLE
+#define IWPGPE_C_CART_POLE 1
+#endif
+constexpr bool kWithCartPole = IWPGPE_C_CART_POLE != 0;
 
 // ---- dimensions ------------------------------------------------------------
 static_assert(ReachingController::kJoints == IWPGPE_JOINTS && CartPoleController::kJoints == IWPGPE_JOINTS, "");
@@ -157,17 +167,23 @@ const Controller& body_as(const iwpgpe_context* c) noexcept {
 
 bool valid(const iwpgpe_context* ctx) noexcept {
   return ctx != nullptr && reinterpret_cast<std::uintptr_t>(ctx) % IWPGPE_CONTEXT_ALIGN == 0U &&
-         (ctx->tag == kTagReaching || ctx->tag == kTagCartPole);
+         (ctx->tag == kTagReaching || (kWithCartPole && ctx->tag == kTagCartPole));
 }
 
 /// f(controller) for a valid context (check valid() first).
 template <class F>
 auto visit(const iwpgpe_context* ctx, F&& f) noexcept {
-  return ctx->tag == kTagReaching ? f(body_as<ReachingController>(ctx)) : f(body_as<CartPoleController>(ctx));
+  if constexpr (kWithCartPole) {
+    if (ctx->tag != kTagReaching) { return f(body_as<CartPoleController>(ctx)); }
+  }
+  return f(body_as<ReachingController>(ctx));
 }
 template <class F>
 auto visit(iwpgpe_context* ctx, F&& f) noexcept {
-  return ctx->tag == kTagReaching ? f(body_as<ReachingController>(ctx)) : f(body_as<CartPoleController>(ctx));
+  if constexpr (kWithCartPole) {
+    if (ctx->tag != kTagReaching) { return f(body_as<CartPoleController>(ctx)); }
+  }
+  return f(body_as<ReachingController>(ctx));
 }
 
 template <class E>
@@ -388,7 +404,13 @@ int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
 int fill(int task, bool paper, iwpgpe_config* cfg) noexcept {
   if (cfg == nullptr) { return IWPGPE_INVALID_CONFIG; }
   if (task == IWPGPE_TASK_REACHING) { return fill_config<ReachingController>(task, paper, cfg); }
-  if (task == IWPGPE_TASK_CART_POLE) { return fill_config<CartPoleController>(task, paper, cfg); }
+  if (task == IWPGPE_TASK_CART_POLE) {
+    if constexpr (kWithCartPole) {
+      return fill_config<CartPoleController>(task, paper, cfg);
+    } else {
+      return IWPGPE_UNSUPPORTED;
+    }
+  }
   return IWPGPE_INVALID_CONFIG;
 }
 
@@ -412,17 +434,26 @@ int iwpgpe_init(void* storage, size_t storage_size, const iwpgpe_config* cfg, iw
   }
   // Everything is validated before the storage is touched.
   const bool reaching = cfg->task == IWPGPE_TASK_REACHING;
+  if (!kWithCartPole && !reaching) { return IWPGPE_UNSUPPORTED; }
   static_assert(std::is_same<ReachingController::Config, CartPoleController::Config>::value, "");
   ReachingController::Config controller_config;
   LearnerConfig learner_config;
-  const Status valid_config = reaching ? translate<ReachingController>(*cfg, controller_config, learner_config)
-                                       : translate<CartPoleController>(*cfg, controller_config, learner_config);
+  Status valid_config = Status::kUnsupported;
+  if (reaching) {
+    valid_config = translate<ReachingController>(*cfg, controller_config, learner_config);
+  } else if constexpr (kWithCartPole) {
+    valid_config = translate<CartPoleController>(*cfg, controller_config, learner_config);
+  }
   if (valid_config != Status::kOk) { return static_cast<int>(valid_config); }
 
   auto* c = ::new (storage) iwpgpe_context;
   c->tag = 0;  // not a context while it is being built
-  const Status s = reaching ? build<ReachingController>(c, controller_config, learner_config, cfg->seed)
-                            : build<CartPoleController>(c, controller_config, learner_config, cfg->seed);
+  Status s = Status::kUnsupported;
+  if (reaching) {
+    s = build<ReachingController>(c, controller_config, learner_config, cfg->seed);
+  } else if constexpr (kWithCartPole) {
+    s = build<CartPoleController>(c, controller_config, learner_config, cfg->seed);
+  }
   if (s != Status::kOk) { return static_cast<int>(s); }
   c->tag = reaching ? kTagReaching : kTagCartPole;
   *ctx = c;
@@ -487,7 +518,7 @@ uint32_t iwpgpe_status_count(const iwpgpe_context* ctx, int status) {
 size_t iwpgpe_checkpoint_size(int task) {
   switch (task) {
     case IWPGPE_TASK_REACHING: return LearnerFor<ReachingBinding<Real>>::kCheckpointBytes;
-    case IWPGPE_TASK_CART_POLE: return LearnerFor<CartPoleBinding<Real>>::kCheckpointBytes;
+    case IWPGPE_TASK_CART_POLE: return kWithCartPole ? LearnerFor<CartPoleBinding<Real>>::kCheckpointBytes : 0U;
     default: return 0U;
   }
 }
