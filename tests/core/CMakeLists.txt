@@ -12,7 +12,7 @@ iwpgpe_add_no_alloc_test(core_no_alloc_tests
 # RTTI symbol (nm). tests/sim and port add their archives to the same check.
 add_test(NAME core:link_check_no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DARCHIVES=$<TARGET_FILE:iwpgpe_core>$<SEMICOLON>$<TARGET_FILE:iwpgpe_tasks>$<SEMICOLON>$<TARGET_FILE:iwpgpe_control>$<SEMICOLON>$<TARGET_FILE:iwpgpe_c>"
+          "-DARCHIVES=$<TARGET_FILE:iwpgpe_core>$<SEMICOLON>$<TARGET_FILE:iwpgpe_tasks>$<SEMICOLON>$<TARGET_FILE:iwpgpe_control>$<SEMICOLON>$<TARGET_FILE:iwpgpe_c>$<SEMICOLON>$<TARGET_FILE:iwpgpe_c_reaching>"
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
 
 # The link check must be able to fail: a deliberately allocating object.
