@@ -183,15 +183,16 @@ def shorten(name):
 
 
 GROUPS = [
-    ("soft double (libgcc)", r"^__aeabi_(d|f2d|i2d|ui2d|l2d|ul2d)|^__\w*df\d$|^__(float|fix)\w*df|^__(extendsfdf|truncdfsf)2$"),
+    ("soft double (libgcc)", r"^__aeabi_(d|cd|f2d|i2d|ui2d|l2d|ul2d)|^__\w*df\d$|^__(float|fix)\w*df|^__(extendsfdf|truncdfsf)2$"),
     ("64-bit integer (libgcc)", r"^__(aeabi_(uldivmod|ldivmod|llsl|llsr|lasr|lmul)|udivmoddi4|\w*di3)$"),
-    ("libc memcpy/memset/memmove", r"^mem(cpy|set|move)$"),
-    ("libm", r"^(__ieee754_|__kernel_|__math_|exp|log|pow|sin|cos|sqrt|fmod|scalbn|floor)|^__\w+f_fma$|^(xflowf|with_errnof)$"),
-    ("Eigen (out of line)", r"^((void|bool|float|double)( __vector\(\d+\))? )?Eigen::"),
+    ("libc memcpy/memset/memmove", r"^(__)?mem(cpy|set|move)(_\w+)?$"),
+    ("libm", r"^(__ieee754_|__kernel_|__math_|exp|log|pow|sin|cos|sqrt|fmod|scalbn|floor|fabs)|^__\w+f_fma$|^(xflowf|with_errnof)$"),
+    ("Eigen (out of line)", r"^((void|bool|float|double)( __vector(\(\d+\))?)? )?Eigen::"),
     ("C ABI (c_abi.cpp)", r"^iwpgpe_|\(anonymous namespace\)::"),
     ("firmware main (fw_*)", r"^fw_"),
-    ("control (tick controller, guard, monitor, path)", r"iwpgpe::control::"),
-    ("learner (PGPE, estimator, Gaussian, RNG, ring)", r"iwpgpe::(PgpeLearner|detail::|DiagonalGaussian|RingBuffer|NormalSampler|Pcg|LinearPolicy|Reinforce)"),
+    ("control (tick controller, guard, monitor, path, status counters)", r"iwpgpe::control::|iwpgpe::StatusCounters"),
+    ("learner (PGPE, estimator, Gaussian, RNG, ring, nth_element)",
+     r"iwpgpe::(PgpeLearner|detail::|DiagonalGaussian|RingBuffer|NormalSampler|Pcg|LinearPolicy|Reinforce)|^void std::(nth_element|__introselect)"),
     ("task (reaching reward and features)", r"iwpgpe::tasks::"),
 ]
 
@@ -219,7 +220,8 @@ def write_table(path, header, funcs, total):
         f.write("".join("# %s\n" % h for h in header))
         f.write("#\n# by group (self)\n")
         for label, own in sorted(groups.items(), key=lambda kv: -kv[1]):
-            f.write("%9d %5.1f%%  %s\n" % (own, 100.0 * own / total, label))
+            if own:
+                f.write("%9d %5.1f%%  %s\n" % (own, 100.0 * own / total, label))
         f.write("#\n#     self      %      incl   calls  function (self > 0; demangled, without parameters and template arguments below depth 1, instantiations merged)\n")
         for name, (own, incl, calls, inst) in sorted(merged.items(), key=lambda kv: (-kv[1][0], kv[0])):
             if own:
@@ -510,7 +512,7 @@ def run_host(a):
         head = [
             "host twin %s tick: %s, %s --tool=callgrind, instrumentation on for this tick only" % (
                 ph, os.path.basename(a.image), subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()),
-            "tick %d after update %d's evaluation request (phase %s, t = %d; update %d)" % (i, a.after_updates, ph, got[1], got[2]),
+            "the %s tick %d ticks after update %d's evaluation request (t = %d; updates after it: %d)" % (ph, i, a.after_updates, got[1], got[2]),
             "%d Ir (x86-64 instructions) from fw_controller_tick's entry to its return" % total,
             "made by targets/cortex-m/profile.sh --host; self/incl/calls from callgrind's dump",
         ]
