@@ -147,7 +147,8 @@ def pick(rows):
 
 # ---- symbols and the folded table -------------------------------------------
 def shorten(name):
-    """Drops parameter lists and template arguments below depth 1."""
+    """Drops parameter lists and template arguments below depth 1; at most
+    140 characters."""
     name = re.sub(r" \[clone [^\]]*\]$", "", name)
     out, k = [], 0
     while k < len(name):  # a "(" right after a name or ">" or ")" opens a parameter list
@@ -179,7 +180,7 @@ def shorten(name):
         if depth < 2:
             out.append(ch)
     s = "".join(out)
-    return s if len(s) <= 140 else s[:139] + "…"
+    return s if len(s) <= 140 else s[:60] + "…" + s[-79:]  # keep the member's own name
 
 
 GROUPS = [
