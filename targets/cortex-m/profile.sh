@@ -19,8 +19,8 @@
 # (PROFILE_OUT=dir to write elsewhere): the total, the image's own SysTick
 # figure for comparison, self instructions per group and per function with
 # percentages, inclusive instructions and calls.
-# Cost: M4F ~3.5 min (two QEMU runs to update U, then ~210,000 steps of
-# 0.3 ms), host ~1.5 min (two valgrind runs). Deterministic: the same image
+# Cost: M4F 4-7 min (three QEMU runs to update U, ~210,000 steps of ~0.3 ms
+# each), host ~1.5 min (two valgrind runs). Deterministic: the same image
 # gives the same files. Needs qemu-system-arm, binutils-arm-none-eabi,
 # valgrind (--host) and /usr/bin/python3; no gdb (profile.py speaks the
 # remote protocol itself; Debian's gdb has no Arm target, gdb-multiarch has).
