@@ -8,14 +8,7 @@
 
 #include "iwpgpe_c/iwpgpe.h"
 
-static int failures = 0;
-#define EXPECT(cond)                                                   \
-  do {                                                                 \
-    if (!(cond)) {                                                     \
-      fprintf(stderr, "%s:%d: EXPECT(%s) failed\n", __FILE__, __LINE__, #cond); \
-      ++failures;                                                      \
-    }                                                                  \
-  } while (0)
+#include "c_expect.h"
 
 /* The toy plant integrates in double; the ABI speaks iwpgpe_real (float). */
 typedef struct plant {

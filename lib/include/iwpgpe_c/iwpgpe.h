@@ -128,7 +128,7 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_NO_PENDING_ROLLOUT, 4, kNoPendingRollout, "no_pending_rollout", "record without a drawn theta") \
   X(IWPGPE_ROLLOUT_IN_PROGRESS, 5, kRolloutInProgress, "rollout_in_progress", "draw while one is pending") \
   X(IWPGPE_UPDATE_DUE, 6, kUpdateDue, "update_due", "draw while an update is due")                      \
-  X(IWPGPE_NOT_READY, 7, kNotReady, "not_ready", "update before N new trials")                          \
+  X(IWPGPE_NOT_READY, 7, kNotReady, "not_ready", "update before N fresh trials")                        \
   X(IWPGPE_DEGENERATE_UPDATE, 8, kDegenerateUpdate, "degenerate_update", "update refused, policy unchanged") \
   X(IWPGPE_NON_FINITE_UPDATE, 9, kNonFiniteUpdate, "non_finite_update", "step or draw overflowed, unchanged") \
   X(IWPGPE_UNSUPPORTED, 10, kUnsupported, "unsupported", "option not available in this build")          \
