@@ -1,6 +1,6 @@
 # cmake -DQEMU="qemu-system-arm;-M;board;-cpu;cpu" -DIMAGE=image.elf
 #       -DBASELINE=cost_baseline.txt -DKEY=<board>/<build type>/<image> [-DMARGIN_PCT=10]
-#       -P check_cost.cmake
+#       [-DTICK_BUDGET_INSTR=100000] -P check_cost.cmake
 #
 # The cost regression check: runs the image under QEMU with -icount shift=6
 # (deterministic: the SysTick counts are a function of the instructions
@@ -11,7 +11,9 @@
 # baseline has no row for KEY or a phase it names is missing. Baseline rows:
 # "KEY phase mean_counts max_counts" ('#' starts a comment). A figure more
 # than MARGIN_PCT below its baseline passes with a note to lower the
-# baseline. Cost: one firmware run (~5 s under QEMU).
+# baseline. Besides, every phase's worst tick must fit TICK_BUDGET_INSTR
+# instructions (default 100,000: 1 ms at 100 MHz), baseline or not.
+# Cost: one firmware run (~5 s under QEMU).
 foreach(v QEMU IMAGE BASELINE KEY)
   if(NOT ${v})
     message(FATAL_ERROR "usage: cmake -DQEMU=... -DIMAGE=... -DBASELINE=... -DKEY=... -P check_cost.cmake")
@@ -19,6 +21,9 @@ foreach(v QEMU IMAGE BASELINE KEY)
 endforeach()
 if(NOT MARGIN_PCT)
   set(MARGIN_PCT 10)
+endif()
+if(NOT TICK_BUDGET_INSTR)
+  set(TICK_BUDGET_INSTR 100000)
 endif()
 execute_process(COMMAND ${QEMU} -nographic -semihosting-config enable=on,target=native -icount shift=6
                         -kernel ${IMAGE}
@@ -69,6 +74,26 @@ endforeach()
 if(checked EQUAL 0)
   message(FATAL_ERROR "${BASELINE} has no row for ${KEY}")
 endif()
+math(EXPR budget_counts "${TICK_BUDGET_INSTR} * 16 / 10")
+string(REGEX MATCHALL "cost,[a-z_]+,[0-9]+,[0-9]+,[0-9]+" rows "${text}")
+set(worst 0)
+foreach(row IN LISTS rows)
+  string(REPLACE "," ";" f "${row}")
+  list(GET f 1 phase)
+  list(GET f 4 max)
+  if(phase MATCHES "^calibration")
+    continue()
+  endif()
+  if(max GREATER worst)
+    set(worst ${max})
+  endif()
+  if(max GREATER budget_counts)
+    math(EXPR max_instr "${max} * 10 / 16")
+    list(APPEND failed "${phase}: worst tick ${max_instr} instructions > the tick budget ${TICK_BUDGET_INSTR}")
+  endif()
+endforeach()
+math(EXPR worst_instr "${worst} * 10 / 16")
+message("worst tick of any phase: ${worst_instr} instructions (budget ${TICK_BUDGET_INSTR})")
 if(failed)
   string(REPLACE ";" "\n  " failed "${failed}")
   message(FATAL_ERROR "cost regression (${KEY}):\n  ${failed}")

@@ -11,7 +11,8 @@
 //     the reason it says, and stays latched with that reason;
 //   - kFault is left exactly on a rising edge of enable seen on valid samples;
 //   - phases follow the table of phase.hpp: T rollout ticks, one record tick,
-//     a due update before any rollout, never a kUpdateDue fault;
+//     a due update before any rollout, kUpdate until the update's last
+//     slice (counted on a kUpdate tick), never a kUpdateDue fault;
 //   - ψ^des moves no faster than the homing speed in homing and the velocity
 //     limit in a rollout;
 //   - after the adversarial part, clean input with an operator re-arming
@@ -59,6 +60,7 @@ struct Reference {
   bool awaiting_record = false;  ///< a rollout ran all T ticks; its homing has not ended yet
   std::uint32_t new_records = 0;
   std::uint32_t updates = 0;
+  bool update_running = false;  ///< kUpdate was entered; the update is not counted yet
   std::uint32_t samples_per_update = 1;
   bool have_previous_desired = false;
   Eigen::Matrix<float, 5, 1> previous_desired = Eigen::Matrix<float, 5, 1>::Zero();
@@ -162,11 +164,17 @@ struct Runner {
         case Phase::kRecord:
           v.expect(to == (due ? Phase::kUpdate : Phase::kHoming), "record goes to update iff due, else to homing");
           break;
-        case Phase::kUpdate: v.expect(to == Phase::kHoming, "update lasts one tick"); break;
+        case Phase::kUpdate:
+          v.expect(to == (ref.update_running ? Phase::kUpdate : Phase::kHoming),
+                   "kUpdate lasts until the update's last slice, then homes");
+          break;
         case Phase::kFault: break;
       }
     }
     if (to == Phase::kFault) { v.expect(out.fault_reason == ref.reason, "the fault reason stays latched"); }
+    if (to == Phase::kRollout || to == Phase::kRecord) {
+      v.expect(!ref.update_running, "no rollout or record before the update's last slice");
+    }
     if (to == Phase::kRollout) {
       v.expect(!due, "no rollout while an update is due");
       if (from != Phase::kRollout) { ref.rollout_tick = 0; }
@@ -187,8 +195,13 @@ struct Runner {
     }
     if (to == Phase::kUpdate) {
       v.expect(due, "an update runs only when due");
-      ref.new_records = 0;
+      ref.update_running = true;
+    }
+    if (ref.update_running && out.updates == ref.updates + 1U) {
+      v.expect(to == Phase::kUpdate, "an update's slices run in kUpdate");
       ++ref.updates;
+      ref.new_records = 0;
+      ref.update_running = false;
     }
     v.expect(out.updates == ref.updates, "update count");
     check_speed(from, to);

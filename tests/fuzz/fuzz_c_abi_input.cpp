@@ -116,7 +116,7 @@ bool allowed_transition(int from, int to) {
              to == IWPGPE_PHASE_UPDATE || to == IWPGPE_PHASE_FAULT;
     case IWPGPE_PHASE_ROLLOUT: return to == IWPGPE_PHASE_ROLLOUT || to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
     case IWPGPE_PHASE_RECORD: return to == IWPGPE_PHASE_UPDATE || to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
-    case IWPGPE_PHASE_UPDATE: return to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
+    case IWPGPE_PHASE_UPDATE: return to == IWPGPE_PHASE_UPDATE || to == IWPGPE_PHASE_HOMING || to == IWPGPE_PHASE_FAULT;
     default: return false;
   }
 }
@@ -382,6 +382,7 @@ class Harness {
     prev_rollout_tick_ = 0;
     prev_completed_ = 0;
     prev_updates_ = 0;
+    prev_counted_ = false;
     prev_discarded_ = 0;
     had_usable_reading_ = false;
     hold_known_ = false;
@@ -664,7 +665,13 @@ class Harness {
     }
     const bool trial_done = o.phase == IWPGPE_PHASE_ROLLOUT && o.rollout_tick + 1U == c.rollout_ticks;
     IWPGPE_FUZZ_CHECK(o.rollouts_completed == prev_completed_ + (trial_done ? 1U : 0U));
-    IWPGPE_FUZZ_CHECK(o.updates == prev_updates_ + (o.phase == IWPGPE_PHASE_UPDATE ? 1U : 0U));
+    // An update runs one slice per kUpdate tick and is counted on its last:
+    // kUpdate lasts exactly until then.
+    const bool counted = o.updates == prev_updates_ + 1U;
+    IWPGPE_FUZZ_CHECK(o.updates == prev_updates_ || (counted && o.phase == IWPGPE_PHASE_UPDATE));
+    if (prev_phase_ == IWPGPE_PHASE_UPDATE && o.phase == IWPGPE_PHASE_UPDATE) { IWPGPE_FUZZ_CHECK(!prev_counted_); }
+    if (prev_phase_ == IWPGPE_PHASE_UPDATE && o.phase == IWPGPE_PHASE_HOMING) { IWPGPE_FUZZ_CHECK(prev_counted_); }
+    prev_counted_ = counted;
     IWPGPE_FUZZ_CHECK(o.updates <= o.rollouts_completed);
     prev_phase_ = o.phase;
     prev_rollout_tick_ = o.rollout_tick;
@@ -866,6 +873,7 @@ class Harness {
   std::uint32_t prev_rollout_tick_ = 0;
   std::uint32_t prev_completed_ = 0;
   std::uint32_t prev_updates_ = 0;
+  bool prev_counted_ = false;  ///< the last tick counted an update
   std::uint32_t prev_discarded_ = 0;
   bool had_usable_reading_ = false;
   bool hold_known_ = false;

@@ -225,6 +225,7 @@ class PgpeLearner {
     }
     config_ = config;
     has_mirror_ = false;
+    estimator_.cancel();
     return Status::kOk;
   }
 
@@ -242,6 +243,7 @@ class PgpeLearner {
     distribution_.mean = mean;
     distribution_.stddev = stddev;
     start_new_generation();
+    estimator_.cancel();
     return Status::kOk;
   }
 
@@ -323,29 +325,70 @@ class PgpeLearner {
   /// True when N rollouts were recorded since the last update.
   bool update_due() const noexcept { return new_rollouts_ >= config_.samples_per_update; }
 
-  /// One gradient step of ρ from the window of reused rollouts.
+  /// One gradient step of ρ from the window of reused rollouts: every
+  /// slice of update_slice() in one call, so the same bits.
   /// Returns kOk; kNotReady (fewer than N new rollouts, nothing changes);
   /// kDegenerateUpdate (all weights underflowed, returns all equal, or zero
   /// gradient) or kNonFiniteUpdate (the step overflowed): ρ is unchanged in
   /// both, the N new rollouts stay in the ring and the learner goes on
   /// collecting. `report` may be null.
-  /// Cost: O(M·P) for M = window (O(M·G·P) with the balance heuristic over G
-  /// generations), M·P logarithms-free passes plus M exponentials; no memory
-  /// beyond the object's own scratch.
+  /// Cost: O((M + N·G)·P) for the balance heuristic's density table over G
+  /// generations (O(M·P) for the other weightings), M·G exponentials for
+  /// its mixture, O(M·P) for b* and the gradient, O(P) exponentials and
+  /// logarithms for the step (M = window); no memory beyond the object's
+  /// own scratch.
   Status update(Report* report = nullptr) noexcept {
-    Report r;
-    r.generation = generation_;
+    bool finished = false;
+    Status s = Status::kOk;
+    while (!finished) { s = update_slice(finished, report); }
+    return s;
+  }
+
+  /// The next bounded slice of the update, for a control loop that must not
+  /// spend a whole update in one period (TickController runs one per tick).
+  /// While slices remain it returns kOk with `finished` false, and changes
+  /// nothing but the update's scratch (update_due() stays true, draw()
+  /// refuses with kUpdateDue, `report` is not written). The last slice sets
+  /// `finished` and returns what update() returns, writing `report` (may
+  /// be null) and counting the status; a refused update (kNotReady) is
+  /// finished at once. Any change of the state the update reads (configure,
+  /// set_options, set_distribution, a record, load, gradient()) starts the
+  /// update under way afresh, so the result is bit for bit update()'s.
+  /// Cost per slice: one stage of detail::PgpeEstimator::Stage — at most
+  /// O((kSliceCells + G)·P) multiply-adds and O(kSliceCells·G) exponentials
+  /// for the table and mixture slices, O(M·P) for the weights, the baseline
+  /// and the gradient, O(P) exponentials and logarithms for the step and
+  /// the new generation (plus K−1 inner steps of O((1 + B)·M·P) each, B
+  /// = max_backtracks, when inner_steps K > 1). Figures: README, "Update cost".
+  Status update_slice(bool& finished, Report* report = nullptr) noexcept {
+    finished = true;
     if (!update_due()) {
+      Report r;
+      r.generation = generation_;
       r.status = counters_.note(Status::kNotReady);
       if (report != nullptr) { *report = r; }
       return r.status;
     }
+    if (!update_in_progress()) {
+      update_report_ = Report{};
+      update_report_.generation = generation_;
+    }
+    bool done = false;
+    const Status proposed = estimator_.advance(view(), update_report_, done);
+    if (!done) {
+      finished = false;
+      return Status::kOk;
+    }
     new_rollouts_ = 0;
-    r.status = counters_.note(compute_step(r));
-    r.generation = generation_;
-    if (report != nullptr) { *report = r; }
-    return r.status;
+    if (proposed == Status::kOk) { apply_step(); }
+    update_report_.status = counters_.note(proposed);
+    update_report_.generation = generation_;
+    if (report != nullptr) { *report = update_report_; }
+    return update_report_.status;
   }
+
+  /// An update_slice() sequence has begun and not finished. O(1).
+  bool update_in_progress() const noexcept { return estimator_.stage() != EstimatorMath::Stage::kIdle; }
 
   /// The gradient estimate ĝ = (1/M) Σ (R_n − b) w_n ∇ρ log p(θ_n|ρ) of the
   /// current window under the configured estimator, weights and baseline,
@@ -473,15 +516,13 @@ class PgpeLearner {
                                         generations_, generation_, stddev_path_, previous_step_};
   }
 
-  Status compute_step(Report& r) noexcept {
-    const Status proposed = estimator_.propose_step(view(), r);
-    if (proposed != Status::kOk) { return proposed; }
+  /// The proposal of a finished update becomes ρ: a new generation.
+  void apply_step() noexcept {
     distribution_.mean = estimator_.next_mean();
     distribution_.stddev = estimator_.next_stddev();
     stddev_path_ = estimator_.next_path();
     previous_step_ = estimator_.step_z();
     start_new_generation();
-    return Status::kOk;
   }
 
   Config config_{};
@@ -502,6 +543,7 @@ class PgpeLearner {
   Vector stddev_path_ = Vector::Zero();    ///< the step-size path s (PgpeConfig::stddev_path_rate)
   Vector previous_step_ = Vector::Zero();  ///< Δη/τ of the last successful update
   EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
+  Report update_report_{};     ///< the report of the update under way (update_slice())
 };
 
 // The robot's shapes (reaching: 11 features x 5 joints = 55 parameters;

@@ -14,6 +14,7 @@
 //   Status finish(Scalar return_value);     // record the finished rollout
 //   Status discard();                       // drop a rollout cut short
 //   bool update_due() const;  Status update(Report*);
+//   bool update_running() const;  Status update_slice(bool& finished, Report*);
 //   const Parameters& mean() const;         // the mean policy θ (η or Θ)
 //   Scalar mean_exploration() const;        // mean of τ (PGPE) or σ (REINFORCE)
 #pragma once
@@ -51,7 +52,7 @@ struct LearnerAdapterBase {
   Status discard() noexcept { return learner.discard_pending(); }
   bool in_rollout() const noexcept { return learner.has_pending(); }
   bool update_due() const noexcept { return learner.update_due(); }
-  /// PGPE: O(N'·P) + N' exponentials; REINFORCE: O(N·(P + A)).
+  /// The whole update. PGPE: PgpeLearner::update's cost; REINFORCE: O(N·(P + A)).
   Status update(Report* report) noexcept { return learner.update(report); }
   const Parameters& mean() const noexcept { return learner.mean(); }
 
@@ -68,6 +69,13 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A>
   static_assert(P == F * A, "learner parameter count must equal features × actions");
   using Base = LearnerAdapterBase<PgpeLearner<Scalar, P, C, G>, Scalar, F, A>;
   static constexpr bool kExploresPerTick = false;
+
+  /// The next bounded slice of the update (PgpeLearner::update_slice).
+  Status update_slice(bool& finished, typename Base::Report* report) noexcept {
+    return this->learner.update_slice(finished, report);
+  }
+  /// Slices of an update remain. O(1).
+  bool update_running() const noexcept { return this->learner.update_in_progress(); }
 
   Status act(const typename Base::Parameters& theta, const typename Base::Features& phi,
              typename Base::Action& u) noexcept {
@@ -98,6 +106,13 @@ struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A>
     : LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A> {
   using Base = LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A>;
   static constexpr bool kExploresPerTick = true;
+
+  /// REINFORCE's update is O(N·(P + A)): one slice, always finished.
+  Status update_slice(bool& finished, typename Base::Report* report) noexcept {
+    finished = true;
+    return this->learner.update(report);
+  }
+  bool update_running() const noexcept { return false; }
 
   Status act(const typename Base::Parameters&, const typename Base::Features& phi,
              typename Base::Action& u) noexcept {

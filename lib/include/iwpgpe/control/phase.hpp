@@ -22,7 +22,7 @@
 //   kHoming   homed                               kRollout, or kFault if its entry is refused
 //   kRollout  rollout_done                        kHoming
 //   kRecord   update_due / otherwise              kUpdate / kHoming
-//   kUpdate   update_done                         kHoming
+//   kUpdate   update_done / otherwise             kHoming / kUpdate
 //
 // A rollout is recorded only after the homing that follows it: the arm must
 // come back to the start posture and pass the settle check, with no fault
@@ -45,6 +45,9 @@
 // missed (a fault on the tick after the N-th record, then a recovery), so no
 // sequence of enable/fault events can keep learning from progressing: after
 // any recovery, the first homing tick with an update due enters kUpdate.
+// The update runs one bounded slice per kUpdate tick (TickController), the
+// plant held; update_done is the end of its last slice. An update a fault
+// interrupts is still due: it goes on from the homing after the re-arm.
 #pragma once
 
 #include <cstdint>
@@ -56,7 +59,7 @@ enum class Phase : std::uint8_t {
   kHoming,     ///< smooth trajectory back to the start posture, then the settle check
   kRollout,    ///< T ticks of the policy under test
   kRecord,     ///< one tick after the homing that confirmed the arm: the rollout's return goes into the learner
-  kUpdate,     ///< the learner's update (one tick, see TickController's cost notes)
+  kUpdate,     ///< the learner's update, one bounded slice per tick (TickController's cost notes)
 };
 
 /// Number of Phase values (the C ABI mirrors every one).
@@ -69,7 +72,7 @@ struct PhaseEvents {
   bool homed = false;         ///< the homing trajectory ended and the settle check passed
   bool rollout_done = false;  ///< a rollout has run all T ticks and is not recorded (nor discarded) yet
   bool update_due = false;    ///< the learner holds N new rollouts
-  bool update_done = false;   ///< the update finished (always true one tick after kUpdate starts)
+  bool update_done = false;   ///< no slice of an update remains (its last ran on an earlier tick)
 };
 
 /// The transition function. Pure, cannot fail, O(1).

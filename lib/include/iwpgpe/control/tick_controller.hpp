@@ -68,14 +68,18 @@
 //   fault/record/hold: O(J); homing: O(J) (+ the draw on the tick that
 //   enters kRollout: O(P), P Box–Muller deviates and one log-density);
 //   rollout: F·J multiply-adds + O(J) + one exp (+ J deviates for REINFORCE);
-//   update: the learner's update (PgpeLearner::update's contract): with the
+//   update: the learner's update (PgpeLearner::update's contract: with the
 //   balance heuristic O((M + N·G)·P) for the density table, M·G exps for the
-//   mixture, O(M·P) for b* and the gradient, O(P) exps/logs for the step
-//   (M the window, G the stored generations). It runs in one tick
-//   (kUpdate), not spread over the homing ticks; the plant is held at the
-//   last ψ^des during kRecord and kUpdate. Measured figures (host and
-//   Cortex-M) are in the README's "Update cost" and
-//   targets/cortex-m/README.md.
+//   mixture, O(M·P) for b* and the gradient, O(P) exps/logs for the step;
+//   M the window, G the stored generations) is spread over the kUpdate
+//   ticks, one bounded slice each (PgpeLearner::update_slice), the plant
+//   held at the last ψ^des as in kRecord; the result is bit for bit the
+//   one-call update's. The slices run in kUpdate rather than in the homing
+//   that follows, so that every homing and rollout starts the same way
+//   however many slices an update takes (a cold density table after a
+//   checkpoint load takes several times more).
+//   Measured figures (host and Cortex-M) are in the README's "Update cost"
+//   and targets/cortex-m/README.md.
 #pragma once
 
 #include <cstdint>
@@ -288,7 +292,7 @@ class TickController {
     e.homed = homed_;
     e.rollout_done = rollout_.state == Rollout::State::kFinished;
     e.update_due = adapter_.update_due();
-    e.update_done = true;
+    e.update_done = !adapter_.update_running();
     const Phase previous = phase_;
     phase_ = next_phase(previous, e);
     if (phase_ != previous) {
@@ -490,11 +494,15 @@ class TickController {
     hold(in, out);
   }
 
+  /// One slice of the learner's update; on the last, the report and count.
   void run_update(const Input& in, Output& out) noexcept {
-    const Status s = adapter_.update(&last_update_);
-    adapter_.template describe<Binding>(last_update_);
-    bump(updates_);
-    if (out.status == Status::kOk) { out.status = s; }
+    bool finished = false;
+    const Status s = adapter_.update_slice(finished, &last_update_);
+    if (finished) {
+      adapter_.template describe<Binding>(last_update_);
+      bump(updates_);
+      if (out.status == Status::kOk) { out.status = s; }
+    }
     hold(in, out);
   }
 

@@ -98,28 +98,84 @@ class PgpeEstimator {
     const Vector& previous_step;  ///< Δη/τ of the previous successful update (zero before it)
   };
 
-  /// Estimate, then the configured step rule; on kOk next_mean()/next_stddev()
-  /// hold the proposed ρ, next_path()/step_z() the path and step to keep,
-  /// and `r` the step's size, divergences and diagnostics.
-  Status propose_step(const View& v, Report& r) noexcept {
-    const Status estimated = estimate(v, r);
-    if (estimated != Status::kOk) { return estimated; }
-    Status proposed = Status::kOk;
-    switch (v.config.step_rule) {
-      case StepRule::kNatural: proposed = propose_natural_step(v, r); break;
-      case StepRule::kNormalized: proposed = propose_normalized_step(v, r); break;
-      case StepRule::kFixed: proposed = propose_fixed_step(v); break;
+  /// The stages of one update, in order; each is one call of advance(), and
+  /// each is bounded (cost per stage, P parameters, M the window, G the
+  /// stored generations): kIdle → kBehaviour … (the density table and the
+  /// balance heuristic's mixture, at most kSliceCells table cells beyond the
+  /// first row per call: O((kSliceCells + G)·P) + O(kSliceCells·G) exps) →
+  /// kSelectWindow (kAdaptiveEss only, O(M·P); then kBehaviour again for
+  /// the selected window) → kWeigh (O(M·P), 2M exps) → kBaseline (O(M·P)
+  /// divisions) → kGradient (O(M·P)) → kStep (the step rule: O(P), 3P
+  /// exps/logs; with inner_steps K > 1 also K−1 inner steps of
+  /// O((1 + max_backtracks)·M·P) each, all in this one call).
+  enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kBaseline, kGradient, kStep };
+  /// Table cells (log-densities of P parameters) one kBehaviour call
+  /// computes beyond its first row; a row's mixture counts kMixtureCells.
+  static constexpr std::size_t kSliceCells = 24U;
+  static constexpr std::size_t kMixtureCells = 2U;
+
+  /// Runs the next stage of the update of the learner state `v` (which must
+  /// not change between the calls of one update: the learner cancel()s on
+  /// every change). `finished` is set when the update's proposal is complete
+  /// (kOk: next_mean()/next_stddev() hold the proposed ρ, next_path()/step_z()
+  /// the path and step to keep, `r` the step's size, divergences and
+  /// diagnostics) or failed (the status); until then the call returns kOk
+  /// and `r` holds what the stages so far filled in. The stages read and
+  /// write only this object's scratch, so the same state gives the same
+  /// bits whether the stages run in one call of propose_step() or spread
+  /// over many ticks.
+  Status advance(const View& v, Report& r, bool& finished) noexcept {
+    finished = false;
+    Status s = Status::kOk;
+    switch (stage_) {
+      case Stage::kIdle: s = start(v); break;
+      case Stage::kBehaviour:
+        behaviour_rows(v);
+        if (row_ >= window_) { stage_ = after_behaviour_; }
+        break;
+      case Stage::kSelectWindow: select_window(v); break;
+      case Stage::kWeigh:
+        s = weigh(v, v.distribution, v.log_normaliser, weighing_, true);
+        r.window = static_cast<std::uint32_t>(window_);
+        r.max_log_weight = weighing_.max_log_weight;
+        r.effective_sample_size = weighing_.ess;
+        if (s == Status::kOk) {
+          r.mean_return = weighing_.mean_return;
+          r.return_stddev = std::sqrt(weighing_.var_return);
+          stage_ = Stage::kBaseline;
+        }
+        break;
+      case Stage::kBaseline:
+        baseline_ = baseline_at(v, v.distribution, weighing_);
+        r.baseline = baseline_;
+        stage_ = Stage::kGradient;
+        break;
+      case Stage::kGradient:
+        gradient_with(v, v.distribution, baseline_, weighing_);
+        stage_ = Stage::kStep;
+        break;
+      case Stage::kStep:
+        s = step(v, r);
+        finished = true;
+        break;
     }
-    if (proposed != Status::kOk) { return proposed; }
-    if (!next_mean_.allFinite() || !next_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
-    const Scalar applied = std::sqrt((next_mean_ - v.distribution.mean).squaredNorm() +
-                                     (next_stddev_ - v.distribution.stddev).squaredNorm());
-    if (!std::isfinite(applied)) { return Status::kNonFiniteUpdate; }
-    if (!(applied > 0)) { return Status::kDegenerateUpdate; }
-    r.step_norm = applied;
-    divergences(v, next_mean_, next_stddev_, r.kl_divergence, r.renyi2_divergence);
-    step_diagnostics(v, r);
-    return Status::kOk;
+    if (s != Status::kOk) { finished = true; }
+    if (finished) { stage_ = Stage::kIdle; }
+    return s;
+  }
+
+  /// The stage the next advance() runs (kIdle: no update under way).
+  Stage stage() const noexcept { return stage_; }
+  /// Forgets an update under way (the next advance() starts afresh). O(1).
+  void cancel() noexcept { stage_ = Stage::kIdle; }
+
+  /// Every stage in one call: estimate, then the configured step rule.
+  Status propose_step(const View& v, Report& r) noexcept {
+    cancel();
+    bool finished = false;
+    Status s = Status::kOk;
+    while (!finished) { s = advance(v, r, finished); }
+    return s;
   }
 
   const Vector& next_mean() const noexcept { return next_mean_; }
@@ -156,18 +212,24 @@ class PgpeEstimator {
     return m;
   }
 
-  /// log_behaviour_[0..m) (newest first): log of the density each rollout's
-  /// weight divides by — its own behaviour density, or the balance
-  /// heuristic's mixture over the newest m. Fixed for the whole update.
-  /// For the balance heuristic also log_target_[0..m) = log p(θ|ρ₀) from the
-  /// table (the current ρ is the newest stored generation).
-  void compute_behaviour(const View& v, std::size_t m) noexcept {
-    if (v.config.estimator != Estimator::kImportanceWeighted) { return; }
-    if (v.config.weighting != Weighting::kBalanceHeuristic) {
-      for (std::size_t i = 0; i < m; ++i) { log_behaviour_[i] = v.ring.at_age(i).behaviour_log_density; }
-      return;
-    }
+  /// Sets up the pass that fills log_behaviour_[0..m) (newest first): the
+  /// log of the density each rollout's weight divides by — its own
+  /// behaviour density, or the balance heuristic's mixture over the newest
+  /// m, fixed for the whole update — and for the balance heuristic also
+  /// log_target_[0..m) = log p(θ|ρ₀) from the table (the current ρ is the
+  /// newest stored generation). behaviour_rows() does the rows; then the
+  /// stage `next`. O(M) + at most G logarithms.
+  void start_behaviour(const View& v, std::size_t m, Stage next) noexcept {
+    window_ = m;
+    point_at_window(v, m);
+    row_ = 0;
+    after_behaviour_ = next;
+    stage_ = Stage::kBehaviour;
     if constexpr (GenerationCapacity > 0U) {
+      if (v.config.estimator != Estimator::kImportanceWeighted ||
+          v.config.weighting != Weighting::kBalanceHeuristic) {
+        return;
+      }
       // Runs of equal generation (non-increasing with age) and their counts.
       runs_ = 0;
       for (std::size_t i = 0; i < m && runs_ < GenerationSlots;) {
@@ -179,10 +241,31 @@ class PgpeEstimator {
         run_log_share_[runs_] = std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
         ++runs_;
       }
-      const std::uint32_t oldest = runs_ > 0U ? run_generation_[runs_ - 1U] : v.generation;
-      for (std::size_t i = 0; i < m; ++i) {
+      oldest_ = runs_ > 0U ? run_generation_[runs_ - 1U] : v.generation;
+    }
+  }
+
+  /// The next rows of the behaviour pass: all of them without the balance
+  /// heuristic (O(M)); with it, rows until kSliceCells table cells (the
+  /// row's missing log-densities plus kMixtureCells for its mixture) are
+  /// spent, at least one row.
+  void behaviour_rows(const View& v) noexcept {
+    const std::size_t m = window_;
+    if (v.config.estimator != Estimator::kImportanceWeighted) {
+      row_ = m;
+      return;
+    }
+    if (v.config.weighting != Weighting::kBalanceHeuristic) {
+      for (std::size_t i = row_; i < m; ++i) { log_behaviour_[i] = v.ring.at_age(i).behaviour_log_density; }
+      row_ = m;
+      return;
+    }
+    if constexpr (GenerationCapacity > 0U) {
+      std::size_t spent = 0;
+      for (; row_ < m && spent < kSliceCells; ++row_) {
+        const std::size_t i = row_;
         const std::size_t slot = v.ring.slot_of_age(i);
-        fill_row(v, slot, v.ring.at_age(i).theta, oldest, v.generation);
+        spent += fill_row(v, slot, v.ring.at_age(i).theta, oldest_, v.generation) + kMixtureCells;
         Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
         std::array<Scalar, GenerationSlots> log_terms{};
         for (std::size_t k = 0; k < runs_; ++k) {
@@ -195,7 +278,7 @@ class PgpeEstimator {
         log_target_[i] = table_.log_density[slot][generation_slot(v, v.generation)];
       }
     } else {
-      (void)m;  // unreachable: validate() refuses the balance heuristic without generations
+      row_ = m;  // unreachable: validate() refuses the balance heuristic without generations
     }
   }
 
@@ -210,19 +293,23 @@ class PgpeEstimator {
 
   /// Makes the cells of ring slot `slot` for generations [lo, hi] (all
   /// stored) valid, computing only those the row lacks. O(P) per new cell.
-  void fill_row(const View& v, std::size_t slot, const Vector& theta, std::uint32_t lo, std::uint32_t hi) noexcept {
+  /// Returns the number of cells computed.
+  std::size_t fill_row(const View& v, std::size_t slot, const Vector& theta, std::uint32_t lo,
+                       std::uint32_t hi) noexcept {
+    std::size_t computed = 0;
     if constexpr (GenerationCapacity > 0U) {
       std::uint32_t& row_lo = table_.lo[slot];
       std::uint32_t& row_hi = table_.hi[slot];
       const auto compute = [&](std::uint32_t g) {
         const GenerationRecord& gen = v.generations.at_age(v.generation - g);
         table_.log_density[slot][generation_slot(v, g)] = gen.distribution.log_density(theta, gen.log_normaliser);
+        ++computed;
       };
       if (row_lo > row_hi || hi + 1U < row_lo || lo > row_hi + 1U) {  // nothing usable: the whole range
         for (std::uint32_t g = lo; g <= hi; ++g) { compute(g); }
         row_lo = lo;
         row_hi = hi;
-        return;
+        return computed;
       }
       for (std::uint32_t g = lo; g < row_lo; ++g) { compute(g); }
       for (std::uint32_t g = row_hi + 1U; g <= hi; ++g) { compute(g); }
@@ -235,13 +322,22 @@ class PgpeEstimator {
       (void)lo;
       (void)hi;
     }
+    return computed;
   }
 
  public:
-  /// The learner pushed a rollout into ring slot `slot`: its row is stale.
-  void forget_row(std::size_t slot) noexcept { table_.forget(slot); }
-  /// The ring or the generations were replaced (configure, load).
-  void forget_table() noexcept { table_.forget_all(); }
+  /// The learner pushed a rollout into ring slot `slot`: its row is stale,
+  /// and an update under way starts afresh.
+  void forget_row(std::size_t slot) noexcept {
+    table_.forget(slot);
+    cancel();
+  }
+  /// The ring or the generations were replaced (configure, load): the
+  /// table is forgotten, and an update under way starts afresh.
+  void forget_table() noexcept {
+    table_.forget_all();
+    cancel();
+  }
 
  private:
   /// Fills log_weight_[0..m) under `d` and returns the maximum. `at_rho0`:
@@ -279,23 +375,6 @@ class PgpeEstimator {
     WeightSums sums;
     for (std::size_t i = 0; i < m; ++i) { sums.add(log_weight_[i], max_lw); }
     return sums.ess();
-  }
-
-  /// Largest window M in [N, m] with ESS(M) ≥ min_ess_fraction·M, in one pass.
-  std::size_t adaptive_window(const View& v, std::size_t m) noexcept {
-    point_at_window(v, m);
-    compute_behaviour(v, m);
-    const Scalar max_lw = compute_log_weights(v, v.distribution, v.log_normaliser, m, true);
-    std::size_t best = std::min<std::size_t>(v.config.samples_per_update, m);
-    WeightSums sums;
-    for (std::size_t i = 0; i < m; ++i) {
-      sums.add(log_weight_[i], max_lw);
-      const std::size_t size = i + 1U;
-      if (size >= v.config.samples_per_update && sums.ess() >= v.config.min_ess_fraction * static_cast<Scalar>(size)) {
-        best = size;
-      }
-    }
-    return best;
   }
 
   /// The weights of the window under `d`: what weigh() leaves for gradient_at().
@@ -364,6 +443,13 @@ class PgpeEstimator {
   /// same order per coefficient as a sample-by-sample loop over score
   /// vectors, so the same bits, with a third of the memory traffic.
   Scalar gradient_at(const View& v, const Gaussian& d, const Weighing& w) noexcept {
+    const Scalar b = baseline_at(v, d, w);
+    gradient_with(v, d, b, w);
+    return b;
+  }
+
+  /// The baseline of gradient_at() (kOptimal: b* = Σ w²‖∇log p‖² R / Σ w²‖∇log p‖²).
+  Scalar baseline_at(const View& v, const Gaussian& d, const Weighing& w) const noexcept {
     const std::size_t m = window_;
     Scalar b = 0;
     if (v.config.baseline == Baseline::kMean) {
@@ -378,6 +464,12 @@ class PgpeEstimator {
       }
       b = den > 0 ? num / den : 0;
     }
+    return b;
+  }
+
+  /// The gradient of gradient_at() with the baseline b.
+  void gradient_with(const View& v, const Gaussian& d, Scalar b, const Weighing& w) noexcept {
+    const std::size_t m = window_;
     for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = (v.ring.at_age(n).return_value - b) * relative_[n]; }
     for (int i = 0; i < P; ++i) {
       const Scalar eta = d.mean(i);
@@ -397,7 +489,6 @@ class PgpeEstimator {
       gradient_stddev_(i) = gs;
     }
     gradient_scale_ = w.absolute_scale / static_cast<Scalar>(m);
-    return b;
   }
 
   /// DiagonalGaussian::score_norm_squared() on a raw θ (the same operations).
@@ -426,25 +517,61 @@ class PgpeEstimator {
 
  public:
   /// Fills gradient_mean_/gradient_stddev_ with g in relative weight scale
-  /// and sets scale_ so that g = scale_ · gradient_*. Does not change ρ.
+  /// and sets scale_ so that g = scale_ · gradient_*: the stages up to
+  /// kStep in one call. Does not change ρ; forgets an update under way.
   Status estimate(const View& v, Report& r) noexcept {
-    std::size_t m = candidate_window(v);
+    cancel();
+    bool finished = false;
+    Status s = Status::kOk;
+    while (!finished && (s == Status::kOk) && !(stage_ == Stage::kStep)) { s = advance(v, r, finished); }
+    cancel();
+    return s;
+  }
+
+ private:
+  /// kIdle: the candidate window and the first behaviour pass's set-up.
+  Status start(const View& v) noexcept {
+    const std::size_t m = candidate_window(v);
     if (m == 0U) { return Status::kDegenerateUpdate; }
-    if (v.config.estimator == Estimator::kImportanceWeighted && v.config.window == ReuseWindow::kAdaptiveEss) {
-      m = adaptive_window(v, m);
+    const bool adaptive =
+        v.config.estimator == Estimator::kImportanceWeighted && v.config.window == ReuseWindow::kAdaptiveEss;
+    start_behaviour(v, m, adaptive ? Stage::kSelectWindow : Stage::kWeigh);
+    return Status::kOk;
+  }
+
+  /// kSelectWindow: the ESS-selected window, then its behaviour pass.
+  void select_window(const View& v) noexcept {
+    const std::size_t m = window_;
+    const Scalar max_lw = compute_log_weights(v, v.distribution, v.log_normaliser, m, true);
+    std::size_t best = std::min<std::size_t>(v.config.samples_per_update, m);
+    WeightSums sums;
+    for (std::size_t i = 0; i < m; ++i) {
+      sums.add(log_weight_[i], max_lw);
+      const std::size_t size = i + 1U;
+      if (size >= v.config.samples_per_update && sums.ess() >= v.config.min_ess_fraction * static_cast<Scalar>(size)) {
+        best = size;
+      }
     }
-    window_ = m;
-    point_at_window(v, m);
-    compute_behaviour(v, m);
-    Weighing w;
-    const Status weighed = weigh(v, v.distribution, v.log_normaliser, w, true);
-    r.window = static_cast<std::uint32_t>(m);
-    r.max_log_weight = w.max_log_weight;
-    r.effective_sample_size = w.ess;
-    if (weighed != Status::kOk) { return weighed; }
-    r.mean_return = w.mean_return;
-    r.return_stddev = std::sqrt(w.var_return);
-    r.baseline = gradient_at(v, v.distribution, w);
+    start_behaviour(v, best, Stage::kWeigh);
+  }
+
+  /// kStep: the configured step rule on the finished estimate.
+  Status step(const View& v, Report& r) noexcept {
+    Status proposed = Status::kOk;
+    switch (v.config.step_rule) {
+      case StepRule::kNatural: proposed = propose_natural_step(v, r); break;
+      case StepRule::kNormalized: proposed = propose_normalized_step(v, r); break;
+      case StepRule::kFixed: proposed = propose_fixed_step(v); break;
+    }
+    if (proposed != Status::kOk) { return proposed; }
+    if (!next_mean_.allFinite() || !next_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
+    const Scalar applied = std::sqrt((next_mean_ - v.distribution.mean).squaredNorm() +
+                                     (next_stddev_ - v.distribution.stddev).squaredNorm());
+    if (!std::isfinite(applied)) { return Status::kNonFiniteUpdate; }
+    if (!(applied > 0)) { return Status::kDegenerateUpdate; }
+    r.step_norm = applied;
+    divergences(v, next_mean_, next_stddev_, r.kl_divergence, r.renyi2_divergence);
+    step_diagnostics(v, r);
     return Status::kOk;
   }
 
@@ -697,6 +824,12 @@ class PgpeEstimator {
   std::array<Scalar, GenerationSlots> run_log_share_{};
   std::size_t runs_ = 0;
   std::size_t window_ = 0;
+  Stage stage_ = Stage::kIdle;
+  Stage after_behaviour_ = Stage::kWeigh;
+  std::size_t row_ = 0;                ///< the behaviour pass's next row
+  std::uint32_t oldest_ = 0;           ///< the oldest generation of the behaviour pass's window
+  Weighing weighing_{};
+  Scalar baseline_ = 0;
   Table table_{};
   Vector gradient_mean_ = Vector::Zero(), gradient_stddev_ = Vector::Zero();
   Vector step_mean_ = Vector::Zero(), step_stddev_ = Vector::Zero();
