@@ -21,6 +21,21 @@ set(CMAKE_CXX_FLAGS_INIT "${IWPGPE_CPU_FLAGS} -ffunction-sections -fdata-section
 # Generic executables get newlib's stubs; the firmware images link with
 # -nostdlib and their own minimal syscalls instead (targets/cortex-m).
 set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nosys.specs -Wl,--gc-sections")
+# -Os, but let GCC inline the tiny functions (Eigen's coefficient accessors,
+# evaluators and assignment kernels of the fixed 5-vectors) it would
+# otherwise keep as calls: the rollout tick drops by a quarter for ~1 KiB of
+# flash (targets/cortex-m/README.md, "Where the instructions go").
+# Link-time optimisation: the controller's parts live in several archives
+# (control, tasks, core, the C ABI), and without it every call between them
+# — the input guard, the clamps, the tracking monitor — stays a call. On:
+# the rollout tick −15 %, flash −5 KiB. Off for a per-function profile
+# (targets/cortex-m/profile.sh folds by symbol, and LTO inlines most of
+# them into iwpgpe_tick): -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=OFF.
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+set(CMAKE_C_FLAGS_MINSIZEREL_INIT "-Os -DNDEBUG")
+set(CMAKE_CXX_FLAGS_MINSIZEREL_INIT "-Os -DNDEBUG --param max-inline-insns-size=16")
 
 # ctest runs each image on the board's model: semihosting carries the
 # output and the exit status (targets/cortex-m/semihost.c).

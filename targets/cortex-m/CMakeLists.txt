@@ -22,7 +22,9 @@ if(IWPGPE_HOST)
 else()
   add_library(iwpgpe_fw_base OBJECT fw_format.c startup.c semihost.c)
   # startup.c runs before the FPU is enabled: no FP register may be used there.
-  set_source_files_properties(startup.c PROPERTIES COMPILE_OPTIONS -mgeneral-regs-only)
+  # -fno-lto: it runs before the FPU is on, so none of it may be merged
+  # with (or inline) the floating-point code at link time.
+  set_source_files_properties(startup.c PROPERTIES COMPILE_OPTIONS "-mgeneral-regs-only;-fno-lto")
 endif()
 add_library(iwpgpe_fw_sim OBJECT sim_arm.cpp)
 foreach(lib iwpgpe_fw_base iwpgpe_fw_sim)

@@ -44,6 +44,35 @@ TEMPLATE_TEST_CASE("reaching task: dimensions, features and reward", "", float, 
   CHECK(phi == phi_before);
 }
 
+TEMPLATE_TEST_CASE("reaching reward refuses every non-finite input and an overflowing distance", "", float,
+                   double) {
+  using T = iwpgpe::tasks::ReachingTask<TestType>;
+  const TestType inf = std::numeric_limits<TestType>::infinity();
+  const TestType nan = std::numeric_limits<TestType>::quiet_NaN();
+  const TestType huge = std::numeric_limits<TestType>::max() / 4;
+  typename T::JointVector q = T::start_posture_rad();
+  for (TestType v : {inf, -inf, nan, huge}) {
+    for (int which = 0; which < 3; ++which) {
+      for (int i = 0; i < 3; ++i) {  // every input, a few coefficients each
+        typename T::Vector3 hand = T::target_m();
+        typename T::JointVector pos = q;
+        typename T::JointVector des = q;
+        if (which == 0) { hand[i] = v; }
+        if (which == 1) { pos[i] = v; }
+        if (which == 2) { des[i + 2] = v; }
+        TestType r = 7;
+        INFO("value " << v << " input " << which << " index " << i);
+        CHECK(T::reward(hand, pos, des, r) == Status::kNonFiniteInput);
+        CHECK(r == TestType(7));
+      }
+    }
+  }
+  typename T::JointVector both = q;  // +Inf − +Inf: NaN, refused too
+  both[0] = inf;
+  TestType r = 7;
+  CHECK(T::reward(T::target_m(), both, both, r) == Status::kNonFiniteInput);
+}
+
 TEMPLATE_TEST_CASE("cart-pole task: dimensions, features and reward", "", float, double) {
   using T = iwpgpe::tasks::CartPoleTask<TestType>;
   STATIC_REQUIRE(T::kFeatures == 15);

@@ -125,8 +125,20 @@ static_assert(0 IWPGPE_FAULT_MODE_TABLE(IWPGPE_ROW_COUNT_) == IWPGPE_FAULT_MODE_
 constexpr std::size_t max_size(std::size_t a, std::size_t b) { return a > b ? a : b; }
 constexpr std::size_t kBodyAlign = max_size(alignof(ReachingController), alignof(CartPoleController));
 constexpr std::size_t kBodyOffset = (sizeof(std::uint64_t) + kBodyAlign - 1U) / kBodyAlign * kBodyAlign;
-constexpr std::size_t kReachingBytes = kBodyOffset + sizeof(ReachingController);
-constexpr std::size_t kCartPoleBytes = kBodyOffset + sizeof(CartPoleController);
+// After the controller, the tick's plain-data input and output (scratch
+// overwritten by every iwpgpe_tick: built once, not zero-filled per tick).
+template <class Controller>
+struct TickScratch {
+  typename Controller::Input in;
+  typename Controller::Output out;
+};
+template <class Controller>
+constexpr std::size_t scratch_offset() {
+  constexpr std::size_t a = alignof(TickScratch<Controller>);
+  return (kBodyOffset + sizeof(Controller) + a - 1U) / a * a;
+}
+constexpr std::size_t kReachingBytes = scratch_offset<ReachingController>() + sizeof(TickScratch<ReachingController>);
+constexpr std::size_t kCartPoleBytes = scratch_offset<CartPoleController>() + sizeof(TickScratch<CartPoleController>);
 // Two 64-bit tags; anything else (zeroed or garbage storage) is not a context.
 constexpr std::uint64_t kTagReaching = 0x1B9E'4A5C'7D30'E8F1ULL;
 constexpr std::uint64_t kTagCartPole = 0x6C21'D7A3'09F4'B65EULL;
@@ -163,6 +175,12 @@ template <class Controller>
 const Controller& body_as(const iwpgpe_context* c) noexcept {
   return *std::launder(
       static_cast<const Controller*>(static_cast<const void*>(reinterpret_cast<const unsigned char*>(c) + kBodyOffset)));
+}
+
+template <class Controller>
+TickScratch<Controller>& scratch_as(iwpgpe_context* c) noexcept {
+  return *std::launder(static_cast<TickScratch<Controller>*>(
+      static_cast<void*>(reinterpret_cast<unsigned char*>(c) + scratch_offset<Controller>())));
 }
 
 bool valid(const iwpgpe_context* ctx) noexcept {
@@ -283,18 +301,19 @@ template <class Controller>
 Status build(iwpgpe_context* c, const typename Controller::Config& k, const LearnerConfig& l,
              std::uint64_t seed) noexcept {
   auto* controller = ::new (static_cast<void*>(reinterpret_cast<unsigned char*>(c) + kBodyOffset)) Controller();
+  (void)::new (static_cast<void*>(&scratch_as<Controller>(c))) TickScratch<Controller>();
   const Status ls = iwpgpe::control::configure_learner(*controller, l, k, Controller::Parameters::Zero(), seed);
   if (ls != Status::kOk) { return ls; }  // unreachable: l is validated and the mean finite
   return controller->configure(k);       // cannot fail either: k is validated
 }
 
 template <class Controller>
-void tick(Controller& c, const iwpgpe_input* in, iwpgpe_output& out) noexcept {
-  typename Controller::Output o;
+void tick(Controller& c, TickScratch<Controller>& scratch, const iwpgpe_input* in, iwpgpe_output& out) noexcept {
+  typename Controller::Output& o = scratch.out;
   if (in == nullptr) {
     c.tick_without_input(o);
   } else {
-    typename Controller::Input i;
+    typename Controller::Input& i = scratch.in;
     i.sequence = in->sequence;
     i.timestamp_s = in->timestamp_s;
     for (int j = 0; j < Controller::kJoints; ++j) {
@@ -466,7 +485,10 @@ void iwpgpe_tick(iwpgpe_context* ctx, const iwpgpe_input* in, iwpgpe_output* out
     safe_output(*out);
     return;
   }
-  visit(ctx, [&](auto& c) { tick(c, in, *out); });
+  visit(ctx, [&](auto& c) {
+    using Controller = std::remove_reference_t<decltype(c)>;
+    tick(c, scratch_as<Controller>(ctx), in, *out);
+  });
 }
 
 int iwpgpe_request_learning(iwpgpe_context* ctx) {

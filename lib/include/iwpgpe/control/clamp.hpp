@@ -19,26 +19,34 @@ struct ClampResult {
   }
 };
 
+/// x ← clamp(x, lo, hi); a NaN x ← fallback (which must lie in [lo, hi]);
+/// ±Inf saturates; what it did goes into `r`. Requires lo ≤ hi. The one
+/// clamp every vector clamp below and the tick's output gate use. O(1).
+template <typename Scalar>
+inline void clamp_scalar(Scalar& x, Scalar lo, Scalar hi, Scalar fallback, ClampResult& r) noexcept {
+  if (x >= lo && x <= hi) { return; }  // also false for NaN
+  if (x > hi) {
+    x = hi;
+    r.limited = true;
+  } else if (x < lo) {
+    x = lo;
+    r.limited = true;
+  } else {
+    x = fallback;
+    r.non_finite = true;
+  }
+}
+
 /// x_i ← clamp(x_i, lo_i, hi_i); a NaN x_i ← fallback_i (which must lie in
 /// [lo_i, hi_i]); ±Inf saturates. Requires lo ≤ hi. Cannot fail. O(J).
 template <typename Scalar, int J>
 ClampResult clamp_box(Eigen::Matrix<Scalar, J, 1>& x, const Eigen::Matrix<Scalar, J, 1>& lo,
                       const Eigen::Matrix<Scalar, J, 1>& hi,
                       const Eigen::Matrix<Scalar, J, 1>& fallback) noexcept {
+  static_assert(J > 0, "clamp_box: at least one joint");
   ClampResult r;
-  for (int i = 0; i < J; ++i) {
-    if (x[i] >= lo[i] && x[i] <= hi[i]) { continue; }  // also false for NaN
-    if (x[i] > hi[i]) {
-      x[i] = hi[i];
-      r.limited = true;
-    } else if (x[i] < lo[i]) {
-      x[i] = lo[i];
-      r.limited = true;
-    } else {
-      x[i] = fallback[i];
-      r.non_finite = true;
-    }
-  }
+  Scalar* v = x.data();  // plain storage loops: no Eigen call per coefficient at -Os
+  for (int i = 0; i < J; ++i) { clamp_scalar(v[i], lo.data()[i], hi.data()[i], fallback.data()[i], r); }
   return r;
 }
 
@@ -46,8 +54,11 @@ ClampResult clamp_box(Eigen::Matrix<Scalar, J, 1>& x, const Eigen::Matrix<Scalar
 /// Cannot fail. O(J).
 template <typename Scalar, int J>
 ClampResult clamp_abs(Eigen::Matrix<Scalar, J, 1>& x, const Eigen::Matrix<Scalar, J, 1>& limit) noexcept {
-  using V = Eigen::Matrix<Scalar, J, 1>;
-  return clamp_box<Scalar, J>(x, V(-limit), limit, V::Zero());
+  static_assert(J > 0, "clamp_abs: at least one joint");
+  ClampResult r;
+  Scalar* v = x.data();
+  for (int i = 0; i < J; ++i) { clamp_scalar(v[i], -limit.data()[i], limit.data()[i], Scalar(0), r); }
+  return r;
 }
 
 // The robot's shape (5 joints), compiled once into the iwpgpe::control archive

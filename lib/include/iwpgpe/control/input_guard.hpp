@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "iwpgpe/control/control_io.hpp"
+#include "iwpgpe/finite.hpp"
 #include "iwpgpe/control/controller_config.hpp"
 #include "iwpgpe/status.hpp"
 
@@ -42,9 +43,9 @@ class InputGuard {
   /// Sequence numbers wrap (differences are taken modulo 2^32; ≥ 2^31
   /// counts as going back). Cannot fail otherwise. O(J + M).
   Status check(const Input& in, const Config& c) noexcept {
-    if (!std::isfinite(in.timestamp_s)) { return Status::kNonFiniteInput; }
+    if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
     const bool values_finite =
-        in.position_rad.allFinite() && in.velocity_rad_s.allFinite() && in.measurement.allFinite();
+        all_finite(in.position_rad) && all_finite(in.velocity_rad_s) && all_finite(in.measurement);
     Status s = Status::kOk;
     if (has_previous_) {
       const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
@@ -79,14 +80,15 @@ class InputGuard {
 
  private:
   static bool plausible(const Input& in, const Config& c) noexcept {
-    for (int i = 0; i < J; ++i) {
-      if (!(in.position_rad[i] >= c.position_min_rad[i] - c.reading_margin_rad) ||
-          !(in.position_rad[i] <= c.position_max_rad[i] + c.reading_margin_rad) ||
-          !(std::abs(in.velocity_rad_s[i]) <= c.reading_velocity_max_rad_s)) {
-        return false;
-      }
+    const Scalar margin_rad = c.reading_margin_rad;
+    const Scalar speed_max_rad_s = c.reading_velocity_max_rad_s;
+    bool ok = true;
+    for (int i = 0; i < J; ++i) {  // no early exit: the same work for every sample
+      const Scalar q = in.position_rad[i];
+      ok = ok && q >= c.position_min_rad[i] - margin_rad && q <= c.position_max_rad[i] + margin_rad &&
+           std::abs(in.velocity_rad_s[i]) <= speed_max_rad_s;
     }
-    return true;
+    return ok;
   }
 
   bool has_previous_ = false;

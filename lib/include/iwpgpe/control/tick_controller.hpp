@@ -82,9 +82,12 @@
 //   and targets/cortex-m/README.md.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
+
+#include "iwpgpe/finite.hpp"
 
 #include "iwpgpe/control/clamp.hpp"
 #include "iwpgpe/control/control_io.hpp"
@@ -215,7 +218,7 @@ class TickController {
   void request_evaluation_of_mean() noexcept { requested_mode_ = RolloutMode::kEvaluateMean; }
   /// As above with a given θ (θ[a·F + f] = Θ(f, a)). kNonFiniteInput: nothing changes. O(P).
   Status request_evaluation(const Parameters& theta) noexcept {
-    if (!theta.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+    if (!all_finite(theta)) { return counters_.note(Status::kNonFiniteInput); }
     requested_theta_ = theta;
     requested_mode_ = RolloutMode::kEvaluateFixed;
     return Status::kOk;
@@ -275,11 +278,14 @@ class TickController {
       rearm = in.enable && !enable_previous_;
       enable_previous_ = in.enable;
     }
-    if (usable) {
-      JointVector q = in.position_rad;
-      (void)clamp_position(q, last_valid_rad_);
-      last_valid_rad_ = q;
-      if (!has_reading_) { hold_rad_ = q; }
+    if (usable) {  // the reading, clamped into the limits (NaN: the last usable one)
+      ClampResult ignored;
+      for (int i = 0; i < kJoints; ++i) {
+        Scalar q = in.position_rad[i];
+        clamp_scalar(q, config_.position_min_rad[i], config_.position_max_rad[i], last_valid_rad_[i], ignored);
+        last_valid_rad_[i] = q;
+      }
+      if (!has_reading_) { hold_rad_ = last_valid_rad_; }
       has_reading_ = true;
     }
     clamps_ = ClampResult{};
@@ -391,7 +397,7 @@ class TickController {
     out.desired_velocity_rad_s = qd_des;
     out.torque_Nm.noalias() = -(config_.kp_Nm_rad.cwiseProduct(in.position_rad - q_des) +
                                 config_.kd_Nm_s_rad.cwiseProduct(in.velocity_rad_s - qd_des));
-    clamps_ |= clamp_abs<Scalar, kJoints>(out.torque_Nm, config_.torque_max_Nm);
+    // ±torque_max: finish_output()'s clamp, the one every tick passes.
   }
 
   void hold(const Input& in, Output& out) noexcept { pd(in, desired_rad_, JointVector::Zero(), out); }
@@ -416,9 +422,11 @@ class TickController {
     pd(in, q_des, qd_des, out);
     desired_rad_ = q_des;
     if (!path_.finished()) { return; }
-    const bool settled =
-        (in.position_rad - config_.start_posture_rad).cwiseAbs().maxCoeff() < config_.settle_position_rad &&
-        in.velocity_rad_s.cwiseAbs().maxCoeff() < config_.settle_velocity_rad_s;
+    bool settled = true;
+    for (int i = 0; i < kJoints; ++i) {
+      settled = settled && std::abs(in.position_rad[i] - config_.start_posture_rad[i]) < config_.settle_position_rad &&
+                std::abs(in.velocity_rad_s[i]) < config_.settle_velocity_rad_s;
+    }
     if (settled) {
       bump(settled_ticks_);
     } else {
@@ -443,7 +451,7 @@ class TickController {
         Policy::act(rollout_.theta, phi, u);
       }
     }
-    if (s != Status::kOk || !u.allFinite()) {
+    if (s != Status::kOk || !all_finite(u)) {
       u.setZero();
       pending_fault_ = s != Status::kOk ? s : Status::kOutOfRange;
     }
@@ -516,10 +524,20 @@ class TickController {
 
   /// The last line of defence: every output inside its limits, and a
   /// non-finite value anywhere this tick gives zero torque and a fault.
+  /// One pass over the joints: τ into ±torque_max (NaN → 0), ψ̇^des into
+  /// ±velocity_max (NaN → 0), ψ^des into the position box (NaN → the hold
+  /// posture) — clamp_abs, clamp_abs, clamp_box, fused.
   void finish_output(Output& out) noexcept {
-    clamps_ |= clamp_abs<Scalar, kJoints>(out.torque_Nm, config_.torque_max_Nm);
-    clamps_ |= clamp_abs<Scalar, kJoints>(out.desired_velocity_rad_s, config_.velocity_max_rad_s);
-    clamps_ |= clamp_position(out.desired_position_rad, hold_rad_);
+    Scalar* tau = out.torque_Nm.data();
+    Scalar* qd = out.desired_velocity_rad_s.data();
+    Scalar* q = out.desired_position_rad.data();
+    for (int i = 0; i < kJoints; ++i) {
+      const Scalar tau_max = config_.torque_max_Nm[i];
+      const Scalar qd_max = config_.velocity_max_rad_s[i];
+      clamp_scalar(tau[i], -tau_max, tau_max, Scalar(0), clamps_);
+      clamp_scalar(qd[i], -qd_max, qd_max, Scalar(0), clamps_);
+      clamp_scalar(q[i], config_.position_min_rad[i], config_.position_max_rad[i], hold_rad_[i], clamps_);
+    }
     if (clamps_.non_finite) {
       out.torque_Nm.setZero();
       pending_fault_ = Status::kOutOfRange;

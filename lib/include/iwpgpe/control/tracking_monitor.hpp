@@ -71,27 +71,37 @@ class TrackingMonitor {
   /// otherwise. O(J), no memory.
   Status check(const JointVector& position_rad, const JointVector& desired_position_rad,
                const JointVector& desired_velocity_rad_s, const Config& c) noexcept {
+    // The configuration's scalars once (the loop writes this object's
+    // floats, which the compiler must otherwise assume may alias them).
+    const bool stuck_on = c.check_stuck_reading;
+    const bool tracking_on = c.check_tracking;
+    const Scalar stuck_motion_rad = c.stuck_reading_motion_rad;
+    const Scalar period_s = c.period_s;
+    const Scalar error_max_rad = c.tracking_error_max_rad;
+    const std::uint32_t error_ticks = c.tracking_error_ticks;
+    const Scalar* q_in = position_rad.data();
+    Scalar* unchanged = unchanged_motion_rad_.data();
+    Scalar* previous = previous_rad_.data();
+    std::uint32_t* over = over_ticks_.data();
     Status s = Status::kOk;
     for (int i = 0; i < J; ++i) {
-      const Scalar q = position_rad[i];
+      const Scalar q = q_in[i];
       const bool inside = q > c.position_min_rad[i] && q < c.position_max_rad[i];
-      if (!has_previous_ || !inside || q != previous_rad_[i]) { unchanged_motion_rad_[i] = 0; }
-      if (c.check_stuck_reading) {
-        if (unchanged_motion_rad_[i] > c.stuck_reading_motion_rad) { s = Status::kStaleInput; }
+      if (!has_previous_ || !inside || q != previous[i]) { unchanged[i] = 0; }
+      if (stuck_on) {
+        if (unchanged[i] > stuck_motion_rad) { s = Status::kStaleInput; }
         // Bounded: the sum faults once above stuck_reading_motion_rad, and
         // each term is at most kMaxVelocity_rad_s · kMaxPeriod_s.
-        unchanged_motion_rad_[i] += std::abs(desired_velocity_rad_s[i]) * c.period_s;
+        unchanged[i] += std::abs(desired_velocity_rad_s[i]) * period_s;
       }
-      if (std::abs(desired_position_rad[i] - q) > c.tracking_error_max_rad) {
-        if (over_ticks_[i] != UINT32_MAX) { ++over_ticks_[i]; }
+      if (std::abs(desired_position_rad[i] - q) > error_max_rad) {
+        if (over[i] != UINT32_MAX) { ++over[i]; }
       } else {
-        over_ticks_[i] = 0;
+        over[i] = 0;
       }
-      if (c.check_tracking && s == Status::kOk && over_ticks_[i] >= c.tracking_error_ticks) {
-        s = Status::kOutOfRange;
-      }
+      if (tracking_on && s == Status::kOk && over[i] >= error_ticks) { s = Status::kOutOfRange; }
+      previous[i] = q;
     }
-    previous_rad_ = position_rad;
     has_previous_ = true;
     return s;
   }

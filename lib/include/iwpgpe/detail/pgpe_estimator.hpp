@@ -624,6 +624,16 @@ class PgpeEstimator {
     return step_mean_.allFinite() && step_stddev_.allFinite();
   }
   static Scalar rate(Scalar base, Scalar factor) noexcept { return factor == 1 ? base : base * factor; }
+  /// x^y for x > 0: std::pow in double; in float exp(y·log x), a few ulp
+  /// from powf for the ESS ratios and β ∈ [0, 2] it sees, and without
+  /// newlib's powf, 5 KiB of a Cortex-M image for this one call.
+  static Scalar power(Scalar x, Scalar y) noexcept {
+    if constexpr (sizeof(Scalar) >= 8) {
+      return std::pow(x, y);
+    } else {
+      return std::exp(y * std::log(x));
+    }
+  }
 
   /// kNatural: Δη = ε τ ⊙ ĝ_z, Δ log τ = ε_τ ĝ_logτ with the returns
   /// standardised by their unweighted spread; |Δ log τ_i| clipped, then the
@@ -643,8 +653,8 @@ class PgpeEstimator {
     r.return_stddev = spread;
     Scalar rate_factor = 1;
     if (v.config.ess_rate_exponent > 0) {
-      rate_factor = std::pow(r.effective_sample_size / static_cast<Scalar>(v.config.samples_per_update),
-                             v.config.ess_rate_exponent);
+      rate_factor = power(r.effective_sample_size / static_cast<Scalar>(v.config.samples_per_update),
+                          v.config.ess_rate_exponent);
       if (!std::isfinite(rate_factor)) { return Status::kNonFiniteUpdate; }
     }
     r.rate_factor = rate_factor;

@@ -19,6 +19,8 @@
 #pragma once
 
 #include <Eigen/Core>
+
+#include "iwpgpe/finite.hpp"
 #include <cmath>
 
 #include "iwpgpe/status.hpp"
@@ -59,7 +61,7 @@ struct CartPoleTask {
                          Scalar cart_position_m, Scalar cart_velocity_m_s,
                          Scalar pole_angle_rad, Scalar pole_rate_rad_s,
                          FeatureVector& phi) noexcept {
-    if (!position_rad.allFinite() || !velocity_rad_s.allFinite() ||
+    if (!all_finite(position_rad) || !all_finite(velocity_rad_s) ||
         !std::isfinite(cart_position_m) || !std::isfinite(cart_velocity_m_s) ||
         !std::isfinite(pole_angle_rad) || !std::isfinite(pole_rate_rad_s)) {
       return Status::kNonFiniteInput;
@@ -83,7 +85,7 @@ struct CartPoleTask {
                        const JointVector& position_rad, const JointVector& desired_position_rad,
                        Scalar& r) noexcept {
     if (!std::isfinite(cart_position_m) || !std::isfinite(pole_angle_rad) ||
-        !position_rad.allFinite() || !desired_position_rad.allFinite()) {
+        !all_finite(position_rad) || !all_finite(desired_position_rad)) {
       return Status::kNonFiniteInput;
     }
     if (!(pole_angle_rad > -kStartPoleAngle_rad && pole_angle_rad <= kStartPoleAngle_rad)) {

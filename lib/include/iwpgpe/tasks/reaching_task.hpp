@@ -26,6 +26,8 @@
 #pragma once
 
 #include <Eigen/Core>
+
+#include "iwpgpe/finite.hpp"
 #include <cmath>
 
 #include "iwpgpe/status.hpp"
@@ -63,7 +65,7 @@ struct ReachingTask {
   /// O(kFeatures), no memory.
   static Status features(const JointVector& position_rad, const JointVector& velocity_rad_s,
                          FeatureVector& phi) noexcept {
-    if (!position_rad.allFinite() || !velocity_rad_s.allFinite()) {
+    if (!all_finite(position_rad) || !all_finite(velocity_rad_s)) {
       return Status::kNonFiniteInput;
     }
     phi.template head<kJoints>() = position_rad;
@@ -74,17 +76,16 @@ struct ReachingTask {
 
   /// r = exp(−α‖p_E − p_T‖²) − β‖ψ − ψ^des‖² from the hand position p_E (m,
   /// frame above; on the robot from its own kinematics), the measured and the
-  /// desired joint positions (rad). kNonFiniteInput (r untouched) on NaN/Inf.
-  /// O(kJoints), no memory.
+  /// desired joint positions (rad). kNonFiniteInput (r untouched) when an
+  /// input is NaN/Inf or so large that a squared distance overflows: both
+  /// squared distances are tested, which a non-finite input always makes
+  /// non-finite (13 tests of the inputs in two). O(kJoints), no memory.
   static Status reward(const Vector3& hand_position_m, const JointVector& position_rad,
                        const JointVector& desired_position_rad, Scalar& r) noexcept {
-    if (!hand_position_m.allFinite() || !position_rad.allFinite() ||
-        !desired_position_rad.allFinite()) {
-      return Status::kNonFiniteInput;
-    }
     const Scalar d2 = (hand_position_m - target_m()).squaredNorm();
-    const Scalar cost = kBeta_per_rad2 * (position_rad - desired_position_rad).squaredNorm();
-    r = std::exp(-kAlpha_per_m2 * d2) - cost;
+    const Scalar e2 = (position_rad - desired_position_rad).squaredNorm();
+    if (!std::isfinite(d2) || !std::isfinite(e2)) { return Status::kNonFiniteInput; }
+    r = std::exp(-kAlpha_per_m2 * d2) - kBeta_per_rad2 * e2;
     return Status::kOk;
   }
 };
