@@ -6,8 +6,8 @@
 #                    and their controller bindings
 #   iwpgpe::control  tick controller, guard, homing, clamps      core (never tasks)
 #   iwpgpe::c        the C ABI (iwpgpe_c/iwpgpe.h)               control + tasks + core
-#   iwpgpe::c_reaching  the same ABI for reaching only (no cart-pole code;
-#                    firmware links it instead of iwpgpe::c)
+#   iwpgpe::c_reaching  the same ABI for reaching only (no cart-pole code,
+#                    a 32-trial ring; firmware links it instead of iwpgpe::c)
 #   iwpgpe::iwpgpe   all four (INTERFACE umbrella)
 #
 # Headers stay in one tree (include/iwpgpe/{,control/,tasks/,detail/},
@@ -44,6 +44,9 @@ iwpgpe_lib_part(c SOURCES src/c/c_abi.cpp src/c/paper_controllers.cpp
   DEPENDS iwpgpe_control iwpgpe_tasks iwpgpe_core)
 iwpgpe_lib_part(c_reaching SOURCES src/c/c_abi.cpp DEPENDS iwpgpe_control iwpgpe_tasks iwpgpe_core)
 target_compile_definitions(iwpgpe_c_reaching PRIVATE IWPGPE_C_CART_POLE=0)
+# The compact ring (iwpgpe.h, IWPGPE_RING_CAPACITY): PUBLIC, so every user
+# of this archive compiles iwpgpe.h with the value it was built with.
+target_compile_definitions(iwpgpe_c_reaching PUBLIC IWPGPE_RING_CAPACITY=32)
 
 add_library(iwpgpe INTERFACE)
 add_library(iwpgpe::iwpgpe ALIAS iwpgpe)

@@ -68,7 +68,7 @@ extern "C" {
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION 5u
+#define IWPGPE_ABI_VERSION_BASE 5u
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -76,22 +76,42 @@ extern "C" {
 #define IWPGPE_REACHING_PARAMS 55       /* 11 features x 5 joints */
 #define IWPGPE_CART_POLE_PARAMS 75      /* 15 features x 5 joints */
 #define IWPGPE_MAX_PARAMS 75
-#define IWPGPE_RING_CAPACITY 64         /* trials kept for reuse: reuse_window <= this */
+/* IWPGPE_RING_CAPACITY: trials kept for reuse (reuse_window <= this): 64,
+ * or 32 in the compact build — the archive iwpgpe::c_reaching, which the
+ * firmware links, defines IWPGPE_RING_CAPACITY=32 for itself and its users
+ * (10 KiB less RAM; the default learner's window is 32, so it learns the
+ * same). The library and its users must see the same value: it is part of
+ * IWPGPE_ABI_VERSION, so a config made under the other one is refused. */
+#ifndef IWPGPE_RING_CAPACITY
+#define IWPGPE_RING_CAPACITY 64
+#endif
 #define IWPGPE_GENERATION_CAPACITY 16   /* past distributions kept (balance heuristic) */
+/** IWPGPE_ABI_VERSION_BASE, plus 0x10000 in the compact (32-trial) build. */
+#define IWPGPE_ABI_VERSION (IWPGPE_ABI_VERSION_BASE + (IWPGPE_RING_CAPACITY == 32 ? 0x10000u : 0u))
 /** Bytes of a context's storage, per task (almost all of it the learner's
- *  ring of 64 trials and 16 generations; the implementation static_asserts
- *  that each task's context fits): a reaching context needs
- *  IWPGPE_REACHING_CONTEXT_SIZE, a cart-pole one IWPGPE_CART_POLE_CONTEXT_SIZE;
- *  IWPGPE_CONTEXT_SIZE (iwpgpe_storage) holds either. Alignment
- *  IWPGPE_CONTEXT_ALIGN for both. */
+ *  ring of IWPGPE_RING_CAPACITY trials and 16 generations; the
+ *  implementation static_asserts that each task's context fits): a reaching
+ *  context needs IWPGPE_REACHING_CONTEXT_SIZE, a cart-pole one
+ *  IWPGPE_CART_POLE_CONTEXT_SIZE; IWPGPE_CONTEXT_SIZE (iwpgpe_storage) holds
+ *  either. Alignment IWPGPE_CONTEXT_ALIGN for both. Learner checkpoints
+ *  (iwpgpe_save / iwpgpe_load) have fixed sizes (float learner); one made
+ *  with the other ring capacity is refused (IWPGPE_SHAPE_MISMATCH). */
+#if IWPGPE_RING_CAPACITY == 64
 #define IWPGPE_REACHING_CONTEXT_SIZE 33792u   /* 33 KiB */
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 43008u  /* 42 KiB */
-#define IWPGPE_CONTEXT_SIZE 43008u            /* the larger of the two */
-#define IWPGPE_CONTEXT_ALIGN 8u
-/* Learner checkpoints (iwpgpe_save / iwpgpe_load): fixed sizes, float learner. */
 #define IWPGPE_REACHING_CHECKPOINT_SIZE 23295u
 #define IWPGPE_CART_POLE_CHECKPOINT_SIZE 31375u
-#define IWPGPE_CHECKPOINT_SIZE 31375u         /* the larger of the two */
+#elif IWPGPE_RING_CAPACITY == 32
+#define IWPGPE_REACHING_CONTEXT_SIZE 23552u   /* 23 KiB */
+#define IWPGPE_CART_POLE_CONTEXT_SIZE 30720u  /* 30 KiB */
+#define IWPGPE_REACHING_CHECKPOINT_SIZE 15871u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 21391u
+#else
+#error "IWPGPE_RING_CAPACITY must be 64 or 32"
+#endif
+#define IWPGPE_CONTEXT_SIZE IWPGPE_CART_POLE_CONTEXT_SIZE      /* the larger of the two */
+#define IWPGPE_CONTEXT_ALIGN 8u
+#define IWPGPE_CHECKPOINT_SIZE IWPGPE_CART_POLE_CHECKPOINT_SIZE  /* the larger of the two */
 
 /** The ABI's real type: float. The learner draws, weights and steps in it. */
 typedef float iwpgpe_real;
