@@ -28,7 +28,7 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nosys.specs -Wl,--gc-sections")
 # Link-time optimisation: the controller's parts live in several archives
 # (control, tasks, core, the C ABI), and without it every call between them
 # — the input guard, the clamps, the tracking monitor — stays a call. On:
-# the rollout tick −15 %, flash −5 KiB. Off for a per-function profile
+# the rollout tick −10 %, flash −3 KiB. Off for a per-function profile
 # (targets/cortex-m/profile.sh folds by symbol, and LTO inlines most of
 # them into iwpgpe_tick): -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=OFF.
 if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)

@@ -27,7 +27,9 @@
  * - No function allocates, blocks, throws or reads beyond its arguments.
  *   None is thread-safe on the same context; different contexts are
  *   independent. Every call is O(1) or O(P) except iwpgpe_init
- *   (O(IWPGPE_RING_CAPACITY)) and an update tick (O(N' P), see the C++ header).
+ *   (O(IWPGPE_RING_CAPACITY)) and an update tick, which runs one bounded
+ *   slice of the update (O((24 + G)·P) or O(N'·P); the update takes several
+ *   IWPGPE_PHASE_UPDATE ticks: PgpeLearner::update_slice in the C++ header).
  * - Every output of iwpgpe_tick is finite and inside the limits of the
  *   configuration the context was built with, whatever the input.
  * - A call that fails changes nothing, unless its comment says otherwise.

@@ -626,7 +626,7 @@ class PgpeEstimator {
   static Scalar rate(Scalar base, Scalar factor) noexcept { return factor == 1 ? base : base * factor; }
   /// x^y for x > 0: std::pow in double; in float exp(y·log x), a few ulp
   /// from powf for the ESS ratios and β ∈ [0, 2] it sees, and without
-  /// newlib's powf, 5 KiB of a Cortex-M image for this one call.
+  /// newlib's powf, 2 KiB of a Cortex-M image for this one call.
   static Scalar power(Scalar x, Scalar y) noexcept {
     if constexpr (sizeof(Scalar) >= 8) {
       return std::pow(x, y);
