@@ -1,23 +1,37 @@
 """profile.py — the engine of profile.sh: where the instructions of one
 tick go, per function, on the M4F (QEMU's gdbstub, every instruction
-stepped) or on the host twin (valgrind's gdbserver, callgrind for the tick).
+stepped), on the host twin (valgrind's gdbserver, callgrind for the tick)
+or on the aarch64 Linux twin (qemu-aarch64's gdbstub, every instruction
+stepped).
 
-Both talk the GDB remote protocol to the stub (no gdb needed). The run is
-deterministic, so every pass sees the same ticks. Pass 1 runs to the
-(U+1)-th iwpgpe_request_evaluation_of_mean (the one after update U), then
-reads every tick's output up to the next update tick and picks:
-  update  the first update tick (update U+1, window full for U >= 16),
-  record  the tick before it (the learning record that made it due),
+All three talk the GDB remote protocol to the stub (no gdb needed). The run
+is deterministic, so every pass sees the same ticks. Pass 1 runs to the
+(U+1)-th iwpgpe_request_evaluation_of_mean (the one after update U; in an
+LTO image, which inlines it into main, to the run_trial that follows it),
+then reads every tick's output up to the end of the next update and picks:
+  update  every tick of update U+1 (window full for U >= 16): the update is
+          sliced (PgpeLearner::update_slice), one bounded slice per kUpdate
+          tick, so it is the run of consecutive kUpdate ticks that ends with
+          the one whose output's `updates` went up; their instructions are
+          folded per symbol together, and each slice's own count is listed,
+  record  the tick before the update's first tick (the learning record that
+          made it due),
   rollout the middle tick (t = T/2) of the last rollout before the record,
   homing  the middle tick of the homing between that rollout and the record.
-Pass 2 reruns to those ticks: on the M4F it single-steps each and folds the
-PCs per symbol (arm-none-eabi-nm -C), with a shadow call stack for the
-inclusive column; on the host it turns callgrind's instrumentation on at
-the tick's entry and off at its return, and dumps. On the M4F a pass 0
-first reads the image's own SysTick sums (reaching_main.c's cost rows) at
-each evaluation request, where no stop falls inside a measured tick (a
-debugger stop moves QEMU's virtual clock, so passes 1 and 2 spoil them).
-Writes <out>/{m4f,host}-<phase>.txt. Python 3 standard library only.
+Pass 2 reruns to those ticks: on the M4F and aarch64 it single-steps each
+(from fw_controller_tick's entry to its return; between two slices the
+program runs free) and folds the PCs per symbol (nm -C of the image; on
+aarch64 also the shared libraries' dynamic symbols at their load biases
+from ld.so's link_map, the PLT stubs and the IFUNC targets the GOT holds),
+with a shadow call stack for the inclusive column; on the host it turns
+callgrind's instrumentation on at each tick's entry and off at its return,
+and dumps. On the M4F a pass 0 first reads the image's own SysTick sums
+(reaching_main.c's cost rows) at each evaluation request, where no stop
+falls inside a measured tick (a debugger stop moves QEMU's virtual clock, so
+passes 1 and 2 spoil them); the host twins' fw_counter() is 0 (no figures).
+The M4F files also quote cost_baseline.txt's row of the test image (per
+tick; for the update, per slice). Writes <out>/{m4f,host,a64}-<phase>.txt.
+Python 3 standard library only.
 """
 import argparse
 import bisect
@@ -31,34 +45,67 @@ import time
 
 PHASES = ("fault", "homing", "rollout", "record", "update")
 OUT_PHASE, OUT_TICK, OUT_UPDATES = 60, 72, 80  # offsets in iwpgpe_output (iwpgpe.h)
-README = {"rollout": 4736, "homing": 3452, "record": 3793, "update": 142777}  # README "Figures" means
+# reaching_main.c's static runner r ("r.0"): the context pointer, the 80-byte
+# iwpgpe_input (8-aligned: its double), then the iwpgpe_output. Checked
+# against the tick's third argument wherever the tick still takes one.
+OUT_IN_RUNNER = 88
+# The M4F files compare with the fw-cost check's reference (the per-tick
+# mean and max of the 3-update test image, per board and build type), kept
+# current with the code, rather than with README figures.
+BASELINE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "cost_baseline.txt")
+STEP_LIMIT = 5000000  # per tick: a tick that does not return is a bug, not a profile
 
 
 class Stub:
-    """A GDB remote-protocol client (no-ack mode, RLE replies decoded)."""
+    """A GDB remote-protocol client (RLE replies decoded). No-ack mode when
+    the stub accepts it; otherwise every reply is acked ('+'): QEMU 7.2's
+    user-mode stub has no QStartNoAckMode and resends an unacked reply."""
 
     def __init__(self, rfile, wfile):
-        self.r, self.w, self.buf = rfile, wfile, b""
+        self.r, self.w, self.buf, self.ack = rfile, wfile, b"", False
+
+    def start(self):
+        self.w(b"+")
+        self.ack = True
+        self.ack = self.cmd("QStartNoAckMode") != "OK"
+        self.cmd("?")
 
     def send(self, data):
         b = data.encode()
         self.w(b"$%s#%02x" % (b, sum(b) & 0xFF))
 
-    def recv(self):
+    def recv_bytes(self):
         while True:
             i = self.buf.find(b"$")
             j = self.buf.find(b"#", i + 1) if i >= 0 else -1
             if j >= 0 and len(self.buf) >= j + 3:
                 pkt, self.buf = self.buf[i + 1:j], self.buf[j + 3:]
-                return re.sub(rb"(.)\*(.)", lambda m: m.group(1) * (m.group(2)[0] - 28), pkt).decode()
+                if self.ack:
+                    self.w(b"+")
+                return re.sub(rb"(.)\*(.)", lambda m: m.group(1) * (m.group(2)[0] - 28), pkt)
             d = self.r()
             if not d:
                 raise EOFError("stub closed the connection")
             self.buf += d
 
+    def recv(self):
+        return self.recv_bytes().decode()
+
     def cmd(self, data):
         self.send(data)
         return self.recv()
+
+    def xfer(self, obj, annex=""):
+        """qXfer:<obj>:read (binary replies, '}' escapes)."""
+        data = b""
+        while True:
+            self.send("qXfer:%s:read:%s:%x,%x" % (obj, annex, len(data), 0x400))
+            rep = self.recv_bytes()
+            if rep[:1] not in (b"m", b"l"):
+                raise RuntimeError("qXfer:%s: %r" % (obj, rep))
+            data += re.sub(rb"}(.)", lambda m: bytes([m.group(1)[0] ^ 0x20]), rep[1:], flags=re.S)
+            if rep[:1] == b"l":
+                return data
 
     def monitor(self, text):
         self.send("qRcmd," + text.encode().hex())
@@ -70,58 +117,142 @@ class Stub:
             else:
                 return out
 
-    def regs(self, width):
+    def regs(self, width, count):
         g = self.cmd("g")
         n = 2 * width
-        return [int.from_bytes(bytes.fromhex(g[k:k + n]), "little") for k in range(0, 17 * n, n)]
+        return [int.from_bytes(bytes.fromhex(g[k:k + n]), "little") for k in range(0, count * n, n)]
 
-    def word(self, addr):
-        return int.from_bytes(bytes.fromhex(self.cmd("m%x,4" % addr)), "little")
+    def mem(self, addr, size):
+        return bytes.fromhex(self.cmd("m%x,%x" % (addr, size)))
+
+    def word(self, addr, size=4):
+        return int.from_bytes(self.mem(addr, size), "little")
+
+    def string(self, addr, limit=512):
+        out = b""
+        while b"\0" not in out and len(out) < limit:
+            out += self.mem(addr + len(out), 64)
+        return out.split(b"\0")[0].decode(errors="replace")
+
+
+class Arch:
+    """Where the stub's 'g' packet keeps pc, sp, the link register and the
+    third argument (the iwpgpe_output*), and the breakpoint kind."""
+
+    def __init__(self, width, count, pc, sp, lr, arg2, kind, thumb=False):
+        self.width, self.count, self.ipc, self.isp, self.ilr, self.iarg = width, count, pc, sp, lr, arg2
+        self.kind, self.thumb = kind, thumb
+
+
+ARM_M = Arch(4, 17, 15, 13, 14, 2, 2, thumb=True)  # r0-r15 first
+X86_64 = Arch(8, 17, 16, 7, None, 3, 1)             # rax rbx rcx rdx rsi rdi rbp rsp r8-r15 rip
+AARCH64 = Arch(8, 33, 32, 31, 30, 2, 4)             # x0-x30 sp pc
 
 
 class Session:
     """Breakpoints, and continue/step that step off a breakpoint first."""
 
-    def __init__(self, stub, width, pc, sp, arg2):
-        self.s, self.width, self.ipc, self.isp, self.iarg = stub, width, pc, sp, arg2
+    def __init__(self, stub, arch):
+        self.s, self.a = stub, arch
+        self.ipc, self.isp, self.iarg = arch.ipc, arch.isp, arch.iarg
         self.bps = set()
 
     def regs(self):
-        return self.s.regs(self.width)
+        return self.s.regs(self.a.width, self.a.count)
 
     def bp(self, addr, on=True):
-        self.s.cmd("%s0,%x,%d" % ("Z" if on else "z", addr, 2 if self.width == 4 else 1))
+        self.s.cmd("%s0,%x,%d" % ("Z" if on else "z", addr, self.a.kind))
         (self.bps.add if on else self.bps.discard)(addr)
 
     def cont(self):
         pc = self.regs()[self.ipc]
         if pc in self.bps:
-            self.s.cmd("z0,%x,%d" % (pc, 2 if self.width == 4 else 1))
+            self.s.cmd("z0,%x,%d" % (pc, self.a.kind))
             self.s.cmd("s")
-            self.s.cmd("Z0,%x,%d" % (pc, 2 if self.width == 4 else 1))
+            self.s.cmd("Z0,%x,%d" % (pc, self.a.kind))
         rep = self.s.cmd("c")
         if rep[:1] in ("W", "X"):
             raise EOFError("the program ended (%s) before the ticks were found" % rep)
         return self.regs()
 
 
-def skip(ses, ev_addr, after, on_hit=lambda k: None):
-    """Runs to the entry of the (after+1)-th iwpgpe_request_evaluation_of_mean
-    (main calls it once before the first update and once after each)."""
-    ses.bp(ev_addr)
-    for k in range(after + 1):
+def image_label(image):
+    """The image's path from the repository's root (else its name)."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    rel = os.path.relpath(os.path.abspath(image), root)
+    return os.path.basename(image) if rel.startswith("..") else rel
+
+
+def find(names, prefix):
+    """(name, address) of the symbol `prefix` or of its one GCC clone
+    (prefix.constprop.0, .isra.0, ... under LTO); (None, None) if neither."""
+    if prefix in names:
+        return prefix, names[prefix]
+    hits = sorted(n for n in names if n.startswith(prefix + "."))
+    if len(hits) > 1:
+        sys.exit("profile: %d clones of %s: %s" % (len(hits), prefix, ", ".join(hits)))
+    return (hits[0], names[hits[0]]) if hits else (None, None)
+
+
+class Program:
+    """Where the picks hang in reaching_main.c: the tick (fw_controller_tick),
+    the evaluation request (iwpgpe_request_evaluation_of_mean or, where LTO
+    inlined it into main, the run_trial it is followed by) and runner r."""
+
+    def __init__(self, names, bias=0):
+        name, tick = find(names, "fw_controller_tick")
+        request, trial, runner = (find(names, n)[1] for n in ("iwpgpe_request_evaluation_of_mean", "run_trial", "r.0"))
+        if tick is None or runner is None or (request is None and trial is None):
+            sys.exit("profile: fw_controller_tick, r.0 or the evaluation request not found (not reaching_main.c?)")
+        self.tick = bias + tick
+        self.request = None if request is None else bias + request
+        self.trial = None if trial is None else bias + trial
+        self.out = bias + runner + OUT_IN_RUNNER
+        self.args = name == "fw_controller_tick"  # a clone (LTO's constprop) may have lost them
+        self.note = "" if self.args and request is not None else (
+            "; LTO: the tick is %s (its output runner r's), the evaluation request inlined into main (found by run_trial)" % name)
+
+    def out_of(self, ses, regs):
+        """The tick's iwpgpe_output*, at its entry."""
+        if self.args:
+            assert regs[ses.iarg] == self.out, "the tick's output is not runner r's + %d (OUT_IN_RUNNER)" % OUT_IN_RUNNER
+        return self.out
+
+
+def skip(ses, prog, after, on_hit=lambda k: None):
+    """Runs to update `after`'s evaluation request: the entry of the
+    (after+1)-th iwpgpe_request_evaluation_of_mean (main calls it once
+    before the first update and once after each) or, where it was inlined,
+    of the first run_trial entered with out.updates == after (the
+    evaluation's trial, right after the request; the trials that collect
+    for update k are entered with k-1 updates). on_hit(k) at each k's."""
+    if prog.request is not None:
+        ses.bp(prog.request)
+        for k in range(after + 1):
+            ses.cont()
+            on_hit(k)
+        ses.bp(prog.request, False)
+        return
+    ses.bp(prog.trial)
+    k, read = 0, read_out_fn(ses)
+    while k <= after:
         ses.cont()
-        on_hit(k)
-    ses.bp(ev_addr, False)
+        u = read(prog.out)[2]
+        assert u <= k, "update %d's evaluation trial not seen (updates %d)" % (k, u)
+        if u == k:
+            on_hit(k)
+            k += 1
+    ses.bp(prog.trial, False)
 
 
-def survey(ses, tick_addr, read_out):
-    """Pass 1 from there: [(phase, t, updates)] of every tick up to the next
-    update tick; a tick's output is read at the next tick's entry."""
-    ses.bp(tick_addr)
-    out = ses.cont()[ses.iarg]
+def survey(ses, prog, read_out):
+    """Pass 1 from there: [(phase, t, updates)] of every tick up to the end
+    of the next update (the kUpdate tick after which `updates` went up); a
+    tick's output is read at the next tick's entry."""
+    ses.bp(prog.tick)
+    out = prog.out_of(ses, ses.cont())
     rows = []
-    while not rows or rows[-1][0] != "update":
+    while not rows or not (rows[-1][0] == "update" and rows[-1][2] > rows[0][2]):
         ses.cont()
         phase, t, u = read_out(out)
         rows.append((PHASES[phase], t, u))
@@ -129,20 +260,56 @@ def survey(ses, tick_addr, read_out):
 
 
 def ret_addr(ses, r):
-    return (r[14] & ~1) if ses.width == 4 else ses.s.word(r[ses.isp]) | ses.s.word(r[ses.isp] + 4) << 32
+    """The return address at a function's entry."""
+    if ses.a.ilr is not None:
+        return r[ses.a.ilr] & ~1 if ses.a.thumb else r[ses.a.ilr]
+    return ses.s.word(r[ses.isp], 8)
 
 
 def pick(rows):
-    """The four ticks of the module docstring: {phase: index in rows}."""
-    u = len(rows) - 1
-    rec = u - 1
+    """The ticks of the module docstring: {phase: [indices in rows]} (one
+    index each but the update's, all its slices)."""
+    last = len(rows) - 1
+    first = last
+    while first > 0 and rows[first - 1][0] == "update":
+        first -= 1
+    assert all(rows[i][2] == rows[0][2] for i in range(last)), "updates went up before the update's last slice: %r" % rows[first:]
+    rec = first - 1
     assert rows[rec][0] == "record", "the update does not follow a record"
     end = max(i for i in range(rec) if rows[i][0] == "rollout")
     start = end
     while start > 0 and rows[start - 1][0] == "rollout":
         start -= 1
     h = [i for i in range(end + 1, rec) if rows[i][0] == "homing"]
-    return {"rollout": start + (end - start + 1) // 2, "homing": h[len(h) // 2], "record": rec, "update": u}
+    return {"rollout": [start + (end - start + 1) // 2], "homing": [h[len(h) // 2]], "record": [rec],
+            "update": list(range(first, last + 1))}
+
+
+def merge_funcs(parts):
+    """Sums {name: [self, incl, calls]} over the slices of an update."""
+    out = {}
+    for funcs in parts:
+        for name, v in funcs.items():
+            m = out.setdefault(name, [0, 0, 0])
+            for k in range(3):
+                m[k] += v[k]
+    return out
+
+
+def top_function(funcs):
+    name, v = min(funcs.items(), key=lambda kv: (-kv[1][0], kv[0]))
+    return "%s (%d)" % (shorten(name), v[0])
+
+
+def slice_lines(picks, counts, parts, unit):
+    """Header lines: each slice's own count, its top function, the worst."""
+    lines = ["slice   tick  %12s  top function (self)" % unit]
+    for k, (i, n, funcs) in enumerate(zip(picks, counts, parts)):
+        lines.append("%5d %6d  %12d  %s" % (k + 1, i, n, top_function(funcs)))
+    w = max(range(len(counts)), key=lambda k: (counts[k], -k))
+    lines.append("worst slice: %d of %d (tick %d), %d %s; mean %.0f" % (
+        w + 1, len(counts), picks[w], counts[w], unit, sum(counts) / len(counts)))
+    return lines
 
 
 # ---- symbols and the folded table -------------------------------------------
@@ -186,8 +353,9 @@ def shorten(name):
 GROUPS = [
     ("soft double (libgcc)", r"^__aeabi_(d|cd|f2d|i2d|ui2d|l2d|ul2d)|^__\w*df\d$|^__(float|fix)\w*df|^__(extendsfdf|truncdfsf)2$"),
     ("64-bit integer (libgcc)", r"^__(aeabi_(uldivmod|ldivmod|llsl|llsr|lasr|lmul)|udivmoddi4|\w*di3)$"),
-    ("libc memcpy/memset/memmove", r"^(__)?mem(cpy|set|move)(_\w+)?$"),
-    ("libm", r"^(__ieee754_|__kernel_|__math_|exp|log|pow|sin|cos|sqrt|fmod|scalbn|floor|fabs)|^__\w+f_fma$|^(xflowf|with_errnof)$"),
+    ("libc memcpy/memset/memmove", r"^(__)?mem(cpy|set|move)(_\w+)?( \[IFUNC target\])?$"),
+    ("PLT stubs", r"@plt$|^\(PLT0\)$"),
+    ("libm", r"^(__ieee754_|__kernel_|__math_|exp|log|pow|sin|cos|sqrt|fmod|scalbn|floor|fabs)|^__\w+f_fma$|^(xflowf|with_errnof)$|^\?\? \(libm\."),
     ("Eigen (out of line)", r"^((void|bool|float|double)( __vector(\(\d+\))?)? )?Eigen::"),
     ("C ABI (c_abi.cpp)", r"^iwpgpe_|\(anonymous namespace\)::"),
     ("firmware main (fw_*)", r"^fw_"),
@@ -232,18 +400,44 @@ def write_table(path, header, funcs, total):
 
 
 class Symbols:
-    def __init__(self, elf):
-        rows, self.sizes = [], {}
-        out = subprocess.run(["arm-none-eabi-nm", "-S", "-C", "--defined-only", elf],
+    """Function symbols of the image (nm -S -C; its data symbols by name
+    too) and of shared libraries (nm -D) at load biases; a PC no symbol
+    covers is counted under its object ("?? (libm.so.6)") or "?? (no
+    symbol)"."""
+
+    def __init__(self, nm, image, bias=0):
+        self.nm, self.rows, self.sizes, self.objects, self.shared = nm, [], {}, [], set()
+        self.add_object(image, bias, dynamic=False)
+
+    def add_object(self, path, bias, dynamic=True, label=None):
+        out = subprocess.run([self.nm, "-S", "-C", "--defined-only"] + (["-D"] if dynamic else []) + [path],
                              check=True, capture_output=True, text=True).stdout
         for line in out.splitlines():
             p = line.split(" ", 3)
-            if len(p) == 4 and p[2] in "tTwW":
-                rows.append((int(p[0], 16), int(p[1], 16), p[3]))
-            if len(p) == 4:
-                self.sizes[p[3]] = (int(p[0], 16), int(p[1], 16))
+            if len(p) != 4:
+                continue
+            name = re.sub(r"@.*$", "", p[3]) if dynamic else p[3]
+            if p[2] in "tTwWi":
+                self.rows.append((bias + int(p[0], 16), int(p[1], 16), name))
+                if dynamic:
+                    self.shared.add(bias + int(p[0], 16))
+            if not dynamic:
+                self.sizes[p[3]] = (bias + int(p[0], 16), int(p[1], 16))
+        if label:
+            for lo, hi in exec_segments(path):
+                self.objects.append((bias + lo, bias + hi, "?? (%s)" % label))
+        self.index()
+
+    def add_rows(self, rows):
+        self.rows += rows
+        self.index()
+
+    def index(self):
         by_addr = {}
-        for a, n, name in sorted(rows, key=lambda r: (r[0], not r[2].startswith("__aeabi"), r[2])):
+        # one name per address: on the M4F libgcc's __aeabi_* one, in a shared
+        # library the public one (expf, not its alias __expf_finite)
+        key = lambda r: (r[0], not r[2].startswith("__aeabi"), r[0] in self.shared and r[2].startswith("_"), r[2])
+        for a, n, name in sorted(self.rows, key=key):
             by_addr.setdefault(a, (a, n, name))
         self.rows = sorted(by_addr.values())
         self.starts = [r[0] for r in self.rows]
@@ -251,6 +445,10 @@ class Symbols:
 
     def size(self, name):
         return self.sizes[name][1]
+
+    def names(self):
+        """{name: address} of the image's symbols (aliases included)."""
+        return {n: a for n, (a, _) in self.sizes.items()}
 
     def addr(self, prefix):
         if prefix in self.sizes:
@@ -266,22 +464,43 @@ class Symbols:
             k = bisect.bisect_right(self.starts, pc) - 1
             while k >= 0 and not (self.rows[k][0] <= pc < self.rows[k][0] + self.rows[k][1]):
                 k -= 1
+            if k < 0:
+                k = next((len(self.rows) + j for j, (lo, hi, _) in enumerate(self.objects) if lo <= pc < hi), -1)
             self.cache[pc] = k
         return k
+
+    def start(self, k):
+        return self.rows[k][0] if 0 <= k < len(self.rows) else None
+
+    def name(self, k):
+        if k < 0:
+            return "?? (no symbol)"
+        return self.rows[k][2] if k < len(self.rows) else self.objects[k - len(self.rows)][2]
+
+
+def exec_segments(path):
+    """[(vaddr, vaddr + memsz)] of an ELF file's executable LOAD segments."""
+    out = subprocess.run(["readelf", "-lW", path], check=True, capture_output=True, text=True).stdout
+    segs = []
+    for line in out.splitlines():
+        p = line.split()
+        if p and p[0] == "LOAD" and "E" in p[6:-1]:
+            segs.append((int(p[2], 16), int(p[2], 16) + int(p[5], 16)))
+    return segs
 
 
 def step_tick(ses, syms):
     """Single-steps one tick from its entry; {name: [self, incl, calls]}, count."""
     r = ses.regs()
-    ret, sp0 = r[14] & ~1, r[13]
+    ret, sp0 = ret_addr(ses, r), r[ses.isp]
     for b in list(ses.bps):
         ses.bp(b, False)
     own, incl, calls = {}, {}, {}
     stack = []  # (symbol index, sp at entry)
-    pc, sp, n = r[15], sp0, 0
+    pc, sp, n = r[ses.ipc], sp0, 0
     while not (pc == ret and sp == sp0):
         k = syms.at(pc)
-        if k >= 0 and pc == syms.rows[k][0]:
+        if pc == syms.start(k):
             stack.append((k, sp))
             calls[k] = calls.get(k, 0) + 1
         while stack and stack[-1][0] != k and sp >= stack[-1][1] and len(stack) > 1:
@@ -291,12 +510,45 @@ def step_tick(ses, syms):
             incl[j] = incl.get(j, 0) + 1
         ses.s.cmd("s")
         r = ses.regs()
-        pc, sp, n = r[15], r[13], n + 1
-    name = lambda k: syms.rows[k][2] if k >= 0 else "?? (no symbol)"
-    return {name(k): [own.get(k, 0), incl.get(k, 0), calls.get(k, 0)] for k in set(own) | set(incl)}, n
+        pc, sp, n = r[ses.ipc], r[ses.isp], n + 1
+        if n > STEP_LIMIT:
+            sys.exit("profile: no return from the tick after %d steps (pc %#x)" % (n, pc))
+    return {syms.name(k): [own.get(k, 0), incl.get(k, 0), calls.get(k, 0)] for k in set(own) | set(incl)}, n
 
 
-# ---- the two back ends -------------------------------------------------------
+def step_picks(ses, prog, picks, rows, syms):
+    """Pass 2 from the skip: {phase: [(tick index, funcs, count)]}."""
+    wanted = {i: ph for ph, idx in picks.items() for i in idx}
+    done = {ph: [] for ph in picks}
+    ses.bp(prog.tick)
+    for i in range(max(wanted) + 1):
+        r = ses.cont()
+        if i not in wanted:
+            continue
+        out = prog.out_of(ses, r)
+        funcs, n = step_tick(ses, syms)
+        got = read_out_fn(ses)(out)
+        assert (PHASES[got[0]], got[1], got[2]) == rows[i], "pass 2 saw another tick: %r vs %r" % (got, rows[i])
+        ses.bp(prog.tick)
+        done[wanted[i]].append((i, funcs, n))
+    return done
+
+
+def tick_lines(ph, idx, rows, after, counts, unit, parts, what):
+    """The header lines that say which tick(s) and how many instructions."""
+    i0, i1 = idx[0], idx[-1]
+    if ph != "update":
+        return ["the %s tick %d ticks after update %d's evaluation request (t = %d; updates after it: %d)" % (
+                    ph, i0, after, rows[i0][1], rows[i0][2]),
+                "%d %s from fw_controller_tick's entry to its return" % (counts[0], unit)]
+    return (["update %d, sliced: %d kUpdate ticks, ticks %d..%d after update %d's evaluation request (updates after the last: %d)" % (
+                 rows[i1][2], len(idx), i0, i1, after, rows[i1][2]),
+             "%d %s in all: the sum over its slices, each from fw_controller_tick's entry to its return; %s" % (
+                 sum(counts), unit, what)]
+            + slice_lines(idx, counts, parts, unit))
+
+
+# ---- the back ends -----------------------------------------------------------
 def qemu_session(image, sock_dir):
     path = os.path.join(sock_dir, "gdb.sock")
     if os.path.exists(path):
@@ -307,6 +559,10 @@ def qemu_session(image, sock_dir):
                           "-chardev", "socket,path=%s,server=on,wait=off,id=g" % path, "-gdb", "chardev:g",
                           "-kernel", image], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)
+    return q, Session(unix_stub(path), ARM_M)
+
+
+def unix_stub(path):
     for _ in range(200):
         if os.path.exists(path):
             break
@@ -314,10 +570,8 @@ def qemu_session(image, sock_dir):
     s = socket.socket(socket.AF_UNIX)
     s.connect(path)
     stub = Stub(lambda: s.recv(65536), s.sendall)
-    stub.w(b"+")
-    stub.cmd("QStartNoAckMode")
-    stub.cmd("?")
-    return q, Session(stub, 4, 15, 13, 2)
+    stub.start()
+    return stub
 
 
 def read_out_fn(ses):
@@ -331,67 +585,237 @@ def read_out_fn(ses):
 def fw_costs(ses, syms):
     """The image's own per-phase SysTick sums (reaching_main.c: runner r's
     last member, phase_cost cost[IWPGPE_PHASE_COUNT + 1] of {u32 calls, u32
-    max, u64 total}), read at the skip's stops, which lie outside any tick."""
-    base = syms.addr("r.0") + syms.size("r.0") - 16 * (len(PHASES) + 1)
+    max, u64 total}), read at the skip's stops, which lie outside any tick:
+    {phase: (calls, total, max)}."""
+    base = syms.addr("r.0") + syms.size("r.0") - 16 * (len(PHASES) + 1)  # the runner's last member
 
     def read():
         h = ses.s.cmd("m%x,%x" % (base, 16 * len(PHASES)))
         w = [int.from_bytes(bytes.fromhex(h[k:k + 8]), "little") for k in range(0, len(h), 8)]
-        return {ph: (w[4 * i], w[4 * i + 2] | w[4 * i + 3] << 32) for i, ph in enumerate(PHASES)}
+        return {ph: (w[4 * i], w[4 * i + 2] | w[4 * i + 3] << 32, w[4 * i + 1]) for i, ph in enumerate(PHASES)}
     return read
 
 
+def unpack(done_ph):
+    """[(tick index, funcs, count)] -> indices, per-slice funcs, counts, merged funcs, total."""
+    idx = [i for i, _, _ in done_ph]
+    parts = [f for _, f, _ in done_ph]
+    counts = [n for _, _, n in done_ph]
+    return idx, parts, counts, merge_funcs(parts), sum(counts)
+
+
+def tick_word(ph):
+    return "ticks (the whole update)" if ph == "update" else "tick"
+
+
+def baseline(image):
+    """The key mps2-an386/<build type>/iwpgpe-fw-reaching of cost_baseline.txt
+    (the build type from the image's CMakeCache.txt) and its rows,
+    {phase: (mean_counts, max_counts)}; {} if none."""
+    d, build_type = os.path.dirname(os.path.abspath(image)), "?"
+    while d != os.path.dirname(d):
+        if os.path.isfile(os.path.join(d, "CMakeCache.txt")):
+            with open(os.path.join(d, "CMakeCache.txt")) as f:
+                m = re.search(r"^CMAKE_BUILD_TYPE:STRING=(.*)$", f.read(), re.M)
+            build_type = m.group(1) if m else "?"
+            break
+        d = os.path.dirname(d)
+    key, rows = "mps2-an386/%s/iwpgpe-fw-reaching" % build_type, {}
+    if os.path.isfile(BASELINE):
+        with open(BASELINE) as f:
+            for line in f:
+                p = line.split()
+                if len(p) == 4 and p[0] == key:
+                    rows[p[1]] = (int(p[2]), int(p[3]))
+    return key, rows
+
+
 def run_m4f(a):
-    syms = Symbols(a.image)
-    ev, tk = syms.addr("iwpgpe_request_evaluation_of_mean"), syms.addr("fw_controller_tick")
+    syms = Symbols("arm-none-eabi-nm", a.image)
+    prog = Program(syms.names())
     tmp = a.tmp
     q, ses = qemu_session(a.image, tmp)
     costs, read_costs = [], fw_costs(ses, syms)
     try:  # pass 0: the image's own figures; its stops lie outside every tick
-        skip(ses, ev, a.after_updates + 1, lambda k: costs.append(read_costs()))
+        skip(ses, prog, a.after_updates + 1, lambda k: costs.append(read_costs()))
     finally:
         q.kill()
         q.wait()
     q, ses = qemu_session(a.image, tmp)
     try:
-        skip(ses, ev, a.after_updates)
-        rows = survey(ses, tk, read_out_fn(ses))
+        skip(ses, prog, a.after_updates)
+        rows = survey(ses, prog, read_out_fn(ses))
     finally:
         q.kill()
         q.wait()
     picks = pick(rows)
-    per_update = [(c1["update"][1] - c0["update"][1]) / 1.6 for c0, c1 in zip(costs, costs[1:])]
+    base_key, base = baseline(a.image)
+    # per update k (1..U+1): its SysTick sum over its slices / 1.6, and its slices
+    per_update = [((c1["update"][1] - c0["update"][1]) / 1.6, c1["update"][0] - c0["update"][0])
+                  for c0, c1 in zip(costs, costs[1:])]
     q, ses = qemu_session(a.image, tmp)
     try:
-        skip(ses, ev, a.after_updates)
-        ses.bp(tk)
-        for i in range(max(picks.values()) + 1):
-            ses.cont()
-            for ph in [p for p, j in picks.items() if j == i]:
-                out = ses.regs()[2]
-                funcs, n = step_tick(ses, syms)
-                got = read_out_fn(ses)(out)
-                assert (PHASES[got[0]], got[1], got[2]) == rows[i], "pass 2 saw another tick: %r vs %r" % (got, rows[i])
-                ses.bp(tk)
-                calls, total = costs[-1][ph]
-                head = [
-                    "M4F %s tick: %s, QEMU 7.2 mps2-an386 -icount shift=6,sleep=off, every instruction single-stepped (gdbstub)" % (ph, os.path.basename(a.image)),
-                    "the %s tick %d ticks after update %d's evaluation request (t = %d; updates after it: %d)" % (ph, i, a.after_updates, got[1], got[2]),
-                    "%d instructions from fw_controller_tick's entry to its return" % n,
-                    "the image's own SysTick figure (counts / 1.6, ~10 of them the measurement), mean of its first %d %s ticks: %.0f; README: %d" % (
-                        calls, ph, total / max(calls, 1) / 1.6, README[ph]),
-                ]
-                if ph == "update":
-                    head.append("the image's own SysTick figure of this very update: %.0f; of each update 1..%d: %s" % (
-                        per_update[-1], len(per_update), " ".join("%.0f" % x for x in per_update)))
-                head.append("made by targets/cortex-m/profile.sh; self = instructions with the PC in the function, incl = with it on the call stack")
-                write_table(os.path.join(a.out, "m4f-%s.txt" % ph), head, funcs, n)
-                print("m4f %-8s %8d instructions (image's SysTick mean %.0f; README %d)" % (ph, n, total / max(calls, 1) / 1.6, README[ph]))
+        skip(ses, prog, a.after_updates)
+        done = step_picks(ses, prog, picks, rows, syms)
     finally:
         q.kill()
         q.wait()
+    for ph in ("rollout", "homing", "record", "update"):
+        idx, parts, counts, funcs, total = unpack(done[ph])
+        calls, cost_total, cost_max = costs[-1][ph]
+        mean = cost_total / max(calls, 1) / 1.6
+        ref = ("%s (%s): mean %.0f, max %.0f" % (os.path.basename(BASELINE), base_key, base[ph][0] / 1.6, base[ph][1] / 1.6)
+               if ph in base else "no %s row for %s" % (os.path.basename(BASELINE), base_key))
+        head = ["M4F %s %s: %s, QEMU 7.2 mps2-an386 -icount shift=6,sleep=off, every instruction single-stepped (gdbstub)" % (
+            ph, tick_word(ph), image_label(a.image))]
+        if ph != "update":
+            head += tick_lines(ph, idx, rows, a.after_updates, counts, "instructions", parts, "")
+            head.append("the image's own SysTick figure (counts / 1.6, ~10 of them the measurement), mean of its first %d %s ticks: %.0f, max %.0f; %s" % (
+                calls, ph, mean, cost_max / 1.6, ref))
+        else:
+            this, nslices = per_update[-1]
+            head += tick_lines(ph, idx, rows, a.after_updates, counts, "instructions", parts,
+                               "the image's own SysTick figure of this very update (counts / 1.6, ~10 a slice the measurement): %.0f over %d slices" % (
+                                   this, nslices))
+            head.append("the image's own SysTick figures per kUpdate tick (slice), its first %d updates: mean %.0f, max %.0f, over %d slices; per slice, %s" % (
+                len(per_update), mean, cost_max / 1.6, calls, ref))
+            head.append("the image's own SysTick figure of each update 1..%d, instructions (slices): %s" % (
+                len(per_update), " ".join("%.0f (%d)" % x for x in per_update)))
+        head.append("made by targets/cortex-m/profile.sh; self = instructions with the PC in the function, incl = with it on the call stack" + prog.note)
+        write_table(os.path.join(a.out, "m4f-%s.txt" % ph), head, funcs, total)
+        if ph == "update":
+            print("m4f %-8s %8d instructions in %d slices, worst %d (image's SysTick: %.0f in %d slices, per slice mean %.0f max %.0f; %s)" % (
+                ph, total, len(counts), max(counts), per_update[-1][0], per_update[-1][1], mean, cost_max / 1.6, ref))
+        else:
+            print("m4f %-8s %8d instructions (image's SysTick mean %.0f; %s)" % (ph, total, mean, ref))
 
 
+# ---- aarch64: qemu-aarch64's gdbstub -----------------------------------------
+A64_SYSROOT = "/usr/aarch64-linux-gnu"
+
+
+def qemu_user_session(image, sock_dir):
+    path = os.path.join(sock_dir, "gdb-a64.sock")
+    if os.path.exists(path):
+        os.unlink(path)
+    q = subprocess.Popen(["qemu-aarch64", "-L", A64_SYSROOT, "-g", path, image],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return q, Session(unix_stub(path), AARCH64)
+
+
+def elf_entry(path):
+    out = subprocess.run(["readelf", "-hW", path], check=True, capture_output=True, text=True).stdout
+    return int(re.search(r"Entry point address:\s+(0x[0-9a-f]+)", out).group(1), 16)
+
+
+def load_bias(ses, image):
+    """The PIE's load bias: AT_ENTRY (auxv) minus the ELF entry point."""
+    auxv = ses.s.xfer("auxv")
+    pairs = [(int.from_bytes(auxv[k:k + 8], "little"), int.from_bytes(auxv[k + 8:k + 16], "little"))
+             for k in range(0, len(auxv) - 15, 16)]
+    return dict(pairs)[9] - elf_entry(image)  # AT_ENTRY
+
+
+def dynamic_addr(image):
+    out = subprocess.run(["readelf", "-lW", image], check=True, capture_output=True, text=True).stdout
+    return int(next(l.split()[2] for l in out.splitlines() if l.split()[:1] == ["DYNAMIC"]), 16)
+
+
+def link_map(ses, image, bias):
+    """[(l_addr, l_name)] from ld.so's r_debug (the image's DT_DEBUG)."""
+    dyn, r_debug = bias + dynamic_addr(image), 0
+    for k in range(0, 4096, 16):
+        tag, val = ses.s.word(dyn + k, 8), ses.s.word(dyn + k + 8, 8)
+        if tag == 0:
+            break
+        if tag == 21:  # DT_DEBUG
+            r_debug = val
+    if not r_debug:
+        sys.exit("profile: DT_DEBUG not filled in (no r_debug)")
+    out, lm = [], ses.s.word(r_debug + 8, 8)
+    while lm and len(out) < 64:
+        l_addr, l_name = ses.s.word(lm, 8), ses.s.word(lm + 8, 8)
+        out.append((l_addr, ses.s.string(l_name) if l_name else ""))
+        lm = ses.s.word(lm + 24, 8)
+    return out
+
+
+def a64_symbols(ses, image, bias):
+    """The image's symbols, its PLT stubs, the shared libraries' dynamic
+    symbols and the IFUNC targets the image's GOT holds (memcpy & co.:
+    glibc's implementations are local symbols, absent from .dynsym; a
+    target's extent runs to the next symbol)."""
+    syms = Symbols("aarch64-linux-gnu-nm", image, bias)
+    libs = []
+    for l_addr, name in link_map(ses, image, bias)[1:]:
+        path = next((c for c in (A64_SYSROOT + name, name) if name and os.path.isfile(c)), None)
+        if path is None:
+            sys.exit("profile: shared library %r not found under %s" % (name, A64_SYSROOT))
+        syms.add_object(path, l_addr, label=os.path.basename(name))
+        libs.append((os.path.basename(name), l_addr))
+    out = subprocess.run(["aarch64-linux-gnu-objdump", "-d", "-j", ".plt", image], check=True,
+                         capture_output=True, text=True).stdout
+    labels = [(int(m.group(1), 16), m.group(2)) for m in re.finditer(r"^([0-9a-f]+) <([^>]+)>:", out, re.M)]
+    plt_end = max(a for a, _ in labels) + 16
+    syms.add_rows([(bias + a, (labels[k + 1][0] if k + 1 < len(labels) else plt_end) - a, "(PLT0)" if n == ".plt" else n)
+                   for k, (a, n) in enumerate(labels)])
+    relocs = subprocess.run(["readelf", "-rW", image], check=True, capture_output=True, text=True).stdout
+    targets = []
+    for line in relocs.splitlines():
+        p = line.split()
+        if len(p) >= 5 and p[2] == "R_AARCH64_JUMP_SLOT":
+            target, name = ses.s.word(bias + int(p[0], 16), 8), re.sub(r"@.*$", "", p[4])
+            k = syms.at(target)
+            if k >= len(syms.rows):  # inside a library, under no symbol
+                nxt = bisect.bisect_right(syms.starts, target)
+                hi = syms.objects[k - len(syms.rows)][1]
+                end = min(syms.starts[nxt], hi) if nxt < len(syms.starts) else hi
+                targets.append((target, end - target, name + " [IFUNC target]"))
+    syms.add_rows(targets)
+    return syms, libs
+
+
+def run_a64(a):
+    tmp = a.tmp
+    names = Symbols("aarch64-linux-gnu-nm", a.image).names()
+    q, ses = qemu_user_session(a.image, tmp)
+    try:
+        bias1 = load_bias(ses, a.image)
+        prog = Program(names, bias1)
+        skip(ses, prog, a.after_updates)
+        rows = survey(ses, prog, read_out_fn(ses))
+    finally:
+        q.kill()
+        q.wait()
+    picks = pick(rows)
+    q, ses = qemu_user_session(a.image, tmp)
+    try:
+        bias = load_bias(ses, a.image)
+        assert bias == bias1, "the load bias moved between runs: %#x vs %#x" % (bias1, bias)
+        skip(ses, prog, a.after_updates)
+        syms, libs = a64_symbols(ses, a.image, bias)
+        done = step_picks(ses, prog, picks, rows, syms)
+    finally:
+        q.kill()
+        q.wait()
+    version = subprocess.run(["qemu-aarch64", "--version"], capture_output=True, text=True).stdout.split("\n")[0]
+    for ph in [p for p in ("rollout", "homing", "record", "update") if p in done]:
+        idx, parts, counts, funcs, total = unpack(done[ph])
+        head = ["aarch64 host twin %s %s: %s, %s, user mode (-L %s), every instruction single-stepped (gdbstub)" % (
+            ph, tick_word(ph), image_label(a.image), version, A64_SYSROOT)]
+        head += tick_lines(ph, idx, rows, a.after_updates, counts, "instructions", parts,
+                           "the image's own cost rows are 0 on the host twins (fw_counter)")
+        head.append("PIE at %#x; the shared libraries (ld.so's link_map: %s) are stripped: their .dynsym only, a PC under none of its symbols is '?? (<library>)'; memcpy & co. are glibc's IFUNC targets, named from the image's GOT" % (
+            bias, ", ".join("%s at %#x" % l for l in libs)))
+        head.append("made by targets/cortex-m/profile.sh --aarch64; self = instructions with the PC in the function, incl = with it on the call stack")
+        write_table(os.path.join(a.out, "a64-%s.txt" % ph), head, funcs, total)
+        if ph == "update":
+            print("a64 %-8s %8d instructions in %d slices, worst %d" % (ph, total, len(counts), max(counts)))
+        else:
+            print("a64 %-8s %8d instructions" % (ph, total))
+
+
+# ---- the host twin: valgrind's gdbserver and callgrind -----------------------
 def host_base(pid, image):
     real = os.path.realpath(image)
     with open("/proc/%d/maps" % pid) as f:
@@ -422,10 +846,8 @@ def valgrind_session(image, tmp, outfile):
                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     fd = g.stdout.fileno()
     stub = Stub(lambda: os.read(fd, 65536), lambda b: (g.stdin.write(b), g.stdin.flush()))
-    stub.w(b"+")
-    stub.cmd("QStartNoAckMode")
-    stub.cmd("?")
-    return v, g, Session(stub, 8, 16, 7, 3)
+    stub.start()
+    return v, g, Session(stub, X86_64)
 
 
 def parse_callgrind(path):
@@ -473,64 +895,74 @@ def run_host(a):
 
     def start():
         v, g, ses = valgrind_session(a.image, tmp, outfile)
-        base = host_base(v.pid, a.image) if pie else 0
-        return v, g, ses, base + table["iwpgpe_request_evaluation_of_mean"], base + table["fw_controller_tick"]
+        return v, g, ses, Program(table, host_base(v.pid, a.image) if pie else 0)
 
-    v, g, ses, ev, tk = start()
+    v, g, ses, prog = start()
     try:
-        skip(ses, ev, a.after_updates)
-        rows = survey(ses, tk, read_out_fn(ses))
+        skip(ses, prog, a.after_updates)
+        rows = survey(ses, prog, read_out_fn(ses))
     finally:
         v.kill(), g.kill(), v.wait(), g.wait()
     picks = pick(rows)
-    v, g, ses, ev, tk = start()
+    wanted = {i: ph for ph, idx in picks.items() for i in idx}
+    v, g, ses, prog = start()
     done = []
     try:
-        skip(ses, ev, a.after_updates)
-        ses.bp(tk)
-        for i in range(max(picks.values()) + 1):
+        skip(ses, prog, a.after_updates)
+        ses.bp(prog.tick)
+        for i in range(max(wanted) + 1):
             r = ses.cont()
-            phs = [p for p, j in picks.items() if j == i]
-            if not phs:
+            if i not in wanted:
                 continue
             ret = ret_addr(ses, r)  # per tick: tick() is inlined at several call sites
-            out = r[ses.iarg]
+            out = prog.out_of(ses, r)
             ses.s.monitor("zero")
             ses.s.monitor("instrumentation on")
             ses.bp(ret)
             ses.cont()
             ses.s.monitor("instrumentation off")
-            ses.s.monitor("dump " + phs[0])
+            ses.s.monitor("dump %s-%d" % (wanted[i], i))
             ses.bp(ret, False)
             got = read_out_fn(ses)(out)
             assert (PHASES[got[0]], got[1], got[2]) == rows[i], "pass 2 saw another tick: %r vs %r" % (got, rows[i])
-            done.append((phs[0], i, got))
+            done.append((wanted[i], i))
     finally:
         v.kill(), g.kill(), v.wait(), g.wait()
     dumps = sorted((f for f in os.listdir(tmp) if f.startswith("callgrind.out.")), key=lambda f: int(f.rsplit(".", 1)[1]))
-    for (ph, i, got), dump in zip(done, dumps):
+    assert len(dumps) == len(done), "%d dumps for %d ticks" % (len(dumps), len(done))
+    parsed = {}
+    for (ph, i), dump in zip(done, dumps):
         funcs, total = parse_callgrind(os.path.join(tmp, dump))
-        head = [
-            "host twin %s tick: %s, %s --tool=callgrind, instrumentation on for this tick only" % (
-                ph, os.path.basename(a.image), subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()),
-            "the %s tick %d ticks after update %d's evaluation request (t = %d; updates after it: %d)" % (ph, i, a.after_updates, got[1], got[2]),
-            "%d Ir (x86-64 instructions) from fw_controller_tick's entry to its return" % total,
-            "made by targets/cortex-m/profile.sh --host; self/incl/calls from callgrind's dump",
-        ]
+        parsed.setdefault(ph, []).append((i, funcs, total))
+    version = subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()
+    for ph in ("rollout", "homing", "record", "update"):
+        idx, parts, counts, funcs, total = unpack(parsed[ph])
+        head = ["host twin %s %s: %s, %s --tool=callgrind, instrumentation on for %s only" % (
+            ph, tick_word(ph), image_label(a.image), version, "these ticks" if ph == "update" else "this tick")]
+        head += tick_lines(ph, idx, rows, a.after_updates, counts, "Ir", parts,
+                           "Ir = x86-64 instructions; the image's own cost rows are 0 on the host twins (fw_counter)")
+        if ph != "update":
+            head[-1] = head[-1].replace(" Ir ", " Ir (x86-64 instructions) ")
+        head.append("made by targets/cortex-m/profile.sh --host; self/incl/calls from callgrind's dumps%s" % (
+            ", summed over the slices" if ph == "update" else ""))
         write_table(os.path.join(a.out, "host-%s.txt" % ph), head, funcs, total)
-        print("host %-8s %8d Ir" % (ph, total))
+        if ph == "update":
+            print("host %-8s %8d Ir in %d slices, worst %d" % (ph, total, len(counts), max(counts)))
+        else:
+            print("host %-8s %8d Ir" % (ph, total))
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--host", action="store_true", help="the host twin under callgrind")
+    p.add_argument("--aarch64", action="store_true", help="the aarch64 Linux twin under qemu-aarch64's gdbstub")
     p.add_argument("--after-updates", type=int, default=20, help="U: profile the cycle after update U (20)")
     p.add_argument("image")
     p.add_argument("out")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="iwpgpe-profile-") as a.tmp:
-        (run_host if a.host else run_m4f)(a)
+        (run_host if a.host else run_a64 if a.aarch64 else run_m4f)(a)
 
 
 if __name__ == "__main__":
