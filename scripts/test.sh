@@ -16,9 +16,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-# cantools (PyPI, pinned) for the DBC cross-check: optional, ~10 s; when PyPI
-# is unreachable it says so and port_cantools_check is skipped.
-sh scripts/cantools-venv.sh build
 start=$SECONDS
 mkdir -p build
 log=build/test-output.log

@@ -38,9 +38,46 @@ add_test(NAME port_dbc_decode:flood_allowed
 set_tests_properties(port_dbc_decode:flood_allowed PROPERTIES FIXTURES_REQUIRED cbi_logs
   PASS_REGULAR_EXPRESSION "bad=[1-9][0-9]* unknown=[1-9]")
 
-# The same codec-generated log decoded by cantools (skipped, exit 77, without
-# the venv that scripts/cantools-venv.sh makes in build/venv-cantools).
-set(IWPGPE_CANTOOLS_VENV ${PROJECT_SOURCE_DIR}/build/venv-cantools CACHE PATH "venv with cantools (scripts/cantools-venv.sh)")
-add_test(NAME port_cantools_check
-  COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/cantools_check.sh ${IWPGPE_CANTOOLS_VENV} ${IWPGPE_CBI_DBC} ${_cbi_logs}/good.log)
-set_tests_properties(port_cantools_check PROPERTIES FIXTURES_REQUIRED cbi_logs SKIP_RETURN_CODE 77)
+# The codec checked by an independent tool: test_port_dbc_frames_gen encodes
+# every frame kind over the full range of each signal (3,600 frames, fixed
+# seed) and dbc_canmatrix_check.py decodes them with Debian's
+# python3-canmatrix from the DBC alone (values to 1/2 LSB, CRC-8 and counters
+# recomputed). No skip: without canmatrix the check fails. The three canaries
+# show it can fail, each for its own reason (PASS_REGULAR_EXPRESSION on the
+# reported mismatch, so a crash does not count): a DBC with one factor and
+# one start bit altered, a payload bit flipped after encoding, canmatrix
+# hidden by a stub that cannot be imported.
+set(IWPGPE_PYTHON3 /usr/bin/python3 CACHE FILEPATH "Debian's python3 (python3-canmatrix lives in its dist-packages)")
+add_executable(test_port_dbc_frames_gen ${CMAKE_CURRENT_LIST_DIR}/test_dbc_frames_gen.cpp)
+iwpgpe_host_target(test_port_dbc_frames_gen)
+target_link_libraries(test_port_dbc_frames_gen PRIVATE iwpgpe::port)
+set(_cbi_frames ${CMAKE_CURRENT_BINARY_DIR}/cbi_frames)
+set(_canmatrix_check ${IWPGPE_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/dbc_canmatrix_check.py)
+iwpgpe_runner(test_port_dbc_frames_gen _frames_gen)
+add_test(NAME port_dbc_canmatrix:generate_frames
+  COMMAND ${CMAKE_COMMAND} -E env sh -c "mkdir -p '${_cbi_frames}' && '${_frames_gen}' --out '${_cbi_frames}/frames.txt' && '${_frames_gen}' --out '${_cbi_frames}/flipped.txt' --flip 1000")
+set_tests_properties(port_dbc_canmatrix:generate_frames PROPERTIES FIXTURES_SETUP cbi_frames)
+add_test(NAME port_dbc_canmatrix:codec_frames_decode
+  COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
+set_tests_properties(port_dbc_canmatrix:codec_frames_decode PROPERTIES FIXTURES_REQUIRED cbi_frames)
+
+file(READ ${IWPGPE_CBI_DBC} _dbc)
+string(REPLACE "SG_ Torque2 : 208|16@1- (0.01,0)" "SG_ Torque2 : 208|16@1- (0.02,0)" _altered "${_dbc}")
+string(REPLACE "SG_ Joint3DriveFault : 219|1@1+" "SG_ Joint3DriveFault : 220|1@1+" _altered "${_altered}")
+if(_altered STREQUAL _dbc)
+  message(FATAL_ERROR "tests/port/codec.cmake: the canary's DBC edits no longer apply to ${IWPGPE_CBI_DBC}")
+endif()
+file(WRITE ${_cbi_frames}/altered.dbc "${_altered}")
+file(WRITE ${_cbi_frames}/no_canmatrix/canmatrix/__init__.py "raise ImportError('hidden by the canary test')\n")
+add_test(NAME port_dbc_canmatrix:altered_dbc_fails
+  COMMAND ${_canmatrix_check} ${_cbi_frames}/altered.dbc ${_cbi_frames}/frames.txt)
+set_tests_properties(port_dbc_canmatrix:altered_dbc_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+  PASS_REGULAR_EXPRESSION "mismatched: .*JointCommand.Torque2 .*JointState.Joint3DriveFault .*dbc_canmatrix: FAIL")
+add_test(NAME port_dbc_canmatrix:flipped_bit_fails
+  COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/flipped.txt)
+set_tests_properties(port_dbc_canmatrix:flipped_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+  PASS_REGULAR_EXPRESSION "MISMATCH line 1001 [A-Za-z]+: CRC decoded.*dbc_canmatrix: FAIL")
+add_test(NAME port_dbc_canmatrix:missing_canmatrix_fails
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${_cbi_frames}/no_canmatrix ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
+set_tests_properties(port_dbc_canmatrix:missing_canmatrix_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+  PASS_REGULAR_EXPRESSION "dbc_canmatrix: FAIL: canmatrix is not importable")

@@ -1,5 +1,5 @@
 // Writes candump -L logs produced by the codec, for the iwpgpe-dbc-decode
-// and cantools checks:  test_port_codec_log_gen --good G --bad B --flood F
+// checks:  test_port_codec_log_gen --good G --bad B --flood F
 //   good:  200 control cycles of the full frame set (one JointState dropped,
 //          a counter gap the checkers report but accept), plus unrelated IDs;
 //   bad:   the same with a bit flip, a truncated frame, a classic frame on
