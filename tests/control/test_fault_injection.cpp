@@ -517,10 +517,14 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
 
 // How many records the random mix of every kind corrupts, over many seeds
 // (release build; the figure in tracking_monitor.hpp and the README):
-//   IWPGPE_MEASURE_SEEDS=20 ./build/release/tests/control/test_control_faults "[.corruption]"
+//   IWPGPE_MEASURE_SEEDS=20 [IWPGPE_MEASURE_FIRST_SEED=101] ./build/release/tests/control/test_control_faults "[.corruption]"
+// runs seeds FIRST .. FIRST+SEEDS-1 (default 101 .. 110), so the figure can be
+// checked on seeds that were not used for tuning.
 TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.corruption]") {
   const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
   const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 10U;
+  const char* first_env = std::getenv("IWPGPE_MEASURE_FIRST_SEED");
+  const std::uint64_t first_seed = first_env != nullptr ? std::strtoull(first_env, nullptr, 10) : 101U;
   const char* d = std::getenv("IWPGPE_MEASURE_DURATIONS");  // "min,max" ticks; default 1,400 (transients)
   std::uint32_t min_ticks = 1;
   std::uint32_t max_ticks = 400;
@@ -535,7 +539,7 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
   std::uint32_t records[2] = {};
   std::uint32_t runs_with_corruption[2] = {};
   std::uint32_t by_kind[iwpgpe::sim::kFaultKindCount][2] = {};  // [kind][fault outlasts the rollout]
-  for (std::uint64_t seed = 101; seed < 101U + seeds; ++seed) {
+  for (std::uint64_t seed = first_seed; seed < first_seed + seeds; ++seed) {
     auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
                                    max_ticks);
     auto cart = soak<CartPoleEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
@@ -562,8 +566,8 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
     records[0] += static_cast<std::uint32_t>(reach->ctl.learner().rollouts().size());
     records[1] += static_cast<std::uint32_t>(cart->ctl.learner().rollouts().size());
   }
-  WARN("every kind, durations " << min_ticks << "-" << max_ticks << " ticks, seeds 101-" << 100U + seeds
-                                 << ": reaching " << corrupted[0] << " of " << records[0]
+  WARN("every kind, durations " << min_ticks << "-" << max_ticks << " ticks, seeds " << first_seed << "-"
+                                 << first_seed + seeds - 1U << ": reaching " << corrupted[0] << " of " << records[0]
                                 << " records corrupted (" << runs_with_corruption[0] << " runs), cart-pole "
                                 << corrupted[1] << " of " << records[1] << " (" << runs_with_corruption[1]
                                 << " runs)");
