@@ -630,6 +630,21 @@ def baseline(image):
     return key, rows
 
 
+def survey_pass(open_session, program_of, after):
+    """Pass 1 on a fresh session: run to update `after`, read every tick's
+    output up to the next update, pick the ticks. Returns (program, rows,
+    picks); the session is closed whatever happens."""
+    q, ses = open_session()
+    try:
+        prog = program_of(ses)
+        skip(ses, prog, after)
+        rows = survey(ses, prog, read_out_fn(ses))
+    finally:
+        q.kill()
+        q.wait()
+    return prog, rows, pick(rows)
+
+
 def run_m4f(a):
     syms = Symbols("arm-none-eabi-nm", a.image)
     prog = Program(syms.names())
@@ -641,14 +656,7 @@ def run_m4f(a):
     finally:
         q.kill()
         q.wait()
-    q, ses = qemu_session(a.image, tmp)
-    try:
-        skip(ses, prog, a.after_updates)
-        rows = survey(ses, prog, read_out_fn(ses))
-    finally:
-        q.kill()
-        q.wait()
-    picks = pick(rows)
+    _, rows, picks = survey_pass(lambda: qemu_session(a.image, tmp), lambda ses: prog, a.after_updates)
     base_key, base = baseline(a.image)
     # per update k (1..U+1): its SysTick sum over its slices / 1.6, and its slices
     per_update = [((c1["update"][1] - c0["update"][1]) / 1.6, c1["update"][0] - c0["update"][0])
@@ -778,16 +786,14 @@ def a64_symbols(ses, image, bias):
 def run_a64(a):
     tmp = a.tmp
     names = Symbols("aarch64-linux-gnu-nm", a.image).names()
-    q, ses = qemu_user_session(a.image, tmp)
-    try:
-        bias1 = load_bias(ses, a.image)
-        prog = Program(names, bias1)
-        skip(ses, prog, a.after_updates)
-        rows = survey(ses, prog, read_out_fn(ses))
-    finally:
-        q.kill()
-        q.wait()
-    picks = pick(rows)
+    biases = []  # the PIE load bias of each run: it must not move between them
+
+    def program_of(ses):
+        biases.append(load_bias(ses, a.image))
+        return Program(names, biases[-1])
+
+    prog, rows, picks = survey_pass(lambda: qemu_user_session(a.image, tmp), program_of, a.after_updates)
+    bias1 = biases[0]
     q, ses = qemu_user_session(a.image, tmp)
     try:
         bias = load_bias(ses, a.image)
