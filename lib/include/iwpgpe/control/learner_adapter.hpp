@@ -13,8 +13,8 @@
 //   Status act(const Parameters& theta, const Features&, Action&);  // one tick
 //   Status finish(Scalar return_value);     // record the finished rollout
 //   Status discard();                       // drop a rollout cut short
-//   bool update_due() const;  Status update(Report*);
-//   bool update_running() const;  Status update_slice(bool& finished, Report*);
+//   bool update_due() const;  bool update_running() const;
+//   Status update_slice(bool& finished, Report*);   // one bounded slice; PGPE: PgpeLearner::update_slice
 //   const Parameters& mean() const;         // the mean policy θ (η or Θ)
 //   Scalar mean_exploration() const;        // mean of τ (PGPE) or σ (REINFORCE)
 #pragma once
@@ -32,7 +32,7 @@
 namespace iwpgpe::control {
 
 /// The verbs both learner families share: draw(θ) to start a rollout,
-/// record_return, discard_pending, has_pending, update_due, update, mean.
+/// record_return, discard_pending, has_pending, update_due, mean.
 template <class L, typename S, int F, int A>
 struct LearnerAdapterBase {
   using Learner = L;
@@ -52,8 +52,6 @@ struct LearnerAdapterBase {
   Status discard() noexcept { return learner.discard_pending(); }
   bool in_rollout() const noexcept { return learner.has_pending(); }
   bool update_due() const noexcept { return learner.update_due(); }
-  /// The whole update. PGPE: PgpeLearner::update's cost; REINFORCE: O(N·(P + A)).
-  Status update(Report* report) noexcept { return learner.update(report); }
   const Parameters& mean() const noexcept { return learner.mean(); }
 
   Learner learner{};

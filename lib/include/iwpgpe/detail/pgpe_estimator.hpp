@@ -122,8 +122,8 @@ class PgpeEstimator {
   /// diagnostics) or failed (the status); until then the call returns kOk
   /// and `r` holds what the stages so far filled in. The stages read and
   /// write only this object's scratch, so the same state gives the same
-  /// bits whether the stages run in one call of propose_step() or spread
-  /// over many ticks.
+  /// bits whether the stages run in one call (PgpeLearner::update()) or
+  /// spread over many ticks.
   Status advance(const View& v, Report& r, bool& finished) noexcept {
     finished = false;
     Status s = Status::kOk;
@@ -168,15 +168,6 @@ class PgpeEstimator {
   Stage stage() const noexcept { return stage_; }
   /// Forgets an update under way (the next advance() starts afresh). O(1).
   void cancel() noexcept { stage_ = Stage::kIdle; }
-
-  /// Every stage in one call: estimate, then the configured step rule.
-  Status propose_step(const View& v, Report& r) noexcept {
-    cancel();
-    bool finished = false;
-    Status s = Status::kOk;
-    while (!finished) { s = advance(v, r, finished); }
-    return s;
-  }
 
   const Vector& next_mean() const noexcept { return next_mean_; }
   const Vector& next_stddev() const noexcept { return next_stddev_; }
@@ -523,7 +514,7 @@ class PgpeEstimator {
     cancel();
     bool finished = false;
     Status s = Status::kOk;
-    while (!finished && (s == Status::kOk) && !(stage_ == Stage::kStep)) { s = advance(v, r, finished); }
+    while (!finished && s == Status::kOk && stage_ != Stage::kStep) { s = advance(v, r, finished); }
     cancel();
     return s;
   }
