@@ -5,6 +5,7 @@
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/cart_pole_plant.hpp"
 #include "iwpgpe_sim/fault_injector.hpp"
+#include "iwpgpe_sim/torque_sensor.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 
 namespace iwpgpe::sim {
@@ -20,6 +21,8 @@ template class FaultInjector<float, 5, 3>;
 template class FaultInjector<double, 5, 3>;
 template class FaultInjector<float, 5, 4>;
 template class FaultInjector<double, 5, 4>;
+template class TorqueSensor<float, 5>;
+template class TorqueSensor<double, 5>;
 template ArmParams<float> default_arm_params<float>() noexcept;
 template ArmParams<double> default_arm_params<double>() noexcept;
 }  // namespace iwpgpe::sim

@@ -135,6 +135,7 @@ class ArmPlant {
     ++trig_age_;
     q_ = q_new;
     qd_ = qd_new;
+    applied_Nm_ = tau;
     return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
   }
 
@@ -142,6 +143,11 @@ class ArmPlant {
   const JointVector& position_rad() const noexcept { return q_; }
   /// Joint velocities, rad/s. Cannot fail. O(1).
   const JointVector& velocity_rad_s() const noexcept { return qd_; }
+  /// The torque the last successful step() applied (the command saturated
+  /// at ±torque_max_Nm), N·m: what a drive's torque sensor measures; zero
+  /// before the first step, not changed by reset() (a reset moves the arm,
+  /// not the drives). Cannot fail. O(1).
+  const JointVector& applied_torque_Nm() const noexcept { return applied_Nm_; }
   /// Hand (palm centre) position in W, m. Cannot fail. O(kinematics).
   Vector3 hand_position_m() const noexcept {
     typename Dynamics::Kinematics k;
@@ -259,6 +265,7 @@ class ArmPlant {
   Dynamics dyn_;
   JointVector q_ = JointVector::Zero();
   JointVector qd_ = JointVector::Zero();
+  JointVector applied_Nm_ = JointVector::Zero();
   StatusCounters counters_;
   std::uint32_t limit_events_ = 0;
   static constexpr std::uint32_t kTrigRefresh = 64;  // steps between exact sin/cos of q_

@@ -25,7 +25,16 @@ struct ControlInput {
   Eigen::Matrix<Scalar, J, 1> position_rad = Eigen::Matrix<Scalar, J, 1>::Zero();    ///< ψ
   Eigen::Matrix<Scalar, J, 1> velocity_rad_s = Eigen::Matrix<Scalar, J, 1>::Zero();  ///< ψ̇
   Eigen::Matrix<Scalar, M, 1> measurement = Eigen::Matrix<Scalar, M, 1>::Zero();
+  /// τ^meas, N·m: the torque each drive delivered over the last period (its
+  /// own sensor: the previous tick's command as the drive executed it).
+  /// Read only where torque_valid has the joint's bit.
+  Eigen::Matrix<Scalar, J, 1> torque_Nm = Eigen::Matrix<Scalar, J, 1>::Zero();
+  /// Bit j set: torque_Nm[j] is a measurement (the drive has a torque
+  /// sensor and reports it valid). 0 (the default): nothing measured, and
+  /// the drive-torque check (tracking_monitor.hpp) is off for every joint.
+  std::uint32_t torque_valid = 0;
   bool enable = false;          ///< external enable; false = e-stop
+  static_assert(J >= 1 && J <= 32, "torque_valid has one bit per joint");
 };
 
 /// What the controller commands for the coming period.

@@ -31,7 +31,8 @@ class InputGuard {
   void reset() noexcept { has_previous_ = false; }
 
   /// Checks `in` against the previous sample and remembers it. Returns, in
-  /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere),
+  /// this order of precedence: kNonFiniteInput (NaN/Inf anywhere: a torque
+  /// reading only where its torque_valid bit is set),
   /// kOutOfRange (a position reading outside [position_min − margin,
   /// position_max + margin] or |ψ̇| > reading_velocity_max_rad_s), kStaleInput
   /// (sequence or timestamp did not advance), kWatchdog (sequence jumped by
@@ -44,8 +45,12 @@ class InputGuard {
   /// counts as going back). Cannot fail otherwise. O(J + M).
   Status check(const Input& in, const Config& c) noexcept {
     if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
-    const bool values_finite =
-        all_finite(in.position_rad) && all_finite(in.velocity_rad_s) && all_finite(in.measurement);
+    bool torque_finite = true;  // only the measured joints (torque_valid)
+    for (int i = 0; i < J; ++i) {
+      torque_finite = torque_finite && (((in.torque_valid >> i) & 1U) == 0U || std::isfinite(in.torque_Nm[i]));
+    }
+    const bool values_finite = all_finite(in.position_rad) && all_finite(in.velocity_rad_s) &&
+                               all_finite(in.measurement) && torque_finite;
     Status s = Status::kOk;
     if (has_previous_) {
       const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
