@@ -37,6 +37,7 @@
 #include "iwpgpe/tasks/task_bindings.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/fault_injector.hpp"
+#include "iwpgpe_sim/torque_sensor.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 
 namespace iwpgpe_test::faults {
@@ -105,7 +106,10 @@ struct TrackingStats {
   double max_homing_error_rad = 0;      ///< the same in kHoming
   std::uint32_t longest_run_over[kBounds] = {};  ///< consecutive ticks with |ψ^des − ψ| > kBounds_rad[k], one joint
   double max_unchanged_motion_rad = 0;  ///< max Σ|ψ̇^des|Δt while a reading inside the limits stood still
+  double max_consistency_rad = 0;       ///< max |leaky Σ (Δψ − ½(ψ̇ₖ + ψ̇ₖ₋₁)Δt)| (velocity_consistency_rad)
+  double max_torque_excess_Nm = 0;      ///< max |τ^meas − τ_cmd(previous tick)| − ratio·|τ_cmd|
   std::uint64_t ticks = 0;
+  std::uint64_t rollouts = 0;           ///< rollouts that ran all T ticks
 };
 
 template <class Env>
@@ -171,6 +175,10 @@ class FaultLoop {
     in.sequence = tick_;
     in.timestamp_s = static_cast<double>(tick_) * static_cast<double>(ctl.config().period_s);
     env.fill(in);
+    if (measure_torque) {  // the drives' sensors read what the plant applied (after any actuation fault)
+      torque_sensor.measure(env.arm().applied_torque_Nm(), in.torque_Nm);
+      in.torque_valid = (1U << 5) - 1U;
+    }
     in.enable = enable_;
     const bool present = injector.sense(tick_, in);
     const std::uint32_t discarded_before = ctl.discarded_rollouts();
@@ -186,6 +194,7 @@ class FaultLoop {
                                    ctl.discarded_rollouts() != discarded_before, awaiting_before});
     }
     phases.push_back(out.phase);
+    if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { ++stats.rollouts; }
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
       rollout_first_tick_ = tick_;
@@ -196,6 +205,7 @@ class FaultLoop {
     }
     if (out.phase == Phase::kFault) {
       has_previous_ = false;  // as the monitor: reset in kFault
+      for (double& x : consistency_rad_) { x = 0; }
       for (auto& r : run_) { for (auto& n : r) { n = 0; } }
     } else {
       observe(in);  // outside kFault the sample was present and valid
@@ -237,6 +247,12 @@ class FaultLoop {
   /// faulted or did not finish.
   static double clean_return(const Parameters& theta, const Env& start) {
     auto clean = std::make_unique<FaultLoop>(0U);
+    // The plant is replaced below between two homing-or-rollout ticks, which
+    // the velocity-consistency check would take for a jump in the readings:
+    // off here (it only ever faults; it changes no command).
+    Config c = clean->ctl.config();
+    c.velocity_consistency_rad = 2 * Config::kMaxAbsPosition_rad;
+    if (clean->ctl.configure(c) != Status::kOk) { return NAN; }
     if (clean->ctl.request_evaluation(theta) != Status::kOk) { return NAN; }
     const std::uint32_t homing = homing_ticks();
     for (std::uint32_t i = 0; i < homing; ++i) { clean->tick(); }
@@ -260,6 +276,17 @@ class FaultLoop {
   /// that + T; UINT32_MAX if its start was not seen).
   std::vector<std::uint32_t> corrupted_rollout_ticks(std::uint32_t since_tick = 0) const {
     std::vector<std::uint32_t> bad;
+    for (const Corrupted& c : corrupted(since_tick)) { bad.push_back(c.first_tick); }
+    return bad;
+  }
+  /// Such a record: its rollout's first tick, its return, the clean one.
+  struct Corrupted {
+    std::uint32_t first_tick;
+    double recorded;
+    double clean;
+  };
+  std::vector<Corrupted> corrupted(std::uint32_t since_tick = 0) const {
+    std::vector<Corrupted> bad;
     const auto& ring = ctl.learner().rollouts();
     const std::uint32_t t_ticks = ctl.config().rollout_ticks;
     for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -268,7 +295,7 @@ class FaultLoop {
       if (s != nullptr && s->first_tick + t_ticks < since_tick) { continue; }
       const double clean = s != nullptr ? clean_return(r->theta, s->plant) : std::nan("");
       if (std::memcmp(&clean, &r->return_value, sizeof clean) != 0) {
-        bad.push_back(s != nullptr ? s->first_tick : UINT32_MAX);
+        bad.push_back(Corrupted{s != nullptr ? s->first_tick : UINT32_MAX, r->return_value, clean});
       }
     }
     return bad;
@@ -298,6 +325,10 @@ class FaultLoop {
   std::uint64_t limit_violations() const { return limit_violations_; }
 
   Env env;
+  /// The drives' torque sensors (torque_sensor.hpp's defaults); off: no
+  /// torque measured (torque_valid 0), as before the drives reported it.
+  iwpgpe::sim::TorqueSensor<double, 5> torque_sensor;
+  bool measure_torque = true;
   Ctl ctl;
   Injector injector;
   typename Ctl::Output out;
@@ -359,8 +390,30 @@ class FaultLoop {
       if (!has_previous_ || !inside || q != previous_rad_[j]) { unchanged_motion_rad_[j] = 0; }
       stats.max_unchanged_motion_rad = std::max(stats.max_unchanged_motion_rad, unchanged_motion_rad_[j]);
       unchanged_motion_rad_[j] += std::abs(out.desired_velocity_rad_s[j]) * static_cast<double>(c.period_s);
+      const double speed_max = c.velocity_max_rad_s[j];
+      const bool previous_inside = previous_rad_[j] > c.position_min_rad[j] && previous_rad_[j] < c.position_max_rad[j];
+      const bool on_stop = (!inside || !previous_inside) && (in.velocity_rad_s[j] == 0 || previous_rad_s_[j] == 0);
+      const auto continuous = [](Phase p) { return p == Phase::kRollout || p == Phase::kHoming; };
+      const double mean_qd = 0.5 * (in.velocity_rad_s[j] + previous_rad_s_[j]);
+      double term = continuous(previous_phase_) && has_previous_ && !on_stop
+                        ? (q - previous_rad_[j]) - mean_qd * c.period_s
+                        : 0.0;
+      if (std::abs(in.velocity_rad_s[j]) > speed_max || std::abs(previous_rad_s_[j]) > speed_max) {
+        const double allowed = 0.1 * std::abs(mean_qd) * c.period_s;
+        term = term > allowed ? term - allowed : (term < -allowed ? term + allowed : 0.0);
+      }
+      constexpr double kKeep = 1.0 - 1.0 / Ctl::Monitor::kConsistencyTicks;
+      consistency_rad_[j] = continuous(out.phase) ? kKeep * consistency_rad_[j] + term : 0.0;
+      stats.max_consistency_rad = std::max(stats.max_consistency_rad, std::abs(consistency_rad_[j]));
+      if (has_previous_ && ((in.torque_valid >> j) & 1U) != 0U) {
+        const double excess = std::abs(in.torque_Nm[j] - previous_command_Nm_[j]) -
+                              c.drive_torque_tolerance_ratio * std::abs(previous_command_Nm_[j]);
+        stats.max_torque_excess_Nm = std::max(stats.max_torque_excess_Nm, excess);
+      }
     }
     previous_rad_ = in.position_rad;
+    previous_rad_s_ = in.velocity_rad_s;
+    previous_command_Nm_ = out.torque_Nm;
     has_previous_ = true;
   }
 
@@ -375,7 +428,10 @@ class FaultLoop {
   std::vector<Start> starts_;
   std::uint32_t run_[TrackingStats::kBounds][5] = {};
   double unchanged_motion_rad_[5] = {};
+  double consistency_rad_[5] = {};
   JointVector previous_rad_ = JointVector::Zero();
+  JointVector previous_rad_s_ = JointVector::Zero();
+  JointVector previous_command_Nm_ = JointVector::Zero();
   bool has_previous_ = false;
 };
 

@@ -81,9 +81,10 @@ const FaultLoop<Env>& warmed(std::uint64_t seed, std::uint32_t updates) {
 /// been completed and an update has run.
 template <class Env>
 std::unique_ptr<FaultLoop<Env>> run_scenario(std::uint64_t seed, Spec f, std::uint32_t warm_updates,
-                                             std::uint32_t at_tick, Seen& seen) {
+                                             std::uint32_t at_tick, Seen& seen, bool torque_sensors = true) {
   seen = Seen{};
   auto loop = std::make_unique<FaultLoop<Env>>(warmed<Env>(seed, warm_updates));
+  loop->measure_torque = torque_sensors;  // off: the drives report no torque (torque_valid 0)
   REQUIRE(loop->run_to_rollout_tick(at_tick, 20000U));
   REQUIRE(loop->entries.empty());
   f.start_tick = loop->ticks();
@@ -130,6 +131,7 @@ void check_scenario(const FaultLoop<Env>& loop, const Seen& seen, Status reason,
 template <class Env>
 void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
   TrackingStats all;
+  std::uint32_t false_faults = 0;
   for (std::uint32_t s = 1; s <= seeds; ++s) {
     auto loop = std::make_unique<FaultLoop<Env>>(s, canonical);
     REQUIRE(loop->configure_status() == Status::kOk);
@@ -139,6 +141,10 @@ void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
     all.max_error_rad = std::max(all.max_error_rad, t.max_error_rad);
     all.max_homing_error_rad = std::max(all.max_homing_error_rad, t.max_homing_error_rad);
     all.max_unchanged_motion_rad = std::max(all.max_unchanged_motion_rad, t.max_unchanged_motion_rad);
+    all.max_consistency_rad = std::max(all.max_consistency_rad, t.max_consistency_rad);
+    all.max_torque_excess_Nm = std::max(all.max_torque_excess_Nm, t.max_torque_excess_Nm);
+    all.rollouts += t.rollouts;
+    false_faults += static_cast<std::uint32_t>(loop->entries.size());
     for (int k = 0; k < TrackingStats::kBounds; ++k) {
       all.longest_run_over[k] = std::max(all.longest_run_over[k], t.longest_run_over[k]);
     }
@@ -155,7 +161,10 @@ void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
                   << "), longest run over 0.6/0.8/1.0/1.2 rad: " << all.longest_run_over[0] << "/"
                   << all.longest_run_over[1] << "/" << all.longest_run_over[2] << "/" << all.longest_run_over[3]
                   << " ticks; max commanded motion while a reading inside the limits stood still "
-                  << all.max_unchanged_motion_rad << " rad");
+                  << all.max_unchanged_motion_rad << " rad; max |position - integrated velocity| "
+                  << all.max_consistency_rad << " rad; max torque error beyond the ratio "
+                  << all.max_torque_excess_Nm << " N m; " << all.rollouts << " rollouts, " << false_faults
+                  << " faults");
 }
 
 }  // namespace
@@ -345,42 +354,66 @@ TEST_CASE("a stuck sensor (a reading that stops changing while the joint moves) 
   }
 }
 
-TEST_CASE("a joint that stops responding: locked faults with stale_input, limp with out_of_range") {
+TEST_CASE("a joint that stops responding, or a starved drive, faults with drive_mismatch within a few ticks") {
+  // The drive's torque sensor reads what the plant applied: 0 for a locked
+  // or limp joint, a fraction for a starved one, against a command the PD
+  // raises as soon as the joint falls behind. Faults once the difference
+  // exceeds 0.5 N·m + 10 % on 3 consecutive ticks.
+  for (int joint = 0; joint < 5; ++joint) {
+    CAPTURE(joint);
+    Seen seen;
+    // A braked joint's reading stands still at once too: whichever check
+    // fills first (stale_input or drive_mismatch).
+    auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLocked, 600, joint), 2, 100, seen);
+    CHECK((seen.reason == Status::kDriveMismatch || seen.reason == Status::kStaleInput));
+    check_scenario(*cart, seen, seen.reason, 20);
+    for (const FaultKind kind : {FaultKind::kJointLimp, FaultKind::kJointLocked}) {
+      auto reach = run_scenario<ReachingEnv>(7U, spec(kind, 800, joint), 10, 100, seen);
+      check_scenario(*reach, seen, Status::kDriveMismatch, 20);
+    }
+    Spec starved = spec(FaultKind::kTorqueSaturation, 800, joint);
+    starved.torque_gain = 0.02;
+    auto reach = run_scenario<ReachingEnv>(7U, starved, 10, 100, seen);
+    check_scenario(*reach, seen, Status::kDriveMismatch, 20);
+  }
+}
+
+TEST_CASE("without torque sensors: locked faults with stale_input, limp with out_of_range") {
   // Locked (a brake, the reading exactly still): the stuck-reading check,
   // within 100 ticks as above.
   for (int joint = 0; joint < 5; ++joint) {
     Seen seen;
-    auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLocked, 600, joint), 2, 100, seen);
+    auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLocked, 600, joint), 2, 100, seen, false);
     check_scenario(*cart, seen, Status::kStaleInput, 100);
   }
   Seen seen;
-  auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 600, 1), 10, 100, seen);
+  auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 600, 1), 10, 100, seen, false);
   check_scenario(*reach, seen, Status::kStaleInput, 100);
   // Limp (no torque; gravity and the other joints move it): the tracking
   // check, once the joint lags its command by more than 1 rad for 100 ticks —
   // here the shoulder (1) and the elbow (4) of a policy that swings them, in
   // 500-800 ticks. A limp joint the policy hardly moves is not detected
-  // (the random mix below counts how often that happens).
+  // without a torque sensor.
   for (const int joint : {1, 4}) {
-    reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 800, joint), 10, 100, seen);
+    reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 800, joint), 10, 100, seen, false);
     check_scenario(*reach, seen, Status::kOutOfRange, 800);
   }
-  auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLimp, 800, 1), 2, 100, seen);
+  auto cart = run_scenario<CartPoleEnv>(7U, spec(FaultKind::kJointLimp, 800, 1), 2, 100, seen, false);
   check_scenario(*cart, seen, Status::kOutOfRange, 800);
 }
 
-TEST_CASE("torque saturation: commands stay within torque_max and a drive starved to 2 % faults with out_of_range") {
+TEST_CASE("without torque sensors: a drive starved to 2 % faults with out_of_range") {
   // The command is clamped to ±torque_max on every tick of every scenario
   // (check_scenario: limit_violations); here the drive delivers far less.
   Seen seen;
   Spec starved = spec(FaultKind::kTorqueSaturation, 800, 4);
   starved.torque_gain = 0.02;
-  auto reach = run_scenario<ReachingEnv>(7U, starved, 10, 100, seen);
+  auto reach = run_scenario<ReachingEnv>(7U, starved, 10, 100, seen, false);
   check_scenario(*reach, seen, Status::kOutOfRange, 800);
   Spec clip = spec(FaultKind::kTorqueSaturation, 800, 1);
   clip.torque_gain = 1;
   clip.torque_limit_Nm = 1;  // the shoulder cannot hold the arm up
-  reach = run_scenario<ReachingEnv>(7U, clip, 10, 100, seen);
+  reach = run_scenario<ReachingEnv>(7U, clip, 10, 100, seen, false);
   check_scenario(*reach, seen, Status::kOutOfRange, 800);
 }
 
@@ -395,18 +428,21 @@ TEST_CASE("a fault that begins in a rollout's last ticks and lasts is caught by 
   for (int joint = 0; joint < 5; ++joint) {
     CAPTURE(joint);
     Seen seen;
-    auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 3000, joint), 10, 950, seen);
+    auto reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 3000, joint), 10, 950, seen, false);
     REQUIRE(seen.detected);
     CHECK(seen.delay < 1000U);  // the rollout's last 49 ticks, then the homing: at most ~1000 ticks
     CHECK(reach->discarded_in_homing() == 1U);
     check_scenario(*reach, seen, seen.reason, 1000);
+    // With torque sensors, inside the rollout's last 49 ticks: discarded all the same.
+    reach = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLocked, 3000, joint), 10, 950, seen);
+    check_scenario(*reach, seen, Status::kDriveMismatch, 49);
     if (joint == 0) { continue; }  // the torso ends these rollouts near its start: its frozen reading passes (see below)
-    // A frozen reading away from the start posture: the homing cannot settle
-    // (the tracking check or the settle timeout, 5000 ticks after the path).
+    // A frozen reading away from the start posture: its position and
+    // velocity disagree once the homing moves the joint (stale_input), or
+    // the homing cannot settle.
     auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 8000, joint, Channel::kPositionAndVelocity),
                                           2, 994, seen);
     REQUIRE(seen.detected);
-    CHECK(cart->discarded_in_homing() == 1U);
     check_scenario(*cart, seen, seen.reason, 8000);
   }
 }
@@ -427,6 +463,13 @@ std::unique_ptr<FaultLoop<Env>> soak(std::uint64_t seed, std::uint32_t kind_mask
                                      std::uint32_t max_duration_ticks = 400) {
   auto loop = std::make_unique<FaultLoop<Env>>(seed);
   REQUIRE(loop->configure_status() == Status::kOk);
+  const char* checks = std::getenv("IWPGPE_MEASURE_CHECKS");
+  if (checks != nullptr && std::strcmp(checks, "before") == 0) {  // the monitor before the torque and velocity checks
+    loop->measure_torque = false;
+    auto c = loop->ctl.config();
+    c.velocity_consistency_rad = 200;
+    REQUIRE(loop->ctl.configure(c) == Status::kOk);
+  }
   iwpgpe::sim::RandomFaults<double> rf;
   rf.count = 16;
   rf.kind_mask = kind_mask;
@@ -539,6 +582,7 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
   std::uint32_t records[2] = {};
   std::uint32_t runs_with_corruption[2] = {};
   std::uint32_t by_kind[iwpgpe::sim::kFaultKindCount][2] = {};  // [kind][fault outlasts the rollout]
+  std::uint32_t by_error[3] = {};  // relative return error ≤ 1e-6, ≤ 1e-3, above
   for (std::uint64_t seed = first_seed; seed < first_seed + seeds; ++seed) {
     auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
                                    max_ticks);
@@ -546,12 +590,22 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
                                   max_ticks);
     const auto classify = [&](const auto& loop) {
       const std::uint32_t t_ticks = loop.ctl.config().rollout_ticks;
-      for (const std::uint32_t first : loop.corrupted_rollout_ticks()) {
+      for (const auto& bad : loop.corrupted()) {
+        const std::uint32_t first = bad.first_tick;
+        const double error = std::abs(bad.recorded - bad.clean) / std::max(1e-12, std::abs(bad.clean));
+        ++by_error[error > 1e-3 ? 2 : (error > 1e-6 ? 1 : 0)];
         for (std::size_t i = 0; i < loop.injector.size(); ++i) {
           const auto& f = loop.injector.fault(i);
           if (f.start_tick <= first + t_ticks && first < f.start_tick + f.duration_ticks) {
             const bool outlasts = f.start_tick + f.duration_ticks > first + t_ticks;
             ++by_kind[static_cast<int>(f.kind)][outlasts ? 1 : 0];
+            if (std::getenv("IWPGPE_MEASURE_VERBOSE") != nullptr) {
+              WARN(loop.env.kName << " seed " << seed << ": kind " << static_cast<int>(f.kind) << " channel "
+                           << static_cast<int>(f.channel) << " joint " << f.index << " from rollout tick "
+                           << static_cast<std::int64_t>(f.start_tick) - static_cast<std::int64_t>(first)
+                           << " (tick " << f.start_tick << ") for " << f.duration_ticks << " ticks; return " << bad.recorded << " vs "
+                           << bad.clean << " clean");
+            }
           }
         }
       }
@@ -571,6 +625,8 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
                                 << " records corrupted (" << runs_with_corruption[0] << " runs), cart-pole "
                                 << corrupted[1] << " of " << records[1] << " (" << runs_with_corruption[1]
                                 << " runs)");
+  WARN("  relative return error of the corrupted records: <= 1e-6 " << by_error[0] << ", <= 1e-3 " << by_error[1]
+                                                                       << ", above " << by_error[2]);
   for (int k = 0; k < iwpgpe::sim::kFaultKindCount; ++k) {
     WARN("  overlapping fault kind " << k << ": ended within the rollout " << by_kind[k][0]
                                      << ", outlasted it " << by_kind[k][1]);
@@ -598,11 +654,17 @@ TEST_CASE("not detected: a drive that delivers half the torque, a short fault in
                                         994, seen);
   CHECK_FALSE(seen.detected);
   CHECK(cart->corrupted_records() == 1U);
-  // A joint gone limp in a rollout's last ticks that gravity alone brings
-  // back to the start posture (the arm hangs there): the homing after the
-  // rollout settles, and the rollout is recorded.
-  auto limp = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 3000, 1), 10, 950, seen);
+  // Without torque sensors, a joint gone limp in a rollout's last ticks that
+  // gravity alone brings back to the start posture (the arm hangs there):
+  // the homing after the rollout settles, and the rollout is recorded.
+  auto limp = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 3000, 1), 10, 950, seen, false);
   CHECK_FALSE(seen.detected);
   CHECK(limp->corrupted_records() == 1U);
+}
+
+TEST_CASE("with torque sensors a limp joint that gravity brings home is caught in the rollout: drive_mismatch") {
+  Seen seen;
+  auto limp = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 3000, 1), 10, 950, seen);
+  check_scenario(*limp, seen, Status::kDriveMismatch, 49);
 }
 

@@ -83,10 +83,10 @@ TEST_CASE("CRC-32 is the IEEE / zlib one", "[checkpoint]") {
 }
 
 TEST_CASE("checkpoint sizes of the robot's learners are fixed and pinned", "[checkpoint]") {
-  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23295U);
-  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46099U);
-  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31375U);
-  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62259U);
+  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23339U);
+  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46143U);
+  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31419U);
+  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62303U);
   // A double host checkpoint and a float Cortex-M one differ in the signature.
   STATIC_REQUIRE(!(PgpeLearner<float, 55, 64>::checkpoint_signature() ==
                    PgpeLearner<double, 55, 64>::checkpoint_signature()));
@@ -221,7 +221,10 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     b[0] = 'X';
     refused(b, Status::kCorruptData);
     b = good;
-    b[4] = 3;
+    b[4] = 4;  // a later format
+    refused(b, Status::kVersionMismatch);
+    b = good;
+    b[4] = 2;  // the format whose counter block was sized by the Status enum: a version, not corrupt
     refused(b, Status::kVersionMismatch);
     b = good;
     b[4] = 1;  // the format before the recursive step: refused as a version, not as corrupt
@@ -281,4 +284,39 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     CHECK(victim.load(longer.data(), longer.size()) == Status::kOk);
     CHECK(save_of(victim) == good);
   }
+}
+
+TEST_CASE("the checkpoint's counter block has a fixed size: fewer statuses load, more are a version mismatch",
+          "[checkpoint]") {
+  STATIC_REQUIRE(checkpoint::kCountersBytes == 1U + 4U * 32U);
+  std::uint8_t buf[checkpoint::kCountersBytes] = {};
+  StatusCounters c;
+  (void)c.note(Status::kOk);
+  (void)c.note(Status::kDriveMismatch);
+  checkpoint::Writer w(buf, sizeof buf);
+  checkpoint::write_counters(w, c);
+  CHECK(buf[0] == kStatusCount);
+  const auto read = [&](std::uint32_t (&counts)[kStatusCount]) {
+    checkpoint::Reader r(buf, sizeof buf);
+    return checkpoint::read_counters(r, counts);
+  };
+  std::uint32_t counts[kStatusCount] = {};
+  REQUIRE(read(counts) == Status::kOk);
+  CHECK(counts[static_cast<std::size_t>(Status::kDriveMismatch)] == 1U);
+  CHECK(counts[0] == 1U);
+  // An older library knew fewer statuses: the missing counters read 0.
+  buf[0] = static_cast<std::uint8_t>(kStatusCount - 1U);
+  buf[1 + 4 * (kStatusCount - 1U)] = 0;  // its unused slot is zero
+  REQUIRE(read(counts) == Status::kOk);
+  CHECK(counts[static_cast<std::size_t>(Status::kDriveMismatch)] == 0U);
+  // A newer one knew more: its counters cannot be kept.
+  buf[0] = static_cast<std::uint8_t>(kStatusCount + 1U);
+  CHECK(read(counts) == Status::kVersionMismatch);
+  // A non-zero unused slot, or a count beyond the block: corrupt.
+  buf[0] = static_cast<std::uint8_t>(kStatusCount);
+  buf[1 + 4 * 31] = 1;
+  CHECK(read(counts) == Status::kCorruptData);
+  buf[1 + 4 * 31] = 0;
+  buf[0] = 33;
+  CHECK(read(counts) == Status::kCorruptData);
 }

@@ -41,7 +41,9 @@ namespace iwpgpe::checkpoint {
 constexpr std::uint32_t kMagic = 0x43505749U;
 /// 2: the learner's config gained the recursive step, the step-size path
 /// and per-feature τ₀ fields, its state the path and the previous step.
-constexpr std::uint16_t kFormatVersion = 2U;
+/// 3: the status counters take a fixed block of kCounterSlots (a new status
+/// code no longer changes the format; kDriveMismatch came with it).
+constexpr std::uint16_t kFormatVersion = 3U;
 constexpr std::size_t kHeaderBytes = 24U;
 constexpr std::size_t kTrailerBytes = 4U;
 
@@ -265,7 +267,35 @@ inline Status check_frame(const std::uint8_t* data, std::size_t size, const Sign
   return Status::kOk;
 }
 
-/// Bytes of the StatusCounters block: a count byte, then one u32 per status.
-constexpr std::size_t kCountersBytes = 1U + 4U * kStatusCount;
+/// The StatusCounters block: a count byte (the statuses the writer knew),
+/// then kCounterSlots u32, the unused ones zero. Fixed, so that a new status
+/// code changes neither the size nor the version.
+constexpr std::size_t kCounterSlots = 32U;
+static_assert(kStatusCount <= kCounterSlots, "more status codes than checkpoint counter slots: bump kFormatVersion");
+constexpr std::size_t kCountersBytes = 1U + 4U * kCounterSlots;
+
+/// Writes the counter block of `c`. Cannot fail. O(kCounterSlots).
+inline void write_counters(Writer& w, const StatusCounters& c) noexcept {
+  w.u8(static_cast<std::uint8_t>(kStatusCount));
+  for (std::size_t i = 0; i < kCounterSlots; ++i) {
+    w.u32(i < kStatusCount ? c.count(static_cast<Status>(i)) : 0U);
+  }
+}
+
+/// Reads a counter block into `counts` (zero where the writer knew fewer
+/// statuses). kVersionMismatch: written by a library with more status codes
+/// than this one (its counters cannot be kept). kCorruptData: a count above
+/// kCounterSlots or a non-zero unused slot. O(kCounterSlots).
+inline Status read_counters(Reader& r, std::uint32_t (&counts)[kStatusCount]) noexcept {
+  const std::size_t n = r.u8();
+  bool unused_zero = true;
+  for (std::size_t i = 0; i < kCounterSlots; ++i) {
+    const std::uint32_t v = r.u32();
+    if (i < kStatusCount) { counts[i] = i < n ? v : 0U; }
+    unused_zero = unused_zero && (i < n || v == 0U);
+  }
+  if (n > kCounterSlots || !unused_zero) { return Status::kCorruptData; }
+  return n > kStatusCount ? Status::kVersionMismatch : Status::kOk;
+}
 
 }  // namespace iwpgpe::checkpoint

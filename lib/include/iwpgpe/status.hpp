@@ -36,6 +36,7 @@ enum class Status : std::uint8_t {
   kTruncated,          ///< fewer bytes than the format needs, or an output buffer too small
   kStorageError,       ///< the storage backend failed (I/O error, erase/program failure)
   kNoData,             ///< the storage holds no complete record yet
+  kDriveMismatch,      ///< a drive's measured torque disagreed with the command, or a recorded rollout's readings were implausible
   kCount_              ///< number of codes; not a status
 };
 
@@ -66,6 +67,7 @@ constexpr const char* status_name(Status s) noexcept {
     case Status::kTruncated: return "truncated";
     case Status::kStorageError: return "storage_error";
     case Status::kNoData: return "no_data";
+    case Status::kDriveMismatch: return "drive_mismatch";
     case Status::kCount_: break;
   }
   return "unknown";

@@ -70,7 +70,7 @@ extern "C" {
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION_BASE 5u
+#define IWPGPE_ABI_VERSION_BASE 6u
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -99,15 +99,15 @@ extern "C" {
  *  (iwpgpe_save / iwpgpe_load) have fixed sizes (float learner); one made
  *  with the other ring capacity is refused (IWPGPE_SHAPE_MISMATCH). */
 #if IWPGPE_RING_CAPACITY == 64
-#define IWPGPE_REACHING_CONTEXT_SIZE 33792u   /* 33 KiB */
+#define IWPGPE_REACHING_CONTEXT_SIZE 34816u   /* 34 KiB */
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 43008u  /* 42 KiB */
-#define IWPGPE_REACHING_CHECKPOINT_SIZE 23295u
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 31375u
+#define IWPGPE_REACHING_CHECKPOINT_SIZE 23339u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 31419u
 #elif IWPGPE_RING_CAPACITY == 32
 #define IWPGPE_REACHING_CONTEXT_SIZE 23552u   /* 23 KiB */
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 30720u  /* 30 KiB */
-#define IWPGPE_REACHING_CHECKPOINT_SIZE 15871u
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 21391u
+#define IWPGPE_REACHING_CHECKPOINT_SIZE 15915u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 21435u
 #else
 #error "IWPGPE_RING_CAPACITY must be 64 or 32"
 #endif
@@ -164,7 +164,9 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
     "checkpoint of another learner, scalar type, dimension or capacity")                                \
   X(IWPGPE_TRUNCATED, 18, kTruncated, "truncated", "checkpoint data too short, or buffer too small")   \
   X(IWPGPE_STORAGE_ERROR, 19, kStorageError, "storage_error", "storage backend failed (port)")          \
-  X(IWPGPE_NO_DATA, 20, kNoData, "no_data", "storage holds no complete checkpoint (port)")
+  X(IWPGPE_NO_DATA, 20, kNoData, "no_data", "storage holds no complete checkpoint (port)")             \
+  X(IWPGPE_DRIVE_MISMATCH, 21, kDriveMismatch, "drive_mismatch",                                       \
+    "a measured torque disagreed with the command, or a rollout's readings were implausible")
 
 /* ---- phases: X(C name, value, iwpgpe::control::Phase enumerator, iwpgpe_phase_name, meaning) */
 #define IWPGPE_PHASE_TABLE(X)                                                                           \
@@ -199,7 +201,7 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_WINDOW_ADAPTIVE_ESS, 1, kAdaptiveEss, "adaptive_ess", "largest M in [N, N'] with ESS >= fraction M")
 
 #define IWPGPE_ENUM_ROW_(name, value, cpp, text, doc) name = value,
-enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 21 */ };
+enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 22 */ };
 enum iwpgpe_phase { IWPGPE_PHASE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_PHASE_COUNT /* = 5 */ };
 enum iwpgpe_fault_mode { IWPGPE_FAULT_MODE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_FAULT_MODE_COUNT };
 enum iwpgpe_estimator { IWPGPE_ESTIMATOR_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_ESTIMATOR_COUNT };
@@ -280,6 +282,14 @@ typedef struct iwpgpe_config {
   iwpgpe_real initial_stddev_position;        /* (0, 1e6]: tau0 scale of position-feature gains, dimensionless */
   iwpgpe_real initial_stddev_velocity;        /* (0, 1e6]: of velocity-feature gains */
   iwpgpe_real initial_stddev_bias;            /* (0, 1e6]: of the bias */
+  /* ---- controller, appended in ABI 6: the drive-torque check and the
+   * second stuck-reading check (C++: iwpgpe/control/controller_config.hpp) ---- */
+  iwpgpe_real velocity_consistency_rad;       /* (0, 200]: with check_stuck_reading, IWPGPE_STALE_INPUT when position
+                                                 and velocity readings disagree by this (rad, leaky sum over 1 s) */
+  int check_drive_torque;                     /* bool: IWPGPE_DRIVE_MISMATCH when |measured - commanded torque| */
+  iwpgpe_real drive_torque_tolerance_Nm;      /* (0, 1e4]: exceeds this */
+  iwpgpe_real drive_torque_tolerance_ratio;   /* [0, 1]: plus this x |commanded| */
+  uint32_t drive_mismatch_ticks;              /* [1, 2^24]: on this many consecutive ticks (joints with torque_valid) */
 } iwpgpe_config;
 
 /** One sample, taken at the tick. Checked every tick, in this order:
@@ -296,6 +306,11 @@ typedef struct iwpgpe_input {
   /* reaching: hand position p_E (x, y, z) in m, [3] unused;
    * cart-pole: z (m), z' (m/s), theta (rad, 0 upright), theta' (rad/s). */
   iwpgpe_real measurement[IWPGPE_MAX_MEASUREMENTS];
+  /* ABI 6: the torque each drive delivered over the last period (N·m), read
+   * where bit j of torque_valid is set (0: no torque measured, check off;
+   * bits from IWPGPE_JOINTS up are ignored). NaN/Inf where valid: IWPGPE_NON_FINITE_INPUT. */
+  iwpgpe_real torque_Nm[IWPGPE_JOINTS];
+  uint32_t torque_valid;
   int enable;                                 /* 1 = enabled; 0 or any other value = e-stop */
 } iwpgpe_input;
 

@@ -253,6 +253,10 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
   k.tracking_error_max_rad = in.tracking_error_max_rad;
   k.tracking_error_ticks = in.tracking_error_ticks;
   k.stuck_reading_motion_rad = in.stuck_reading_motion_rad;
+  k.velocity_consistency_rad = in.velocity_consistency_rad;
+  k.drive_torque_tolerance_Nm = in.drive_torque_tolerance_Nm;
+  k.drive_torque_tolerance_ratio = in.drive_torque_tolerance_ratio;
+  k.drive_mismatch_ticks = in.drive_mismatch_ticks;
   l = Learner::default_config();
   l.samples_per_update = in.samples_per_update;
   l.reuse_window = in.reuse_window;
@@ -277,6 +281,7 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
   l.initial_stddev_bias = in.initial_stddev_bias;
   if (!to_bool(in.check_sequence, k.check_sequence) || !to_bool(in.check_timestamp, k.check_timestamp) ||
       !to_bool(in.check_tracking, k.check_tracking) || !to_bool(in.check_stuck_reading, k.check_stuck_reading) ||
+      !to_bool(in.check_drive_torque, k.check_drive_torque) ||
       !to_enum(in.fault_mode, IWPGPE_FAULT_MODE_COUNT, k.fault_mode) ||
       !to_enum(in.estimator, IWPGPE_ESTIMATOR_COUNT, l.estimator) ||
       !to_enum(in.weighting, IWPGPE_WEIGHTING_COUNT, l.weighting) ||
@@ -319,8 +324,10 @@ void tick(Controller& c, TickScratch<Controller>& scratch, const iwpgpe_input* i
     for (int j = 0; j < Controller::kJoints; ++j) {
       i.position_rad[j] = in->position_rad[j];
       i.velocity_rad_s[j] = in->velocity_rad_s[j];
+      i.torque_Nm[j] = in->torque_Nm[j];
     }
     for (int m = 0; m < Controller::kMeasurements; ++m) { i.measurement[m] = in->measurement[m]; }
+    i.torque_valid = in->torque_valid & ((1U << IWPGPE_JOINTS) - 1U);
     i.enable = in->enable == 1;
     c.tick(i, o);
   }
@@ -407,6 +414,11 @@ int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
   cfg->tracking_error_ticks = k.tracking_error_ticks;
   cfg->check_stuck_reading = k.check_stuck_reading ? 1 : 0;
   cfg->stuck_reading_motion_rad = k.stuck_reading_motion_rad;
+  cfg->velocity_consistency_rad = k.velocity_consistency_rad;
+  cfg->check_drive_torque = k.check_drive_torque ? 1 : 0;
+  cfg->drive_torque_tolerance_Nm = k.drive_torque_tolerance_Nm;
+  cfg->drive_torque_tolerance_ratio = k.drive_torque_tolerance_ratio;
+  cfg->drive_mismatch_ticks = k.drive_mismatch_ticks;
   cfg->inner_steps = l.inner_steps;
   cfg->inner_min_ess_fraction = l.inner_min_ess_fraction;
   cfg->max_backtracks = l.max_backtracks;

@@ -109,6 +109,28 @@ struct ControllerConfig {
   /// (0, 2·kMaxAbsPosition_rad]. 0.05 rad: 500 steps of the CB-i bus's
   /// 1e-4 rad position resolution; 10 ticks at 4.8 rad/s, 100 at 0.5 rad/s.
   Scalar stuck_reading_motion_rad = static_cast<Scalar>(0.05);
+  /// With check_stuck_reading, also kStaleInput when a joint's position and
+  /// velocity readings disagree: |Σ (Δψ − ½(ψ̇ₖ + ψ̇ₖ₋₁)Δt)| > this, the sum
+  /// leaky over TrackingMonitor::kConsistencyTicks, the ticks with a reading
+  /// on or beyond a limit left out. A frozen position beside a moving joint's
+  /// velocity, or a frozen velocity beside a position that accelerates,
+  /// adds up the motion it misses; healthy readings add only their
+  /// rounding. (0, 2·kMaxAbsPosition_rad]. 1e-3 rad: 10 steps of the CB-i
+  /// bus's 1e-4 rad position resolution (the bus's 1e-3 rad/s velocity
+  /// steps add < 1e-5 rad in a second). A drive whose velocity reading lags
+  /// its position by δ adds up to δ·|Δψ̇| (2 ms × 5 rad/s = 0.01 rad):
+  /// measure the robot's and raise this above it.
+  Scalar velocity_consistency_rad = static_cast<Scalar>(1e-3);
+  /// Fault kDriveMismatch when, on drive_mismatch_ticks consecutive ticks, a
+  /// joint's measured torque (ControlInput::torque_Nm where torque_valid)
+  /// differs from the torque commanded on the tick before by more than
+  /// drive_torque_tolerance_Nm + drive_torque_tolerance_ratio·|τ_command|:
+  /// a starved, limp or braked drive. Off for the joints without a valid
+  /// measurement (torque_valid = 0: off everywhere).
+  bool check_drive_torque = true;
+  Scalar drive_torque_tolerance_Nm = static_cast<Scalar>(0.5);   ///< (0, kMaxTorque_Nm]
+  Scalar drive_torque_tolerance_ratio = static_cast<Scalar>(0.1);///< [0, 1]
+  std::uint32_t drive_mismatch_ticks = 3;                        ///< [1, kMaxRolloutTicks]
 
   /// kOk or kInvalidConfig (non-finite or outside the ranges above, start
   /// posture outside the limits, a homing path longer than kMaxHomingTicks).
@@ -152,7 +174,12 @@ struct ControllerConfig {
       return Status::kInvalidConfig;
     }
     if (!pos(tracking_error_max_rad, 2 * kMaxAbsPosition_rad) || tracking_error_ticks < 1U ||
-        tracking_error_ticks > kMaxRolloutTicks || !pos(stuck_reading_motion_rad, 2 * kMaxAbsPosition_rad)) {
+        tracking_error_ticks > kMaxRolloutTicks || !pos(stuck_reading_motion_rad, 2 * kMaxAbsPosition_rad) ||
+        !pos(velocity_consistency_rad, 2 * kMaxAbsPosition_rad)) {
+      return Status::kInvalidConfig;
+    }
+    if (!pos(drive_torque_tolerance_Nm, kMaxTorque_Nm) || !in(drive_torque_tolerance_ratio, 0, 1) ||
+        drive_mismatch_ticks < 1U || drive_mismatch_ticks > kMaxRolloutTicks) {
       return Status::kInvalidConfig;
     }
     if (fault_mode != FaultMode::kHoldPosture && fault_mode != FaultMode::kZeroTorque) {

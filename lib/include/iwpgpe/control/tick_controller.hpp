@@ -128,6 +128,7 @@ class TickController {
   using Output = ControlOutput<Scalar, kJoints>;
   using Config = ControllerConfig<Scalar, kJoints>;
   using Report = UpdateReport<Scalar>;
+  using Monitor = TrackingMonitor<Scalar, kJoints>;
 
   /// The last rollout that ran all T ticks and reached kRecord.
   struct RolloutSummary {
@@ -518,7 +519,7 @@ class TickController {
   /// each joint follow this tick's command? A finding faults on the next
   /// tick, like a settle timeout.
   void monitor(const Input& in, const Output& out) noexcept {
-    const Status s = monitor_.check(in.position_rad, out.desired_position_rad, out.desired_velocity_rad_s, config_);
+    const Status s = monitor_.check(in, out, config_, phase_ == Phase::kRollout || phase_ == Phase::kHoming);
     if (s != Status::kOk && pending_fault_ == Status::kOk) { pending_fault_ = s; }
   }
 
@@ -549,7 +550,7 @@ class TickController {
   Config config_{};
   Adapter adapter_{};
   InputGuard<Scalar, kJoints, kMeasurements> guard_{};
-  TrackingMonitor<Scalar, kJoints> monitor_{};
+  Monitor monitor_{};
   MinJerkPath<Scalar, kJoints> path_{};
   Rollout rollout_{};
   Phase phase_ = Phase::kFault;

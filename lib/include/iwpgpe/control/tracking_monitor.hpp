@@ -54,63 +54,144 @@ class TrackingMonitor {
  public:
   using JointVector = Eigen::Matrix<Scalar, J, 1>;
   using Config = ControllerConfig<Scalar, J>;
+  /// The velocity-consistency sum forgets with a time constant of this many
+  /// ticks (1 s at 1 kHz): long enough to add up a fault's missing motion,
+  /// short enough that rounding in healthy readings cannot add up for hours.
+  static constexpr int kConsistencyTicks = 1000;
 
-  /// Forgets the history: the next check() starts both checks afresh.
-  /// Cannot fail. O(J).
+  /// Forgets the history: the next check() starts every check afresh (no
+  /// previous reading, no previous command). Cannot fail. O(J).
   void reset() noexcept {
     has_previous_ = false;
+    was_continuous_ = false;
     unchanged_motion_rad_.setZero();
+    consistency_rad_.setZero();
     over_ticks_.setZero();
+    mismatch_ticks_.setZero();
   }
 
-  /// One commanding tick: `position_rad` the reading (finite), and the
-  /// command computed from it, `desired_position_rad` (rad) and
-  /// `desired_velocity_rad_s` (rad/s). Returns kStaleInput (stuck reading),
-  /// kOutOfRange (tracking error), both as in the file comment, stale first;
-  /// else kOk. A check switched off in `c` never fires. Cannot fail
-  /// otherwise. O(J), no memory.
-  Status check(const JointVector& position_rad, const JointVector& desired_position_rad,
-               const JointVector& desired_velocity_rad_s, const Config& c) noexcept {
+  /// One commanding tick. `in`: the sample (any struct with position_rad,
+  /// velocity_rad_s, torque_Nm, torque_valid as ControlInput; finite where
+  /// read); `out`: the command computed from it (desired_position_rad rad,
+  /// desired_velocity_rad_s rad/s, torque_Nm N·m, already inside the
+  /// limits). Returns, first finding wins: kStaleInput (stuck reading, either
+  /// form), kDriveMismatch (drive torque), kOutOfRange (tracking error), as in
+  /// the file comment; else kOk. A check switched off in `c` never fires.
+  /// Cannot fail otherwise. O(J), no memory.
+  template <class Input, class Output>
+  Status check(const Input& in, const Output& out, const Config& c, bool continuous) noexcept {
     // The configuration's scalars once (the loop writes this object's
     // floats, which the compiler must otherwise assume may alias them).
     const bool stuck_on = c.check_stuck_reading;
     const bool tracking_on = c.check_tracking;
+    const bool drive_on = c.check_drive_torque && has_previous_;
     const Scalar stuck_motion_rad = c.stuck_reading_motion_rad;
+    const Scalar consistency_rad = c.velocity_consistency_rad;
+    constexpr Scalar kKeep = static_cast<Scalar>(1) - static_cast<Scalar>(1) / static_cast<Scalar>(kConsistencyTicks);
     const Scalar period_s = c.period_s;
     const Scalar error_max_rad = c.tracking_error_max_rad;
     const std::uint32_t error_ticks = c.tracking_error_ticks;
-    const Scalar* q_in = position_rad.data();
+    const Scalar torque_tol_Nm = c.drive_torque_tolerance_Nm;
+    const Scalar torque_ratio = c.drive_torque_tolerance_ratio;
+    const std::uint32_t mismatch_limit = c.drive_mismatch_ticks;
+    const std::uint32_t valid = in.torque_valid;
+    const Scalar* q_in = in.position_rad.data();
+    const Scalar* qd_in = in.velocity_rad_s.data();
+    const Scalar* tau_in = in.torque_Nm.data();
+    const Scalar* tau_out = out.torque_Nm.data();
     Scalar* unchanged = unchanged_motion_rad_.data();
+    Scalar* consistency = consistency_rad_.data();
+    Scalar* previous_qd = previous_rad_s_.data();
     Scalar* previous = previous_rad_.data();
+    Scalar* previous_tau = previous_command_Nm_.data();
     std::uint32_t* over = over_ticks_.data();
-    Status s = Status::kOk;
+    std::uint32_t* mismatch = mismatch_ticks_.data();
+    bool stuck = false;
+    bool drive = false;
+    bool lag = false;
     for (int i = 0; i < J; ++i) {
       const Scalar q = q_in[i];
       const bool inside = q > c.position_min_rad[i] && q < c.position_max_rad[i];
       if (!has_previous_ || !inside || q != previous[i]) { unchanged[i] = 0; }
-      if (stuck_on) {
-        if (unchanged[i] > stuck_motion_rad) { s = Status::kStaleInput; }
-        // Bounded: the sum faults once above stuck_reading_motion_rad, and
-        // each term is at most kMaxVelocity_rad_s · kMaxPeriod_s.
-        unchanged[i] += std::abs(desired_velocity_rad_s[i]) * period_s;
+      // ψ's change against the trapezoid of the ψ̇ readings, leaky; only
+      // between two `continuous` ticks (rollout and homing: the arm moves
+      // under the command; a simulator may put it back at its start in the
+      // other phases). A tick that ends or starts on a hard stop (a reading on
+      // or beyond a position limit with a zero velocity reading: the stop
+      // took the velocity within the period) adds nothing; one with a
+      // reading faster than velocity_max_rad_s (the joint is not following
+      // the command: a drive or plant that caps its own speed within the
+      // period) adds only what exceeds 10 % of the period's motion.
+      const Scalar speed_max = c.velocity_max_rad_s[i];
+      const bool previous_inside = previous[i] > c.position_min_rad[i] && previous[i] < c.position_max_rad[i];
+      const bool on_stop = (!inside || !previous_inside) && (qd_in[i] == 0 || previous_qd[i] == 0);
+      const Scalar mean_qd = static_cast<Scalar>(0.5) * (qd_in[i] + previous_qd[i]);
+      Scalar term = was_continuous_ && !on_stop ? (q - previous[i]) - mean_qd * period_s : Scalar(0);
+      if (std::abs(qd_in[i]) > speed_max || std::abs(previous_qd[i]) > speed_max) {
+        const Scalar allowed = static_cast<Scalar>(0.1) * std::abs(mean_qd) * period_s;
+        term = term > allowed ? term - allowed : (term < -allowed ? term + allowed : Scalar(0));
       }
-      if (std::abs(desired_position_rad[i] - q) > error_max_rad) {
+      consistency[i] = continuous ? kKeep * consistency[i] + term : Scalar(0);
+      if (stuck_on) {
+        stuck = stuck || unchanged[i] > stuck_motion_rad || std::abs(consistency[i]) > consistency_rad;
+        // Bounded: the sum faults once above its bound, and each term is at
+        // most kMaxVelocity_rad_s · kMaxPeriod_s; the leaky sum is bounded
+        // by kConsistencyTicks × its largest term (readings the input guard
+        // passed are bounded).
+        unchanged[i] += std::abs(out.desired_velocity_rad_s[i]) * period_s;
+      }
+      // The drive delivered the previous tick's command (inside ±torque_max
+      // by construction, so no saturation to allow for) within the tolerance.
+      const Scalar commanded = previous_tau[i];
+      const bool measured = drive_on && ((valid >> i) & 1U) != 0U;
+      if (measured && std::abs(tau_in[i] - commanded) > torque_tol_Nm + torque_ratio * std::abs(commanded)) {
+        if (mismatch[i] != UINT32_MAX) { ++mismatch[i]; }
+      } else {
+        mismatch[i] = 0;
+      }
+      drive = drive || mismatch[i] >= mismatch_limit;
+      if (std::abs(out.desired_position_rad[i] - q) > error_max_rad) {
         if (over[i] != UINT32_MAX) { ++over[i]; }
       } else {
         over[i] = 0;
       }
-      if (tracking_on && s == Status::kOk && over[i] >= error_ticks) { s = Status::kOutOfRange; }
+      lag = lag || (tracking_on && over[i] >= error_ticks);
       previous[i] = q;
+      previous_qd[i] = qd_in[i];
+      previous_tau[i] = tau_out[i];
     }
     has_previous_ = true;
-    return s;
+    was_continuous_ = continuous;
+    if (stuck) { return Status::kStaleInput; }
+    if (drive) { return Status::kDriveMismatch; }
+    return lag ? Status::kOutOfRange : Status::kOk;
+  }
+
+  /// check() for a plant without velocity or torque readings (velocity 0,
+  /// no torque measured, no torque commanded): the first stuck check and
+  /// the tracking check only. Cannot fail. O(J), no memory.
+  Status check(const JointVector& position_rad, const JointVector& desired_position_rad,
+               const JointVector& desired_velocity_rad_s, const Config& c) noexcept {
+    struct {
+      JointVector position_rad, velocity_rad_s, torque_Nm;
+      std::uint32_t torque_valid;
+    } in{position_rad, JointVector::Zero(), JointVector::Zero(), 0U};
+    struct {
+      JointVector desired_position_rad, desired_velocity_rad_s, torque_Nm;
+    } out{desired_position_rad, desired_velocity_rad_s, JointVector::Zero()};
+    return check(in, out, c, false);
   }
 
  private:
   JointVector previous_rad_ = JointVector::Zero();
+  JointVector previous_command_Nm_ = JointVector::Zero();   ///< the τ commanded on the last check()
   JointVector unchanged_motion_rad_ = JointVector::Zero();  ///< Σ|ψ̇^des|Δt since the reading last changed
+  JointVector previous_rad_s_ = JointVector::Zero();
+  JointVector consistency_rad_ = JointVector::Zero();       ///< leaky Σ (Δψ − ½(ψ̇ₖ + ψ̇ₖ₋₁)Δt)
   Eigen::Matrix<std::uint32_t, J, 1> over_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
+  Eigen::Matrix<std::uint32_t, J, 1> mismatch_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
   bool has_previous_ = false;
+  bool was_continuous_ = false;  ///< the last check() was `continuous` (its readings start the sum's next term)
 };
 
 // The robot's shape (5 joints), compiled once into the iwpgpe::control archive

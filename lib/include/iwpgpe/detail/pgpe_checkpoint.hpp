@@ -17,7 +17,7 @@
 //   progress      generation u32, rollouts since update u32      8
 //   pair          mirror pending bool, z[P]                     1 + P S
 //   lost          rollouts pending at a save (and so lost) u32  4
-//   counters      u8 count (= kStatusCount), u32 each           1 + 4·21
+//   counters      u8 count (kStatusCount), 32 u32 (kCounterSlots) 1 + 4·32
 //   ring          u16 size, C slots oldest first: θ[P], R S,
 //                 log p(θ|ρ') S, generation u32; unused zero   2 + C (P S + 2 S + 4)
 //   generations   u16 size, G slots oldest first: η[P], τ[P],
@@ -98,8 +98,7 @@ struct PgpeCheckpoint {
       w.zeros(kP * S);
     }
     w.u32(l.has_pending_ && l.lost_rollouts_ != UINT32_MAX ? l.lost_rollouts_ + 1U : l.lost_rollouts_);
-    w.u8(static_cast<std::uint8_t>(kStatusCount));
-    for (std::size_t i = 0; i < kStatusCount; ++i) { w.u32(l.counters_.count(static_cast<Status>(i))); }
+    checkpoint::write_counters(w, l.counters_);
     w.u16(static_cast<std::uint16_t>(l.ring_.size()));
     for (std::size_t i = 0; i < C; ++i) {
       const Record* rec = l.ring_.oldest(i);
@@ -178,9 +177,9 @@ struct PgpeCheckpoint {
       if (!r.zeros(kP * S)) { return Status::kCorruptData; }
     }
     const std::uint32_t lost = r.u32();
-    if (r.u8() != kStatusCount) { return Status::kCorruptData; }
     std::uint32_t counts[kStatusCount] = {};
-    for (std::size_t i = 0; i < kStatusCount; ++i) { counts[i] = r.u32(); }
+    const Status counters_status = checkpoint::read_counters(r, counts);
+    if (counters_status != Status::kOk) { return counters_status; }
 
     const std::size_t ring_size = r.u16();
     if (ring_size > C || new_rollouts > ring_size) { return Status::kCorruptData; }

@@ -10,7 +10,7 @@
 //   generator  PCG32 state u64, increment u64, cached normal S, bool   17 + S
 //   progress   generation u32, batch size u16                 6
 //   lost       rollouts pending at a save (and so lost) u32  4
-//   counters   u8 count (= kStatusCount), u32 each            1 + 4·21
+//   counters   u8 count (kStatusCount), 32 u32 (kCounterSlots) 1 + 4·32
 //   batch      B slots: score[K], return S; unused zero       B (K + 1) S
 // The trajectory score of a rollout in progress is not stored: that rollout
 // is lost, and counted in `lost`.
@@ -77,8 +77,7 @@ struct ReinforceCheckpoint {
     w.u32(l.generation_);
     w.u16(static_cast<std::uint16_t>(l.batch_size_));
     w.u32(l.in_rollout_ && l.lost_rollouts_ != UINT32_MAX ? l.lost_rollouts_ + 1U : l.lost_rollouts_);
-    w.u8(static_cast<std::uint8_t>(kStatusCount));
-    for (std::size_t i = 0; i < kStatusCount; ++i) { w.u32(l.counters_.count(static_cast<Status>(i))); }
+    checkpoint::write_counters(w, l.counters_);
     for (std::size_t i = 0; i < B; ++i) {
       if (i >= l.batch_size_) {
         w.zeros(kSlotBytes);
@@ -139,9 +138,9 @@ struct ReinforceCheckpoint {
     const std::size_t batch = r.u16();
     if (batch > c.samples_per_update) { return Status::kCorruptData; }
     const std::uint32_t lost = r.u32();
-    if (r.u8() != kStatusCount) { return Status::kCorruptData; }
     std::uint32_t counts[kStatusCount] = {};
-    for (std::size_t i = 0; i < kStatusCount; ++i) { counts[i] = r.u32(); }
+    const Status counters_status = checkpoint::read_counters(r, counts);
+    if (counters_status != Status::kOk) { return counters_status; }
     for (std::size_t i = 0; i < B; ++i) {
       if (i >= batch) {
         if (!r.zeros(kSlotBytes)) { return Status::kCorruptData; }
