@@ -27,7 +27,7 @@ std::uint8_t crc8_update(std::uint8_t crc, const std::uint8_t* data, std::uint32
   return crc;
 }
 
-constexpr std::uint8_t kMaxLength = 32;  // longest CB-i frame
+constexpr std::uint8_t kMaxLength = 48;  // longest CB-i frame (JointState)
 
 // ---- little-endian field access ---------------------------------------------
 void put_u16(std::uint8_t* p, std::uint16_t v) noexcept {
@@ -103,9 +103,11 @@ bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
     case MessageId::kJointCommand: return true;
     case MessageId::kJointState: {
       for (int j = 0; j < kJoints; ++j) {
-        if ((d[24 + j] & 0xE0U) != 0) { return false; }
+        if ((d[24 + j] & kJointStatusReserved) != 0) { return false; }
+        // No torque measurement: its field is reserved (0).
+        if ((d[24 + j] & kJointTorqueValid) == 0 && !all_zero(d + 32 + 2 * j, 2)) { return false; }
       }
-      return all_zero(d + 29, 3);
+      return all_zero(d + 29, 3) && all_zero(d + 42, 6);
     }
     case MessageId::kGyro: return all_zero(d + 10, 2);
     case MessageId::kControllerHeartbeat: return (d[2] & 0xFEU) == 0 && d[7] == 0;
@@ -168,8 +170,18 @@ CodecStatus Encoder::encode(const JointState& m, CanFrame& out) noexcept {
     if (s != CodecStatus::kOk) { return s; }
   }
   for (int j = 0; j < kJoints; ++j) {
-    if ((m.joint_status[j] & 0xE0U) != 0) { return CodecStatus::kOutOfRange; }
+    if ((m.joint_status[j] & kJointStatusReserved) != 0) { return CodecStatus::kOutOfRange; }
     b[24 + j] = m.joint_status[j];
+  }
+  for (int j = 0; j < kJoints; ++j) {
+    if ((m.joint_status[j] & kJointTorqueValid) != 0) {
+      const CodecStatus s = put_scaled_i16(b + 32 + 2 * j, m.torque_Nm[j], kTorqueScale_Nm);
+      if (s != CodecStatus::kOk) { return s; }
+    } else if (!std::isfinite(m.torque_Nm[j])) {
+      return CodecStatus::kNonFinite;
+    } else if (m.torque_Nm[j] != 0.0) {
+      return CodecStatus::kOutOfRange;  // no measurement: the field stays 0
+    }
   }
   finish(MessageId::kJointState, b, counter_of(counters_, MessageId::kJointState), out);
   return CodecStatus::kOk;
@@ -271,6 +283,8 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
         out.joint_state.position_rad[j] = get_scaled_i16(d + 4 + 2 * j, kPositionScale_rad);
         out.joint_state.velocity_rad_s[j] = get_scaled_i16(d + 14 + 2 * j, kVelocityScale_rad_s);
         out.joint_state.joint_status[j] = d[24 + j];
+        // Without the valid bit the field is 0 (checked above): 0.0 either way.
+        out.joint_state.torque_Nm[j] = get_scaled_i16(d + 32 + 2 * j, kTorqueScale_Nm);
       }
       break;
     case MessageId::kGyro:

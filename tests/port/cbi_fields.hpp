@@ -2,6 +2,9 @@
 // to the fields of the codec's message structs, so the tests can drive the
 // codec signal by signal and compare with the DBC reader's decode. The E2E
 // signals (CRC, Counter) and the *Reserved* signals have no struct field.
+// One field depends on another: JointState's MeasuredTorqueN carries a
+// value only with JointNTorqueValid set (DBC attribute ValidWhen);
+// base_message() and make_consistent() below keep a message encodable.
 #pragma once
 
 #include <functional>
@@ -55,13 +58,14 @@ inline std::vector<Field<cbi::JointState>> fields(const cbi::JointState*) {
   std::vector<Field<M>> f;
   f.push_back({"Cycle", [](const M& m) { return static_cast<double>(m.cycle); },
                [](M& m, double v) { m.cycle = static_cast<std::uint16_t>(v); }});
-  static const char* const kBits[5] = {"Enabled", "AtLimit", "OverTemperature", "DriveFault", "ReadingSaturated"};
+  static const char* const kBits[6] = {"Enabled",    "AtLimit",          "OverTemperature",
+                                       "DriveFault", "ReadingSaturated", "TorqueValid"};
   for (int j = 0; j < cbi::kJoints; ++j) {
     f.push_back({idx("Position", j), [j](const M& m) { return m.position_rad[j]; },
                  [j](M& m, double v) { m.position_rad[j] = v; }});
     f.push_back({idx("Velocity", j), [j](const M& m) { return m.velocity_rad_s[j]; },
                  [j](M& m, double v) { m.velocity_rad_s[j] = v; }});
-    for (int b = 0; b < 5; ++b) {
+    for (int b = 0; b < 6; ++b) {
       f.push_back({idx("Joint", j) + kBits[b],
                    [j, b](const M& m) { return static_cast<double>((m.joint_status[j] >> b) & 1U); },
                    [j, b](M& m, double v) {
@@ -70,8 +74,32 @@ inline std::vector<Field<cbi::JointState>> fields(const cbi::JointState*) {
                          static_cast<std::uint8_t>(v != 0.0 ? (m.joint_status[j] | mask) : (m.joint_status[j] & ~mask));
                    }});
     }
+    f.push_back({idx("MeasuredTorque", j), [j](const M& m) { return m.torque_Nm[j]; },
+                 [j](M& m, double v) { m.torque_Nm[j] = v; }});
   }
   return f;
+}
+
+// A message to set one field of at a time: zero, except that JointState
+// has every torque marked valid (so each MeasuredTorque value is encodable).
+template <typename T>
+T base_message(const T*) {
+  return T{};
+}
+inline cbi::JointState base_message(const cbi::JointState*) {
+  cbi::JointState m;
+  for (auto& st : m.joint_status) { st = cbi::kJointTorqueValid; }
+  return m;
+}
+
+// After setting every field independently: zero the fields whose valid bit
+// is clear (JointState's torque without kJointTorqueValid), as a robot does.
+template <typename T>
+void make_consistent(T&) {}
+inline void make_consistent(cbi::JointState& m) {
+  for (int j = 0; j < cbi::kJoints; ++j) {
+    if ((m.joint_status[j] & cbi::kJointTorqueValid) == 0) { m.torque_Nm[j] = 0.0; }
+  }
 }
 
 inline std::vector<Field<cbi::Gyro>> fields(const cbi::Gyro*) {

@@ -32,7 +32,7 @@ set_tests_properties(port_dbc_decode:corrupted_log_fails PROPERTIES FIXTURES_REQ
 add_test(NAME port_dbc_decode:corrupted_log_counts
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/bad.log --quiet --allow-bad)
 set_tests_properties(port_dbc_decode:corrupted_log_counts PROPERTIES FIXTURES_REQUIRED cbi_logs
-  PASS_REGULAR_EXPRESSION "decoded=838 bad=4 unknown=4")
+  PASS_REGULAR_EXPRESSION "decoded=838 bad=5 unknown=4")
 add_test(NAME port_dbc_decode:flood_allowed
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/flood.log --quiet --allow-bad)
 set_tests_properties(port_dbc_decode:flood_allowed PROPERTIES FIXTURES_REQUIRED cbi_logs
@@ -42,11 +42,13 @@ set_tests_properties(port_dbc_decode:flood_allowed PROPERTIES FIXTURES_REQUIRED 
 # every frame kind over the full range of each signal (3,600 frames, fixed
 # seed) and dbc_canmatrix_check.py decodes them with Debian's
 # python3-canmatrix from the DBC alone (values to 1/2 LSB, CRC-8 and counters
-# recomputed). No skip: without canmatrix the check fails. The three canaries
+# recomputed). No skip: without canmatrix the check fails. The four canaries
 # show it can fail, each for its own reason (PASS_REGULAR_EXPRESSION on the
 # reported mismatch, so a crash does not count): a DBC with one factor and
-# one start bit altered, a payload bit flipped after encoding, canmatrix
-# hidden by a stub that cannot be imported.
+# one start bit altered, a payload bit flipped after encoding, a JointState
+# torque whose valid bit was cleared after encoding (CRC made valid again:
+# only the DBC's ValidWhen rule catches it), canmatrix hidden by a stub that
+# cannot be imported.
 set(IWPGPE_PYTHON3 /usr/bin/python3 CACHE FILEPATH "Debian's python3 (python3-canmatrix lives in its dist-packages)")
 add_executable(test_port_dbc_frames_gen ${CMAKE_CURRENT_LIST_DIR}/test_dbc_frames_gen.cpp)
 iwpgpe_host_target(test_port_dbc_frames_gen)
@@ -55,7 +57,7 @@ set(_cbi_frames ${CMAKE_CURRENT_BINARY_DIR}/cbi_frames)
 set(_canmatrix_check ${IWPGPE_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/dbc_canmatrix_check.py)
 iwpgpe_runner(test_port_dbc_frames_gen _frames_gen)
 add_test(NAME port_dbc_canmatrix:generate_frames
-  COMMAND ${CMAKE_COMMAND} -E env sh -c "mkdir -p '${_cbi_frames}' && '${_frames_gen}' --out '${_cbi_frames}/frames.txt' && '${_frames_gen}' --out '${_cbi_frames}/flipped.txt' --flip 1000")
+  COMMAND ${CMAKE_COMMAND} -E env sh -c "mkdir -p '${_cbi_frames}' && '${_frames_gen}' --out '${_cbi_frames}/frames.txt' && '${_frames_gen}' --out '${_cbi_frames}/flipped.txt' --flip 1000 && '${_frames_gen}' --out '${_cbi_frames}/unqualified.txt' --clear-valid 10")
 set_tests_properties(port_dbc_canmatrix:generate_frames PROPERTIES FIXTURES_SETUP cbi_frames)
 add_test(NAME port_dbc_canmatrix:codec_frames_decode
   COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
@@ -77,6 +79,11 @@ add_test(NAME port_dbc_canmatrix:flipped_bit_fails
   COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/flipped.txt)
 set_tests_properties(port_dbc_canmatrix:flipped_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
   PASS_REGULAR_EXPRESSION "MISMATCH line 1001 [A-Za-z]+: CRC decoded.*dbc_canmatrix: FAIL")
+# Frame 10 is JointState 1, every field at its maximum (torque 327.67 N·m, valid).
+add_test(NAME port_dbc_canmatrix:torque_without_valid_bit_fails
+  COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/unqualified.txt)
+set_tests_properties(port_dbc_canmatrix:torque_without_valid_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+  PASS_REGULAR_EXPRESSION "MISMATCH line 11 JointState: MeasuredTorque0 raw 32767 while Joint0TorqueValid is 0.*dbc_canmatrix: FAIL")
 add_test(NAME port_dbc_canmatrix:missing_canmatrix_fails
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${_cbi_frames}/no_canmatrix ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
 set_tests_properties(port_dbc_canmatrix:missing_canmatrix_fails PROPERTIES FIXTURES_REQUIRED cbi_frames

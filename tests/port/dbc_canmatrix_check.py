@@ -15,6 +15,9 @@ canmatrix from the DBC alone, and
     PROTOCOL.md) computed here, bit by bit, over the ID's low and high byte
     and payload bytes 1..length-1; Counter must be 0 on the first frame of
     its ID and +1 mod 256 on each next; *Reserved* signals must be 0;
+  * the DBC's ValidWhen signal attributes are exactly JointState's
+    MeasuredTorqueN -> JointNTorqueValid, and a signal whose ValidWhen bit
+    decodes as 0 must decode as 0 (no measurement, PROTOCOL.md);
   * every DBC signal is one of those, and canmatrix's encoding of the
     decoded values gives the payload back byte for byte.
 A missing canmatrix is a failure (exit 1), never a skip. Prints the frames
@@ -28,6 +31,7 @@ from decimal import Decimal
 
 EXPECTED_FRAMES = {0x010: "RobotFault", 0x020: "ControllerHeartbeat", 0x080: "Sync",
                    0x100: "JointCommand", 0x180: "JointState", 0x190: "Gyro"}
+EXPECTED_VALID_WHEN = {(0x180, f"MeasuredTorque{j}"): f"Joint{j}TorqueValid" for j in range(5)}
 MIN_FRAMES_PER_KIND = 100
 SHOW = 5  # mismatch lines shown per signal
 
@@ -94,6 +98,18 @@ def main():
         if fid in EXPECTED_FRAMES and f.name != EXPECTED_FRAMES[fid]:
             fail("dbc frame set", f"0x{fid:03X} is {f.name}, expected {EXPECTED_FRAMES[fid]}")
 
+    valid_when = {}  # (frame id, signal) -> the bit signal that qualifies it
+    for fid, f in frames.items():
+        for sig in f.signals:
+            bit = str(sig.attribute("ValidWhen", db) or "").strip('"')
+            if bit:
+                valid_when[(fid, sig.name)] = bit
+                b = f.signal_by_name(bit)
+                if b is None or b.size != 1:
+                    fail("dbc ValidWhen", f"{f.name}.{sig.name}: ValidWhen {bit} is not a 1-bit signal of the frame")
+    if valid_when != EXPECTED_VALID_WHEN:
+        fail("dbc ValidWhen", f"ValidWhen attributes {sorted(valid_when.items())}")
+
     per_kind = collections.Counter()
     worst = {}          # signal kind -> (|err| / LSB, signal, line)
     worst_off_half = collections.Counter()  # the same, values not on an exact half step
@@ -140,6 +156,9 @@ def main():
                 fail(f"{f.name}.{sig.name}", f"{where}: DBC signal {sig.name} has no encoded value")
             else:
                 unused.discard(sig.name)
+                bit = valid_when.get((can_id, sig.name))
+                if bit is not None and bit in decoded and int(decoded[bit].raw_value) == 0 and int(d.raw_value) != 0:
+                    fail(f"{f.name}.{sig.name}", f"{where}: {sig.name} raw {int(d.raw_value)} while {bit} is 0")
                 value = Decimal(encoded[sig.name])
                 lsb = Decimal(sig.factor)
                 err = abs(phys - value) / lsb

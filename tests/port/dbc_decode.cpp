@@ -12,8 +12,10 @@
 //   ... 12345678#...                              29-bit ID (8 hex digits)
 //   ... 20000080#...                              error frame (CAN_ERR_FLAG)
 // A frame on a CB-i ID is "decoded" when it is CAN FD, standard-ID, has the
-// DBC's length, a correct E2E CRC and zero reserved signals; otherwise it is
-// "bad". Frames on other IDs (or extended / error frames) are "unknown".
+// DBC's length, a correct E2E CRC, zero reserved signals and no signal set
+// whose ValidWhen bit (DBC attribute: JointState's MeasuredTorqueN needs
+// JointNTorqueValid) is 0 — both counted as reserved_set; otherwise it is
+// "bad". A signal whose ValidWhen bit is 0 is printed as "-" (no value). Frames on other IDs (or extended / error frames) are "unknown".
 // Counter gaps (advance != 1 on an ID) are reported, never an error.
 // Unparseable non-empty lines are bad.
 //
@@ -166,6 +168,10 @@ int main(int argc, char** argv) {
           break;
         }
       }
+      if (problem == nullptr && dm->set_without_valid(data) != nullptr) {
+        ++s.reserved_set;
+        problem = "a field set while its ValidWhen bit is 0";
+      }
     }
     if (problem != nullptr) {
       ++bad;
@@ -189,6 +195,11 @@ int main(int argc, char** argv) {
       std::printf("%s %s 0x%03X:", m[1].str().c_str(), dm->name.c_str(), static_cast<unsigned>(dm->id));
       for (const dbc::Signal& sig : dm->signals) {
         if (sig.reserved()) { continue; }
+        const dbc::Signal* valid = sig.valid_when.empty() ? nullptr : dm->find(sig.valid_when);
+        if (valid != nullptr && valid->raw(data) == 0) {
+          std::printf(" %s=-", sig.name.c_str());
+          continue;
+        }
         std::printf(" %s=%.10g%s%s", sig.name.c_str(), sig.decode(data), sig.unit.empty() ? "" : " ", sig.unit.c_str());
       }
       std::printf("\n");

@@ -1,7 +1,9 @@
 // dbc_reader.hpp — a small, test-side reader of the DBC subset port/dbc/cbi.dbc
 // uses: BO_ (message: id, name, length, transmitter), SG_ (signal: start
 // bit, length, byte order, sign, factor, offset, min, max, unit), the
-// VFrameFormat / CANFD_BRS message attributes. Independent of the codec: the
+// VFrameFormat / CANFD_BRS message attributes and the ValidWhen signal
+// attribute (the bit signal that must be 1 for the signal to carry a value;
+// when it is 0 the signal must be 0, like a reserved one). Independent of the codec: the
 // tests and iwpgpe-dbc-decode decode frames with it to check the codec
 // against the DBC. Host-only (std::string, std::regex, exceptions allowed).
 #pragma once
@@ -14,6 +16,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace iwpgpe_test::dbc {
@@ -30,6 +33,7 @@ struct Signal {
   double maximum = 0.0;
   std::string unit;
   std::string receivers;
+  std::string valid_when;   // ValidWhen attribute: the qualifying bit signal ("" = none)
 
   bool reserved() const { return name.find("Reserved") != std::string::npos; }
   std::int64_t raw_min() const { return is_signed ? -(std::int64_t{1} << (length - 1)) : 0; }
@@ -89,6 +93,24 @@ struct Message {
     }
     return -1;
   }
+  /// The first signal that carries a non-zero value while the bit signal
+  /// its ValidWhen attribute names is 0 (or names no signal of this
+  /// message), else nullptr.
+  const Signal* set_without_valid(const std::uint8_t* data) const {
+    for (const Signal& s : signals) {
+      if (s.valid_when.empty()) { continue; }
+      const Signal* v = find(s.valid_when);
+      if (v == nullptr || (v->raw(data) == 0 && s.raw(data) != 0)) { return &s; }
+    }
+    return nullptr;
+  }
+  /// Zeroes every signal whose ValidWhen bit is 0 (what a sender does).
+  void clear_without_valid(std::uint8_t* data) const {
+    for (const Signal& s : signals) {
+      const Signal* v = s.valid_when.empty() ? nullptr : find(s.valid_when);
+      if (v != nullptr && v->raw(data) == 0) { s.put_raw(data, 0); }
+    }
+  }
   /// Physical value of every signal, in `signals` order.
   std::vector<double> decode(const std::uint8_t* data) const {
     std::vector<double> v;
@@ -122,6 +144,7 @@ inline Database parse(const std::string& text) {
   const std::regex sg_start(R"(^\s+SG_\s)");
   const std::regex bu(R"(^BU_\s*:(.*)$)");
   const std::regex ba_msg(R"(^BA_\s+\"(\w+)\"\s+BO_\s+(\d+)\s+(\S+)\s*;)");
+  const std::regex ba_sig(R"(^BA_\s+\"ValidWhen\"\s+SG_\s+(\d+)\s+(\w+)\s+\"(\w*)\"\s*;)");
   const std::regex ba_def_def(R"(^BA_DEF_DEF_\s+\"(\w+)\"\s+(\S+)\s*;)");
   const std::regex vff_def(R"(^BA_DEF_\s+BO_\s+\"VFrameFormat\"\s+ENUM\s+(.*);)");
   std::vector<std::string> vff_values;
@@ -129,6 +152,7 @@ inline Database parse(const std::string& text) {
   std::string brs_default;
   std::map<std::uint32_t, std::string> vff_of;
   std::map<std::uint32_t, std::string> brs_of;
+  std::vector<std::pair<std::pair<std::uint32_t, std::string>, std::string>> valid_when_of;  // (id, signal) → bit
 
   std::istringstream in(text);
   std::string line;
@@ -192,6 +216,8 @@ inline Database parse(const std::string& text) {
       if (v.size() >= 2 && v.front() == '"') { v = v.substr(1, v.size() - 2); }
       if (m[1] == "VFrameFormat") { vff_default = v; }
       if (m[1] == "CANFD_BRS") { brs_default = v; }
+    } else if (std::regex_search(line, m, ba_sig)) {
+      valid_when_of.push_back({{static_cast<std::uint32_t>(std::stoul(m[1])), m[2]}, m[3]});
     } else if (std::regex_search(line, m, ba_msg)) {
       const auto id = static_cast<std::uint32_t>(std::stoul(m[2]));
       if (m[1] == "VFrameFormat") { vff_of[id] = m[3]; }
@@ -208,6 +234,20 @@ inline Database parse(const std::string& text) {
     std::string brs = brs_default;
     if (auto it = brs_of.find(msg.id); it != brs_of.end()) { brs = it->second; }
     msg.brs = brs == "1";
+  }
+  for (const auto& [where, bit] : valid_when_of) {
+    Message* msg = nullptr;
+    for (Message& mm : db.messages) { msg = mm.id == where.first ? &mm : msg; }
+    Signal* sig = nullptr;
+    if (msg != nullptr) {
+      for (Signal& s : msg->signals) { sig = s.name == where.second ? &s : sig; }
+    }
+    const Signal* qualifier = msg != nullptr ? msg->find(bit) : nullptr;
+    if (sig == nullptr || qualifier == nullptr || qualifier->length != 1) {
+      db.error = "ValidWhen of " + std::to_string(where.first) + " " + where.second + ": no such signal or not a bit";
+      return db;
+    }
+    sig->valid_when = bit;
   }
   return db;
 }

@@ -98,14 +98,16 @@ std::vector<Stream> cbi_fd_set() {
 }
 
 // Classic, naive: one 8-byte frame per joint for state and for command
-// (ψ, ψ̇, status / ψdes, ψ̇des, τ + CRC + counter), Sync, Gyro (ω without cycle),
-// all 8-byte frames; Heartbeat and RobotFault 8 bytes at 100 Hz.
+// (ψ, ψ̇, τ^meas, status + CRC — no room for the counter, optimistic / ψdes,
+// ψ̇des, τ + CRC + counter), Sync, Gyro (ω without cycle), all 8-byte frames;
+// Heartbeat and RobotFault 8 bytes at 100 Hz.
 std::vector<Stream> classic_naive(double cycle_hz) {
   return {{8, 5, cycle_hz}, {8, 5, cycle_hz}, {8, 1, cycle_hz}, {8, 1, cycle_hz}, {8, 1, 100.0}, {8, 1, 100.0}};
 }
 
 // Classic, packed: the FD payloads cut into the fewest 8-byte frames
-// (32 → 4 × 8, 12 → 8 + 4) — optimistic: no E2E bytes added per frame.
+// (48 → 6 × 8, 32 → 4 × 8, 12 → 8 + 4) — optimistic: no E2E bytes added per
+// frame.
 std::vector<Stream> classic_packed(double cycle_hz) {
   std::vector<Stream> out;
   for (const Stream& s : cbi_fd_set()) {
@@ -126,9 +128,11 @@ TEST_CASE("bus load: frame bit counts match the known worst cases") {
   CHECK(fd_data_bits(8) == 113);
   CHECK(fd_data_bits(12) == 153);
   CHECK(fd_data_bits(32) == 358);
+  CHECK(fd_data_bits(48) == 518);  // JointState: 5 + 384 + (101 − 4) + 4 + 21 + 7
+  CHECK(len(MessageId::kJointState) == 48);
 }
 
-TEST_CASE("bus load: the chosen CAN FD 1/5 Mbit/s set stays under 60 %, table of the alternatives") {
+TEST_CASE("bus load: the chosen CAN FD 1/5 Mbit/s set stays under 40 % (and so 60 %), table of the alternatives") {
   const std::vector<Option> options = {
       {"CAN FD 1 / 5 Mbit/s, CB-i set, 1 kHz (chosen)", true, 1e6, 5e6, cbi_fd_set()},
       {"CAN FD 1 / 2 Mbit/s, CB-i set, 1 kHz", true, 1e6, 2e6, cbi_fd_set()},
@@ -142,7 +146,7 @@ TEST_CASE("bus load: the chosen CAN FD 1/5 Mbit/s set stays under 60 %, table of
   std::printf("\nWorst-case frame times (incl. IFS):\n");
   std::printf("| payload B | classic bits | classic @1M us | FD nominal+data bits | FD 1/5 us | FD 1/2 us |\n");
   std::printf("|---|---|---|---|---|---|\n");
-  for (int n : {4, 8, 12, 32}) {
+  for (int n : {4, 8, 12, 32, 48}) {
     char classic[32] = "- | -";
     if (n <= 8) { std::snprintf(classic, sizeof classic, "%d | %.1f", classic_bits(n), classic_frame_s(n, 1e6) * 1e6); }
     std::printf("| %d | %s | %d + %d | %.1f | %.1f |\n", n, classic, kFdNominalBits, fd_data_bits(n),
@@ -158,7 +162,8 @@ TEST_CASE("bus load: the chosen CAN FD 1/5 Mbit/s set stays under 60 %, table of
   std::printf("\n");
   const double chosen = load(options[0]);
   CHECK(chosen <= 0.60);
-  CHECK(chosen == Approx(0.3437).margin(1e-3));
+  CHECK(chosen <= 0.40);  // the goal with the 48-byte JointState (issue 19)
+  CHECK(chosen == Approx(0.3757).margin(1e-3));
   // The alternatives are why the chosen option is FD at 5 Mbit/s.
   CHECK(load(options[1]) > 0.60);
   CHECK(load(options[3]) > 1.0);

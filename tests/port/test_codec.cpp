@@ -119,6 +119,109 @@ TEST_CASE("codec: encoder sets FD + BRS, length, E2E bytes, per-ID counters from
     REQUIRE(enc.encode(some_command(), f) == CodecStatus::kOk);
     CHECK(f.data[1] == static_cast<std::uint8_t>(k));
   }
+  REQUIRE(enc.encode(JointState{}, f) == CodecStatus::kOk);
+  CHECK(f.id == 0x180U);
+  CHECK(f.length == 48);
+  CHECK(valid_can_length(f.length, true));
+  CHECK(f.data[0] == e2e_crc8(0x180, f.data, 48));
+  for (int i = 2; i < kCanFdMaxLength; ++i) { CHECK(f.data[i] == 0); }
+}
+
+TEST_CASE("codec: JointState's measured torque — bytes 32–41, status bit 5, the valid rule both ways") {
+  Encoder enc;
+  Decoder dec;
+  CanFrame f;
+  Message m;
+  JointState s;
+  s.joint_status[0] = kJointEnabled | kJointTorqueValid;
+  s.torque_Nm[0] = 1.234;     // 123.4 → 123
+  s.joint_status[1] = kJointTorqueValid;
+  s.torque_Nm[1] = -327.68;   // min
+  s.joint_status[2] = kJointTorqueValid;
+  s.torque_Nm[2] = 327.67;    // max
+  s.joint_status[3] = kJointEnabled;  // no sensor: the field is 0
+  s.torque_Nm[3] = 0.0;
+  s.joint_status[4] = kJointTorqueValid | kJointReadingSaturated;
+  s.torque_Nm[4] = -0.005;    // −0.5 → −1 (half away from zero)
+  REQUIRE(enc.encode(s, f) == CodecStatus::kOk);
+  CHECK((f.data[24] == 0x21 && f.data[25] == 0x20 && f.data[26] == 0x20 && f.data[27] == 0x01 && f.data[28] == 0x30));
+  CHECK((f.data[32] == 123 && f.data[33] == 0));        // little-endian i16
+  CHECK((f.data[34] == 0x00 && f.data[35] == 0x80));    // −32768
+  CHECK((f.data[36] == 0xFF && f.data[37] == 0x7F));    // 32767
+  CHECK((f.data[38] == 0 && f.data[39] == 0));
+  CHECK((f.data[40] == 0xFF && f.data[41] == 0xFF));    // −1
+  for (int i = 42; i < 48; ++i) { CHECK(f.data[i] == 0); }
+  REQUIRE(dec.decode(f, m) == CodecStatus::kOk);
+  CHECK(m.joint_state.torque_Nm[0] == 123 * kTorqueScale_Nm);
+  CHECK(m.joint_state.torque_Nm[1] == -32768 * kTorqueScale_Nm);
+  CHECK(m.joint_state.torque_Nm[2] == 32767 * kTorqueScale_Nm);
+  CHECK(m.joint_state.torque_Nm[3] == 0.0);
+  CHECK(m.joint_state.torque_Nm[4] == -1 * kTorqueScale_Nm);
+  for (int j = 0; j < kJoints; ++j) { CHECK(m.joint_state.joint_status[j] == s.joint_status[j]); }
+
+  // Encoder: range and NaN where valid; exactly 0 where not.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    std::uint8_t status;
+    double torque_Nm;
+    CodecStatus want;
+  };
+  const Case cases[] = {
+      {kJointTorqueValid, 327.675, CodecStatus::kOutOfRange},  {kJointTorqueValid, -327.685, CodecStatus::kOutOfRange},
+      {kJointTorqueValid, nan, CodecStatus::kNonFinite},       {kJointTorqueValid, -inf, CodecStatus::kNonFinite},
+      {kJointTorqueValid, 327.67499, CodecStatus::kOk},        {kJointTorqueValid, 0.0, CodecStatus::kOk},
+      {kJointEnabled, 0.01, CodecStatus::kOutOfRange},         {kJointEnabled, 0.001, CodecStatus::kOutOfRange},
+      {kJointEnabled, -1e-300, CodecStatus::kOutOfRange},      {0, 1e9, CodecStatus::kOutOfRange},
+      {kJointEnabled, nan, CodecStatus::kNonFinite},           {0, inf, CodecStatus::kNonFinite},
+      {kJointEnabled, 0.0, CodecStatus::kOk},                  {kJointEnabled, -0.0, CodecStatus::kOk},
+  };
+  for (const Case& c : cases) {
+    for (int j = 0; j < kJoints; ++j) {
+      JointState bad;
+      bad.joint_status[j] = c.status;
+      bad.torque_Nm[j] = c.torque_Nm;
+      CanFrame out = sentinel_frame();
+      INFO("joint " << j << " status " << int{c.status} << " torque " << c.torque_Nm);
+      CHECK(enc.encode(bad, out) == c.want);
+      if (c.want != CodecStatus::kOk) { CHECK(same_frame(out, sentinel_frame())); }
+    }
+  }
+  // Frame order decides: a bad ψ̇ before a bad torque, a bad torque after a reserved status bit.
+  JointState order;
+  order.velocity_rad_s[4] = nan;
+  order.torque_Nm[0] = 5.0;  // valid bit clear
+  CanFrame out = sentinel_frame();
+  CHECK(enc.encode(order, out) == CodecStatus::kNonFinite);
+  order.velocity_rad_s[4] = 0.0;
+  order.joint_status[3] = 0x40;
+  CHECK(enc.encode(order, out) == CodecStatus::kOutOfRange);
+  order.joint_status[3] = 0;
+  order.torque_Nm[0] = nan;
+  order.torque_Nm[2] = 5.0;
+  CHECK(enc.encode(order, out) == CodecStatus::kNonFinite);  // joint 0 first
+  CHECK(same_frame(out, sentinel_frame()));
+
+  // Decoder: a torque field set while its valid bit is clear is out_of_range,
+  // whichever byte; with the bit set any value decodes.
+  for (int j = 0; j < kJoints; ++j) {
+    for (int byte = 0; byte < 2; ++byte) {
+      Decoder d;
+      CanFrame g;
+      Encoder e;
+      REQUIRE(e.encode(JointState{}, g) == CodecStatus::kOk);
+      g.data[32 + 2 * j + byte] = 0x80;
+      g.data[0] = e2e_crc8(0x180, g.data, 48);
+      Message out_m;
+      out_m.id = MessageId::kGyro;
+      CHECK(d.decode(g, out_m) == CodecStatus::kOutOfRange);
+      CHECK(out_m.id == MessageId::kGyro);
+      g.data[24 + j] = kJointTorqueValid;
+      g.data[0] = e2e_crc8(0x180, g.data, 48);
+      REQUIRE(d.decode(g, out_m) == CodecStatus::kOk);
+      CHECK(out_m.joint_state.torque_Nm[j] == (byte == 0 ? 128 : -32768) * kTorqueScale_Nm);
+    }
+  }
 }
 
 TEST_CASE("codec: encoder rounds to the nearest raw step and refuses what does not fit") {
@@ -182,9 +285,11 @@ TEST_CASE("codec: encoder rounds to the nearest raw step and refuses what does n
   s.velocity_rad_s[2] = nan;
   CHECK(enc.encode(s, out) == CodecStatus::kNonFinite);
   s.velocity_rad_s[2] = 0.0;
-  s.joint_status[4] = 0x20;
+  s.joint_status[4] = 0x40;
   CHECK(enc.encode(s, out) == CodecStatus::kOutOfRange);
-  s.joint_status[4] = 0x1F;
+  s.joint_status[4] = 0x80;
+  CHECK(enc.encode(s, out) == CodecStatus::kOutOfRange);
+  s.joint_status[4] = 0x3F;
   CHECK(same_frame(out, sentinel_frame()));
   CHECK(enc.encode(s, out) == CodecStatus::kOk);
   Gyro g;
@@ -210,7 +315,8 @@ TEST_CASE("codec: every single-bit flip of every frame is a bad CRC, and so is a
   CanFrame frames[kMessageCount];
   JointState js;
   js.position_rad[1] = 0.3;
-  js.joint_status[0] = kJointEnabled;
+  js.joint_status[0] = kJointEnabled | kJointTorqueValid;
+  js.torque_Nm[0] = -4.5;
   Gyro g;
   g.rate_rad_s[2] = -1.0;
   REQUIRE(enc.encode(RobotFault{kRobotEstop, 3, 1}, frames[0]) == CodecStatus::kOk);
@@ -234,8 +340,9 @@ TEST_CASE("codec: every single-bit flip of every frame is a bad CRC, and so is a
     Message m;
     CHECK(dec.decode(good, m) == CodecStatus::kOk);  // the state never moved
   }
-  // Same length, other ID: the ID is inside the CRC.
-  const std::pair<int, int> moves[] = {{3, 4}, {4, 3}, {0, 1}, {1, 2}, {2, 0}};
+  // Same length, other ID: the ID is inside the CRC (the 8-byte frames; the
+  // JointState is the only 48-byte one: on another ID it is a wrong length).
+  const std::pair<int, int> moves[] = {{0, 1}, {1, 0}, {0, 2}, {1, 2}, {2, 0}};
   for (auto [from, to] : moves) {
     CanFrame f = frames[from];
     f.id = frames[to].id;
@@ -318,10 +425,19 @@ TEST_CASE("codec: a set reserved bit is rejected, leaves out and the state alone
   };
   const Reserved reserved[] = {
       {MessageId::kSync, 6, 0xFF},           {MessageId::kSync, 7, 0xFF},
-      {MessageId::kJointState, 24, 0xE0},    {MessageId::kJointState, 25, 0xE0},
-      {MessageId::kJointState, 26, 0xE0},    {MessageId::kJointState, 27, 0xE0},
-      {MessageId::kJointState, 28, 0xE0},    {MessageId::kJointState, 29, 0xFF},
+      {MessageId::kJointState, 24, 0xC0},    {MessageId::kJointState, 25, 0xC0},
+      {MessageId::kJointState, 26, 0xC0},    {MessageId::kJointState, 27, 0xC0},
+      {MessageId::kJointState, 28, 0xC0},    {MessageId::kJointState, 29, 0xFF},
       {MessageId::kJointState, 30, 0xFF},    {MessageId::kJointState, 31, 0xFF},
+      // τ^meas bytes 32–41 with the torque-valid bits clear (the frame's status is 0)
+      {MessageId::kJointState, 32, 0xFF},    {MessageId::kJointState, 33, 0xFF},
+      {MessageId::kJointState, 34, 0xFF},    {MessageId::kJointState, 35, 0xFF},
+      {MessageId::kJointState, 36, 0xFF},    {MessageId::kJointState, 37, 0xFF},
+      {MessageId::kJointState, 38, 0xFF},    {MessageId::kJointState, 39, 0xFF},
+      {MessageId::kJointState, 40, 0xFF},    {MessageId::kJointState, 41, 0xFF},
+      {MessageId::kJointState, 42, 0xFF},    {MessageId::kJointState, 43, 0xFF},
+      {MessageId::kJointState, 44, 0xFF},    {MessageId::kJointState, 45, 0xFF},
+      {MessageId::kJointState, 46, 0xFF},    {MessageId::kJointState, 47, 0xFF},
       {MessageId::kGyro, 10, 0xFF},          {MessageId::kGyro, 11, 0xFF},
       {MessageId::kControllerHeartbeat, 2, 0xFE}, {MessageId::kControllerHeartbeat, 7, 0xFF},
       {MessageId::kRobotFault, 2, 0xF8},     {MessageId::kRobotFault, 4, 0xE0},
@@ -349,7 +465,7 @@ TEST_CASE("codec: a set reserved bit is rejected, leaves out and the state alone
       ++bits;
     }
   }
-  CHECK(bits == 8 * 2 + 3 * 5 + 8 * 3 + 8 * 2 + 7 + 8 + 5 + 3 + 8 * 3);
+  CHECK(bits == 8 * 2 + 2 * 5 + 8 * 3 + 8 * 10 + 8 * 6 + 8 * 2 + 7 + 8 + 5 + 3 + 8 * 3);
 }
 
 TEST_CASE("codec: frame kinds — classic, extended, remote, error, long lengths — are rejected and counted") {
@@ -403,7 +519,8 @@ TEST_CASE("codec: all messages round-trip") {
   for (int j = 0; j < kJoints; ++j) {
     s.position_rad[j] = -3.0 + 0.25 * j;
     s.velocity_rad_s[j] = 30.0 - 7.5 * j;
-    s.joint_status[j] = static_cast<std::uint8_t>(1U << j);
+    s.joint_status[j] = static_cast<std::uint8_t>((1U << j) | (j % 2 == 0 ? static_cast<unsigned>(kJointTorqueValid) : 0U));
+    s.torque_Nm[j] = j % 2 == 0 ? 100.0 - 60.123 * j : 0.0;
   }
   REQUIRE(enc.encode(s, f) == CodecStatus::kOk);
   REQUIRE(dec.decode(f, m) == CodecStatus::kOk);
@@ -412,6 +529,7 @@ TEST_CASE("codec: all messages round-trip") {
     CHECK(m.joint_state.position_rad[j] == Approx(s.position_rad[j]).margin(0.5e-4));
     CHECK(m.joint_state.velocity_rad_s[j] == Approx(s.velocity_rad_s[j]).margin(0.5e-3));
     CHECK(m.joint_state.joint_status[j] == s.joint_status[j]);
+    CHECK(m.joint_state.torque_Nm[j] == Approx(s.torque_Nm[j]).margin(0.5e-2));
   }
   Gyro g{7, {34.9, -35.0, 0.001}};
   REQUIRE(enc.encode(g, f) == CodecStatus::kOk);

@@ -3,7 +3,8 @@
 //   good:  200 control cycles of the full frame set (one JointState dropped,
 //          a counter gap the checkers report but accept), plus unrelated IDs;
 //   bad:   the same with a bit flip, a truncated frame, a classic frame on
-//          a CB-i ID and a reserved bit set (with a valid CRC);
+//          a CB-i ID, a reserved bit set and a measured torque sent with its
+//          valid bit clear (both with a valid CRC);
 //   flood: random IDs and lengths, CB-i IDs included.
 #include <cstdio>
 #include <random>
@@ -36,10 +37,16 @@ void cycles(std::FILE* f, bool corrupt) {
     for (int j = 0; j < kJoints; ++j) {
       s.position_rad[j] = 0.01 * k - 0.3 * j;
       s.velocity_rad_s[j] = 0.5 - 0.01 * k;
-      s.joint_status[j] = kJointEnabled;
+      s.joint_status[j] = j == 3 ? kJointEnabled : kJointEnabled | kJointTorqueValid;  // joint 3: no sensor
+      s.torque_Nm[j] = j == 3 ? 0.0 : 1.5 * j - 0.02 * k;
     }
     enc.encode(s, fr);
     if (k != 50) { write(f, t + 0.0001, fr); }  // one frame lost on the bus
+    if (corrupt && k == 100) {
+      fr.data[24 + 2] = kJointEnabled;  // joint 2's torque-valid bit cleared, its torque left, CRC made valid
+      fr.data[0] = e2e_crc8(static_cast<std::uint16_t>(fr.id), fr.data, fr.length);
+      write(f, t + 0.0001, fr);
+    }
     if (corrupt && k == 60) {
       fr.data[7] ^= 0x10U;
       write(f, t + 0.0001, fr);
@@ -89,8 +96,8 @@ void flood(std::FILE* f) {
   for (int n = 0; n < 2000; ++n) {
     CanFrame fr;
     fr.id = ids[rng() % 9U];
-    const std::uint8_t lens[] = {0, 1, 8, 12, 32, 64};
-    fr.length = lens[rng() % 6U];
+    const std::uint8_t lens[] = {0, 1, 8, 12, 32, 48, 64};
+    fr.length = lens[rng() % 7U];
     fr.flags = kCanFlagFd | kCanFlagBrs;
     for (int i = 0; i < fr.length; ++i) { fr.data[i] = static_cast<std::uint8_t>(rng()); }
     t += 0.0001;

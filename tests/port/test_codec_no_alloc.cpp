@@ -31,6 +31,8 @@ TEST_CASE("codec no-alloc: encode and decode of every message, accepted and reje
   for (int k = 0; k < 1000; ++k) {
     c.torque_Nm[k % kJoints] = 0.01 * k;
     s.position_rad[k % kJoints] = -0.001 * k;
+    s.joint_status[k % kJoints] = kJointTorqueValid;
+    s.torque_Nm[k % kJoints] = 0.01 * k;
     g.rate_rad_s[k % 3] = 0.002 * k;
     ok += enc.encode(Sync{static_cast<std::uint32_t>(k)}, f) == CodecStatus::kOk && dec.decode(f, m) == CodecStatus::kOk;
     ok += enc.encode(c, f) == CodecStatus::kOk && dec.decode(f, m) == CodecStatus::kOk;

@@ -102,7 +102,7 @@ void check_encode_all_raw() {
     if (field_of[si] == nullptr) { continue; }
     const dbc::Signal& s = dm.signals[si];
     for (std::int64_t raw : raw_values(s, rng)) {
-      T t{};
+      T t = cf::base_message(static_cast<const T*>(nullptr));
       field_of[si]->set(t, s.physical(raw));
       CanFrame f;
       const CodecStatus st = enc.encode(t, f);
@@ -145,8 +145,8 @@ void check_encode_all_raw() {
   CHECK(frames > 0);
 }
 
-// Random payload with valid E2E bytes; reserved signals zeroed unless
-// `keep_reserved`.
+// Random payload with valid E2E bytes; reserved signals, and signals whose
+// ValidWhen bit is 0, zeroed unless `keep_reserved`.
 void random_payload(const dbc::Message& dm, std::mt19937_64& rng, std::uint8_t counter, bool keep_reserved,
                     std::uint8_t* data) {
   for (int i = 0; i < dm.length; ++i) { data[i] = static_cast<std::uint8_t>(rng()); }
@@ -154,6 +154,7 @@ void random_payload(const dbc::Message& dm, std::mt19937_64& rng, std::uint8_t c
     for (const dbc::Signal& s : dm.signals) {
       if (s.reserved()) { s.put_raw(data, 0); }
     }
+    dm.clear_without_valid(data);
   }
   data[1] = counter;
   data[0] = dbc::e2e_crc(dm.id, data, dm.length);
@@ -161,7 +162,8 @@ void random_payload(const dbc::Message& dm, std::mt19937_64& rng, std::uint8_t c
 
 // (b) random valid payloads: the codec's decode equals the DBC's; with
 // reserved bits left random, the codec rejects exactly the frames whose
-// reserved signals the DBC reads as non-zero.
+// reserved signals the DBC reads as non-zero or that set a signal whose
+// ValidWhen bit is 0.
 template <typename T>
 void check_decode_random() {
   const dbc::Message& dm = dbc_message<T>();
@@ -182,6 +184,7 @@ void check_decode_random() {
     const std::vector<double> v = dm.decode(f.data);
     bool reserved_set = false;
     for (std::size_t k = 0; k < dm.signals.size(); ++k) { reserved_set |= dm.signals[k].reserved() && v[k] != 0.0; }
+    reserved_set |= dm.set_without_valid(f.data) != nullptr;
     Message out;
     const CodecStatus st = dec.decode(f, out);
     if (reserved_set) {
@@ -274,6 +277,27 @@ TEST_CASE("dbc: the DBC's scalings are the codec's") {
   CHECK(factor(MessageId::kJointState, "Position3") == kPositionScale_rad);
   CHECK(factor(MessageId::kJointState, "Velocity1") == kVelocityScale_rad_s);
   CHECK(factor(MessageId::kGyro, "RateZ") == kGyroScale_rad_s);
+  CHECK(factor(MessageId::kJointState, "MeasuredTorque0") == kTorqueScale_Nm);
+  CHECK(factor(MessageId::kJointState, "MeasuredTorque4") == kTorqueScale_Nm);
+}
+
+TEST_CASE("dbc: JointState's measured torques carry the ValidWhen rule, and only they") {
+  const dbc::Message* m = database().find(static_cast<std::uint32_t>(MessageId::kJointState));
+  REQUIRE(m != nullptr);
+  int qualified = 0;
+  for (const dbc::Message& msg : database().messages) {
+    for (const dbc::Signal& s : msg.signals) { qualified += s.valid_when.empty() ? 0 : 1; }
+  }
+  CHECK(qualified == kJoints);
+  for (int j = 0; j < kJoints; ++j) {
+    const dbc::Signal* t = m->find("MeasuredTorque" + std::to_string(j));
+    const dbc::Signal* v = m->find("Joint" + std::to_string(j) + "TorqueValid");
+    REQUIRE(t != nullptr);
+    REQUIRE(v != nullptr);
+    CHECK(t->valid_when == v->name);
+    CHECK((t->start_bit == 256 + 16 * j && t->length == 16 && t->is_signed));  // bytes 32 + 2j, 33 + 2j
+    CHECK((v->start_bit == 8 * (24 + j) + 5 && v->length == 1));               // status byte bit 5
+  }
 }
 
 TEST_CASE("dbc: Sync against the codec") { check_message<Sync>(); }
@@ -308,6 +332,7 @@ TEST_CASE("dbc: every ID 0..0x7FF x every length 0..64 through the decoder") {
         for (const dbc::Signal& s : dm->signals) {
           if (s.reserved()) { s.put_raw(f.data, 0); }
         }
+        dm->clear_without_valid(f.data);
       }
       if (len >= 2) { f.data[1] = counter[id]; }
       if (len >= 1) { f.data[0] = dbc::e2e_crc(id, f.data, len); }

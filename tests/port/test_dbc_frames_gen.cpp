@@ -1,7 +1,7 @@
 // Writes frames encoded by the codec, one a line, for the independent DBC
 // check tests/port/dbc_canmatrix_check.py (python3-canmatrix decodes them
 // with port/dbc/cbi.dbc alone):
-//   test_port_dbc_frames_gen --out FILE [--per-kind N] [--seed S] [--flip K]
+//   test_port_dbc_frames_gen --out FILE [--per-kind N] [--seed S] [--flip K] [--clear-valid K]
 // Every frame kind, N frames each (default 600), interleaved round-robin in
 // ID order. Each signal's values span its whole field, taken from the codec's
 // own scalings and struct widths (not from the DBC): frame 0 every field at
@@ -10,11 +10,19 @@
 // (min − 0.49 LSB, max + 0.49 LSB; integers min + 1, max − 1), 6 ± one LSB,
 // 7 exact half steps (the rounding boundary), then random values from a
 // fixed seed (default 19): uniform over the field, every tenth a half step.
+// A field whose valid bit the rule picked 0 is then zeroed (JointState's
+// MeasuredTorqueN without JointNTorqueValid, cbi_fields make_consistent());
+// frame 1 (every maximum) has every valid bit set, and as each torque and
+// its valid bit are neighbouring fields, one of the alternating frames 3, 4
+// pairs the torque's minimum with its valid bit set (full range covered).
 // A line:  ID(hex) LENGTH FLAGS PAYLOAD(hex) Signal=value ...
 // with FLAGS "FD", "FDBRS" or "CLASSIC" and each value the physical value
 // handed to the encoder (%.17g), named by its DBC signal (cbi_fields.hpp).
 // --flip K flips bit 4 of payload byte 3 of frame K after encoding (for the
-// canary test that shows the check fails). Exit 0, or 1 if the codec
+// canary test that shows the check fails); --clear-valid K clears joint 0's
+// torque-valid bit (status byte 24, bit 5) of frame K, a JointState, after
+// encoding and makes the CRC valid again (the canary of the ValidWhen rule:
+// a torque sent without its valid bit). Exit 0, or 1 if the codec
 // refused a value, 2 on a usage or file error.
 #include <cmath>
 #include <cstdio>
@@ -49,7 +57,7 @@ Range integer(double hi) { return {0.0, hi, 1.0, false}; }
 Range range_of(MessageId id, const std::string& name) {
   if (starts_with(name, "DesiredPosition") || starts_with(name, "Position")) { return scaled(kPositionScale_rad); }
   if (starts_with(name, "DesiredVelocity") || starts_with(name, "Velocity")) { return scaled(kVelocityScale_rad_s); }
-  if (starts_with(name, "Torque")) { return scaled(kTorqueScale_Nm); }
+  if (starts_with(name, "Torque") || starts_with(name, "MeasuredTorque")) { return scaled(kTorqueScale_Nm); }
   if (starts_with(name, "Rate")) { return scaled(kGyroScale_rad_s); }
   if (name == "Cycle") { return integer(id == MessageId::kSync ? 4294967295.0 : 65535.0); }  // Sync u32, else u16
   if (name == "Updates") { return integer(65535.0); }
@@ -97,11 +105,16 @@ struct Out {
   std::FILE* f = nullptr;
   int frame = 0;      // frames written so far (all kinds)
   int flip = -1;      // --flip K
+  int clear_valid = -1;  // --clear-valid K
   bool refused = false;
 };
 
 void write_frame(Out& o, CanFrame fr, const std::string& values) {
   if (o.frame == o.flip) { fr.data[3] ^= 0x10U; }
+  if (o.frame == o.clear_valid && fr.id == static_cast<std::uint32_t>(MessageId::kJointState)) {
+    fr.data[24] = static_cast<std::uint8_t>(fr.data[24] & ~static_cast<unsigned>(kJointTorqueValid));
+    fr.data[0] = e2e_crc8(static_cast<std::uint16_t>(fr.id), fr.data, fr.length);
+  }
   const bool fd = (fr.flags & kCanFlagFd) != 0;
   const bool brs = (fr.flags & kCanFlagBrs) != 0;
   std::fprintf(o.f, "%03X %u %s ", static_cast<unsigned>(fr.id), static_cast<unsigned>(fr.length),
@@ -118,12 +131,15 @@ void emit(Out& o, Encoder& enc, Values& vals, int n) {
   T m{};
   std::string text;
   int index = 0;
-  for (const auto& field : cf::fields(tag)) {
+  const auto fields = cf::fields(tag);
+  for (const auto& field : fields) {
     const Range r = range_of(cf::id_of(tag), field.signal);
-    const double v = vals.pick(n, index++, r);
-    field.set(m, v);
+    field.set(m, vals.pick(n, index++, r));
+  }
+  cf::make_consistent(m);
+  for (const auto& field : fields) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, " %s=%.17g", field.signal.c_str(), v);
+    std::snprintf(buf, sizeof buf, " %s=%.17g", field.signal.c_str(), field.get(m));
     text += buf;
   }
   CanFrame fr;
@@ -154,13 +170,15 @@ int main(int argc, char** argv) {
       seed = static_cast<std::uint32_t>(std::strtoul(argv[i + 1], nullptr, 10));
     } else if (opt == "--flip") {
       o.flip = std::atoi(argv[i + 1]);
+    } else if (opt == "--clear-valid") {
+      o.clear_valid = std::atoi(argv[i + 1]);
     } else {
       path = nullptr;
       break;
     }
   }
   if (path == nullptr || per_kind < 8) {
-    std::fprintf(stderr, "usage: %s --out FILE [--per-kind N>=8] [--seed S] [--flip K]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s --out FILE [--per-kind N>=8] [--seed S] [--flip K] [--clear-valid K]\n", argv[0]);
     return 2;
   }
   o.f = std::fopen(path, "w");

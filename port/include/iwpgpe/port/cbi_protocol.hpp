@@ -28,7 +28,7 @@ enum class MessageId : std::uint16_t {
   kControllerHeartbeat = 0x020, ///< controller → robot, 8 B, 100 Hz: enable request, phase
   kSync = 0x080,                ///< controller → robot, 8 B, every control cycle
   kJointCommand = 0x100,        ///< controller → robot, 32 B, every control cycle
-  kJointState = 0x180,          ///< robot → controller, 32 B, every cycle (answer to kSync)
+  kJointState = 0x180,          ///< robot → controller, 48 B, every cycle (answer to kSync)
   kGyro = 0x190,                ///< robot → controller, 12 B, every cycle (Wii remote ω, cart-pole task)
 };
 inline constexpr int kMessageCount = 6;
@@ -64,11 +64,13 @@ constexpr bool is_message_id(std::uint32_t can_id) noexcept {
          can_id == 0x190U;
 }
 
-/// Payload length of each message, bytes (an FD frame; BRS set when sent).
+/// Payload length of each message, bytes (an FD frame; BRS set when sent):
+/// JointState 48, JointCommand 32, Gyro 12, the others 8. Cannot fail (0 for
+/// a value that is not a MessageId). O(1), no memory.
 constexpr std::uint8_t message_length(MessageId id) noexcept {
   switch (id) {
-    case MessageId::kJointCommand:
-    case MessageId::kJointState: return 32;
+    case MessageId::kJointState: return 48;
+    case MessageId::kJointCommand: return 32;
     case MessageId::kRobotFault:
     case MessageId::kControllerHeartbeat:
     case MessageId::kSync: return 8;
@@ -81,7 +83,7 @@ constexpr std::uint8_t message_length(MessageId id) noexcept {
 inline constexpr double kMaxRaw = 32767;                  ///< largest |raw| of an int16 field the encoder accepts
 inline constexpr double kPositionScale_rad = 1e-4;        ///< ±3.2767 rad
 inline constexpr double kVelocityScale_rad_s = 1e-3;      ///< ±32.767 rad/s
-inline constexpr double kTorqueScale_Nm = 1e-2;           ///< ±327.67 Nm
+inline constexpr double kTorqueScale_Nm = 1e-2;           ///< ±327.67 N·m (JointCommand τ and JointState τ^meas)
 inline constexpr double kGyroScale_rad_s = 2e-3;          ///< ±65.534 rad/s (Wii MotionPlus ≈ ±35 rad/s)
 
 // ---- joint status bits (JointState::joint_status[j]) -----------------------
@@ -90,8 +92,15 @@ enum JointStatusBit : std::uint8_t {
   kJointAtLimit = 1U << 1,      ///< at a hardware end stop
   kJointOverTemperature = 1U << 2,
   kJointDriveFault = 1U << 3,   ///< the drive reports a fault
-  kJointReadingSaturated = 1U << 4,  ///< a reading exceeded its field's range and was saturated
+  kJointReadingSaturated = 1U << 4,  ///< a reading (ψ, ψ̇ or τ^meas) exceeded its field's range and was saturated
+  /// The drive has a torque sensor and JointState::torque_Nm[j] is its valid
+  /// reading. Clear: no measurement, and the torque field must be 0 (the
+  /// encoder refuses a non-zero torque_Nm, the decoder a non-zero field:
+  /// kOutOfRange).
+  kJointTorqueValid = 1U << 5,
 };
+/// The joint status bits that must be 0 (bits 6–7).
+inline constexpr std::uint8_t kJointStatusReserved = 0xC0U;
 
 // ---- robot fault bits (RobotFault::flags) -----------------------------------
 enum RobotFaultBit : std::uint8_t {
@@ -111,9 +120,13 @@ struct JointCommand {
 };
 struct JointState {
   std::uint16_t cycle = 0;      ///< low 16 bits of the Sync cycle this sample answers
-  double position_rad[kJoints] = {};
-  double velocity_rad_s[kJoints] = {};
-  std::uint8_t joint_status[kJoints] = {};   ///< JointStatusBit
+  double position_rad[kJoints] = {};         ///< ψ
+  double velocity_rad_s[kJoints] = {};       ///< ψ̇
+  std::uint8_t joint_status[kJoints] = {};   ///< JointStatusBit (kJointTorqueValid: torque_Nm[j] is a measurement)
+  /// τ^meas, N·m: the torque drive j delivered over the last period, as its
+  /// sensor read it. Meaningful only with kJointTorqueValid set in
+  /// joint_status[j]; must be 0 (and decodes as 0) without it.
+  double torque_Nm[kJoints] = {};
 };
 struct Gyro {
   std::uint16_t cycle = 0;      ///< low 16 bits of the Sync cycle this sample answers
@@ -192,9 +205,13 @@ std::uint8_t e2e_crc8(std::uint16_t data_id, const std::uint8_t* data, std::uint
 /// values are rounded to the nearest raw step (halves away from zero); a
 /// value whose rounded raw lies outside the field (int16: −32768…32767)
 /// gives kOutOfRange, NaN/Inf kNonFinite, a reserved flag / status / mask bit
-/// set kOutOfRange (JointState::joint_status bits 5–7, RobotFault::flags bits
-/// 3–7, RobotFault::joint_mask bits 5–7). The first failing field in frame
-/// order decides the status; on failure `out` is untouched and the counter
+/// set kOutOfRange (JointState::joint_status bits 6–7, RobotFault::flags bits
+/// 3–7, RobotFault::joint_mask bits 5–7). JointState::torque_Nm[j] is
+/// checked like the other fields where joint_status[j] has kJointTorqueValid;
+/// without it the value must be exactly 0 (NaN/Inf kNonFinite, anything else
+/// kOutOfRange: an unmeasured torque is never sent as a number). The first
+/// failing field in frame order (ψ, ψ̇, status, τ^meas; joints in order
+/// within each) decides the status; on failure `out` is untouched and the counter
 /// does not advance (the caller clamps before encoding; the codec never
 /// saturates silently). Sync and ControllerHeartbeat cannot fail.
 /// O(length), no heap. Memory: 6 bytes.
@@ -234,7 +251,9 @@ struct DecoderCounters {
 ///     every receiver reports it); an ID that is not one of MessageId.
 ///  2. kWrongLength: length != message_length(id).
 ///  3. kBadCrc: byte 0 != e2e_crc8(id, data, length).
-///  4. kOutOfRange: a reserved byte or bit set (PROTOCOL.md "Frames").
+///  4. kOutOfRange: a reserved byte or bit set (PROTOCOL.md "Frames"); in
+///     JointState also a non-zero torque field of a joint whose status lacks
+///     kJointTorqueValid.
 ///  5. counter (per ID; advance = (counter − last accepted) mod 256): the
 ///     first frame after construction / reset_sequence() is accepted whatever
 ///     its counter; advance 1 accepted; 2..kMaxCounterDelta accepted, the
@@ -244,7 +263,8 @@ struct DecoderCounters {
 ///     frames lost across a re-synchronisation are not counted, their
 ///     number being unknown). Any accepted frame ends a pending resync.
 /// On kOk `out.id` and the member of that message are written; the other
-/// members of `out` are left as they were.
+/// members of `out` are left as they were. A JointState's torque_Nm[j] is
+/// raw × kTorqueScale_Nm where kJointTorqueValid is set, else 0.
 class Decoder {
  public:
   CodecStatus decode(const CanFrame& frame, Message& out) noexcept;
