@@ -21,7 +21,8 @@
 //     bits (u64), 1 = raw int16 (u16) × scale, 2 = i32 / 2^16 raw steps
 //     (near-halves, just outside the field), 3 = an index (u8) into a table
 //     of special values (NaN, ±Inf, ±DBL_MAX, the field's edges, ...).
-//     Integer fields (cycle, status bits, flags) are read raw.
+//     Integer fields (cycle, status bits, flags) are read raw. JointState:
+//     cycle, ψ ×5, ψ̇ ×5, status ×5, τ^meas ×5 (PROTOCOL.md byte order).
 //   op & 3 == 3   kReset: decoder.reset_sequence().
 #pragma once
 

@@ -9,10 +9,12 @@
 //  - a rejected frame leaves the output message untouched; an accepted one
 //    writes its id and its member only, with every decoded value equal to
 //    the raw field (little-endian, two's complement, PROTOCOL.md offsets) ×
-//    scale, so inside the field's range, and reserved bits clear;
+//    scale, so inside the field's range, and reserved bits clear (a
+//    JointState torque is 0 where its joint's torque-valid bit is clear);
 //  - an accepted frame re-encodes to the same bytes (round trip);
 //  - the encoder refuses exactly the values the rules say (NaN/Inf, a
-//    rounded raw outside int16, reserved bits), leaves `out` and the counter
+//    rounded raw outside int16, reserved bits, a JointState torque other
+//    than 0 without its valid bit), leaves `out` and the counter
 //    alone then, and an accepted message decodes back within half a step.
 // Input format: cbi_decode_format.hpp.
 #include <cfloat>
@@ -61,7 +63,8 @@ struct Spec {
   std::uint32_t id;
   std::uint8_t length;
 };
-constexpr Spec kSpecs[kCount] = {{0x010, 8}, {0x020, 8}, {0x080, 8}, {0x100, 32}, {0x180, 32}, {0x190, 12}};
+constexpr Spec kSpecs[kCount] = {{0x010, 8}, {0x020, 8}, {0x080, 8}, {0x100, 32}, {0x180, 48}, {0x190, 12}};
+constexpr std::uint8_t kTorqueValidBit = 0x20;  // JointState status bit 5
 
 int spec_index(std::uint32_t id) {
   for (int k = 0; k < kCount; ++k) {
@@ -86,9 +89,11 @@ bool ref_reserved_clear(int k, const std::uint8_t* d) {
     case 3: return true;                                                        // JointCommand
     case 4:                                                                     // JointState
       for (int j = 0; j < 5; ++j) {
-        if ((d[24 + j] & 0xE0U) != 0) { return false; }
+        if ((d[24 + j] & 0xC0U) != 0) { return false; }
+        // bytes 32 + 2j, 33 + 2j: τ^meas, reserved (0) without the valid bit
+        if ((d[24 + j] & kTorqueValidBit) == 0 && !zero(d, 32 + 2 * j, 34 + 2 * j)) { return false; }
       }
-      return zero(d, 29, 32);
+      return zero(d, 29, 32) && zero(d, 42, 48);
     case 5: return zero(d, 10, 12);  // Gyro
     default: return false;
   }
@@ -192,7 +197,7 @@ bool same(const JointCommand& a, const JointCommand& b) {
 }
 bool same(const JointState& a, const JointState& b) {
   return a.cycle == b.cycle && same(a.position_rad, b.position_rad, kJoints) &&
-         same(a.velocity_rad_s, b.velocity_rad_s, kJoints) &&
+         same(a.velocity_rad_s, b.velocity_rad_s, kJoints) && same(a.torque_Nm, b.torque_Nm, kJoints) &&
          std::memcmp(a.joint_status, b.joint_status, sizeof a.joint_status) == 0;
 }
 bool same(const Gyro& a, const Gyro& b) { return a.cycle == b.cycle && same(a.rate_rad_s, b.rate_rad_s, 3); }
@@ -215,6 +220,7 @@ Message pattern_message() {
     m.joint_state.position_rad[j] = 1004.0 + j;
     m.joint_state.velocity_rad_s[j] = 1005.0 + j;
     m.joint_state.joint_status[j] = 0xFF;
+    m.joint_state.torque_Nm[j] = 1007.0 + j;
   }
   m.joint_state.cycle = 0xBEEF;
   m.gyro.cycle = 0xCAFE;
@@ -269,7 +275,12 @@ void check_decoded(int k, const CanFrame& f, const Message& m) {
       for (int j = 0; j < kJoints; ++j) {
         IWPGPE_FUZZ_CHECK(field_is(m.joint_state.position_rad[j], d + 4 + 2 * j, kPositionScale_rad));
         IWPGPE_FUZZ_CHECK(field_is(m.joint_state.velocity_rad_s[j], d + 14 + 2 * j, kVelocityScale_rad_s));
-        IWPGPE_FUZZ_CHECK(m.joint_state.joint_status[j] == d[24 + j] && (m.joint_state.joint_status[j] & 0xE0U) == 0);
+        IWPGPE_FUZZ_CHECK(m.joint_state.joint_status[j] == d[24 + j] && (m.joint_state.joint_status[j] & 0xC0U) == 0);
+        if ((d[24 + j] & kTorqueValidBit) != 0) {
+          IWPGPE_FUZZ_CHECK(field_is(m.joint_state.torque_Nm[j], d + 32 + 2 * j, kTorqueScale_Nm));
+        } else {
+          IWPGPE_FUZZ_CHECK(m.joint_state.torque_Nm[j] == 0.0 && raw_i16(d + 32 + 2 * j) == 0);
+        }
       }
       break;
     case 5:
@@ -493,7 +504,18 @@ struct EncodeHarness {
         }
         for (int j = 0; j < kJoints; ++j) {
           m.joint_state.joint_status[j] = r.u8();
-          if ((m.joint_state.joint_status[j] & 0xE0U) != 0) { first_failure(expect, CodecStatus::kOutOfRange); }
+          if ((m.joint_state.joint_status[j] & 0xC0U) != 0) { first_failure(expect, CodecStatus::kOutOfRange); }
+        }
+        for (int j = 0; j < kJoints; ++j) {
+          m.joint_state.torque_Nm[j] = read_value(r, mode, kTorqueScale_Nm);
+          const double v = m.joint_state.torque_Nm[j];
+          if ((m.joint_state.joint_status[j] & kTorqueValidBit) != 0) {
+            first_failure(expect, value_status(v, kTorqueScale_Nm));
+          } else if (!std::isfinite(v)) {
+            first_failure(expect, CodecStatus::kNonFinite);
+          } else if (v != 0.0) {
+            first_failure(expect, CodecStatus::kOutOfRange);  // no measurement: exactly 0
+          }
         }
         s = encoder.encode(m.joint_state, out);
         break;
@@ -546,6 +568,7 @@ struct EncodeHarness {
           IWPGPE_FUZZ_CHECK(within_half_step(back.joint_state.velocity_rad_s[j], m.joint_state.velocity_rad_s[j],
                                              kVelocityScale_rad_s));
           IWPGPE_FUZZ_CHECK(back.joint_state.joint_status[j] == m.joint_state.joint_status[j]);
+          IWPGPE_FUZZ_CHECK(within_half_step(back.joint_state.torque_Nm[j], m.joint_state.torque_Nm[j], kTorqueScale_Nm));
         }
         break;
       default:

@@ -98,7 +98,9 @@ cbi::JointState joint_state(std::uint16_t cycle) {
   for (int j = 0; j < cbi::kJoints; ++j) {
     s.position_rad[j] = 0.1 * j - 0.2 + 0.001 * cycle;
     s.velocity_rad_s[j] = 0.05 * j;
-    s.joint_status[j] = cbi::kJointEnabled;
+    // Joints 0–3 measure their torque; joint 4 has no sensor (field 0).
+    s.joint_status[j] = j < 4 ? cbi::kJointEnabled | cbi::kJointTorqueValid : cbi::kJointEnabled;
+    s.torque_Nm[j] = j < 4 ? 2.5 * j - 4.0 + 0.01 * cycle : 0.0;
   }
   return s;
 }
@@ -250,6 +252,10 @@ bool cbi_seeds() {
     reserved[6] = 1;
     with(static_cast<std::uint8_t>(idx | cf::kSelAutoCrc), 0, 0, 0, reserved, 8);  // reserved byte
     with(idx, 0, 0, 0, sync.data, 8);                                             // repeated
+    CanFrame js;
+    enc.encode(joint_state(9), js);
+    js.data[24 + 1] = cbi::kJointEnabled;  // joint 1's torque-valid bit cleared, its torque left
+    with(static_cast<std::uint8_t>(4U | cf::kSelAutoCrc), 0, 0, 0, js.data, js.length);  // torque without valid bit
     ok = write(t, "rejections", b) && ok;
   }
   // The encoder: every message in every value mode.
@@ -279,7 +285,15 @@ bool cbi_seeds() {
           b.u16(77);
           for (unsigned j = 0; j < 5; ++j) { value(-0.1 * j, cbi::kPositionScale_rad, j); }
           for (unsigned j = 0; j < 5; ++j) { value(1.0 * j, cbi::kVelocityScale_rad_s, j + 5); }
-          for (unsigned j = 0; j < 5; ++j) { b.u8(cbi::kJointEnabled); }
+          // joints 0–3 with a torque sensor, joint 4 without (its torque exactly 0)
+          for (unsigned j = 0; j < 5; ++j) { b.u8(j < 4 ? cbi::kJointEnabled | cbi::kJointTorqueValid : cbi::kJointEnabled); }
+          for (unsigned j = 0; j < 4; ++j) { value(5.0 * j - 7.5, cbi::kTorqueScale_Nm, j + 15); }
+          switch (mode) {
+            case cf::kModeRawDouble: b.f64(0.0); break;
+            case cf::kModeRawInt16: b.u16(0); break;
+            case cf::kModeFraction: b.i32(0); break;
+            default: b.u8(5); break;  // the special-value table's 0.0
+          }
           break;
         default:
           b.u16(78);
