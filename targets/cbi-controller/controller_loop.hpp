@@ -315,6 +315,7 @@ class ControllerLoop {
 
   void tick_with_sample() noexcept {
     bool joint_fault = false;
+    in_.torque_valid = 0;
     for (int i = 0; i < Binding::kJoints; ++i) {
       const std::uint8_t st = state_.joint_status[i];
       const bool bad = (st & (proto::kJointDriveFault | proto::kJointReadingSaturated)) != 0;
@@ -322,6 +323,9 @@ class ControllerLoop {
       // An unusable reading becomes NaN: the tick's guard faults (non-finite input).
       in_.position_rad[i] = bad ? std::numeric_limits<double>::quiet_NaN() : state_.position_rad[i];
       in_.velocity_rad_s[i] = bad ? std::numeric_limits<double>::quiet_NaN() : state_.velocity_rad_s[i];
+      // τ^meas where the drive reports it valid (else 0, which the decoder guarantees); NaN as ψ when bad.
+      in_.torque_Nm[i] = bad ? std::numeric_limits<double>::quiet_NaN() : state_.torque_Nm[i];
+      if ((st & proto::kJointTorqueValid) != 0) { in_.torque_valid |= 1U << i; }
     }
     if (joint_fault) { ++stats_.joint_fault_cycles; }
     if (estop_) { ++stats_.estop_cycles; }
