@@ -33,6 +33,9 @@ const char* kUsage =
     "  --task reaching|cart-pole  (cart-pole: Gyro frames are sent)      [reaching]\n"
     "  --rate-hz R        the controller's rate; divides 1000 Hz         [1000]\n"
     "  --command-timeout-ms M  brake after M ms without a valid command [20]\n"
+    "  --no-torque-sensor the drives report no measured torque (JointState status bit 5\n"
+    "                     clear, torque field 0); by default each joint reports the applied\n"
+    "                     torque + offset + N(0, 0.03 N·m) noise in 0.01 N·m steps (seed 19)\n"
     "  --no-realtime      do not ask for SCHED_FIFO / mlockall (asked by default: the\n"
     "                     simulated drives must answer each Sync within the controller's wait)\n"
     "  --seam-fd FD       instead of --interface: an inherited datagram socket carrying\n"
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
   double command_timeout_ms = 20;
   int seam_fd = -1;
   bool realtime = true;
+  bool torque_sensor = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -55,6 +59,10 @@ int main(int argc, char** argv) {
     }
     if (a == "--no-realtime") {
       realtime = false;
+      continue;
+    }
+    if (a == "--no-torque-sensor") {
+      torque_sensor = false;
       continue;
     }
     if (i + 1 >= argc) {
@@ -104,6 +112,7 @@ int main(int argc, char** argv) {
   c.command_timeout_cycles = static_cast<std::uint32_t>(std::max(1.0, std::round(command_timeout_ms * 1e-3 / period_s)));
   c.heartbeat_timeout_cycles = static_cast<std::uint32_t>(std::max(1.0, std::round(0.05 / period_s)));
   c.fault_every = static_cast<std::uint32_t>(std::max(1.0, std::round(0.01 / period_s)));
+  c.torque_sensor = torque_sensor;
   auto robot = std::make_unique<cbi::VirtualRobot>();
   if (robot->reset(c) != iwpgpe::Status::kOk) {
     std::fprintf(stderr, "iwpgpe-virtual-cbi: plant reset failed\n");
@@ -136,7 +145,8 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  std::fprintf(stderr, "virtual-cbi: %s on %s at %g Hz\n", task.c_str(), interface.c_str(), rate_hz);
+  std::fprintf(stderr, "virtual-cbi: %s on %s at %g Hz, torque sensors %s\n", task.c_str(), interface.c_str(), rate_hz,
+               torque_sensor ? "on" : "off");
   while (g_stop == 0) {
     iwpgpe::port::CanFrame f;
     const auto s = bus.receive(f, 100000000);  // 100 ms, so a signal is seen promptly

@@ -16,6 +16,19 @@
 // timeout until valid commands come back. The plant also saturates torques
 // at its own limits. Between Syncs nothing moves (the robot's clock is the
 // Sync).
+//
+// Joint torque sensors (JointState τ^meas, status bit 5; on by default,
+// VirtualRobotConfig::torque_sensor): each JointState reports the torque the
+// plant really applied in its last step (ArmPlant::applied_torque_Nm: the
+// command or the brake's PD hold, saturated at the plant's limits) read
+// through iwpgpe::sim::TorqueSensor<double, 5> with its default parameters —
+// offsets +0.08, −0.05, +0.10, −0.07, +0.04 N·m (joint order), Gaussian noise
+// σ = 0.03 N·m, 0.01 N·m steps — seeded with torque_sensor_seed (default
+// kDefaultTorqueSensorSeed = 19, fixed: the robot has no seed option), one
+// reading per answered Sync. A reading beyond the field (±327.67 N·m) is
+// clamped and flagged kJointReadingSaturated, as ψ and ψ̇ are. With the
+// sensor off the valid bit is clear and the field 0 (the controller's "no
+// torque measured" path).
 #pragma once
 
 #include <cmath>
@@ -27,10 +40,14 @@
 #include "iwpgpe/port/cbi_protocol.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
+#include "iwpgpe_sim/torque_sensor.hpp"
 
 namespace cbi {
 
 namespace proto = iwpgpe::port::cbi;
+
+/// The torque sensors' noise seed when none is given (fixed, so runs repeat).
+inline constexpr std::uint64_t kDefaultTorqueSensorSeed = 19;
 
 struct VirtualRobotConfig {
   std::uint32_t substeps = 1;                   ///< 1 ms plant steps per control cycle (period / 1 ms)
@@ -41,6 +58,8 @@ struct VirtualRobotConfig {
   double max_catch_up_s = 0.1;                  ///< at most this much plant time per Sync
   double brake_kp_Nm_rad = 300;
   double brake_kd_Nm_s_rad = 30;
+  bool torque_sensor = true;                    ///< report τ^meas (status bit 5); false: no sensor, bit clear, field 0
+  std::uint64_t torque_sensor_seed = kDefaultTorqueSensorSeed;  ///< TorqueSensor noise seed
 };
 
 struct VirtualRobotStats {
@@ -60,13 +79,18 @@ class VirtualRobot {
  public:
   using Arm = iwpgpe::sim::ArmPlant<double>;
   using JointVector = Arm::JointVector;
+  using TorqueSensor = iwpgpe::sim::TorqueSensor<double, Arm::kJoints>;
 
-  /// Arm at rest at the task start posture. Fails like ArmPlant::reset.
+  /// Arm at rest at the task start posture, torque sensors (default
+  /// parameters) restarted from c.torque_sensor_seed. Fails like
+  /// ArmPlant::reset. O(1).
   iwpgpe::Status reset(const VirtualRobotConfig& c,
                        const JointVector& start_rad = iwpgpe::tasks::ReachingTask<double>::start_posture_rad()) noexcept {
     config_ = c;
     torque_Nm_.setZero();
     hold_rad_ = start_rad;
+    const iwpgpe::Status s = torque_sensor_.configure(TorqueSensor::Params{}, c.torque_sensor_seed);
+    if (s != iwpgpe::Status::kOk) { return s; }  // not with the default parameters
     return arm_.reset(start_rad, JointVector::Zero());
   }
 
@@ -161,10 +185,16 @@ class VirtualRobot {
   void send_state(std::uint32_t cycle, iwpgpe::port::CanTransport& bus) noexcept {
     proto::JointState st;
     st.cycle = static_cast<std::uint16_t>(cycle & 0xFFFFU);
+    JointVector measured_Nm = JointVector::Zero();
+    if (config_.torque_sensor) { torque_sensor_.measure(arm_.applied_torque_Nm(), measured_Nm); }
     for (int i = 0; i < Arm::kJoints; ++i) {
       std::uint8_t status = braking_ ? 0 : proto::kJointEnabled;
       st.position_rad[i] = saturate(arm_.position_rad()[i], proto::kPositionScale_rad, status);
       st.velocity_rad_s[i] = saturate(arm_.velocity_rad_s()[i], proto::kVelocityScale_rad_s, status);
+      if (config_.torque_sensor) {
+        st.torque_Nm[i] = saturate(measured_Nm[i], proto::kTorqueScale_Nm, status);
+        status = static_cast<std::uint8_t>(status | proto::kJointTorqueValid);
+      }
       if ((status & proto::kJointReadingSaturated) != 0) { ++stats_.saturated_readings; }
       st.joint_status[i] = status;
     }
@@ -196,6 +226,7 @@ class VirtualRobot {
 
   VirtualRobotConfig config_;
   Arm arm_;
+  TorqueSensor torque_sensor_;
   proto::Encoder encoder_;
   proto::Decoder decoder_;
   VirtualRobotStats stats_;

@@ -10,6 +10,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -35,7 +37,7 @@ struct Rig {
   std::vector<double> evaluations;  // mean-policy returns, index = updates before the trial
   std::uint64_t commands_outside_limits = 0;
 
-  explicit Rig(std::uint64_t seed = 1) {
+  explicit Rig(std::uint64_t seed = 1, bool torque_sensor = true) {
     int sv[2] = {-1, -1};
     REQUIRE(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv) == 0);
     port::SocketCanOptions co;
@@ -52,6 +54,7 @@ struct Rig {
     REQUIRE(loop->configure(Loop::default_config(0.001), lc, seed) == iwpgpe::Status::kOk);
     cbi::VirtualRobotConfig rc;
     rc.gyro = Task::kNeedsGyro;
+    rc.torque_sensor = torque_sensor;
     REQUIRE(robot->reset(rc) == iwpgpe::Status::kOk);
   }
 
@@ -94,7 +97,132 @@ struct Rig {
   }
 };
 
+// A transport that keeps what is sent (the robot's answers) and never receives.
+struct CaptureBus final : port::CanTransport {
+  std::vector<port::CanFrame> sent;
+  port::TransportCounters c;
+  port::TransportStatus send(const port::CanFrame& f) noexcept override {
+    sent.push_back(f);
+    return port::TransportStatus::kOk;
+  }
+  port::TransportStatus receive(port::CanFrame&, std::int64_t) noexcept override {
+    return port::TransportStatus::kTimeout;
+  }
+  const port::TransportCounters& counters() const noexcept override { return c; }
+};
+
+// Drives a VirtualRobot frame by frame: a command and an enabling heartbeat
+// before every Sync after the first `brake_syncs`; returns per Sync the
+// JointState it answered and the torque its plant applied in the last step.
+struct TorqueRun {
+  std::vector<proto::JointState> states;
+  std::vector<Eigen::Matrix<double, 5, 1>> applied_Nm;
+};
+TorqueRun run_robot(bool torque_sensor, std::uint64_t seed, int syncs, int brake_syncs) {
+  cbi::VirtualRobot robot;
+  cbi::VirtualRobotConfig rc;
+  rc.torque_sensor = torque_sensor;
+  rc.torque_sensor_seed = seed;
+  REQUIRE(robot.reset(rc) == iwpgpe::Status::kOk);
+  proto::Encoder enc;
+  proto::Decoder dec;
+  CaptureBus bus;
+  TorqueRun run;
+  for (int k = 0; k < syncs; ++k) {
+    port::CanFrame f;
+    if (k >= brake_syncs) {
+      proto::JointCommand cmd;
+      for (int j = 0; j < 5; ++j) { cmd.torque_Nm[j] = (j % 2 == 0 ? 1.0 : -1.0) * (0.5 + 0.3 * j) * std::sin(0.01 * k); }
+      REQUIRE(enc.encode(cmd, f) == proto::CodecStatus::kOk);
+      robot.handle(f, bus);
+      REQUIRE(enc.encode(proto::ControllerHeartbeat{true, 2, 0, 0}, f) == proto::CodecStatus::kOk);
+      robot.handle(f, bus);
+    }
+    REQUIRE(enc.encode(proto::Sync{static_cast<std::uint32_t>(k)}, f) == proto::CodecStatus::kOk);
+    robot.handle(f, bus);
+    run.applied_Nm.push_back(robot.arm().applied_torque_Nm());
+    bool answered = false;
+    for (const port::CanFrame& out : bus.sent) {
+      proto::Message m;
+      REQUIRE(dec.decode(out, m) == proto::CodecStatus::kOk);
+      if (m.id == proto::MessageId::kJointState) {
+        run.states.push_back(m.joint_state);
+        answered = true;
+      }
+    }
+    REQUIRE(answered);
+    bus.sent.clear();
+  }
+  return run;
+}
+
 }  // namespace
+
+TEST_CASE("the virtual robot's torque sensors report the applied torque (offset, noise, 0.01 N·m), or nothing when off",
+          "[port][loop]") {
+  const int kSyncs = 2000;
+  const int kBrake = 100;  // the first 100 Syncs without commands: the brake's PD hold is what is applied
+  const TorqueRun on = run_robot(true, cbi::kDefaultTorqueSensorSeed, kSyncs, kBrake);
+  const auto offsets = iwpgpe::sim::TorqueSensor<double, 5>::default_offsets();
+  double sum[5] = {};
+  double sum_sq[5] = {};
+  double worst = 0;
+  double moved = 0;
+  for (int k = 0; k < kSyncs; ++k) {
+    const proto::JointState& s = on.states[static_cast<std::size_t>(k)];
+    for (int j = 0; j < 5; ++j) {
+      INFO("sync " << k << " joint " << j);
+      REQUIRE((s.joint_status[j] & proto::kJointTorqueValid) != 0);
+      CHECK((s.joint_status[j] & proto::kJointReadingSaturated) == 0);
+      const double e = s.torque_Nm[j] - on.applied_Nm[static_cast<std::size_t>(k)][j] - offsets[j];
+      sum[j] += e;
+      sum_sq[j] += e * e;
+      worst = std::max(worst, std::fabs(e));
+      moved = std::max(moved, std::fabs(on.applied_Nm[static_cast<std::size_t>(k)][j]));
+      CHECK(std::fabs(s.torque_Nm[j] / proto::kTorqueScale_Nm - std::round(s.torque_Nm[j] / proto::kTorqueScale_Nm)) < 1e-6);
+    }
+  }
+  INFO("worst |tau_meas - applied - offset| " << worst << " N·m, largest |applied| " << moved << " N·m");
+  CHECK(moved > 1.0);           // commands (and the brake's hold) were applied, not zero
+  CHECK(worst < 5 * 0.03 + 0.01);  // 5 sigma + one quantisation step
+  for (int j = 0; j < 5; ++j) {
+    const double mean = sum[j] / kSyncs;
+    const double sd = std::sqrt(sum_sq[j] / kSyncs - mean * mean);
+    INFO("joint " << j << ": mean error " << mean << " N·m, sd " << sd << " N·m");
+    CHECK(std::fabs(mean) < 0.005);              // the offset is the documented one (sigma / sqrt(n) = 0.0007)
+    CHECK(sd == Approx(0.03).margin(0.004));     // noise 0.03 N·m (+ the 0.01 N·m steps' 0.003)
+  }
+  // Deterministic per seed; another seed, other noise.
+  const TorqueRun again = run_robot(true, cbi::kDefaultTorqueSensorSeed, 50, 10);
+  const TorqueRun on50 = run_robot(true, cbi::kDefaultTorqueSensorSeed, 50, 10);
+  const TorqueRun other = run_robot(true, 7, 50, 10);
+  int differ = 0;
+  for (int k = 0; k < 50; ++k) {
+    for (int j = 0; j < 5; ++j) {
+      CHECK(again.states[static_cast<std::size_t>(k)].torque_Nm[j] == on50.states[static_cast<std::size_t>(k)].torque_Nm[j]);
+      differ += again.states[static_cast<std::size_t>(k)].torque_Nm[j] != other.states[static_cast<std::size_t>(k)].torque_Nm[j];
+    }
+  }
+  CHECK(differ > 100);
+  // Off: no valid bit, the field 0, for every joint and Sync.
+  const TorqueRun off = run_robot(false, cbi::kDefaultTorqueSensorSeed, 300, 100);
+  for (const proto::JointState& s : off.states) {
+    for (int j = 0; j < 5; ++j) {
+      CHECK((s.joint_status[j] & proto::kJointTorqueValid) == 0);
+      CHECK(s.torque_Nm[j] == 0.0);
+    }
+  }
+}
+
+TEST_CASE("with the robot's torque sensors off (torque_valid 0), the controller still learns over the seam",
+          "[port][loop]") {
+  Rig<cbi::ReachingMeasurement> rig(1, false);
+  REQUIRE(rig.run_until(1));
+  CHECK(rig.loop->controller().updates() == 1U);
+  CHECK(rig.loop->stats().missed_states == 0U);
+  CHECK(rig.loop->decoder_counters().malformed() == 0U);
+  CHECK(rig.commands_outside_limits == 0U);
+}
 
 TEST_CASE("over the seam, the controller learns reaching from the virtual CB-i", "[port][loop]") {
   Rig<cbi::ReachingMeasurement> rig;
@@ -167,7 +295,7 @@ TEST_CASE("malformed frames on the bus are rejected and counted while control go
   for (std::uint64_t i = 0; i < 20000; ++i) {
     if (i % 7 == 3) {  // a JointState with one payload bit flipped: bad CRC
       port::CanFrame f = good;
-      f.data[4 + i % 28] = static_cast<std::uint8_t>(f.data[4 + i % 28] ^ (1U << (i % 8)));
+      f.data[4 + i % 44] = static_cast<std::uint8_t>(f.data[4 + i % 44] ^ (1U << (i % 8)));
       REQUIRE(rig.robot_bus.send(f) == port::TransportStatus::kOk);
       ++bad_crc;
     }
