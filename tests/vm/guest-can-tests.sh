@@ -165,7 +165,7 @@ run_flood() {
   flood -m || return 1
   # the protocol's own IDs (PROTOCOL.md), right FD lengths, random payloads
   # (so bad CRCs and counters), and wrong lengths and classic frames too
-  for idlen in 010:8 020:8 080:8 100:32 180:32 190:12; do
+  for idlen in 010:8 020:8 080:8 100:32 180:48 190:12; do
     id=${idlen%%:*}; len=${idlen#*:}
     flood -I "$id" -L "$len" -f -b || return 1
     flood -I "$id" -L r -f || return 1
