@@ -8,6 +8,8 @@
 #                       left out); without any of them, the smoke test
 #   vm:can-exit-status  the smoke test failing on purpose: the guest's exit
 #                       status must come out of the VM (expects 3)
+#   vm:python-can       a python-can + canmatrix robot against the controller,
+#                       and its canary (below)
 #
 # Not in the sanitizer build (ASan under TCG is slow and the sanitizer runtime
 # is another thing to copy in), nor in a cross build (the guest is x86-64). RESOURCE_LOCK + RUN_SERIAL: the emulated
@@ -56,7 +58,24 @@ add_test(NAME vm:can-exit-status
   COMMAND bash ${vm_script} --timeout 300 --expect-status 3 --env IWPGPE_SMOKE_FAIL=1
     ${CMAKE_CURRENT_SOURCE_DIR}/guest-smoke.sh)
 
+set(vm_tests vm:can vm:can-exit-status)
+
+# vm:python-can — an independent robot: tests/vm/cbi_robot.py with Debian's
+# python3-can and python3-canmatrix (frame layouts from cbi.dbc) against the
+# controller on vcan0, and its canary (issue 19 D5b). can-vm.sh --python puts
+# /usr/bin/python3 and the files the script imports into the initramfs; a
+# missing python3-can / python3-canmatrix fails the test (never a skip).
+if(TARGET iwpgpe-cbi-controller AND EXISTS ${PROJECT_SOURCE_DIR}/port/dbc/cbi.dbc)
+  add_test(NAME vm:python-can
+    COMMAND bash ${vm_script} --timeout 600 --python ${CMAKE_CURRENT_SOURCE_DIR}/cbi_robot.py
+      --env "VM_CHECKS=check_python_robot check_python_robot_canary"
+      ${CMAKE_CURRENT_SOURCE_DIR}/guest-can-tests.sh $<TARGET_FILE:iwpgpe-cbi-controller>
+      ${PROJECT_SOURCE_DIR}/port/dbc/cbi.dbc ${CMAKE_CURRENT_SOURCE_DIR}/cbi_robot.py)
+  set_tests_properties(vm:python-can PROPERTIES TIMEOUT 660)
+  list(APPEND vm_tests vm:python-can)
+endif()
+
 set_tests_properties(vm:can PROPERTIES TIMEOUT ${vm_can_timeout})
 set_tests_properties(vm:can-exit-status PROPERTIES TIMEOUT 360)
-set_tests_properties(vm:can vm:can-exit-status PROPERTIES
+set_tests_properties(${vm_tests} PROPERTIES
   LABELS vm RESOURCE_LOCK iwpgpe-vm RUN_SERIAL TRUE)

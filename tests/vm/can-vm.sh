@@ -21,6 +21,13 @@
 #   --smp N         guest CPUs (default 2, IWPGPE_VM_SMP)
 #   --env NAME=VAL  exported in the guest before GUEST_SCRIPT runs (repeatable)
 #   --keep          keep the work dir (initramfs tree, log)
+#   --python SCRIPT put /usr/bin/python3 into the guest with every file the
+#                   python script SCRIPT imports: `/usr/bin/python3 -I SCRIPT
+#                   --list-imports`, run here, must print them (absolute
+#                   paths, one a line: modules, their .pyc, extension .so
+#                   files, which bring their ldd libraries); they keep their
+#                   paths and times (so the .pyc stay valid). SCRIPT itself
+#                   is a FILE like any other
 #   --expect-status N  exit 0 iff the guest script exited N (1 otherwise):
 #                   for tests that the status really passes out
 #   -h, --help
@@ -52,6 +59,7 @@ smp=${IWPGPE_VM_SMP:-2}
 keep=0
 expect_status=""
 guest_env=()
+python_script=""
 guest_script=""
 files=()
 guest_args=()
@@ -64,6 +72,7 @@ while (($#)); do
     --smp) smp=$2; shift 2 ;;
     --env) [[ $2 == *=* ]] || die "--env wants NAME=VALUE, got '$2'"; guest_env+=("$2"); shift 2 ;;
     --keep) keep=1; shift ;;
+    --python) python_script=$2; shift 2 ;;
     --expect-status) [[ $2 =~ ^[0-9]+$ ]] || die "--expect-status wants a number"; expect_status=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/{/^set -euo/d;s/^# \{0,1\}//;p}' "${BASH_SOURCE[0]}"; exit 0 ;;
     --) shift; guest_args=("$@"); break ;;
@@ -74,6 +83,7 @@ done
 [[ -n $guest_script ]] || die "no guest script (see --help)"
 [[ -f $guest_script ]] || die "guest script '$guest_script' not found"
 for f in "${files[@]}"; do [[ -f $f ]] || die "file '$f' not found"; done
+[[ -z $python_script || -f $python_script ]] || die "--python script '$python_script' not found"
 
 for tool in qemu-system-x86_64 busybox dpkg-deb apt-get apt-cache ldd timeout; do
   command -v "$tool" >/dev/null || die "$tool not found (run scripts/setup.sh)"
@@ -226,6 +236,29 @@ done
 # iproute2's ip as the fallback if busybox's ip cannot make a vcan link
 if p=$(command -v ip) && [[ $(readlink -f "$p") != *busybox* ]]; then
   copy_with_libs "$p" /usr/sbin/ip-iproute2
+fi
+
+# python (--python): the interpreter and exactly the files the script imports
+if [[ -n $python_script ]]; then
+  [[ -x /usr/bin/python3 ]] || die "/usr/bin/python3 not found (run scripts/setup.sh)"
+  py_list=$work/python-files
+  /usr/bin/python3 -I "$python_script" --list-imports >"$py_list" ||
+    die "/usr/bin/python3 -I $python_script --list-imports failed (missing python3-can / python3-canmatrix? run scripts/setup.sh)"
+  [[ -s $py_list ]] || die "$python_script --list-imports listed nothing"
+  py_real=$(readlink -f /usr/bin/python3)
+  copy_with_libs "$py_real" "$py_real"
+  [[ $py_real == /usr/bin/python3 ]] || ln -sf "$py_real" "$root/usr/bin/python3"
+  while IFS= read -r f; do
+    [[ $f == /* && -f $f ]] || die "$python_script --list-imports: '$f' is not a file"
+  done <"$py_list"
+  # extension modules with their libraries; the rest (.py, .pyc) in one tar
+  # (-h: a symlinked module is copied as a file; -p: the times, which the
+  # .pyc files are checked against)
+  while IFS= read -r f; do copy_with_libs "$f" "$f"; done < <(grep '\.so$' "$py_list")
+  grep -v '\.so$' "$py_list" | sed 's|^/||' | tar -C / -h --no-recursion -cf - -T - | tar -C "$root" -xpf - ||
+    die "copying the python files failed"
+  py_n=$(wc -l <"$py_list")
+  note "python: $py_real + $py_n files for $(basename "$python_script") ($(du -sk "$root/usr/lib" | cut -f1) KiB under /usr/lib with the libraries)"
 fi
 
 for name in "${mod_order[@]}"; do cp "$kdir/modules/$name.ko" "$root/lib/modules/"; done

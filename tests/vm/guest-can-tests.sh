@@ -4,6 +4,8 @@
 # with these files put in /iwpgpe by the caller:
 #   iwpgpe-socketcan-selftest  iwpgpe-virtual-cbi  iwpgpe-cbi-controller
 #   iwpgpe-dbc-decode  cbi.dbc
+# and, for check_python_robot / check_python_robot_canary, cbi_robot.py with
+# /usr/bin/python3 and what it imports (can-vm.sh --python cbi_robot.py).
 # Exit 0 = every check passed. Each check is one function; the list at the
 # bottom runs them all in order (check_dbc_decode reads check_controller_loop's
 # bus log) and reports each.
@@ -21,6 +23,11 @@
 #   VM_CONTROLLER_ARGS, VM_ROBOT_ARGS  more options for iwpgpe-cbi-controller
 #                   and iwpgpe-virtual-cbi (e.g. looser timeouts for the slow
 #                   emulated guest: "--stale-ms 100", "--command-timeout-ms 200")
+#   VM_PY_ANSWER    Syncs the python robot answers before going silent (300)
+#   VM_PY_STALE_MS  the controller's --stale-ms in the python robot checks (10)
+#   VM_PY_WAIT_US   the controller's --state-wait-us there (200000: the python
+#                   robot under TCG answers in milliseconds, README.md)
+#   VM_PY_CONTROLLER_ARGS  more controller options there
 set -u
 iface=vcan0
 task=reaching
@@ -213,6 +220,98 @@ check_flood_and_stall() {
   for k in bad_crc counter_jump repeated wrong_length unknown_id out_of_range rx_frames; do
     say "  info $k=$(summary_value "$out/ctrl-flood.out" "$k")"
   done
+}
+
+# (e) an independent robot: cbi_robot.py (python-can, the frame layouts from
+# cbi.dbc by canmatrix; its docstring has the details) answers the
+# controller's Syncs with a still posture, checks the CRC and the +1 counters
+# of every controller frame, then goes silent and checks the safe stop within
+# the stale limit; here the controller's own counters must agree with what
+# the client sent (no CRC or counter rejection, every state accepted).
+py_stale_ms=${VM_PY_STALE_MS:-10}
+py_rate=${rate_hz:-1000}
+py_wait_us=${VM_PY_WAIT_US:-200000}
+py_answer=${VM_PY_ANSWER:-300}
+# the controller's stale limit in cycles as main.cpp computes it: max(1, round(ms x rate / 1000))
+py_stale_cycles=$(awk -v m="$py_stale_ms" -v r="$py_rate" 'BEGIN { c = int(m * r / 1000 + 0.5); print (c < 1 ? 1 : c) }')
+
+wait_for_line() {  # FILE TEXT SECONDS PID: 0 once FILE holds TEXT; 1 if PID ended or time ran out first
+  n=0
+  while ! grep -q "$2" "$1" 2>/dev/null; do
+    kill -0 "$4" 2>/dev/null || return 1
+    n=$((n + 1)); [ "$n" -le $(($3 * 5)) ] || return 1
+    sleep 0.2
+  done
+}
+# FILE KEY WANT: the summary value must equal WANT, else TAG goes to $fails
+agree() {
+  v=$(summary_value "$1" "$2")
+  if [ "$v" = "$3" ]; then say "  ok   controller $2=$v (= $4)"; else say "  FAIL controller $2=${v:-?}, want $3 ($4)"; echo "ctrl-$2" >>"$fails"; fi
+}
+# TAG [cbi_robot.py options...]: one run of the client against the controller;
+# every failure found goes into $out/pyrobot-TAG.fails as a tag (client-KIND
+# for the client's FAIL[KIND] lines, ctrl-KEY for a controller counter that
+# disagrees with the client), so a canary can tell which checks caught it.
+python_robot_run() {
+  tag=$1; shift
+  rout=$out/pyrobot-$tag.out; cout=$out/ctrl-py-$tag.out; fails=$out/pyrobot-$tag.fails
+  : >"$fails"
+  t=$(up)
+  timeout "$limit_s" /usr/bin/python3 -I cbi_robot.py --dbc cbi.dbc --interface "$iface" \
+    --stale-cycles "$py_stale_cycles" --answer "$py_answer" "$@" >"$rout" 2>&1 &
+  py_pid=$!
+  if ! wait_for_line "$rout" "cbi_robot: ready" 180 "$py_pid"; then
+    say "FAIL: cbi_robot.py not ready within 180 s"; show "$rout"
+    kill "$py_pid" 2>/dev/null; wait "$py_pid"; echo client-setup >>"$fails"; return 0
+  fi
+  say "cbi_robot.py $* ready $(elapsed "$t") s after its start (python, imports, DBC)"
+  t=$(up)
+  # shellcheck disable=SC2086  # VM_PY_CONTROLLER_ARGS is meant to split
+  timeout "$limit_s" iwpgpe-cbi-controller --interface "$iface" --task "$task" --rate-hz "$py_rate" \
+    --lockstep --state-wait-us "$py_wait_us" --stale-ms "$py_stale_ms" ${VM_PY_CONTROLLER_ARGS:-} >"$cout" 2>&1 &
+  ctl_pid=$!
+  if wait_for_line "$rout" "waiting for the final stop" "$limit_s" "$py_pid"; then
+    say "client watched the safe stop after $(elapsed "$t") s; SIGTERM to the controller"
+  else
+    say "FAIL: the client ended or ran out of time before watching the safe stop"; echo client-run >>"$fails"
+  fi
+  kill -TERM "$ctl_pid" 2>/dev/null
+  wait "$ctl_pid"; crc=$?
+  wait "$py_pid"; prc=$?
+  say "controller exit status $crc, cbi_robot.py exit status $prc, $(elapsed "$t") s"
+  show "$rout"
+  grep '^summary:' "$cout" | sed 's|^|  [ctrl-py] |'
+  [ "$crc" -eq 0 ] || { echo ctrl-exit >>"$fails"; show "$cout"; }
+  [ "$prc" -eq 0 ] || echo client-exit >>"$fails"
+  for k in $(sed -n 's/^cbi_robot: FAIL\[\([a-z-]*\)\].*/\1/p' "$rout" | sort -u); do echo "client-$k" >>"$fails"; done
+  sent=$(summary_value "$rout" states_sent); bad=$(summary_value "$rout" bad_crc_sent)
+  if [ -z "$sent" ] || [ -z "$bad" ]; then echo client-summary >>"$fails"; return 0; fi
+  agree "$cout" accepted_frames $((sent - bad)) "JointStates sent $sent - declared bad CRCs $bad"
+  agree "$cout" bad_crc "$bad" "declared bad CRCs"
+  agree "$cout" frames_lost "$bad" "one gap per bad CRC"
+  for k in counter_jump repeated wrong_length unknown_id out_of_range; do agree "$cout" "$k" 0 "none"; done
+  for k in states late_states missed_states safe_stops faults commands_sent; do
+    say "  info $k=$(summary_value "$cout" "$k")"
+  done
+}
+check_python_robot() {
+  need /usr/bin/python3 cbi_robot.py cbi.dbc iwpgpe-cbi-controller || return 1
+  python_robot_run clean
+  [ -s "$fails" ] || return 0
+  say "FAIL: $(tr '\n' ' ' <"$fails")"; return 1
+}
+# The canary: cbi_robot.py --canary sends 3 JointStates with a wrong CRC it
+# does not declare, drops one received JointCommand and flips a bit of one
+# heartbeat before its checks, and expects the safe stop one Sync early.
+# Passes only if every one of these is caught.
+check_python_robot_canary() {
+  need /usr/bin/python3 cbi_robot.py cbi.dbc iwpgpe-cbi-controller || return 1
+  python_robot_run canary --canary
+  ok=0
+  for k in ctrl-bad_crc client-counter client-crc client-safe-stop; do
+    if grep -qx "$k" "$fails"; then say "  ok   canary caught: $k"; else say "FAIL: canary not caught: $k"; ok=1; fi
+  done
+  return "$ok"
 }
 
 checks=${VM_CHECKS:-check_socketcan_selftest check_controller_loop check_dbc_decode check_flood_and_stall}
