@@ -206,6 +206,18 @@ CodecStatus Encoder::encode(const RobotFault& m, CanFrame& out) noexcept {
   return CodecStatus::kOk;
 }
 
+bool Encoder::not_sent(const CanFrame& frame) noexcept {
+  if ((frame.flags & (kCanFlagExtended | kCanFlagRemote | kCanFlagError)) != 0 || !is_message_id(frame.id) ||
+      frame.length < 2) {
+    return false;
+  }
+  std::uint8_t& counter = counter_of(counters_, static_cast<MessageId>(frame.id));
+  const auto used = static_cast<std::uint8_t>(counter - 1U);
+  if (frame.data[1] != used) { return false; }
+  counter = used;
+  return true;
+}
+
 // ---- Decoder ------------------------------------------------------------------
 
 void Decoder::reset_sequence() noexcept {

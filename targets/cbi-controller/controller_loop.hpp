@@ -373,6 +373,7 @@ class ControllerLoop {
       return false;
     }
     if (bus.send(f) != iwpgpe::port::TransportStatus::kOk) {
+      (void)encoder_.not_sent(f);  // not sent: its counter value goes to the next frame of the ID
       ++stats_.send_failures;
       return false;
     }

@@ -187,7 +187,12 @@ class VirtualRobot {
   template <class M>
   bool send(iwpgpe::port::CanTransport& bus, const M& m) noexcept {
     iwpgpe::port::CanFrame f;
-    if (encoder_.encode(m, f) != proto::CodecStatus::kOk || bus.send(f) != iwpgpe::port::TransportStatus::kOk) {
+    if (encoder_.encode(m, f) != proto::CodecStatus::kOk) {
+      ++stats_.send_failures;
+      return false;
+    }
+    if (bus.send(f) != iwpgpe::port::TransportStatus::kOk) {
+      (void)encoder_.not_sent(f);  // not sent: its counter value goes to the next frame of the ID
       ++stats_.send_failures;
       return false;
     }

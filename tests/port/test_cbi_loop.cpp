@@ -23,6 +23,29 @@ namespace {
 namespace port = iwpgpe::port;
 namespace proto = iwpgpe::port::cbi;
 
+/// A transport whose sends can be refused (kWouldBlock, the frame not sent:
+/// a full transmit queue, an outage); receives pass through.
+class RefusingBus final : public port::CanTransport {
+ public:
+  explicit RefusingBus(port::CanTransport& inner) : inner_(inner) {}
+  bool refuse = false;
+  std::uint64_t refused = 0;
+  port::TransportStatus send(const port::CanFrame& f) noexcept override {
+    if (refuse) {
+      ++refused;
+      return port::TransportStatus::kWouldBlock;
+    }
+    return inner_.send(f);
+  }
+  port::TransportStatus receive(port::CanFrame& out, std::int64_t timeout_ns) noexcept override {
+    return inner_.receive(out, timeout_ns);
+  }
+  const port::TransportCounters& counters() const noexcept override { return inner_.counters(); }
+
+ private:
+  port::CanTransport& inner_;
+};
+
 template <class Task>
 struct Rig {
   using Loop = cbi::ControllerLoop<Task>;
@@ -30,6 +53,8 @@ struct Rig {
   std::unique_ptr<cbi::VirtualRobot> robot = std::make_unique<cbi::VirtualRobot>();
   port::SocketCanTransport controller_bus;
   port::SocketCanTransport robot_bus;
+  RefusingBus controller_tx{controller_bus};  // what the loop sends and receives through
+  RefusingBus robot_tx{robot_bus};            // what the robot sends and receives through
   std::uint32_t cycle = 0;
   bool robot_frozen = false;
   std::vector<double> evaluations;  // mean-policy returns, index = updates before the trial
@@ -58,14 +83,14 @@ struct Rig {
   void drain_robot() {
     if (robot_frozen) { return; }
     port::CanFrame f;
-    while (robot_bus.receive(f, 0) == port::TransportStatus::kOk) { robot->handle(f, robot_bus); }
+    while (robot_tx.receive(f, 0) == port::TransportStatus::kOk) { robot->handle(f, robot_tx); }
   }
 
   cbi::Progress step() {
     drain_robot();  // the previous cycle's command
-    loop->begin_cycle(controller_bus, cycle);
+    loop->begin_cycle(controller_tx, cycle);
     drain_robot();  // Sync → JointState (and Gyro)
-    const cbi::Progress p = loop->finish_cycle(controller_bus, 0);
+    const cbi::Progress p = loop->finish_cycle(controller_tx, 0);
     ++cycle;
     const auto& out = loop->last_output();
     const auto& c = loop->controller().config();
@@ -197,4 +222,41 @@ TEST_CASE("malformed frames on the bus are rejected and counted while control go
   // that confirms it, its record and the short homing before the next one.
   CHECK(rig.loop->controller().rollouts_completed() >= 8U);
   CHECK(rig.commands_outside_limits == 0U);
+}
+
+// PROTOCOL.md: the rolling counter is "+1 mod 256 per frame sent on that ID".
+// A frame the transport refused was not sent, so it must not use up a
+// counter value: after a send outage the receiver must see every ID go on
+// by exactly 1 — no frames counted lost, no counter jump rejected (issue 19
+// D6b). Outages of 2 cycles (would look like 2 lost frames) and of 60 (a
+// counter jump: frames rejected until the receiver re-synchronises), first
+// on the controller's sends, then on the robot's.
+TEST_CASE("frames the transport refused do not advance the E2E counters: no loss or jump seen after an outage",
+          "[port][loop]") {
+  Rig<cbi::ReachingMeasurement> rig;
+  using CS = proto::CodecStatus;
+  for (int i = 0; i < 300; ++i) { rig.step(); }
+  for (RefusingBus* side : {&rig.controller_tx, &rig.robot_tx}) {
+    for (const int outage : {2, 60}) {
+      side->refuse = true;
+      for (int i = 0; i < outage; ++i) { rig.step(); }
+      side->refuse = false;
+      for (int i = 0; i < 300; ++i) { rig.step(); }
+    }
+  }
+  INFO("refused: controller " << rig.controller_tx.refused << ", robot " << rig.robot_tx.refused);
+  CHECK(rig.controller_tx.refused >= 62U);  // a Sync every cycle, and heartbeats, commands
+  CHECK(rig.robot_tx.refused >= 62U);            // a JointState per Sync
+  CHECK(rig.loop->stats().send_failures == rig.controller_tx.refused);
+  CHECK(rig.robot->stats().send_failures == rig.robot_tx.refused);
+  const auto& at_robot = rig.robot->decoder_counters();
+  const auto& at_controller = rig.loop->decoder_counters();
+  CHECK(at_robot.frames_lost == 0U);
+  CHECK(at_robot.rejected[static_cast<int>(CS::kCounterJump)] == 0U);
+  CHECK(at_robot.malformed() == 0U);
+  CHECK(at_controller.frames_lost == 0U);
+  CHECK(at_controller.rejected[static_cast<int>(CS::kCounterJump)] == 0U);
+  CHECK(at_controller.malformed() == 0U);
+  CHECK(rig.loop->stats().safe_stops == 2U);  // the two long outages (no Sync, or no state, for 60 cycles)
+  CHECK(rig.loop->stats().resumptions == 2U);
 }

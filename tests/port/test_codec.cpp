@@ -121,6 +121,59 @@ TEST_CASE("codec: encoder sets FD + BRS, length, E2E bytes, per-ID counters from
   }
 }
 
+// PROTOCOL.md: +1 mod 256 per frame *sent* on an ID. A frame the transport
+// refused is handed back with not_sent(): its counter value is used again.
+TEST_CASE("codec: not_sent takes back the counter of the last frame of its ID, once, and nothing else") {
+  Encoder enc;
+  CanFrame a;
+  CanFrame b;
+  CanFrame s;
+  REQUIRE(enc.encode(some_command(), a) == CodecStatus::kOk);  // counter 0
+  REQUIRE(enc.encode(Sync{1}, s) == CodecStatus::kOk);         // Sync counter 0
+  REQUIRE(enc.encode(some_command(), b) == CodecStatus::kOk);  // counter 1
+  CHECK_FALSE(enc.not_sent(a));  // not the last JointCommand
+  CHECK(enc.not_sent(b));
+  CHECK_FALSE(enc.not_sent(b));  // a second time: nothing more to take back
+  CanFrame again;
+  REQUIRE(enc.encode(some_command(), again) == CodecStatus::kOk);
+  CHECK(again.data[1] == 1);     // b's counter, b never went out
+  CHECK(same_frame(again, b));
+  REQUIRE(enc.encode(Sync{2}, s) == CodecStatus::kOk);
+  CHECK(s.data[1] == 1);         // the other IDs' counters untouched
+  // the wrap: counter 0 handed back after 255
+  Encoder w;
+  CanFrame f;
+  for (int k = 0; k < 257; ++k) { REQUIRE(w.encode(Sync{0}, f) == CodecStatus::kOk); }
+  REQUIRE(f.data[1] == 0);
+  CHECK(w.not_sent(f));
+  REQUIRE(w.encode(Sync{0}, f) == CodecStatus::kOk);
+  CHECK(f.data[1] == 0);
+  // not CB-i frames: unknown ID, extended, too short
+  CanFrame other = sentinel_frame();
+  CHECK_FALSE(w.not_sent(other));
+  CanFrame ext = f;
+  ext.flags = static_cast<std::uint8_t>(ext.flags | kCanFlagExtended);
+  CHECK_FALSE(w.not_sent(ext));
+  CanFrame shorty = f;
+  shorty.length = 1;
+  CHECK_FALSE(w.not_sent(shorty));
+  CHECK(w.not_sent(f));
+  // a receiver sees the frames that did go out advance by exactly 1
+  Encoder tx;
+  Decoder rx;
+  Message m;
+  for (int k = 0; k < 600; ++k) {
+    REQUIRE(tx.encode(Sync{static_cast<std::uint32_t>(k)}, f) == CodecStatus::kOk);
+    if (k % 5 != 0 && k % 7 != 0) {  // refused by the transport
+      REQUIRE(tx.not_sent(f));
+      continue;
+    }
+    REQUIRE(rx.decode(f, m) == CodecStatus::kOk);
+  }
+  CHECK(rx.counters().frames_lost == 0U);
+  CHECK(rx.counters().malformed() == 0U);
+}
+
 TEST_CASE("codec: encoder rounds to the nearest raw step and refuses what does not fit") {
   Encoder enc;
   Decoder dec;

@@ -196,7 +196,8 @@ std::uint8_t e2e_crc8(std::uint16_t data_id, const std::uint8_t* data, std::uint
 /// 3–7, RobotFault::joint_mask bits 5–7). The first failing field in frame
 /// order decides the status; on failure `out` is untouched and the counter
 /// does not advance (the caller clamps before encoding; the codec never
-/// saturates silently). Sync and ControllerHeartbeat cannot fail.
+/// saturates silently). Sync and ControllerHeartbeat cannot fail. A frame
+/// that then fails to go out is handed back with not_sent().
 /// O(length), no heap. Memory: 6 bytes.
 class Encoder {
  public:
@@ -206,6 +207,17 @@ class Encoder {
   CodecStatus encode(const Gyro& m, CanFrame& out) noexcept;
   CodecStatus encode(const ControllerHeartbeat& m, CanFrame& out) noexcept;
   CodecStatus encode(const RobotFault& m, CanFrame& out) noexcept;
+
+  /// The transport did not send `frame` (its send returned anything but
+  /// kOk): takes back the counter value `frame` used, so that the next frame
+  /// of its ID carries it again — the counter counts frames sent
+  /// (PROTOCOL.md), and a receiver sees no gap or jump after an outage.
+  /// Call it once per refused frame, before the next encode of that ID.
+  /// Returns false and changes nothing when `frame` is not the last one
+  /// encoded for its ID (its counter byte is not the ID's counter − 1: a
+  /// second call for the same frame, an older frame) or not a CB-i ID.
+  /// O(1), no memory.
+  bool not_sent(const CanFrame& frame) noexcept;
 
  private:
   std::uint8_t counters_[kMessageCount] = {};
