@@ -1,5 +1,6 @@
 # Host programs (not firmware). Each links the same lib/ tick controller the
-# robot runs; sim/ provides the plants.
+# robot runs; sim/ provides the plants. common/: small helpers they share.
+add_subdirectory(common)
 if(TARGET iwpgpe::sim)
   add_subdirectory(host-sim)
 endif()

@@ -28,6 +28,7 @@
 
 #include "checkpoint_writer.hpp"
 #include "controller_loop.hpp"
+#include "csv_rows.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
 
 namespace {
@@ -270,6 +271,7 @@ int run(const Options& o) {
   const std::uint16_t task_id = std::strcmp(Task::kName, "reaching") == 0 ? 0U : 1U;
   cbi::RunProgress resumed;
   resumed.task = task_id;
+  bool restored = false;  // a checkpoint was loaded
   if (o.resume) {
     iwpgpe::port::FileStore in;
     std::vector<std::uint8_t> record(cbi::kRunRecordHeaderBytes + Learner::kCheckpointBytes);
@@ -290,6 +292,7 @@ int run(const Options& o) {
                      iwpgpe::status_name(ls));
         return 2;
       }
+      restored = true;
       std::fprintf(stderr, "cbi-controller: resumed: updates %u trials %u\n", resumed.updates, resumed.trials);
     } else if (ls != iwpgpe::Status::kNoData) {
       std::fprintf(stderr, "cbi-controller: --resume: cannot read %s: %s\n", o.checkpoint.c_str(),
@@ -308,9 +311,30 @@ int run(const Options& o) {
     }
   }
 
+  // The learning-curve rows a checkpoint accounts for (every row is written
+  // before the checkpoint offered after it; resume with the same options).
+  // With the mean-policy trials, row k follows update k's evaluation:
+  // checkpoints after trials come after row `updates` (rows 0..updates; the
+  // resumed run goes on learning, an update that is due first, as the
+  // uninterrupted run would), a checkpoint at an update comes before its
+  // evaluation (rows 0..updates-1; the resumed run evaluates the restored
+  // mean for row `updates`). Without them row k is written at update k
+  // (rows 1..updates). A kill after a row and before its checkpoint leaves
+  // one more row, which the resumed run writes again: cut it.
+  const bool row_of_updates_written = o.evaluate_mean && !o.checkpoint_every_update;
+  const std::uint32_t csv_rows = resumed.updates + (row_of_updates_written ? 1U : 0U);
+  if (restored && row_of_updates_written) { loop->controller().request_learning(); }
+  // The row of update --updates is already accounted for: nothing left to run.
+  const std::int64_t last_row = static_cast<std::int64_t>(csv_rows) - (o.evaluate_mean ? 1 : 0);
+  const bool already_done = restored && o.updates > 0 && last_row >= static_cast<std::int64_t>(o.updates);
   std::ofstream csv;
   if (!o.csv.empty()) {
-    const bool append = resumed.updates > 0 || resumed.trials > 0;
+    const bool append = restored && csv_rows > 0;
+    std::string cut_error;
+    if (append && !iwpgpe_targets::truncate_csv(o.csv, csv_rows, cut_error)) {
+      std::fprintf(stderr, "cbi-controller: --resume: %s\n", cut_error.c_str());
+      return 2;
+    }
     csv.open(o.csv, append ? std::ios::app : std::ios::trunc);
     if (!csv) {
       std::fprintf(stderr, "cbi-controller: cannot write %s\n", o.csv.c_str());
@@ -337,7 +361,8 @@ int run(const Options& o) {
   const std::uint32_t updates_before = resumed.updates;  // a resumed run counts on from there
   double pending_mean_new = std::nan("");
   const auto& ctl = loop->controller();
-  while (g_stop == 0) {
+  if (already_done) { std::fprintf(stderr, "cbi-controller: --resume: update %u was already reached\n", o.updates); }
+  while (g_stop == 0 && !already_done) {
     const timespec ts = from_ns(deadline);
     while (!o.lockstep && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && g_stop == 0) {}
     if (g_stop != 0) { break; }
@@ -362,17 +387,7 @@ int run(const Options& o) {
       mean_policy = p.return_value;
       row = true;
     }
-    if (writer != nullptr) {
-      if ((p.rollout_recorded && !o.checkpoint_every_update) || (p.update && o.checkpoint_every_update)) {
-        // Serialise now (tens of µs, no system call); the thread writes it.
-        (void)ctl.learner().save(writer->learner_buffer(), Learner::kCheckpointBytes);
-        writer->offer(cbi::RunProgress{task_id, trials, updates_now, sum_new, n_new});
-      } else {
-        writer->poll();
-      }
-    }
-    if (row) {
-
+    if (row) {  // before the checkpoint of this cycle is offered (the resume's CSV rows above)
       const auto& u = ctl.last_update();
       if (csv.is_open()) {
         csv << updates_now << "," << trials << "," << pending_mean_new << "," << mean_policy << ","
@@ -381,6 +396,15 @@ int run(const Options& o) {
       if (!o.quiet) {
         std::fprintf(stderr, "update %u  trials %u  mean return %.4f  mean-policy return %.4f  %.1f s\n", updates_now,
                      trials, pending_mean_new, mean_policy, elapsed);
+      }
+    }
+    if (writer != nullptr) {
+      if ((p.rollout_recorded && !o.checkpoint_every_update) || (p.update && o.checkpoint_every_update)) {
+        // Serialise now (tens of µs, no system call); the thread writes it.
+        (void)ctl.learner().save(writer->learner_buffer(), Learner::kCheckpointBytes);
+        writer->offer(cbi::RunProgress{task_id, trials, updates_now, sum_new, n_new});
+      } else {
+        writer->poll();
       }
     }
     if (o.updates > 0 && row && updates_now >= o.updates) { break; }  // the row of update N is out

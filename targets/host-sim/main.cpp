@@ -32,6 +32,7 @@
 #include "iwpgpe_sim/fault_injector.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 #include "options.hpp"
+#include "csv_rows.hpp"
 #include "resume.hpp"
 
 namespace {
@@ -710,7 +711,7 @@ int run(const host_sim::Options& o) {
   if (o.csv == "-") {
     csv = &std::cout;
   } else if (!o.csv.empty()) {
-    if (prog.rows > 0 && !host_sim::truncate_csv(o.csv, prog.rows, err)) {
+    if (prog.rows > 0 && !iwpgpe_targets::truncate_csv(o.csv, prog.rows, err)) {
       std::cerr << "iwpgpe-host-sim: --resume: " << err << "\n";
       return 2;
     }

@@ -1,13 +1,9 @@
 // host-sim's checkpoint record and CSV bookkeeping (resume.hpp).
 #include "resume.hpp"
 
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/port/file_store.hpp"
@@ -173,35 +169,6 @@ int load_record(const std::string& path, std::vector<std::uint8_t>& record, std:
   }
   record.resize(size);
   return 1;
-}
-
-bool truncate_csv(const std::string& path, std::uint32_t rows, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot read " + path + " to resume its rows";
-    return false;
-  }
-  // Bytes of the header and the first `rows` complete lines; the cut is
-  // one truncate(2), so a kill during it leaves the file long or cut, never
-  // without the rows the checkpoint counts.
-  std::uint64_t keep = 0;
-  std::string line;
-  std::uint32_t lines = 0;
-  while (lines < rows + 1U && std::getline(in, line)) {
-    if (in.eof()) { break; }  // a last line without its newline is not complete
-    keep += line.size() + 1U;
-    ++lines;
-  }
-  if (lines != rows + 1U) {
-    error = path + " has fewer rows than the checkpoint accounts for";
-    return false;
-  }
-  in.close();
-  if (::truncate(path.c_str(), static_cast<off_t>(keep)) != 0) {
-    error = "cannot cut " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  return true;
 }
 
 }  // namespace host_sim

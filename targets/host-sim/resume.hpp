@@ -52,9 +52,7 @@ bool save_record(const std::string& path, const std::vector<std::uint8_t>& recor
 /// file exists but is unreadable or corrupt (message in `error`).
 int load_record(const std::string& path, std::vector<std::uint8_t>& record, std::string& error);
 
-/// Cuts the CSV at `path` to its header and first `rows` data rows (the
-/// rows the checkpoint accounts for: a kill may have written one more).
-/// False and a message if the file has fewer.
-bool truncate_csv(const std::string& path, std::uint32_t rows, std::string& error);
+// The CSV is cut back to Progress::rows on resume by
+// iwpgpe_targets::truncate_csv (targets/common/csv_rows.hpp).
 
 }  // namespace host_sim

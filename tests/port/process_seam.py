@@ -14,7 +14,11 @@ clean exit 0 with its summary, and the robot saw the final heartbeat with the
 enable request off (it brakes). Run 3: the controller checkpoints after
 every recorded trial (--checkpoint), is killed with SIGKILL mid-run, and a new
 one started with --resume continues from the checkpointed trial count to its
-update. Standard library only; exits non-zero on any failure.
+update; its learning curve (--csv, both lives) must hold each update's row
+once: the killed life's row 0 kept, a row the checkpoint does not account for
+(appended here, as a kill right after writing a row leaves one) cut, row 1
+from the resumed life (issue 19 D6a). Standard library only; exits non-zero
+on any failure.
 """
 import os
 import signal
@@ -113,11 +117,12 @@ def main():
     # Run 3: SIGKILL and --resume. The checkpoint file is the port FileStore's
     # (16-byte header) around the controller's record: trials at byte 16 + 8.
     ckpt = os.path.join(work, "seam.ckpt")
-    for f in (ckpt, ckpt + ".tmp"):
+    kcsv = os.path.join(work, "seam-kill-curve.csv")
+    for f in (ckpt, ckpt + ".tmp", kcsv):
         if os.path.exists(f):
             os.remove(f)
     t0 = time.monotonic()
-    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--quiet"])
+    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--csv", kcsv, "--quiet"])
     deadline = time.monotonic() + 60
     trials = 0
     part = max(1, n_per_update - 1)  # kill it with part of an update's trials checkpointed
@@ -136,8 +141,13 @@ def main():
         checkpointed = struct.unpack_from("<I", fh.read(28), 24)[0]
     check(1 <= checkpointed < max(2, n_per_update), "the killed controller had checkpointed %d trials" % checkpointed,
           failures)
-    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--resume", "--updates", "1", "--quiet",
-                                         "--no-evaluate"])
+    killed_rows = open(kcsv).read().splitlines()
+    check(len(killed_rows) == 2 and killed_rows[1].startswith("0,"),
+          "the killed life's curve: header + row 0 (%d lines)" % len(killed_rows), failures)
+    with open(kcsv, "a") as fh:  # a row written just before the kill, its checkpoint never written
+        fh.write("1,%d,0.5,0.5,1,ok,9.9\n" % checkpointed)
+    ctl, rob = start(controller, robot, ["--checkpoint", ckpt, "--resume", "--updates", "1", "--csv", kcsv,
+                                         "--quiet"])
     rc, out, err = finish(ctl, 120)
     rob.send_signal(signal.SIGTERM)
     finish(rob, 10)
@@ -149,6 +159,12 @@ def main():
           "summary: resumed_trials=%s updates=%s" % (s.get("resumed_trials"), s.get("updates")), failures)
     check(int(s.get("trials", "0")) == n_per_update and int(s.get("checkpoint_failures", "1")) == 0,
           "%d trials in all for the update (%s), every checkpoint written" % (n_per_update, s.get("trials")), failures)
+    rows = open(kcsv).read().splitlines() if os.path.exists(kcsv) else []
+    updates_col = [r.split(",")[0] for r in rows[1:]]
+    check(len(rows) >= 1 and rows[0].startswith("update,") and updates_col == ["0", "1"]
+          and rows[1] == killed_rows[1] and rows[2].split(",")[1] == str(n_per_update),
+          "the resumed curve: the killed life's row 0, then row 1 of the resumed life, each once (updates %s)"
+          % updates_col, failures)
 
     print("process seam: %d failed" % len(failures))
     return 1 if failures else 0
