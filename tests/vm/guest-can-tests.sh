@@ -283,6 +283,7 @@ python_robot_run() {
   grep '^summary:' "$cout" | sed 's|^|  [ctrl-py] |'
   [ "$crc" -eq 0 ] || { echo ctrl-exit >>"$fails"; show "$cout"; }
   [ "$prc" -eq 0 ] || echo client-exit >>"$fails"
+  # shellcheck disable=SC2013  # the tags are single words
   for k in $(sed -n 's/^cbi_robot: FAIL\[\([a-z-]*\)\].*/\1/p' "$rout" | sort -u); do echo "client-$k" >>"$fails"; done
   sent=$(summary_value "$rout" states_sent); bad=$(summary_value "$rout" bad_crc_sent)
   if [ -z "$sent" ] || [ -z "$bad" ]; then echo client-summary >>"$fails"; return 0; fi
