@@ -142,6 +142,10 @@ bool inside(const Ctl::Output& o, const Ctl::Config& c) {
 bool controller_limits(bool inject_non_finite) {
   Ctl& ctl = g_ctl;
   Ctl::Config c = Ctl::default_config();
+  // Readings drawn at random every tick are no plant: their positions and
+  // velocities disagree, which the stuck-reading check faults on (tested on
+  // the host); off here, so that the rollouts run.
+  c.check_stuck_reading = false;
   bool ok = ctl.learner().configure(Learner::default_config(), Learner::Vector::Zero(), 5U) == Status::kOk &&
             ctl.configure(c) == Status::kOk;
   iwpgpe::Pcg32 rng(inject_non_finite ? 17U : 13U);

@@ -30,6 +30,7 @@
 #include "iwpgpe/reinforce_learner.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/fault_injector.hpp"
+#include "iwpgpe_sim/torque_sensor.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 #include "options.hpp"
 #include "csv_rows.hpp"
@@ -342,6 +343,10 @@ class Runner {
     in_.sequence = sequence_++;
     in_.timestamp_s = static_cast<double>(in_.sequence) * ctl_.config().period_s;
     env_.fill(in_);
+    // The drives' torque sensors read what the arm applied over the last
+    // period (after any actuation fault): the controller's drive check.
+    torque_sensor_.measure(env_.plant_arm().applied_torque_Nm(), in_.torque_Nm);
+    in_.torque_valid = (1U << 5) - 1U;
     in_.enable = enable_;
     const bool present = fault_rate_ <= 0 || injector_.sense(trial_tick_, in_);
     if (bench_) {
@@ -411,6 +416,9 @@ class Runner {
     ++attempts_;
     trial_tick_ = 0;
     if (fault_rate_ > 0) { schedule_faults(); }
+    // Sensor noise a function of the attempt number only, as the faults: a
+    // resumed run reads the same torques as the uninterrupted one.
+    (void)torque_sensor_.configure(TorqueSensor::Params{}, attempts_);
     const std::uint32_t done = ctl_.rollouts_completed();
     bool started = false;
     Trial t;
@@ -522,6 +530,8 @@ class Runner {
   std::uint64_t fault_seed_ = 1;
   std::uint64_t injected_ = 0;
   iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements> injector_{};
+  using TorqueSensor = iwpgpe::sim::TorqueSensor<double, 5>;
+  TorqueSensor torque_sensor_{};
   std::uint64_t ticks_ = 0;
   std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;

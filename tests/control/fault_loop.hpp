@@ -106,7 +106,7 @@ struct TrackingStats {
   double max_homing_error_rad = 0;      ///< the same in kHoming
   std::uint32_t longest_run_over[kBounds] = {};  ///< consecutive ticks with |ψ^des − ψ| > kBounds_rad[k], one joint
   double max_unchanged_motion_rad = 0;  ///< max Σ|ψ̇^des|Δt while a reading inside the limits stood still
-  double max_consistency_rad = 0;       ///< max |leaky Σ (Δψ − ½(ψ̇ₖ + ψ̇ₖ₋₁)Δt)| (velocity_consistency_rad)
+  double max_consistency_rad = 0;       ///< max of the smaller leaky sum when both agree in sign (velocity_consistency_rad)
   double max_torque_excess_Nm = 0;      ///< max |τ^meas − τ_cmd(previous tick)| − ratio·|τ_cmd|
   std::uint64_t ticks = 0;
   std::uint64_t rollouts = 0;           ///< rollouts that ran all T ticks
@@ -205,7 +205,8 @@ class FaultLoop {
     }
     if (out.phase == Phase::kFault) {
       has_previous_ = false;  // as the monitor: reset in kFault
-      for (double& x : consistency_rad_) { x = 0; }
+      for (double& x : back_rad_) { x = 0; }
+      for (double& x : fwd_rad_) { x = 0; }
       for (auto& r : run_) { for (auto& n : r) { n = 0; } }
     } else {
       observe(in);  // outside kFault the sample was present and valid
@@ -394,17 +395,22 @@ class FaultLoop {
       const bool previous_inside = previous_rad_[j] > c.position_min_rad[j] && previous_rad_[j] < c.position_max_rad[j];
       const bool on_stop = (!inside || !previous_inside) && (in.velocity_rad_s[j] == 0 || previous_rad_s_[j] == 0);
       const auto continuous = [](Phase p) { return p == Phase::kRollout || p == Phase::kHoming; };
-      const double mean_qd = 0.5 * (in.velocity_rad_s[j] + previous_rad_s_[j]);
-      double term = continuous(previous_phase_) && has_previous_ && !on_stop
-                        ? (q - previous_rad_[j]) - mean_qd * c.period_s
-                        : 0.0;
+      const bool counted = continuous(previous_phase_) && has_previous_ && !on_stop;
+      const double dq = q - previous_rad_[j];
+      double term_back = counted ? dq - in.velocity_rad_s[j] * c.period_s : 0.0;
+      double term_fwd = counted ? dq - previous_rad_s_[j] * c.period_s : 0.0;
       if (std::abs(in.velocity_rad_s[j]) > speed_max || std::abs(previous_rad_s_[j]) > speed_max) {
-        const double allowed = 0.1 * std::abs(mean_qd) * c.period_s;
-        term = term > allowed ? term - allowed : (term < -allowed ? term + allowed : 0.0);
+        const double allowed = 0.05 * (std::abs(in.velocity_rad_s[j]) + std::abs(previous_rad_s_[j])) * c.period_s;
+        const auto deadband = [](double x, double w) { return x > w ? x - w : (x < -w ? x + w : 0.0); };
+        term_back = deadband(term_back, allowed);
+        term_fwd = deadband(term_fwd, allowed);
       }
       constexpr double kKeep = 1.0 - 1.0 / Ctl::Monitor::kConsistencyTicks;
-      consistency_rad_[j] = continuous(out.phase) ? kKeep * consistency_rad_[j] + term : 0.0;
-      stats.max_consistency_rad = std::max(stats.max_consistency_rad, std::abs(consistency_rad_[j]));
+      back_rad_[j] = continuous(out.phase) ? kKeep * back_rad_[j] + term_back : 0.0;
+      fwd_rad_[j] = continuous(out.phase) ? kKeep * fwd_rad_[j] + term_fwd : 0.0;
+      // The smallest disagreement of any rule between backward and forward differences.
+      const double disagreement = back_rad_[j] * fwd_rad_[j] > 0 ? std::min(std::abs(back_rad_[j]), std::abs(fwd_rad_[j])) : 0.0;
+      stats.max_consistency_rad = std::max(stats.max_consistency_rad, disagreement);
       if (has_previous_ && ((in.torque_valid >> j) & 1U) != 0U) {
         const double excess = std::abs(in.torque_Nm[j] - previous_command_Nm_[j]) -
                               c.drive_torque_tolerance_ratio * std::abs(previous_command_Nm_[j]);
@@ -428,7 +434,8 @@ class FaultLoop {
   std::vector<Start> starts_;
   std::uint32_t run_[TrackingStats::kBounds][5] = {};
   double unchanged_motion_rad_[5] = {};
-  double consistency_rad_[5] = {};
+  double back_rad_[5] = {};
+  double fwd_rad_[5] = {};
   JointVector previous_rad_ = JointVector::Zero();
   JointVector previous_rad_s_ = JointVector::Zero();
   JointVector previous_command_Nm_ = JointVector::Zero();

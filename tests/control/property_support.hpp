@@ -155,10 +155,14 @@ struct TrackerPlant {
     in.enable = enable;
     return in;
   }
+  /// Moves to ψ^des in one period; the velocity reading is that motion's
+  /// backward difference (a drive that differentiates its encoder), so
+  /// position and velocity readings agree as a real joint's do.
   template <class Output>
   void track(const Output& out) {
-    q = out.desired_position_rad;
-    qd = out.desired_velocity_rad_s;
+    const V next = out.desired_position_rad;
+    qd = (next - q) / static_cast<float>(period_s);
+    q = next;
     advance(1U);
   }
   void advance(std::uint32_t k) {

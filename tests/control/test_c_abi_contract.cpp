@@ -116,6 +116,11 @@ TEST_CASE("issue 8 item 1: a failed iwpgpe_init leaves a live context exactly as
       [](iwpgpe_config& c) { c.tracking_error_ticks = 0u; },
       [](iwpgpe_config& c) { c.check_stuck_reading = -1; },
       [](iwpgpe_config& c) { c.stuck_reading_motion_rad = NAN; },
+      [](iwpgpe_config& c) { c.velocity_consistency_rad = 0.0f; },
+      [](iwpgpe_config& c) { c.check_drive_torque = 2; },
+      [](iwpgpe_config& c) { c.drive_torque_tolerance_Nm = -1.0f; },
+      [](iwpgpe_config& c) { c.drive_torque_tolerance_ratio = 1.5f; },
+      [](iwpgpe_config& c) { c.drive_mismatch_ticks = 0u; },
   };
   auto before = std::make_unique<Storage>();
   std::memcpy(&before->s, &st->s, sizeof st->s);
@@ -284,6 +289,11 @@ TEST_CASE("the C default configuration is the C++ default, field by field") {
     CHECK(c.tracking_error_ticks == k.tracking_error_ticks);
     CHECK(c.check_stuck_reading == (k.check_stuck_reading ? 1 : 0));
     CHECK(c.stuck_reading_motion_rad == k.stuck_reading_motion_rad);
+    CHECK(c.velocity_consistency_rad == k.velocity_consistency_rad);
+    CHECK(c.check_drive_torque == (k.check_drive_torque ? 1 : 0));
+    CHECK(c.drive_torque_tolerance_Nm == k.drive_torque_tolerance_Nm);
+    CHECK(c.drive_torque_tolerance_ratio == k.drive_torque_tolerance_ratio);
+    CHECK(c.drive_mismatch_ticks == k.drive_mismatch_ticks);
   };
   using Reach = iwpgpe::control::ReachingBinding<float>;
   using Cart = iwpgpe::control::CartPoleBinding<float>;

@@ -69,7 +69,8 @@ struct Reference {
 // kStaleInput is the tracking monitor's stuck reading: this plant follows
 // ψ^des and ignores ψ̇^des, so with rollouts of a tick or two (ψ^des(t+1) is
 // never commanded before the homing starts from the reading) its readings
-// can stand still while the commands ask for motion.
+// can stand still while the commands ask for motion, and a ψ^des clamped
+// onto a limit stops it within the period.
 bool internal_fault_reason(Status s) {
   return s == Status::kOutOfRange || s == Status::kNonFiniteInput || s == Status::kNonFiniteUpdate ||
          s == Status::kStaleInput;

@@ -205,12 +205,17 @@ constexpr ConfigField kConfigFields[] = {
     IWPGPE_FIELD_(initial_stddev_position, kF32),
     IWPGPE_FIELD_(initial_stddev_velocity, kF32),
     IWPGPE_FIELD_(initial_stddev_bias, kF32),
+    IWPGPE_FIELD_(velocity_consistency_rad, kF32),
+    IWPGPE_FIELD_(check_drive_torque, kI32),
+    IWPGPE_FIELD_(drive_torque_tolerance_Nm, kF32),
+    IWPGPE_FIELD_(drive_torque_tolerance_ratio, kF32),
+    IWPGPE_FIELD_(drive_mismatch_ticks, kU32),
 };
 #undef IWPGPE_JOINT_FIELDS_
 #undef IWPGPE_JOINT_FIELD_
 #undef IWPGPE_FIELD_
 constexpr std::size_t kConfigFieldCount = sizeof kConfigFields / sizeof kConfigFields[0];
-static_assert(kConfigFieldCount == 88, "every field of iwpgpe_config (ABI 5)");
+static_assert(kConfigFieldCount == 93, "every field of iwpgpe_config (ABI 6)");
 #define IWPGPE_CHECK_INDEX_(i, m) \
   static_assert(kConfigFields[fmt::i].offset == offsetof(iwpgpe_config, m), "fmt::" #i " is " #m)
 IWPGPE_CHECK_INDEX_(kCfgAbiVersion, abi_version);

@@ -73,7 +73,7 @@ void check_header(const Bytes& b, unsigned kind, unsigned scalar_bytes, unsigned
                   unsigned generations) {
   IWPGPE_FUZZ_CHECK(b.size() >= 28U);
   IWPGPE_FUZZ_CHECK(le32(b.data()) == 0x43505749U && std::memcmp(b.data(), "IWPC", 4) == 0);
-  IWPGPE_FUZZ_CHECK(le16(b.data() + 4) == 2U && b[6] == kind && b[7] == scalar_bytes);
+  IWPGPE_FUZZ_CHECK(le16(b.data() + 4) == iwpgpe::checkpoint::kFormatVersion && b[6] == kind && b[7] == scalar_bytes);
   IWPGPE_FUZZ_CHECK(le16(b.data() + 8) == d0 && le16(b.data() + 10) == d1 && le16(b.data() + 12) == capacity &&
                     le16(b.data() + 14) == generations);
   IWPGPE_FUZZ_CHECK(le32(b.data() + 16) == b.size() && le32(b.data() + 20) == 0U);

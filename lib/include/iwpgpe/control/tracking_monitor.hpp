@@ -65,7 +65,8 @@ class TrackingMonitor {
     has_previous_ = false;
     was_continuous_ = false;
     unchanged_motion_rad_.setZero();
-    consistency_rad_.setZero();
+    consistency_back_rad_.setZero();
+    consistency_forward_rad_.setZero();
     over_ticks_.setZero();
     mismatch_ticks_.setZero();
   }
@@ -100,7 +101,8 @@ class TrackingMonitor {
     const Scalar* tau_in = in.torque_Nm.data();
     const Scalar* tau_out = out.torque_Nm.data();
     Scalar* unchanged = unchanged_motion_rad_.data();
-    Scalar* consistency = consistency_rad_.data();
+    Scalar* back = consistency_back_rad_.data();
+    Scalar* fwd = consistency_forward_rad_.data();
     Scalar* previous_qd = previous_rad_s_.data();
     Scalar* previous = previous_rad_.data();
     Scalar* previous_tau = previous_command_Nm_.data();
@@ -113,31 +115,43 @@ class TrackingMonitor {
       const Scalar q = q_in[i];
       const bool inside = q > c.position_min_rad[i] && q < c.position_max_rad[i];
       if (!has_previous_ || !inside || q != previous[i]) { unchanged[i] = 0; }
-      // ψ's change against the trapezoid of the ψ̇ readings, leaky; only
-      // between two `continuous` ticks (rollout and homing: the arm moves
-      // under the command; a simulator may put it back at its start in the
-      // other phases). A tick that ends or starts on a hard stop (a reading on
-      // or beyond a position limit with a zero velocity reading: the stop
-      // took the velocity within the period) adds nothing; one with a
-      // reading faster than velocity_max_rad_s (the joint is not following
-      // the command: a drive or plant that caps its own speed within the
+      // ψ's change against the ψ̇ readings, leaky, by both end-point rules:
+      // backward (Δψ against ψ̇ₖΔt, what a drive that differentiates its
+      // encoder reports) and forward (against ψ̇ₖ₋₁Δt). Any sensor whose
+      // readings follow a rule in between (the trapezoid of a continuous
+      // plant included) keeps the two sums of opposite signs or one of them
+      // small (their difference telescopes to (ψ̇ₙ − ψ̇₀)Δt); a reading that
+      // misses motion drives both the same way. Only between two
+      // `continuous` ticks (rollout and homing: the arm moves under the
+      // command; a simulator may put it back at its start in the other
+      // phases). A tick that ends or starts on a hard stop (a reading on or
+      // beyond a position limit with a zero velocity reading: the stop took
+      // the velocity within the period) adds nothing; one with a reading
+      // faster than velocity_max_rad_s (the joint is not following the
+      // command: a drive or plant that caps its own speed within the
       // period) adds only what exceeds 10 % of the period's motion.
       const Scalar speed_max = c.velocity_max_rad_s[i];
       const bool previous_inside = previous[i] > c.position_min_rad[i] && previous[i] < c.position_max_rad[i];
       const bool on_stop = (!inside || !previous_inside) && (qd_in[i] == 0 || previous_qd[i] == 0);
-      const Scalar mean_qd = static_cast<Scalar>(0.5) * (qd_in[i] + previous_qd[i]);
-      Scalar term = was_continuous_ && !on_stop ? (q - previous[i]) - mean_qd * period_s : Scalar(0);
+      const bool counted = was_continuous_ && !on_stop;
+      const Scalar dq = q - previous[i];
+      Scalar term_back = counted ? dq - qd_in[i] * period_s : Scalar(0);
+      Scalar term_fwd = counted ? dq - previous_qd[i] * period_s : Scalar(0);
       if (std::abs(qd_in[i]) > speed_max || std::abs(previous_qd[i]) > speed_max) {
-        const Scalar allowed = static_cast<Scalar>(0.1) * std::abs(mean_qd) * period_s;
-        term = term > allowed ? term - allowed : (term < -allowed ? term + allowed : Scalar(0));
+        const Scalar allowed = static_cast<Scalar>(0.05) * (std::abs(qd_in[i]) + std::abs(previous_qd[i])) * period_s;
+        term_back = deadband(term_back, allowed);
+        term_fwd = deadband(term_fwd, allowed);
       }
-      consistency[i] = continuous ? kKeep * consistency[i] + term : Scalar(0);
+      back[i] = continuous ? kKeep * back[i] + term_back : Scalar(0);
+      fwd[i] = continuous ? kKeep * fwd[i] + term_fwd : Scalar(0);
+      const bool disagree = (back[i] > consistency_rad && fwd[i] > consistency_rad) ||
+                            (back[i] < -consistency_rad && fwd[i] < -consistency_rad);
       if (stuck_on) {
-        stuck = stuck || unchanged[i] > stuck_motion_rad || std::abs(consistency[i]) > consistency_rad;
+        stuck = stuck || unchanged[i] > stuck_motion_rad || disagree;
         // Bounded: the sum faults once above its bound, and each term is at
-        // most kMaxVelocity_rad_s · kMaxPeriod_s; the leaky sum is bounded
-        // by kConsistencyTicks × its largest term (readings the input guard
-        // passed are bounded).
+        // most kMaxVelocity_rad_s · kMaxPeriod_s; the leaky sums are bounded
+        // by kConsistencyTicks × their largest term (readings the input
+        // guard passed are bounded).
         unchanged[i] += std::abs(out.desired_velocity_rad_s[i]) * period_s;
       }
       // The drive delivered the previous tick's command (inside ±torque_max
@@ -183,11 +197,16 @@ class TrackingMonitor {
   }
 
  private:
+  static Scalar deadband(Scalar x, Scalar width) noexcept {
+    return x > width ? x - width : (x < -width ? x + width : Scalar(0));
+  }
+
   JointVector previous_rad_ = JointVector::Zero();
   JointVector previous_command_Nm_ = JointVector::Zero();   ///< the τ commanded on the last check()
   JointVector unchanged_motion_rad_ = JointVector::Zero();  ///< Σ|ψ̇^des|Δt since the reading last changed
   JointVector previous_rad_s_ = JointVector::Zero();
-  JointVector consistency_rad_ = JointVector::Zero();       ///< leaky Σ (Δψ − ½(ψ̇ₖ + ψ̇ₖ₋₁)Δt)
+  JointVector consistency_back_rad_ = JointVector::Zero();     ///< leaky Σ (Δψ − ψ̇ₖΔt)
+  JointVector consistency_forward_rad_ = JointVector::Zero();  ///< leaky Σ (Δψ − ψ̇ₖ₋₁Δt)
   Eigen::Matrix<std::uint32_t, J, 1> over_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
   Eigen::Matrix<std::uint32_t, J, 1> mismatch_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
   bool has_previous_ = false;
