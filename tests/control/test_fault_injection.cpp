@@ -267,7 +267,7 @@ TEST_CASE("fault injector: each kind does what it says, on its ticks only") {
 // The monitor's defaults against normal learning, in short (the full
 // measurement behind them is the hidden case below): no fault at all, and
 // the quantities it bounds well inside its bounds.
-TEST_CASE("normal learning on both tasks never trips the tracking monitor") {
+TEST_CASE("normal learning on both tasks never trips the tracking monitor, its torque or consistency checks") {
   const auto c = FaultLoop<ReachingEnv>::config();
   for (const std::uint64_t seed : {1U}) {
     for (const bool canonical : {true, false}) {
@@ -276,11 +276,15 @@ TEST_CASE("normal learning on both tasks never trips the tracking monitor") {
       CHECK(reach->entries.empty());
       CHECK(reach->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
       CHECK(reach->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
+      CHECK(reach->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
+      CHECK(reach->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
       auto cart = std::make_unique<FaultLoop<CartPoleEnv>>(seed, canonical);
       REQUIRE(cart->run_updates(5, 5U * 20000U));
       CHECK(cart->entries.empty());
       CHECK(cart->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
       CHECK(cart->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
+      CHECK(cart->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
+      CHECK(cart->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
       if (canonical) {
         CHECK(reach->corrupted_records() == 0U);  // the comparison itself: a healthy run is clean
         CHECK(cart->corrupted_records() == 0U);

@@ -166,9 +166,11 @@ inline void abi_run(iwpgpe_context* ctx, const iwpgpe_config& c, int ticks, std:
     in.timestamp_s = time_s;
     in.enable = t == 0 ? 0 : 1;
     iwpgpe_tick(ctx, &in, &out);
+    // A perfect tracker: at ψ^des a period later, its velocity reading the
+    // backward difference (so position and velocity agree, as a real joint's).
     for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      in.velocity_rad_s[j] = (out.desired_position_rad[j] - in.position_rad[j]) / c.period_s;
       in.position_rad[j] = out.desired_position_rad[j];
-      in.velocity_rad_s[j] = out.desired_velocity_rad_s[j];
     }
   }
 }

@@ -54,7 +54,7 @@ Status expected_framing(const std::uint8_t* data, std::size_t size, const Bytes&
   const std::size_t total = valid.size();
   if (data == nullptr || size < 24U) { return Status::kTruncated; }
   if (le32(data) != 0x43505749U) { return Status::kCorruptData; }
-  if (le16(data + 4) != 2U) { return Status::kVersionMismatch; }  // format 2 (checkpoint.hpp)
+  if (le16(data + 4) != iwpgpe::checkpoint::kFormatVersion) { return Status::kVersionMismatch; }
   if (std::memcmp(data + 6, valid.data() + 6, 10) != 0) { return Status::kShapeMismatch; }
   if (le32(data + 16) != total) { return Status::kCorruptData; }
   if (size < total) { return Status::kTruncated; }
@@ -243,7 +243,11 @@ struct Case {
     const Status checked = L::check_checkpoint(blob.data(), blob.size);
     const Status s = target->load(blob.data(), blob.size);
     IWPGPE_FUZZ_CHECK(documented_load_status(s) && checked == s);
-    IWPGPE_FUZZ_CHECK(framing == Status::kOk ? (s == Status::kOk || s == Status::kCorruptData) : s == framing);
+    // With the framing intact, the content decides: ok, corrupt, or a counter
+    // block written by a library with more status codes (a version).
+    IWPGPE_FUZZ_CHECK(framing == Status::kOk
+                          ? (s == Status::kOk || s == Status::kCorruptData || s == Status::kVersionMismatch)
+                          : s == framing);
     if (mode == fmt::kModePatch && framing == Status::kOk) {
       // Without a recomputed CRC, only an unchanged blob passes the framing.
       IWPGPE_FUZZ_CHECK(std::memcmp(blob.data(), st.blob[base].data(), L::kCheckpointBytes) == 0);
@@ -385,7 +389,9 @@ void run_abi(int task, unsigned mode, int base, bool extras, const std::uint8_t*
   const Status framing = expected_framing(blob.data(), blob.size, valid);
   const int s = iwpgpe_load(ctx, blob.data(), blob.size);
   IWPGPE_FUZZ_CHECK(documented_load_status(static_cast<Status>(s)));
-  IWPGPE_FUZZ_CHECK(framing == Status::kOk ? (s == IWPGPE_OK || s == IWPGPE_CORRUPT_DATA) : s == static_cast<int>(framing));
+  IWPGPE_FUZZ_CHECK(framing == Status::kOk
+                        ? (s == IWPGPE_OK || s == IWPGPE_CORRUPT_DATA || s == IWPGPE_VERSION_MISMATCH)
+                        : s == static_cast<int>(framing));
   iwpgpe_output out;
   iwpgpe_input in;
   std::memset(&in, 0, sizeof in);

@@ -25,9 +25,11 @@
 // (kDisabled), settle timeout or a non-finite command (kOutOfRange), a
 // learner refusing to start a rollout (its status); and, from the tracking
 // monitor (tracking_monitor.hpp) on the ticks outside kFault, a position
-// reading that stands still while commanded to move (kStaleInput) or a joint
-// that does not follow its command (kOutOfRange), both on the tick after the
-// finding, like the settle timeout. kFault is latched and is
+// reading that stands still while commanded to move or disagrees with the
+// velocity readings (kStaleInput), a measured drive torque that is not the
+// one commanded (kDriveMismatch), or a joint that does not follow its
+// command (kOutOfRange), all on the tick after the finding, like the settle
+// timeout. kFault is latched and is
 // left only on a rising edge of `enable` seen on valid input (off in one
 // valid sample, on in a later one, no fault in between counts: samples that
 // fail a check do not enter the enable history), whatever else is called:

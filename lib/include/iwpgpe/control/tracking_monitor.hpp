@@ -1,41 +1,53 @@
-// iwpgpe/control/tracking_monitor.hpp — does each joint follow its command?
-// Two checks on the ticks the controller commands motion (every phase but
-// kFault), for the faults the input guard cannot see because every sample
-// is finite, fresh and plausible:
+// iwpgpe/control/tracking_monitor.hpp — does each joint follow its command,
+// and do its readings agree with each other? Four checks on the ticks the
+// controller commands motion (every phase but kFault), for the faults the
+// input guard cannot see because every sample is finite, fresh and
+// plausible:
 //
 //  * stuck reading (kStaleInput): a joint's position reading has not
 //    changed, not by one bit, while the command asked it to move by more
 //    than stuck_reading_motion_rad since it last did (Σ |ψ̇^des| Δt over
-//    the ticks since). A frozen encoder or bus value, or a joint held by a
-//    brake with a noise-free sensor: from the readings alone the two look
-//    the same. Readings on or beyond the position limits are exempt (the
-//    joint may rest on a mechanical stop there).
+//    the ticks since). Readings on or beyond the position limits are exempt
+//    (the joint may rest on a mechanical stop there).
+//  * position/velocity consistency (kStaleInput, part of
+//    check_stuck_reading): in rollout and homing, the position's change
+//    against the velocity readings, Σ (Δψ − ψ̇ Δt) by both end-point rules
+//    (backward: ψ̇ₖ, forward: ψ̇ₖ₋₁), leaky over kConsistencyTicks; both
+//    beyond ±velocity_consistency_rad on the same side: a frozen position
+//    beside a live velocity, or a frozen velocity beside a position that
+//    accelerates, whatever the command does. Any sensor whose velocity lies
+//    between the two rules (an encoder's backward difference, a continuous
+//    plant's trapezoid) passes.
+//  * drive torque (kDriveMismatch): where ControlInput::torque_valid says a
+//    drive measures its torque, |τ^meas − τ_command(previous tick)| >
+//    drive_torque_tolerance_Nm + drive_torque_tolerance_ratio·|τ_command| on
+//    drive_mismatch_ticks consecutive ticks: a limp, locked (braked) or
+//    starved drive, from its first ticks, whether or not the joint lags.
 //  * tracking error (kOutOfRange): |ψ^des − ψ| > tracking_error_max_rad on
 //    tracking_error_ticks consecutive ticks: a joint that does not follow —
-//    limp, torque-starved (the drive delivers far less than commanded), or
-//    blocked — once the command has moved away from it by the bound.
+//    limp, torque-starved or blocked — once the command has moved away from
+//    it by the bound (the only plant-fault check without torque sensors).
 //
 // How fast, with the defaults, on the sim arm (tests/control/
-// test_fault_injection.cpp): a frozen reading or a locked joint in 10-50
-// ticks while the policy moves it; a limp or torque-starved joint only once
-// its command leads it by 1 rad for 0.1 s — 500-800 ticks for a shoulder or
-// elbow the policy swings, not at all for one it hardly moves.
+// test_fault_injection.cpp, torque sensors with 0.03 N·m noise and up to
+// 0.1 N·m offset): a limp, locked or starved drive in 3–20 ticks; a frozen
+// reading or a locked joint without torque sensors in 10-50 ticks while the
+// policy moves it; a limp or starved joint without torque sensors only once
+// its command leads it by 1 rad for 0.1 s (500-800 ticks), not at all for
+// one the policy hardly moves.
 //
-// Not detected: a stuck reading while the command stands still (a still
-// joint and a frozen sensor give the same samples) or on a position limit; a
-// frozen velocity reading alone (only its effect on the position shows); a
-// drive that delivers less torque but keeps the lag under the bound; any of
-// these faults while it lasts less than the bounds take to fill. A fault that
-// outlasts its rollout is caught by the homing after it, which the record
-// waits for (phase.hpp), unless the homing does not show it either (a torso
-// reading frozen near the start posture, a limp joint gravity brings home).
-// Each changes the trajectory, so the rollout it touches is recorded with a
-// return a healthy plant would not give: in random mixes of every kind (40
-// seeds, test_fault_injection.cpp "[.corruption]"), 11.7 % of the records
-// for faults of 1–400 ticks and 11.9 % for faults of 2–4 s — the samples do
-// not say so without a plant model or a measured torque. Dropouts, repeated
-// samples and NaN readings are the input guard's (input_guard.hpp): caught
-// on the tick, never recorded.
+// Not detected: a stuck reading that misses less than the bounds (a joint
+// at rest or slow, a fault of a few ticks: 1e-3 rad of missed motion); a
+// drive that delivers less torque than commanded by less than the tolerance
+// (small commands, or a mild loss); any fault while it lasts less than the
+// check's ticks. Each changes the trajectory, so the rollout it touches is
+// recorded with a return a healthy plant would not give. Measured in random
+// mixes of every kind (40 seeds, both tasks, test_fault_injection.cpp
+// "[.corruption]"; before → with these checks): faults of 1–400 ticks
+// 11.7 % → 0.9 % of the records (0.3 % on seeds 201–240), faults of 2–4 s
+// 11.9 % → 0 %; the README has the table. Dropouts, repeated samples and
+// NaN readings are the input guard's (input_guard.hpp): caught on the tick,
+// never recorded.
 // The defaults (controller_config.hpp) are measured against normal learning.
 #pragma once
 
