@@ -1,4 +1,4 @@
-// TrackingMonitor on its own: the stuck-reading and the tracking-error
+// TrackingMonitor on its own: the stuck-reading, consistency, drive-torque and tracking-error
 // checks, their switches and precedence, and the configuration ranges.
 #include <catch2/catch.hpp>
 
@@ -112,4 +112,110 @@ TEST_CASE("monitor configuration: ranges refused by validate()") {
   CHECK(refused([](ControllerConfig<float, 5>& c) { c.tracking_error_ticks = (1U << 24) + 1U; }));
   CHECK(refused([](ControllerConfig<float, 5>& c) { c.stuck_reading_motion_rad = -1.0f; }));
   CHECK(refused([](ControllerConfig<float, 5>& c) { c.stuck_reading_motion_rad = INFINITY; }));
+}
+
+namespace {
+
+struct Sample {
+  V position_rad = V::Zero();
+  V velocity_rad_s = V::Zero();
+  V torque_Nm = V::Zero();
+  std::uint32_t torque_valid = 0;
+};
+struct Command {
+  V desired_position_rad = V::Zero();
+  V desired_velocity_rad_s = V::Zero();
+  V torque_Nm = V::Zero();
+};
+
+}  // namespace
+
+TEST_CASE("drive torque: a measured torque off the previous command for drive_mismatch_ticks faults drive_mismatch") {
+  Config c = config();
+  c.drive_mismatch_ticks = 3;
+  Monitor m;
+  Sample in;
+  Command out;
+  out.torque_Nm << 10.0, -2.0;
+  in.torque_valid = 0x3;
+  // Tick 0 has no previous command; then the drive delivers 10 ± (0.5 + 1.0) N·m: fine.
+  REQUIRE(m.check(in, out, c, true) == Status::kOk);
+  in.torque_Nm << 11.4, -2.6;
+  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
+  // Joint 0 delivers nothing (limp, braked): the third such tick faults.
+  in.torque_Nm[0] = 0.0;
+  CHECK(m.check(in, out, c, true) == Status::kOk);
+  CHECK(m.check(in, out, c, true) == Status::kOk);
+  CHECK(m.check(in, out, c, true) == Status::kDriveMismatch);
+  // Without the joint's valid bit (no sensor), or with the check off: never.
+  m.reset();
+  in.torque_valid = 0x2;
+  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
+  m.reset();
+  in.torque_valid = 0x3;
+  c.check_drive_torque = false;
+  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
+}
+
+TEST_CASE("consistency: a velocity reading frozen while the position accelerates faults stale_input") {
+  const Config c = config();
+  Monitor m;
+  Sample in;
+  Command out;
+  double q = 0, qd = 0;
+  const double a = 20.0;  // rad/s², joint 0
+  int faulted_at = -1;
+  for (int t = 0; t < 200 && faulted_at < 0; ++t) {
+    const double dt = c.period_s;
+    q += qd * dt + 0.5 * a * dt * dt;
+    qd += a * dt;
+    in.position_rad[0] = q;
+    if (t < 100) { in.velocity_rad_s[0] = qd; }  // frozen from tick 100 on
+    out.desired_position_rad = in.position_rad;
+    if (m.check(in, out, c, true) != Status::kOk) { faulted_at = t; }
+  }
+  // Missed motion ½ a k² Δt² reaches the 1e-3 rad bound after ~10 ticks
+  // (plus the band of the two rules, ½ Δψ̇ Δt).
+  CHECK(faulted_at > 100);
+  CHECK(faulted_at < 125);
+}
+
+TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard acceleration passes; a frozen position faults") {
+  const Config c = config();
+  for (const bool backward : {true, false}) {
+    Monitor m;
+    Sample in;
+    Command out;
+    double q = 0, qd = 0;
+    for (int t = 0; t < 3000; ++t) {
+      const double a = 200.0 * std::sin(0.01 * t);  // up to 200 rad/s², reversing
+      const double dt = c.period_s;
+      const double q_next = q + qd * dt + 0.5 * a * dt * dt;
+      const double qd_next = qd + a * dt;
+      in.velocity_rad_s[0] = backward ? (q_next - q) / dt : qd_next;
+      q = q_next;
+      qd = qd_next;
+      in.position_rad[0] = q;
+      out.desired_position_rad = in.position_rad;
+      REQUIRE(m.check(in, out, c, true) == Status::kOk);
+    }
+    // Now the position freezes while the velocity reads ≈ 0.3 rad/s or more.
+    int faulted_at = -1;
+    for (int t = 0; t < 200 && faulted_at < 0; ++t) {
+      in.velocity_rad_s[0] = 0.5;
+      if (m.check(in, out, c, true) != Status::kOk) { faulted_at = t; }
+    }
+    CHECK(faulted_at >= 0);
+    CHECK(faulted_at < 10);  // 1e-3 rad at 0.5 rad/s: 2 ms, plus the rules' band
+  }
+  // Outside rollout and homing (continuous = false) the sums do not run.
+  Monitor m;
+  Sample in;
+  Command out;
+  in.velocity_rad_s[0] = 0.5;
+  for (int t = 0; t < 100; ++t) {
+    in.position_rad[0] = 0.001 * t;  // the arm put back somewhere each tick: not checked
+    REQUIRE(m.check(in, out, c, false) == Status::kOk);
+    in.position_rad[0] = 0.2;
+  }
 }
