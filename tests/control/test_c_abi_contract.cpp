@@ -341,3 +341,35 @@ TEST_CASE("C names come from the tables, versions") {
   CHECK(IWPGPE_VERSION_PATCH == IWPGPE_PROJECT_VERSION_PATCH);
 #endif
 }
+
+TEST_CASE("C ABI: measured torques reach the drive check; a drive off its command faults drive_mismatch") {
+  auto st = std::make_unique<Storage>();
+  iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  iwpgpe_context* ctx = nullptr;
+  REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
+  Plant p;
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { p.q[j] = c.start_posture_rad[j]; }
+  iwpgpe_output out;
+  float delivered_Nm[IWPGPE_JOINTS] = {};
+  const auto run = [&](int ticks, float offset_Nm, std::uint32_t valid) {
+    for (int i = 0; i < ticks; ++i) {
+      iwpgpe_input in = p.input(1);
+      for (int j = 0; j < IWPGPE_JOINTS; ++j) { in.torque_Nm[j] = delivered_Nm[j] + (j == 2 ? offset_Nm : 0.0f); }
+      in.torque_valid = valid;
+      iwpgpe_tick(ctx, &in, &out);
+      p.step(out.torque_Nm);
+      for (int j = 0; j < IWPGPE_JOINTS; ++j) { delivered_Nm[j] = out.torque_Nm[j]; }
+    }
+  };
+  run(300, 0.0f, 0x1Fu);  // a healthy drive: its reading is the command
+  REQUIRE(out.phase != IWPGPE_PHASE_FAULT);
+  run(10, 5.0f, 0x1Bu);   // 5 N·m off on joint 2, but joint 2 reports no sensor: ignored
+  REQUIRE(out.phase != IWPGPE_PHASE_FAULT);
+  run(2, 5.0f, 0x1Fu);    // now measured: two ticks over the tolerance, not yet three
+  REQUIRE(out.phase != IWPGPE_PHASE_FAULT);
+  run(2, 5.0f, 0x1Fu);    // the third faults on the tick after
+  CHECK(out.phase == IWPGPE_PHASE_FAULT);
+  CHECK(out.fault_reason == IWPGPE_DRIVE_MISMATCH);
+  CHECK(iwpgpe_status_count(ctx, IWPGPE_DRIVE_MISMATCH) >= 1u);
+  CHECK(output_within(c, out));
+}

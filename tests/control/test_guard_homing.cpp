@@ -110,3 +110,30 @@ TEST_CASE("input guard: implausible readings rank after non-finite, before stale
   CHECK_FALSE(readings_unusable(Status::kStaleInput));
   CHECK_FALSE(readings_unusable(Status::kDisabled));
 }
+
+TEST_CASE("input guard: a measured torque is checked only where its joint's torque_valid bit is set") {
+  using Guard = InputGuard<double, 2, 1>;
+  Guard g;
+  ControllerConfig<double, 2> c;
+  Guard::Input in;
+  in.enable = true;
+  in.torque_Nm[1] = NAN;  // joint 1 has no sensor: its field is not a reading
+  in.torque_valid = 0x1;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    in.sequence = k;
+    in.timestamp_s = 0.001 * k;
+    CHECK(g.check(in, c) == Status::kOk);
+  }
+  in.sequence = 3;
+  in.timestamp_s = 0.003;
+  in.torque_valid = 0x3;  // now it is
+  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+  in.sequence = 4;
+  in.timestamp_s = 0.004;
+  in.torque_Nm[1] = 0.5;
+  CHECK(g.check(in, c) == Status::kOk);
+  in.sequence = 5;
+  in.timestamp_s = 0.005;
+  in.torque_Nm[0] = INFINITY;
+  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+}
