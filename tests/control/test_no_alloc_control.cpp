@@ -3,6 +3,8 @@
 // for the code compiled here, guarded by Eigen's runtime malloc assertion.
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 #include <memory>
 
 #include "alloc_counter.hpp"
@@ -108,6 +110,7 @@ TEST_CASE("C ABI init and tick allocate nothing") {
   iwpgpe_output out;
   for (int i = 0; i < 4000; ++i) {
     iwpgpe_input in;
+    std::memset(&in, 0, sizeof in);  // every field is read: no torque measured here
     in.sequence = plant.sequence;
     in.timestamp_s = plant.time_s;
     for (int j = 0; j < 5; ++j) {
