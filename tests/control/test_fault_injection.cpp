@@ -641,9 +641,11 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
 // ---- what the controller cannot see ------------------------------------------
 
 TEST_CASE("not detected: a drive that delivers half the torque, a short fault in a rollout's last ticks, a limp joint gravity brings home") {
-  // A weaker drive changes the trajectory but keeps the lag under the bound:
-  // no fault, and the rollout is recorded with another return than on a
-  // healthy plant (tracking_monitor.hpp, "Not detected").
+  // A weaker drive changes the trajectory but keeps the lag under the bound,
+  // and on this joint the commands stay so small that half of them is
+  // within the torque tolerance (0.5 N·m + 10 %): no fault, and the rollout
+  // is recorded with another return than on a healthy plant
+  // (tracking_monitor.hpp, "Not detected").
   Seen seen;
   Spec half = spec(FaultKind::kTorqueSaturation, 600, 3);
   half.torque_gain = 0.5;
@@ -652,8 +654,9 @@ TEST_CASE("not detected: a drive that delivers half the torque, a short fault in
   CHECK(reach->limit_violations() == 0U);
   CHECK(reach->corrupted_records() == 1U);
   // A stuck reading from rollout tick 995 on: 5 ticks of frozen feedback,
-  // too little commanded motion (< 0.05 rad) to be told from a joint that
-  // moves, and the rollout is recorded on the tick after.
+  // too little commanded motion (< 0.05 rad) and too little missed motion
+  // (< 1e-3 rad against the velocity) to be told from a joint that moves,
+  // and the rollout is recorded on the tick after.
   auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 5, 0, Channel::kPositionAndVelocity), 2,
                                         994, seen);
   CHECK_FALSE(seen.detected);
