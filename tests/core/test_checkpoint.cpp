@@ -286,7 +286,7 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
   }
 }
 
-TEST_CASE("the checkpoint's counter block has a fixed size: fewer statuses load, more are a version mismatch",
+TEST_CASE("the checkpoint's counter block has a fixed size: another number of statuses is a version mismatch",
           "[checkpoint]") {
   STATIC_REQUIRE(checkpoint::kCountersBytes == 1U + 4U * 32U);
   std::uint8_t buf[checkpoint::kCountersBytes] = {};
@@ -304,12 +304,11 @@ TEST_CASE("the checkpoint's counter block has a fixed size: fewer statuses load,
   REQUIRE(read(counts) == Status::kOk);
   CHECK(counts[static_cast<std::size_t>(Status::kDriveMismatch)] == 1U);
   CHECK(counts[0] == 1U);
-  // An older library knew fewer statuses: the missing counters read 0.
+  // A library with fewer or more codes wrote it: a version, not corrupt
+  // (a loaded file saves back to the same bytes, so it cannot be taken in).
   buf[0] = static_cast<std::uint8_t>(kStatusCount - 1U);
   buf[1 + 4 * (kStatusCount - 1U)] = 0;  // its unused slot is zero
-  REQUIRE(read(counts) == Status::kOk);
-  CHECK(counts[static_cast<std::size_t>(Status::kDriveMismatch)] == 0U);
-  // A newer one knew more: its counters cannot be kept.
+  CHECK(read(counts) == Status::kVersionMismatch);
   buf[0] = static_cast<std::uint8_t>(kStatusCount + 1U);
   CHECK(read(counts) == Status::kVersionMismatch);
   // A non-zero unused slot, or a count beyond the block: corrupt.

@@ -42,7 +42,8 @@ constexpr std::uint32_t kMagic = 0x43505749U;
 /// 2: the learner's config gained the recursive step, the step-size path
 /// and per-feature τ₀ fields, its state the path and the previous step.
 /// 3: the status counters take a fixed block of kCounterSlots (a new status
-/// code no longer changes the format; kDriveMismatch came with it).
+/// code no longer moves anything; a file of another status count is a
+/// version mismatch; kDriveMismatch came with it).
 constexpr std::uint16_t kFormatVersion = 3U;
 constexpr std::size_t kHeaderBytes = 24U;
 constexpr std::size_t kTrailerBytes = 4U;
@@ -267,9 +268,10 @@ inline Status check_frame(const std::uint8_t* data, std::size_t size, const Sign
   return Status::kOk;
 }
 
-/// The StatusCounters block: a count byte (the statuses the writer knew),
+/// The StatusCounters block: a count byte (kStatusCount of the writer),
 /// then kCounterSlots u32, the unused ones zero. Fixed, so that a new status
-/// code changes neither the size nor the version.
+/// code changes neither the size nor the layout of anything after it; a
+/// file written with another number of codes is refused as a version.
 constexpr std::size_t kCounterSlots = 32U;
 static_assert(kStatusCount <= kCounterSlots, "more status codes than checkpoint counter slots: bump kFormatVersion");
 constexpr std::size_t kCountersBytes = 1U + 4U * kCounterSlots;
@@ -282,20 +284,20 @@ inline void write_counters(Writer& w, const StatusCounters& c) noexcept {
   }
 }
 
-/// Reads a counter block into `counts` (zero where the writer knew fewer
-/// statuses). kVersionMismatch: written by a library with more status codes
-/// than this one (its counters cannot be kept). kCorruptData: a count above
-/// kCounterSlots or a non-zero unused slot. O(kCounterSlots).
+/// Reads a counter block into `counts`. kVersionMismatch: written by a
+/// library with another number of status codes (its counters do not map
+/// onto ours; a loaded file must save back to the same bytes). kCorruptData:
+/// a count above kCounterSlots or a non-zero unused slot. O(kCounterSlots).
 inline Status read_counters(Reader& r, std::uint32_t (&counts)[kStatusCount]) noexcept {
   const std::size_t n = r.u8();
   bool unused_zero = true;
   for (std::size_t i = 0; i < kCounterSlots; ++i) {
     const std::uint32_t v = r.u32();
-    if (i < kStatusCount) { counts[i] = i < n ? v : 0U; }
+    if (i < kStatusCount) { counts[i] = v; }
     unused_zero = unused_zero && (i < n || v == 0U);
   }
   if (n > kCounterSlots || !unused_zero) { return Status::kCorruptData; }
-  return n > kStatusCount ? Status::kVersionMismatch : Status::kOk;
+  return n != kStatusCount ? Status::kVersionMismatch : Status::kOk;
 }
 
 }  // namespace iwpgpe::checkpoint
