@@ -16,8 +16,24 @@ option(IWPGPE_BUILD_FIRMWARE "Build targets/cortex-m: the firmware images (arm-n
 option(IWPGPE_SANITIZE "Build everything with ASan+UBSan" OFF)
 option(IWPGPE_MUJOCO_CHECKS "Cross-check sim/ against MuJoCo in the tests" ON)
 option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
+# Scope of a test stage (CMakePresets.json): a stage that repeats the host
+# suite under a sanitizer or an emulator builds only what it runs.
+option(IWPGPE_BUILD_HOST_SIM "Build targets/host-sim (the research program) and its tests" ON)
+option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (test_control_learning)" ON)
+option(IWPGPE_FUZZ_REPLAY "Replay the fuzz corpora and regressions in the test suite (the fuzz preset runs them anyway)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+# ccache, when installed (scripts/setup.sh installs it), in front of every
+# compiler: a rebuild of an unchanged file is a cache hit. A clean clone on
+# a machine with an empty cache gains nothing; -DIWPGPE_CCACHE=OFF turns it off.
+option(IWPGPE_CCACHE "Compile through ccache when it is installed" ON)
+if(IWPGPE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(IWPGPE_CCACHE_PROGRAM ccache)
+  if(IWPGPE_CCACHE_PROGRAM)
+    set(CMAKE_C_COMPILER_LAUNCHER ${IWPGPE_CCACHE_PROGRAM})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${IWPGPE_CCACHE_PROGRAM})
+  endif()
+endif()
 include(IwpgpeFlags)
 
 if(IWPGPE_SANITIZE)

@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(
   cmake g++ make ninja-build      # build
+  ccache                          # compiler cache (CMakeLists.txt: IWPGPE_CCACHE)
   clang libclang-rt-dev llvm      # tests/fuzz: clang++ with libFuzzer + ASan/UBSan runtimes, llvm-symbolizer for reports
   libeigen3-dev                   # the only library lib/ depends on
   catch2                          # tests (v2.13)

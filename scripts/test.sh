@@ -13,9 +13,24 @@
 #   6. everything cross-compiled for aarch64 Linux and the suite run under
 #      qemu-aarch64 (without the MuJoCo cross-checks, the VM test and the
 #      three long learning runs: preset aarch64-ci).
+#
+# --quick: the inner loop — step 1, the host release build, and its unit
+# tests (test preset quick: no VM, no kill-resume runs, no learning curves);
+# minutes on an existing build/release or a warm ccache (README).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+if [[ ${1:-} == --quick ]]; then
+  start=$SECONDS
+  cmake --preset release
+  cmake --build --preset release
+  ctest --preset quick
+  echo "== quick: release build + unit tests passed in $((SECONDS - start)) s"
+  exit 0
+elif (($#)); then
+  echo "usage: bash scripts/test.sh [--quick]" >&2
+  exit 2
+fi
 start=$SECONDS
 mkdir -p build
 log=build/test-output.log

@@ -1,7 +1,7 @@
 # Host programs (not firmware). Each links the same lib/ tick controller the
 # robot runs; sim/ provides the plants. common/: small helpers they share.
 add_subdirectory(common)
-if(TARGET iwpgpe::sim)
+if(TARGET iwpgpe::sim AND IWPGPE_BUILD_HOST_SIM)
   add_subdirectory(host-sim)
 endif()
 # The CB-i on CAN (port/PROTOCOL.md): the robot-side controller process and

@@ -39,7 +39,7 @@ target_compile_options(test_c_abi_reaching_only PRIVATE $<$<COMPILE_LANGUAGE:C>:
 target_link_libraries(test_c_abi_reaching_only PRIVATE iwpgpe::c_reaching iwpgpe::control iwpgpe::tasks iwpgpe::core)
 add_test(NAME control:c_abi_reaching_only COMMAND test_c_abi_reaching_only)
 
-if(TARGET iwpgpe::sim)
+if(TARGET iwpgpe::sim AND IWPGPE_LONG_TESTS)
   iwpgpe_add_test(test_control_learning
     SOURCES test_learning_sim.cpp
     LIBS iwpgpe::iwpgpe iwpgpe::sim)

@@ -39,7 +39,7 @@ if(IWPGPE_FUZZ)
     set_tests_properties(fuzz:${t}:run PROPERTIES TIMEOUT ${_limit}
       FAIL_REGULAR_EXPRESSION "ERROR: AddressSanitizer;ERROR: LeakSanitizer;runtime error:;ERROR: libFuzzer;contract violated")
   endforeach()
-else()
+elseif(IWPGPE_FUZZ_REPLAY)
   foreach(t IN LISTS IWPGPE_FUZZ_TARGETS)
     set(exe ${t}_regression)
     add_executable(${exe} ${t}.cpp regression_main.cpp)
@@ -55,10 +55,10 @@ else()
   # re-run `<build>/tests/fuzz/fuzz_make_seeds tests/fuzz/corpus` then.
   # Host builds only: the checkpoint seeds are trained learners, and another
   # libm (aarch64) may round a sin/exp/log differently.
-  add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE iwpgpe::iwpgpe iwpgpe::port)
-  iwpgpe_host_target(fuzz_make_seeds)
   if(NOT CMAKE_CROSSCOMPILING)
+    add_executable(fuzz_make_seeds make_seeds.cpp)
+    target_link_libraries(fuzz_make_seeds PRIVATE iwpgpe::iwpgpe iwpgpe::port)
+    iwpgpe_host_target(fuzz_make_seeds)
     set(_fresh ${CMAKE_CURRENT_BINARY_DIR}/fresh-corpus)
     add_test(NAME fuzz:seeds_up_to_date
       COMMAND sh -c "rm -rf '${_fresh}' && '$<TARGET_FILE:fuzz_make_seeds>' '${_fresh}' && diff -r '${_fresh}' '${_corpus}'")

@@ -12,8 +12,7 @@
 #                       and its canary (below)
 #
 # Not in the sanitizer build (ASan under TCG is slow and the sanitizer runtime
-# is another thing to copy in), nor in a cross build (the guest is x86-64). RESOURCE_LOCK + RUN_SERIAL: the emulated
-# guest's 1 kHz loop wants the host's cores to itself.
+# is another thing to copy in), nor in a cross build (the guest is x86-64).
 if(IWPGPE_SANITIZE OR CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_NAME STREQUAL "Linux")
   return()
 endif()
@@ -77,5 +76,9 @@ endif()
 
 set_tests_properties(vm:can PROPERTIES TIMEOUT ${vm_can_timeout})
 set_tests_properties(vm:can-exit-status PROPERTIES TIMEOUT 360)
+# One VM at a time (RESOURCE_LOCK), but beside the other tests: the guests
+# run --lockstep with loose staleness limits, so a busy host slows them
+# without failing them, and the suite no longer waits ~5 min for three
+# serial boots. COST: start them first, they are the longest.
 set_tests_properties(${vm_tests} PROPERTIES
-  LABELS vm RESOURCE_LOCK iwpgpe-vm RUN_SERIAL TRUE)
+  LABELS vm RESOURCE_LOCK iwpgpe-vm COST 1000)
