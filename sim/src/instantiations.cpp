@@ -3,7 +3,6 @@
 // under the embedded flags for both scalars.
 #include "iwpgpe_sim/arm_dynamics.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "iwpgpe_sim/cart_pole_plant.hpp"
 #include "iwpgpe_sim/fault_injector.hpp"
 #include "iwpgpe_sim/torque_sensor.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
@@ -13,8 +12,6 @@ template class ArmDynamics<float>;
 template class ArmDynamics<double>;
 template class ArmPlant<float>;
 template class ArmPlant<double>;
-template class CartPolePlant<float>;
-template class CartPolePlant<double>;
 template class WiiCartPoleRig<float>;
 template class WiiCartPoleRig<double>;
 template class FaultInjector<float, 5, 3>;

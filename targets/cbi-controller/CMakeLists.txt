@@ -3,7 +3,9 @@
 # seam test drives.
 add_library(iwpgpe_cbi_controller_loop INTERFACE)
 target_include_directories(iwpgpe_cbi_controller_loop INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(iwpgpe_cbi_controller_loop INTERFACE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::port)
+# The robot-side models (the arm's kinematics, the virtual cart-pole) come
+# from iwpgpe::tasks; nothing of sim/ (its headers are not even on the path).
+target_link_libraries(iwpgpe_cbi_controller_loop INTERFACE iwpgpe::iwpgpe iwpgpe::port)
 add_executable(iwpgpe-cbi-controller main.cpp)
 target_link_libraries(iwpgpe-cbi-controller PRIVATE iwpgpe_cbi_controller_loop iwpgpe::port_socketcan iwpgpe::port_file
   iwpgpe_targets_common)

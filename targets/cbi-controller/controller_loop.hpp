@@ -30,15 +30,14 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/tasks/arm_model.hpp"
+#include "iwpgpe/tasks/cart_pole_plant.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
 #include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/port/can_transport.hpp"
 #include "iwpgpe/port/cbi_protocol.hpp"
-#include "iwpgpe_sim/arm_dynamics.hpp"
-#include "iwpgpe_sim/arm_params.hpp"
-#include "iwpgpe_sim/cart_pole_plant.hpp"
 
 namespace cbi {
 
@@ -52,13 +51,11 @@ struct ReachingMeasurement {
   using Binding = iwpgpe::control::ReachingBinding<double>;
   static constexpr bool kNeedsGyro = false;
   static constexpr const char* kName = "reaching";
-  iwpgpe::sim::ArmDynamics<double> model{iwpgpe::sim::default_arm_params<double>()};
+  iwpgpe::tasks::ArmModel<double> model = iwpgpe::tasks::default_arm_model<double>();
 
   void measure(const Eigen::Matrix<double, 5, 1>& q_rad, double /*gyro_rad_s*/,
                Eigen::Matrix<double, 3, 1>& m) const noexcept {
-    typename iwpgpe::sim::ArmDynamics<double>::Kinematics k;
-    model.kinematics(q_rad, k);
-    m = k.hand_m;
+    m = iwpgpe::tasks::ArmKinematics<double>::hand_position_m(model, q_rad);
   }
   void after_tick(Phase, double) noexcept {}
 };
@@ -69,7 +66,7 @@ struct CartPoleMeasurement {
   using Binding = iwpgpe::control::CartPoleBinding<double>;
   static constexpr bool kNeedsGyro = true;
   static constexpr const char* kName = "cart-pole";
-  iwpgpe::sim::CartPolePlant<double> cart_pole;
+  iwpgpe::tasks::CartPolePlant<double> cart_pole;
 
   void measure(const Eigen::Matrix<double, 5, 1>&, double, Eigen::Matrix<double, 4, 1>& m) const noexcept {
     m << cart_pole.cart_position_m(), cart_pole.cart_velocity_m_s(), cart_pole.pole_angle_rad(),
@@ -137,7 +134,7 @@ class ControllerLoop {
   /// parameters (2 cm inside the position limits, 80 % of the speed limit),
   /// T = 1 s at `period_s`, watchdog = max_missed_ticks + 2 periods.
   static Config default_config(double period_s) noexcept {
-    const auto p = iwpgpe::sim::default_arm_params<double>();
+    const auto p = iwpgpe::tasks::default_arm_model<double>();
     Config c = Ctl::default_config();
     c.position_min_rad = p.position_min_rad.array() + 0.02;
     c.position_max_rad = p.position_max_rad.array() - 0.02;

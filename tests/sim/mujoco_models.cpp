@@ -86,7 +86,7 @@ std::string arm_mjcf(const ArmParams<double>& p, bool with_target) {
   return x;
 }
 
-std::string cart_pole_mjcf(const CartPoleParams<double>& p) {
+std::string cart_pole_mjcf(const tasks::CartPoleParams<double>& p) {
   const double half = 0.5 * p.pole_length_m;
   const double i_com = p.pole_mass_kg * p.pole_length_m * p.pole_length_m / 12.0;
   std::string x;

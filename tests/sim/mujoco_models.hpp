@@ -8,7 +8,7 @@
 #include <string>
 
 #include "iwpgpe_sim/arm_params.hpp"
-#include "iwpgpe_sim/cart_pole_params.hpp"
+#include "iwpgpe/tasks/cart_pole_params.hpp"
 
 namespace iwpgpe::sim::testing {
 
@@ -21,7 +21,7 @@ std::string arm_mjcf(const ArmParams<double>& p, bool with_target = false);
 /// MJCF of the cart-pole: slide joint (x) + hinge (about +y, 0 = upright)
 /// with the rod's inertia; the −kż part of the drive is slider damping
 /// (b + k), the kαω part is applied by the caller as qfrc_applied[0].
-std::string cart_pole_mjcf(const CartPoleParams<double>& p);
+std::string cart_pole_mjcf(const tasks::CartPoleParams<double>& p);
 
 /// Loads MJCF text through an in-memory VFS. Installs a warning/error
 /// handler first so MuJoCo writes no MUJOCO_LOG.TXT. Returns nullptr and

@@ -8,12 +8,12 @@
 #include <random>
 #include <string>
 
-#include "iwpgpe_sim/cart_pole_plant.hpp"
+#include "iwpgpe/tasks/cart_pole_plant.hpp"
 #include "mujoco_models.hpp"
 
 namespace {
 
-using Plant = iwpgpe::sim::CartPolePlant<double>;
+using Plant = iwpgpe::tasks::CartPolePlant<double>;
 
 struct MujocoCartPole {
   mjModel* m = nullptr;
@@ -21,7 +21,7 @@ struct MujocoCartPole {
   MujocoCartPole() {
     std::string err;
     m = iwpgpe::sim::testing::load_mjcf(
-        iwpgpe::sim::testing::cart_pole_mjcf(iwpgpe::sim::default_cart_pole_params<double>()), err);
+        iwpgpe::sim::testing::cart_pole_mjcf(iwpgpe::tasks::default_cart_pole_params<double>()), err);
     INFO(err);
     REQUIRE(m != nullptr);
     d = mj_makeData(m);

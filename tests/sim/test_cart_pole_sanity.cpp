@@ -5,16 +5,16 @@
 #include <limits>
 
 #include "iwpgpe/tasks/cart_pole_task.hpp"
-#include "iwpgpe_sim/cart_pole_plant.hpp"
+#include "iwpgpe/tasks/cart_pole_plant.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
 
 namespace {
 using iwpgpe::Status;
-using Plant = iwpgpe::sim::CartPolePlant<double>;
+using Plant = iwpgpe::tasks::CartPolePlant<double>;
 }  // namespace
 
 TEST_CASE("unforced frictionless cart-pole conserves energy over 10 s (RK4)") {
-  auto p = iwpgpe::sim::default_cart_pole_params<double>();
+  auto p = iwpgpe::tasks::default_cart_pole_params<double>();
   p.coupling_gain_N_s_m = 0.0;
   p.cart_friction_N_s_m = 0.0;
   p.rail_half_length_m = 1e3;
@@ -106,7 +106,7 @@ TEST_CASE("cart-pole rejects NaN/Inf, saturates the gyro range, wraps the angle"
     CHECK(std::cos(a_rad) == Approx(std::cos(raw)).margin(1e-12));
     CHECK(std::sin(a_rad) == Approx(std::sin(raw)).margin(1e-12));
   }
-  auto bad = iwpgpe::sim::default_cart_pole_params<double>();
+  auto bad = iwpgpe::tasks::default_cart_pole_params<double>();
   bad.pole_length_m = -1.0;
   CHECK(w.configure(bad) == Status::kInvalidConfig);
 }

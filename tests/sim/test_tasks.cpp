@@ -1,11 +1,16 @@
-// The task definitions in lib/include/iwpgpe/tasks (features, rewards, constants).
+// The task definitions in lib/include/iwpgpe/tasks (features, rewards,
+// constants, the arm's kinematic model).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <type_traits>
 
+#include "iwpgpe/tasks/arm_model.hpp"
 #include "iwpgpe/tasks/cart_pole_task.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
+#include "iwpgpe_sim/arm_plant.hpp"
 
 using iwpgpe::Status;
 
@@ -103,4 +108,69 @@ TEMPLATE_TEST_CASE("cart-pole task: dimensions, features and reward", "", float,
                     phi) == Status::kNonFiniteInput);
   CHECK(T::kCouplingGain_N_s_m == TestType(100));
   CHECK(T::kCouplingAlpha_m_rad == TestType(5));
+}
+
+TEMPLATE_TEST_CASE("arm model: the hand follows the kinematic chain (zero posture, elbow flexion, torso yaw)", "",
+                   float, double) {
+  using K = iwpgpe::tasks::ArmKinematics<TestType>;
+  using JV = typename K::JointVector;
+  using V3 = typename K::Vector3;
+  const auto m = iwpgpe::tasks::default_arm_model<TestType>();
+  const TestType tol = std::is_same<TestType, float>::value ? TestType(1e-6) : TestType(1e-15);
+  // Zero posture: hanging straight down, the hand 0.6 m below the left shoulder.
+  V3 hand = K::hand_position_m(m, JV::Zero());
+  CHECK((hand - V3(0, TestType(0.45 - 0.29 - 0.31), TestType(-0.20))).norm() < tol);
+  // Elbow flexed 90°: the forearm points forward (+x) from the elbow.
+  JV q = JV::Zero();
+  q[4] = TestType(1.5707963267948966);
+  hand = K::hand_position_m(m, q);
+  CHECK((hand - V3(TestType(0.31), TestType(0.45 - 0.29), TestType(-0.20))).norm() < tol);
+  // Torso yaw +90° turns the chest left: the left shoulder (z = −0.2) goes back (−x).
+  q = JV::Zero();
+  q[0] = TestType(1.5707963267948966);
+  typename K::Frames f;
+  K::frames(m, q, f);
+  CHECK((f.hand_m - V3(TestType(-0.20), TestType(0.45 - 0.29 - 0.31), 0)).norm() < tol);
+  CHECK((f.hand_m - K::hand_position_m(m, q)).norm() == TestType(0));
+  // Each world axis is the parent's rotation of the local axis; for
+  // coordinate axes that is the link's own rotation column.
+  for (std::size_t i = 0; i < K::kLinks; ++i) {
+    CHECK((f.rotation[i] * m.joint_axis[i] - f.axis[i]).norm() < tol);
+    CHECK(std::abs(f.rotation[i].determinant() - TestType(1)) < tol);
+  }
+}
+
+TEST_CASE("arm model: the robot-side hand position is the simulated plant's, bit for bit") {
+  // The reaching reward is computed from this hand on the robot
+  // (targets/cbi-controller) and from the plant's in the host simulation:
+  // the two must not drift apart.
+  using K = iwpgpe::tasks::ArmKinematics<double>;
+  using JV = K::JointVector;
+  const auto m = iwpgpe::tasks::default_arm_model<double>();
+  iwpgpe::sim::ArmPlant<double> plant;
+  std::mt19937_64 rng(7);
+  for (int n = 0; n < 200; ++n) {
+    JV q;
+    for (int i = 0; i < 5; ++i) {
+      std::uniform_real_distribution<double> u(m.position_min_rad[i], m.position_max_rad[i]);
+      q[i] = u(rng);
+    }
+    REQUIRE(plant.reset(q, JV::Zero()) == Status::kOk);
+    const K::Vector3 robot = K::hand_position_m(m, q);
+    INFO("posture " << q.transpose());
+    CHECK(robot.x() == plant.hand_position_m().x());
+    CHECK(robot.y() == plant.hand_position_m().y());
+    CHECK(robot.z() == plant.hand_position_m().z());
+  }
+  // The simulation's parameters extend exactly this model.
+  const auto p = iwpgpe::sim::default_arm_params<double>();
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(p.joint_offset_m[i] == m.joint_offset_m[i]);
+    CHECK(p.joint_axis[i] == m.joint_axis[i]);
+  }
+  CHECK(p.hand_offset_m == m.hand_offset_m);
+  CHECK(p.position_min_rad == m.position_min_rad);
+  CHECK(p.position_max_rad == m.position_max_rad);
+  CHECK(p.velocity_max_rad_s == m.velocity_max_rad_s);
+  CHECK(p.torque_max_Nm == m.torque_max_Nm);
 }

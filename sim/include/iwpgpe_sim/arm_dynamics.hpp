@@ -5,8 +5,10 @@
 // the hot path (4 calls per ArmPlant step): one fused pass of the same
 // algorithms; the separate functions are the reference it is tested against.
 //
-// All quantities are expressed in the world frame W of arm_params.hpp
-// (x forward, y up, z right, origin at the centre of the torso joints).
+// All quantities are expressed in the world frame W of
+// iwpgpe/tasks/arm_model.hpp (x forward, y up, z right, origin at the centre
+// of the torso joints); the joint frames and the hand point are that model's
+// forward kinematics (tasks::ArmKinematics), the rest is the simulation's.
 // Heap-free, exception-free; everything lives in fixed-size members or the
 // caller's objects. Cost figures are for n = 5 joints.
 #pragma once
@@ -17,6 +19,7 @@
 #include <cstddef>
 
 #include "iwpgpe/status.hpp"
+#include "iwpgpe/tasks/arm_model.hpp"
 #include "iwpgpe_sim/arm_params.hpp"
 
 namespace iwpgpe::sim {
@@ -34,15 +37,15 @@ class ArmDynamics {
   using JointMatrix = Eigen::Matrix<Scalar, kJoints, kJoints>;
   using HandJacobian = Eigen::Matrix<Scalar, 6, kJoints>;  ///< rows: linear xyz, angular xyz
 
-  /// World-frame kinematics of every link at one posture.
-  struct Kinematics {
-    Matrix3 rotation[kLinks];   ///< link i's orientation in W
-    Vector3 origin_m[kLinks];   ///< joint i's origin in W, m
-    Vector3 axis[kLinks];       ///< joint i's unit axis in W
+  using ModelKinematics = tasks::ArmKinematics<Scalar>;
+
+  /// World-frame kinematics of every link at one posture: the model's joint
+  /// frames and hand point (rotation, origin_m, axis, hand_m) and what the
+  /// dynamics add.
+  struct Kinematics : ModelKinematics::Frames {
     Vector3 axis_moment_m[kLinks];  ///< axis[i] × origin_m[i] (Plücker moment), m
     Vector3 com_m[kLinks];      ///< link i's centre of mass in W, m
     Matrix3 inertia_kg_m2[kLinks];  ///< link i's inertia about its COM, in W axes
-    Vector3 hand_m;              ///< hand point in W, m
   };
 
   /// Stores the parameters. Cannot fail (validation is ArmPlant::configure's
@@ -76,29 +79,18 @@ class ArmDynamics {
 
   const Params& params() const noexcept { return p_; }
 
-  /// Forward kinematics at `q_rad`. Cannot fail (non-finite in, non-finite
-  /// out: callers check inputs). Cost: 5 sin/cos pairs + ~15 3×3 products.
+  /// Forward kinematics at `q_rad`: the model's frames
+  /// (tasks::ArmKinematics::frames), then every link's COM, Plücker moment
+  /// and world inertia. Cannot fail (non-finite in, non-finite out: callers
+  /// check inputs). Cost: 5 sin/cos pairs + ~20 3×3 products.
   void kinematics(const JointVector& q_rad, Kinematics& k) const noexcept {
-    Matrix3 r_parent = Matrix3::Identity();
-    Vector3 o_parent = Vector3::Zero();
-    for (int i = 0; i < kJoints; ++i) {
-      const auto iu = static_cast<std::size_t>(i);
-      Vector3 origin = o_parent;
-      origin.noalias() += r_parent * p_.joint_offset_m[iu];
-      Matrix3 rj;
-      axis_rotation(p_.joint_axis[iu], q_rad[i], rj);
-      k.rotation[iu].noalias() = r_parent * rj;
-      k.origin_m[iu] = origin;
-      k.axis[iu].noalias() = r_parent * p_.joint_axis[iu];  // axis is invariant under its own rotation
-      k.com_m[iu] = origin;
-      k.com_m[iu].noalias() += k.rotation[iu] * p_.link_com_m[iu];
-      k.axis_moment_m[iu] = k.axis[iu].cross(origin);
-      rotate_diagonal(k.rotation[iu], p_.link_inertia_kg_m2[iu], k.inertia_kg_m2[iu]);
-      r_parent = k.rotation[iu];
-      o_parent = origin;
+    ModelKinematics::frames(p_, q_rad, k);
+    for (std::size_t i = 0; i < kLinks; ++i) {
+      k.com_m[i] = k.origin_m[i];
+      k.com_m[i].noalias() += k.rotation[i] * p_.link_com_m[i];
+      k.axis_moment_m[i] = k.axis[i].cross(k.origin_m[i]);
+      rotate_diagonal(k.rotation[i], p_.link_inertia_kg_m2[i], k.inertia_kg_m2[i]);
     }
-    k.hand_m = o_parent;
-    k.hand_m.noalias() += r_parent * p_.hand_offset_m;
   }
 
   /// Joint-space inertia matrix M(q), armature included on the diagonal,
@@ -241,7 +233,7 @@ class ArmDynamics {
         default: {
           const Vector3& ax = p_.joint_axis[i];
           Matrix3 rj;
-          axis_rotation(ax, sn, cs, rj);
+          ModelKinematics::axis_rotation(ax, sn, cs, rj);
           Matrix3 rn;
           for (int a = 0; a < 3; ++a) {
             for (int b = 0; b < 3; ++b) {
@@ -503,17 +495,6 @@ class ArmDynamics {
     out[0] = u[1] * v[2] - u[2] * v[1];
     out[1] = u[2] * v[0] - u[0] * v[2];
     out[2] = u[0] * v[1] - u[1] * v[0];
-  }
-  // Rodrigues' formula: rotation by `angle` about unit `axis`.
-  static void axis_rotation(const Vector3& axis, Scalar angle, Matrix3& r) noexcept {
-    axis_rotation(axis, std::sin(angle), std::cos(angle), r);
-  }
-  static void axis_rotation(const Vector3& axis, Scalar s, Scalar c, Matrix3& r) noexcept {
-    const Scalar t = Scalar(1) - c;
-    const Scalar x = axis.x(), y = axis.y(), z = axis.z();
-    r << t * x * x + c, t * x * y - s * z, t * x * z + s * y,
-         t * x * y + s * z, t * y * y + c, t * y * z - s * x,
-         t * x * z - s * y, t * y * z + s * x, t * z * z + c;
   }
   // out = R diag(d) Rᵀ = Σ_k d_k r_k r_kᵀ (r_k: columns of R), symmetric.
   static void rotate_diagonal(const Matrix3& r, const Vector3& d, Matrix3& out) noexcept {

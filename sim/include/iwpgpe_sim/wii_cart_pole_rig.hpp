@@ -1,5 +1,6 @@
 // iwpgpe_sim/wii_cart_pole_rig.hpp — the arm holding the Wii remote and the
-// virtual cart-pole it drives, stepped together at 1 kHz.
+// virtual cart-pole it drives (iwpgpe/tasks/cart_pole_plant.hpp), stepped
+// together at 1 kHz.
 //
 // Gyro axis: the remote is held rigidly in the hand, so its gyro measures
 // the hand's angular velocity in the hand's own frame (link 4). ω is the z
@@ -12,8 +13,8 @@
 #pragma once
 
 #include "iwpgpe/status.hpp"
+#include "iwpgpe/tasks/cart_pole_plant.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "iwpgpe_sim/cart_pole_plant.hpp"
 
 namespace iwpgpe::sim {
 
@@ -21,7 +22,7 @@ template <class Scalar>
 class WiiCartPoleRig {
  public:
   using Arm = ArmPlant<Scalar>;
-  using CartPole = CartPolePlant<Scalar>;
+  using CartPole = tasks::CartPolePlant<Scalar>;
   using JointVector = typename Arm::JointVector;
   static constexpr int kGyroAxis = 2;  ///< index into the hand-frame angular velocity
 

@@ -14,7 +14,7 @@
 // within 1 cm exists).
 //
 // Joints ψ1..ψ5 (rad): torso yaw, shoulder flexion, shoulder abduction,
-// humeral rotation, elbow flexion (signs: see sim/include/iwpgpe_sim/arm_params.hpp).
+// humeral rotation, elbow flexion (signs: see iwpgpe/tasks/arm_model.hpp).
 // Actions: desired joint velocities ψ̇^des (rad/s) = θᵀφ, integrated by the
 // controller into ψ^des (ψ^des(0) = ψ(0)) and tracked by PD torque.
 // Features φ = [ψ1..5 (rad), ψ̇1..5 (rad/s), 1]; 11 features × 5 actions = 55

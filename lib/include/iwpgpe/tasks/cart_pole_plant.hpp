@@ -1,6 +1,9 @@
-// iwpgpe_sim/cart_pole_plant.hpp — cart on a rail with a hanging/swinging
+// iwpgpe/tasks/cart_pole_plant.hpp — cart on a rail with a hanging/swinging
 // pole, pushed by the Wii remote's angular velocity through the paper's
-// F = −k(ż − αω) (eq. exp_cart_force; k = 100, α = 5).
+// F = −k(ż − αω) (eq. exp_cart_force; k = 100, α = 5). The paper's virtual
+// environment: the robot-side controller steps it with the measured ω
+// (targets/cbi-controller), the host simulation with the simulated arm's
+// (iwpgpe_sim/wii_cart_pole_rig.hpp).
 //
 // Coordinates: z cart position along the rail, m (0 = rail centre, positive
 // towards the end a positive ω pushes to); θ pole angle, rad, 0 = upright,
@@ -17,7 +20,7 @@
 // only, so the pole's generalised momentum m l cosθ ż + I θ̇ is conserved
 // through the impact (the pole swings on). Counted by rail_hits(); step()
 // still returns kOk.
-// Heap-free, exception-free.
+// Depends on Eigen and iwpgpe/status.hpp only. Heap-free, exception-free.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,9 +28,9 @@
 #include <cstdint>
 
 #include "iwpgpe/status.hpp"
-#include "iwpgpe_sim/cart_pole_params.hpp"
+#include "iwpgpe/tasks/cart_pole_params.hpp"
 
-namespace iwpgpe::sim {
+namespace iwpgpe::tasks {
 
 template <class Scalar>
 class CartPolePlant {
@@ -196,4 +199,8 @@ class CartPolePlant {
   std::uint32_t rail_hits_ = 0;
 };
 
-}  // namespace iwpgpe::sim
+// Compiled once into the iwpgpe::tasks archive (src/tasks/instantiations.cpp).
+extern template class CartPolePlant<float>;
+extern template class CartPolePlant<double>;
+
+}  // namespace iwpgpe::tasks

@@ -1,4 +1,6 @@
-// iwpgpe_sim/cart_pole_params.hpp — the virtual cart-pole of the Wii task.
+// iwpgpe/tasks/cart_pole_params.hpp — the virtual cart-pole of the Wii task
+// (the paper's virtual environment: it runs on the robot-side controller and
+// in the host simulation alike, tasks/cart_pole_plant.hpp).
 //
 // Cart and pole: PILCO's cart-pole (Deisenroth & Rasmussen, "PILCO: A
 // Model-Based and Data-Efficient Approach to Policy Search", ICML 2011, and
@@ -9,7 +11,7 @@
 // PILCO's cart has no rail, the paper gives none).
 #pragma once
 
-namespace iwpgpe::sim {
+namespace iwpgpe::tasks {
 
 /// Units: kg, m, N·s/m, m/rad, m/s², rad/s. Plain data; CartPolePlant::configure checks it.
 template <class Scalar>
@@ -33,4 +35,4 @@ constexpr CartPoleParams<Scalar> default_cart_pole_params() noexcept {
                                 Scalar(34.906585)};
 }
 
-}  // namespace iwpgpe::sim
+}  // namespace iwpgpe::tasks
