@@ -9,3 +9,10 @@ target_include_directories(iwpgpe_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # PUBLIC so every user agrees with lib/ on EIGEN_MAX_STATIC_ALIGN_BYTES=0 and -ffp-contract=off.
 target_link_libraries(iwpgpe_sim PUBLIC iwpgpe::tasks iwpgpe::core Eigen3::Eigen)
+
+# Host tooling around MuJoCo (model builder, offscreen renderer), optional.
+if(IWPGPE_HOST)
+  add_subdirectory(mujoco)
+endif()
+include(IwpgpeNoTestSources)
+iwpgpe_no_test_sources(${CMAKE_CURRENT_SOURCE_DIR})

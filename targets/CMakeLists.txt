@@ -10,3 +10,7 @@ if(TARGET iwpgpe::port_socketcan AND TARGET iwpgpe::sim)
   add_subdirectory(cbi-controller)
   add_subdirectory(virtual-cbi)
 endif()
+
+# Nothing shipped compiles or includes a file of tests/ (checked at configure time).
+include(IwpgpeNoTestSources)
+iwpgpe_no_test_sources(${CMAKE_CURRENT_SOURCE_DIR})

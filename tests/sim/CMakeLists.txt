@@ -6,25 +6,19 @@ iwpgpe_add_test(sim_sanity
   LIBS iwpgpe::sim iwpgpe::tasks)
 
 if(IWPGPE_MUJOCO_CHECKS)
-  find_package(mujoco REQUIRED)
-  add_library(iwpgpe_sim_mujoco_models STATIC mujoco_models.cpp)
-  target_link_libraries(iwpgpe_sim_mujoco_models PUBLIC iwpgpe::sim iwpgpe::tasks mujoco::mujoco)
-  iwpgpe_host_target(iwpgpe_sim_mujoco_models)
+  find_package(mujoco REQUIRED)  # the models: iwpgpe::sim_mujoco (sim/mujoco), built when MuJoCo is found
 
   iwpgpe_add_test(sim_mujoco
     SOURCES test_arm_mujoco.cpp test_cart_pole_mujoco.cpp
-    LIBS iwpgpe_sim_mujoco_models)
+    LIBS iwpgpe::sim_mujoco)
 
   add_executable(iwpgpe_sim_bench bench_arm.cpp)
-  target_link_libraries(iwpgpe_sim_bench PRIVATE iwpgpe_sim_mujoco_models)
+  target_link_libraries(iwpgpe_sim_bench PRIVATE iwpgpe::sim_mujoco)
   iwpgpe_host_target(iwpgpe_sim_bench)
 
-  find_library(IWPGPE_EGL_LIBRARY EGL)
-  find_library(IWPGPE_GL_LIBRARY OpenGL)
-  if(IWPGPE_EGL_LIBRARY AND IWPGPE_GL_LIBRARY)
+  if(TARGET iwpgpe::sim_mujoco_render)
     add_executable(iwpgpe_sim_render render_arm.cpp)
-    target_link_libraries(iwpgpe_sim_render PRIVATE iwpgpe_sim_mujoco_models
-      ${IWPGPE_EGL_LIBRARY} ${IWPGPE_GL_LIBRARY})
+    target_link_libraries(iwpgpe_sim_render PRIVATE iwpgpe::sim_mujoco_render)
     iwpgpe_host_target(iwpgpe_sim_render)
   endif()
 endif()

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "mujoco_models.hpp"
+#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
 
 namespace {
 
@@ -69,8 +69,8 @@ double trial_real_time_factor(double& checksum) {
 int main(int argc, char** argv) {
   const long steps = argc > 1 ? std::atol(argv[1]) : 200000;
   std::string err;
-  mjModel* m = iwpgpe::sim::testing::load_mjcf(
-      iwpgpe::sim::testing::arm_mjcf(iwpgpe::sim::default_arm_params<double>()), err);
+  mjModel* m = iwpgpe::sim::mujoco::load_mjcf(
+      iwpgpe::sim::mujoco::arm_mjcf(iwpgpe::sim::default_arm_params<double>()), err);
   if (m == nullptr) {
     std::fprintf(stderr, "MuJoCo load failed: %s\n", err.c_str());
     return 1;

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "mujoco_models.hpp"
+#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
 
 namespace {
 
@@ -20,8 +20,8 @@ struct MujocoArm {
   int hand = -1;
   MujocoArm() {
     std::string err;
-    m = iwpgpe::sim::testing::load_mjcf(
-        iwpgpe::sim::testing::arm_mjcf(iwpgpe::sim::default_arm_params<double>()), err);
+    m = iwpgpe::sim::mujoco::load_mjcf(
+        iwpgpe::sim::mujoco::arm_mjcf(iwpgpe::sim::default_arm_params<double>()), err);
     if (m != nullptr) {
       d = mj_makeData(m);
       hand = mj_name2id(m, mjOBJ_SITE, "hand");
@@ -73,7 +73,7 @@ TEST_CASE("arm model loads into MuJoCo with matching dimensions and masses") {
   }
   CHECK(mj.m->opt.integrator == mjINT_RK4);
   CHECK(mj.m->opt.timestep == 0.001);
-  CHECK(iwpgpe::sim::testing::mujoco_warning_count() == 0);
+  CHECK(iwpgpe::sim::mujoco::mujoco_warning_count() == 0);
 }
 
 TEST_CASE("arm mass matrix, bias forces, hand position, Jacobian and gyro match MuJoCo to 1e-9") {

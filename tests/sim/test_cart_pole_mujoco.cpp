@@ -9,7 +9,7 @@
 #include <string>
 
 #include "iwpgpe/tasks/cart_pole_plant.hpp"
-#include "mujoco_models.hpp"
+#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
 
 namespace {
 
@@ -20,8 +20,8 @@ struct MujocoCartPole {
   mjData* d = nullptr;
   MujocoCartPole() {
     std::string err;
-    m = iwpgpe::sim::testing::load_mjcf(
-        iwpgpe::sim::testing::cart_pole_mjcf(iwpgpe::tasks::default_cart_pole_params<double>()), err);
+    m = iwpgpe::sim::mujoco::load_mjcf(
+        iwpgpe::sim::mujoco::cart_pole_mjcf(iwpgpe::tasks::default_cart_pole_params<double>()), err);
     INFO(err);
     REQUIRE(m != nullptr);
     d = mj_makeData(m);

@@ -1,11 +1,11 @@
-#include "mujoco_models.hpp"
+#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
 
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
-namespace iwpgpe::sim::testing {
+namespace iwpgpe::sim::mujoco {
 namespace {
 
 int g_warnings = 0;
@@ -129,4 +129,4 @@ mjModel* load_mjcf(const std::string& xml, std::string& error) {
   return m;
 }
 
-}  // namespace iwpgpe::sim::testing
+}  // namespace iwpgpe::sim::mujoco

@@ -1,6 +1,10 @@
-// tests/sim/mujoco_models.hpp — MJCF models generated from sim/'s parameter
-// sets, loaded into MuJoCo from memory (2.2.2 needs a VFS for that). Host
-// test code only: sim/ never sees MuJoCo.
+// iwpgpe_sim_mujoco/mujoco_models.hpp — MJCF models generated from sim/'s
+// parameter sets, loaded into MuJoCo from memory (2.2.2 needs a VFS for
+// that). Host tooling (iwpgpe::sim_mujoco, built only when MuJoCo is found),
+// used by the MuJoCo cross-checks in tests/sim and by the renderers; the
+// plants of iwpgpe::sim never see MuJoCo. Not under sim/'s embedded rules:
+// it allocates (std::string, MuJoCo's own model and VFS) and MuJoCo aborts
+// the process on an error (load_mjcf installs that handler).
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -10,7 +14,7 @@
 #include "iwpgpe_sim/arm_params.hpp"
 #include "iwpgpe/tasks/cart_pole_params.hpp"
 
-namespace iwpgpe::sim::testing {
+namespace iwpgpe::sim::mujoco {
 
 /// MJCF of the arm: same bodies, joints, inertias, armature and damping as
 /// `p`; RK4 at 1 ms; gravity −y; no contacts, no joint limits (limits are
@@ -31,4 +35,4 @@ mjModel* load_mjcf(const std::string& xml, std::string& error);
 /// Number of MuJoCo warnings seen since the handler was installed.
 int mujoco_warning_count();
 
-}  // namespace iwpgpe::sim::testing
+}  // namespace iwpgpe::sim::mujoco
