@@ -131,15 +131,11 @@ class ControllerLoop {
   static_assert(Binding::kJoints == proto::kJoints, "the CB-i protocol carries 5 joints");
 
   /// The controller configuration for the CB-i arm: limits from the arm's
-  /// parameters (2 cm inside the position limits, 80 % of the speed limit),
-  /// T = 1 s at `period_s`, watchdog = max_missed_ticks + 2 periods.
+  /// model (iwpgpe::control::arm_controller_config), T = 1 s at `period_s`,
+  /// watchdog = max_missed_ticks + 2 periods.
   static Config default_config(double period_s) noexcept {
-    const auto p = iwpgpe::tasks::default_arm_model<double>();
-    Config c = Ctl::default_config();
-    c.position_min_rad = p.position_min_rad.array() + 0.02;
-    c.position_max_rad = p.position_max_rad.array() - 0.02;
-    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
-    c.torque_max_Nm = p.torque_max_Nm;
+    Config c = iwpgpe::control::arm_controller_config(Ctl::default_config(),
+                                                      iwpgpe::tasks::default_arm_model<double>());
     c.period_s = period_s;
     c.rollout_ticks = static_cast<std::uint32_t>(std::lround(1.0 / period_s));
     c.max_missed_ticks = 2;

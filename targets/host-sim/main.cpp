@@ -324,13 +324,7 @@ class Runner {
   };
 
   explicit Runner(bool bench) : bench_(bench) {
-    const auto& p = env_.arm_params();
-    auto c = Ctl::default_config();
-    const double margin_rad = 0.02;
-    c.position_min_rad = p.position_min_rad.array() + margin_rad;
-    c.position_max_rad = p.position_max_rad.array() - margin_rad;
-    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
-    c.torque_max_Nm = p.torque_max_Nm;
+    const auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), env_.arm_params());
     config_status_ = ctl_.configure(c);
     (void)env_.reset(c.start_posture_rad);
   }
@@ -588,9 +582,10 @@ int print_reach_policy(double gain) {
   using Task = iwpgpe::tasks::ReachingTask<double>;
   using JV = Eigen::Matrix<double, 5, 1>;
   iwpgpe::sim::ArmPlant<double> plant;
-  const auto& p = plant.params();
-  const JV lo = p.position_min_rad.array() + 0.02;
-  const JV hi = p.position_max_rad.array() - 0.02;
+  using Config = iwpgpe::control::ControllerConfig<double, 5>;
+  const Config limits = iwpgpe::control::arm_controller_config(Config{}, plant.params());
+  const JV lo = limits.position_min_rad;
+  const JV hi = limits.position_max_rad;
   JV q = Task::start_posture_rad();
   for (int it = 0; it < 500; ++it) {
     (void)plant.reset(q, JV::Zero());

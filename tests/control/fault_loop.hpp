@@ -122,17 +122,11 @@ class FaultLoop {
   using Injector = iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements>;
   using Parameters = typename Ctl::Parameters;
 
-  /// host-sim's configuration: the arm's limits less 0.02 rad, 80 % of its
-  /// speed limit, its torque limits.
+  /// host-sim's configuration: iwpgpe::control::arm_controller_config of
+  /// the sim arm's parameters.
   static Config config() {
     const iwpgpe::sim::ArmPlant<double> plant;
-    const auto& p = plant.params();
-    Config c = Ctl::default_config();
-    c.position_min_rad = p.position_min_rad.array() + 0.02;
-    c.position_max_rad = p.position_max_rad.array() - 0.02;
-    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
-    c.torque_max_Nm = p.torque_max_Nm;
-    return c;
+    return iwpgpe::control::arm_controller_config(Ctl::default_config(), plant.params());
   }
 
   /// The learner these scenarios were written against: the library default

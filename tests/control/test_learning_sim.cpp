@@ -27,12 +27,7 @@ class SimRun {
   using Ctl = TickController<Binding, Learner>;
 
   explicit SimRun(std::uint64_t seed) {
-    const auto& p = arm().params();
-    auto c = Ctl::default_config();
-    c.position_min_rad = p.position_min_rad.array() + 0.02;
-    c.position_max_rad = p.position_max_rad.array() - 0.02;
-    c.velocity_max_rad_s = 0.8 * p.velocity_max_rad_s;
-    c.torque_max_Nm = p.torque_max_Nm;
+    const auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), arm().params());
     REQUIRE(ctl.configure(c) == Status::kOk);
     REQUIRE(iwpgpe::control::configure_learner(ctl, iwpgpe::PgpeConfig<double>{}, c, Learner::Vector::Zero(), seed) ==
             Status::kOk);

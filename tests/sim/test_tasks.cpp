@@ -10,6 +10,7 @@
 #include "iwpgpe/tasks/arm_model.hpp"
 #include "iwpgpe/tasks/cart_pole_task.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
+#include "iwpgpe/tasks/task_bindings.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 
 using iwpgpe::Status;
@@ -173,4 +174,33 @@ TEST_CASE("arm model: the robot-side hand position is the simulated plant's, bit
   CHECK(p.position_max_rad == m.position_max_rad);
   CHECK(p.velocity_max_rad_s == m.velocity_max_rad_s);
   CHECK(p.torque_max_Nm == m.torque_max_Nm);
+}
+
+TEST_CASE("arm_controller_config: limits 0.02 rad inside the arm's, 80 % of its speed, its torque; the rest kept") {
+  // Any config with the four joint vectors (ControllerConfig is one).
+  struct Config {
+    Eigen::Matrix<double, 5, 1> position_min_rad = Eigen::Matrix<double, 5, 1>::Constant(-9);
+    Eigen::Matrix<double, 5, 1> position_max_rad = Eigen::Matrix<double, 5, 1>::Constant(9);
+    Eigen::Matrix<double, 5, 1> velocity_max_rad_s = Eigen::Matrix<double, 5, 1>::Constant(9);
+    Eigen::Matrix<double, 5, 1> torque_max_Nm = Eigen::Matrix<double, 5, 1>::Constant(9);
+    double period_s = 0.004;
+  };
+  const auto arm = iwpgpe::tasks::default_arm_model<double>();
+  const Config c = iwpgpe::control::arm_controller_config(Config{}, arm);
+  CHECK(c.period_s == 0.004);
+  for (int i = 0; i < 5; ++i) {
+    INFO("joint " << i);
+    CHECK(c.position_min_rad[i] == arm.position_min_rad[i] + 0.02);
+    CHECK(c.position_max_rad[i] == arm.position_max_rad[i] - 0.02);
+    CHECK(c.position_min_rad[i] < c.position_max_rad[i]);
+    CHECK(c.velocity_max_rad_s[i] == 0.8 * arm.velocity_max_rad_s[i]);
+    CHECK(c.torque_max_Nm[i] == arm.torque_max_Nm[i]);
+  }
+  // The simulated arm's parameters give the same limits (host-sim and the
+  // CB-i controller configure alike).
+  const Config from_sim = iwpgpe::control::arm_controller_config(Config{}, iwpgpe::sim::default_arm_params<double>());
+  CHECK(from_sim.position_min_rad == c.position_min_rad);
+  CHECK(from_sim.position_max_rad == c.position_max_rad);
+  CHECK(from_sim.velocity_max_rad_s == c.velocity_max_rad_s);
+  CHECK(from_sim.torque_max_Nm == c.torque_max_Nm);
 }

@@ -14,6 +14,8 @@
 // definition and the configured joint limits, never from any policy: a
 // joint angle's is half its configured range (rad), a joint rate's its
 // configured velocity bound (rad/s), the bias's 1.
+// arm_controller_config(): the controller's joint limits for the CB-i arm
+// model (tasks/arm_model.hpp), the one place they are derived.
 #pragma once
 
 #include <cmath>
@@ -22,6 +24,7 @@
 
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/status.hpp"
+#include "iwpgpe/tasks/arm_model.hpp"
 #include "iwpgpe/tasks/cart_pole_task.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
 
@@ -128,6 +131,27 @@ struct CartPoleBinding {
     return static_cast<S>(1);
   }
 };
+
+/// Margin of the controller's position limits inside the arm's hard stops, rad.
+inline constexpr double kArmPositionMargin_rad = 0.02;
+/// Fraction of the arm's speed limit the controller may command.
+inline constexpr double kArmVelocityFraction = 0.8;
+
+/// `c` with the tick controller's joint limits for `arm`: position limits
+/// kArmPositionMargin_rad inside the arm's, kArmVelocityFraction of its speed
+/// limit, its torque limits; every other field of `c` kept. `Config` is a
+/// ControllerConfig (control/controller_config.hpp; any type with these four
+/// joint vectors of `arm`'s scalar); `arm` may be sim's ArmParams (an
+/// ArmModel). Used by host-sim, the CB-i controller and the tests that
+/// stand for them. Cannot fail. O(joints), no memory.
+template <class Config, typename S>
+Config arm_controller_config(Config c, const tasks::ArmModel<S>& arm) noexcept {
+  c.position_min_rad = arm.position_min_rad.array() + static_cast<S>(kArmPositionMargin_rad);
+  c.position_max_rad = arm.position_max_rad.array() - static_cast<S>(kArmPositionMargin_rad);
+  c.velocity_max_rad_s = static_cast<S>(kArmVelocityFraction) * arm.velocity_max_rad_s;
+  c.torque_max_Nm = arm.torque_max_Nm;
+  return c;
+}
 
 // Compiled once into the iwpgpe::tasks archive (src/tasks/instantiations.cpp).
 extern template struct ReachingBinding<float>;
