@@ -1,11 +1,11 @@
-#include "mujoco_models.hpp"
+#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
 
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
-namespace iwpgpe::sim::testing {
+namespace iwpgpe::sim::mujoco {
 namespace {
 
 int g_warnings = 0;
@@ -86,7 +86,7 @@ std::string arm_mjcf(const ArmParams<double>& p, bool with_target) {
   return x;
 }
 
-std::string cart_pole_mjcf(const CartPoleParams<double>& p) {
+std::string cart_pole_mjcf(const tasks::CartPoleParams<double>& p) {
   const double half = 0.5 * p.pole_length_m;
   const double i_com = p.pole_mass_kg * p.pole_length_m * p.pole_length_m / 12.0;
   std::string x;
@@ -129,4 +129,4 @@ mjModel* load_mjcf(const std::string& xml, std::string& error) {
   return m;
 }
 
-}  // namespace iwpgpe::sim::testing
+}  // namespace iwpgpe::sim::mujoco
