@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak (issue 11; a script, not a ctest): host-sim learns both tasks for
+# Soak (a script, not a ctest): host-sim learns both tasks for
 # ROLLOUTS learning trials each under ASan + UBSan, with random sensor and
 # actuator faults, checkpointing after every trial, killed with SIGKILL every
 # KILL_MIN_S..KILL_MAX_S seconds and resumed. Next to it the same run is left

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""compare.sh's tabulation (issue 17's held-out comparison): reads what
+"""compare.sh's tabulation (the held-out comparison): reads what
 compare.sh left in RAW —
   RAW/stamp.tsv    key<TAB>value: commit (short hash, "-dirty" if tracked
                    files were modified), date, command (with its environment
@@ -24,7 +24,7 @@ two-sided Mann–Whitney U (scipy) of each method against the default learner
 (censored runs ranked last). Collapse: runs of the collapse seeds whose final
 mean-policy return is below 80 % of their own best.
 
-The goals of issue 17 are evaluated for `iwpgpe` (medians over the held-out
+The comparison's goals are evaluated for `iwpgpe` (medians over the held-out
 seeds); a goal whose comparison method was not run (its search result was
 missing) is "not measured"; a ratio with a censored numerator is not met, a
 censored denominator bounds it from above (censored runs counted at their last
@@ -187,7 +187,7 @@ def main():
         stamp_line += f"; re-tabulated at {a.tabulated}"
     stamp_line += "."
     seed_text = f"held-out seeds {seeds[0]}–{seeds[-1]}" if nseeds > 1 else f"held-out seed {seeds[0]}"
-    out = ["# Learner comparison on the host simulation (issue 17, held-out seeds)", "",
+    out = ["# Learner comparison on the host simulation (held-out seeds)", "",
            f"*{stamp_line}*", "",
            f"Every method runs on the {seed_text} (search.py tuned on the training seeds 1–10) with the same "
            f"learning-trial budget — reaching {budget['reaching']}, cart-pole {budget['cart-pole']} trials; "
@@ -327,7 +327,7 @@ def main():
         summary["tasks"][task] = tsum
         allstats[task] = (stats, curves, thr, B)
 
-    # ---- the goals of issue 17, for the default learner --------------------------------------------
+    # ---- the comparison's goals, for the default learner --------------------------------------------
     def goal(gid, task, text, met, figure, value=None, target=None):
         goals.append({"id": gid, "task": task, "goal": text, "met": None if met is None else bool(met),
                       "figure": figure, "value": value, "target": target, "measured": True})
@@ -448,7 +448,7 @@ def main():
     if goals:
         mark = lambda g: ("**met**" if g["met"] else "**not met**") if g["met"] is not None else (
             "not measured" if g.get("measured") is False else "–")
-        out += [f"## Goals of issue 17 (`{DEFAULT}`, the library default; medians over the {nseeds} held-out seeds)",
+        out += [f"## Goals (`{DEFAULT}`, the library default; medians over the {nseeds} held-out seeds)",
                 "", f"*{stamp_line}*", "",
                 "A censored median is \"not reached\"; a ratio whose numerator is censored is not met; a censored "
                 "denominator bounds the ratio from above (its censored runs counted at their last trial); \"ahead\" "

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The held-out comparison of issue 17, on both tasks at the same learning-
+# The held-out comparison, on both tasks at the same learning-
 # trial budget (reaching 600, cart-pole 100) and on seeds the search never saw
 # (SEED_FIRST.. = 101..120; search.py tunes on 1-10):
 #   iwpgpe           the library default (`--learner iwpgpe`, nothing else)
@@ -15,7 +15,7 @@
 # aggregate.py tabulates trials to 80 / 90 / 95 % of the fixed reference
 # returns R* (results/reference_returns.csv, made by reference_search.py) as
 # first touch and sustained, final-return quartiles, Mann–Whitney p-values
-# against iwpgpe, a collapse check over COLLAPSE_SEEDS seeds and issue 17's
+# against iwpgpe, a collapse check over COLLAPSE_SEEDS seeds and the comparison's
 # goals table for iwpgpe; this script then draws the gnuplot learning curves
 # (median + quartile band, CMA-ES dashed, 80/90/95 % lines) and the filmstrip
 # of iwpgpe's median-seed final reaching trial (skipped, with a message, when

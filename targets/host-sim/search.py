@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The hyper-parameter search of issue 17: Optuna (Debian's python3-optuna,
+"""The hyper-parameter search: Optuna (Debian's python3-optuna,
 TPE, multivariate, median pruning) over every knob of one method at once,
 scored on BOTH tasks together (reaching 600 learning trials, cart-pole 100)
 on the training seeds only (1-10 unless told). Every method gets the same

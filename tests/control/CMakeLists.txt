@@ -1,6 +1,6 @@
 # tests/control — the tick controller, its safety logic and the C ABI.
 iwpgpe_add_test(test_control
-  SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_issue8.cpp
+  SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_controller_safety.cpp
           test_exploration.cpp
   LIBS iwpgpe::iwpgpe)
 
@@ -45,14 +45,14 @@ if(TARGET iwpgpe::sim AND IWPGPE_LONG_TESTS)
     LIBS iwpgpe::iwpgpe iwpgpe::sim)
 endif()
 
-# Randomized property test against a reference model (issue 8). Fixed seeds;
+# Randomized property test against a reference model. Fixed seeds;
 # IWPGPE_PROPERTY_CASES=<n> for a longer run. Counted allocations: linked
 # with the allocation counter.
 iwpgpe_add_no_alloc_test(test_control_property
   SOURCES test_property.cpp
   LIBS iwpgpe::iwpgpe)
 
-# Fault injection in the simulated loop (issue 11): every fault kind on the
+# Fault injection in the simulated loop: every fault kind on the
 # sim arm / cart-pole rig with the real TickController and the default learner.
 if(TARGET iwpgpe::sim)
   iwpgpe_add_test(test_control_faults

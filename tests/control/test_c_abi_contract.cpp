@@ -1,7 +1,7 @@
 // The C ABI's contract as iwpgpe.h states it: a failed init leaves the
-// storage byte for byte as it was (issue 8 item 1), a NULL input gives a
-// safe, counted command (item 5), a zeroed or garbage context is refused by
-// every entry point (item 7), and the C defaults are the C++ defaults field
+// storage byte for byte as it was, a NULL input gives a
+// safe, counted command, a zeroed or garbage context is refused by
+// every entry point, and the C defaults are the C++ defaults field
 // by field.
 #include <catch2/catch.hpp>
 
@@ -77,7 +77,7 @@ iwpgpe_config small(int task) {
 
 }  // namespace
 
-TEST_CASE("issue 8 item 1: a failed iwpgpe_init leaves a live context exactly as it was") {
+TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
   auto st = std::make_unique<Storage>();
   iwpgpe_config good = small(IWPGPE_TASK_REACHING);
   for (float& t : good.torque_max_Nm) { t = 5.0f; }
@@ -151,7 +151,7 @@ TEST_CASE("issue 8 item 1: a failed iwpgpe_init leaves a live context exactly as
   }
 }
 
-TEST_CASE("issue 8 item 5: iwpgpe_tick with a NULL input writes a safe, counted command") {
+TEST_CASE("iwpgpe_tick with a NULL input writes a safe, counted command") {
   auto st = std::make_unique<Storage>();
   iwpgpe_config c = small(IWPGPE_TASK_CART_POLE);
   iwpgpe_context* ctx = nullptr;
@@ -178,7 +178,7 @@ TEST_CASE("issue 8 item 5: iwpgpe_tick with a NULL input writes a safe, counted 
   CHECK(iwpgpe_status_count(ctx, IWPGPE_NON_FINITE_INPUT) == 1u);
 }
 
-TEST_CASE("issue 8 item 7: a zeroed, garbage or misaligned context is refused by every entry point") {
+TEST_CASE("a zeroed, garbage or misaligned context is refused by every entry point") {
   auto st = std::make_unique<Storage>();
   iwpgpe::Pcg32 rng(99U);
   for (int round = 0; round < 3; ++round) {

@@ -1,4 +1,4 @@
-// Fault injection in the simulated loop (issue 11): each fault kind on the
+// Fault injection in the simulated loop: each fault kind on the
 // sim arm / Wii cart-pole rig, through the real TickController with the
 // default IW-PGPE learner and host-sim's operator (re-arm after a fault).
 // Each scenario asserts:

@@ -2,7 +2,7 @@
 // the lib TickController, with the library's DEFAULT configuration
 // (PgpeConfig{}: what every user gets): the mean policy's return must
 // improve by a stated factor, and on reaching it must never collapse (the
-// old default fell from 222 to ≈ 0, issue 7) and end within 20 % of its best.
+// old default fell from 222 to ≈ 0) and end within 20 % of its best.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

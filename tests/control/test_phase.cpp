@@ -77,7 +77,7 @@ TEST_CASE("events irrelevant to a phase do not move it") {
   CHECK(next_phase(static_cast<Phase>(200), e) == Phase::kFault);
 }
 
-TEST_CASE("issue 8 item 2: a due update runs from homing, before any rollout") {
+TEST_CASE("a due update runs from homing, before any rollout") {
   // A fault on the tick after the N-th record skips kUpdate; after the
   // recovery, homing must not go to kRollout (the learner would refuse to
   // draw with kUpdateDue, fault, and learning would stop for good).
@@ -98,7 +98,7 @@ TEST_CASE("the entry-refusal step lands in kFault") {
   }
 }
 
-TEST_CASE("issue 8 item 2 as a property: no event sequence livelocks the phase machine") {
+TEST_CASE("no event sequence livelocks the phase machine (property)") {
   // Exhaustive over every phase and every one of the 64 event combinations:
   // from any phase, once faults stop and one rearm is seen, a bounded number
   // of ticks with the natural events (homed, rollout_done, update_done) and

@@ -1,4 +1,4 @@
-// Randomized property test of the tick controller (issue 8, "Also"): random
+// Randomized property test of the tick controller: random
 // configurations — some with values outside the stated ranges — and
 // adversarial input sequences (NaN/Inf/denormal/implausible readings,
 // timestamps and sequence numbers going back, repeating and jumping, missing

@@ -1,7 +1,7 @@
 // The bounded natural step (StepRule::kNatural, the default): the regression
-// of the collapse of issue 7 (one dominant weight), τ never jumping to a
-// clamp, the reported divergences, and the learner-level items of issue 8
-// (valid after construction, τ range, non-finite draws and steps).
+// of the collapse under one dominant weight, τ never jumping to a
+// clamp, the reported divergences, and the learner's own safety (valid
+// after construction, τ range, non-finite draws and steps).
 #include <catch2/catch.hpp>
 
 #include <cfloat>
@@ -169,7 +169,7 @@ TEST_CASE("the reported D2 is the log of the next update's mean squared weight (
   CHECK(r.kl_divergence <= 1.3 * c.max_kl_step);
 }
 
-TEST_CASE("issue 8.8: a learner is valid after construction whatever its capacity") {
+TEST_CASE("a learner is valid after construction whatever its capacity") {
   PgpeLearner<float, 4, 3, 0> tiny;  // below the default N and N', no generation storage
   CHECK(PgpeLearner<float, 4, 3, 0>::validate(tiny.config()) == Status::kOk);
   CHECK(tiny.config().reuse_window <= 3U);
@@ -186,7 +186,7 @@ TEST_CASE("issue 8.8: a learner is valid after construction whatever its capacit
   CHECK(one.update_due());
 }
 
-TEST_CASE("issue 8.9 and 8.11: τ outside the scalar's safe range is refused at configure") {
+TEST_CASE("τ outside the scalar's safe range is refused at configure") {
   using FL = PgpeLearner<float, 4, 16>;
   FL fl;
   PgpeConfig<float> c = FL::default_config();
@@ -209,7 +209,7 @@ TEST_CASE("issue 8.9 and 8.11: τ outside the scalar's safe range is refused at 
   CHECK(dl.configure(d, Vec::Zero(), 1U) == Status::kInvalidConfig);
 }
 
-TEST_CASE("issue 8.9: whatever ρ holds, draw() gives a finite θ or refuses with nothing pending") {
+TEST_CASE("whatever ρ holds, draw() gives a finite θ or refuses with nothing pending") {
   using FL = PgpeLearner<float, 4, 16>;
   FL fl;
   FL::Vector mean = FL::Vector::Constant(FLT_MAX);
@@ -227,7 +227,7 @@ TEST_CASE("issue 8.9: whatever ρ holds, draw() gives a finite θ or refuses wit
   }
 }
 
-TEST_CASE("issue 8.13: an update never reports kOk with a non-finite step norm") {
+TEST_CASE("an update never reports kOk with a non-finite step norm") {
   for (const StepRule rule : {StepRule::kFixed, StepRule::kNormalized, StepRule::kNatural}) {
     Learner learner;
     PgpeConfig<double> c = Learner::default_config();

@@ -1,4 +1,4 @@
-# iwpgpe-host-sim's command line (issue 8): every bad command line exits 2
+# iwpgpe-host-sim's command line: every bad command line exits 2
 # with a message; a few good ones are parsed exactly. Needs the host-sim
 # target (IWPGPE_BUILD_TARGETS=ON); a few seconds.
 if(NOT TARGET iwpgpe-host-sim)
@@ -14,7 +14,7 @@ set_tests_properties(host-sim:bad-command-lines PROPERTIES TIMEOUT 120)
 if(IWPGPE_SANITIZE OR CMAKE_CROSSCOMPILING)
   return()
 endif()
-# SIGKILL at random points, 100 times, and --resume (issue 11): the final
+# SIGKILL at random points, 100 times, and --resume: the final
 # learner state and the curve equal the uninterrupted run's byte for byte;
 # at most the trial in progress is lost per kill. Both tasks, and the
 # once-per-update checkpoint (fewer kills: a kill there loses the batch);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8, "host-sim command line": every bad command line below must exit 2
+# host-sim command line: every bad command line below must exit 2
 # with a message on stderr (never a silent wrong result, a 0 exit or a hang),
 # and a few good ones must be parsed exactly. Usage: bad_command_lines.sh BIN
 set -u

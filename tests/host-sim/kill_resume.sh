@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# SIGKILL and resume (issue 11): a learning run killed with SIGKILL at
+# SIGKILL and resume: a learning run killed with SIGKILL at
 # random moments, KILLS times, and restarted with --resume each time, must
 # end in exactly the state of the same run left alone:
 #   - the final checkpoint files (learner state + progress) are equal byte

@@ -17,7 +17,7 @@ one started with --resume continues from the checkpointed trial count to its
 update; its learning curve (--csv, both lives) must hold each update's row
 once: the killed life's row 0 kept, a row the checkpoint does not account for
 (appended here, as a kill right after writing a row leaves one) cut, row 1
-from the resumed life (issue 19 D6a). Standard library only; exits non-zero
+from the resumed life. Standard library only; exits non-zero
 on any failure.
 """
 import os

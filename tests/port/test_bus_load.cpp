@@ -162,7 +162,7 @@ TEST_CASE("bus load: the chosen CAN FD 1/5 Mbit/s set stays under 40 % (and so 6
   std::printf("\n");
   const double chosen = load(options[0]);
   CHECK(chosen <= 0.60);
-  CHECK(chosen <= 0.40);  // the goal with the 48-byte JointState (issue 19)
+  CHECK(chosen <= 0.40);  // the goal with the 48-byte JointState
   CHECK(chosen == Approx(0.3757).margin(1e-3));
   // The alternatives are why the chosen option is FD at 5 Mbit/s.
   CHECK(load(options[1]) > 0.60);

@@ -355,8 +355,8 @@ TEST_CASE("malformed frames on the bus are rejected and counted while control go
 // PROTOCOL.md: the rolling counter is "+1 mod 256 per frame sent on that ID".
 // A frame the transport refused was not sent, so it must not use up a
 // counter value: after a send outage the receiver must see every ID go on
-// by exactly 1 — no frames counted lost, no counter jump rejected (issue 19
-// D6b). Outages of 2 cycles (would look like 2 lost frames) and of 60 (a
+// by exactly 1 — no frames counted lost, no counter jump rejected.
+// Outages of 2 cycles (would look like 2 lost frames) and of 60 (a
 // counter jump: frames rejected until the receiver re-synchronises), first
 // on the controller's sends, then on the robot's.
 TEST_CASE("frames the transport refused do not advance the E2E counters: no loss or jump seen after an outage",

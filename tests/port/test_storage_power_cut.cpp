@@ -1,4 +1,4 @@
-// The power-cut test of issue 11: the two-slot store's save is interrupted at
+// The power-cut test: the two-slot store's save is interrupted at
 // every byte offset of what it programs (and at each of its erases); after
 // the "reboot" (power back, a new store object over the same flash) load
 // returns exactly the last complete blob — or the new one, but only once the

@@ -61,7 +61,7 @@ set(vm_tests vm:can vm:can-exit-status)
 
 # vm:python-can — an independent robot: tests/vm/cbi_robot.py with Debian's
 # python3-can and python3-canmatrix (frame layouts from cbi.dbc) against the
-# controller on vcan0, and its canary (issue 19 D5b). can-vm.sh --python puts
+# controller on vcan0, and its canary. can-vm.sh --python puts
 # /usr/bin/python3 and the files the script imports into the initramfs; a
 # missing python3-can / python3-canmatrix fails the test (never a skip).
 if(TARGET iwpgpe-cbi-controller AND EXISTS ${PROJECT_SOURCE_DIR}/port/dbc/cbi.dbc)

@@ -550,4 +550,9 @@ class ArmDynamics {
   Scalar inertia_excess_[kLinks][2] = {};
 };
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template class ArmDynamics<float>;
+extern template class ArmDynamics<double>;
+
 }  // namespace iwpgpe::sim

@@ -84,4 +84,9 @@ ArmParams<Scalar> default_arm_params() noexcept {
   return p;
 }
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template ArmParams<float> default_arm_params<float>() noexcept;
+extern template ArmParams<double> default_arm_params<double>() noexcept;
+
 }  // namespace iwpgpe::sim

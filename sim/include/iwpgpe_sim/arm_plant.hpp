@@ -274,4 +274,9 @@ class ArmPlant {
   std::uint32_t trig_age_ = 0;  // steps since refresh_trig()
 };
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template class ArmPlant<float>;
+extern template class ArmPlant<double>;
+
 }  // namespace iwpgpe::sim

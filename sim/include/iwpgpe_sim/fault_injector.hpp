@@ -280,4 +280,11 @@ class FaultInjector {
   Eigen::Matrix<Scalar, M, 1> last_measurement_ = Eigen::Matrix<Scalar, M, 1>::Zero();
 };
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template class FaultInjector<float, 5, 3>;
+extern template class FaultInjector<double, 5, 3>;
+extern template class FaultInjector<float, 5, 4>;
+extern template class FaultInjector<double, 5, 4>;
+
 }  // namespace iwpgpe::sim

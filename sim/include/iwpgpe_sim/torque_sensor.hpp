@@ -77,4 +77,9 @@ class TorqueSensor {
   NormalSampler<Scalar> normal_{Pcg32(0U)};
 };
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template class TorqueSensor<float, 5>;
+extern template class TorqueSensor<double, 5>;
+
 }  // namespace iwpgpe::sim

@@ -64,4 +64,9 @@ class WiiCartPoleRig {
   CartPole cart_pole_;
 };
 
+// Instantiated once, in sim/src/instantiations.cpp: users of these
+// scalars do not compile them again.
+extern template class WiiCartPoleRig<float>;
+extern template class WiiCartPoleRig<double>;
+
 }  // namespace iwpgpe::sim

@@ -66,7 +66,6 @@ struct LearnerAdapter<PgpeLearner<Scalar, P, C, G>, F, A>
     : LearnerAdapterBase<PgpeLearner<Scalar, P, C, G>, Scalar, F, A> {
   static_assert(P == F * A, "learner parameter count must equal features × actions");
   using Base = LearnerAdapterBase<PgpeLearner<Scalar, P, C, G>, Scalar, F, A>;
-  static constexpr bool kExploresPerTick = false;
 
   /// The next bounded slice of the update (PgpeLearner::update_slice).
   Status update_slice(bool& finished, typename Base::Report* report) noexcept {
@@ -103,7 +102,6 @@ template <typename Scalar, int F, int A, std::size_t B>
 struct LearnerAdapter<ReinforceLearner<Scalar, F, A, B>, F, A>
     : LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A> {
   using Base = LearnerAdapterBase<ReinforceLearner<Scalar, F, A, B>, Scalar, F, A>;
-  static constexpr bool kExploresPerTick = true;
 
   /// REINFORCE's update is O(N·(P + A)): one slice, always finished.
   Status update_slice(bool& finished, typename Base::Report* report) noexcept {

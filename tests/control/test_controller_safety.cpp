@@ -1,6 +1,8 @@
-// Regression tests for the controller-level safety holes of issue 8
-// (items 2, 3, 4, 6, 10, 12; the C ABI items 1, 5, 7 are in
-// test_c_abi_contract.cpp), each reproducing the reported failure.
+// The controller's safety under hostile configurations and readings, each
+// test reproducing a failure once found: a fault right after the N-th record,
+// configurations whose arithmetic overflows, NaN through the clamps, homing
+// bounds, the fault latch and its re-arm, the watchdog's counter, absurd
+// readings. The C ABI's side of the same contract: test_c_abi_contract.cpp.
 #include <catch2/catch.hpp>
 
 #include <cfloat>
@@ -60,7 +62,7 @@ using RigF = Rig<float>;
 
 }  // namespace
 
-TEST_CASE("issue 8 item 2: a fault on the tick after the N-th record does not stop learning") {
+TEST_CASE("a fault on the tick after the N-th record does not stop learning") {
   auto r = std::make_unique<RigD>();
   std::uint32_t rearms = 0;
   std::uint32_t missed = 0;
@@ -82,7 +84,7 @@ TEST_CASE("issue 8 item 2: a fault on the tick after the N-th record does not st
   CHECK(rearms <= missed + 1U);  // no fault loop: each missed update cost one re-arm
 }
 
-TEST_CASE("issue 8 item 3: configurations whose arithmetic can overflow are refused") {
+TEST_CASE("configurations whose arithmetic can overflow are refused") {
   using Cfg = ControllerConfig<float, 5>;
   const Cfg good;
   REQUIRE(good.validate() == Status::kOk);
@@ -103,7 +105,7 @@ TEST_CASE("issue 8 item 3: configurations whose arithmetic can overflow are refu
   CHECK(refused([](Cfg& c) { c.watchdog_timeout_s = INFINITY; }));
 }
 
-TEST_CASE("issue 8 item 3: the clamps are NaN-proof") {
+TEST_CASE("the clamps are NaN-proof") {
   using V = Eigen::Matrix<float, 3, 1>;
   V x(NAN, INFINITY, -INFINITY);
   const V limit(1, 2, 3);
@@ -117,7 +119,7 @@ TEST_CASE("issue 8 item 3: the clamps are NaN-proof") {
   CHECK(q == V(0.25f, 0.5f, 1.0f));
 }
 
-TEST_CASE("issue 8 item 3: outputs stay finite and inside the widest accepted limits") {
+TEST_CASE("outputs stay finite and inside the widest accepted limits") {
   // Every range at its extreme, in float, with readings at the edge of
   // plausibility: no output may overflow (old code: ±3e38 limits gave a NaN ψ̇^des).
   auto r = std::make_unique<RigF>(20);
@@ -160,7 +162,7 @@ TEST_CASE("issue 8 item 3: outputs stay finite and inside the widest accepted li
   CHECK((seen & (1U << static_cast<unsigned>(Phase::kHoming))) != 0U);
 }
 
-TEST_CASE("issue 8 item 4: homing speed and path length are bounded, the tick count never overflows") {
+TEST_CASE("homing speed and path length are bounded, the tick count never overflows") {
   using Cfg = ControllerConfig<float, 5>;
   Cfg c;
   c.homing_max_speed_rad_s = 1e-30f;  // UB in the old cast (UBSan), a one-tick path on x86
@@ -193,7 +195,7 @@ TEST_CASE("issue 8 item 4: homing speed and path length are bounded, the tick co
   CHECK(worst <= 0.5f * 0.001f * 1.001f);
 }
 
-TEST_CASE("issue 8 item 6: configure() does not bypass the fault latch") {
+TEST_CASE("configure() does not bypass the fault latch") {
   auto r = std::make_unique<RigD>();
   for (int i = 0; i < 60; ++i) { r->step(); }
   REQUIRE(r->out.phase != Phase::kFault);
@@ -222,7 +224,7 @@ TEST_CASE("issue 8 item 6: configure() does not bypass the fault latch") {
   CHECK(r->out.fault_reason == Status::kDisabled);
 }
 
-TEST_CASE("issue 8 item 6: only a rising edge on valid samples re-arms") {
+TEST_CASE("only a rising edge on valid samples re-arms") {
   auto r = std::make_unique<RigD>();
   for (int i = 0; i < 5; ++i) { r->step(); }
   auto bad = r->input(false);  // a zeroed, disabled frame: stale, so not in the enable history
@@ -242,7 +244,7 @@ TEST_CASE("issue 8 item 6: only a rising edge on valid samples re-arms") {
   CHECK(r->out.phase == Phase::kHoming);
 }
 
-TEST_CASE("issue 8 item 10: max_missed_ticks cannot wrap the watchdog") {
+TEST_CASE("max_missed_ticks cannot wrap the watchdog") {
   ControllerConfig<double, 2> c;
   c.max_missed_ticks = UINT32_MAX;
   CHECK(c.validate() == Status::kInvalidConfig);
@@ -263,7 +265,7 @@ TEST_CASE("issue 8 item 10: max_missed_ticks cannot wrap the watchdog") {
   }
 }
 
-TEST_CASE("issue 8 item 12: absurd but finite readings are a fault") {
+TEST_CASE("absurd but finite readings are a fault") {
   auto r = std::make_unique<RigD>(200);
   const auto& c = r->ctl.config();
   while (r->out.phase != Phase::kRollout) { r->step(); }
