@@ -10,10 +10,32 @@ iwpgpe_host_target(iwpgpe_catch_main)
 # TEST_CASEs discovered and registered with ctest one by one. Under a
 # CMAKE_CROSSCOMPILING_EMULATOR (qemu-user), the TEST_CASEs tagged
 # [no-emulator] are left out: each says at its tag what the emulator lacks.
+# Catch2 and Eigen/Dense are parsed once per build, not once per test file:
+# a precompiled header every test reuses (-include'd before the file's own
+# includes). A test built with other macros for either (the no-alloc tests'
+# EIGEN_RUNTIME_NO_MALLOC, -UNDEBUG) finds it invalid and GCC reads the
+# headers as text instead: the same code, only slower to compile.
+# The no-alloc tests have their own (iwpgpe_test_pch_no_alloc): their Eigen
+# is compiled with EIGEN_RUNTIME_NO_MALLOC and live assertions.
+# (-Winvalid-pch is on: a header that no longer matches fails the build.)
+add_library(iwpgpe_test_pch OBJECT support/pch_anchor.cpp)
+add_library(iwpgpe_test_pch_no_alloc OBJECT support/pch_anchor.cpp)
+foreach(pch iwpgpe_test_pch iwpgpe_test_pch_no_alloc)
+  target_link_libraries(${pch} PRIVATE Catch2::Catch2 iwpgpe::core)
+  target_precompile_headers(${pch} PRIVATE <catch2/catch.hpp> <Eigen/Dense>)
+  iwpgpe_host_target(${pch})
+endforeach()
+target_compile_definitions(iwpgpe_test_pch_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(iwpgpe_test_pch_no_alloc PRIVATE -UNDEBUG)
+
 function(iwpgpe_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "PCH" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_PCH)
+    set(T_PCH iwpgpe_test_pch)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE iwpgpe_catch_main ${T_LIBS})
+  target_precompile_headers(${name} REUSE_FROM ${T_PCH})
   iwpgpe_host_target(${name})
   set(spec "")
   if(CMAKE_CROSSCOMPILING_EMULATOR)
@@ -39,7 +61,7 @@ iwpgpe_host_target(iwpgpe_alloc_counter)
 target_include_directories(iwpgpe_alloc_counter PUBLIC support)
 function(iwpgpe_add_no_alloc_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
-  iwpgpe_add_test(${name} SOURCES ${T_SOURCES} LIBS iwpgpe_alloc_counter ${T_LIBS})
+  iwpgpe_add_test(${name} PCH iwpgpe_test_pch_no_alloc SOURCES ${T_SOURCES} LIBS iwpgpe_alloc_counter ${T_LIBS})
   target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(${name} PRIVATE -UNDEBUG)
   target_link_options(${name} PRIVATE
