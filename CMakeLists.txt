@@ -19,6 +19,7 @@ option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuz
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(IwpgpeFlags)
+include(StaticAnalysis)   # ctests static_analysis:* (clang-tidy, cppcheck over lib/ and port/)
 
 if(IWPGPE_SANITIZE)
   # vptr off: its check needs the type information that the RTTI-less

@@ -6,6 +6,7 @@ packages=(
   cmake g++ make ninja-build      # build
   clang libclang-rt-dev llvm      # tests/fuzz: clang++ with libFuzzer + ASan/UBSan runtimes, llvm-symbolizer for reports
   libeigen3-dev                   # the only library lib/ depends on
+  clang-tidy cppcheck             # static analysis of lib/ and port/: the ctests static_analysis:* (.clang-tidy, cmake/StaticAnalysis.cmake)
   catch2                          # tests (v2.13)
   libmujoco-dev libqhull-dev      # MuJoCo cross-checks of sim/ (qhull: MuJoCo's exported include dir)
   libegl-dev libgl-dev            # MuJoCo offscreen rendering (sim/README picture)

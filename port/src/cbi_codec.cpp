@@ -1,6 +1,7 @@
 // cbi_codec.cpp — the CB-i frame codec (port/PROTOCOL.md). Portable: no OS
 // header, no heap, no exceptions; built for Cortex-M4F too.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "iwpgpe/port/cbi_protocol.hpp"
@@ -30,6 +31,10 @@ std::uint8_t crc8_update(std::uint8_t crc, const std::uint8_t* data, std::uint32
 constexpr std::uint8_t kMaxLength = 48;  // longest CB-i frame (JointState)
 
 // ---- little-endian field access ---------------------------------------------
+// Byte offset of element j (≥ 0) of an array of 16-bit fields that starts at
+// byte `base`; computed in std::size_t, so no int product is widened into a
+// pointer offset.
+constexpr std::size_t i16_at(std::size_t base, int j) noexcept { return base + 2U * static_cast<std::size_t>(j); }
 void put_u16(std::uint8_t* p, std::uint16_t v) noexcept {
   p[0] = static_cast<std::uint8_t>(v & 0xFFU);
   p[1] = static_cast<std::uint8_t>(v >> 8);
@@ -82,6 +87,7 @@ void finish(MessageId id, std::uint8_t* buf, std::uint8_t& counter, CanFrame& ou
   counter = static_cast<std::uint8_t>(counter + 1U);
 }
 
+// cppcheck-suppress constParameter ; the result is a writable reference into counters
 std::uint8_t& counter_of(std::uint8_t* counters, MessageId id) noexcept {
   return counters[message_index(id)];
 }
@@ -105,7 +111,7 @@ bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
       for (int j = 0; j < kJoints; ++j) {
         if ((d[24 + j] & kJointStatusReserved) != 0) { return false; }
         // No torque measurement: its field is reserved (0).
-        if ((d[24 + j] & kJointTorqueValid) == 0 && !all_zero(d + 32 + 2 * j, 2)) { return false; }
+        if ((d[24 + j] & kJointTorqueValid) == 0 && !all_zero(d + i16_at(32, j), 2)) { return false; }
       }
       return all_zero(d + 29, 3) && all_zero(d + 42, 6);
     }
@@ -143,15 +149,15 @@ CodecStatus Encoder::encode(const Sync& m, CanFrame& out) noexcept {
 CodecStatus Encoder::encode(const JointCommand& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
   for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + 2 + 2 * j, m.desired_position_rad[j], kPositionScale_rad);
+    const CodecStatus s = put_scaled_i16(b + i16_at(2, j), m.desired_position_rad[j], kPositionScale_rad);
     if (s != CodecStatus::kOk) { return s; }
   }
   for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + 12 + 2 * j, m.desired_velocity_rad_s[j], kVelocityScale_rad_s);
+    const CodecStatus s = put_scaled_i16(b + i16_at(12, j), m.desired_velocity_rad_s[j], kVelocityScale_rad_s);
     if (s != CodecStatus::kOk) { return s; }
   }
   for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + 22 + 2 * j, m.torque_Nm[j], kTorqueScale_Nm);
+    const CodecStatus s = put_scaled_i16(b + i16_at(22, j), m.torque_Nm[j], kTorqueScale_Nm);
     if (s != CodecStatus::kOk) { return s; }
   }
   finish(MessageId::kJointCommand, b, counter_of(counters_, MessageId::kJointCommand), out);
@@ -162,11 +168,11 @@ CodecStatus Encoder::encode(const JointState& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
   put_u16(b + 2, m.cycle);
   for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + 4 + 2 * j, m.position_rad[j], kPositionScale_rad);
+    const CodecStatus s = put_scaled_i16(b + i16_at(4, j), m.position_rad[j], kPositionScale_rad);
     if (s != CodecStatus::kOk) { return s; }
   }
   for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + 14 + 2 * j, m.velocity_rad_s[j], kVelocityScale_rad_s);
+    const CodecStatus s = put_scaled_i16(b + i16_at(14, j), m.velocity_rad_s[j], kVelocityScale_rad_s);
     if (s != CodecStatus::kOk) { return s; }
   }
   for (int j = 0; j < kJoints; ++j) {
@@ -175,7 +181,7 @@ CodecStatus Encoder::encode(const JointState& m, CanFrame& out) noexcept {
   }
   for (int j = 0; j < kJoints; ++j) {
     if ((m.joint_status[j] & kJointTorqueValid) != 0) {
-      const CodecStatus s = put_scaled_i16(b + 32 + 2 * j, m.torque_Nm[j], kTorqueScale_Nm);
+      const CodecStatus s = put_scaled_i16(b + i16_at(32, j), m.torque_Nm[j], kTorqueScale_Nm);
       if (s != CodecStatus::kOk) { return s; }
     } else if (!std::isfinite(m.torque_Nm[j])) {
       return CodecStatus::kNonFinite;
@@ -191,7 +197,7 @@ CodecStatus Encoder::encode(const Gyro& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
   put_u16(b + 2, m.cycle);
   for (int k = 0; k < 3; ++k) {
-    const CodecStatus s = put_scaled_i16(b + 4 + 2 * k, m.rate_rad_s[k], kGyroScale_rad_s);
+    const CodecStatus s = put_scaled_i16(b + i16_at(4, k), m.rate_rad_s[k], kGyroScale_rad_s);
     if (s != CodecStatus::kOk) { return s; }
   }
   finish(MessageId::kGyro, b, counter_of(counters_, MessageId::kGyro), out);
@@ -284,24 +290,24 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
     case MessageId::kSync: out.sync.cycle = get_u32(d + 2); break;
     case MessageId::kJointCommand:
       for (int j = 0; j < kJoints; ++j) {
-        out.joint_command.desired_position_rad[j] = get_scaled_i16(d + 2 + 2 * j, kPositionScale_rad);
-        out.joint_command.desired_velocity_rad_s[j] = get_scaled_i16(d + 12 + 2 * j, kVelocityScale_rad_s);
-        out.joint_command.torque_Nm[j] = get_scaled_i16(d + 22 + 2 * j, kTorqueScale_Nm);
+        out.joint_command.desired_position_rad[j] = get_scaled_i16(d + i16_at(2, j), kPositionScale_rad);
+        out.joint_command.desired_velocity_rad_s[j] = get_scaled_i16(d + i16_at(12, j), kVelocityScale_rad_s);
+        out.joint_command.torque_Nm[j] = get_scaled_i16(d + i16_at(22, j), kTorqueScale_Nm);
       }
       break;
     case MessageId::kJointState:
       out.joint_state.cycle = get_u16(d + 2);
       for (int j = 0; j < kJoints; ++j) {
-        out.joint_state.position_rad[j] = get_scaled_i16(d + 4 + 2 * j, kPositionScale_rad);
-        out.joint_state.velocity_rad_s[j] = get_scaled_i16(d + 14 + 2 * j, kVelocityScale_rad_s);
+        out.joint_state.position_rad[j] = get_scaled_i16(d + i16_at(4, j), kPositionScale_rad);
+        out.joint_state.velocity_rad_s[j] = get_scaled_i16(d + i16_at(14, j), kVelocityScale_rad_s);
         out.joint_state.joint_status[j] = d[24 + j];
         // Without the valid bit the field is 0 (checked above): 0.0 either way.
-        out.joint_state.torque_Nm[j] = get_scaled_i16(d + 32 + 2 * j, kTorqueScale_Nm);
+        out.joint_state.torque_Nm[j] = get_scaled_i16(d + i16_at(32, j), kTorqueScale_Nm);
       }
       break;
     case MessageId::kGyro:
       out.gyro.cycle = get_u16(d + 2);
-      for (int i = 0; i < 3; ++i) { out.gyro.rate_rad_s[i] = get_scaled_i16(d + 4 + 2 * i, kGyroScale_rad_s); }
+      for (int i = 0; i < 3; ++i) { out.gyro.rate_rad_s[i] = get_scaled_i16(d + i16_at(4, i), kGyroScale_rad_s); }
       break;
     case MessageId::kControllerHeartbeat:
       out.heartbeat.enable = (d[2] & 0x01U) != 0;

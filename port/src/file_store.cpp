@@ -166,7 +166,6 @@ Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t
   Status st = Status::kOk;
   struct stat info {};
   std::uint8_t header[kFileStoreHeaderBytes];
-  std::uint32_t length = 0;
   if (::fstat(fd, &info) != 0) {
     st = fail("fstat", errno);
   } else if (static_cast<std::uint64_t>(info.st_size) < kFileStoreHeaderBytes) {
@@ -179,7 +178,7 @@ Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t
                get_le32(header + 12) != crc32(header, 12)) {
       st = Status::kCorruptData;
     } else {
-      length = get_le32(header + 4);
+      const std::uint32_t length = get_le32(header + 4);
       if (length > max_blob_bytes_ ||
           static_cast<std::uint64_t>(info.st_size) != std::uint64_t{length} + kFileStoreHeaderBytes) {
         st = Status::kCorruptData;

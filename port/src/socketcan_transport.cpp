@@ -333,7 +333,7 @@ TransportStatus SocketCanTransport::decode(const unsigned char* rx, long size, s
   out.length = length;
   std::uint8_t flags = 0;
   if (fd_frame) {
-    flags = static_cast<std::uint8_t>(flags | kCanFlagFd);
+    flags = kCanFlagFd;
     if ((fd_flags & CANFD_BRS) != 0) { flags = static_cast<std::uint8_t>(flags | kCanFlagBrs); }
   }
   if (extended) { flags = static_cast<std::uint8_t>(flags | kCanFlagExtended); }

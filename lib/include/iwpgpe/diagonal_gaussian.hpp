@@ -23,12 +23,14 @@ struct DiagonalGaussian {
   Vector stddev;  ///< τ > 0, in the units of θ
 
   /// θ = η + τ ⊙ z, z ~ N(0, I). Cannot fail. O(P), P normal deviates.
+  // cppcheck-suppress constParameter ; theta is written (Eigen's operator() returns a reference)
   void sample(NormalSampler<Scalar>& normal, Vector& theta) const noexcept {
     for (int i = 0; i < P; ++i) { theta(i) = mean(i) + stddev(i) * normal.next(); }
   }
 
   /// Fills `z` with P standard normal deviates; θ = η ± τ ⊙ z is then a
   /// symmetric pair (Sehnke et al. 2010). Cannot fail. O(P).
+  // cppcheck-suppress constParameter ; z is written (Eigen's operator() returns a reference)
   static void sample_standard(NormalSampler<Scalar>& normal, Vector& z) noexcept {
     for (int i = 0; i < P; ++i) { z(i) = normal.next(); }
   }

@@ -200,7 +200,7 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_WINDOW_FIXED, 0, kFixed, "fixed", "the newest N' trials")                                    \
   X(IWPGPE_WINDOW_ADAPTIVE_ESS, 1, kAdaptiveEss, "adaptive_ess", "largest M in [N, N'] with ESS >= fraction M")
 
-#define IWPGPE_ENUM_ROW_(name, value, cpp, text, doc) name = value,
+#define IWPGPE_ENUM_ROW_(name, value, cpp, text, doc) name = (value),
 enum iwpgpe_status { IWPGPE_STATUS_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STATUS_COUNT /* = 22 */ };
 enum iwpgpe_phase { IWPGPE_PHASE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_PHASE_COUNT /* = 5 */ };
 enum iwpgpe_fault_mode { IWPGPE_FAULT_MODE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_FAULT_MODE_COUNT };

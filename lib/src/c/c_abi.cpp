@@ -68,17 +68,18 @@ static_assert(LearnerFor<ReachingBinding<Real>>::default_config().weighting == k
 constexpr bool same_text(const char* a, const char* b) {
   return *a == *b && (*a == '\0' || same_text(a + 1, b + 1));
 }
+// NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0 TABLE(IWPGPE_ROW_COUNT_)`
 #define IWPGPE_ROW_COUNT_(name, value, cpp, text, doc) +1
 #define IWPGPE_CHECK_STATUS_(name, value, cpp, text, doc)                                    \
-  static_assert(name == static_cast<int>(Status::cpp) && name < IWPGPE_STATUS_COUNT &&      \
+  static_assert((name) == static_cast<int>(Status::cpp) && (name) < IWPGPE_STATUS_COUNT &&  \
                     same_text(iwpgpe::status_name(Status::cpp), text),                     \
                 #name " must mirror iwpgpe::Status::" #cpp);
 #define IWPGPE_CHECK_PHASE_(name, value, cpp, text, doc)                                     \
-  static_assert(name == static_cast<int>(Phase::cpp) && name < IWPGPE_PHASE_COUNT &&        \
+  static_assert((name) == static_cast<int>(Phase::cpp) && (name) < IWPGPE_PHASE_COUNT &&    \
                     same_text(iwpgpe::control::phase_name(Phase::cpp), text),              \
                 #name " must mirror iwpgpe::control::Phase::" #cpp);
 #define IWPGPE_CHECK_ENUM_(type, count, name, cpp) \
-  static_assert(name == static_cast<int>(type::cpp) && name < count, #name " must mirror " #type "::" #cpp);
+  static_assert((name) == static_cast<int>(type::cpp) && (name) < (count), #name " must mirror " #type "::" #cpp);
 #define IWPGPE_CHECK_FAULT_MODE_(name, value, cpp, text, doc) \
   IWPGPE_CHECK_ENUM_(FaultMode, IWPGPE_FAULT_MODE_COUNT, name, cpp)
 #define IWPGPE_CHECK_ESTIMATOR_(name, value, cpp, text, doc) \
@@ -305,6 +306,7 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
 template <class Controller>
 Status build(iwpgpe_context* c, const typename Controller::Config& k, const LearnerConfig& l,
              std::uint64_t seed) noexcept {
+  // cppcheck-suppress legacyUninitvar ; controller points to the object placement new builds here
   auto* controller = ::new (static_cast<void*>(reinterpret_cast<unsigned char*>(c) + kBodyOffset)) Controller();
   (void)::new (static_cast<void*>(&scratch_as<Controller>(c))) TickScratch<Controller>();
   const Status ls = iwpgpe::control::configure_learner(*controller, l, k, Controller::Parameters::Zero(), seed);
@@ -477,6 +479,7 @@ int iwpgpe_init(void* storage, size_t storage_size, const iwpgpe_config* cfg, iw
   }
   if (valid_config != Status::kOk) { return static_cast<int>(valid_config); }
 
+  // cppcheck-suppress legacyUninitvar ; c points to the object placement new builds here
   auto* c = ::new (storage) iwpgpe_context;
   c->tag = 0;  // not a context while it is being built
   Status s = Status::kUnsupported;

@@ -265,6 +265,9 @@ class PgpeEstimator {
         }
         Scalar sum = 0;
         for (std::size_t k = 0; k < runs_; ++k) { sum += std::exp(log_terms[k] - terms_max); }
+        // sum >= 1: candidate_window() keeps only rows of stored generations, so
+        // runs_ >= 1 and the largest term is exp(0) = 1.
+        // cppcheck-suppress invalidFunctionArg ; sum >= 1 (above)
         log_behaviour_[i] = terms_max + std::log(sum);
         log_target_[i] = table_.log_density[slot][generation_slot(v, v.generation)];
       }
@@ -695,6 +698,7 @@ class PgpeEstimator {
       Scalar t = region_fraction(tau0, offset_mean_, offset_log_stddev_, step_mean_, step_stddev_, v.config.max_kl_step);
       bool accepted = false;
       Weighing wc;
+      // NOLINTNEXTLINE(cert-flp30-c): the integer b bounds the loop; t only halves each backtrack
       for (std::uint32_t b = 0; t > 0 && b <= v.config.max_backtracks; ++b, t *= static_cast<Scalar>(0.5)) {
         candidate.mean.noalias() = current.mean + t * step_mean_;
         candidate.stddev.array() = current.stddev.array() * (t * step_stddev_.array()).exp();
@@ -771,18 +775,18 @@ class PgpeEstimator {
     if (!(r.return_stddev > std::numeric_limits<Scalar>::epsilon() * (std::fabs(r.mean_return) + 1))) {
       return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
     }
-    const Scalar step = v.config.learning_rate * gradient_scale_ / r.return_stddev;
+    const Scalar gain = v.config.learning_rate * gradient_scale_ / r.return_stddev;
     const auto tau2 = v.distribution.stddev.array().square();
-    step_mean_.array() = step * tau2 * gradient_mean_.array();
-    step_stddev_.array() = (step * static_cast<Scalar>(0.5)) * tau2 * gradient_stddev_.array();
+    step_mean_.array() = gain * tau2 * gradient_mean_.array();
+    step_stddev_.array() = (gain * static_cast<Scalar>(0.5)) * tau2 * gradient_stddev_.array();
     return apply_additive_step(v);
   }
 
   /// kFixed: ρ ← ρ + ε ĝ (the paper).
   Status propose_fixed_step(const View& v) noexcept {
-    const Scalar step = v.config.learning_rate * gradient_scale_;
-    step_mean_.noalias() = step * gradient_mean_;
-    step_stddev_.noalias() = step * gradient_stddev_;
+    const Scalar gain = v.config.learning_rate * gradient_scale_;
+    step_mean_.noalias() = gain * gradient_mean_;
+    step_stddev_.noalias() = gain * gradient_stddev_;
     return apply_additive_step(v);
   }
 

@@ -179,6 +179,7 @@ class RamFlash final : public RamFlashBase {
   static constexpr std::size_t kSizeBytes = kSectorBytes * kSectorCount;
 
   /// Cannot fail. O(kSizeBytes) (the image is erased).
+  // cppcheck-suppress uninitMemberVar ; erase_all() sets every byte of image_ (to 0xFF): a {} would write it twice
   RamFlash() noexcept : RamFlashBase(image_, kSectorBytes, kSectorCount, kProgramUnit) { erase_all(); }
   RamFlash(const RamFlash&) = delete;
   RamFlash& operator=(const RamFlash&) = delete;
