@@ -58,6 +58,11 @@ function(_iwpgpe_static_analysis_tests)
     add_test(NAME static_analysis:clang_tidy:${rel}
       COMMAND ${CMAKE_COMMAND} -DTOOL=clang-tidy -DEXE=${IWPGPE_CLANG_TIDY} -DDB=${db} -DFILES=${s}
               -DWORK_DIR=${work}/clang_tidy_${slug} -P ${script})
+    # The template-heavy sources of lib/ take minutes (README.md): started
+    # first, they do not trail the suite.
+    if(rel MATCHES "^lib/")
+      set_tests_properties(static_analysis:clang_tidy:${rel} PROPERTIES COST 100)
+    endif()
   endforeach()
   add_test(NAME static_analysis:cppcheck
     COMMAND ${CMAKE_COMMAND} -DTOOL=cppcheck -DEXE=${IWPGPE_CPPCHECK} -DDB=${db} "-DFILES=${sources}"
