@@ -35,6 +35,7 @@ if(IWPGPE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   endif()
 endif()
 include(IwpgpeFlags)
+include(StaticAnalysis)   # ctests static_analysis:* (clang-tidy, cppcheck over lib/ and port/)
 
 if(IWPGPE_SANITIZE)
   # vptr off: its check needs the type information that the RTTI-less
