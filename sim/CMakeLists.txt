@@ -10,6 +10,13 @@ target_include_directories(iwpgpe_sim PUBLIC
 # PUBLIC so every user agrees with lib/ on EIGEN_MAX_STATIC_ALIGN_BYTES=0 and -ffp-contract=off.
 target_link_libraries(iwpgpe_sim PUBLIC iwpgpe::tasks iwpgpe::core Eigen3::Eigen)
 
+# iwpgpe::sim_loop — header-only simulated_loop.hpp: the sim plants in closed
+# loop with lib's tick controller (host-sim's loop, the fault tests' loop).
+# Uses iwpgpe::control besides the plants; iwpgpe_sim itself does not.
+add_library(iwpgpe_sim_loop INTERFACE)
+add_library(iwpgpe::sim_loop ALIAS iwpgpe_sim_loop)
+target_link_libraries(iwpgpe_sim_loop INTERFACE iwpgpe::sim iwpgpe::control)
+
 # Host tooling around MuJoCo (model builder, offscreen renderer), optional.
 if(IWPGPE_HOST)
   add_subdirectory(mujoco)

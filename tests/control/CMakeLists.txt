@@ -57,5 +57,5 @@ iwpgpe_add_no_alloc_test(test_control_property
 if(TARGET iwpgpe::sim)
   iwpgpe_add_test(test_control_faults
     SOURCES test_fault_injection.cpp
-    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+    LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()

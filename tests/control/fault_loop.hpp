@@ -1,8 +1,9 @@
 // tests/control/fault_loop.hpp — the simulated loop of targets/host-sim
-// (sim arm or Wii cart-pole rig, the real TickController, the default
-// IW-PGPE learner, an operator who re-arms after every fault: enable off for
-// one tick, then on) with a FaultInjector between plant and controller, and
-// what the fault tests check on it: every output finite and inside the
+// (iwpgpe::sim::SimulatedLoop, sim/include/iwpgpe_sim/simulated_loop.hpp:
+// sim arm or Wii cart-pole rig, the real TickController, an operator who
+// re-arms after every fault: enable off for one tick, then on) with the
+// default IW-PGPE learner and its FaultInjector always on between plant and
+// controller, and what the fault tests check on it: every output finite and inside the
 // configured limits, each entry into kFault with the phase it cut short, and
 // each recorded rollout against the same θ on a clean plant.
 //
@@ -14,14 +15,10 @@
 // before its own first rollout sample: equal returns, bit for bit, mean the
 // recorded rollout saw only a healthy plant through healthy sensors.
 //
-// canonical_trials (default): as host-sim, the plant is put back at the
-// exact start state on the ticks outside rollouts and homing (kRecord,
-// kUpdate, kFault), so every homing before a rollout, and so every rollout,
-// starts from the same state, while the homing after a rollout still drives
-// the arm back from where it ended (and so confirms it before the record;
-// not in kFault while a finished rollout awaits that confirmation, so the
-// homing after the re-arm confirms the real arm); off, nothing is reset, as
-// on the robot.
+// canonical_trials (default): as host-sim, the loop's canonical reset
+// (simulated_loop.hpp) puts the plant back at the exact start state on the
+// ticks outside rollouts and homing, so every rollout starts from the same
+// state; off, nothing is reset, as on the robot.
 #pragma once
 
 #include <cmath>
@@ -36,9 +33,7 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "iwpgpe_sim/fault_injector.hpp"
-#include "iwpgpe_sim/torque_sensor.hpp"
-#include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+#include "iwpgpe_sim/simulated_loop.hpp"
 
 namespace iwpgpe_test::faults {
 
@@ -46,45 +41,12 @@ using iwpgpe::Status;
 using iwpgpe::control::Phase;
 using JointVector = Eigen::Matrix<double, 5, 1>;
 
-struct ReachingEnv {
-  using Binding = iwpgpe::control::ReachingBinding<double>;
+struct ReachingEnv : iwpgpe::sim::ReachingLoopPlant<double> {
   static constexpr const char* kName = "reaching";
-  iwpgpe::sim::ArmPlant<double> arm_plant;
-
-  iwpgpe::sim::ArmPlant<double>& arm() { return arm_plant; }
-  Status reset(const JointVector& q) { return arm_plant.reset(q, JointVector::Zero()); }
-  template <class Input>
-  void fill(Input& in) const {
-    in.position_rad = arm_plant.position_rad();
-    in.velocity_rad_s = arm_plant.velocity_rad_s();
-    in.measurement = arm_plant.hand_position_m();
-  }
-  void step(const JointVector& tau, bool /*rollout*/) { (void)arm_plant.step(tau); }
 };
 
-struct CartPoleEnv {
-  using Binding = iwpgpe::control::CartPoleBinding<double>;
+struct CartPoleEnv : iwpgpe::sim::CartPoleLoopPlant<double> {
   static constexpr const char* kName = "cart-pole";
-  iwpgpe::sim::WiiCartPoleRig<double> rig;
-
-  iwpgpe::sim::ArmPlant<double>& arm() { return rig.arm(); }
-  Status reset(const JointVector& q) { return rig.reset(q); }
-  template <class Input>
-  void fill(Input& in) const {
-    const auto& cp = rig.cart_pole();
-    in.position_rad = rig.arm().position_rad();
-    in.velocity_rad_s = rig.arm().velocity_rad_s();
-    in.measurement << cp.cart_position_m(), cp.cart_velocity_m_s(), cp.pole_angle_rad(), cp.pole_rate_rad_s();
-  }
-  // The virtual cart-pole runs only during rollouts; otherwise it hangs at rest.
-  void step(const JointVector& tau, bool rollout) {
-    if (rollout) {
-      (void)rig.step(tau);
-    } else {
-      (void)rig.arm().step(tau);
-      rig.cart_pole().reset_hanging();
-    }
-  }
 };
 
 /// One entry into kFault.
@@ -113,14 +75,24 @@ struct TrackingStats {
 };
 
 template <class Env>
-class FaultLoop {
+using LearnerOf = iwpgpe::PgpeLearner<double, Env::Binding::kFeatures * 5, 64, 16>;
+template <class Env>
+using LoopOf = iwpgpe::sim::SimulatedLoop<Env, iwpgpe::control::TickController<typename Env::Binding, LearnerOf<Env>>>;
+
+template <class Env>
+class FaultLoop : public LoopOf<Env> {
  public:
+  using Base = LoopOf<Env>;
   using Binding = typename Env::Binding;
-  using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 64, 16>;
-  using Ctl = iwpgpe::control::TickController<Binding, Learner>;
-  using Config = typename Ctl::Config;
-  using Injector = iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements>;
+  using Ctl = typename Base::Ctl;
+  using Learner = LearnerOf<Env>;
+  using Config = typename Base::Config;
+  using Injector = typename Base::Injector;
   using Parameters = typename Ctl::Parameters;
+  using Base::ctl;
+  using Base::env;
+  using Base::injector;
+  using Base::out;
 
   /// host-sim's configuration: iwpgpe::control::arm_controller_config of
   /// the sim arm's parameters.
@@ -153,45 +125,32 @@ class FaultLoop {
   }
 
   /// learner_config() with `seed`, config() for the controller.
-  explicit FaultLoop(std::uint64_t seed, bool canonical_trials = true) : canonical_(canonical_trials) {
-    const Config c = config();
-    configure_status_ = ctl.configure(c);
+  explicit FaultLoop(std::uint64_t seed, bool canonical = true) {
+    this->canonical_trials = canonical;
+    configure_status_ = Base::configure(config());
     if (configure_status_ == Status::kOk) {
       configure_status_ = ctl.learner().configure(learner_config(), Learner::Vector::Zero(), seed);
     }
-    if (configure_status_ == Status::kOk) { configure_status_ = env.reset(c.start_posture_rad); }
   }
   Status configure_status() const { return configure_status_; }
 
   /// One tick of the loop; the injector's faults for this tick apply.
   void tick() {
-    typename Ctl::Input in;
-    in.sequence = tick_;
-    in.timestamp_s = static_cast<double>(tick_) * static_cast<double>(ctl.config().period_s);
-    env.fill(in);
-    if (measure_torque) {  // the drives' sensors read what the plant applied (after any actuation fault)
-      torque_sensor.measure(env.arm().applied_torque_Nm(), in.torque_Nm);
-      in.torque_valid = (1U << 5) - 1U;
-    }
-    in.enable = enable_;
-    const bool present = injector.sense(tick_, in);
+    const std::uint32_t tick = this->sequence();
+    (void)this->sense();
     const std::uint32_t discarded_before = ctl.discarded_rollouts();
     const bool awaiting_before = ctl.record_pending();
-    if (present) {
-      ctl.tick(in, out);
-    } else {
-      ctl.tick_without_input(out);
-    }
+    this->decide();
     check_output();
     if (out.phase == Phase::kFault && previous_phase_ != Phase::kFault) {
-      entries.push_back(FaultEntry{tick_, out.fault_reason, previous_phase_,
+      entries.push_back(FaultEntry{tick, out.fault_reason, previous_phase_,
                                    ctl.discarded_rollouts() != discarded_before, awaiting_before});
     }
     phases.push_back(out.phase);
     if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { ++stats.rollouts; }
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
-      rollout_first_tick_ = tick_;
+      rollout_first_tick_ = tick;
     }
     if (out.phase == Phase::kRecord && ctl.last_rollout().record_status == Status::kOk) {
       const auto* newest = ctl.learner().rollouts().newest(0);
@@ -203,21 +162,10 @@ class FaultLoop {
       for (double& x : fwd_rad_) { x = 0; }
       for (auto& r : run_) { for (auto& n : r) { n = 0; } }
     } else {
-      observe(in);  // outside kFault the sample was present and valid
+      observe(this->in);  // outside kFault the sample was present and valid
     }
-    JointVector tau;
-    injector.actuate(tick_, out.torque_Nm, tau);
-    env.step(tau, out.phase == Phase::kRollout);
-    JointVector q = env.arm().position_rad();
-    JointVector qd = env.arm().velocity_rad_s();
-    if (injector.constrain(tick_, q, qd)) { (void)env.arm().reset(q, qd); }
-    if (canonical_ && ((out.phase == Phase::kFault && !ctl.record_pending()) || out.phase == Phase::kUpdate ||
-                       out.phase == Phase::kRecord)) {
-      (void)env.reset(ctl.config().start_posture_rad);
-    }
-    enable_ = !(out.phase == Phase::kFault && enable_ && out.fault_reason != Status::kDisabled);
+    this->act();
     previous_phase_ = out.phase;
-    ++tick_;
   }
 
   /// Ticks until `n` more updates have run or `max_ticks` ticks have passed.
@@ -316,17 +264,12 @@ class FaultLoop {
     return n;
   }
 
-  std::uint32_t ticks() const { return tick_; }
+  std::uint32_t ticks() const { return this->sequence(); }
   std::uint64_t limit_violations() const { return limit_violations_; }
 
-  Env env;
-  /// The drives' torque sensors (torque_sensor.hpp's defaults); off: no
-  /// torque measured (torque_valid 0), as before the drives reported it.
-  iwpgpe::sim::TorqueSensor<double, 5> torque_sensor;
-  bool measure_torque = true;
-  Ctl ctl;
-  Injector injector;
-  typename Ctl::Output out;
+  // env, ctl, injector, out, torque_sensor (torque_sensor.hpp's defaults)
+  // and measure_torque (off: no torque measured, torque_valid 0, as before
+  // the drives reported it) are the loop's.
   std::vector<FaultEntry> entries;
   std::vector<Phase> phases;  ///< the phase of every tick
   TrackingStats stats;
@@ -368,11 +311,11 @@ class FaultLoop {
     if (!ok) { ++limit_violations_; }
   }
 
-  void observe(const typename Ctl::Input& in) {
+  void observe(const typename Ctl::Input& sample) {
     ++stats.ticks;
     const Config& c = ctl.config();
     for (int j = 0; j < 5; ++j) {
-      const double q = in.position_rad[j];
+      const double q = sample.position_rad[j];
       const double e = std::abs(out.desired_position_rad[j] - q);
       stats.max_error_rad = std::max(stats.max_error_rad, e);
       stats.max_error_by_joint_rad[j] = std::max(stats.max_error_by_joint_rad[j], e);
@@ -387,14 +330,14 @@ class FaultLoop {
       unchanged_motion_rad_[j] += std::abs(out.desired_velocity_rad_s[j]) * static_cast<double>(c.period_s);
       const double speed_max = c.velocity_max_rad_s[j];
       const bool previous_inside = previous_rad_[j] > c.position_min_rad[j] && previous_rad_[j] < c.position_max_rad[j];
-      const bool on_stop = (!inside || !previous_inside) && (in.velocity_rad_s[j] == 0 || previous_rad_s_[j] == 0);
+      const bool on_stop = (!inside || !previous_inside) && (sample.velocity_rad_s[j] == 0 || previous_rad_s_[j] == 0);
       const auto continuous = [](Phase p) { return p == Phase::kRollout || p == Phase::kHoming; };
       const bool counted = continuous(previous_phase_) && has_previous_ && !on_stop;
       const double dq = q - previous_rad_[j];
-      double term_back = counted ? dq - in.velocity_rad_s[j] * c.period_s : 0.0;
+      double term_back = counted ? dq - sample.velocity_rad_s[j] * c.period_s : 0.0;
       double term_fwd = counted ? dq - previous_rad_s_[j] * c.period_s : 0.0;
-      if (std::abs(in.velocity_rad_s[j]) > speed_max || std::abs(previous_rad_s_[j]) > speed_max) {
-        const double allowed = 0.05 * (std::abs(in.velocity_rad_s[j]) + std::abs(previous_rad_s_[j])) * c.period_s;
+      if (std::abs(sample.velocity_rad_s[j]) > speed_max || std::abs(previous_rad_s_[j]) > speed_max) {
+        const double allowed = 0.05 * (std::abs(sample.velocity_rad_s[j]) + std::abs(previous_rad_s_[j])) * c.period_s;
         const auto deadband = [](double x, double w) { return x > w ? x - w : (x < -w ? x + w : 0.0); };
         term_back = deadband(term_back, allowed);
         term_fwd = deadband(term_fwd, allowed);
@@ -405,22 +348,19 @@ class FaultLoop {
       // The smallest disagreement of any rule between backward and forward differences.
       const double disagreement = back_rad_[j] * fwd_rad_[j] > 0 ? std::min(std::abs(back_rad_[j]), std::abs(fwd_rad_[j])) : 0.0;
       stats.max_consistency_rad = std::max(stats.max_consistency_rad, disagreement);
-      if (has_previous_ && ((in.torque_valid >> j) & 1U) != 0U) {
-        const double excess = std::abs(in.torque_Nm[j] - previous_command_Nm_[j]) -
+      if (has_previous_ && ((sample.torque_valid >> j) & 1U) != 0U) {
+        const double excess = std::abs(sample.torque_Nm[j] - previous_command_Nm_[j]) -
                               c.drive_torque_tolerance_ratio * std::abs(previous_command_Nm_[j]);
         stats.max_torque_excess_Nm = std::max(stats.max_torque_excess_Nm, excess);
       }
     }
-    previous_rad_ = in.position_rad;
-    previous_rad_s_ = in.velocity_rad_s;
+    previous_rad_ = sample.position_rad;
+    previous_rad_s_ = sample.velocity_rad_s;
     previous_command_Nm_ = out.torque_Nm;
     has_previous_ = true;
   }
 
-  bool canonical_ = true;
   Status configure_status_ = Status::kOk;
-  std::uint32_t tick_ = 0;
-  bool enable_ = true;
   Phase previous_phase_ = Phase::kFault;
   std::uint64_t limit_violations_ = 0;
   Env rollout_start_;
