@@ -1,7 +1,7 @@
 # iwpgpe-host-sim: learns the paper's tasks on the sim plants through the
 # lib tick controller; CSV learning curves, an --evaluate mode, a --bench mode.
 add_executable(iwpgpe-host-sim main.cpp options.cpp resume.cpp)
-target_link_libraries(iwpgpe-host-sim PRIVATE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::port_file iwpgpe_targets_common)
+target_link_libraries(iwpgpe-host-sim PRIVATE iwpgpe::iwpgpe iwpgpe::sim_loop iwpgpe::port_file iwpgpe_targets_common)
 iwpgpe_host_target(iwpgpe-host-sim)
 install(TARGETS iwpgpe-host-sim RUNTIME DESTINATION bin)
 

@@ -30,8 +30,7 @@
 #include "iwpgpe/reinforce_learner.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/fault_injector.hpp"
-#include "iwpgpe_sim/torque_sensor.hpp"
-#include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+#include "iwpgpe_sim/simulated_loop.hpp"
 #include "options.hpp"
 #include "csv_rows.hpp"
 #include "resume.hpp"
@@ -43,67 +42,33 @@ using iwpgpe::control::Phase;
 using iwpgpe::control::RolloutMode;
 using Clock = std::chrono::steady_clock;
 
-// ---- environments: the sim plants as the controller's input/output -------
+// ---- environments: the sim plants of the loop (iwpgpe_sim/simulated_loop.hpp)
+// with the task metric and the trace row ---------------------------------
 
-struct ReachingEnv {
-  using Binding = iwpgpe::control::ReachingBinding<double>;
+struct ReachingEnv : iwpgpe::sim::ReachingLoopPlant<double> {
   static constexpr const char* kMetricName = "final_hand_distance_m";
-  iwpgpe::sim::ArmPlant<double> arm;
-
-  const iwpgpe::sim::ArmParams<double>& arm_params() const { return arm.params(); }
-  Status reset(const Eigen::Matrix<double, 5, 1>& q) { return arm.reset(q, Eigen::Matrix<double, 5, 1>::Zero()); }
-  template <class Input>
-  void fill(Input& in) const {
-    in.position_rad = arm.position_rad();
-    in.velocity_rad_s = arm.velocity_rad_s();
-    in.measurement = arm.hand_position_m();
-  }
-  void step(const Eigen::Matrix<double, 5, 1>& tau, bool /*rollout*/) { (void)arm.step(tau); }
-  iwpgpe::sim::ArmPlant<double>& plant_arm() { return arm; }
   // Metric of an evaluation trial: hand-to-target distance at its end.
   void metric_begin() {}
   void metric_tick() {}
-  double metric_end() const { return (arm.hand_position_m() - Binding::Task::target_m()).norm(); }
+  double metric_end() const { return (arm_plant.hand_position_m() - Binding::Task::target_m()).norm(); }
   static const char* trace_header() { return "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,hand_x_m,hand_y_m,hand_z_m"; }
   void trace_row(std::ostream& os) const {
-    const auto& q = arm.position_rad();
-    const auto h = arm.hand_position_m();
+    const auto& q = arm_plant.position_rad();
+    const auto h = arm_plant.hand_position_m();
     os << q[0] << "," << q[1] << "," << q[2] << "," << q[3] << "," << q[4] << "," << h[0] << "," << h[1] << "," << h[2];
   }
 };
 
-struct CartPoleEnv {
-  using Binding = iwpgpe::control::CartPoleBinding<double>;
+struct CartPoleEnv : iwpgpe::sim::CartPoleLoopPlant<double> {
   // Longest continuous time the pole stays within 0.3 rad of upright in a
   // trial, s. A pole that spins through upright at ω rad/s scores only
   // 0.6/ω (0.06 s at 10 rad/s): "|θ| < 0.3 rad at some moment" cannot tell
   // the two apart, this can (README, "Cart-pole goal").
   static constexpr const char* kMetricName = "upright_time_s";
   static constexpr double kUprightBand_rad = 0.3;
-  iwpgpe::sim::WiiCartPoleRig<double> rig;
   double run_s = 0;
   double best_run_s = 0;
 
-  const iwpgpe::sim::ArmParams<double>& arm_params() const { return rig.arm().params(); }
-  Status reset(const Eigen::Matrix<double, 5, 1>& q) { return rig.reset(q); }
-  template <class Input>
-  void fill(Input& in) const {
-    const auto& cp = rig.cart_pole();
-    in.position_rad = rig.arm().position_rad();
-    in.velocity_rad_s = rig.arm().velocity_rad_s();
-    in.measurement << cp.cart_position_m(), cp.cart_velocity_m_s(), cp.pole_angle_rad(), cp.pole_rate_rad_s();
-  }
-  // The virtual cart-pole only runs during rollouts; otherwise it is held
-  // hanging at rest at the rail centre, so every rollout starts there.
-  void step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout) {
-    if (rollout) {
-      (void)rig.step(tau);
-    } else {
-      (void)rig.arm().step(tau);
-      rig.cart_pole().reset_hanging();
-    }
-  }
-  iwpgpe::sim::ArmPlant<double>& plant_arm() { return rig.arm(); }
   // Called once per rollout tick after the plant step: one tick = 1 ms.
   void metric_begin() { run_s = best_run_s = 0; }
   void metric_tick() {
@@ -316,6 +281,7 @@ class Runner {
  public:
   using Binding = typename Env::Binding;
   using Ctl = iwpgpe::control::TickController<Binding, Learner>;
+  using Loop = iwpgpe::sim::SimulatedLoop<Env, Ctl>;
 
   struct Trial {
     double return_value = std::numeric_limits<double>::quiet_NaN();
@@ -324,63 +290,35 @@ class Runner {
   };
 
   explicit Runner(bool bench) : bench_(bench) {
-    const auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), env_.arm_params());
-    config_status_ = ctl_.configure(c);
-    (void)env_.reset(c.start_posture_rad);
+    loop_.inject_faults = false;  // until inject_faults() gives a rate
+    config_status_ = loop_.configure(
+        iwpgpe::control::arm_controller_config(Ctl::default_config(), loop_.env.arm().params()));
   }
   Status config_status() const { return config_status_; }
   Ctl& controller() { return ctl_; }
   /// Trace the rollout ticks of the next trial to `os` (nullptr: off).
   void trace_next_trial(std::ostream* os) { trace_ = os; }
 
+  /// One tick of the loop (simulated_loop.hpp: the drives' torque sensors
+  /// read what the arm applied over the last period, after any actuation
+  /// fault; the canonical reset outside rollouts and homing; a fault other
+  /// than the start-up "disabled" counted, then re-armed as an operator
+  /// would), the controller's tick timed with --bench.
   void tick() {
-    in_.sequence = sequence_++;
-    in_.timestamp_s = static_cast<double>(in_.sequence) * ctl_.config().period_s;
-    env_.fill(in_);
-    // The drives' torque sensors read what the arm applied over the last
-    // period (after any actuation fault): the controller's drive check.
-    torque_sensor_.measure(env_.plant_arm().applied_torque_Nm(), in_.torque_Nm);
-    in_.torque_valid = (1U << 5) - 1U;
-    in_.enable = enable_;
-    const bool present = fault_rate_ <= 0 || injector_.sense(trial_tick_, in_);
+    (void)loop_.sense();
     if (bench_) {
       const auto t0 = Clock::now();
-      present ? ctl_.tick(in_, out_) : ctl_.tick_without_input(out_);
+      loop_.decide();
       const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
       PhaseTiming& pt = timing_[static_cast<std::size_t>(out_.phase)];
       pt.total_ns += ns;
       pt.max_ns = std::max(pt.max_ns, ns);
       ++pt.ticks;
     } else {
-      present ? ctl_.tick(in_, out_) : ctl_.tick_without_input(out_);
+      loop_.decide();
     }
-    ++ticks_;
-    const bool rollout = out_.phase == Phase::kRollout;
-
-    if (fault_rate_ > 0) {
-      Eigen::Matrix<double, 5, 1> delivered_Nm;
-      injector_.actuate(trial_tick_, out_.torque_Nm, delivered_Nm);
-      env_.step(delivered_Nm, rollout);
-      auto& arm = env_.plant_arm();
-      Eigen::Matrix<double, 5, 1> q = arm.position_rad(), qd = arm.velocity_rad_s();
-      if (injector_.constrain(trial_tick_, q, qd)) { (void)arm.reset(q, qd); }
-    } else {
-      env_.step(out_.torque_Nm, rollout);
-    }
-    ++trial_tick_;
-    // Outside homing and trials (kRecord, kUpdate, kFault) the arm waits at
-    // rest at the start posture: every homing before a rollout, and so every
-    // rollout, then starts from the same state whatever came before (a
-    // record, an update, a fault, a restart from a checkpoint), and a trial
-    // is a pure function of its θ. The homing after a rollout, which
-    // confirms the arm before the record, drives it back from where the
-    // rollout ended; while a finished rollout still awaits that (an input
-    // fault in its homing keeps it pending), the arm stays where it is, so
-    // the homing after the re-arm confirms the real arm.
-    if (!rollout && out_.phase != Phase::kHoming && !ctl_.record_pending()) {
-      (void)env_.reset(ctl_.config().start_posture_rad);
-    }
-    if (rollout) {
+    loop_.act();
+    if (out_.phase == Phase::kRollout) {
       env_.metric_tick();
       if (trace_ != nullptr) {
         *trace_ << out_.rollout_tick << "," << static_cast<double>(out_.rollout_tick + 1U) * ctl_.config().period_s
@@ -389,10 +327,6 @@ class Runner {
         *trace_ << "\n";
       }
     }
-    // A fault other than the start-up "disabled": count it, then re-arm
-    // (enable off for one tick, then on) as an operator would.
-    enable_ = !(out_.phase == Phase::kFault && enable_ && out_.fault_reason != Status::kDisabled);
-    if (!enable_) { ++faults_; }
   }
 
   /// Runs until the next rollout of any kind has been recorded (its kRecord
@@ -404,15 +338,16 @@ class Runner {
   void inject_faults(double rate, std::uint64_t seed) {
     fault_rate_ = rate;
     fault_seed_ = seed;
+    loop_.inject_faults = rate > 0;
   }
 
   Trial run_trial() {
     ++attempts_;
-    trial_tick_ = 0;
+    loop_.fault_tick = 0;  // the fault schedule's clock: ticks since the attempt began
     if (fault_rate_ > 0) { schedule_faults(); }
     // Sensor noise a function of the attempt number only, as the faults: a
     // resumed run reads the same torques as the uninterrupted one.
-    (void)torque_sensor_.configure(TorqueSensor::Params{}, attempts_);
+    (void)loop_.torque_sensor.configure(typename Loop::Sensor::Params{}, attempts_);
     const std::uint32_t done = ctl_.rollouts_completed();
     bool started = false;
     Trial t;
@@ -438,7 +373,7 @@ class Runner {
     // tolerance), and the chaotic cart-pole swing-up turns that residual
     // into returns that differ by 30 % for the same θ: every trial would
     // depend on the history, and --evaluate would not be a function of θ.
-    (void)env_.reset(ctl_.config().start_posture_rad);
+    (void)loop_.reset_plant();
     return t;
   }
 
@@ -453,8 +388,9 @@ class Runner {
     const std::uint32_t updates = ctl_.updates();
     const std::uint64_t attempts = 2ULL * n_per_update + 10ULL;
     const std::uint64_t tick_budget = attempts * kMaxTicksPerTrial;
-    const std::uint64_t start_ticks = ticks_;
-    for (std::uint64_t a = 0; ctl_.updates() == updates && a < attempts && ticks_ - start_ticks < tick_budget; ++a) {
+    const std::uint64_t start_ticks = loop_.ticks();
+    for (std::uint64_t a = 0; ctl_.updates() == updates && a < attempts && loop_.ticks() - start_ticks < tick_budget;
+         ++a) {
       if (ctl_.adapter().update_due()) {
         for (std::uint64_t i = 0; ctl_.updates() == updates && i < kMaxTicksPerTrial; ++i) { tick(); }
         continue;
@@ -493,40 +429,32 @@ class Runner {
     r.max_duration_ticks = 300;
     r.max_torque_gain = 0.3;
     r.max_torque_limit_Nm = 2;
-    (void)injector_.randomize(g.next_u32() | (static_cast<std::uint64_t>(g.next_u32()) << 32U), r);
+    (void)loop_.injector.randomize(g.next_u32() | (static_cast<std::uint64_t>(g.next_u32()) << 32U), r);
     injected_ += r.count;
   }
   std::uint64_t injected_faults() const { return injected_; }
 
-  std::uint64_t faults() const { return faults_; }
+  std::uint64_t faults() const { return loop_.rearms(); }
   std::uint64_t attempts() const { return attempts_; }
   /// The counters of a run resumed from a checkpoint.
   void restore_counts(std::uint64_t attempts, std::uint64_t faults) {
     attempts_ = attempts;
-    faults_ = faults;
+    loop_.restore_rearms(faults);
   }
-  std::uint64_t ticks() const { return ticks_; }
+  std::uint64_t ticks() const { return loop_.ticks(); }
   const PhaseTiming* timing() const { return timing_; }
 
  private:
-  Env env_;
-  Ctl ctl_;
-  typename Ctl::Input in_;
-  typename Ctl::Output out_;
-  std::uint32_t sequence_ = 0;
-  bool enable_ = true;
+  Loop loop_;
+  Env& env_ = loop_.env;
+  Ctl& ctl_ = loop_.ctl;
+  const typename Ctl::Output& out_ = loop_.out;
   bool bench_ = false;
   double metric_ = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t faults_ = 0;
   std::uint64_t attempts_ = 0;  ///< trials started (learning and evaluation)
-  std::uint32_t trial_tick_ = 0;  ///< ticks since the attempt began: the fault schedule's clock
   double fault_rate_ = 0;
   std::uint64_t fault_seed_ = 1;
   std::uint64_t injected_ = 0;
-  iwpgpe::sim::FaultInjector<double, 5, Binding::kMeasurements> injector_{};
-  using TorqueSensor = iwpgpe::sim::TorqueSensor<double, 5>;
-  TorqueSensor torque_sensor_{};
-  std::uint64_t ticks_ = 0;
   std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;
   PhaseTiming timing_[5] = {};
