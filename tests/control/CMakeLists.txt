@@ -42,7 +42,7 @@ add_test(NAME control:c_abi_reaching_only COMMAND test_c_abi_reaching_only)
 if(TARGET iwpgpe::sim)
   iwpgpe_add_test(test_control_learning
     SOURCES test_learning_sim.cpp
-    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+    LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()
 
 # Randomized property test against a reference model (issue 8). Fixed seeds;

@@ -12,46 +12,40 @@
 #include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
-#include "iwpgpe_sim/arm_plant.hpp"
-#include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+#include "iwpgpe_sim/simulated_loop.hpp"
 
 using iwpgpe::Status;
 using namespace iwpgpe::control;
 
 namespace {
 
-template <class Binding, class Rig>
+/// The simulated loop (iwpgpe_sim/simulated_loop.hpp) as on the robot: no
+/// faults, no torque sensors, no canonical reset; a fault fails the test.
+template <class Plant>
 class SimRun {
  public:
+  using Binding = typename Plant::Binding;
   using Learner = iwpgpe::PgpeLearner<double, Binding::kFeatures * 5, 64>;
   using Ctl = TickController<Binding, Learner>;
 
   explicit SimRun(std::uint64_t seed) {
-    const auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), arm().params());
-    REQUIRE(ctl.configure(c) == Status::kOk);
+    loop_.inject_faults = false;
+    loop_.measure_torque = false;
+    loop_.canonical_trials = false;
+    const auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), loop_.env.arm().params());
+    REQUIRE(loop_.configure(c) == Status::kOk);
     REQUIRE(iwpgpe::control::configure_learner(ctl, iwpgpe::PgpeConfig<double>{}, c, Learner::Vector::Zero(), seed) ==
             Status::kOk);
-    REQUIRE(arm().reset(c.start_posture_rad, Eigen::Matrix<double, 5, 1>::Zero()) == Status::kOk);
   }
 
-  iwpgpe::sim::ArmPlant<double>& arm();
-  void fill(typename Ctl::Input& in);
-  void step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout);
-
   void tick() {
-    typename Ctl::Input in;
-    in.sequence = seq_++;
-    in.timestamp_s = 0.001 * static_cast<double>(in.sequence);
-    in.enable = true;
-    fill(in);
-    ctl.tick(in, out_);
-    REQUIRE(out_.phase != Phase::kFault);
-    step(out_.torque_Nm, out_.phase == Phase::kRollout);
+    loop_.tick();
+    REQUIRE(loop_.out.phase != Phase::kFault);
   }
   double evaluate_mean() {
     ctl.request_evaluation_of_mean();
     const std::uint32_t done = ctl.rollouts_completed();
-    while (!(out_.phase == Phase::kRecord && ctl.rollouts_completed() > done)) { tick(); }
+    while (!(loop_.out.phase == Phase::kRecord && ctl.rollouts_completed() > done)) { tick(); }
     ctl.request_learning();
     return ctl.last_rollout().return_value;
   }
@@ -65,46 +59,15 @@ class SimRun {
     learn((trials + n - 1U) / n);
   }
 
-  Ctl ctl;
-  Rig rig;
-
  private:
-  typename Ctl::Output out_;
-  std::uint32_t seq_ = 0;
+  iwpgpe::sim::SimulatedLoop<Plant, Ctl> loop_;
+
+ public:
+  Ctl& ctl = loop_.ctl;
 };
 
-using ReachRun = SimRun<ReachingBinding<double>, iwpgpe::sim::ArmPlant<double>>;
-using CartRun = SimRun<CartPoleBinding<double>, iwpgpe::sim::WiiCartPoleRig<double>>;
-
-template <>
-iwpgpe::sim::ArmPlant<double>& ReachRun::arm() { return rig; }
-template <>
-void ReachRun::fill(Ctl::Input& in) {
-  in.position_rad = rig.position_rad();
-  in.velocity_rad_s = rig.velocity_rad_s();
-  in.measurement = rig.hand_position_m();
-}
-template <>
-void ReachRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool) { (void)rig.step(tau); }
-
-template <>
-iwpgpe::sim::ArmPlant<double>& CartRun::arm() { return rig.arm(); }
-template <>
-void CartRun::fill(Ctl::Input& in) {
-  const auto& cp = rig.cart_pole();
-  in.position_rad = rig.arm().position_rad();
-  in.velocity_rad_s = rig.arm().velocity_rad_s();
-  in.measurement << cp.cart_position_m(), cp.cart_velocity_m_s(), cp.pole_angle_rad(), cp.pole_rate_rad_s();
-}
-template <>
-void CartRun::step(const Eigen::Matrix<double, 5, 1>& tau, bool rollout) {
-  if (rollout) {
-    (void)rig.step(tau);
-  } else {
-    (void)rig.arm().step(tau);
-    rig.cart_pole().reset_hanging();
-  }
-}
+using ReachRun = SimRun<iwpgpe::sim::ReachingLoopPlant<double>>;
+using CartRun = SimRun<iwpgpe::sim::CartPoleLoopPlant<double>>;
 
 }  // namespace
 
