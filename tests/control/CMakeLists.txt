@@ -21,7 +21,7 @@ target_compile_definitions(test_control_c_abi_contract PRIVATE
 
 iwpgpe_add_no_alloc_test(test_control_no_alloc
   SOURCES test_no_alloc_control.cpp
-  LIBS iwpgpe::iwpgpe)
+  LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 
 # The C ABI from C99, strict: the header must compile as C and the test
 # drives the library through it alone.

@@ -14,6 +14,7 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/reinforce_learner.hpp"
 #include "iwpgpe_c/iwpgpe.h"
+#include "iwpgpe_sim/simulated_loop.hpp"
 #include "toy_plant.hpp"
 
 
@@ -125,4 +126,40 @@ TEST_CASE("C ABI init and tick allocate nothing") {
   }
   CHECK(window.allocations() == 0U);
   CHECK(out.updates >= 2U);
+}
+
+TEST_CASE("the simulated loop (plant, faults, torque sensors, re-arm, canonical reset) allocates nothing") {
+  using Plant = iwpgpe::sim::CartPoleLoopPlant<double>;
+  using Ctl = TickController<Plant::Binding, iwpgpe::PgpeLearner<double, 75, 12>>;
+  using Loop = iwpgpe::sim::SimulatedLoop<Plant, Ctl>;
+  auto loop = std::make_unique<Loop>();
+  auto c = iwpgpe::control::arm_controller_config(Ctl::default_config(), loop->env.arm().params());
+  c.rollout_ticks = 40;
+  c.homing_min_duration_s = 0.02;
+  c.settle_ticks = 2;
+  c.settle_position_rad = 1.0;
+  c.settle_velocity_rad_s = 10.0;
+  REQUIRE(loop->configure(c) == Status::kOk);
+  iwpgpe::PgpeConfig<double> lc;
+  lc.samples_per_update = 2;
+  lc.reuse_window = 6;
+  REQUIRE(loop->ctl.learner().configure(lc, Ctl::Parameters::Zero(), 1U) == Status::kOk);
+  iwpgpe::sim::RandomFaults<double> r;
+  r.count = 6;
+  r.horizon_ticks = 4000;
+  r.max_duration_ticks = 100;
+  REQUIRE(loop->injector.randomize(5U, r) == Status::kOk);
+  std::uint32_t phases = 0;
+  AllocationWindow window;
+  {
+    EigenMallocForbidden guard;
+    for (int i = 0; i < 4000; ++i) {
+      loop->tick();
+      phases |= 1U << static_cast<unsigned>(loop->out.phase);
+    }
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(phases == 0x1FU);  // all five phases ran
+  CHECK(loop->rearms() >= 1U);
+  CHECK(loop->ctl.updates() >= 3U);
 }
