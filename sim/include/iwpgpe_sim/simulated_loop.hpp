@@ -4,8 +4,12 @@
 // faults (FaultInjector) and drive torque sensors (TorqueSensor) between
 // them, an operator who re-arms after every fault (enable off for one tick,
 // then on) and the canonical reset of the plant outside rollouts and homing.
-// iwpgpe-host-sim runs it, and the fault tests (tests/control/fault_loop.hpp)
-// add their bookkeeping around the same ticks.
+// iwpgpe-host-sim runs it, the fault tests (tests/control/fault_loop.hpp)
+// add their bookkeeping around the same ticks, the learning tests run it as
+// on the robot (no faults, sensors or reset). The virtual robot
+// (targets/virtual-cbi) is not a user: it is the plant side of the CAN seam
+// only (the controller and the operator are iwpgpe-cbi-controller's, over
+// the bus), and a real robot is never reset between trials.
 //
 // One tick = sense() (the sample: plant state, τ^meas, enable, the input
 // faults), decide() (the controller), act() (the actuation faults, one 1 ms
