@@ -21,7 +21,7 @@ target_compile_definitions(test_control_c_abi_contract PRIVATE
 
 iwpgpe_add_no_alloc_test(test_control_no_alloc
   SOURCES test_no_alloc_control.cpp
-  LIBS iwpgpe::iwpgpe)
+  LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 
 # The C ABI from C99, strict: the header must compile as C and the test
 # drives the library through it alone.
@@ -42,7 +42,7 @@ add_test(NAME control:c_abi_reaching_only COMMAND test_c_abi_reaching_only)
 if(TARGET iwpgpe::sim AND IWPGPE_LONG_TESTS)
   iwpgpe_add_test(test_control_learning
     SOURCES test_learning_sim.cpp
-    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+    LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()
 
 # Randomized property test against a reference model. Fixed seeds;
@@ -57,5 +57,5 @@ iwpgpe_add_no_alloc_test(test_control_property
 if(TARGET iwpgpe::sim)
   iwpgpe_add_test(test_control_faults
     SOURCES test_fault_injection.cpp
-    LIBS iwpgpe::iwpgpe iwpgpe::sim)
+    LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()
