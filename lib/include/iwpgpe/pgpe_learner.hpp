@@ -94,57 +94,37 @@ class PgpeLearner {
   /// Largest |Δ log τ_i| per update for which D₂(new ‖ old) stays finite: ½ ln 2.
   static constexpr Scalar kMaxLogStddevStep = static_cast<Scalar>(0.34657359027997264);
 
+  /// Largest finite Scalar: the upper end of "> 0 and finite".
+  static constexpr Scalar kRealMax = std::numeric_limits<Scalar>::max();
+
   /// Checks every range of `config` against this compile-time capacity and
-  /// this Scalar: N ∈ [1, Capacity], N' ∈ [N, Capacity]; ε, ε_τ,
-  /// max_kl_step > 0 and finite; kStddevFloor ≤ min_stddev ≤ initial_stddev ≤
-  /// max_stddev ≤ kStddevCeiling; max_log_stddev_step ∈ (0, kMaxLogStddevStep];
-  /// min_update_ess ∈ [1, N']; min_ess_fraction ∈ (0, 1]; truncation_factor 0
-  /// or ≥ 1; N even for symmetric sampling; inner_steps ∈ [1, 16],
-  /// max_backtracks ≤ 16, inner_min_ess_fraction ∈ (0, 1]; ess_rate_exponent
-  /// ∈ [0, 2], stddev_path_rate ∈ (0, 1], stddev_path_gain ∈ [0, 1]; the
-  /// three initial_stddev_* scales finite, > 0 and ≤ kStddevCeiling. Returns kOk, kInvalidConfig, or
-  /// kUnsupported (balance heuristic without generation storage). Cannot
-  /// modify anything. O(1).
+  /// this Scalar: each field's own range, the rows of iwpgpe/pgpe_schema.h
+  /// (read with this learner's Capacity, kStddevFloor, kStddevCeiling,
+  /// kMaxLogStddevStep, kMaxInnerSteps, kMaxBacktracks), and by hand:
+  /// N' ∈ [N, Capacity] for the importance-weighted estimator; min_stddev ≤
+  /// initial_stddev ≤ max_stddev; min_update_ess ∈ [1, N'] (N on-policy);
+  /// truncation_factor 0 or ≥ 1 (finite); N even for symmetric sampling.
+  /// Returns kOk, kInvalidConfig, or kUnsupported (balance heuristic without
+  /// generation storage). Cannot modify anything. O(1).
   static Status validate(const Config& c) noexcept {
-    const auto finite_positive = [](Scalar x) { return std::isfinite(x) && x > 0; };
-    if (c.samples_per_update < 1U || c.samples_per_update > Capacity) { return Status::kInvalidConfig; }
+#define IWPGPE_PGPE_CHECK_(...) IWPGPE_SCHEMA_CHECK(c, Status::kInvalidConfig, __VA_ARGS__)
+    IWPGPE_PGPE_TABLE(IWPGPE_PGPE_CHECK_)
+#undef IWPGPE_PGPE_CHECK_
     if (c.estimator == Estimator::kImportanceWeighted &&
         (c.reuse_window < c.samples_per_update || c.reuse_window > Capacity)) {
       return Status::kInvalidConfig;
     }
-    if (!finite_positive(c.learning_rate) || !(c.min_stddev >= kStddevFloor) ||
-        !(c.max_stddev <= kStddevCeiling) || !(c.min_stddev <= c.initial_stddev) ||
-        !(c.initial_stddev <= c.max_stddev)) {
-      return Status::kInvalidConfig;
-    }
-    if (!finite_positive(c.stddev_learning_rate) || !finite_positive(c.max_kl_step) ||
-        !(c.max_log_stddev_step > 0) || !(c.max_log_stddev_step <= kMaxLogStddevStep)) {
-      return Status::kInvalidConfig;
-    }
+    if (!(c.min_stddev <= c.initial_stddev) || !(c.initial_stddev <= c.max_stddev)) { return Status::kInvalidConfig; }
     const std::uint32_t window_max =
         c.estimator == Estimator::kImportanceWeighted ? c.reuse_window : c.samples_per_update;
     if (!(c.min_update_ess >= 1) || !(c.min_update_ess <= static_cast<Scalar>(window_max))) {
       return Status::kInvalidConfig;
     }
-    if (!(c.min_ess_fraction > 0) || c.min_ess_fraction > 1) { return Status::kInvalidConfig; }
     if (!std::isfinite(c.truncation_factor) || c.truncation_factor < 0 ||
         (c.truncation_factor > 0 && c.truncation_factor < 1)) {
       return Status::kInvalidConfig;
     }
     if (c.symmetric_sampling && (c.samples_per_update % 2U) != 0U) { return Status::kInvalidConfig; }
-    if (c.inner_steps < 1U || c.inner_steps > kMaxInnerSteps || c.max_backtracks > kMaxBacktracks ||
-        !(c.inner_min_ess_fraction > 0) || !(c.inner_min_ess_fraction <= 1)) {
-      return Status::kInvalidConfig;
-    }
-    if (!(c.ess_rate_exponent >= 0) || !(c.ess_rate_exponent <= 2) || !(c.stddev_path_rate > 0) ||
-        !(c.stddev_path_rate <= 1) || !(c.stddev_path_gain >= 0) || !(c.stddev_path_gain <= 1)) {
-      return Status::kInvalidConfig;
-    }
-    const auto scale_ok = [&](Scalar x) { return finite_positive(x) && x <= kStddevCeiling; };
-    if (!scale_ok(c.initial_stddev_position) || !scale_ok(c.initial_stddev_velocity) ||
-        !scale_ok(c.initial_stddev_bias)) {
-      return Status::kInvalidConfig;
-    }
     if (c.weighting == Weighting::kBalanceHeuristic && GenerationCapacity == 0U) {
       return Status::kUnsupported;
     }

@@ -58,6 +58,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "iwpgpe/control/controller_schema.h"
+#include "iwpgpe/pgpe_schema.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -211,85 +214,51 @@ enum iwpgpe_step_rule { IWPGPE_STEP_RULE_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_STEP_RUL
 enum iwpgpe_window { IWPGPE_WINDOW_TABLE(IWPGPE_ENUM_ROW_) IWPGPE_WINDOW_COUNT };
 enum iwpgpe_task { IWPGPE_TASK_REACHING = 0, IWPGPE_TASK_CART_POLE = 1, IWPGPE_TASK_COUNT };
 
+/* The option fields' C types, by the kind column of the schema rows. */
+#define IWPGPE_C_TYPE_REAL iwpgpe_real
+#define IWPGPE_C_TYPE_U32 uint32_t
+#define IWPGPE_C_TYPE_BOOL int
+#define IWPGPE_C_TYPE_JOINTS iwpgpe_real
+#define IWPGPE_C_TYPE_ESTIMATOR int   /* IWPGPE_ESTIMATOR_* */
+#define IWPGPE_C_TYPE_WEIGHTING int   /* IWPGPE_WEIGHTING_* */
+#define IWPGPE_C_TYPE_BASELINE int    /* IWPGPE_BASELINE_* */
+#define IWPGPE_C_TYPE_STEP_RULE int   /* IWPGPE_STEP_* */
+#define IWPGPE_C_TYPE_WINDOW int      /* IWPGPE_WINDOW_* */
+#define IWPGPE_C_TYPE_FAULT_MODE int  /* IWPGPE_FAULT_* */
+#define IWPGPE_C_DIM_REAL
+#define IWPGPE_C_DIM_U32
+#define IWPGPE_C_DIM_BOOL
+#define IWPGPE_C_DIM_JOINTS [IWPGPE_JOINTS]
+#define IWPGPE_C_DIM_ESTIMATOR
+#define IWPGPE_C_DIM_WEIGHTING
+#define IWPGPE_C_DIM_BASELINE
+#define IWPGPE_C_DIM_STEP_RULE
+#define IWPGPE_C_DIM_WINDOW
+#define IWPGPE_C_DIM_FAULT_MODE
+#define IWPGPE_C_FIELD_(name, kind, ...) IWPGPE_C_TYPE_##kind name IWPGPE_C_DIM_##kind;
+
 /** Everything a context is built from. Get one from iwpgpe_default_config
  *  or iwpgpe_paper_config, then edit fields; iwpgpe_init checks them all.
- *  Ranges (inclusive unless "(" ) are those of ControllerConfig and
- *  PgpeLearner::validate(): physically plausible, and chosen so that no
- *  arithmetic in a tick can overflow. "bool" fields must be 0 or 1. */
+ *  The fields after task are the rows of two tables, each row one field
+ *  with its C name, type, default, range and meaning:
+ *  iwpgpe/control/controller_schema.h (the controller: ControllerConfig)
+ *  and iwpgpe/pgpe_schema.h (the learner: iwpgpe::PgpeConfig<float>), in
+ *  the order of the ABI versions that appended them. Ranges (inclusive
+ *  unless "(") are those of ControllerConfig and PgpeLearner::validate():
+ *  physically plausible, and chosen so that no arithmetic in a tick can
+ *  overflow; with float, the learner's stddev bounds are [1e-6, 1e6] and
+ *  its reuse window at most IWPGPE_RING_CAPACITY. Kinds: REAL iwpgpe_real,
+ *  U32 uint32_t, JOINTS iwpgpe_real[IWPGPE_JOINTS], BOOL int (must be 0 or
+ *  1), an enum kind int (one of the C table's values). */
 typedef struct iwpgpe_config {
   uint32_t abi_version;                       /* = IWPGPE_ABI_VERSION, set by the *_config functions */
   int task;                                   /* IWPGPE_TASK_* */
-  /* ---- controller ---- */
-  iwpgpe_real kp_Nm_rad[IWPGPE_JOINTS];       /* [0, 1e6] */
-  iwpgpe_real kd_Nm_s_rad[IWPGPE_JOINTS];     /* [0, 1e5] */
-  iwpgpe_real position_min_rad[IWPGPE_JOINTS];/* [-100, 100], < max: desired positions stay inside */
-  iwpgpe_real position_max_rad[IWPGPE_JOINTS];/* [-100, 100] */
-  iwpgpe_real velocity_max_rad_s[IWPGPE_JOINTS]; /* (0, 1000]: |desired velocity| bound */
-  iwpgpe_real torque_max_Nm[IWPGPE_JOINTS];   /* (0, 1e4]: |torque| bound */
-  iwpgpe_real start_posture_rad[IWPGPE_JOINTS];  /* within the position limits */
-  uint32_t rollout_ticks;                     /* T in [1, 2^24] */
-  iwpgpe_real period_s;                       /* [1e-5, 1] */
-  iwpgpe_real discount;                       /* gamma in (0, 1] */
-  iwpgpe_real homing_min_duration_s;          /* (0, 3600] */
-  iwpgpe_real homing_max_speed_rad_s;         /* [1e-3, 1000]; the widest path must fit 2^24 periods */
-  iwpgpe_real settle_position_rad;            /* (0, 200] */
-  iwpgpe_real settle_velocity_rad_s;          /* (0, 1000] */
-  uint32_t settle_ticks;                      /* >= 1 */
-  uint32_t settle_timeout_ticks;              /* 0 = forever */
-  int check_sequence;                         /* bool */
-  int check_timestamp;                        /* bool */
-  uint32_t max_missed_ticks;                  /* [0, 2^30] */
-  iwpgpe_real watchdog_timeout_s;             /* (period_s, 3600] */
-  iwpgpe_real reading_margin_rad;             /* [0, 100]: positions beyond the limits by more fault */
-  iwpgpe_real reading_velocity_max_rad_s;     /* (0, 1000]: faster readings fault */
-  int fault_mode;                             /* IWPGPE_FAULT_* */
-  /* ---- learner: iwpgpe::PgpeConfig<float>, field by field ---- */
-  int estimator;                              /* IWPGPE_ESTIMATOR_* */
-  int weighting;                              /* IWPGPE_WEIGHTING_* */
-  int baseline;                               /* IWPGPE_BASELINE_* */
-  int step_rule;                              /* IWPGPE_STEP_* */
-  int window;                                 /* IWPGPE_WINDOW_* */
-  uint32_t samples_per_update;                /* N in [1, IWPGPE_RING_CAPACITY] */
-  uint32_t reuse_window;                      /* N' in [N, IWPGPE_RING_CAPACITY] */
-  iwpgpe_real learning_rate;                  /* eps > 0 */
-  iwpgpe_real initial_stddev;                 /* tau0, units of theta */
-  iwpgpe_real min_stddev;                     /* 1e-6 <= min <= initial <= max <= 1e6 */
-  iwpgpe_real max_stddev;
-  iwpgpe_real min_ess_fraction;               /* (0, 1]: IWPGPE_WINDOW_ADAPTIVE_ESS */
-  iwpgpe_real truncation_factor;              /* 0 (= sqrt N') or >= 1: IWPGPE_WEIGHTING_TRUNCATED */
-  int symmetric_sampling;                     /* bool; needs N even */
-  int learn_stddev;                           /* bool */
-  iwpgpe_real stddev_learning_rate;           /* > 0: IWPGPE_STEP_NATURAL's rate of log tau */
-  iwpgpe_real max_log_stddev_step;            /* (0, ln2 / 2] */
-  iwpgpe_real max_kl_step;                    /* > 0, nats: trust region */
-  iwpgpe_real min_update_ess;                 /* [1, N']: updates below this ESS are refused */
-  uint64_t seed;
-  /* ---- controller, appended in ABI 4: the tracking monitor, outside
-   * IWPGPE_PHASE_FAULT (C++: iwpgpe/control/tracking_monitor.hpp) ---- */
-  int check_tracking;                         /* bool: IWPGPE_OUT_OF_RANGE when |desired - measured position| */
-  iwpgpe_real tracking_error_max_rad;         /* (0, 200]: is above this */
-  uint32_t tracking_error_ticks;              /* [1, 2^24]: on this many consecutive ticks */
-  int check_stuck_reading;                    /* bool: IWPGPE_STALE_INPUT when a position reading inside the limits */
-  iwpgpe_real stuck_reading_motion_rad;       /* (0, 200]: stood still while commanded to move this far */
-  /* ---- learner, appended in ABI 5 (C++: iwpgpe/pgpe_config.hpp) ---- */
-  uint32_t inner_steps;                       /* K in [1, 16]: natural steps per update on the window's surrogate */
-  iwpgpe_real inner_min_ess_fraction;         /* (0, 1]: ESS an inner step keeps, fraction of the window */
-  uint32_t max_backtracks;                    /* [0, 16]: halvings of a rejected inner step */
-  iwpgpe_real ess_rate_exponent;              /* [0, 2]: rates x (ESS/N)^this */
-  iwpgpe_real stddev_path_rate;               /* (0, 1]: rate of the step-size path */
-  iwpgpe_real stddev_path_gain;               /* [0, 1]: log tau += gain (|path|/sqrt(P) - 1) per update */
-  int scale_initial_stddev;                   /* bool: tau0 per parameter from the task's feature scales */
-  iwpgpe_real initial_stddev_position;        /* (0, 1e6]: tau0 scale of position-feature gains, dimensionless */
-  iwpgpe_real initial_stddev_velocity;        /* (0, 1e6]: of velocity-feature gains */
-  iwpgpe_real initial_stddev_bias;            /* (0, 1e6]: of the bias */
-  /* ---- controller, appended in ABI 6: the drive-torque check and the
-   * second stuck-reading check (C++: iwpgpe/control/controller_config.hpp) ---- */
-  iwpgpe_real velocity_consistency_rad;       /* (0, 200]: with check_stuck_reading, IWPGPE_STALE_INPUT when position
-                                                 and velocity readings disagree by this (rad, leaky sum over 1 s) */
-  int check_drive_torque;                     /* bool: IWPGPE_DRIVE_MISMATCH when |measured - commanded torque| */
-  iwpgpe_real drive_torque_tolerance_Nm;      /* (0, 1e4]: exceeds this */
-  iwpgpe_real drive_torque_tolerance_ratio;   /* [0, 1]: plus this x |commanded| */
-  uint32_t drive_mismatch_ticks;              /* [1, 2^24]: on this many consecutive ticks (joints with torque_valid) */
+  IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_C_FIELD_) /* PD gains, limits, T, gamma, homing, input checks, fault mode */
+  IWPGPE_PGPE_TABLE_ABI3(IWPGPE_C_FIELD_)       /* the learner up to ABI 3 */
+  uint64_t seed;                                /* the learner's generator seed */
+  IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_C_FIELD_) /* ABI 4: the tracking monitor, outside IWPGPE_PHASE_FAULT */
+  IWPGPE_PGPE_TABLE_ABI5(IWPGPE_C_FIELD_)       /* ABI 5: recursive steps, step length from evidence, feature tau0 */
+  IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_C_FIELD_) /* ABI 6: the second stuck-reading check, the drive-torque check */
 } iwpgpe_config;
 
 /** One sample, taken at the tick. Checked every tick, in this order:

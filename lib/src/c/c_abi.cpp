@@ -204,25 +204,42 @@ auto visit(iwpgpe_context* ctx, F&& f) noexcept {
   return f(body_as<ReachingController>(ctx));
 }
 
-template <class E>
-bool to_enum(int value, int count, E& out) noexcept {
-  if (value < 0 || value >= count) { return false; }
-  out = static_cast<E>(value);
+// One C field to its C++ member and back, by type (the kind column of the
+// schema rows): false for an int that is no enumerator or not 0/1.
+bool from_c(Real in, Real& out) noexcept {
+  out = in;
   return true;
 }
-bool to_bool(int value, bool& out) noexcept {
-  if (value != 0 && value != 1) { return false; }
-  out = value == 1;
+bool from_c(std::uint32_t in, std::uint32_t& out) noexcept {
+  out = in;
   return true;
 }
-
-template <class Vec>
-void to_vector(const Real (&src)[IWPGPE_JOINTS], Vec& dst) noexcept {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) { dst[j] = src[j]; }
+bool from_c(int in, bool& out) noexcept {
+  if (in != 0 && in != 1) { return false; }
+  out = in == 1;
+  return true;
+}
+template <class E, std::enable_if_t<std::is_enum<E>::value, int> = 0>
+bool from_c(int in, E& out) noexcept {
+  if (in < 0 || in > 255) { return false; }
+  out = static_cast<E>(in);
+  return declared(out);
 }
 template <class Vec>
-void from_vector(const Vec& src, Real (&dst)[IWPGPE_JOINTS]) noexcept {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) { dst[j] = src[j]; }
+bool from_c(const Real (&in)[IWPGPE_JOINTS], Vec& out) noexcept {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { out[j] = in[j]; }
+  return true;
+}
+void to_c(Real in, Real& out) noexcept { out = in; }
+void to_c(std::uint32_t in, std::uint32_t& out) noexcept { out = in; }
+void to_c(bool in, int& out) noexcept { out = in ? 1 : 0; }
+template <class E, std::enable_if_t<std::is_enum<E>::value, int> = 0>
+void to_c(E in, int& out) noexcept {
+  out = static_cast<int>(in);
+}
+template <class Vec>
+void to_c(const Vec& in, Real (&out)[IWPGPE_JOINTS]) noexcept {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { out[j] = in[j]; }
 }
 
 /// The two C++ configurations of `in`, validated; writes nothing else.
@@ -230,68 +247,17 @@ template <class Controller>
 Status translate(const iwpgpe_config& in, typename Controller::Config& k, LearnerConfig& l) noexcept {
   using Learner = typename std::remove_reference<decltype(std::declval<Controller&>().learner())>::type;
   k = Controller::default_config();
-  to_vector(in.kp_Nm_rad, k.kp_Nm_rad);
-  to_vector(in.kd_Nm_s_rad, k.kd_Nm_s_rad);
-  to_vector(in.position_min_rad, k.position_min_rad);
-  to_vector(in.position_max_rad, k.position_max_rad);
-  to_vector(in.velocity_max_rad_s, k.velocity_max_rad_s);
-  to_vector(in.torque_max_Nm, k.torque_max_Nm);
-  to_vector(in.start_posture_rad, k.start_posture_rad);
-  k.rollout_ticks = in.rollout_ticks;
-  k.period_s = in.period_s;
-  k.discount = in.discount;
-  k.homing_min_duration_s = in.homing_min_duration_s;
-  k.homing_max_speed_rad_s = in.homing_max_speed_rad_s;
-  k.settle_position_rad = in.settle_position_rad;
-  k.settle_velocity_rad_s = in.settle_velocity_rad_s;
-  k.settle_ticks = in.settle_ticks;
-  k.settle_timeout_ticks = in.settle_timeout_ticks;
-  k.max_missed_ticks = in.max_missed_ticks;
-  k.watchdog_timeout_s = in.watchdog_timeout_s;
-  k.reading_margin_rad = in.reading_margin_rad;
-  k.reading_velocity_max_rad_s = in.reading_velocity_max_rad_s;
-  k.tracking_error_max_rad = in.tracking_error_max_rad;
-  k.tracking_error_ticks = in.tracking_error_ticks;
-  k.stuck_reading_motion_rad = in.stuck_reading_motion_rad;
-  k.velocity_consistency_rad = in.velocity_consistency_rad;
-  k.drive_torque_tolerance_Nm = in.drive_torque_tolerance_Nm;
-  k.drive_torque_tolerance_ratio = in.drive_torque_tolerance_ratio;
-  k.drive_mismatch_ticks = in.drive_mismatch_ticks;
   l = Learner::default_config();
-  l.samples_per_update = in.samples_per_update;
-  l.reuse_window = in.reuse_window;
-  l.learning_rate = in.learning_rate;
-  l.initial_stddev = in.initial_stddev;
-  l.min_stddev = in.min_stddev;
-  l.max_stddev = in.max_stddev;
-  l.min_ess_fraction = in.min_ess_fraction;
-  l.truncation_factor = in.truncation_factor;
-  l.stddev_learning_rate = in.stddev_learning_rate;
-  l.max_log_stddev_step = in.max_log_stddev_step;
-  l.max_kl_step = in.max_kl_step;
-  l.min_update_ess = in.min_update_ess;
-  l.inner_steps = in.inner_steps;
-  l.inner_min_ess_fraction = in.inner_min_ess_fraction;
-  l.max_backtracks = in.max_backtracks;
-  l.ess_rate_exponent = in.ess_rate_exponent;
-  l.stddev_path_rate = in.stddev_path_rate;
-  l.stddev_path_gain = in.stddev_path_gain;
-  l.initial_stddev_position = in.initial_stddev_position;
-  l.initial_stddev_velocity = in.initial_stddev_velocity;
-  l.initial_stddev_bias = in.initial_stddev_bias;
-  if (!to_bool(in.check_sequence, k.check_sequence) || !to_bool(in.check_timestamp, k.check_timestamp) ||
-      !to_bool(in.check_tracking, k.check_tracking) || !to_bool(in.check_stuck_reading, k.check_stuck_reading) ||
-      !to_bool(in.check_drive_torque, k.check_drive_torque) ||
-      !to_enum(in.fault_mode, IWPGPE_FAULT_MODE_COUNT, k.fault_mode) ||
-      !to_enum(in.estimator, IWPGPE_ESTIMATOR_COUNT, l.estimator) ||
-      !to_enum(in.weighting, IWPGPE_WEIGHTING_COUNT, l.weighting) ||
-      !to_enum(in.baseline, IWPGPE_BASELINE_COUNT, l.baseline) ||
-      !to_enum(in.step_rule, IWPGPE_STEP_RULE_COUNT, l.step_rule) ||
-      !to_enum(in.window, IWPGPE_WINDOW_COUNT, l.window) ||
-      !to_bool(in.symmetric_sampling, l.symmetric_sampling) || !to_bool(in.learn_stddev, l.learn_stddev) ||
-      !to_bool(in.scale_initial_stddev, l.scale_initial_stddev)) {
-    return Status::kInvalidConfig;
-  }
+  bool ok = true;
+#define IWPGPE_FROM_C_(cpp, name, ...) ok = from_c(in.name, cpp.name) && ok;
+#define IWPGPE_FROM_C_CONTROLLER_(...) IWPGPE_FROM_C_(k, __VA_ARGS__)
+#define IWPGPE_FROM_C_LEARNER_(...) IWPGPE_FROM_C_(l, __VA_ARGS__)
+  IWPGPE_CONTROLLER_TABLE(IWPGPE_FROM_C_CONTROLLER_)
+  IWPGPE_PGPE_TABLE(IWPGPE_FROM_C_LEARNER_)
+#undef IWPGPE_FROM_C_LEARNER_
+#undef IWPGPE_FROM_C_CONTROLLER_
+#undef IWPGPE_FROM_C_
+  if (!ok) { return Status::kInvalidConfig; }
   const Status ks = k.validate();
   if (ks != Status::kOk) { return ks; }
   const Status lv = Learner::validate(l);
@@ -331,9 +297,9 @@ void tick(Controller& c, TickScratch<Controller>& scratch, const iwpgpe_input* i
     i.enable = in->enable == 1;
     c.tick(i, o);
   }
-  from_vector(o.desired_position_rad, out.desired_position_rad);
-  from_vector(o.desired_velocity_rad_s, out.desired_velocity_rad_s);
-  from_vector(o.torque_Nm, out.torque_Nm);
+  to_c(o.desired_position_rad, out.desired_position_rad);
+  to_c(o.desired_velocity_rad_s, out.desired_velocity_rad_s);
+  to_c(o.torque_Nm, out.torque_Nm);
   out.phase = static_cast<int>(o.phase);
   out.status = static_cast<int>(o.status);
   out.fault_reason = static_cast<int>(o.fault_reason);
@@ -366,69 +332,15 @@ int fill_config(int task, bool paper, iwpgpe_config* cfg) noexcept {
   *cfg = iwpgpe_config{};
   cfg->abi_version = IWPGPE_ABI_VERSION;
   cfg->task = task;
-  from_vector(k.kp_Nm_rad, cfg->kp_Nm_rad);
-  from_vector(k.kd_Nm_s_rad, cfg->kd_Nm_s_rad);
-  from_vector(k.position_min_rad, cfg->position_min_rad);
-  from_vector(k.position_max_rad, cfg->position_max_rad);
-  from_vector(k.velocity_max_rad_s, cfg->velocity_max_rad_s);
-  from_vector(k.torque_max_Nm, cfg->torque_max_Nm);
-  from_vector(k.start_posture_rad, cfg->start_posture_rad);
-  cfg->rollout_ticks = k.rollout_ticks;
-  cfg->period_s = k.period_s;
-  cfg->discount = k.discount;
-  cfg->homing_min_duration_s = k.homing_min_duration_s;
-  cfg->homing_max_speed_rad_s = k.homing_max_speed_rad_s;
-  cfg->settle_position_rad = k.settle_position_rad;
-  cfg->settle_velocity_rad_s = k.settle_velocity_rad_s;
-  cfg->settle_ticks = k.settle_ticks;
-  cfg->settle_timeout_ticks = k.settle_timeout_ticks;
-  cfg->check_sequence = k.check_sequence ? 1 : 0;
-  cfg->check_timestamp = k.check_timestamp ? 1 : 0;
-  cfg->max_missed_ticks = k.max_missed_ticks;
-  cfg->watchdog_timeout_s = k.watchdog_timeout_s;
-  cfg->reading_margin_rad = k.reading_margin_rad;
-  cfg->reading_velocity_max_rad_s = k.reading_velocity_max_rad_s;
-  cfg->fault_mode = static_cast<int>(k.fault_mode);
-  cfg->estimator = static_cast<int>(l.estimator);
-  cfg->weighting = static_cast<int>(l.weighting);
-  cfg->baseline = static_cast<int>(l.baseline);
-  cfg->step_rule = static_cast<int>(l.step_rule);
-  cfg->window = static_cast<int>(l.window);
-  cfg->samples_per_update = l.samples_per_update;
-  cfg->reuse_window = l.reuse_window;
-  cfg->learning_rate = l.learning_rate;
-  cfg->initial_stddev = l.initial_stddev;
-  cfg->min_stddev = l.min_stddev;
-  cfg->max_stddev = l.max_stddev;
-  cfg->min_ess_fraction = l.min_ess_fraction;
-  cfg->truncation_factor = l.truncation_factor;
-  cfg->symmetric_sampling = l.symmetric_sampling ? 1 : 0;
-  cfg->learn_stddev = l.learn_stddev ? 1 : 0;
-  cfg->stddev_learning_rate = l.stddev_learning_rate;
-  cfg->max_log_stddev_step = l.max_log_stddev_step;
-  cfg->max_kl_step = l.max_kl_step;
-  cfg->min_update_ess = l.min_update_ess;
   cfg->seed = 0;
-  cfg->check_tracking = k.check_tracking ? 1 : 0;
-  cfg->tracking_error_max_rad = k.tracking_error_max_rad;
-  cfg->tracking_error_ticks = k.tracking_error_ticks;
-  cfg->check_stuck_reading = k.check_stuck_reading ? 1 : 0;
-  cfg->stuck_reading_motion_rad = k.stuck_reading_motion_rad;
-  cfg->velocity_consistency_rad = k.velocity_consistency_rad;
-  cfg->check_drive_torque = k.check_drive_torque ? 1 : 0;
-  cfg->drive_torque_tolerance_Nm = k.drive_torque_tolerance_Nm;
-  cfg->drive_torque_tolerance_ratio = k.drive_torque_tolerance_ratio;
-  cfg->drive_mismatch_ticks = k.drive_mismatch_ticks;
-  cfg->inner_steps = l.inner_steps;
-  cfg->inner_min_ess_fraction = l.inner_min_ess_fraction;
-  cfg->max_backtracks = l.max_backtracks;
-  cfg->ess_rate_exponent = l.ess_rate_exponent;
-  cfg->stddev_path_rate = l.stddev_path_rate;
-  cfg->stddev_path_gain = l.stddev_path_gain;
-  cfg->scale_initial_stddev = l.scale_initial_stddev ? 1 : 0;
-  cfg->initial_stddev_position = l.initial_stddev_position;
-  cfg->initial_stddev_velocity = l.initial_stddev_velocity;
-  cfg->initial_stddev_bias = l.initial_stddev_bias;
+#define IWPGPE_TO_C_(cpp, name, ...) to_c(cpp.name, cfg->name);
+#define IWPGPE_TO_C_CONTROLLER_(...) IWPGPE_TO_C_(k, __VA_ARGS__)
+#define IWPGPE_TO_C_LEARNER_(...) IWPGPE_TO_C_(l, __VA_ARGS__)
+  IWPGPE_CONTROLLER_TABLE(IWPGPE_TO_C_CONTROLLER_)
+  IWPGPE_PGPE_TABLE(IWPGPE_TO_C_LEARNER_)
+#undef IWPGPE_TO_C_LEARNER_
+#undef IWPGPE_TO_C_CONTROLLER_
+#undef IWPGPE_TO_C_
   return IWPGPE_OK;
 }
 

@@ -4,7 +4,8 @@
 //
 // Payload after the 24-byte header, in order (S = bytes per scalar, P, C =
 // ring capacity, G = generation capacity):
-//   config        2 u32 (N, N'), 4 S (ε, τ₀, τ_min, τ_max), 5 u8 (estimator,
+//   config        the rows of iwpgpe/pgpe_schema.h by their slot column:
+//                 2 u32 (N, N'), 4 S (ε, τ₀, τ_min, τ_max), 5 u8 (estimator,
 //                 weighting, baseline, step rule, window), 2 S (ESS fraction,
 //                 truncation), 2 bool (symmetric, learn τ), 4 S (ε_τ,
 //                 max Δlog τ, max KL, min ESS), 2 u32 (K, max backtracks),
@@ -32,10 +33,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/learner_options.hpp"
+#include "iwpgpe/pgpe_schema.h"
 #include "iwpgpe/rng.hpp"
+#include "iwpgpe/schema.hpp"
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::detail {
@@ -52,7 +56,31 @@ struct PgpeCheckpoint {
   static constexpr std::size_t S = checkpoint::scalar_bytes<Scalar>();
   static constexpr std::size_t kP = static_cast<std::size_t>(P);
 
-  static constexpr std::size_t kConfigBytes = 24U + 17U * S;
+  // The config section: one value per row of iwpgpe/pgpe_schema.h, at its slot.
+#define IWPGPE_PGPE_BYTES_REAL S
+#define IWPGPE_PGPE_BYTES_U32 4U
+#define IWPGPE_PGPE_BYTES_BOOL 1U
+#define IWPGPE_PGPE_BYTES_ESTIMATOR 1U
+#define IWPGPE_PGPE_BYTES_WEIGHTING 1U
+#define IWPGPE_PGPE_BYTES_BASELINE 1U
+#define IWPGPE_PGPE_BYTES_STEP_RULE 1U
+#define IWPGPE_PGPE_BYTES_WINDOW 1U
+#define IWPGPE_PGPE_FIELD_BYTES_(name, kind, ...) +IWPGPE_PGPE_BYTES_##kind
+#define IWPGPE_PGPE_SLOT_(name, kind, def, range, lo, hi, slot, ...) slot,
+  static constexpr std::size_t kConfigBytes = 0U IWPGPE_PGPE_TABLE(IWPGPE_PGPE_FIELD_BYTES_);
+  static constexpr std::size_t kConfigSlots[] = {IWPGPE_PGPE_TABLE(IWPGPE_PGPE_SLOT_)};
+  static constexpr std::size_t kConfigFields = sizeof kConfigSlots / sizeof kConfigSlots[0];
+  static_assert(schema::is_permutation(kConfigSlots), "the schema's checkpoint slots are 0 .. n-1, each once");
+#undef IWPGPE_PGPE_SLOT_
+#undef IWPGPE_PGPE_FIELD_BYTES_
+#undef IWPGPE_PGPE_BYTES_WINDOW
+#undef IWPGPE_PGPE_BYTES_STEP_RULE
+#undef IWPGPE_PGPE_BYTES_BASELINE
+#undef IWPGPE_PGPE_BYTES_WEIGHTING
+#undef IWPGPE_PGPE_BYTES_ESTIMATOR
+#undef IWPGPE_PGPE_BYTES_BOOL
+#undef IWPGPE_PGPE_BYTES_U32
+#undef IWPGPE_PGPE_BYTES_REAL
   static constexpr std::size_t kRecordBytes = kP * S + 2U * S + 4U;
   static constexpr std::size_t kGenerationBytes = 2U * kP * S + 4U;
   static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + 2U * kP * S + (17U + S) + 8U + (1U + kP * S) + 4U +
@@ -260,82 +288,46 @@ struct PgpeCheckpoint {
   }
 
  private:
+  // The config section: the rows of iwpgpe/pgpe_schema.h in their slot order.
+  static void put(checkpoint::Writer& w, std::uint32_t v) noexcept { w.u32(v); }
+  static void put(checkpoint::Writer& w, bool v) noexcept { w.boolean(v); }
+  static void put(checkpoint::Writer& w, Scalar v) noexcept { w.real(v); }
+  template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static void put(checkpoint::Writer& w, E v) noexcept { w.u8(static_cast<std::uint8_t>(v)); }
+  static bool get(checkpoint::Reader& r, std::uint32_t& v, bool&) noexcept { v = r.u32(); return true; }
+  static bool get(checkpoint::Reader& r, bool& v, bool& valid) noexcept { v = r.boolean(valid); return true; }
+  static bool get(checkpoint::Reader& r, Scalar& v, bool&) noexcept { v = r.template real<Scalar>(); return true; }
+  template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static bool get(checkpoint::Reader& r, E& v, bool&) noexcept {
+    v = static_cast<E>(r.u8());
+    return declared(v);
+  }
+
   static void write_config(checkpoint::Writer& w, const Config& c) noexcept {
-    w.u32(c.samples_per_update);
-    w.u32(c.reuse_window);
-    w.real(c.learning_rate);
-    w.real(c.initial_stddev);
-    w.real(c.min_stddev);
-    w.real(c.max_stddev);
-    w.u8(static_cast<std::uint8_t>(c.estimator));
-    w.u8(static_cast<std::uint8_t>(c.weighting));
-    w.u8(static_cast<std::uint8_t>(c.baseline));
-    w.u8(static_cast<std::uint8_t>(c.step_rule));
-    w.u8(static_cast<std::uint8_t>(c.window));
-    w.real(c.min_ess_fraction);
-    w.real(c.truncation_factor);
-    w.boolean(c.symmetric_sampling);
-    w.boolean(c.learn_stddev);
-    w.real(c.stddev_learning_rate);
-    w.real(c.max_log_stddev_step);
-    w.real(c.max_kl_step);
-    w.real(c.min_update_ess);
-    w.u32(c.inner_steps);
-    w.u32(c.max_backtracks);
-    w.boolean(c.scale_initial_stddev);
-    w.real(c.inner_min_ess_fraction);
-    w.real(c.ess_rate_exponent);
-    w.real(c.stddev_path_rate);
-    w.real(c.stddev_path_gain);
-    w.real(c.initial_stddev_position);
-    w.real(c.initial_stddev_velocity);
-    w.real(c.initial_stddev_bias);
+#define IWPGPE_PGPE_PUT_(name, kind, def, range, lo, hi, slot, ...) \
+  case slot: put(w, c.name); break;
+    for (std::size_t i = 0; i < kConfigFields; ++i) {
+      switch (i) {
+        IWPGPE_PGPE_TABLE(IWPGPE_PGPE_PUT_)
+        default: break;
+      }
+    }
+#undef IWPGPE_PGPE_PUT_
   }
 
   /// Reads the config; false if an enumerator is out of range.
   static bool read_config(checkpoint::Reader& r, Config& c, bool& valid) noexcept {
-    c.samples_per_update = r.u32();
-    c.reuse_window = r.u32();
-    c.learning_rate = r.template real<Scalar>();
-    c.initial_stddev = r.template real<Scalar>();
-    c.min_stddev = r.template real<Scalar>();
-    c.max_stddev = r.template real<Scalar>();
-    const std::uint8_t estimator = r.u8();
-    const std::uint8_t weighting = r.u8();
-    const std::uint8_t baseline = r.u8();
-    const std::uint8_t step_rule = r.u8();
-    const std::uint8_t window = r.u8();
-    c.min_ess_fraction = r.template real<Scalar>();
-    c.truncation_factor = r.template real<Scalar>();
-    c.symmetric_sampling = r.boolean(valid);
-    c.learn_stddev = r.boolean(valid);
-    c.stddev_learning_rate = r.template real<Scalar>();
-    c.max_log_stddev_step = r.template real<Scalar>();
-    c.max_kl_step = r.template real<Scalar>();
-    c.min_update_ess = r.template real<Scalar>();
-    c.inner_steps = r.u32();
-    c.max_backtracks = r.u32();
-    c.scale_initial_stddev = r.boolean(valid);
-    c.inner_min_ess_fraction = r.template real<Scalar>();
-    c.ess_rate_exponent = r.template real<Scalar>();
-    c.stddev_path_rate = r.template real<Scalar>();
-    c.stddev_path_gain = r.template real<Scalar>();
-    c.initial_stddev_position = r.template real<Scalar>();
-    c.initial_stddev_velocity = r.template real<Scalar>();
-    c.initial_stddev_bias = r.template real<Scalar>();
-    if (estimator > static_cast<std::uint8_t>(Estimator::kImportanceWeighted) ||
-        weighting > static_cast<std::uint8_t>(Weighting::kBalanceHeuristic) ||
-        baseline > static_cast<std::uint8_t>(Baseline::kMean) ||
-        step_rule > static_cast<std::uint8_t>(StepRule::kNatural) ||
-        window > static_cast<std::uint8_t>(ReuseWindow::kAdaptiveEss)) {
-      return false;
+    bool declared_enums = true;
+#define IWPGPE_PGPE_GET_(name, kind, def, range, lo, hi, slot, ...) \
+  case slot: declared_enums = get(r, c.name, valid) && declared_enums; break;
+    for (std::size_t i = 0; i < kConfigFields; ++i) {
+      switch (i) {
+        IWPGPE_PGPE_TABLE(IWPGPE_PGPE_GET_)
+        default: break;
+      }
     }
-    c.estimator = static_cast<Estimator>(estimator);
-    c.weighting = static_cast<Weighting>(weighting);
-    c.baseline = static_cast<Baseline>(baseline);
-    c.step_rule = static_cast<StepRule>(step_rule);
-    c.window = static_cast<ReuseWindow>(window);
-    return valid;
+#undef IWPGPE_PGPE_GET_
+    return declared_enums && valid;
   }
 };
 

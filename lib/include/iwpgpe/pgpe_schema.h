@@ -1,0 +1,102 @@
+/* iwpgpe/pgpe_schema.h — the learner's options, one row each: the single
+ * place a PgpeConfig field is written down. C99 and C++, plain preprocessor
+ * data (no code, no includes): iwpgpe/pgpe_config.hpp makes the C++ struct,
+ * its defaults and PgpeLearner::validate()'s per-field ranges of it,
+ * iwpgpe/detail/pgpe_checkpoint.hpp the checkpoint's config section and its
+ * size, iwpgpe_c/iwpgpe.h the learner fields of iwpgpe_config,
+ * lib/src/c/c_abi.cpp the translation both ways, and the programs and tests
+ * their options, --help, --print-config and field lists.
+ *
+ * X(name, kind, default, range, lo, hi, slot, flag, flag_off, scope, help)
+ *   name     the field, in PgpeConfig and iwpgpe_config alike
+ *   kind     REAL (Scalar; iwpgpe_real in C), U32, BOOL (int 0/1 in C), or an
+ *            enum of iwpgpe/learner_options.hpp: ESTIMATOR, WEIGHTING,
+ *            BASELINE, STEP_RULE, WINDOW (int in C, values of the C tables)
+ *   default  PgpeConfig<S>{}'s value: a number, 1/0, or an enumerator
+ *   range    the field's own range, read in PgpeLearner's scope (Capacity,
+ *            kStddevFloor ...): CLOSED [lo, hi], LO_OPEN (lo, hi], ENUM (a
+ *            declared enumerator), or HAND [lo, hi] (the bounds a command
+ *            line checks; validate() checks the field by hand, with the
+ *            other fields it depends on)
+ *   slot     the field's place in the checkpoint's config section (its byte
+ *            order, which predates this table: never renumber)
+ *   flag     the command-line flag without "--" (BOOL: sets 1), or 0
+ *   flag_off BOOL: the flag that sets 0; otherwise 0
+ *   scope    which learners the option applies to: ALL (REINFORCE too), PGPE,
+ *            IW (importance-weighted only), NATURAL (StepRule::kNatural only)
+ *   help     one line for --help
+ * Cross-field conditions (min ≤ initial ≤ max, N even when symmetric,
+ * N ≤ N' ≤ capacity, min_update_ess ≤ window) stay written in validate().
+ *
+ * Rows are in iwpgpe_config's order (the C ABI's, by the ABI version that
+ * appended them); a new option is a row at the end of the newest block
+ * (with a new slot, a checkpoint format version and an ABI version). Cost:
+ * none (a macro). */
+#ifndef IWPGPE_PGPE_SCHEMA_H
+#define IWPGPE_PGPE_SCHEMA_H
+
+/* The learner fields of iwpgpe_config up to ABI 3. */
+#define IWPGPE_PGPE_TABLE_ABI3(X)                                                                              \
+  X(estimator, ESTIMATOR, kImportanceWeighted, ENUM, 0, 0, 6, 0, 0, PGPE,                                      \
+    "which rollouts enter the estimate: the newest N (PGPE) or the newest N' with importance weights")         \
+  X(weighting, WEIGHTING, kBalanceHeuristic, ENUM, 0, 0, 7, "weighting", 0, IW,                                \
+    "importance weights (IW-PGPE)")                                                                            \
+  X(baseline, BASELINE, kOptimal, ENUM, 0, 0, 8, "baseline", 0, ALL, "the constant baseline b")               \
+  X(step_rule, STEP_RULE, kNatural, ENUM, 0, 0, 9, "step-rule", 0, ALL,                                        \
+    "how the gradient becomes a step (REINFORCE: normalized|fixed)")                                           \
+  X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused (IW-PGPE)")   \
+  X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")            \
+  X(reuse_window, U32, 32, HAND, 1, Capacity, 1, "Nprime", 0, IW,                                              \
+    "N': rollouts reused (IW-PGPE), N .. capacity; the largest window under the adaptive window")              \
+  X(learning_rate, REAL, 0.260913, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                          \
+    "eps: rate of eta (all step rules)")                                                                       \
+  X(initial_stddev, REAL, 0.222576, CLOSED, kStddevFloor, kStddevCeiling, 3, "initial-stddev", 0, ALL,         \
+    "tau0, units of theta (REINFORCE: the action sigma)")                                                      \
+  X(min_stddev, REAL, 1e-3, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,                     \
+    "lower clamp of tau, <= initial-stddev")                                                                   \
+  X(max_stddev, REAL, 10, CLOSED, kStddevFloor, kStddevCeiling, 5, "max-stddev", 0, ALL,                       \
+    "upper clamp of tau, >= initial-stddev")                                                                   \
+  X(min_ess_fraction, REAL, 0.5, LO_OPEN, 0, 1, 11, "min-ess-fraction", 0, IW,                                 \
+    "adaptive window: ESS >= this fraction of M")                                                              \
+  X(truncation_factor, REAL, 0, HAND, 0, kRealMax, 12, "truncation-factor", 0, IW,                             \
+    "truncated weights' cap c: 0 (= sqrt(N')) or >= 1")                                                        \
+  X(symmetric_sampling, BOOL, 1, ENUM, 0, 0, 13, "symmetric", "no-symmetric", PGPE,                            \
+    "theta = eta +- tau z in mirrored pairs (needs N even)")                                                   \
+  X(learn_stddev, BOOL, 1, ENUM, 0, 0, 14, "learn-stddev", "fixed-stddev", ALL,                                \
+    "learn tau too / the mean only")                                                                           \
+  X(stddev_learning_rate, REAL, 0.425513, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, NATURAL,        \
+    "eps_tau: rate of log tau")                                                                                \
+  X(max_log_stddev_step, REAL, 0.0759098, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,         \
+    NATURAL, "bound on |d log tau_i| per update; below ln2/2 the next weights keep a finite variance")         \
+  X(max_kl_step, REAL, 10, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                                \
+    "trust region per update, nats (second-order KL)")                                                         \
+  X(min_update_ess, REAL, 1.5, HAND, 1, Capacity, 18, "min-update-ess", 0, NATURAL,                            \
+    "refuse an update whose window ESS is below this, [1, window]")
+
+/* The learner fields appended in ABI 5. */
+#define IWPGPE_PGPE_TABLE_ABI5(X)                                                                              \
+  X(inner_steps, U32, 1, CLOSED, 1, kMaxInnerSteps, 19, "inner-steps", 0, NATURAL,                             \
+    "K: natural steps per update on the window's importance-weighted surrogate")                               \
+  X(inner_min_ess_fraction, REAL, 0.4, LO_OPEN, 0, 1, 22, "inner-min-ess-fraction", 0, NATURAL,                \
+    "ESS an inner step must keep, fraction of the window")                                                     \
+  X(max_backtracks, U32, 3, CLOSED, 0, kMaxBacktracks, 20, "max-backtracks", 0, NATURAL,                       \
+    "halvings of a rejected inner step")                                                                       \
+  X(ess_rate_exponent, REAL, 0.554023, CLOSED, 0, 2, 23, "ess-rate-exponent", 0, NATURAL,                      \
+    "beta: rates x (ESS/N)^beta; 0 off")                                                                       \
+  X(stddev_path_rate, REAL, 0.3, LO_OPEN, 0, 1, 24, "stddev-path-rate", 0, NATURAL,                            \
+    "rate c of the cumulative step path")                                                                      \
+  X(stddev_path_gain, REAL, 0, CLOSED, 0, 1, 25, "stddev-path-gain", 0, NATURAL,                               \
+    "kappa: log tau += kappa (|path|/sqrt(P) - 1) per update; 0 off")                                          \
+  X(scale_initial_stddev, BOOL, 0, ENUM, 0, 0, 21, "feature-stddev", "uniform-stddev", PGPE,                   \
+    "tau0 per parameter from the task's feature scales / initial-stddev for all")                              \
+  X(initial_stddev_position, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 26, "initial-stddev-position", 0, PGPE,    \
+    "tau0 scale of position-feature gains, dimensionless")                                                     \
+  X(initial_stddev_velocity, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 27, "initial-stddev-velocity", 0, PGPE,    \
+    "tau0 scale of velocity-feature gains")                                                                    \
+  X(initial_stddev_bias, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 28, "initial-stddev-bias", 0, PGPE,            \
+    "tau0 scale of the bias")
+
+/* Every learner field, in iwpgpe_config's order. */
+#define IWPGPE_PGPE_TABLE(X) IWPGPE_PGPE_TABLE_ABI3(X) IWPGPE_PGPE_TABLE_ABI5(X)
+
+#endif /* IWPGPE_PGPE_SCHEMA_H */
