@@ -158,22 +158,20 @@ const char* name(iwpgpe::StepRule r) {
 }
 const char* name(iwpgpe::ReuseWindow w) { return w == iwpgpe::ReuseWindow::kFixed ? "fixed" : "adaptive"; }
 
+template <class T>
+const T& printable(const T& v) { return v; }
+const char* printable(iwpgpe::Estimator e) { return name(e); }
+const char* printable(iwpgpe::Weighting e) { return name(e); }
+const char* printable(iwpgpe::Baseline e) { return name(e); }
+const char* printable(iwpgpe::StepRule e) { return name(e); }
+const char* printable(iwpgpe::ReuseWindow e) { return name(e); }
+
+/// "name value" per row of iwpgpe/pgpe_schema.h.
 template <typename S>
 void print_config(const iwpgpe::PgpeConfig<S>& c, std::ostream& os) {
-  os << "samples_per_update " << c.samples_per_update << "\nreuse_window " << c.reuse_window
-     << "\nlearning_rate " << c.learning_rate << "\ninitial_stddev " << c.initial_stddev << "\nmin_stddev "
-     << c.min_stddev << "\nmax_stddev " << c.max_stddev << "\nestimator " << name(c.estimator) << "\nweighting "
-     << name(c.weighting) << "\nbaseline " << name(c.baseline) << "\nstep_rule " << name(c.step_rule)
-     << "\nwindow " << name(c.window) << "\nmin_ess_fraction " << c.min_ess_fraction << "\ntruncation_factor "
-     << c.truncation_factor << "\nsymmetric_sampling " << c.symmetric_sampling << "\nlearn_stddev "
-     << c.learn_stddev << "\nstddev_learning_rate " << c.stddev_learning_rate << "\nmax_log_stddev_step "
-     << c.max_log_stddev_step << "\nmax_kl_step " << c.max_kl_step << "\nmin_update_ess " << c.min_update_ess
-     << "\ninner_steps " << c.inner_steps << "\ninner_min_ess_fraction " << c.inner_min_ess_fraction
-     << "\nmax_backtracks " << c.max_backtracks << "\ness_rate_exponent " << c.ess_rate_exponent
-     << "\nstddev_path_rate " << c.stddev_path_rate << "\nstddev_path_gain " << c.stddev_path_gain
-     << "\nscale_initial_stddev " << c.scale_initial_stddev << "\ninitial_stddev_position "
-     << c.initial_stddev_position << "\ninitial_stddev_velocity " << c.initial_stddev_velocity
-     << "\ninitial_stddev_bias " << c.initial_stddev_bias << "\n";
+#define HOST_SIM_PRINT_(name, ...) os << #name " " << printable(c.name) << "\n";
+  IWPGPE_PGPE_TABLE(HOST_SIM_PRINT_)
+#undef HOST_SIM_PRINT_
 }
 template <typename S>
 void print_config(const iwpgpe::ReinforceConfig<S>& c, std::ostream& os) {
@@ -195,46 +193,32 @@ bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::
   c = o.paper_preset ? Learner::Config::paper() : Learner::default_config();
   if (o.learner == "pgpe") { c.estimator = iwpgpe::Estimator::kOnPolicy; }
   if (o.learner == "iwpgpe-adaptive") { c.window = iwpgpe::ReuseWindow::kAdaptiveEss; }
-  override_field(c.samples_per_update, o.samples_per_update);
-  override_field(c.reuse_window, o.reuse_window);
-  override_field(c.learning_rate, o.learning_rate);
-  override_field(c.initial_stddev, o.initial_stddev);
-  override_field(c.min_stddev, o.min_stddev);
-  override_field(c.max_stddev, o.max_stddev);
-  override_field(c.weighting, o.weighting);
-  override_field(c.baseline, o.baseline);
-  override_field(c.step_rule, o.step_rule);
-  override_field(c.window, o.window);
-  override_field(c.min_ess_fraction, o.min_ess_fraction);
-  override_field(c.truncation_factor, o.truncation_factor);
-  override_field(c.symmetric_sampling, o.symmetric);
-  override_field(c.learn_stddev, o.learn_stddev);
-  override_field(c.stddev_learning_rate, o.stddev_learning_rate);
-  override_field(c.max_log_stddev_step, o.max_log_stddev_step);
-  override_field(c.max_kl_step, o.max_kl_step);
-  override_field(c.min_update_ess, o.min_update_ess);
-  override_field(c.inner_steps, o.inner_steps);
-  override_field(c.inner_min_ess_fraction, o.inner_min_ess_fraction);
-  override_field(c.max_backtracks, o.max_backtracks);
-  override_field(c.ess_rate_exponent, o.ess_rate_exponent);
-  override_field(c.stddev_path_rate, o.stddev_path_rate);
-  override_field(c.stddev_path_gain, o.stddev_path_gain);
-  override_field(c.scale_initial_stddev, o.scale_initial_stddev);
-  override_field(c.initial_stddev_position, o.initial_stddev_position);
-  override_field(c.initial_stddev_velocity, o.initial_stddev_velocity);
-  override_field(c.initial_stddev_bias, o.initial_stddev_bias);
+#define HOST_SIM_OVERRIDE_(name, ...) override_field(c.name, o.name);
+  IWPGPE_PGPE_TABLE(HOST_SIM_OVERRIDE_)
+#undef HOST_SIM_OVERRIDE_
   if (c.estimator == iwpgpe::Estimator::kImportanceWeighted && c.reuse_window < c.samples_per_update) {
     err = "--Nprime " + std::to_string(c.reuse_window) + " is below N = " + std::to_string(c.samples_per_update) +
           (o.reuse_window ? "" : " (the default N'; give --Nprime too)") + ": N' must be at least N";
     return false;
   }
-  if (c.step_rule != iwpgpe::StepRule::kNatural &&
-      (o.stddev_learning_rate || o.max_log_stddev_step || o.max_kl_step || o.min_update_ess || o.inner_steps ||
-       o.inner_min_ess_fraction || o.max_backtracks || o.ess_rate_exponent || o.stddev_path_rate ||
-       o.stddev_path_gain)) {
-    err = std::string("--stddev-learning-rate, --max-log-stddev-step, --max-kl-step, --min-update-ess, "
-                      "--inner-steps, --inner-min-ess-fraction, --max-backtracks, --ess-rate-exponent and "
-                      "--stddev-path-* need the natural step; the step rule is ") + name(c.step_rule);
+  std::string natural_only;  // the flags of the rows of scope NATURAL, the given ones first
+  bool natural_given = false;
+#define HOST_SIM_NATURAL_ALL(name, flag)
+#define HOST_SIM_NATURAL_PGPE(name, flag)
+#define HOST_SIM_NATURAL_IW(name, flag)
+#define HOST_SIM_NATURAL_NATURAL(name, flag)                          \
+  natural_given = natural_given || o.name.has_value();              \
+  natural_only += std::string(natural_only.empty() ? "--" : ", --") + flag;
+#define HOST_SIM_NATURAL_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help) \
+  HOST_SIM_NATURAL_##scope(name, flag)
+  IWPGPE_PGPE_TABLE(HOST_SIM_NATURAL_)
+#undef HOST_SIM_NATURAL_
+#undef HOST_SIM_NATURAL_NATURAL
+#undef HOST_SIM_NATURAL_IW
+#undef HOST_SIM_NATURAL_PGPE
+#undef HOST_SIM_NATURAL_ALL
+  if (c.step_rule != iwpgpe::StepRule::kNatural && natural_given) {
+    err = natural_only + " need the natural step; the step rule is " + name(c.step_rule);
     return false;
   }
   if (c.symmetric_sampling && c.samples_per_update % 2U != 0U) {

@@ -4,12 +4,21 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
+#include <type_traits>
+
+#include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe/schema.hpp"
 
 namespace host_sim {
 
+namespace {
+std::string with_learner_options(const char* text);
+}  // namespace
+
 const char* usage() {
-  return "usage: iwpgpe-host-sim [options]\n"
+  static const std::string text = with_learner_options("usage: iwpgpe-host-sim [options]\n"
          "Learns the paper's tasks on the sim plants through the lib tick controller.\n"
          "Every learner option left out keeps the library's default (PgpeLearner::default_config(),\n"
          "PgpeConfig::paper() under --preset paper, ReinforceConfig{}); --print-config shows them.\n"
@@ -24,35 +33,7 @@ const char* usage() {
          "  --seed S                         0 .. 2^64-1 (1)\n"
          "  --updates K                      0 .. 1000000 (100)\n"
          "  --trials T                       learning-trial budget instead: updates = T / N, 0 .. 1000000\n"
-         "  --N n                            new rollouts per update, 1 .. 64\n"
-         "  --Nprime n                       reused rollouts (IW-PGPE), N .. 64\n"
-         "  --learning-rate e                rate of eta (all step rules), (0, 1000]\n"
-         "  --initial-stddev s               tau (PGPE) / action sigma (REINFORCE), (0, 1000]\n"
-         "  --min-stddev s --max-stddev s    clamps of tau / sigma, (0, 1000]\n"
-         "  --step-rule natural|normalized|fixed   (REINFORCE: normalized|fixed)\n"
-         "  --weighting plain|self-normalized|truncated|balance   (IW-PGPE)\n"
-         "  --baseline optimal|zero|mean\n"
-         "  --window fixed|adaptive          (IW-PGPE)\n"
-         "  --min-ess-fraction f             adaptive window acceptance, (0, 1]\n"
-         "  --truncation-factor c            truncated weights cap, 0 = sqrt(N') or [1, 1e6]\n"
-         "  --symmetric | --no-symmetric     symmetric (mirrored) PGPE sampling\n"
-         "  --fixed-stddev | --learn-stddev  learn the mean only / also tau\n"
-         "  natural step only:\n"
-         "  --stddev-learning-rate e         rate of log tau, (0, 1000]\n"
-         "  --max-log-stddev-step d          bound on |d log tau_i| per update, (0, 10]\n"
-         "  --max-kl-step k                  trust region per update, nats, (0, 1000]\n"
-         "  --min-update-ess n               refuse updates whose window ESS is below n, [1, 64]\n"
-         "  --inner-steps K                  natural steps per update on the window's surrogate, 1 .. 16\n"
-         "  --inner-min-ess-fraction f       ESS an inner step must keep, fraction of the window, (0, 1]\n"
-         "  --max-backtracks n               halvings of a rejected inner step, 0 .. 16\n"
-         "  --ess-rate-exponent b            rates x (ESS/N)^b, [0, 2]\n"
-         "  --stddev-path-rate c             rate of the step-size path, (0, 1]\n"
-         "  --stddev-path-gain k             log tau += k (|path|/sqrt(P) - 1) per update, [0, 1]\n"
-         "exploration (PGPE):\n"
-         "  --feature-stddev | --uniform-stddev   tau0 per parameter from the feature scales / initial-stddev for all\n"
-         "  --initial-stddev-position s      tau0 scale of position-feature gains, (0, 1000]\n"
-         "  --initial-stddev-velocity s      tau0 scale of velocity-feature gains, (0, 1000]\n"
-         "  --initial-stddev-bias s          tau0 scale of the bias, (0, 1000]\n"
+         "%LEARNER%"
          "program:\n"
          "  --csv FILE|-                     learning curve, one row per update (-: stdout, the default)\n"
          "  --no-csv                         no learning curve\n"
@@ -75,7 +56,8 @@ const char* usage() {
          "fault injection (learning runs):\n"
          "  --fault-rate r                   random sensor/actuator faults, r expected per trial, [0, 10] (0)\n"
          "  --fault-seed S                   their schedule's seed (1)\n"
-         "Exit status: 0 done, 2 bad command line, configuration, input or a run that cannot progress.\n";
+         "Exit status: 0 done, 2 bad command line, configuration, input or a run that cannot progress.\n");
+  return text.c_str();
 }
 
 bool parse_uint(const char* text, std::uint64_t max, std::uint64_t& out) {
@@ -134,6 +116,167 @@ bool parse_window(const std::string& s, iwpgpe::ReuseWindow& w) {
   else if (s == "adaptive") { w = iwpgpe::ReuseWindow::kAdaptiveEss; }
   else { return false; }
   return true;
+}
+
+const char* choice_names(iwpgpe::Weighting) { return weighting_names; }
+const char* choice_names(iwpgpe::Baseline) { return "optimal|zero|mean"; }
+const char* choice_names(iwpgpe::StepRule) { return "natural|normalized|fixed"; }
+const char* choice_names(iwpgpe::ReuseWindow) { return "fixed|adaptive"; }
+const char* choice_names(iwpgpe::Estimator) { return ""; }
+bool parse_choice(const std::string& s, iwpgpe::Weighting& e) { return parse_weighting(s, e); }
+bool parse_choice(const std::string& s, iwpgpe::Baseline& e) { return parse_baseline(s, e); }
+bool parse_choice(const std::string& s, iwpgpe::StepRule& e) { return parse_step_rule(s, e); }
+bool parse_choice(const std::string& s, iwpgpe::ReuseWindow& e) { return parse_window(s, e); }
+bool parse_choice(const std::string&, iwpgpe::Estimator&) { return false; }
+
+using iwpgpe::schema::Range;
+enum class Scope { kALL, kPGPE, kIW, kNATURAL };
+
+std::string range_text(Range r, double lo, double hi) {
+  char text[96];
+  if (hi >= std::numeric_limits<double>::max()) {  // "finite"
+    std::snprintf(text, sizeof text, "%s%g, inf)", r == Range::kLO_OPEN ? "(" : "[", lo);
+  } else {
+    std::snprintf(text, sizeof text, "%s%g, %g]", r == Range::kLO_OPEN ? "(" : "[", lo, hi);
+  }
+  return text;
+}
+
+// The value of one learner flag into its optional field, checked against its
+// schema row's range (a HAND range: the bounds the field alone may take).
+template <class Value>
+bool parse_field(const std::string& a, bool off, Value& value, std::optional<double>& out, Range r, double lo,
+                 double hi, std::string& error) {
+  (void)off;
+  const char* v = nullptr;
+  if (!value(v)) { return false; }
+  double d = 0;
+  if (!parse_real(v, d)) {
+    error = "bad number for " + a + ": '" + v + "' (expected one finite number)";
+    return false;
+  }
+  if ((r == Range::kLO_OPEN ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+    error = a + " " + v + " is out of range " + range_text(r, lo, hi);
+    return false;
+  }
+  out = d;
+  return true;
+}
+template <class Value>
+bool parse_field(const std::string& a, bool off, Value& value, std::optional<std::uint32_t>& out, Range, double lo,
+                 double hi, std::string& error) {
+  (void)off;
+  const char* v = nullptr;
+  if (!value(v)) { return false; }
+  const auto l = static_cast<std::uint64_t>(lo);
+  const auto h = static_cast<std::uint64_t>(hi);
+  std::uint64_t n = 0;
+  if (!parse_uint(v, h, n) || n < l) {
+    error = "bad value for " + a + ": '" + v + "' (expected an integer in [" + std::to_string(l) + ", " +
+            std::to_string(h) + "])";
+    return false;
+  }
+  out = static_cast<std::uint32_t>(n);
+  return true;
+}
+template <class Value>
+bool parse_field(const std::string&, bool off, Value&, std::optional<bool>& out, Range, double, double, std::string&) {
+  out = !off;
+  return true;
+}
+template <class Value, class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+bool parse_field(const std::string& a, bool, Value& value, std::optional<E>& out, Range, double, double,
+                 std::string& error) {
+  const char* v = nullptr;
+  if (!value(v)) { return false; }
+  E e{};
+  if (!parse_choice(v, e)) {
+    error = "unknown value for " + a + ": '" + v + "' (expected " + choice_names(e) + ")";
+    return false;
+  }
+  out = e;
+  return true;
+}
+
+/// The rows of iwpgpe/pgpe_schema.h as host-sim's flags, their ranges read
+/// with host-sim's learners' Scalar (double) and capacity.
+struct LearnerFlags {
+  using L = iwpgpe::PgpeLearner<double, 1, Limits::kRolloutCapacity, 16>;
+  static constexpr double Capacity = static_cast<double>(Limits::kRolloutCapacity);
+  static constexpr double kStddevFloor = L::kStddevFloor;
+  static constexpr double kStddevCeiling = L::kStddevCeiling;
+  static constexpr double kMaxLogStddevStep = L::kMaxLogStddevStep;
+  static constexpr double kRealMax = L::kRealMax;
+  static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
+  static constexpr double kMaxBacktracks = L::kMaxBacktracks;
+
+  /// 1: `a` was a learner flag and its value is stored; 0: it was, with a bad
+  /// value (`error` says why); -1: not a learner flag.
+  template <class Value>
+  static int parse(const std::string& a, Value& value, Options& o, std::string& error, std::string& pgpe_only,
+                   std::string& iw_only) {
+    const auto note = [&](Scope scope) {
+      std::string& list = scope == Scope::kIW ? iw_only : pgpe_only;
+      if (scope != Scope::kALL && list.empty()) { list = a; }
+    };
+#define HOST_SIM_PARSE_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                      \
+  if (is_flag(a, flag) || is_flag(a, flag_off)) {                                                              \
+    note(Scope::k##scope);                                                                                     \
+    return parse_field(a, is_flag(a, flag_off), value, o.name, Range::k##range, static_cast<double>(lo),     \
+                       static_cast<double>(hi), error) ? 1 : 0;                                                \
+  }
+    IWPGPE_PGPE_TABLE(HOST_SIM_PARSE_)
+#undef HOST_SIM_PARSE_
+    return -1;
+  }
+
+  /// The --help lines of the learner options, one per row with a flag.
+  static std::string usage() {
+    std::string out;
+    Scope last = Scope::kALL;
+    const auto line = [&](Scope scope, const char* flag, const char* flag_off, const std::string& arg,
+                          const char* help, const std::string& range) {
+      if (flag == nullptr) { return; }
+      if (scope == Scope::kNATURAL && last != Scope::kNATURAL) { out += "  natural step only:\n"; }
+      last = scope;
+      std::string left = std::string("  --") + flag + (flag_off != nullptr ? std::string(" | --") + flag_off : arg);
+      if (left.size() < 35) { left.resize(35, ' '); } else { left += ' '; }
+      out += left + help + (range.empty() ? "" : ", " + range) +
+             (scope == Scope::kIW ? " (IW-PGPE)" : scope == Scope::kPGPE ? " (PGPE)" : "") + "\n";
+    };
+#define HOST_SIM_USAGE_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                      \
+  line(Scope::k##scope, flag, flag_off, arg_of(o_.name), help,                                                 \
+       range_of(o_.name, Range::k##range, static_cast<double>(lo), static_cast<double>(hi)));
+    const Options o_;
+    IWPGPE_PGPE_TABLE(HOST_SIM_USAGE_)
+#undef HOST_SIM_USAGE_
+    return out;
+  }
+
+ private:
+  static bool is_flag(const std::string& a, const char* flag) {
+    return flag != nullptr && a.size() > 2 && a.compare(0, 2, "--") == 0 && a.compare(2, std::string::npos, flag) == 0;
+  }
+  static std::string arg_of(const std::optional<double>&) { return " x"; }
+  static std::string arg_of(const std::optional<std::uint32_t>&) { return " n"; }
+  static std::string arg_of(const std::optional<bool>&) { return ""; }
+  template <class E>
+  static std::string arg_of(const std::optional<E>&) { return std::string(" ") + choice_names(E{}); }
+  static std::string range_of(const std::optional<double>&, Range r, double lo, double hi) {
+    return range_text(r, lo, hi);
+  }
+  static std::string range_of(const std::optional<std::uint32_t>&, Range, double lo, double hi) {
+    return std::to_string(static_cast<std::uint64_t>(lo)) + " .. " + std::to_string(static_cast<std::uint64_t>(hi));
+  }
+  template <class T>
+  static std::string range_of(const std::optional<T>&, Range, double, double) { return ""; }
+};
+
+std::string with_learner_options(const char* text) {
+  std::string s = text;
+  const std::string mark = "%LEARNER%";
+  s.replace(s.find(mark), mark.size(), LearnerFlags::usage());
+  return s;
 }
 
 }  // namespace
@@ -196,22 +339,15 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
       out = v;
       return true;
     };
-    const auto choice = [&](auto& out, auto parse, const char* names) {
-      std::string v;
-      if (!text(v)) { return false; }
-      typename std::remove_reference_t<decltype(out)>::value_type e{};
-      if (!parse(v, e)) {
-        error = "unknown value for " + a + ": '" + v + "' (expected " + names + ")";
-        return false;
-      }
-      out = e;
-      return true;
-    };
     const auto note = [&](std::string& list) {
       if (list.empty()) { list = a; }
     };
-    constexpr std::uint32_t cap = Limits::kRolloutCapacity;
     bool ok = true;
+    const int learner_flag = LearnerFlags::parse(a, value, o, error, pgpe_only, iw_only);
+    if (learner_flag >= 0) {
+      if (learner_flag == 0) { return false; }
+      continue;
+    }
     if (a == "--task") { ok = text(o.task); }
     else if (a == "--learner") { ok = text(o.learner); }
     else if (a == "--preset") { ok = text(preset); note(pgpe_only); }
@@ -227,44 +363,6 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
       ok = count32(o.trials, 0, Limits::kMaxUpdates);
       if (ok && updates_given) { error = "--trials and --updates exclude each other"; ok = false; }
     }
-    else if (a == "--N") { ok = count32(o.samples_per_update, 1, cap); }
-    else if (a == "--Nprime") { ok = count32(o.reuse_window, 1, cap); note(iw_only); }
-    else if (a == "--learning-rate") { ok = real(o.learning_rate, 0, true, Limits::kMaxRate); }
-    else if (a == "--initial-stddev") { ok = real(o.initial_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--min-stddev") { ok = real(o.min_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--max-stddev") { ok = real(o.max_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--weighting") { ok = choice(o.weighting, parse_weighting, weighting_names); note(iw_only); }
-    else if (a == "--baseline") { ok = choice(o.baseline, parse_baseline, "optimal|zero|mean"); }
-    else if (a == "--step-rule") { ok = choice(o.step_rule, parse_step_rule, "natural|normalized|fixed"); }
-    else if (a == "--window") { ok = choice(o.window, parse_window, "fixed|adaptive"); note(iw_only); }
-    else if (a == "--min-ess-fraction") { ok = real(o.min_ess_fraction, 0, true, 1); note(iw_only); }
-    else if (a == "--truncation-factor") {
-      ok = real(o.truncation_factor, 0, false, 1e6);
-      if (ok && *o.truncation_factor > 0 && *o.truncation_factor < 1) {
-        error = "--truncation-factor must be 0 (= sqrt(N')) or at least 1";
-        ok = false;
-      }
-      note(iw_only);
-    }
-    else if (a == "--symmetric") { o.symmetric = true; note(pgpe_only); }
-    else if (a == "--no-symmetric") { o.symmetric = false; note(pgpe_only); }
-    else if (a == "--fixed-stddev") { o.learn_stddev = false; }
-    else if (a == "--learn-stddev") { o.learn_stddev = true; }
-    else if (a == "--stddev-learning-rate") { ok = real(o.stddev_learning_rate, 0, true, Limits::kMaxRate); note(pgpe_only); }
-    else if (a == "--max-log-stddev-step") { ok = real(o.max_log_stddev_step, 0, true, 10); note(pgpe_only); }
-    else if (a == "--max-kl-step") { ok = real(o.max_kl_step, 0, true, Limits::kMaxKl); note(pgpe_only); }
-    else if (a == "--min-update-ess") { ok = real(o.min_update_ess, 1, false, cap); note(pgpe_only); }
-    else if (a == "--inner-steps") { ok = count32(o.inner_steps, 1, 16); note(pgpe_only); }
-    else if (a == "--inner-min-ess-fraction") { ok = real(o.inner_min_ess_fraction, 0, true, 1); note(pgpe_only); }
-    else if (a == "--max-backtracks") { ok = count32(o.max_backtracks, 0, 16); note(pgpe_only); }
-    else if (a == "--ess-rate-exponent") { ok = real(o.ess_rate_exponent, 0, false, 2); note(pgpe_only); }
-    else if (a == "--stddev-path-rate") { ok = real(o.stddev_path_rate, 0, true, 1); note(pgpe_only); }
-    else if (a == "--stddev-path-gain") { ok = real(o.stddev_path_gain, 0, false, 1); note(pgpe_only); }
-    else if (a == "--feature-stddev") { o.scale_initial_stddev = true; note(pgpe_only); }
-    else if (a == "--uniform-stddev") { o.scale_initial_stddev = false; note(pgpe_only); }
-    else if (a == "--initial-stddev-position") { ok = real(o.initial_stddev_position, 0, true, Limits::kMaxStddev); note(pgpe_only); }
-    else if (a == "--initial-stddev-velocity") { ok = real(o.initial_stddev_velocity, 0, true, Limits::kMaxStddev); note(pgpe_only); }
-    else if (a == "--initial-stddev-bias") { ok = real(o.initial_stddev_bias, 0, true, Limits::kMaxStddev); note(pgpe_only); }
     else if (a == "--print-initial-stddev") { o.print_initial_stddev = true; note(pgpe_only); }
     else if (a == "--csv") { ok = text(o.csv); }
     else if (a == "--no-csv") { o.csv.clear(); }

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "iwpgpe/learner_options.hpp"
+#include "iwpgpe/pgpe_schema.h"
 
 namespace host_sim {
 
@@ -20,9 +21,6 @@ namespace host_sim {
 struct Limits {
   static constexpr std::uint32_t kMaxUpdates = 1000000;  ///< --updates
   static constexpr std::uint32_t kRolloutCapacity = 64;  ///< ring / REINFORCE batch capacity: max N, N'
-  static constexpr double kMaxStddev = 1e3;              ///< τ, σ and their bounds, units of θ / u
-  static constexpr double kMaxRate = 1e3;                ///< ε, ε_τ
-  static constexpr double kMaxKl = 1e3;                  ///< max_kl_step, nats
   static constexpr double kMaxReachGain = 1e3;           ///< --reach-policy k, 1/s
   static constexpr double kMaxAbsTheta = 1e6;            ///< --evaluate inputs
 };
@@ -35,35 +33,19 @@ struct Options {
   std::uint32_t updates = 100;
   std::optional<std::uint32_t> trials;  // --trials T: updates = T / N (the budget in learning trials)
 
-  // ---- learner fields: unset = the library default -----------------------
-  std::optional<std::uint32_t> samples_per_update;  // --N
-  std::optional<std::uint32_t> reuse_window;        // --Nprime
-  std::optional<double> learning_rate;
-  std::optional<double> initial_stddev;
-  std::optional<double> min_stddev;
-  std::optional<double> max_stddev;
-  std::optional<iwpgpe::Weighting> weighting;
-  std::optional<iwpgpe::Baseline> baseline;
-  std::optional<iwpgpe::StepRule> step_rule;
-  std::optional<iwpgpe::ReuseWindow> window;
-  std::optional<double> min_ess_fraction;
-  std::optional<double> truncation_factor;
-  std::optional<bool> symmetric;     // --symmetric / --no-symmetric
-  std::optional<bool> learn_stddev;  // --fixed-stddev / --learn-stddev
-  std::optional<double> stddev_learning_rate;
-  std::optional<double> max_log_stddev_step;
-  std::optional<double> max_kl_step;
-  std::optional<double> min_update_ess;
-  std::optional<std::uint32_t> inner_steps;        // --inner-steps K
-  std::optional<double> inner_min_ess_fraction;
-  std::optional<std::uint32_t> max_backtracks;
-  std::optional<double> ess_rate_exponent;
-  std::optional<double> stddev_path_rate;
-  std::optional<double> stddev_path_gain;
-  std::optional<bool> scale_initial_stddev;        // --feature-stddev / --uniform-stddev
-  std::optional<double> initial_stddev_position;
-  std::optional<double> initial_stddev_velocity;
-  std::optional<double> initial_stddev_bias;
+  // ---- learner fields: unset = the library default. One per row of
+  // iwpgpe/pgpe_schema.h (its flag sets it; the estimator has none: --learner)
+#define HOST_SIM_TYPE_REAL double
+#define HOST_SIM_TYPE_U32 std::uint32_t
+#define HOST_SIM_TYPE_BOOL bool
+#define HOST_SIM_TYPE_ESTIMATOR iwpgpe::Estimator
+#define HOST_SIM_TYPE_WEIGHTING iwpgpe::Weighting
+#define HOST_SIM_TYPE_BASELINE iwpgpe::Baseline
+#define HOST_SIM_TYPE_STEP_RULE iwpgpe::StepRule
+#define HOST_SIM_TYPE_WINDOW iwpgpe::ReuseWindow
+#define HOST_SIM_OPTION_(name, kind, ...) std::optional<HOST_SIM_TYPE_##kind> name;
+  IWPGPE_PGPE_TABLE(HOST_SIM_OPTION_)
+#undef HOST_SIM_OPTION_
 
   // ---- program --------------------------------------------------------------
   std::string csv = "-";    // file, "-" = stdout, "" = none

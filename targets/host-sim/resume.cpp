@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
 
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/port/file_store.hpp"
@@ -42,6 +43,15 @@ void mix_enum(std::uint64_t& h, const std::optional<E>& value) {
   }
 }
 
+template <class T>
+void mix_option(std::uint64_t& h, const std::optional<T>& value) {
+  if constexpr (std::is_enum_v<T>) {
+    mix_enum(h, value);
+  } else {
+    mix(h, value);
+  }
+}
+
 }  // namespace
 
 std::uint64_t fingerprint(const Options& o) {
@@ -52,34 +62,10 @@ std::uint64_t fingerprint(const Options& o) {
   mix(h, o.seed);
   mix(h, o.updates);
   mix(h, o.trials);
-  mix(h, o.samples_per_update);
-  mix(h, o.reuse_window);
-  mix(h, o.learning_rate);
-  mix(h, o.initial_stddev);
-  mix(h, o.min_stddev);
-  mix(h, o.max_stddev);
-  mix_enum(h, o.weighting);
-  mix_enum(h, o.baseline);
-  mix_enum(h, o.step_rule);
-  mix_enum(h, o.window);
-  mix(h, o.min_ess_fraction);
-  mix(h, o.truncation_factor);
-  mix(h, o.symmetric);
-  mix(h, o.learn_stddev);
-  mix(h, o.stddev_learning_rate);
-  mix(h, o.max_log_stddev_step);
-  mix(h, o.max_kl_step);
-  mix(h, o.min_update_ess);
-  mix(h, o.inner_steps);
-  mix(h, o.inner_min_ess_fraction);
-  mix(h, o.max_backtracks);
-  mix(h, o.ess_rate_exponent);
-  mix(h, o.stddev_path_rate);
-  mix(h, o.stddev_path_gain);
-  mix(h, o.scale_initial_stddev);
-  mix(h, o.initial_stddev_position);
-  mix(h, o.initial_stddev_velocity);
-  mix(h, o.initial_stddev_bias);
+  // The learner options, one per row of iwpgpe/pgpe_schema.h.
+#define HOST_SIM_MIX_(name, ...) mix_option(h, o.name);
+  IWPGPE_PGPE_TABLE(HOST_SIM_MIX_)
+#undef HOST_SIM_MIX_
   mix(h, o.fault_rate);
   mix(h, o.fault_seed);
   return h;

@@ -6,12 +6,15 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <functional>
 #include <string>
 #include <memory>
 #include <vector>
+#include <type_traits>
+#include <utility>
 
 #include "iwpgpe/control/controller_config.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
@@ -223,77 +226,68 @@ TEST_CASE("issue 8 item 7: a zeroed, garbage or misaligned context is refused by
   CHECK(out.status == IWPGPE_INVALID_CONFIG);
 }
 
+namespace {
+// A C field equals its C++ member (bool as 0/1, an enumerator as its value, every joint).
+bool same_field(float c, float cpp) { return c == cpp; }
+bool same_field(std::uint32_t c, std::uint32_t cpp) { return c == cpp; }
+bool same_field(int c, bool cpp) { return c == (cpp ? 1 : 0); }
+template <class E, std::enable_if_t<std::is_enum<E>::value, int> = 0>
+bool same_field(int c, E cpp) { return c == static_cast<int>(cpp); }
+template <class V>
+bool same_field(const float (&c)[IWPGPE_JOINTS], const V& cpp) {
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+    if (!(c[j] == cpp[j])) { return false; }
+  }
+  return true;
+}
+std::uint64_t fnv1a(std::uint64_t h, const char* s) {
+  for (; *s != '\0'; ++s) { h = (h ^ static_cast<unsigned char>(*s)) * 0x100000001B3ULL; }
+  return h;
+}
+std::uint64_t fnv1a(std::uint64_t h, std::size_t v) {
+  for (int i = 0; i < 8; ++i) { h = (h ^ ((v >> (8 * i)) & 0xFFU)) * 0x100000001B3ULL; }
+  return h;
+}
+}  // namespace
+
+TEST_CASE("iwpgpe_config's layout is the ABI's: every field's name, offset and size") {
+  // The struct is expanded from the schema tables: a row moved, retyped or
+  // inserted anywhere but at the end changes this, and then IWPGPE_ABI_VERSION
+  // must change too (and this value, from the new layout).
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+#define IWPGPE_LAYOUT_(name, ...) \
+  h = fnv1a(fnv1a(fnv1a(h, #name), offsetof(iwpgpe_config, name)), sizeof(std::declval<iwpgpe_config&>().name));
+  IWPGPE_LAYOUT_(abi_version)
+  IWPGPE_LAYOUT_(task)
+  IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_LAYOUT_)
+  IWPGPE_PGPE_TABLE_ABI3(IWPGPE_LAYOUT_)
+  IWPGPE_LAYOUT_(seed)
+  IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_LAYOUT_)
+  IWPGPE_PGPE_TABLE_ABI5(IWPGPE_LAYOUT_)
+  IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_LAYOUT_)
+#undef IWPGPE_LAYOUT_
+  h = fnv1a(h, sizeof(iwpgpe_config));
+  CHECK(sizeof(iwpgpe_config) == 376u);  // ABI 6 on every target (no pointers, 8-byte seed)
+  CHECK(h == 0x1677B948F5F0047CULL);     // ABI 6, as written by hand before the tables
+  CHECK(IWPGPE_ABI_VERSION_BASE == 6u);
+}
+
 TEST_CASE("the C default configuration is the C++ default, field by field") {
   using Cpp = iwpgpe::PgpeConfig<float>;
   const auto same_learner = [](const iwpgpe_config& c, const Cpp& l) {
-    CHECK(c.estimator == static_cast<int>(l.estimator));
-    CHECK(c.weighting == static_cast<int>(l.weighting));
-    CHECK(c.baseline == static_cast<int>(l.baseline));
-    CHECK(c.step_rule == static_cast<int>(l.step_rule));
-    CHECK(c.window == static_cast<int>(l.window));
-    CHECK(c.samples_per_update == l.samples_per_update);
-    CHECK(c.reuse_window == l.reuse_window);
-    CHECK(c.learning_rate == l.learning_rate);
-    CHECK(c.initial_stddev == l.initial_stddev);
-    CHECK(c.min_stddev == l.min_stddev);
-    CHECK(c.max_stddev == l.max_stddev);
-    CHECK(c.min_ess_fraction == l.min_ess_fraction);
-    CHECK(c.truncation_factor == l.truncation_factor);
-    CHECK(c.symmetric_sampling == (l.symmetric_sampling ? 1 : 0));
-    CHECK(c.learn_stddev == (l.learn_stddev ? 1 : 0));
-    CHECK(c.stddev_learning_rate == l.stddev_learning_rate);
-    CHECK(c.max_log_stddev_step == l.max_log_stddev_step);
-    CHECK(c.max_kl_step == l.max_kl_step);
-    CHECK(c.min_update_ess == l.min_update_ess);
-    CHECK(c.inner_steps == l.inner_steps);
-    CHECK(c.inner_min_ess_fraction == l.inner_min_ess_fraction);
-    CHECK(c.max_backtracks == l.max_backtracks);
-    CHECK(c.ess_rate_exponent == l.ess_rate_exponent);
-    CHECK(c.stddev_path_rate == l.stddev_path_rate);
-    CHECK(c.stddev_path_gain == l.stddev_path_gain);
-    CHECK(c.scale_initial_stddev == (l.scale_initial_stddev ? 1 : 0));
-    CHECK(c.initial_stddev_position == l.initial_stddev_position);
-    CHECK(c.initial_stddev_velocity == l.initial_stddev_velocity);
-    CHECK(c.initial_stddev_bias == l.initial_stddev_bias);
+#define IWPGPE_SAME_(name, ...) CHECK(same_field(c.name, l.name));
+    IWPGPE_PGPE_TABLE(IWPGPE_SAME_)
+#undef IWPGPE_SAME_
   };
   const auto same_controller = [](const iwpgpe_config& c, const auto& binding_start_rad, std::uint32_t ticks,
                                   float gamma) {
-    const iwpgpe::control::ControllerConfig<float, IWPGPE_JOINTS> k;
-    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-      CHECK(c.kp_Nm_rad[j] == k.kp_Nm_rad[j]);
-      CHECK(c.kd_Nm_s_rad[j] == k.kd_Nm_s_rad[j]);
-      CHECK(c.position_min_rad[j] == k.position_min_rad[j]);
-      CHECK(c.position_max_rad[j] == k.position_max_rad[j]);
-      CHECK(c.velocity_max_rad_s[j] == k.velocity_max_rad_s[j]);
-      CHECK(c.torque_max_Nm[j] == k.torque_max_Nm[j]);
-      CHECK(c.start_posture_rad[j] == binding_start_rad[j]);
-    }
-    CHECK(c.rollout_ticks == ticks);
-    CHECK(c.period_s == k.period_s);
-    CHECK(c.discount == gamma);
-    CHECK(c.homing_min_duration_s == k.homing_min_duration_s);
-    CHECK(c.homing_max_speed_rad_s == k.homing_max_speed_rad_s);
-    CHECK(c.settle_position_rad == k.settle_position_rad);
-    CHECK(c.settle_velocity_rad_s == k.settle_velocity_rad_s);
-    CHECK(c.settle_ticks == k.settle_ticks);
-    CHECK(c.settle_timeout_ticks == k.settle_timeout_ticks);
-    CHECK(c.check_sequence == (k.check_sequence ? 1 : 0));
-    CHECK(c.check_timestamp == (k.check_timestamp ? 1 : 0));
-    CHECK(c.max_missed_ticks == k.max_missed_ticks);
-    CHECK(c.watchdog_timeout_s == k.watchdog_timeout_s);
-    CHECK(c.reading_margin_rad == k.reading_margin_rad);
-    CHECK(c.reading_velocity_max_rad_s == k.reading_velocity_max_rad_s);
-    CHECK(c.fault_mode == static_cast<int>(k.fault_mode));
-    CHECK(c.check_tracking == (k.check_tracking ? 1 : 0));
-    CHECK(c.tracking_error_max_rad == k.tracking_error_max_rad);
-    CHECK(c.tracking_error_ticks == k.tracking_error_ticks);
-    CHECK(c.check_stuck_reading == (k.check_stuck_reading ? 1 : 0));
-    CHECK(c.stuck_reading_motion_rad == k.stuck_reading_motion_rad);
-    CHECK(c.velocity_consistency_rad == k.velocity_consistency_rad);
-    CHECK(c.check_drive_torque == (k.check_drive_torque ? 1 : 0));
-    CHECK(c.drive_torque_tolerance_Nm == k.drive_torque_tolerance_Nm);
-    CHECK(c.drive_torque_tolerance_ratio == k.drive_torque_tolerance_ratio);
-    CHECK(c.drive_mismatch_ticks == k.drive_mismatch_ticks);
+    iwpgpe::control::ControllerConfig<float, IWPGPE_JOINTS> k;  // the C++ default, with the task's posture, T and γ
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) { k.start_posture_rad[j] = binding_start_rad[j]; }
+    k.rollout_ticks = ticks;
+    k.discount = gamma;
+#define IWPGPE_SAME_(name, ...) CHECK(same_field(c.name, k.name));
+    IWPGPE_CONTROLLER_TABLE(IWPGPE_SAME_)
+#undef IWPGPE_SAME_
   };
   using Reach = iwpgpe::control::ReachingBinding<float>;
   using Cart = iwpgpe::control::CartPoleBinding<float>;

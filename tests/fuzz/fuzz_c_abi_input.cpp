@@ -141,77 +141,39 @@ struct ConfigField {
 
 #define IWPGPE_FIELD_(m, k) ConfigField{offsetof(iwpgpe_config, m), Kind::k}
 #define IWPGPE_JOINT_FIELD_(m, j) ConfigField{offsetof(iwpgpe_config, m) + (j) * sizeof(float), Kind::kF32}
-#define IWPGPE_JOINT_FIELDS_(m) \
+// Every field of iwpgpe_config in its order, the schema rows by kind.
+#define IWPGPE_ROW_FIELDS_REAL(m) IWPGPE_FIELD_(m, kF32),
+#define IWPGPE_ROW_FIELDS_U32(m) IWPGPE_FIELD_(m, kU32),
+#define IWPGPE_ROW_FIELDS_BOOL(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_ESTIMATOR(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_WEIGHTING(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_BASELINE(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_STEP_RULE(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_WINDOW(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_FAULT_MODE(m) IWPGPE_FIELD_(m, kI32),
+#define IWPGPE_ROW_FIELDS_JOINTS(m)                                                                           \
   IWPGPE_JOINT_FIELD_(m, 0), IWPGPE_JOINT_FIELD_(m, 1), IWPGPE_JOINT_FIELD_(m, 2), IWPGPE_JOINT_FIELD_(m, 3), \
-      IWPGPE_JOINT_FIELD_(m, 4)
+      IWPGPE_JOINT_FIELD_(m, 4),
+#define IWPGPE_ROW_(name, kind, ...) IWPGPE_ROW_FIELDS_##kind(name)
 constexpr ConfigField kConfigFields[] = {
     IWPGPE_FIELD_(abi_version, kU32),
     IWPGPE_FIELD_(task, kI32),
-    IWPGPE_JOINT_FIELDS_(kp_Nm_rad),
-    IWPGPE_JOINT_FIELDS_(kd_Nm_s_rad),
-    IWPGPE_JOINT_FIELDS_(position_min_rad),
-    IWPGPE_JOINT_FIELDS_(position_max_rad),
-    IWPGPE_JOINT_FIELDS_(velocity_max_rad_s),
-    IWPGPE_JOINT_FIELDS_(torque_max_Nm),
-    IWPGPE_JOINT_FIELDS_(start_posture_rad),
-    IWPGPE_FIELD_(rollout_ticks, kU32),
-    IWPGPE_FIELD_(period_s, kF32),
-    IWPGPE_FIELD_(discount, kF32),
-    IWPGPE_FIELD_(homing_min_duration_s, kF32),
-    IWPGPE_FIELD_(homing_max_speed_rad_s, kF32),
-    IWPGPE_FIELD_(settle_position_rad, kF32),
-    IWPGPE_FIELD_(settle_velocity_rad_s, kF32),
-    IWPGPE_FIELD_(settle_ticks, kU32),
-    IWPGPE_FIELD_(settle_timeout_ticks, kU32),
-    IWPGPE_FIELD_(check_sequence, kI32),
-    IWPGPE_FIELD_(check_timestamp, kI32),
-    IWPGPE_FIELD_(max_missed_ticks, kU32),
-    IWPGPE_FIELD_(watchdog_timeout_s, kF32),
-    IWPGPE_FIELD_(reading_margin_rad, kF32),
-    IWPGPE_FIELD_(reading_velocity_max_rad_s, kF32),
-    IWPGPE_FIELD_(fault_mode, kI32),
-    IWPGPE_FIELD_(estimator, kI32),
-    IWPGPE_FIELD_(weighting, kI32),
-    IWPGPE_FIELD_(baseline, kI32),
-    IWPGPE_FIELD_(step_rule, kI32),
-    IWPGPE_FIELD_(window, kI32),
-    IWPGPE_FIELD_(samples_per_update, kU32),
-    IWPGPE_FIELD_(reuse_window, kU32),
-    IWPGPE_FIELD_(learning_rate, kF32),
-    IWPGPE_FIELD_(initial_stddev, kF32),
-    IWPGPE_FIELD_(min_stddev, kF32),
-    IWPGPE_FIELD_(max_stddev, kF32),
-    IWPGPE_FIELD_(min_ess_fraction, kF32),
-    IWPGPE_FIELD_(truncation_factor, kF32),
-    IWPGPE_FIELD_(symmetric_sampling, kI32),
-    IWPGPE_FIELD_(learn_stddev, kI32),
-    IWPGPE_FIELD_(stddev_learning_rate, kF32),
-    IWPGPE_FIELD_(max_log_stddev_step, kF32),
-    IWPGPE_FIELD_(max_kl_step, kF32),
-    IWPGPE_FIELD_(min_update_ess, kF32),
+    IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_ROW_) IWPGPE_PGPE_TABLE_ABI3(IWPGPE_ROW_)
     IWPGPE_FIELD_(seed, kU64),
-    IWPGPE_FIELD_(check_tracking, kI32),
-    IWPGPE_FIELD_(tracking_error_max_rad, kF32),
-    IWPGPE_FIELD_(tracking_error_ticks, kU32),
-    IWPGPE_FIELD_(check_stuck_reading, kI32),
-    IWPGPE_FIELD_(stuck_reading_motion_rad, kF32),
-    IWPGPE_FIELD_(inner_steps, kU32),
-    IWPGPE_FIELD_(inner_min_ess_fraction, kF32),
-    IWPGPE_FIELD_(max_backtracks, kU32),
-    IWPGPE_FIELD_(ess_rate_exponent, kF32),
-    IWPGPE_FIELD_(stddev_path_rate, kF32),
-    IWPGPE_FIELD_(stddev_path_gain, kF32),
-    IWPGPE_FIELD_(scale_initial_stddev, kI32),
-    IWPGPE_FIELD_(initial_stddev_position, kF32),
-    IWPGPE_FIELD_(initial_stddev_velocity, kF32),
-    IWPGPE_FIELD_(initial_stddev_bias, kF32),
-    IWPGPE_FIELD_(velocity_consistency_rad, kF32),
-    IWPGPE_FIELD_(check_drive_torque, kI32),
-    IWPGPE_FIELD_(drive_torque_tolerance_Nm, kF32),
-    IWPGPE_FIELD_(drive_torque_tolerance_ratio, kF32),
-    IWPGPE_FIELD_(drive_mismatch_ticks, kU32),
+    IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_ROW_) IWPGPE_PGPE_TABLE_ABI5(IWPGPE_ROW_)
+    IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_ROW_)
 };
-#undef IWPGPE_JOINT_FIELDS_
+#undef IWPGPE_ROW_
+#undef IWPGPE_ROW_FIELDS_JOINTS
+#undef IWPGPE_ROW_FIELDS_FAULT_MODE
+#undef IWPGPE_ROW_FIELDS_WINDOW
+#undef IWPGPE_ROW_FIELDS_STEP_RULE
+#undef IWPGPE_ROW_FIELDS_BASELINE
+#undef IWPGPE_ROW_FIELDS_WEIGHTING
+#undef IWPGPE_ROW_FIELDS_ESTIMATOR
+#undef IWPGPE_ROW_FIELDS_BOOL
+#undef IWPGPE_ROW_FIELDS_U32
+#undef IWPGPE_ROW_FIELDS_REAL
 #undef IWPGPE_JOINT_FIELD_
 #undef IWPGPE_FIELD_
 constexpr std::size_t kConfigFieldCount = sizeof kConfigFields / sizeof kConfigFields[0];

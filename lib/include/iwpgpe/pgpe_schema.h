@@ -40,14 +40,14 @@
   X(estimator, ESTIMATOR, kImportanceWeighted, ENUM, 0, 0, 6, 0, 0, PGPE,                                      \
     "which rollouts enter the estimate: the newest N (PGPE) or the newest N' with importance weights")         \
   X(weighting, WEIGHTING, kBalanceHeuristic, ENUM, 0, 0, 7, "weighting", 0, IW,                                \
-    "importance weights (IW-PGPE)")                                                                            \
+    "importance weights")                                                                            \
   X(baseline, BASELINE, kOptimal, ENUM, 0, 0, 8, "baseline", 0, ALL, "the constant baseline b")               \
   X(step_rule, STEP_RULE, kNatural, ENUM, 0, 0, 9, "step-rule", 0, ALL,                                        \
     "how the gradient becomes a step (REINFORCE: normalized|fixed)")                                           \
-  X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused (IW-PGPE)")   \
+  X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused")   \
   X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")            \
   X(reuse_window, U32, 32, HAND, 1, Capacity, 1, "Nprime", 0, IW,                                              \
-    "N': rollouts reused (IW-PGPE), N .. capacity; the largest window under the adaptive window")              \
+    "N': rollouts reused, N .. capacity; the largest window under the adaptive window")              \
   X(learning_rate, REAL, 0.260913, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                          \
     "eps: rate of eta (all step rules)")                                                                       \
   X(initial_stddev, REAL, 0.222576, CLOSED, kStddevFloor, kStddevCeiling, 3, "initial-stddev", 0, ALL,         \
