@@ -43,7 +43,7 @@ enum class StepRule : std::uint8_t {
   kNormalized,
   /// Natural step in (η, log τ) with standardised returns, bounded per
   /// update (separable NES with importance weights): Δη = ε τ ⊙ ĝ_z,
-  /// Δ log τ = ε_τ ĝ_logτ, |Δ log τ_i| ≤ max_log_stddev_step, the whole step
+  /// Δ log τ = ε_τ ĝ_logτ, |Δ log τ_i| clipped (pgpe_schema.h), the whole step
   /// scaled into a KL trust region of max_kl_step nats; the returns are
   /// divided by their unweighted spread in the window, so no dominant weight
   /// can inflate the step. τ is multiplicative: it never jumps to a clamp.
