@@ -257,11 +257,11 @@ TEST_CASE("iwpgpe_config's layout is the ABI's: every field's name, offset and s
   std::uint64_t h = 0xCBF29CE484222325ULL;
 #define IWPGPE_LAYOUT_(name, ...) \
   h = fnv1a(fnv1a(fnv1a(h, #name), offsetof(iwpgpe_config, name)), sizeof(std::declval<iwpgpe_config&>().name));
-  IWPGPE_LAYOUT_(abi_version)
-  IWPGPE_LAYOUT_(task)
+  IWPGPE_LAYOUT_(abi_version, 0)
+  IWPGPE_LAYOUT_(task, 0)
   IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_LAYOUT_)
   IWPGPE_PGPE_TABLE_ABI3(IWPGPE_LAYOUT_)
-  IWPGPE_LAYOUT_(seed)
+  IWPGPE_LAYOUT_(seed, 0)
   IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_LAYOUT_)
   IWPGPE_PGPE_TABLE_ABI5(IWPGPE_LAYOUT_)
   IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_LAYOUT_)
