@@ -32,6 +32,7 @@
 #include "iwpgpe_sim/fault_injector.hpp"
 #include "iwpgpe_sim/torque_sensor.hpp"
 #include "iwpgpe_sim/wii_cart_pole_rig.hpp"
+#include "learner_rows.hpp"
 #include "options.hpp"
 #include "csv_rows.hpp"
 #include "resume.hpp"
@@ -166,12 +167,14 @@ const char* printable(iwpgpe::Baseline e) { return name(e); }
 const char* printable(iwpgpe::StepRule e) { return name(e); }
 const char* printable(iwpgpe::ReuseWindow e) { return name(e); }
 
-/// "name value" per row of iwpgpe/pgpe_schema.h.
+/// "name value" per row of iwpgpe/pgpe_schema.h, in learner_rows.hpp's order
+/// (the order before the schema).
 template <typename S>
 void print_config(const iwpgpe::PgpeConfig<S>& c, std::ostream& os) {
-#define HOST_SIM_PRINT_(name, ...) os << #name " " << printable(c.name) << "\n";
-  IWPGPE_PGPE_TABLE(HOST_SIM_PRINT_)
-#undef HOST_SIM_PRINT_
+  host_sim::for_each_learner_row([&](auto row) {
+    using Row = decltype(row);
+    os << Row::name << " " << printable(Row::of(c)) << "\n";
+  });
 }
 template <typename S>
 void print_config(const iwpgpe::ReinforceConfig<S>& c, std::ostream& os) {

@@ -8,6 +8,7 @@
 
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/port/file_store.hpp"
+#include "learner_rows.hpp"
 
 namespace host_sim {
 namespace {
@@ -62,10 +63,13 @@ std::uint64_t fingerprint(const Options& o) {
   mix(h, o.seed);
   mix(h, o.updates);
   mix(h, o.trials);
-  // The learner options, one per row of iwpgpe/pgpe_schema.h.
-#define HOST_SIM_MIX_(name, ...) mix_option(h, o.name);
-  IWPGPE_PGPE_TABLE(HOST_SIM_MIX_)
-#undef HOST_SIM_MIX_
+  // The learner options, one per row of iwpgpe/pgpe_schema.h with a flag (the
+  // estimator has none: --learner), in learner_rows.hpp's order: the order
+  // before the schema, so older run records still resume.
+  for_each_learner_row([&](auto row) {
+    using Row = decltype(row);
+    if constexpr (Row::has_flag) { mix_option(h, Row::of(o)); }
+  });
   mix(h, o.fault_rate);
   mix(h, o.fault_seed);
   return h;
