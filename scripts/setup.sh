@@ -7,6 +7,7 @@ packages=(
   clang libclang-rt-dev llvm      # tests/fuzz: clang++ with libFuzzer + ASan/UBSan runtimes, llvm-symbolizer for reports
   libeigen3-dev                   # the only library lib/ depends on
   catch2                          # tests (v2.13)
+  libcli11-dev                    # command lines of targets/host-sim (2.1, header-only)
   libmujoco-dev libqhull-dev      # MuJoCo cross-checks of sim/ (qhull: MuJoCo's exported include dir)
   libegl-dev libgl-dev            # MuJoCo offscreen rendering (sim/README picture)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F build

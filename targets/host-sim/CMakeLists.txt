@@ -1,7 +1,10 @@
 # iwpgpe-host-sim: learns the paper's tasks on the sim plants through the
 # lib tick controller; CSV learning curves, an --evaluate mode, a --bench mode.
+# Its command line is read with CLI11 (Debian's libcli11-dev, header-only).
+find_package(CLI11 2.1 CONFIG REQUIRED)
 add_executable(iwpgpe-host-sim main.cpp options.cpp resume.cpp)
-target_link_libraries(iwpgpe-host-sim PRIVATE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::port_file iwpgpe_targets_common)
+target_link_libraries(iwpgpe-host-sim PRIVATE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::port_file iwpgpe_targets_common
+  CLI11::CLI11)
 iwpgpe_host_target(iwpgpe-host-sim)
 install(TARGETS iwpgpe-host-sim RUNTIME DESTINATION bin)
 

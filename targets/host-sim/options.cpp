@@ -7,9 +7,13 @@
 #include <limits>
 #include <string>
 #include <type_traits>
+#include <utility>
+
+#include <CLI/CLI.hpp>
 
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/schema.hpp"
+#include "iwpgpe_c/iwpgpe.h"
 
 namespace host_sim {
 
@@ -22,6 +26,8 @@ const char* usage() {
          "Learns the paper's tasks on the sim plants through the lib tick controller.\n"
          "Every learner option left out keeps the library's default (PgpeLearner::default_config(),\n"
          "PgpeConfig::paper() under --preset paper, ReinforceConfig{}); --print-config shows them.\n"
+         "Choices are spelled as the C ABI's tables (iwpgpe_c/iwpgpe.h); the older self-normalized,\n"
+         "balance and adaptive are accepted too. --flag=VALUE works as --flag VALUE; the last one wins.\n"
          "  --task reaching|cart-pole        (reaching)\n"
          "  --learner NAME                   (iwpgpe)\n"
          "      iwpgpe           the library default configuration\n"
@@ -88,46 +94,70 @@ bool parse_real(const char* text, double& out) {
 
 namespace {
 
-const char* weighting_names = "plain|self-normalized|truncated|balance";
-bool parse_weighting(const std::string& s, iwpgpe::Weighting& w) {
-  if (s == "plain") { w = iwpgpe::Weighting::kPlain; }
-  else if (s == "self-normalized") { w = iwpgpe::Weighting::kSelfNormalized; }
-  else if (s == "truncated") { w = iwpgpe::Weighting::kTruncated; }
-  else if (s == "balance") { w = iwpgpe::Weighting::kBalanceHeuristic; }
-  else { return false; }
-  return true;
-}
-bool parse_baseline(const std::string& s, iwpgpe::Baseline& b) {
-  if (s == "optimal") { b = iwpgpe::Baseline::kOptimal; }
-  else if (s == "zero") { b = iwpgpe::Baseline::kZero; }
-  else if (s == "mean") { b = iwpgpe::Baseline::kMean; }
-  else { return false; }
-  return true;
-}
-bool parse_step_rule(const std::string& s, iwpgpe::StepRule& r) {
-  if (s == "natural") { r = iwpgpe::StepRule::kNatural; }
-  else if (s == "normalized") { r = iwpgpe::StepRule::kNormalized; }
-  else if (s == "fixed") { r = iwpgpe::StepRule::kFixed; }
-  else { return false; }
-  return true;
-}
-bool parse_window(const std::string& s, iwpgpe::ReuseWindow& w) {
-  if (s == "fixed") { w = iwpgpe::ReuseWindow::kFixed; }
-  else if (s == "adaptive") { w = iwpgpe::ReuseWindow::kAdaptiveEss; }
-  else { return false; }
-  return true;
-}
+// ---- enum values: the C ABI's spellings (the X tables of iwpgpe_c/iwpgpe.h,
+// the names iwpgpe_config's int fields document), then host-sim's older
+// spellings, still accepted. The first spelling of a value is the one --help
+// lists.
+template <class E>
+struct Choice {
+  const char* text;
+  E value;
+};
+#define HOST_SIM_CHOICE_(c_name, c_value, cpp, text, doc) {text, E::cpp},
+template <class E>
+struct Choices;
+template <>
+struct Choices<iwpgpe::Weighting> {
+  using E = iwpgpe::Weighting;
+  static constexpr Choice<E> all[] = {IWPGPE_WEIGHTING_TABLE(HOST_SIM_CHOICE_){"self-normalized", E::kSelfNormalized},
+                                      {"balance", E::kBalanceHeuristic}};
+};
+template <>
+struct Choices<iwpgpe::Baseline> {
+  using E = iwpgpe::Baseline;
+  static constexpr Choice<E> all[] = {IWPGPE_BASELINE_TABLE(HOST_SIM_CHOICE_)};
+};
+template <>
+struct Choices<iwpgpe::StepRule> {
+  using E = iwpgpe::StepRule;
+  static constexpr Choice<E> all[] = {IWPGPE_STEP_RULE_TABLE(HOST_SIM_CHOICE_)};
+};
+template <>
+struct Choices<iwpgpe::ReuseWindow> {
+  using E = iwpgpe::ReuseWindow;
+  static constexpr Choice<E> all[] = {IWPGPE_WINDOW_TABLE(HOST_SIM_CHOICE_){"adaptive", E::kAdaptiveEss}};
+};
+template <>
+struct Choices<iwpgpe::Estimator> {  // no flag (--learner pgpe); listed for completeness
+  using E = iwpgpe::Estimator;
+  static constexpr Choice<E> all[] = {IWPGPE_ESTIMATOR_TABLE(HOST_SIM_CHOICE_)};
+};
+#undef HOST_SIM_CHOICE_
 
-const char* choice_names(iwpgpe::Weighting) { return weighting_names; }
-const char* choice_names(iwpgpe::Baseline) { return "optimal|zero|mean"; }
-const char* choice_names(iwpgpe::StepRule) { return "natural|normalized|fixed"; }
-const char* choice_names(iwpgpe::ReuseWindow) { return "fixed|adaptive"; }
-const char* choice_names(iwpgpe::Estimator) { return ""; }
-bool parse_choice(const std::string& s, iwpgpe::Weighting& e) { return parse_weighting(s, e); }
-bool parse_choice(const std::string& s, iwpgpe::Baseline& e) { return parse_baseline(s, e); }
-bool parse_choice(const std::string& s, iwpgpe::StepRule& e) { return parse_step_rule(s, e); }
-bool parse_choice(const std::string& s, iwpgpe::ReuseWindow& e) { return parse_window(s, e); }
-bool parse_choice(const std::string&, iwpgpe::Estimator&) { return false; }
+/// "a|b|c": every value once, by its first (C ABI) spelling.
+template <class E>
+std::string choice_names() {
+  std::string out;
+  for (const auto& c : Choices<E>::all) {
+    bool first = true;
+    for (const auto& d : Choices<E>::all) {
+      if (&d == &c) { break; }
+      if (d.value == c.value) { first = false; }
+    }
+    if (first) { out += (out.empty() ? "" : "|") + std::string(c.text); }
+  }
+  return out;
+}
+template <class E>
+bool parse_choice(const std::string& s, E& e) {
+  for (const auto& c : Choices<E>::all) {
+    if (s == c.text) {
+      e = c.value;
+      return true;
+    }
+  }
+  return false;
+}
 
 using iwpgpe::schema::Range;
 enum class Scope { kALL, kPGPE, kIW, kNATURAL };
@@ -142,16 +172,13 @@ std::string range_text(Range r, double lo, double hi) {
   return text;
 }
 
-// The value of one learner flag into its optional field, checked against its
-// schema row's range (a HAND range: the bounds the field alone may take).
-template <class Value>
-bool parse_field(const std::string& a, bool off, Value& value, std::optional<double>& out, Range r, double lo,
+// The value `v` of learner flag `a` into its optional field, checked against
+// its schema row's range (a HAND range: the bounds the field alone may take).
+// false: `error` says why.
+bool parse_field(const std::string& a, const std::string& v, std::optional<double>& out, Range r, double lo,
                  double hi, std::string& error) {
-  (void)off;
-  const char* v = nullptr;
-  if (!value(v)) { return false; }
   double d = 0;
-  if (!parse_real(v, d)) {
+  if (!parse_real(v.c_str(), d)) {
     error = "bad number for " + a + ": '" + v + "' (expected one finite number)";
     return false;
   }
@@ -162,16 +189,12 @@ bool parse_field(const std::string& a, bool off, Value& value, std::optional<dou
   out = d;
   return true;
 }
-template <class Value>
-bool parse_field(const std::string& a, bool off, Value& value, std::optional<std::uint32_t>& out, Range, double lo,
+bool parse_field(const std::string& a, const std::string& v, std::optional<std::uint32_t>& out, Range, double lo,
                  double hi, std::string& error) {
-  (void)off;
-  const char* v = nullptr;
-  if (!value(v)) { return false; }
   const auto l = static_cast<std::uint64_t>(lo);
   const auto h = static_cast<std::uint64_t>(hi);
   std::uint64_t n = 0;
-  if (!parse_uint(v, h, n) || n < l) {
+  if (!parse_uint(v.c_str(), h, n) || n < l) {
     error = "bad value for " + a + ": '" + v + "' (expected an integer in [" + std::to_string(l) + ", " +
             std::to_string(h) + "])";
     return false;
@@ -179,23 +202,49 @@ bool parse_field(const std::string& a, bool off, Value& value, std::optional<std
   out = static_cast<std::uint32_t>(n);
   return true;
 }
-template <class Value>
-bool parse_field(const std::string&, bool off, Value&, std::optional<bool>& out, Range, double, double, std::string&) {
-  out = !off;
-  return true;
-}
-template <class Value, class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
-bool parse_field(const std::string& a, bool, Value& value, std::optional<E>& out, Range, double, double,
+template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+bool parse_field(const std::string& a, const std::string& v, std::optional<E>& out, Range, double, double,
                  std::string& error) {
-  const char* v = nullptr;
-  if (!value(v)) { return false; }
   E e{};
   if (!parse_choice(v, e)) {
-    error = "unknown value for " + a + ": '" + v + "' (expected " + choice_names(e) + ")";
+    error = "unknown value for " + a + ": '" + v + "' (expected " + choice_names<E>() + ")";
     return false;
   }
   out = e;
   return true;
+}
+
+/// Thrown from an option's callback (CLI11 runs it as the option is read, in
+/// command-line order) after it wrote the message to the parse's `error`:
+/// the first bad option ends the parse, as before CLI11.
+struct Refused {};
+
+/// What the callbacks share while CLI11 reads one command line.
+struct ParseState {
+  Options& o;
+  std::string& error;
+  std::string preset;
+  std::string iw_only;    // the first option for IW-PGPE learners only (reuse)
+  std::string pgpe_only;  // the first option for the PGPE family only (not REINFORCE)
+  bool updates_given = false;
+  [[noreturn]] void refuse(std::string message) {
+    error = std::move(message);
+    throw Refused{};
+  }
+  void note(std::string& list, const std::string& flag) {
+    if (list.empty()) { list = flag; }
+  }
+};
+
+/// Adds `--flag VALUE` to `app`; `take(value)` runs as it is read.
+template <class Take>
+void value_option(CLI::App& app, const std::string& flag, const std::string& type, Take take) {
+  app.add_option_function<std::string>(flag, take)->type_name(type)->trigger_on_parse();
+}
+/// Adds the value-less `--flag` to `app`; `take()` runs as it is read.
+template <class Take>
+void flag_option(CLI::App& app, const std::string& flag, Take take) {
+  app.add_flag_callback(flag, take)->trigger_on_parse();
 }
 
 /// The rows of iwpgpe/pgpe_schema.h as host-sim's flags, their ranges read
@@ -210,24 +259,14 @@ struct LearnerFlags {
   static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
   static constexpr double kMaxBacktracks = L::kMaxBacktracks;
 
-  /// 1: `a` was a learner flag and its value is stored; 0: it was, with a bad
-  /// value (`error` says why); -1: not a learner flag.
-  template <class Value>
-  static int parse(const std::string& a, Value& value, Options& o, std::string& error, std::string& pgpe_only,
-                   std::string& iw_only) {
-    const auto note = [&](Scope scope) {
-      std::string& list = scope == Scope::kIW ? iw_only : pgpe_only;
-      if (scope != Scope::kALL && list.empty()) { list = a; }
-    };
-#define HOST_SIM_PARSE_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                      \
-  if (is_flag(a, flag) || is_flag(a, flag_off)) {                                                              \
-    note(Scope::k##scope);                                                                                     \
-    return parse_field(a, is_flag(a, flag_off), value, o.name, Range::k##range, static_cast<double>(lo),     \
-                       static_cast<double>(hi), error) ? 1 : 0;                                                \
-  }
-    IWPGPE_PGPE_TABLE(HOST_SIM_PARSE_)
-#undef HOST_SIM_PARSE_
-    return -1;
+  /// Adds one CLI11 option per flag of a row (a BOOL row: its flag and its
+  /// flag_off) to `app`; each stores into its field of st.o as it is read.
+  static void add(CLI::App& app, ParseState& st) {
+#define HOST_SIM_ADD_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                 \
+  add_row(app, st, st.o.name, Scope::k##scope, flag, flag_off, Range::k##range, static_cast<double>(lo), \
+          static_cast<double>(hi));
+    IWPGPE_PGPE_TABLE(HOST_SIM_ADD_)
+#undef HOST_SIM_ADD_
   }
 
   /// The --help lines of the learner options, one per row with a flag.
@@ -254,14 +293,40 @@ struct LearnerFlags {
   }
 
  private:
-  static bool is_flag(const std::string& a, const char* flag) {
-    return flag != nullptr && a.size() > 2 && a.compare(0, 2, "--") == 0 && a.compare(2, std::string::npos, flag) == 0;
+  template <class T>
+  static void add_row(CLI::App& app, ParseState& st, std::optional<T>& field, Scope scope, const char* flag,
+                      const char* flag_off, Range r, double lo, double hi) {
+    if (flag == nullptr) { return; }  // the estimator: --learner pgpe
+    const auto note = [&st, scope](const std::string& a) {
+      if (scope != Scope::kALL) { st.note(scope == Scope::kIW ? st.iw_only : st.pgpe_only, a); }
+    };
+    const std::string on = std::string("--") + flag;
+    if constexpr (std::is_same_v<T, bool>) {
+      flag_option(app, on, [on, note, &field] {
+        note(on);
+        field = true;
+      });
+      const std::string off = std::string("--") + flag_off;
+      flag_option(app, off, [off, note, &field] {
+        note(off);
+        field = false;
+      });
+    } else {
+      value_option(app, on, type_of(field), [on, note, &field, &st, r, lo, hi](const std::string& v) {
+        note(on);
+        if (!parse_field(on, v, field, r, lo, hi, st.error)) { throw Refused{}; }
+      });
+    }
   }
+  static std::string type_of(const std::optional<double>&) { return "x"; }
+  static std::string type_of(const std::optional<std::uint32_t>&) { return "n"; }
+  template <class E>
+  static std::string type_of(const std::optional<E>&) { return choice_names<E>(); }
   static std::string arg_of(const std::optional<double>&) { return " x"; }
   static std::string arg_of(const std::optional<std::uint32_t>&) { return " n"; }
   static std::string arg_of(const std::optional<bool>&) { return ""; }
   template <class E>
-  static std::string arg_of(const std::optional<E>&) { return std::string(" ") + choice_names(E{}); }
+  static std::string arg_of(const std::optional<E>&) { return " " + choice_names<E>(); }
   static std::string range_of(const std::optional<double>&, Range r, double lo, double hi) {
     return range_text(r, lo, hi);
   }
@@ -282,126 +347,100 @@ std::string with_learner_options(const char* text) {
 }  // namespace
 
 bool parse_options(int argc, char** argv, Options& o, std::string& error) {
-  std::string preset;
-  // Options only some learners understand; checked against --learner below.
-  std::string iw_only;   // reuse: IW-PGPE learners only
-  std::string pgpe_only; // PGPE family only (not REINFORCE)
-  bool updates_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char*& out) {
-      if (i + 1 >= argc) {
-        error = "missing value for " + a;
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    // A real in [lo, hi] (lo excluded when open_lo).
-    const auto real = [&](std::optional<double>& out, double lo, bool open_lo, double hi) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
-      double d = 0;
-      if (!parse_real(v, d)) {
-        error = "bad number for " + a + ": '" + v + "' (expected one finite number)";
-        return false;
-      }
-      if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
-        char range[96];
-        std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
-        error = a + " " + v + " is out of range " + range;
-        return false;
-      }
-      out = d;
-      return true;
-    };
-    const auto integer = [&](std::uint64_t& out, std::uint64_t lo, std::uint64_t hi) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
-      std::uint64_t n = 0;
-      if (!parse_uint(v, hi, n) || n < lo) {
-        error = "bad value for " + a + ": '" + v + "' (expected an integer in [" + std::to_string(lo) + ", " +
-                std::to_string(hi) + "])";
-        return false;
-      }
-      out = n;
-      return true;
-    };
-    const auto count32 = [&](std::optional<std::uint32_t>& out, std::uint32_t lo, std::uint32_t hi) {
-      std::uint64_t n = 0;
-      if (!integer(n, lo, hi)) { return false; }
-      out = static_cast<std::uint32_t>(n);
-      return true;
-    };
-    const auto text = [&](std::string& out) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
+  ParseState st{o, error, {}, {}, {}, false};
+  // CLI11 recognises the options (--flag VALUE or --flag=VALUE; a flag may
+  // repeat, the last one wins) and reports a missing value; every value is
+  // taken as text and checked here as it is read, by parse_uint / parse_real
+  // and the schema rows' ranges.
+  CLI::App app{"iwpgpe-host-sim"};
+  app.set_help_flag();     // usage() instead
+  app.allow_extras(true);  // an unknown option: the message below
+  const auto text = [&](const char* flag, std::string& out, const char* type) {
+    value_option(app, flag, type, [&out](const std::string& v) { out = v; });
+  };
+  const auto file = [&](const char* flag, std::string& out) {
+    value_option(app, flag, "FILE", [&st, &out, flag](const std::string& v) {
+      if (v.empty()) { st.refuse(std::string(flag) + " needs a file name"); }
       out = v;
-      return true;
-    };
-    const auto note = [&](std::string& list) {
-      if (list.empty()) { list = a; }
-    };
-    bool ok = true;
-    const int learner_flag = LearnerFlags::parse(a, value, o, error, pgpe_only, iw_only);
-    if (learner_flag >= 0) {
-      if (learner_flag == 0) { return false; }
-      continue;
+    });
+  };
+  const auto integer = [&st](const char* flag, const std::string& v, std::uint64_t lo, std::uint64_t hi) {
+    std::uint64_t n = 0;
+    if (!parse_uint(v.c_str(), hi, n) || n < lo) {
+      st.refuse(std::string("bad value for ") + flag + ": '" + v + "' (expected an integer in [" + std::to_string(lo) +
+                ", " + std::to_string(hi) + "])");
     }
-    if (a == "--task") { ok = text(o.task); }
-    else if (a == "--learner") { ok = text(o.learner); }
-    else if (a == "--preset") { ok = text(preset); note(pgpe_only); }
-    else if (a == "--seed") { ok = integer(o.seed, 0, UINT64_MAX); }
-    else if (a == "--updates") {
-      std::optional<std::uint32_t> u;
-      ok = count32(u, 0, Limits::kMaxUpdates);
-      if (ok) { o.updates = *u; }
-      if (ok && o.trials) { error = "--trials and --updates exclude each other"; ok = false; }
-      updates_given = true;
+    return n;
+  };
+  // A real in [lo, hi] (lo excluded when open_lo).
+  const auto real = [&st](const char* flag, const std::string& v, double lo, bool open_lo, double hi) {
+    double d = 0;
+    if (!parse_real(v.c_str(), d)) {
+      st.refuse(std::string("bad number for ") + flag + ": '" + v + "' (expected one finite number)");
     }
-    else if (a == "--trials") {
-      ok = count32(o.trials, 0, Limits::kMaxUpdates);
-      if (ok && updates_given) { error = "--trials and --updates exclude each other"; ok = false; }
+    if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+      char range[96];
+      std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
+      st.refuse(std::string(flag) + " " + v + " is out of range " + range);
     }
-    else if (a == "--print-initial-stddev") { o.print_initial_stddev = true; note(pgpe_only); }
-    else if (a == "--csv") { ok = text(o.csv); }
-    else if (a == "--no-csv") { o.csv.clear(); }
-    else if (a == "--trace") {
-      ok = text(o.trace);
-      if (ok && o.trace.empty()) { error = "--trace needs a file name"; ok = false; }
-    }
-    else if (a == "--quiet") { o.quiet = true; }
-    else if (a == "--evaluate") { o.evaluate = true; }
-    else if (a == "--reach-policy") { ok = real(o.reach_policy_gain, 0, true, Limits::kMaxReachGain); }
-    else if (a == "--print-config") { o.print_config = true; }
-    else if (a == "--bench") { o.bench = true; }
-    else if (a == "--checkpoint") {
-      ok = text(o.checkpoint);
-      if (ok && o.checkpoint.empty()) { error = "--checkpoint needs a file name"; ok = false; }
-    }
-    else if (a == "--checkpoint-every") {
-      std::string every;
-      ok = text(every);
-      if (ok && every != "trial" && every != "update") {
-        error = "unknown --checkpoint-every '" + every + "' (expected trial|update)";
-        ok = false;
-      }
-      o.checkpoint_every_update = every == "update";
-    }
-    else if (a == "--resume") { o.resume = true; }
-    else if (a == "--fault-rate") {
-      std::optional<double> r;
-      ok = real(r, 0, false, 10);
-      if (ok) { o.fault_rate = *r; }
-    }
-    else if (a == "--fault-seed") { ok = integer(o.fault_seed, 0, UINT64_MAX); }
-    else if (a == "--help" || a == "-h") { o.help = true; }
-    else {
-      error = "unknown option " + a;
-      return false;
-    }
-    if (!ok) { return false; }
+    return d;
+  };
+  text("--task", o.task, "reaching|cart-pole");
+  text("--learner", o.learner, "NAME");
+  value_option(app, "--preset", "paper", [&st](const std::string& v) {
+    st.preset = v;
+    st.note(st.pgpe_only, "--preset");
+  });
+  value_option(app, "--seed", "S", [&](const std::string& v) { o.seed = integer("--seed", v, 0, UINT64_MAX); });
+  value_option(app, "--updates", "K", [&](const std::string& v) {
+    o.updates = static_cast<std::uint32_t>(integer("--updates", v, 0, Limits::kMaxUpdates));
+    if (o.trials) { st.refuse("--trials and --updates exclude each other"); }
+    st.updates_given = true;
+  });
+  value_option(app, "--trials", "T", [&](const std::string& v) {
+    o.trials = static_cast<std::uint32_t>(integer("--trials", v, 0, Limits::kMaxUpdates));
+    if (st.updates_given) { st.refuse("--trials and --updates exclude each other"); }
+  });
+  LearnerFlags::add(app, st);
+  flag_option(app, "--print-initial-stddev", [&] {
+    o.print_initial_stddev = true;
+    st.note(st.pgpe_only, "--print-initial-stddev");
+  });
+  text("--csv", o.csv, "FILE|-");
+  flag_option(app, "--no-csv", [&] { o.csv.clear(); });
+  file("--trace", o.trace);
+  flag_option(app, "--quiet", [&] { o.quiet = true; });
+  flag_option(app, "--evaluate", [&] { o.evaluate = true; });
+  value_option(app, "--reach-policy", "k", [&](const std::string& v) {
+    o.reach_policy_gain = real("--reach-policy", v, 0, true, Limits::kMaxReachGain);
+  });
+  flag_option(app, "--print-config", [&] { o.print_config = true; });
+  flag_option(app, "--bench", [&] { o.bench = true; });
+  file("--checkpoint", o.checkpoint);
+  value_option(app, "--checkpoint-every", "trial|update", [&](const std::string& v) {
+    if (v != "trial" && v != "update") { st.refuse("unknown --checkpoint-every '" + v + "' (expected trial|update)"); }
+    o.checkpoint_every_update = v == "update";
+  });
+  flag_option(app, "--resume", [&] { o.resume = true; });
+  value_option(app, "--fault-rate", "r", [&](const std::string& v) { o.fault_rate = real("--fault-rate", v, 0, false, 10); });
+  value_option(app, "--fault-seed", "S",
+               [&](const std::string& v) { o.fault_seed = integer("--fault-seed", v, 0, UINT64_MAX); });
+  flag_option(app, "-h,--help", [&] { o.help = true; });
+  try {
+    app.parse(argc, argv);
+  } catch (const Refused&) {
+    return false;
+  } catch (const CLI::ParseError& e) {
+    error = e.what();
+    return false;
   }
+  if (!app.remaining().empty()) {
+    error = "unknown option " + app.remaining().front();
+    return false;
+  }
+  const std::string& preset = st.preset;
+  const std::string& iw_only = st.iw_only;
+  const std::string& pgpe_only = st.pgpe_only;
   if (o.help) { return true; }
   if (o.task != "reaching" && o.task != "cart-pole") {
     error = "unknown task '" + o.task + "' (expected reaching|cart-pole)";

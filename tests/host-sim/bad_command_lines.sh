@@ -66,8 +66,32 @@ expect_2 - "bad number for --learning-rate" --learning-rate 0x10
 expect_2 - "bad number for --learning-rate" --learning-rate 0.5abc
 expect_2 - "out of range" --learning-rate 0
 expect_2 - "out of range" --min-ess-fraction 2
-expect_2 - "missing value" --seed
-expect_2 - "unknown option" --bogus
+# a missing value: CLI11's message ("--seed: 1 required S missing"), by the
+# flag's value name
+expect_2 - "iwpgpe-host-sim: --seed: 1 required S missing" --seed
+expect_2 - "iwpgpe-host-sim: --learning-rate: 1 required x missing" --learning-rate
+expect_2 - "unknown option --bogus" --bogus
+expect_2 - "unknown option stray" stray
+expect_2 - "unknown option --bogus" --bogus=1
+# the number rules, whichever way the value is given: decimal digits only for
+# integers (no hex, sign, exponent, point, spaces, trailing junk), one finite
+# decimal number for reals (no hex, inf, nan, spaces, trailing junk)
+for bad in 0x10 5abc ' 5' '5 ' +5 -5 1e3 1.0 4294967296; do
+  expect_2 - "bad value for --N" --N "$bad"
+  expect_2 - "bad value for --N" --N="$bad"
+done
+for bad in 0x10 0x1p-2 0.5abc ' 0.5' '0.5 ' inf nan 1e999 '0.5,0.6'; do
+  expect_2 - "bad number for --learning-rate" --learning-rate "$bad"
+  expect_2 - "bad number for --learning-rate" --learning-rate="$bad"
+done
+expect_2 - "bad value for --N" --N ''
+expect_2 - "bad number for --learning-rate" --learning-rate ''
+expect_2 - "iwpgpe-host-sim: --N: 1 required n missing" --N=  # an empty = value is a missing one (CLI11)
+expect_2 - "bad value for --seed" --seed 0x10
+expect_2 - "bad value for --seed" --seed ' 1'
+expect_2 - "bad value for --fault-seed" --fault-seed 1x
+expect_2 - "bad number for --fault-rate" --fault-rate 0x1
+expect_2 - "bad number for --reach-policy" --reach-policy ' 1'
 expect_2 - "unknown learner" --learner foo
 expect_2 - "unknown preset" --preset foo
 expect_2 - "does not apply to --learner pgpe" --learner pgpe --Nprime 10
@@ -95,4 +119,19 @@ if ! "$bin" --learning-rate 0.25 --print-config | grep -qx "learning_rate 0.25";
 else echo "ok   an option overrides its field"; fi
 if [ "$("$bin" --evaluate <<< "$z55" | wc -w)" -ne 2 ]; then echo "FAIL: --evaluate of θ = 0"; fail=1
 else echo "ok   --evaluate of θ = 0 prints 'return metric'"; fi
+# choices: the C ABI's spellings and host-sim's older ones name the same value
+same_config() {  # same_config "what" "args A" "args B"
+  if ! diff <("$bin" $2 --print-config) <("$bin" $3 --print-config) > /dev/null; then
+    echo "FAIL: $1: '$2' and '$3' differ"; fail=1
+  else echo "ok   $1: '$2' = '$3'"; fi
+}
+same_config "C spelling" "--weighting self_normalized" "--weighting self-normalized"
+same_config "C spelling" "--weighting balance_heuristic" "--weighting balance"
+same_config "C spelling" "--window adaptive_ess" "--window adaptive"
+same_config "= form" "--N=4 --learning-rate=0.25" "--N 4 --learning-rate 0.25"
+same_config "last wins" "--learning-rate 0.3 --learning-rate 0.25" "--learning-rate 0.25"
+same_config "last wins" "--symmetric --no-symmetric" "--no-symmetric"
+if ! "$bin" --weighting self_normalized --print-config | grep -qx "weighting self-normalized"; then
+  echo "FAIL: --weighting self_normalized not applied"; fail=1
+else echo "ok   --weighting self_normalized applied"; fi
 exit $fail
