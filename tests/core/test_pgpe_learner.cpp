@@ -264,3 +264,46 @@ TEST_CASE("the float learner learns too") {
   }
   CHECK((learner.mean() - problem.optimum).squaredNorm() < 0.01f * start);
 }
+
+TEST_CASE("the paper preset is the paper's literal setting over the defaults, field by field") {
+  // Written out here, not from the schema's paper table, so that a changed
+  // table row fails this test.
+  const PgpeConfig<double> p = PgpeConfig<double>::paper();
+  const PgpeConfig<double> d{};
+  CHECK(p.samples_per_update == 5U);
+  CHECK(p.reuse_window == 10U);
+  CHECK(p.learning_rate == 0.1);
+  CHECK(p.weighting == Weighting::kPlain);
+  CHECK(p.step_rule == StepRule::kFixed);
+  CHECK(p.window == ReuseWindow::kFixed);
+  CHECK(!p.symmetric_sampling);
+  CHECK(p.stddev_learning_rate == 0.1);
+  CHECK(p.max_log_stddev_step == 0.2);
+  CHECK(p.min_update_ess == 1.0);
+  CHECK(p.inner_steps == 1U);
+  CHECK(p.ess_rate_exponent == 0.0);
+  CHECK(p.stddev_path_gain == 0.0);
+  CHECK(!p.scale_initial_stddev);
+  // every other field is the default's
+  CHECK(p.estimator == d.estimator);
+  CHECK(p.baseline == d.baseline);
+  CHECK(p.initial_stddev == d.initial_stddev);
+  CHECK(p.min_stddev == d.min_stddev);
+  CHECK(p.max_stddev == d.max_stddev);
+  CHECK(p.min_ess_fraction == d.min_ess_fraction);
+  CHECK(p.truncation_factor == d.truncation_factor);
+  CHECK(p.learn_stddev == d.learn_stddev);
+  CHECK(p.max_kl_step == d.max_kl_step);
+  CHECK(p.inner_min_ess_fraction == d.inner_min_ess_fraction);
+  CHECK(p.max_backtracks == d.max_backtracks);
+  CHECK(p.stddev_path_rate == d.stddev_path_rate);
+  CHECK(p.initial_stddev_position == d.initial_stddev_position);
+  CHECK(p.initial_stddev_velocity == d.initial_stddev_velocity);
+  CHECK(p.initial_stddev_bias == d.initial_stddev_bias);
+  // the float preset rounds the same decimals
+  const PgpeConfig<float> f = PgpeConfig<float>::paper();
+  CHECK(f.learning_rate == 0.1F);
+  CHECK(f.max_log_stddev_step == 0.2F);
+  CHECK(f.samples_per_update == 5U);
+  static_assert(PgpeConfig<float>::paper().reuse_window == 10U, "paper() stays constexpr");
+}

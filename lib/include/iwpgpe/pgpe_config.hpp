@@ -21,7 +21,8 @@ namespace iwpgpe {
 
 template <typename Scalar>
 struct PgpeConfig {
-  // One member per row of iwpgpe/pgpe_schema.h, with its default (the tuned
+  // One member per row of iwpgpe/pgpe_schema.h (in IWPGPE_PGPE_TABLE_MEMBERS
+  // order, the layout before the table), with its default (the tuned
   // one above); the rows say each field's meaning and range. Highlights:
   // N ≥ 1 new rollouts per update (one symmetric pair by default), N' the
   // rollouts reused (with the balance heuristic the window also ends at the
@@ -43,27 +44,18 @@ struct PgpeConfig {
   // s_g · u_a / φ_f per feature group (applied by whoever knows the features:
   // control/exploration.hpp configure_learner(), the C ABI, host-sim;
   // PgpeLearner::configure() without a τ₀ vector uses initial_stddev).
-  IWPGPE_PGPE_TABLE(IWPGPE_SCHEMA_MEMBER)
+  IWPGPE_PGPE_TABLE_MEMBERS(IWPGPE_SCHEMA_MEMBER)
 
   /// The paper's literal setting: N = 5, N' = 10, plain weights, b*, ε = 0.1
-  /// on the fixed step ρ ← ρ + ε ĝ, one step per update. τ₀, which the paper
-  /// does not give, is the default's uniform initial_stddev. Cannot fail. O(1).
+  /// on the fixed step ρ ← ρ + ε ĝ, one step per update; the rows of
+  /// IWPGPE_PGPE_PAPER_TABLE (iwpgpe/pgpe_schema.h) over the defaults. τ₀,
+  /// which the paper does not give, is the default's uniform initial_stddev.
+  /// Cannot fail. O(1).
   static constexpr PgpeConfig paper() noexcept {
     PgpeConfig c{};
-    c.samples_per_update = 5;
-    c.symmetric_sampling = false;
-    c.stddev_learning_rate = static_cast<Scalar>(0.1);  // unused by kFixed: the natural step's earlier values
-    c.max_log_stddev_step = static_cast<Scalar>(0.2);
-    c.reuse_window = 10;
-    c.learning_rate = static_cast<Scalar>(0.1);
-    c.weighting = Weighting::kPlain;
-    c.step_rule = StepRule::kFixed;
-    c.window = ReuseWindow::kFixed;
-    c.min_update_ess = 1;
-    c.inner_steps = 1;
-    c.ess_rate_exponent = 0;
-    c.stddev_path_gain = 0;
-    c.scale_initial_stddev = false;
+#define IWPGPE_PGPE_PAPER_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
+    IWPGPE_PGPE_PAPER_TABLE(IWPGPE_PGPE_PAPER_)
+#undef IWPGPE_PGPE_PAPER_
     return c;
   }
 };

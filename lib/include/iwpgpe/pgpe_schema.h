@@ -29,14 +29,16 @@
  * N ≤ N' ≤ capacity, min_update_ess ≤ window) stay written in validate().
  *
  * Rows are in iwpgpe_config's order (the C ABI's, by the ABI version that
- * appended them); a new option is a row at the end of the newest block
+ * appended them); IWPGPE_PGPE_TABLE_MEMBERS lists them in PgpeConfig's
+ * member order (three ABI 3 blocks swapped); a new option is a row at the end of the newest block
  * (with a new slot, a checkpoint format version and an ABI version). Cost:
  * none (a macro). */
 #ifndef IWPGPE_PGPE_SCHEMA_H
 #define IWPGPE_PGPE_SCHEMA_H
 
-/* The learner fields of iwpgpe_config up to ABI 3. */
-#define IWPGPE_PGPE_TABLE_ABI3(X)                                                                              \
+/* The learner fields of iwpgpe_config up to ABI 3, in three blocks: the
+ * choices, the sizes and rates, the rest (C order: choices first). */
+#define IWPGPE_PGPE_TABLE_ABI3_CHOICES(X)                                                                      \
   X(estimator, ESTIMATOR, kImportanceWeighted, ENUM, 0, 0, 6, 0, 0, PGPE,                                      \
     "which rollouts enter the estimate: the newest N (PGPE) or the newest N' with importance weights")         \
   X(weighting, WEIGHTING, kBalanceHeuristic, ENUM, 0, 0, 7, "weighting", 0, IW,                                \
@@ -44,7 +46,8 @@
   X(baseline, BASELINE, kOptimal, ENUM, 0, 0, 8, "baseline", 0, ALL, "the constant baseline b")               \
   X(step_rule, STEP_RULE, kNatural, ENUM, 0, 0, 9, "step-rule", 0, ALL,                                        \
     "how the gradient becomes a step (REINFORCE: normalized|fixed)")                                           \
-  X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused")   \
+  X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused")
+#define IWPGPE_PGPE_TABLE_ABI3_SIZES(X)                                                                        \
   X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")            \
   X(reuse_window, U32, 32, HAND, 1, Capacity, 1, "Nprime", 0, IW,                                              \
     "N': rollouts reused, N .. capacity; the largest window under the adaptive window")              \
@@ -55,7 +58,8 @@
   X(min_stddev, REAL, 1e-3, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,                     \
     "lower clamp of tau, <= initial-stddev")                                                                   \
   X(max_stddev, REAL, 10, CLOSED, kStddevFloor, kStddevCeiling, 5, "max-stddev", 0, ALL,                       \
-    "upper clamp of tau, >= initial-stddev")                                                                   \
+    "upper clamp of tau, >= initial-stddev")
+#define IWPGPE_PGPE_TABLE_ABI3_REST(X)                                                                         \
   X(min_ess_fraction, REAL, 0.5, LO_OPEN, 0, 1, 11, "min-ess-fraction", 0, IW,                                 \
     "adaptive window: ESS >= this fraction of M")                                                              \
   X(truncation_factor, REAL, 0, HAND, 0, kRealMax, 12, "truncation-factor", 0, IW,                             \
@@ -72,6 +76,9 @@
     "trust region per update, nats (second-order KL)")                                                         \
   X(min_update_ess, REAL, 1.5, HAND, 1, Capacity, 18, "min-update-ess", 0, NATURAL,                            \
     "refuse an update whose window ESS is below this, [1, window]")
+
+#define IWPGPE_PGPE_TABLE_ABI3(X) \
+  IWPGPE_PGPE_TABLE_ABI3_CHOICES(X) IWPGPE_PGPE_TABLE_ABI3_SIZES(X) IWPGPE_PGPE_TABLE_ABI3_REST(X)
 
 /* The learner fields appended in ABI 5. */
 #define IWPGPE_PGPE_TABLE_ABI5(X)                                                                              \
@@ -98,5 +105,39 @@
 
 /* Every learner field, in iwpgpe_config's order. */
 #define IWPGPE_PGPE_TABLE(X) IWPGPE_PGPE_TABLE_ABI3(X) IWPGPE_PGPE_TABLE_ABI5(X)
+
+/* Every learner field in PgpeConfig's member order, which predates this
+ * table: the sizes and rates before the choices. It is also the checkpoint
+ * slot order of the ABI 3 rows, and the order of host-sim's --print-config
+ * lines and resume fingerprint. The C++ struct keeps it so that its layout,
+ * hence the code reading it (the firmware's instruction counts), is
+ * unchanged. */
+#define IWPGPE_PGPE_TABLE_MEMBERS(X)                                                               \
+  IWPGPE_PGPE_TABLE_ABI3_SIZES(X) IWPGPE_PGPE_TABLE_ABI3_CHOICES(X) IWPGPE_PGPE_TABLE_ABI3_REST(X) \
+  IWPGPE_PGPE_TABLE_ABI5(X)
+
+/* The paper preset, PgpeConfig<S>::paper() (iwpgpe_paper_config in C): the
+ * paper's literal setting, N = 5, N' = 10, plain weights, b*, eps = 0.1 on the
+ * fixed step rho += eps g, one step per update; tau0, which the paper does
+ * not give, is the default's uniform initial_stddev. X(name, kind, value): a
+ * row of the table above (its kind again, so that a wrong one does not
+ * compile) and its paper value, read as the default column; every row not
+ * listed keeps its default. stddev_learning_rate and max_log_stddev_step are
+ * unused by the fixed step: the natural step's earlier values. */
+#define IWPGPE_PGPE_PAPER_TABLE(X)                                                                             \
+  X(samples_per_update, U32, 5)                                                                                \
+  X(symmetric_sampling, BOOL, 0)                                                                               \
+  X(stddev_learning_rate, REAL, 0.1)                                                                           \
+  X(max_log_stddev_step, REAL, 0.2)                                                                            \
+  X(reuse_window, U32, 10)                                                                                     \
+  X(learning_rate, REAL, 0.1)                                                                                  \
+  X(weighting, WEIGHTING, kPlain)                                                                              \
+  X(step_rule, STEP_RULE, kFixed)                                                                              \
+  X(window, WINDOW, kFixed)                                                                                    \
+  X(min_update_ess, REAL, 1)                                                                                   \
+  X(inner_steps, U32, 1)                                                                                       \
+  X(ess_rate_exponent, REAL, 0)                                                                                \
+  X(stddev_path_gain, REAL, 0)                                                                                 \
+  X(scale_initial_stddev, BOOL, 0)
 
 #endif /* IWPGPE_PGPE_SCHEMA_H */

@@ -47,14 +47,15 @@ struct ControllerConfig {
   static constexpr std::uint32_t kMaxRolloutTicks = 1U << 24;  ///< 4.6 h at 1 kHz
   static constexpr std::uint32_t kMaxMissedTicks = 1U << 30;   ///< below the 2^31 "went back" threshold
 
-  // ---- the fields: one member per row of iwpgpe/control/controller_schema.h,
+  // ---- the fields: one member per row of iwpgpe/control/controller_schema.h
+  // (in IWPGPE_CONTROLLER_TABLE_MEMBERS order, the layout before the table),
   // with its default; the rows say each field's meaning and range. PD
   // tracking τ = −K_P(ψ − ψ^des) − K_D(ψ̇ − ψ̇^des); limits enforced inside
   // every tick, whatever θ says; the rollout (T ticks, period, γ); homing to
   // the start posture and the settle check; the input checks; the tracking
   // monitor (tracking_monitor.hpp) with its measured defaults (in the schema's
   // comment) and the drive-torque check.
-  IWPGPE_CONTROLLER_TABLE(IWPGPE_SCHEMA_MEMBER)
+  IWPGPE_CONTROLLER_TABLE_MEMBERS(IWPGPE_SCHEMA_MEMBER)
 
   /// kOk or kInvalidConfig (non-finite or outside the ranges above, start
   /// posture outside the limits, a homing path longer than kMaxHomingTicks).

@@ -49,8 +49,9 @@
 #ifndef IWPGPE_CONTROL_CONTROLLER_SCHEMA_H
 #define IWPGPE_CONTROL_CONTROLLER_SCHEMA_H
 
-/* The controller fields of iwpgpe_config up to ABI 3. */
-#define IWPGPE_CONTROLLER_TABLE_ABI3(X)                                                                        \
+/* The controller fields of iwpgpe_config up to ABI 3, in four blocks: the
+ * limits, the start posture, the trial, the rest (C order). */
+#define IWPGPE_CONTROLLER_TABLE_ABI3_LIMITS(X)                                                                 \
   X(kp_Nm_rad, JOINTS, 300, CLOSED, 0, kMaxStiffness_Nm_rad, 0, 0, 0, ALL, "K_P of the PD tracking law")       \
   X(kd_Nm_s_rad, JOINTS, 30, CLOSED, 0, kMaxDamping_Nm_s_rad, 0, 0, 0, ALL, "K_D of the PD tracking law")      \
   X(position_min_rad, JOINTS, -1, CLOSED, -kMaxAbsPosition_rad, kMaxAbsPosition_rad, 0, 0, 0, ALL,             \
@@ -59,13 +60,16 @@
     "upper limit of the desired position")                                                                     \
   X(velocity_max_rad_s, JOINTS, 5, LO_OPEN, 0, kMaxVelocity_rad_s, 0, 0, 0, ALL,                               \
     "bound on |desired velocity|")                                                                             \
-  X(torque_max_Nm, JOINTS, 50, LO_OPEN, 0, kMaxTorque_Nm, 0, 0, 0, ALL, "bound on |torque|")                   \
+  X(torque_max_Nm, JOINTS, 50, LO_OPEN, 0, kMaxTorque_Nm, 0, 0, 0, ALL, "bound on |torque|")
+#define IWPGPE_CONTROLLER_TABLE_ABI3_START(X)                                                                  \
   X(start_posture_rad, JOINTS, 0, HAND, -kMaxAbsPosition_rad, kMaxAbsPosition_rad, 0, 0, 0, ALL,               \
-    "target of homing, within the position limits")                                                            \
+    "target of homing, within the position limits")
+#define IWPGPE_CONTROLLER_TABLE_ABI3_TRIAL(X)                                                                  \
   X(rollout_ticks, U32, 1000, CLOSED, 1, kMaxRolloutTicks, 0, 0, 0, ALL, "T: ticks per trial (1 s at 1 kHz)")  \
   X(period_s, REAL, 0.001, CLOSED, kMinPeriod_s, kMaxPeriod_s, 0, 0, 0, ALL,                                   \
     "control period; integrates the desired position")                                                         \
-  X(discount, REAL, 0.999, LO_OPEN, 0, 1, 0, 0, 0, ALL, "gamma of the trial's return")                         \
+  X(discount, REAL, 0.999, LO_OPEN, 0, 1, 0, 0, 0, ALL, "gamma of the trial's return")
+#define IWPGPE_CONTROLLER_TABLE_ABI3_REST(X)                                                                   \
   X(homing_min_duration_s, REAL, 0.3, LO_OPEN, 0, kMaxDuration_s, 0, 0, 0, ALL,                                \
     "shortest min-jerk homing path")                                                                           \
   X(homing_max_speed_rad_s, REAL, 2, CLOSED, kMinHomingSpeed_rad_s, kMaxVelocity_rad_s, 0, 0, 0, ALL,          \
@@ -89,6 +93,10 @@
   X(reading_velocity_max_rad_s, REAL, 100, LO_OPEN, 0, kMaxVelocity_rad_s, 0, 0, 0, ALL,                       \
     "a velocity reading faster: fault kOutOfRange")                                                            \
   X(fault_mode, FAULT_MODE, kHoldPosture, ENUM, 0, 0, 0, 0, 0, ALL, "what the output does in kFault")
+
+#define IWPGPE_CONTROLLER_TABLE_ABI3(X)                                                                 \
+  IWPGPE_CONTROLLER_TABLE_ABI3_LIMITS(X) IWPGPE_CONTROLLER_TABLE_ABI3_START(X) IWPGPE_CONTROLLER_TABLE_ABI3_TRIAL(X) \
+  IWPGPE_CONTROLLER_TABLE_ABI3_REST(X)
 
 /* Appended in ABI 4: the tracking monitor (tracking_monitor.hpp), every phase but kFault. */
 #define IWPGPE_CONTROLLER_TABLE_ABI4(X)                                                                        \
@@ -118,5 +126,13 @@
 /* Every controller field, in iwpgpe_config's order. */
 #define IWPGPE_CONTROLLER_TABLE(X) \
   IWPGPE_CONTROLLER_TABLE_ABI3(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X)
+
+/* Every controller field in ControllerConfig's member order, which predates
+ * this table (the trial before the start posture), so that the struct's
+ * layout, hence the code reading it (the firmware's instruction counts), is
+ * unchanged. */
+#define IWPGPE_CONTROLLER_TABLE_MEMBERS(X)                                                                     \
+  IWPGPE_CONTROLLER_TABLE_ABI3_LIMITS(X) IWPGPE_CONTROLLER_TABLE_ABI3_TRIAL(X) IWPGPE_CONTROLLER_TABLE_ABI3_START(X) \
+  IWPGPE_CONTROLLER_TABLE_ABI3_REST(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X)
 
 #endif /* IWPGPE_CONTROL_CONTROLLER_SCHEMA_H */
