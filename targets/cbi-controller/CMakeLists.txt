@@ -4,8 +4,10 @@
 add_library(iwpgpe_cbi_controller_loop INTERFACE)
 target_include_directories(iwpgpe_cbi_controller_loop INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(iwpgpe_cbi_controller_loop INTERFACE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::port)
+# Its command line is read with CLI11 (Debian's libcli11-dev, header-only).
+find_package(CLI11 2.1 CONFIG REQUIRED)
 add_executable(iwpgpe-cbi-controller main.cpp)
 target_link_libraries(iwpgpe-cbi-controller PRIVATE iwpgpe_cbi_controller_loop iwpgpe::port_socketcan iwpgpe::port_file
-  iwpgpe_targets_common)
+  iwpgpe_targets_common CLI11::CLI11)
 iwpgpe_host_target(iwpgpe-cbi-controller)
 install(TARGETS iwpgpe-cbi-controller RUNTIME DESTINATION bin)

@@ -26,9 +26,12 @@
 #include <type_traits>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "checkpoint_writer.hpp"
 #include "controller_loop.hpp"
 #include "csv_rows.hpp"
+#include "strict_number.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
 
 namespace {
@@ -87,107 +90,107 @@ const char* kUsage =
     "  --seam-fd FD         instead of --interface: an inherited datagram socket carrying\n"
     "                       struct canfd_frame images (tests/port's process seam)\n";
 
-bool parse_double(const char* s, double& v) {
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod(s, &end);
-  return errno == 0 && end != s && *end == '\0' && std::isfinite(v);
-}
-bool parse_uint(const char* s, std::uint64_t& v) {
-  char* end = nullptr;
-  errno = 0;
-  if (*s == '-' || *s == '\0') { return false; }
-  v = std::strtoull(s, &end, 10);
-  return errno == 0 && *end == '\0';
-}
+/// Thrown from an option's callback (CLI11 runs it as the option is read, in
+/// command-line order) after it wrote `err`: the first bad option ends the
+/// parse.
+struct Refused {};
 
+// CLI11 recognises the options (--flag VALUE or --flag=VALUE; a repeated one:
+// the last wins) and reports a missing value; values are taken as text and
+// checked as they are read by targets/common/strict_number.hpp's rules
+// (decimal only: no hex, spaces, signs on integers, trailing junk).
 bool parse(int argc, char** argv, Options& o, std::string& err) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char*& out) {
-      if (i + 1 >= argc) {
-        err = a + " needs a value";
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    const char* v = nullptr;
+  CLI::App app{"iwpgpe-cbi-controller"};
+  app.set_help_flag();     // kUsage instead
+  app.allow_extras(true);  // an unknown option: the message below
+  const auto refuse = [&err](const char* message) {
+    err = message;
+    throw Refused{};
+  };
+  const auto value = [&app](const char* flag, const char* type, auto take) {
+    app.add_option_function<std::string>(flag, take)->type_name(type)->trigger_on_parse();
+  };
+  const auto flag = [&app](const char* name, auto take) { app.add_flag_callback(name, take)->trigger_on_parse(); };
+  // A real (then `ok(d)` must hold) or an integer in [0, max], else `message`.
+  const auto real = [&refuse](const std::string& v, const char* message, auto ok) {
     double d = 0;
+    if (!iwpgpe_targets::parse_real(v.c_str(), d) || !ok(d)) { refuse(message); }
+    return d;
+  };
+  const auto integer = [&refuse](const std::string& v, std::uint64_t max, const char* message) {
     std::uint64_t u = 0;
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else if (a == "--interface") {
-      if (!value(v)) { return false; }
-      o.interface = v;
-    } else if (a == "--seam-fd") {
-      if (!value(v) || !parse_uint(v, u) || u > 1000000) { return err.empty() ? (err = "--seam-fd needs a file descriptor", false) : false; }
-      o.seam_fd = static_cast<int>(u);
-    } else if (a == "--task") {
-      if (!value(v)) { return false; }
-      o.task = v;
-      if (o.task != "reaching" && o.task != "cart-pole") {
-        err = "--task must be reaching or cart-pole";
-        return false;
-      }
-    } else if (a == "--rate-hz") {
-      if (!value(v) || !parse_double(v, d)) { return err.empty() ? (err = "--rate-hz needs a number", false) : false; }
-      const double sub = 1000.0 / d;
-      if (!(d >= 1 && d <= 1000) || std::fabs(sub - std::round(sub)) > 1e-9) {
-        err = "--rate-hz must divide 1000 Hz (1000, 500, 250, 200, 100, ...)";
-        return false;
-      }
-      o.rate_hz = d;
-    } else if (a == "--updates") {
-      if (!value(v) || !parse_uint(v, u) || u > 1000000) { return err.empty() ? (err = "--updates needs 0..1000000", false) : false; }
-      o.updates = static_cast<std::uint32_t>(u);
-    } else if (a == "--duration-s") {
-      if (!value(v) || !parse_double(v, d) || d < 0) { return err.empty() ? (err = "--duration-s needs a number >= 0", false) : false; }
-      o.duration_s = d;
-    } else if (a == "--csv") {
-      if (!value(v)) { return false; }
-      o.csv = v;
-    } else if (a == "--checkpoint") {
-      if (!value(v) || *v == '\0') { return err.empty() ? (err = "--checkpoint needs a file", false) : false; }
-      o.checkpoint = v;
-    } else if (a == "--checkpoint-every") {
-      if (!value(v) || (std::strcmp(v, "trial") != 0 && std::strcmp(v, "update") != 0)) {
-        return err.empty() ? (err = "--checkpoint-every needs trial or update", false) : false;
-      }
-      o.checkpoint_every_update = std::strcmp(v, "update") == 0;
-    } else if (a == "--resume") {
-      o.resume = true;
-    } else if (a == "--state-wait-us") {
-      if (!value(v) || !parse_double(v, d) || d < 0) { return err.empty() ? (err = "--state-wait-us needs a number >= 0", false) : false; }
-      o.state_wait_us = d;
-    } else if (a == "--stale-ms") {
-      if (!value(v) || !parse_double(v, d) || d <= 0 || d > 10000) { return err.empty() ? (err = "--stale-ms needs (0, 10000]", false) : false; }
-      o.stale_ms = d;
-    } else if (a == "--rearm-ms") {
-      if (!value(v) || !parse_double(v, d) || d <= 0 || d > 60000) { return err.empty() ? (err = "--rearm-ms needs (0, 60000]", false) : false; }
-      o.rearm_ms = d;
-    } else if (a == "--torque-scale") {
-      if (!value(v) || !parse_double(v, d) || d <= 0 || d > 1) { return err.empty() ? (err = "--torque-scale needs (0, 1]", false) : false; }
-      o.torque_scale = d;
-    } else if (a == "--velocity-scale") {
-      if (!value(v) || !parse_double(v, d) || d <= 0 || d > 1) { return err.empty() ? (err = "--velocity-scale needs (0, 1]", false) : false; }
-      o.velocity_scale = d;
-    } else if (a == "--seed") {
-      if (!value(v) || !parse_uint(v, u)) { return err.empty() ? (err = "--seed needs an unsigned integer", false) : false; }
-      o.seed = u;
-    } else if (a == "--no-realtime") {
-      o.realtime = false;
-    } else if (a == "--no-evaluate") {
-      o.evaluate_mean = false;
-    } else if (a == "--quiet") {
-      o.quiet = true;
-    } else if (a == "--lockstep") {
-      o.lockstep = true;
-    } else {
-      err = "unknown option '" + a + "'";
-      return false;
+    if (!iwpgpe_targets::parse_uint(v.c_str(), max, u)) { refuse(message); }
+    return u;
+  };
+  flag("-h,--help", [] {
+    std::fputs(kUsage, stdout);
+    std::exit(0);
+  });
+  value("--interface", "NAME", [&](const std::string& v) { o.interface = v; });
+  value("--seam-fd", "FD", [&](const std::string& v) {
+    o.seam_fd = static_cast<int>(integer(v, 1000000, "--seam-fd needs a file descriptor"));
+  });
+  value("--task", "reaching|cart-pole", [&](const std::string& v) {
+    o.task = v;
+    if (o.task != "reaching" && o.task != "cart-pole") { refuse("--task must be reaching or cart-pole"); }
+  });
+  value("--rate-hz", "R", [&](const std::string& v) {
+    const double d = real(v, "--rate-hz needs a number", [](double) { return true; });
+    const double sub = 1000.0 / d;
+    if (!(d >= 1 && d <= 1000) || std::fabs(sub - std::round(sub)) > 1e-9) {
+      refuse("--rate-hz must divide 1000 Hz (1000, 500, 250, 200, 100, ...)");
     }
+    o.rate_hz = d;
+  });
+  value("--updates", "N", [&](const std::string& v) {
+    o.updates = static_cast<std::uint32_t>(integer(v, 1000000, "--updates needs 0..1000000"));
+  });
+  value("--duration-s", "S", [&](const std::string& v) {
+    o.duration_s = real(v, "--duration-s needs a number >= 0", [](double d) { return d >= 0; });
+  });
+  value("--csv", "FILE", [&](const std::string& v) { o.csv = v; });
+  value("--checkpoint", "FILE", [&](const std::string& v) {
+    if (v.empty()) { refuse("--checkpoint needs a file"); }
+    o.checkpoint = v;
+  });
+  value("--checkpoint-every", "trial|update", [&](const std::string& v) {
+    if (v != "trial" && v != "update") { refuse("--checkpoint-every needs trial or update"); }
+    o.checkpoint_every_update = v == "update";
+  });
+  flag("--resume", [&] { o.resume = true; });
+  value("--state-wait-us", "U", [&](const std::string& v) {
+    o.state_wait_us = real(v, "--state-wait-us needs a number >= 0", [](double d) { return d >= 0; });
+  });
+  value("--stale-ms", "M", [&](const std::string& v) {
+    o.stale_ms = real(v, "--stale-ms needs (0, 10000]", [](double d) { return d > 0 && d <= 10000; });
+  });
+  value("--rearm-ms", "M", [&](const std::string& v) {
+    o.rearm_ms = real(v, "--rearm-ms needs (0, 60000]", [](double d) { return d > 0 && d <= 60000; });
+  });
+  value("--torque-scale", "F", [&](const std::string& v) {
+    o.torque_scale = real(v, "--torque-scale needs (0, 1]", [](double d) { return d > 0 && d <= 1; });
+  });
+  value("--velocity-scale", "F", [&](const std::string& v) {
+    o.velocity_scale = real(v, "--velocity-scale needs (0, 1]", [](double d) { return d > 0 && d <= 1; });
+  });
+  value("--seed", "N", [&](const std::string& v) {
+    o.seed = integer(v, UINT64_MAX, "--seed needs an unsigned integer");
+  });
+  flag("--no-realtime", [&] { o.realtime = false; });
+  flag("--no-evaluate", [&] { o.evaluate_mean = false; });
+  flag("--quiet", [&] { o.quiet = true; });
+  flag("--lockstep", [&] { o.lockstep = true; });
+  try {
+    app.parse(argc, argv);
+  } catch (const Refused&) {
+    return false;
+  } catch (const CLI::ParseError& e) {
+    err = e.what();
+    return false;
+  }
+  if (!app.remaining().empty()) {
+    err = "unknown option '" + app.remaining().front() + "'";
+    return false;
   }
   if (o.resume && o.checkpoint.empty()) {
     err = "--resume needs --checkpoint FILE";

@@ -14,6 +14,7 @@
 
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_schema.h"
+#include "strict_number.hpp"
 
 namespace host_sim {
 
@@ -72,11 +73,11 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error);
 /// The --help text.
 const char* usage();
 
-/// Strict number parsing, shared with --evaluate. The whole text must be the
-/// number (no leading/trailing junk); integers are decimal digits only (no
-/// sign, no exponent, no going through double) and must fit `max`; reals
-/// must be finite.
-bool parse_uint(const char* text, std::uint64_t max, std::uint64_t& out);
-bool parse_real(const char* text, double& out);
+/// Strict number parsing, shared with --evaluate (targets/common/
+/// strict_number.hpp). The whole text must be the number (no leading/trailing
+/// junk); integers are decimal digits only (no sign, no exponent, no going
+/// through double) and must fit `max`; reals must be finite.
+using iwpgpe_targets::parse_real;
+using iwpgpe_targets::parse_uint;
 
 }  // namespace host_sim

@@ -5,3 +5,12 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/codec.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/loop.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/storage.cmake OPTIONAL)
+
+# iwpgpe-cbi-controller's command line: bad ones exit 2 before the bus is
+# touched, with strict_number.hpp's number rules. A second.
+if(TARGET iwpgpe-cbi-controller)
+  iwpgpe_runner(iwpgpe-cbi-controller cbi_controller)
+  add_test(NAME port:cbi-controller-command-line
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cbi_controller_command_line.sh ${cbi_controller})
+  set_tests_properties(port:cbi-controller-command-line PROPERTIES TIMEOUT 120)
+endif()
