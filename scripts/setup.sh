@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev                   # the only library lib/ depends on
   clang-tidy cppcheck             # static analysis of lib/ and port/: the ctests static_analysis:* (.clang-tidy, cmake/StaticAnalysis.cmake)
   catch2                          # tests (v2.13)
+  libcli11-dev                    # command lines of targets/host-sim (2.1, header-only)
   libmujoco-dev libqhull-dev      # MuJoCo cross-checks of sim/ (qhull: MuJoCo's exported include dir)
   libegl-dev libgl-dev            # MuJoCo offscreen rendering (sim/README picture)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F build

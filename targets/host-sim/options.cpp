@@ -1,18 +1,30 @@
 #include "options.hpp"
 
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <limits>
 #include <string>
+#include <type_traits>
+#include <utility>
+
+#include <CLI/CLI.hpp>
+
+#include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe/schema.hpp"
+#include "iwpgpe_c/iwpgpe.h"
 
 namespace host_sim {
 
+namespace {
+std::string with_learner_options(const char* text);
+}  // namespace
+
 const char* usage() {
-  return "usage: iwpgpe-host-sim [options]\n"
+  static const std::string text = with_learner_options("usage: iwpgpe-host-sim [options]\n"
          "Learns the paper's tasks on the sim plants through the lib tick controller.\n"
          "Every learner option left out keeps the library's default (PgpeLearner::default_config(),\n"
          "PgpeConfig::paper() under --preset paper, ReinforceConfig{}); --print-config shows them.\n"
+         "Choices are spelled as the C ABI's tables (iwpgpe_c/iwpgpe.h); the older self-normalized,\n"
+         "balance and adaptive are accepted too. --flag=VALUE works as --flag VALUE; the last one wins.\n"
          "  --task reaching|cart-pole        (reaching)\n"
          "  --learner NAME                   (iwpgpe)\n"
          "      iwpgpe           the library default configuration\n"
@@ -24,35 +36,7 @@ const char* usage() {
          "  --seed S                         0 .. 2^64-1 (1)\n"
          "  --updates K                      0 .. 1000000 (100)\n"
          "  --trials T                       learning-trial budget instead: updates = T / N, 0 .. 1000000\n"
-         "  --N n                            new rollouts per update, 1 .. 64\n"
-         "  --Nprime n                       reused rollouts (IW-PGPE), N .. 64\n"
-         "  --learning-rate e                rate of eta (all step rules), (0, 1000]\n"
-         "  --initial-stddev s               tau (PGPE) / action sigma (REINFORCE), (0, 1000]\n"
-         "  --min-stddev s --max-stddev s    clamps of tau / sigma, (0, 1000]\n"
-         "  --step-rule natural|normalized|fixed   (REINFORCE: normalized|fixed)\n"
-         "  --weighting plain|self-normalized|truncated|balance   (IW-PGPE)\n"
-         "  --baseline optimal|zero|mean\n"
-         "  --window fixed|adaptive          (IW-PGPE)\n"
-         "  --min-ess-fraction f             adaptive window acceptance, (0, 1]\n"
-         "  --truncation-factor c            truncated weights cap, 0 = sqrt(N') or [1, 1e6]\n"
-         "  --symmetric | --no-symmetric     symmetric (mirrored) PGPE sampling\n"
-         "  --fixed-stddev | --learn-stddev  learn the mean only / also tau\n"
-         "  natural step only:\n"
-         "  --stddev-learning-rate e         rate of log tau, (0, 1000]\n"
-         "  --max-log-stddev-step d          bound on |d log tau_i| per update, (0, 10]\n"
-         "  --max-kl-step k                  trust region per update, nats, (0, 1000]\n"
-         "  --min-update-ess n               refuse updates whose window ESS is below n, [1, 64]\n"
-         "  --inner-steps K                  natural steps per update on the window's surrogate, 1 .. 16\n"
-         "  --inner-min-ess-fraction f       ESS an inner step must keep, fraction of the window, (0, 1]\n"
-         "  --max-backtracks n               halvings of a rejected inner step, 0 .. 16\n"
-         "  --ess-rate-exponent b            rates x (ESS/N)^b, [0, 2]\n"
-         "  --stddev-path-rate c             rate of the step-size path, (0, 1]\n"
-         "  --stddev-path-gain k             log tau += k (|path|/sqrt(P) - 1) per update, [0, 1]\n"
-         "exploration (PGPE):\n"
-         "  --feature-stddev | --uniform-stddev   tau0 per parameter from the feature scales / initial-stddev for all\n"
-         "  --initial-stddev-position s      tau0 scale of position-feature gains, (0, 1000]\n"
-         "  --initial-stddev-velocity s      tau0 scale of velocity-feature gains, (0, 1000]\n"
-         "  --initial-stddev-bias s          tau0 scale of the bias, (0, 1000]\n"
+         "%LEARNER%"
          "program:\n"
          "  --csv FILE|-                     learning curve, one row per update (-: stdout, the default)\n"
          "  --no-csv                         no learning curve\n"
@@ -75,235 +59,359 @@ const char* usage() {
          "fault injection (learning runs):\n"
          "  --fault-rate r                   random sensor/actuator faults, r expected per trial, [0, 10] (0)\n"
          "  --fault-seed S                   their schedule's seed (1)\n"
-         "Exit status: 0 done, 2 bad command line, configuration, input or a run that cannot progress.\n";
-}
-
-bool parse_uint(const char* text, std::uint64_t max, std::uint64_t& out) {
-  if (text == nullptr || *text == '\0') { return false; }
-  std::uint64_t v = 0;
-  for (const char* p = text; *p != '\0'; ++p) {
-    if (*p < '0' || *p > '9') { return false; }
-    const auto d = static_cast<std::uint64_t>(*p - '0');
-    if (v > (max - d) / 10U) { return false; }  // v * 10 + d > max
-    v = v * 10U + d;
-  }
-  out = v;
-  return true;
-}
-
-bool parse_real(const char* text, double& out) {
-  if (text == nullptr || *text == '\0') { return false; }
-  for (const char* p = text; *p != '\0'; ++p) {  // decimal only: no hex, inf, nan, spaces
-    if (!((*p >= '0' && *p <= '9') || *p == '.' || *p == 'e' || *p == 'E' || *p == '+' || *p == '-')) { return false; }
-  }
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v)) { return false; }
-  out = v;
-  return true;
+         "Exit status: 0 done, 2 bad command line, configuration, input or a run that cannot progress.\n");
+  return text.c_str();
 }
 
 namespace {
 
-const char* weighting_names = "plain|self-normalized|truncated|balance";
-bool parse_weighting(const std::string& s, iwpgpe::Weighting& w) {
-  if (s == "plain") { w = iwpgpe::Weighting::kPlain; }
-  else if (s == "self-normalized") { w = iwpgpe::Weighting::kSelfNormalized; }
-  else if (s == "truncated") { w = iwpgpe::Weighting::kTruncated; }
-  else if (s == "balance") { w = iwpgpe::Weighting::kBalanceHeuristic; }
-  else { return false; }
+// ---- enum values: the C ABI's spellings (the X tables of iwpgpe_c/iwpgpe.h,
+// the names iwpgpe_config's int fields document), then host-sim's older
+// spellings, still accepted. The first spelling of a value is the one --help
+// lists.
+template <class E>
+struct Choice {
+  const char* text;
+  E value;
+};
+#define HOST_SIM_CHOICE_(c_name, c_value, cpp, text, doc) {text, E::cpp},
+template <class E>
+struct Choices;
+template <>
+struct Choices<iwpgpe::Weighting> {
+  using E = iwpgpe::Weighting;
+  static constexpr Choice<E> all[] = {IWPGPE_WEIGHTING_TABLE(HOST_SIM_CHOICE_){"self-normalized", E::kSelfNormalized},
+                                      {"balance", E::kBalanceHeuristic}};
+};
+template <>
+struct Choices<iwpgpe::Baseline> {
+  using E = iwpgpe::Baseline;
+  static constexpr Choice<E> all[] = {IWPGPE_BASELINE_TABLE(HOST_SIM_CHOICE_)};
+};
+template <>
+struct Choices<iwpgpe::StepRule> {
+  using E = iwpgpe::StepRule;
+  static constexpr Choice<E> all[] = {IWPGPE_STEP_RULE_TABLE(HOST_SIM_CHOICE_)};
+};
+template <>
+struct Choices<iwpgpe::ReuseWindow> {
+  using E = iwpgpe::ReuseWindow;
+  static constexpr Choice<E> all[] = {IWPGPE_WINDOW_TABLE(HOST_SIM_CHOICE_){"adaptive", E::kAdaptiveEss}};
+};
+template <>
+struct Choices<iwpgpe::Estimator> {  // no flag (--learner pgpe); listed for completeness
+  using E = iwpgpe::Estimator;
+  static constexpr Choice<E> all[] = {IWPGPE_ESTIMATOR_TABLE(HOST_SIM_CHOICE_)};
+};
+#undef HOST_SIM_CHOICE_
+
+/// "a|b|c": every value once, by its first (C ABI) spelling.
+template <class E>
+std::string choice_names() {
+  std::string out;
+  for (const auto& c : Choices<E>::all) {
+    bool first = true;
+    for (const auto& d : Choices<E>::all) {
+      if (&d == &c) { break; }
+      if (d.value == c.value) { first = false; }
+    }
+    if (first) { out += (out.empty() ? "" : "|") + std::string(c.text); }
+  }
+  return out;
+}
+template <class E>
+bool parse_choice(const std::string& s, E& e) {
+  for (const auto& c : Choices<E>::all) {
+    if (s == c.text) {
+      e = c.value;
+      return true;
+    }
+  }
+  return false;
+}
+
+using iwpgpe::schema::Range;
+enum class Scope { kALL, kPGPE, kIW, kNATURAL };
+
+std::string range_text(Range r, double lo, double hi) {
+  char text[96];
+  if (hi >= std::numeric_limits<double>::max()) {  // "finite"
+    std::snprintf(text, sizeof text, "%s%g, inf)", r == Range::kLO_OPEN ? "(" : "[", lo);
+  } else {
+    std::snprintf(text, sizeof text, "%s%g, %g]", r == Range::kLO_OPEN ? "(" : "[", lo, hi);
+  }
+  return text;
+}
+
+// The value `v` of learner flag `a` into its optional field, checked against
+// its schema row's range (a HAND range: the bounds the field alone may take).
+// false: `error` says why.
+bool parse_field(const std::string& a, const std::string& v, std::optional<double>& out, Range r, double lo,
+                 double hi, std::string& error) {
+  double d = 0;
+  if (!parse_real(v.c_str(), d)) {
+    error = "bad number for " + a + ": '" + v + "' (expected one finite number)";
+    return false;
+  }
+  if ((r == Range::kLO_OPEN ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+    error = a + " " + v + " is out of range " + range_text(r, lo, hi);
+    return false;
+  }
+  out = d;
   return true;
 }
-bool parse_baseline(const std::string& s, iwpgpe::Baseline& b) {
-  if (s == "optimal") { b = iwpgpe::Baseline::kOptimal; }
-  else if (s == "zero") { b = iwpgpe::Baseline::kZero; }
-  else if (s == "mean") { b = iwpgpe::Baseline::kMean; }
-  else { return false; }
+bool parse_field(const std::string& a, const std::string& v, std::optional<std::uint32_t>& out, Range, double lo,
+                 double hi, std::string& error) {
+  const auto l = static_cast<std::uint64_t>(lo);
+  const auto h = static_cast<std::uint64_t>(hi);
+  std::uint64_t n = 0;
+  if (!parse_uint(v.c_str(), h, n) || n < l) {
+    error = "bad value for " + a + ": '" + v + "' (expected an integer in [" + std::to_string(l) + ", " +
+            std::to_string(h) + "])";
+    return false;
+  }
+  out = static_cast<std::uint32_t>(n);
   return true;
 }
-bool parse_step_rule(const std::string& s, iwpgpe::StepRule& r) {
-  if (s == "natural") { r = iwpgpe::StepRule::kNatural; }
-  else if (s == "normalized") { r = iwpgpe::StepRule::kNormalized; }
-  else if (s == "fixed") { r = iwpgpe::StepRule::kFixed; }
-  else { return false; }
+template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+bool parse_field(const std::string& a, const std::string& v, std::optional<E>& out, Range, double, double,
+                 std::string& error) {
+  E e{};
+  if (!parse_choice(v, e)) {
+    error = "unknown value for " + a + ": '" + v + "' (expected " + choice_names<E>() + ")";
+    return false;
+  }
+  out = e;
   return true;
 }
-bool parse_window(const std::string& s, iwpgpe::ReuseWindow& w) {
-  if (s == "fixed") { w = iwpgpe::ReuseWindow::kFixed; }
-  else if (s == "adaptive") { w = iwpgpe::ReuseWindow::kAdaptiveEss; }
-  else { return false; }
-  return true;
+
+/// Thrown from an option's callback (CLI11 runs it as the option is read, in
+/// command-line order) after it wrote the message to the parse's `error`:
+/// the first bad option ends the parse, as before CLI11.
+struct Refused {};
+
+/// What the callbacks share while CLI11 reads one command line.
+struct ParseState {
+  Options& o;
+  std::string& error;
+  std::string preset;
+  std::string iw_only;    // the first option for IW-PGPE learners only (reuse)
+  std::string pgpe_only;  // the first option for the PGPE family only (not REINFORCE)
+  bool updates_given = false;
+  [[noreturn]] void refuse(std::string message) {
+    error = std::move(message);
+    throw Refused{};
+  }
+  void note(std::string& list, const std::string& flag) {
+    if (list.empty()) { list = flag; }
+  }
+};
+
+/// Adds `--flag VALUE` to `app`; `take(value)` runs as it is read.
+template <class Take>
+void value_option(CLI::App& app, const std::string& flag, const std::string& type, Take take) {
+  app.add_option_function<std::string>(flag, take)->type_name(type)->trigger_on_parse();
+}
+/// Adds the value-less `--flag` to `app`; `take()` runs as it is read.
+template <class Take>
+void flag_option(CLI::App& app, const std::string& flag, Take take) {
+  app.add_flag_callback(flag, take)->trigger_on_parse();
+}
+
+/// The rows of iwpgpe/pgpe_schema.h as host-sim's flags, their ranges read
+/// with host-sim's learners' Scalar (double) and capacity.
+struct LearnerFlags {
+  using L = iwpgpe::PgpeLearner<double, 1, Limits::kRolloutCapacity, 16>;
+  static constexpr double Capacity = static_cast<double>(Limits::kRolloutCapacity);
+  static constexpr double kStddevFloor = L::kStddevFloor;
+  static constexpr double kStddevCeiling = L::kStddevCeiling;
+  static constexpr double kMaxLogStddevStep = L::kMaxLogStddevStep;
+  static constexpr double kRealMax = L::kRealMax;
+  static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
+  static constexpr double kMaxBacktracks = L::kMaxBacktracks;
+
+  /// Adds one CLI11 option per flag of a row (a BOOL row: its flag and its
+  /// flag_off) to `app`; each stores into its field of st.o as it is read.
+  static void add(CLI::App& app, ParseState& st) {
+#define HOST_SIM_ADD_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                 \
+  add_row(app, st, st.o.name, Scope::k##scope, flag, flag_off, Range::k##range, static_cast<double>(lo), \
+          static_cast<double>(hi));
+    IWPGPE_PGPE_TABLE(HOST_SIM_ADD_)
+#undef HOST_SIM_ADD_
+  }
+
+  /// The --help lines of the learner options, one per row with a flag.
+  static std::string usage() {
+    std::string out;
+    Scope last = Scope::kALL;
+    const auto line = [&](Scope scope, const char* flag, const char* flag_off, const std::string& arg,
+                          const char* help, const std::string& range) {
+      if (flag == nullptr) { return; }
+      if (scope == Scope::kNATURAL && last != Scope::kNATURAL) { out += "  natural step only:\n"; }
+      last = scope;
+      std::string left = std::string("  --") + flag + (flag_off != nullptr ? std::string(" | --") + flag_off : arg);
+      if (left.size() < 35) { left.resize(35, ' '); } else { left += ' '; }
+      out += left + help + (range.empty() ? "" : ", " + range) +
+             (scope == Scope::kIW ? " (IW-PGPE)" : scope == Scope::kPGPE ? " (PGPE)" : "") + "\n";
+    };
+#define HOST_SIM_USAGE_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help)                      \
+  line(Scope::k##scope, flag, flag_off, arg_of(o_.name), help,                                                 \
+       range_of(o_.name, Range::k##range, static_cast<double>(lo), static_cast<double>(hi)));
+    const Options o_;
+    IWPGPE_PGPE_TABLE(HOST_SIM_USAGE_)
+#undef HOST_SIM_USAGE_
+    return out;
+  }
+
+ private:
+  template <class T>
+  static void add_row(CLI::App& app, ParseState& st, std::optional<T>& field, Scope scope, const char* flag,
+                      const char* flag_off, Range r, double lo, double hi) {
+    if (flag == nullptr) { return; }  // the estimator: --learner pgpe
+    const auto note = [&st, scope](const std::string& a) {
+      if (scope != Scope::kALL) { st.note(scope == Scope::kIW ? st.iw_only : st.pgpe_only, a); }
+    };
+    const std::string on = std::string("--") + flag;
+    if constexpr (std::is_same_v<T, bool>) {
+      flag_option(app, on, [on, note, &field] {
+        note(on);
+        field = true;
+      });
+      const std::string off = std::string("--") + flag_off;
+      flag_option(app, off, [off, note, &field] {
+        note(off);
+        field = false;
+      });
+    } else {
+      value_option(app, on, type_of(field), [on, note, &field, &st, r, lo, hi](const std::string& v) {
+        note(on);
+        if (!parse_field(on, v, field, r, lo, hi, st.error)) { throw Refused{}; }
+      });
+    }
+  }
+  static std::string type_of(const std::optional<double>&) { return "x"; }
+  static std::string type_of(const std::optional<std::uint32_t>&) { return "n"; }
+  template <class E>
+  static std::string type_of(const std::optional<E>&) { return choice_names<E>(); }
+  static std::string arg_of(const std::optional<double>&) { return " x"; }
+  static std::string arg_of(const std::optional<std::uint32_t>&) { return " n"; }
+  static std::string arg_of(const std::optional<bool>&) { return ""; }
+  template <class E>
+  static std::string arg_of(const std::optional<E>&) { return " " + choice_names<E>(); }
+  static std::string range_of(const std::optional<double>&, Range r, double lo, double hi) {
+    return range_text(r, lo, hi);
+  }
+  static std::string range_of(const std::optional<std::uint32_t>&, Range, double lo, double hi) {
+    return std::to_string(static_cast<std::uint64_t>(lo)) + " .. " + std::to_string(static_cast<std::uint64_t>(hi));
+  }
+  template <class T>
+  static std::string range_of(const std::optional<T>&, Range, double, double) { return ""; }
+};
+
+std::string with_learner_options(const char* text) {
+  std::string s = text;
+  const std::string mark = "%LEARNER%";
+  s.replace(s.find(mark), mark.size(), LearnerFlags::usage());
+  return s;
 }
 
 }  // namespace
 
 bool parse_options(int argc, char** argv, Options& o, std::string& error) {
-  std::string preset;
-  // Options only some learners understand; checked against --learner below.
-  std::string iw_only;   // reuse: IW-PGPE learners only
-  std::string pgpe_only; // PGPE family only (not REINFORCE)
-  bool updates_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&](const char*& out) {
-      if (i + 1 >= argc) {
-        error = "missing value for " + a;
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    // A real in [lo, hi] (lo excluded when open_lo).
-    const auto real = [&](std::optional<double>& out, double lo, bool open_lo, double hi) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
-      double d = 0;
-      if (!parse_real(v, d)) {
-        error = "bad number for " + a + ": '" + v + "' (expected one finite number)";
-        return false;
-      }
-      if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
-        char range[96];
-        std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
-        error = a + " " + v + " is out of range " + range;
-        return false;
-      }
-      out = d;
-      return true;
-    };
-    const auto integer = [&](std::uint64_t& out, std::uint64_t lo, std::uint64_t hi) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
-      std::uint64_t n = 0;
-      if (!parse_uint(v, hi, n) || n < lo) {
-        error = "bad value for " + a + ": '" + v + "' (expected an integer in [" + std::to_string(lo) + ", " +
-                std::to_string(hi) + "])";
-        return false;
-      }
-      out = n;
-      return true;
-    };
-    const auto count32 = [&](std::optional<std::uint32_t>& out, std::uint32_t lo, std::uint32_t hi) {
-      std::uint64_t n = 0;
-      if (!integer(n, lo, hi)) { return false; }
-      out = static_cast<std::uint32_t>(n);
-      return true;
-    };
-    const auto text = [&](std::string& out) {
-      const char* v = nullptr;
-      if (!value(v)) { return false; }
+  ParseState st{o, error, {}, {}, {}, false};
+  // CLI11 recognises the options (--flag VALUE or --flag=VALUE; a flag may
+  // repeat, the last one wins) and reports a missing value; every value is
+  // taken as text and checked here as it is read, by parse_uint / parse_real
+  // and the schema rows' ranges.
+  CLI::App app{"iwpgpe-host-sim"};
+  app.set_help_flag();     // usage() instead
+  app.allow_extras(true);  // an unknown option: the message below
+  const auto text = [&](const char* flag, std::string& out, const char* type) {
+    value_option(app, flag, type, [&out](const std::string& v) { out = v; });
+  };
+  const auto file = [&](const char* flag, std::string& out) {
+    value_option(app, flag, "FILE", [&st, &out, flag](const std::string& v) {
+      if (v.empty()) { st.refuse(std::string(flag) + " needs a file name"); }
       out = v;
-      return true;
-    };
-    const auto choice = [&](auto& out, auto parse, const char* names) {
-      std::string v;
-      if (!text(v)) { return false; }
-      typename std::remove_reference_t<decltype(out)>::value_type e{};
-      if (!parse(v, e)) {
-        error = "unknown value for " + a + ": '" + v + "' (expected " + names + ")";
-        return false;
-      }
-      out = e;
-      return true;
-    };
-    const auto note = [&](std::string& list) {
-      if (list.empty()) { list = a; }
-    };
-    constexpr std::uint32_t cap = Limits::kRolloutCapacity;
-    bool ok = true;
-    if (a == "--task") { ok = text(o.task); }
-    else if (a == "--learner") { ok = text(o.learner); }
-    else if (a == "--preset") { ok = text(preset); note(pgpe_only); }
-    else if (a == "--seed") { ok = integer(o.seed, 0, UINT64_MAX); }
-    else if (a == "--updates") {
-      std::optional<std::uint32_t> u;
-      ok = count32(u, 0, Limits::kMaxUpdates);
-      if (ok) { o.updates = *u; }
-      if (ok && o.trials) { error = "--trials and --updates exclude each other"; ok = false; }
-      updates_given = true;
+    });
+  };
+  const auto integer = [&st](const char* flag, const std::string& v, std::uint64_t lo, std::uint64_t hi) {
+    std::uint64_t n = 0;
+    if (!parse_uint(v.c_str(), hi, n) || n < lo) {
+      st.refuse(std::string("bad value for ") + flag + ": '" + v + "' (expected an integer in [" + std::to_string(lo) +
+                ", " + std::to_string(hi) + "])");
     }
-    else if (a == "--trials") {
-      ok = count32(o.trials, 0, Limits::kMaxUpdates);
-      if (ok && updates_given) { error = "--trials and --updates exclude each other"; ok = false; }
+    return n;
+  };
+  // A real in [lo, hi] (lo excluded when open_lo).
+  const auto real = [&st](const char* flag, const std::string& v, double lo, bool open_lo, double hi) {
+    double d = 0;
+    if (!parse_real(v.c_str(), d)) {
+      st.refuse(std::string("bad number for ") + flag + ": '" + v + "' (expected one finite number)");
     }
-    else if (a == "--N") { ok = count32(o.samples_per_update, 1, cap); }
-    else if (a == "--Nprime") { ok = count32(o.reuse_window, 1, cap); note(iw_only); }
-    else if (a == "--learning-rate") { ok = real(o.learning_rate, 0, true, Limits::kMaxRate); }
-    else if (a == "--initial-stddev") { ok = real(o.initial_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--min-stddev") { ok = real(o.min_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--max-stddev") { ok = real(o.max_stddev, 0, true, Limits::kMaxStddev); }
-    else if (a == "--weighting") { ok = choice(o.weighting, parse_weighting, weighting_names); note(iw_only); }
-    else if (a == "--baseline") { ok = choice(o.baseline, parse_baseline, "optimal|zero|mean"); }
-    else if (a == "--step-rule") { ok = choice(o.step_rule, parse_step_rule, "natural|normalized|fixed"); }
-    else if (a == "--window") { ok = choice(o.window, parse_window, "fixed|adaptive"); note(iw_only); }
-    else if (a == "--min-ess-fraction") { ok = real(o.min_ess_fraction, 0, true, 1); note(iw_only); }
-    else if (a == "--truncation-factor") {
-      ok = real(o.truncation_factor, 0, false, 1e6);
-      if (ok && *o.truncation_factor > 0 && *o.truncation_factor < 1) {
-        error = "--truncation-factor must be 0 (= sqrt(N')) or at least 1";
-        ok = false;
-      }
-      note(iw_only);
+    if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+      char range[96];
+      std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
+      st.refuse(std::string(flag) + " " + v + " is out of range " + range);
     }
-    else if (a == "--symmetric") { o.symmetric = true; note(pgpe_only); }
-    else if (a == "--no-symmetric") { o.symmetric = false; note(pgpe_only); }
-    else if (a == "--fixed-stddev") { o.learn_stddev = false; }
-    else if (a == "--learn-stddev") { o.learn_stddev = true; }
-    else if (a == "--stddev-learning-rate") { ok = real(o.stddev_learning_rate, 0, true, Limits::kMaxRate); note(pgpe_only); }
-    else if (a == "--max-log-stddev-step") { ok = real(o.max_log_stddev_step, 0, true, 10); note(pgpe_only); }
-    else if (a == "--max-kl-step") { ok = real(o.max_kl_step, 0, true, Limits::kMaxKl); note(pgpe_only); }
-    else if (a == "--min-update-ess") { ok = real(o.min_update_ess, 1, false, cap); note(pgpe_only); }
-    else if (a == "--inner-steps") { ok = count32(o.inner_steps, 1, 16); note(pgpe_only); }
-    else if (a == "--inner-min-ess-fraction") { ok = real(o.inner_min_ess_fraction, 0, true, 1); note(pgpe_only); }
-    else if (a == "--max-backtracks") { ok = count32(o.max_backtracks, 0, 16); note(pgpe_only); }
-    else if (a == "--ess-rate-exponent") { ok = real(o.ess_rate_exponent, 0, false, 2); note(pgpe_only); }
-    else if (a == "--stddev-path-rate") { ok = real(o.stddev_path_rate, 0, true, 1); note(pgpe_only); }
-    else if (a == "--stddev-path-gain") { ok = real(o.stddev_path_gain, 0, false, 1); note(pgpe_only); }
-    else if (a == "--feature-stddev") { o.scale_initial_stddev = true; note(pgpe_only); }
-    else if (a == "--uniform-stddev") { o.scale_initial_stddev = false; note(pgpe_only); }
-    else if (a == "--initial-stddev-position") { ok = real(o.initial_stddev_position, 0, true, Limits::kMaxStddev); note(pgpe_only); }
-    else if (a == "--initial-stddev-velocity") { ok = real(o.initial_stddev_velocity, 0, true, Limits::kMaxStddev); note(pgpe_only); }
-    else if (a == "--initial-stddev-bias") { ok = real(o.initial_stddev_bias, 0, true, Limits::kMaxStddev); note(pgpe_only); }
-    else if (a == "--print-initial-stddev") { o.print_initial_stddev = true; note(pgpe_only); }
-    else if (a == "--csv") { ok = text(o.csv); }
-    else if (a == "--no-csv") { o.csv.clear(); }
-    else if (a == "--trace") {
-      ok = text(o.trace);
-      if (ok && o.trace.empty()) { error = "--trace needs a file name"; ok = false; }
-    }
-    else if (a == "--quiet") { o.quiet = true; }
-    else if (a == "--evaluate") { o.evaluate = true; }
-    else if (a == "--reach-policy") { ok = real(o.reach_policy_gain, 0, true, Limits::kMaxReachGain); }
-    else if (a == "--print-config") { o.print_config = true; }
-    else if (a == "--bench") { o.bench = true; }
-    else if (a == "--checkpoint") {
-      ok = text(o.checkpoint);
-      if (ok && o.checkpoint.empty()) { error = "--checkpoint needs a file name"; ok = false; }
-    }
-    else if (a == "--checkpoint-every") {
-      std::string every;
-      ok = text(every);
-      if (ok && every != "trial" && every != "update") {
-        error = "unknown --checkpoint-every '" + every + "' (expected trial|update)";
-        ok = false;
-      }
-      o.checkpoint_every_update = every == "update";
-    }
-    else if (a == "--resume") { o.resume = true; }
-    else if (a == "--fault-rate") {
-      std::optional<double> r;
-      ok = real(r, 0, false, 10);
-      if (ok) { o.fault_rate = *r; }
-    }
-    else if (a == "--fault-seed") { ok = integer(o.fault_seed, 0, UINT64_MAX); }
-    else if (a == "--help" || a == "-h") { o.help = true; }
-    else {
-      error = "unknown option " + a;
-      return false;
-    }
-    if (!ok) { return false; }
+    return d;
+  };
+  text("--task", o.task, "reaching|cart-pole");
+  text("--learner", o.learner, "NAME");
+  value_option(app, "--preset", "paper", [&st](const std::string& v) {
+    st.preset = v;
+    st.note(st.pgpe_only, "--preset");
+  });
+  value_option(app, "--seed", "S", [&](const std::string& v) { o.seed = integer("--seed", v, 0, UINT64_MAX); });
+  value_option(app, "--updates", "K", [&](const std::string& v) {
+    o.updates = static_cast<std::uint32_t>(integer("--updates", v, 0, Limits::kMaxUpdates));
+    if (o.trials) { st.refuse("--trials and --updates exclude each other"); }
+    st.updates_given = true;
+  });
+  value_option(app, "--trials", "T", [&](const std::string& v) {
+    o.trials = static_cast<std::uint32_t>(integer("--trials", v, 0, Limits::kMaxUpdates));
+    if (st.updates_given) { st.refuse("--trials and --updates exclude each other"); }
+  });
+  LearnerFlags::add(app, st);
+  flag_option(app, "--print-initial-stddev", [&] {
+    o.print_initial_stddev = true;
+    st.note(st.pgpe_only, "--print-initial-stddev");
+  });
+  text("--csv", o.csv, "FILE|-");
+  flag_option(app, "--no-csv", [&] { o.csv.clear(); });
+  file("--trace", o.trace);
+  flag_option(app, "--quiet", [&] { o.quiet = true; });
+  flag_option(app, "--evaluate", [&] { o.evaluate = true; });
+  value_option(app, "--reach-policy", "k", [&](const std::string& v) {
+    o.reach_policy_gain = real("--reach-policy", v, 0, true, Limits::kMaxReachGain);
+  });
+  flag_option(app, "--print-config", [&] { o.print_config = true; });
+  flag_option(app, "--bench", [&] { o.bench = true; });
+  file("--checkpoint", o.checkpoint);
+  value_option(app, "--checkpoint-every", "trial|update", [&](const std::string& v) {
+    if (v != "trial" && v != "update") { st.refuse("unknown --checkpoint-every '" + v + "' (expected trial|update)"); }
+    o.checkpoint_every_update = v == "update";
+  });
+  flag_option(app, "--resume", [&] { o.resume = true; });
+  value_option(app, "--fault-rate", "r", [&](const std::string& v) { o.fault_rate = real("--fault-rate", v, 0, false, 10); });
+  value_option(app, "--fault-seed", "S",
+               [&](const std::string& v) { o.fault_seed = integer("--fault-seed", v, 0, UINT64_MAX); });
+  flag_option(app, "-h,--help", [&] { o.help = true; });
+  try {
+    app.parse(argc, argv);
+  } catch (const Refused&) {
+    return false;
+  } catch (const CLI::ParseError& e) {
+    error = e.what();
+    return false;
   }
+  if (!app.remaining().empty()) {
+    error = "unknown option " + app.remaining().front();
+    return false;
+  }
+  const std::string& preset = st.preset;
+  const std::string& iw_only = st.iw_only;
+  const std::string& pgpe_only = st.pgpe_only;
   if (o.help) { return true; }
   if (o.task != "reaching" && o.task != "cart-pole") {
     error = "unknown task '" + o.task + "' (expected reaching|cart-pole)";
