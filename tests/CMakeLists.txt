@@ -77,8 +77,14 @@ function(iwpgpe_runner target var)
     set(${var} "$<TARGET_FILE:${target}>" PARENT_SCOPE)
     return()
   endif()
-  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "' '" emulator)
   set(wrapper ${CMAKE_BINARY_DIR}/runners/${target})
+  set(${var} ${wrapper} PARENT_SCOPE)
+  get_property(made GLOBAL PROPERTY IWPGPE_RUNNER_${target})
+  if(made)
+    return()   # one wrapper per target, however many tests start it
+  endif()
+  set_property(GLOBAL PROPERTY IWPGPE_RUNNER_${target} TRUE)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "' '" emulator)
   file(GENERATE OUTPUT ${wrapper}
     CONTENT "#!/bin/sh\nexec '${emulator}' '$<TARGET_FILE:${target}>' \"$@\"\n"
     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
