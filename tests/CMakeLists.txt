@@ -92,8 +92,8 @@ function(iwpgpe_runner target var)
 endfunction()
 
 # One folder per area; each is owned by the code it tests.
-foreach(area core sim control port vm fuzz)
-  if(area STREQUAL "sim" AND NOT TARGET iwpgpe::sim)
+foreach(area core tasks control c_abi sim port vm fuzz)
+  if(area MATCHES "^(sim|tasks)$" AND NOT TARGET iwpgpe::sim)
     continue()   # configured with -DIWPGPE_BUILD_SIM=OFF
   endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -2,7 +2,7 @@
 # cross-checks against MuJoCo, plus two programs that are not tests: the
 # benchmark (iwpgpe_sim_bench) and the README picture (iwpgpe_sim_render).
 iwpgpe_add_test(sim_sanity
-  SOURCES test_arm_sanity.cpp test_cart_pole_sanity.cpp test_tasks.cpp test_arm_fast_path.cpp
+  SOURCES test_arm_sanity.cpp test_arm_fast_path.cpp
   LIBS iwpgpe::sim iwpgpe::tasks)
 
 if(IWPGPE_MUJOCO_CHECKS)

@@ -1,0 +1,27 @@
+# tests/c_abi — the C ABI (lib/include/iwpgpe_c/iwpgpe.h, lib/src/c).
+#
+# From C++, one executable: the contract (a failed init, NULL and garbage
+# arguments, defaults equal to the C++ defaults field by field, the layout of
+# iwpgpe_config) and iwpgpe_save / iwpgpe_load (round trip, continuation,
+# refusals).
+iwpgpe_add_test(test_c_abi_cpp
+  SOURCES test_c_abi_contract.cpp test_c_abi_checkpoint.cpp
+  LIBS iwpgpe::iwpgpe)
+target_compile_definitions(test_c_abi_cpp PRIVATE
+  IWPGPE_PROJECT_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
+  IWPGPE_PROJECT_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+  IWPGPE_PROJECT_VERSION_PATCH=${PROJECT_VERSION_PATCH})
+
+# From C99, strict: the header must compile as C and each program drives the
+# library through it alone. test_c_abi_reaching_only links the reaching-only
+# archive: the same header, cart-pole refused.
+foreach(t test_c_abi test_c_abi_reaching_only)
+  add_executable(${t} ${t}.c)
+  set_target_properties(${t} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+    LINKER_LANGUAGE CXX)
+  target_compile_options(${t} PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
+endforeach()
+target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
+target_link_libraries(test_c_abi_reaching_only PRIVATE iwpgpe::c_reaching iwpgpe::control iwpgpe::tasks iwpgpe::core)
+add_test(NAME c_abi:c99 COMMAND test_c_abi)
+add_test(NAME c_abi:c99_reaching_only COMMAND test_c_abi_reaching_only)
