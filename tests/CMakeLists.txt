@@ -5,6 +5,9 @@ include(Catch)
 add_library(iwpgpe_catch_main STATIC catch_main.cpp)
 target_link_libraries(iwpgpe_catch_main PUBLIC Catch2::Catch2)
 iwpgpe_host_target(iwpgpe_catch_main)
+# Catch2's runner is the slowest file to compile at -O3 and runs for
+# microseconds: -O1 (the tests' own files keep the build type's flags).
+target_compile_options(iwpgpe_catch_main PRIVATE -O1)
 
 # iwpgpe_add_test(<name> SOURCES ... LIBS ...): one Catch2 executable, its
 # TEST_CASEs discovered and registered with ctest one by one. Under a

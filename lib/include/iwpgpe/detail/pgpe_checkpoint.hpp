@@ -65,6 +65,7 @@ struct PgpeCheckpoint {
 #define IWPGPE_PGPE_BYTES_BASELINE 1U
 #define IWPGPE_PGPE_BYTES_STEP_RULE 1U
 #define IWPGPE_PGPE_BYTES_WINDOW 1U
+// NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0U TABLE(IWPGPE_PGPE_FIELD_BYTES_)`
 #define IWPGPE_PGPE_FIELD_BYTES_(name, kind, ...) +IWPGPE_PGPE_BYTES_##kind
 #define IWPGPE_PGPE_SLOT_(name, kind, def, range, lo, hi, slot, ...) slot,
   static constexpr std::size_t kConfigBytes = 0U IWPGPE_PGPE_TABLE(IWPGPE_PGPE_FIELD_BYTES_);
