@@ -76,9 +76,8 @@ endif()
 
 set_tests_properties(vm:can PROPERTIES TIMEOUT ${vm_can_timeout})
 set_tests_properties(vm:can-exit-status PROPERTIES TIMEOUT 360)
-# One VM at a time (RESOURCE_LOCK), but beside the other tests: the guests
-# run --lockstep with loose staleness limits, so a busy host slows them
-# without failing them, and the suite no longer waits ~5 min for three
-# serial boots. COST: start them first, they are the longest.
+# RESOURCE_LOCK + RUN_SERIAL: the emulated guest wants the host's cores to
+# itself. (Run beside the other tests, the release stage got no shorter:
+# vm:can took 189 s instead of 86 s, and clang-tidy as long again.)
 set_tests_properties(${vm_tests} PROPERTIES
-  LABELS vm RESOURCE_LOCK iwpgpe-vm COST 1000)
+  LABELS vm RESOURCE_LOCK iwpgpe-vm RUN_SERIAL TRUE)
