@@ -42,6 +42,7 @@
 namespace cbi {
 
 using iwpgpe::Status;
+using iwpgpe::StatusCounters;
 using iwpgpe::control::Phase;
 using iwpgpe::control::RolloutMode;
 namespace proto = iwpgpe::port::cbi;
@@ -130,16 +131,21 @@ class ControllerLoop {
   using JointVector = typename Ctl::JointVector;
   static_assert(Binding::kJoints == proto::kJoints, "the CB-i protocol carries 5 joints");
 
+  /// Cycles a stream of joint states may skip by default (lost frames, a
+  /// late controller cycle) before the tick's watchdog faults: 2 ms at 1 kHz.
+  static constexpr std::uint32_t kDefaultMaxMissedCycles = 2;
+
   /// The controller configuration for the CB-i arm: limits from the arm's
   /// model (iwpgpe::control::arm_controller_config), T = 1 s at `period_s`,
-  /// watchdog = max_missed_ticks + 2 periods.
-  static Config default_config(double period_s) noexcept {
+  /// `max_missed_cycles` tolerated gaps, watchdog = max_missed + 2.5 periods.
+  static Config default_config(double period_s,
+                               std::uint32_t max_missed_cycles = kDefaultMaxMissedCycles) noexcept {
     Config c = iwpgpe::control::arm_controller_config(Ctl::default_config(),
                                                       iwpgpe::tasks::default_arm_model<double>());
     c.period_s = period_s;
     c.rollout_ticks = static_cast<std::uint32_t>(std::lround(1.0 / period_s));
-    c.max_missed_ticks = 2;
-    c.watchdog_timeout_s = 4.5 * period_s;
+    c.max_missed_ticks = max_missed_cycles;
+    c.watchdog_timeout_s = (static_cast<double>(max_missed_cycles) + 2.5) * period_s;
     return c;
   }
 
@@ -207,7 +213,10 @@ class ControllerLoop {
         send_command(bus);
       }
     }
-    if (ctl_.phase() == Phase::kFault && phase_before != Phase::kFault) { ++stats_.faults; }
+    if (ctl_.phase() == Phase::kFault && phase_before != Phase::kFault) {
+      ++stats_.faults;
+      (void)fault_causes_.note(out_.status);
+    }
     // A rollout is reported at its kRecord tick, after the homing that
     // confirmed the arm, when last_rollout() describes it
     // (rollouts_completed() already counts it from its T-th tick on).
@@ -250,6 +259,9 @@ class ControllerLoop {
   const Ctl& controller() const noexcept { return ctl_; }
   Ctl& controller() noexcept { return ctl_; }
   const LoopStats& stats() const noexcept { return stats_; }
+  /// Per status: how many entries into the fault phase that tick's status
+  /// caused (the sum is stats().faults). Counters only go up.
+  const StatusCounters& fault_causes() const noexcept { return fault_causes_; }
   const proto::DecoderCounters& decoder_counters() const noexcept { return decoder_.counters(); }
   const typename Ctl::Output& last_output() const noexcept { return out_; }
   bool safe_stopped() const noexcept { return safe_stop_; }
@@ -377,6 +389,7 @@ class ControllerLoop {
     return true;
   }
 
+  StatusCounters fault_causes_{};
   Ctl ctl_;
   Task task_;
   LoopConfig loop_;

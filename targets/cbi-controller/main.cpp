@@ -48,6 +48,7 @@ struct Options {
   double duration_s = 0;           // 0: no limit
   std::string csv;
   double state_wait_us = 0;        // 0: until 80 % of the period has passed
+  std::uint32_t max_missed_cycles = cbi::ControllerLoop<cbi::ReachingMeasurement>::kDefaultMaxMissedCycles;
   double stale_ms = 10;
   double rearm_ms = 200;
   std::uint64_t seed = 1;
@@ -66,11 +67,13 @@ const char* kUsage =
     "usage: iwpgpe-cbi-controller [options]\n"
     "  --interface NAME     SocketCAN interface (CAN FD capable, e.g. can0, vcan0)   [can0]\n"
     "  --task reaching|cart-pole                                                       [reaching]\n"
-    "  --rate-hz R          control rate; 1000, 500, 250, 200, 100 (the plant steps 1 ms) [1000]\n"
+    "  --rate-hz R          control rate: 1000 or 500 (the arm's PD gains settle it no slower) [1000]\n"
     "  --updates N          stop after N learner updates (0 = until SIGINT/SIGTERM)   [0]\n"
     "  --duration-s S       stop after S seconds (0 = no limit)                       [0]\n"
     "  --csv FILE           learning curve: one row per update                       [none]\n"
     "  --state-wait-us U    per-cycle wait for the joint state (0 = 80 % of a period)  [0]\n"
+    "  --max-missed-cycles N  cycles the joint states may skip (lost frames, a late cycle)\n"
+    "                       before the tick's watchdog faults, 0..1000                [2]\n"
     "  --stale-ms M         safe stop after M ms without a valid joint state          [10]\n"
     "  --rearm-ms M         re-arm after M ms of valid states following a fault       [200]\n"
     "  --torque-scale F     torque limit = F x the arm's limits, 0 < F <= 1           [1]\n"
@@ -140,6 +143,9 @@ bool parse(int argc, char** argv, Options& o, std::string& err) {
     if (!(d >= 1 && d <= 1000) || std::fabs(sub - std::round(sub)) > 1e-9) {
       refuse("--rate-hz must divide 1000 Hz (1000, 500, 250, 200, 100, ...)");
     }
+    // Measured (lockstep with iwpgpe-virtual-cbi): at 250 and 100 Hz the PD
+    // torque held for a period does not settle the arm; every homing times out.
+    if (d < 500) { refuse("--rate-hz below 500 Hz: the arm's PD gains do not settle it (use 1000 or 500)"); }
     o.rate_hz = d;
   });
   value("--updates", "N", [&](const std::string& v) {
@@ -160,6 +166,9 @@ bool parse(int argc, char** argv, Options& o, std::string& err) {
   flag("--resume", [&] { o.resume = true; });
   value("--state-wait-us", "U", [&](const std::string& v) {
     o.state_wait_us = real(v, "--state-wait-us needs a number >= 0", [](double d) { return d >= 0; });
+  });
+  value("--max-missed-cycles", "N", [&](const std::string& v) {
+    o.max_missed_cycles = static_cast<std::uint32_t>(integer(v, 1000, "--max-missed-cycles needs 0..1000"));
   });
   value("--stale-ms", "M", [&](const std::string& v) {
     o.stale_ms = real(v, "--stale-ms needs (0, 10000]", [](double d) { return d > 0 && d <= 10000; });
@@ -240,7 +249,7 @@ int run(const Options& o) {
   using Loop = cbi::ControllerLoop<Task>;
   auto loop = std::make_unique<Loop>();  // before mlockall's MCL_FUTURE matters: allocated once, here
   const double period_s = 1.0 / o.rate_hz;
-  auto c = Loop::default_config(period_s);
+  auto c = Loop::default_config(period_s, o.max_missed_cycles);
   c.torque_max_Nm *= o.torque_scale;
   c.velocity_max_rad_s = c.velocity_max_rad_s / 0.8 * o.velocity_scale;
   cbi::LoopConfig lc;
@@ -455,6 +464,13 @@ int run(const Options& o) {
               static_cast<unsigned long long>(s.rollouts_since_resumption),
               static_cast<unsigned long long>(s.faults), static_cast<unsigned long long>(s.rearms),
               static_cast<unsigned long long>(s.estop_cycles));
+  std::printf("summary: fault_causes");  // the status of each tick that entered the fault phase
+  for (std::size_t i = 1; i < iwpgpe::kStatusCount; ++i) {
+    const auto code = static_cast<iwpgpe::Status>(i);
+    const std::uint32_t n = loop->fault_causes().count(code);
+    if (n != 0) { std::printf(" %s=%u", iwpgpe::status_name(code), n); }
+  }
+  std::printf("\n");
   std::printf(
       "summary: malformed_frames=%u accepted_frames=%u bad_crc=%u counter_jump=%u repeated=%u wrong_length=%u "
       "unknown_id=%u out_of_range=%u frames_lost=%u\n",

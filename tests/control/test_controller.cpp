@@ -223,6 +223,32 @@ TEST_CASE("stale input and the watchdog") {
   }
 }
 
+TEST_CASE("lost samples tolerated by max_missed_ticks: rollouts run on without a fault") {
+  // One sample in seven is lost: the plant moves on for that period under
+  // the held torque, the next sample's sequence and time skip it. The
+  // tracking monitor must take that sample's motion over the two periods it
+  // spans, or its position/velocity consistency check calls it a stale reading.
+  auto h = std::make_unique<Harness<Pgpe>>(200);
+  auto c = h->ctl.config();
+  c.max_missed_ticks = 2;
+  c.watchdog_timeout_s = 0.0045;
+  REQUIRE(h->ctl.configure(c) == Status::kOk);
+  REQUIRE(h->ctl.learner().configure(small_config(), Pgpe::Vector::Zero(), 7U) == Status::kOk);
+  h->step(false);
+  std::uint32_t faults = 0;
+  for (int k = 0; k < 6000; ++k) {
+    if (k % 7 == 6) {
+      h->plant.step(h->out.torque_Nm);  // this period's sample never arrives
+      continue;
+    }
+    h->step();
+    faults += h->out.phase == Phase::kFault ? 1U : 0U;
+  }
+  CHECK(faults == 0);
+  CHECK(h->ctl.rollouts_completed() >= 8U);
+  CHECK(h->ctl.counters().count(Status::kStaleInput) == 0U);
+}
+
 TEST_CASE("e-stop: zero-torque fault mode and hold-posture mode") {
   auto h = std::make_unique<Harness<Pgpe>>(100);
   auto c = h->ctl.config();

@@ -219,3 +219,35 @@ TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard
     in.position_rad[0] = 0.2;
   }
 }
+
+TEST_CASE("consistency: samples that skip periods (elapsed_ticks > 1) are checked over the time they span") {
+  const Config c = config();
+  // A joint moving at 1 rad/s; every 5th sample is lost, so the next one
+  // spans two periods (Δψ = 2 mrad). Taken as one period, each gap adds
+  // 1 mrad of "missed" motion to both sums: past the 1e-3 rad bound on the
+  // second gap. Taken over the two periods it spans, nothing.
+  for (const bool told : {true, false}) {
+    Monitor m;
+    Sample in;
+    Command out;
+    in.velocity_rad_s[0] = 1.0;
+    int faulted_at = -1;
+    std::uint32_t elapsed = 1;
+    for (int k = 0; k < 2000 && faulted_at < 0; ++k) {
+      if (k % 5 == 4) {  // lost
+        elapsed = 2;
+        continue;
+      }
+      in.position_rad[0] = 1e-3 * k;
+      out.desired_position_rad = in.position_rad;
+      if (m.check(in, out, c, true, told ? elapsed : 1U) != Status::kOk) { faulted_at = k; }
+      elapsed = 1;
+    }
+    if (told) {
+      CHECK(faulted_at == -1);
+    } else {
+      CHECK(faulted_at >= 0);
+      CHECK(faulted_at < 20);
+    }
+  }
+}

@@ -45,6 +45,11 @@ for form in sep eq; do
 --rate-hz|1000x|--rate-hz needs a number
 --rate-hz|inf|--rate-hz needs a number
 --rate-hz|300|--rate-hz must divide 1000 Hz
+--rate-hz|250|--rate-hz below 500 Hz
+--rate-hz|100|--rate-hz below 500 Hz
+--max-missed-cycles|1001|--max-missed-cycles needs 0..1000
+--max-missed-cycles|-1|--max-missed-cycles needs 0..1000
+--max-missed-cycles|2.5|--max-missed-cycles needs 0..1000
 --duration-s|-1|--duration-s needs a number >= 0
 --duration-s|nan|--duration-s needs a number >= 0
 --state-wait-us|1e999|--state-wait-us needs a number >= 0
@@ -64,6 +69,6 @@ expect_2 "iwpgpe-cbi-controller: --resume needs --checkpoint FILE" --resume
 # good command lines: parsed, then the missing interface
 expect_2 "cannot open CAN interface 'iwpgpe-none0'" --updates 5 --seed 18446744073709551615 --rate-hz 500 \
   --torque-scale 0.5 --velocity-scale=1 --stale-ms 10 --rearm-ms 200 --duration-s 0 --task cart-pole \
-  --checkpoint-every update --no-evaluate
+  --checkpoint-every update --no-evaluate --max-missed-cycles 0
 if ! "$bin" --help | grep -q -- "--interface NAME"; then echo "FAIL: --help"; fail=1; else echo "ok   --help"; fi
 exit $fail

@@ -32,6 +32,16 @@ import time
 # robot (granted to root, as in CI; without it they run, with more late
 # replies); ctest runs this test alone (RUN_SERIAL).
 RATE_HZ = "1000"
+# A shared CI host is no real-time machine: even at SCHED_FIFO its virtual
+# CPUs stall for 3-50 ms now and then (measured on the 2-core CI machine:
+# clock_nanosleep at 1 kHz, 0.1-0.6 ms late on average, worst 3-49 ms in 5 s),
+# and the controller's loop then skips those cycles. With the robot's
+# default tolerance (2 cycles) each such stall is a watchdog fault and one
+# trial lost: ~1 a second on a bad day, and no update in 150 s. The seam
+# test is about the two processes, so it tolerates stalls up to 50 ms
+# (the lost-sample handling this exercises is the tick controller's,
+# tests/control "lost samples tolerated by max_missed_ticks").
+CONTROLLER_TOLERANCE = ["--max-missed-cycles", "50"]
 
 
 def summary(text):
@@ -48,7 +58,8 @@ def start(controller, robot, args, task="reaching"):
     a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     rob = subprocess.Popen([robot, "--seam-fd", str(b.fileno()), "--task", task, "--rate-hz", RATE_HZ],
                            pass_fds=[b.fileno()], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctl = subprocess.Popen([controller, "--seam-fd", str(a.fileno()), "--task", task, "--rate-hz", RATE_HZ] + args,
+    ctl = subprocess.Popen([controller, "--seam-fd", str(a.fileno()), "--task", task, "--rate-hz", RATE_HZ]
+                           + CONTROLLER_TOLERANCE + args,
                            pass_fds=[a.fileno()], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     a.close()
     b.close()

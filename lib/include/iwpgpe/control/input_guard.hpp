@@ -44,6 +44,7 @@ class InputGuard {
   /// Sequence numbers wrap (differences are taken modulo 2^32; ≥ 2^31
   /// counts as going back). Cannot fail otherwise. O(J + M).
   Status check(const Input& in, const Config& c) noexcept {
+    elapsed_ticks_ = 1;
     if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
     bool torque_finite = true;  // only the measured joints (torque_valid)
     for (int i = 0; i < J; ++i) {
@@ -68,6 +69,8 @@ class InputGuard {
         s = Status::kStaleInput;
       } else if (seq_jump || time_jump) {
         s = Status::kWatchdog;
+      } else if (c.check_sequence) {
+        elapsed_ticks_ = dseq;  // 1 + the ticks missed, ≤ 1 + max_missed_ticks
       }
     }
     has_previous_ = true;
@@ -83,6 +86,13 @@ class InputGuard {
     return s;
   }
 
+  /// The periods the last check()ed sample stands for: 1 + the ticks the
+  /// sequence skipped (≤ 1 + max_missed_ticks) when check_sequence is on and
+  /// the sample passed the sequence checks; 1 otherwise (the first sample,
+  /// any failure, sequence unchecked). The tracking monitor's consistency
+  /// check takes Δt = elapsed_ticks() · period_s. Cannot fail. O(1).
+  std::uint32_t elapsed_ticks() const noexcept { return elapsed_ticks_; }
+
  private:
   static bool plausible(const Input& in, const Config& c) noexcept {
     const Scalar margin_rad = c.reading_margin_rad;
@@ -97,6 +107,7 @@ class InputGuard {
   }
 
   bool has_previous_ = false;
+  std::uint32_t elapsed_ticks_ = 1;
   std::uint32_t previous_sequence_ = 0;
   double previous_timestamp_s_ = 0;
 };

@@ -521,7 +521,8 @@ class TickController {
   /// each joint follow this tick's command? A finding faults on the next
   /// tick, like a settle timeout.
   void monitor(const Input& in, const Output& out) noexcept {
-    const Status s = monitor_.check(in, out, config_, phase_ == Phase::kRollout || phase_ == Phase::kHoming);
+    const Status s = monitor_.check(in, out, config_, phase_ == Phase::kRollout || phase_ == Phase::kHoming,
+                                    guard_.elapsed_ticks());
     if (s != Status::kOk && pending_fault_ == Status::kOk) { pending_fault_ = s; }
   }
 

@@ -87,12 +87,17 @@ class TrackingMonitor {
   /// velocity_rad_s, torque_Nm, torque_valid as ControlInput; finite where
   /// read); `out`: the command computed from it (desired_position_rad rad,
   /// desired_velocity_rad_s rad/s, torque_Nm N·m, already inside the
-  /// limits). Returns, first finding wins: kStaleInput (stuck reading, either
-  /// form), kDriveMismatch (drive torque), kOutOfRange (tracking error), as in
+  /// limits); `elapsed_ticks`: the periods since the previous check()'s
+  /// sample (1 + the ticks a loop that tolerates gaps missed, as
+  /// InputGuard::elapsed_ticks(); the robot held the previous command over
+  /// them): the consistency sums take Δψ over that many periods against
+  /// ψ̇ · elapsed_ticks · period_s. Returns, first finding wins: kStaleInput
+  /// (stuck reading, either form), kDriveMismatch (drive torque), kOutOfRange (tracking error), as in
   /// the file comment; else kOk. A check switched off in `c` never fires.
   /// Cannot fail otherwise. O(J), no memory.
   template <class Input, class Output>
-  Status check(const Input& in, const Output& out, const Config& c, bool continuous) noexcept {
+  Status check(const Input& in, const Output& out, const Config& c, bool continuous,
+               std::uint32_t elapsed_ticks = 1) noexcept {
     // The configuration's scalars once (the loop writes this object's
     // floats, which the compiler must otherwise assume may alias them).
     const bool stuck_on = c.check_stuck_reading;
@@ -102,6 +107,8 @@ class TrackingMonitor {
     const Scalar consistency_rad = c.velocity_consistency_rad;
     constexpr Scalar kKeep = static_cast<Scalar>(1) - static_cast<Scalar>(1) / static_cast<Scalar>(kConsistencyTicks);
     const Scalar period_s = c.period_s;
+    // Exactly period_s for a sample one period after the last (x · 1 = x).
+    const Scalar step_s = period_s * static_cast<Scalar>(elapsed_ticks);
     const Scalar error_max_rad = c.tracking_error_max_rad;
     const std::uint32_t error_ticks = c.tracking_error_ticks;
     const Scalar torque_tol_Nm = c.drive_torque_tolerance_Nm;
@@ -147,10 +154,10 @@ class TrackingMonitor {
       const bool on_stop = (!inside || !previous_inside) && (qd_in[i] == 0 || previous_qd[i] == 0);
       const bool counted = was_continuous_ && !on_stop;
       const Scalar dq = q - previous[i];
-      Scalar term_back = counted ? dq - qd_in[i] * period_s : Scalar(0);
-      Scalar term_fwd = counted ? dq - previous_qd[i] * period_s : Scalar(0);
+      Scalar term_back = counted ? dq - qd_in[i] * step_s : Scalar(0);
+      Scalar term_fwd = counted ? dq - previous_qd[i] * step_s : Scalar(0);
       if (std::abs(qd_in[i]) > speed_max || std::abs(previous_qd[i]) > speed_max) {
-        const Scalar allowed = static_cast<Scalar>(0.05) * (std::abs(qd_in[i]) + std::abs(previous_qd[i])) * period_s;
+        const Scalar allowed = static_cast<Scalar>(0.05) * (std::abs(qd_in[i]) + std::abs(previous_qd[i])) * step_s;
         term_back = deadband(term_back, allowed);
         term_fwd = deadband(term_fwd, allowed);
       }
