@@ -17,9 +17,5 @@ add_library(iwpgpe_sim_loop INTERFACE)
 add_library(iwpgpe::sim_loop ALIAS iwpgpe_sim_loop)
 target_link_libraries(iwpgpe_sim_loop INTERFACE iwpgpe::sim iwpgpe::control)
 
-# Host tooling around MuJoCo (model builder, offscreen renderer), optional.
-if(IWPGPE_HOST)
-  add_subdirectory(mujoco)
-endif()
 include(IwpgpeNoTestSources)
 iwpgpe_no_test_sources(${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,6 +1,11 @@
 # Host programs (not firmware). Each links the same lib/ tick controller the
 # robot runs; sim/ provides the plants. common/: small helpers they share.
 add_subdirectory(common)
+# Host tooling around MuJoCo (MJCF model builder, offscreen renderer): it
+# allocates, so it lives here, not in sim/; optional (MuJoCo found).
+if(TARGET iwpgpe::sim)
+  add_subdirectory(mujoco)
+endif()
 if(TARGET iwpgpe::sim AND IWPGPE_BUILD_HOST_SIM)
   add_subdirectory(host-sim)
 endif()

@@ -10,10 +10,10 @@ install(TARGETS iwpgpe-host-sim RUNTIME DESTINATION bin)
 
 # iwpgpe-host-sim-filmstrip: renders a reaching --trace file as a filmstrip
 # PNG with MuJoCo's offscreen EGL renderer (the model and camera of
-# sim/README's picture; sim/mujoco's iwpgpe::sim_mujoco_render). Optional: built
+# sim/README's picture; targets/mujoco's iwpgpe::mujoco_render). Optional: built
 # only when that library is (MuJoCo, EGL, OpenGL and zlib found).
-if(TARGET iwpgpe::sim_mujoco_render)
+if(TARGET iwpgpe::mujoco_render)
   add_executable(iwpgpe-host-sim-filmstrip filmstrip.cpp)
-  target_link_libraries(iwpgpe-host-sim-filmstrip PRIVATE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::sim_mujoco_render)
+  target_link_libraries(iwpgpe-host-sim-filmstrip PRIVATE iwpgpe::iwpgpe iwpgpe::sim iwpgpe::mujoco_render)
   iwpgpe_host_target(iwpgpe-host-sim-filmstrip)
 endif()

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "iwpgpe/tasks/reaching_task.hpp"
-#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
-#include "iwpgpe_sim_mujoco/offscreen_render.hpp"
+#include "iwpgpe_mujoco/mujoco_models.hpp"
+#include "iwpgpe_mujoco/offscreen_render.hpp"
 
 namespace {
 

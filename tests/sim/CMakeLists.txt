@@ -6,19 +6,22 @@ iwpgpe_add_test(sim_sanity
   LIBS iwpgpe::sim iwpgpe::tasks)
 
 if(IWPGPE_MUJOCO_CHECKS)
-  find_package(mujoco REQUIRED)  # the models: iwpgpe::sim_mujoco (sim/mujoco), built when MuJoCo is found
+  find_package(mujoco REQUIRED)  # the models: iwpgpe::mujoco_models (targets/mujoco), built when MuJoCo is found
+  if(NOT TARGET iwpgpe::mujoco_models)  # a build without targets/ (IWPGPE_BUILD_TARGETS=OFF)
+    add_subdirectory(${PROJECT_SOURCE_DIR}/targets/mujoco ${PROJECT_BINARY_DIR}/targets/mujoco)
+  endif()
 
   iwpgpe_add_test(sim_mujoco
     SOURCES test_arm_mujoco.cpp test_cart_pole_mujoco.cpp
-    LIBS iwpgpe::sim_mujoco)
+    LIBS iwpgpe::mujoco_models)
 
   add_executable(iwpgpe_sim_bench bench_arm.cpp)
-  target_link_libraries(iwpgpe_sim_bench PRIVATE iwpgpe::sim_mujoco)
+  target_link_libraries(iwpgpe_sim_bench PRIVATE iwpgpe::mujoco_models)
   iwpgpe_host_target(iwpgpe_sim_bench)
 
-  if(TARGET iwpgpe::sim_mujoco_render)
+  if(TARGET iwpgpe::mujoco_render)
     add_executable(iwpgpe_sim_render render_arm.cpp)
-    target_link_libraries(iwpgpe_sim_render PRIVATE iwpgpe::sim_mujoco_render)
+    target_link_libraries(iwpgpe_sim_render PRIVATE iwpgpe::mujoco_render)
     iwpgpe_host_target(iwpgpe_sim_render)
   endif()
 endif()

@@ -1,7 +1,7 @@
 // iwpgpe_sim_render — not a test: renders the arm in the reaching task's
 // start posture with the target p_T marked (red sphere; yellow dot = origin,
 // the centre of the torso joints; green dot = the hand), headless through
-// EGL + MuJoCo's offscreen buffer (iwpgpe_sim_mujoco/offscreen_render.hpp),
+// EGL + MuJoCo's offscreen buffer (iwpgpe_mujoco/offscreen_render.hpp),
 // and writes a PNG.
 // Usage: iwpgpe_sim_render [out.png]   (default sim/arm_start_posture.png in the cwd)
 #include <mujoco/mujoco.h>
@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "iwpgpe/tasks/reaching_task.hpp"
-#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
-#include "iwpgpe_sim_mujoco/offscreen_render.hpp"
+#include "iwpgpe_mujoco/mujoco_models.hpp"
+#include "iwpgpe_mujoco/offscreen_render.hpp"
 
 int main(int argc, char** argv) {
   namespace mj = iwpgpe::sim::mujoco;

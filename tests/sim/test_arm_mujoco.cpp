@@ -7,7 +7,7 @@
 #include <string>
 
 #include "iwpgpe_sim/arm_plant.hpp"
-#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
+#include "iwpgpe_mujoco/mujoco_models.hpp"
 
 namespace {
 

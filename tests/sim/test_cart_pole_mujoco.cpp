@@ -9,7 +9,7 @@
 #include <string>
 
 #include "iwpgpe/tasks/cart_pole_plant.hpp"
-#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
+#include "iwpgpe_mujoco/mujoco_models.hpp"
 
 namespace {
 

@@ -1,8 +1,8 @@
-// iwpgpe_sim_mujoco/offscreen_render.hpp — headless rendering of a MuJoCo
+// iwpgpe_mujoco/offscreen_render.hpp — headless rendering of a MuJoCo
 // model: an EGL OpenGL context (Mesa's surfaceless platform, so no X server
 // or GPU is needed; else the default display), MuJoCo's offscreen buffer at
 // the model's vis.global.offwidth × offheight, its fixed camera "view" and
-// site group 0 shown; and a PNG writer. Host tooling (iwpgpe::sim_mujoco_render,
+// site group 0 shown; and a PNG writer. Host tooling (iwpgpe::mujoco_render,
 // built only when MuJoCo, EGL, OpenGL and zlib are found), used by
 // iwpgpe-host-sim-filmstrip and iwpgpe_sim_render (the README picture).
 // Allocates (MuJoCo's scene and context, std::vector pixels); failures are

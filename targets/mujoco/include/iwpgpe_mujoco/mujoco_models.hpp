@@ -1,6 +1,6 @@
-// iwpgpe_sim_mujoco/mujoco_models.hpp — MJCF models generated from sim/'s
+// iwpgpe_mujoco/mujoco_models.hpp — MJCF models generated from sim/'s
 // parameter sets, loaded into MuJoCo from memory (2.2.2 needs a VFS for
-// that). Host tooling (iwpgpe::sim_mujoco, built only when MuJoCo is found),
+// that). Host tooling (iwpgpe::mujoco_models, built only when MuJoCo is found),
 // used by the MuJoCo cross-checks in tests/sim and by the renderers; the
 // plants of iwpgpe::sim never see MuJoCo. Not under sim/'s embedded rules:
 // it allocates (std::string, MuJoCo's own model and VFS) and MuJoCo aborts

@@ -1,4 +1,4 @@
-#include "iwpgpe_sim_mujoco/mujoco_models.hpp"
+#include "iwpgpe_mujoco/mujoco_models.hpp"
 
 #include <Eigen/Geometry>
 #include <cstdio>

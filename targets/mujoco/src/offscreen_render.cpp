@@ -1,4 +1,4 @@
-#include "iwpgpe_sim_mujoco/offscreen_render.hpp"
+#include "iwpgpe_mujoco/offscreen_render.hpp"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
