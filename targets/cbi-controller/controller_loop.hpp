@@ -38,6 +38,7 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/port/can_transport.hpp"
 #include "iwpgpe/port/cbi_protocol.hpp"
+#include "iwpgpe/port/cbi_send.hpp"
 
 namespace cbi {
 
@@ -376,17 +377,10 @@ class ControllerLoop {
 
   template <class M>
   bool send(iwpgpe::port::CanTransport& bus, const M& m) noexcept {
-    iwpgpe::port::CanFrame f;
-    if (encoder_.encode(m, f) != proto::CodecStatus::kOk) {
-      ++stats_.encode_failures;
-      return false;
-    }
-    if (bus.send(f) != iwpgpe::port::TransportStatus::kOk) {
-      (void)encoder_.not_sent(f);  // not sent: its counter value goes to the next frame of the ID
-      ++stats_.send_failures;
-      return false;
-    }
-    return true;
+    const proto::SendOutcome outcome = proto::send_message(encoder_, bus, m);
+    if (outcome == proto::SendOutcome::kEncodeFailed) { ++stats_.encode_failures; }
+    if (outcome == proto::SendOutcome::kTransportFailed) { ++stats_.send_failures; }
+    return outcome == proto::SendOutcome::kSent;
   }
 
   StatusCounters fault_causes_{};

@@ -38,6 +38,7 @@
 
 #include "iwpgpe/port/can_transport.hpp"
 #include "iwpgpe/port/cbi_protocol.hpp"
+#include "iwpgpe/port/cbi_send.hpp"
 #include "iwpgpe/tasks/reaching_task.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/torque_sensor.hpp"
@@ -216,17 +217,9 @@ class VirtualRobot {
 
   template <class M>
   bool send(iwpgpe::port::CanTransport& bus, const M& m) noexcept {
-    iwpgpe::port::CanFrame f;
-    if (encoder_.encode(m, f) != proto::CodecStatus::kOk) {
-      ++stats_.send_failures;
-      return false;
-    }
-    if (bus.send(f) != iwpgpe::port::TransportStatus::kOk) {
-      (void)encoder_.not_sent(f);  // not sent: its counter value goes to the next frame of the ID
-      ++stats_.send_failures;
-      return false;
-    }
-    return true;
+    if (proto::send_message(encoder_, bus, m) == proto::SendOutcome::kSent) { return true; }
+    ++stats_.send_failures;  // an encode failure (a reading out of its field) counts here too
+    return false;
   }
 
   VirtualRobotConfig config_;

@@ -11,35 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "c_abi_fixture.hpp"
 #include "iwpgpe_c/iwpgpe.h"
 
 namespace {
 
-/// A first-order joint model at 1 kHz, deterministic: a trial is a pure
-/// function of the commanded torques.
-struct Plant {
-  double q[IWPGPE_JOINTS] = {};
-  double qd[IWPGPE_JOINTS] = {};
-  std::uint32_t sequence = 0;
-  iwpgpe_input input(int enable) const {
-    iwpgpe_input in{};
-    in.sequence = sequence;
-    in.timestamp_s = 0.001 * sequence;
-    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-      in.position_rad[j] = static_cast<float>(q[j]);
-      in.velocity_rad_s[j] = static_cast<float>(qd[j]);
-    }
-    in.enable = enable;
-    return in;
-  }
-  void step(const float* tau_Nm) {
-    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-      qd[j] += 0.001 * (static_cast<double>(tau_Nm[j]) - qd[j]) / 0.2;
-      q[j] += 0.001 * qd[j];
-    }
-    ++sequence;
-  }
-};
+using iwpgpe_c_test::Plant;
+using iwpgpe_c_test::small;
 
 struct Context {
   std::unique_ptr<iwpgpe_storage> storage = std::make_unique<iwpgpe_storage>();
@@ -89,19 +67,6 @@ struct Context {
   }
 };
 
-iwpgpe_config small(int task) {
-  iwpgpe_config c;
-  REQUIRE(iwpgpe_default_config(task, &c) == IWPGPE_OK);
-  c.rollout_ticks = 30;
-  c.samples_per_update = 2;
-  c.reuse_window = 6;
-  c.homing_min_duration_s = 0.02f;
-  c.settle_ticks = 2;
-  c.settle_position_rad = 1.0f;
-  c.settle_velocity_rad_s = 10.0f;
-  return c;
-}
-
 }  // namespace
 
 TEST_CASE("checkpoint sizes per task", "[checkpoint]") {
@@ -114,7 +79,7 @@ TEST_CASE("checkpoint sizes per task", "[checkpoint]") {
 TEST_CASE("a context loaded from another's checkpoint learns on exactly as that one", "[checkpoint]") {
   for (int task : {IWPGPE_TASK_REACHING, IWPGPE_TASK_CART_POLE}) {
     CAPTURE(task);
-    const iwpgpe_config c = small(task);
+    const iwpgpe_config c = small(task, 6);
     Context a(c);
     a.run_trials(9);  // several updates (N = 2), a ring that holds 6
     // Saved on the record tick of that trial (after the homing that
@@ -136,7 +101,7 @@ TEST_CASE("a context loaded from another's checkpoint learns on exactly as that 
 }
 
 TEST_CASE("loading mid-trial discards that trial and disarms, saving mid-trial loses only it", "[checkpoint]") {
-  const iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING, 6);
   Context a(c);
   a.run(400);
   iwpgpe_output out = a.run(1);
@@ -157,11 +122,11 @@ TEST_CASE("loading mid-trial discards that trial and disarms, saving mid-trial l
 }
 
 TEST_CASE("a bad checkpoint is refused with its reason and the context runs on untouched", "[checkpoint]") {
-  const iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING, 6);
   Context a(c);
   a.run(800);
   std::vector<std::uint8_t> good = a.save();
-  Context other(small(IWPGPE_TASK_CART_POLE));
+  Context other(small(IWPGPE_TASK_CART_POLE, 6));
   const std::vector<std::uint8_t> cart_pole = other.save();
   const iwpgpe_output before_out = a.run(1);
   const std::vector<std::uint8_t> before = a.save();

@@ -20,35 +20,13 @@
 #include "iwpgpe/tasks/task_bindings.hpp"
 #include "iwpgpe/pgpe_config.hpp"
 #include "iwpgpe/rng.hpp"
+#include "c_abi_fixture.hpp"
 #include "iwpgpe_c/iwpgpe.h"
 
 namespace {
 
-struct Plant {
-  double q[IWPGPE_JOINTS] = {};
-  double qd[IWPGPE_JOINTS] = {};
-  std::uint32_t sequence = 0;
-  double time_s = 0;
-  iwpgpe_input input(int enable) const {
-    iwpgpe_input in{};
-    in.sequence = sequence;
-    in.timestamp_s = time_s;
-    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-      in.position_rad[j] = static_cast<float>(q[j]);
-      in.velocity_rad_s[j] = static_cast<float>(qd[j]);
-    }
-    in.enable = enable;
-    return in;
-  }
-  void step(const float* tau_Nm) {
-    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-      qd[j] += 0.001 * (static_cast<double>(tau_Nm[j]) - qd[j]) / 0.2;
-      q[j] += 0.001 * qd[j];
-    }
-    ++sequence;
-    time_s += 0.001;
-  }
-};
+using iwpgpe_c_test::Plant;
+using iwpgpe_c_test::small;
 
 struct Storage {
   iwpgpe_storage s;
@@ -65,24 +43,11 @@ bool output_within(const iwpgpe_config& c, const iwpgpe_output& o) {
   return true;
 }
 
-iwpgpe_config small(int task) {
-  iwpgpe_config c;
-  REQUIRE(iwpgpe_default_config(task, &c) == IWPGPE_OK);
-  c.rollout_ticks = 30;
-  c.samples_per_update = 2;
-  c.reuse_window = 4;
-  c.homing_min_duration_s = 0.02f;
-  c.settle_ticks = 2;
-  c.settle_position_rad = 1.0f;
-  c.settle_velocity_rad_s = 10.0f;
-  return c;
-}
-
 }  // namespace
 
 TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
   auto st = std::make_unique<Storage>();
-  iwpgpe_config good = small(IWPGPE_TASK_REACHING);
+  iwpgpe_config good = small(IWPGPE_TASK_REACHING, 4);
   for (float& t : good.torque_max_Nm) { t = 5.0f; }
   iwpgpe_context* ctx = nullptr;
   REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &good, &ctx) == IWPGPE_OK);
@@ -156,7 +121,7 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
 
 TEST_CASE("iwpgpe_tick with a NULL input writes a safe, counted command") {
   auto st = std::make_unique<Storage>();
-  iwpgpe_config c = small(IWPGPE_TASK_CART_POLE);
+  iwpgpe_config c = small(IWPGPE_TASK_CART_POLE, 4);
   iwpgpe_context* ctx = nullptr;
   REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
   Plant p;
@@ -218,7 +183,7 @@ TEST_CASE("a zeroed, garbage or misaligned context is refused by every entry poi
   CHECK(iwpgpe_mean(nullptr, nullptr, 0) == 0u);
   // A failed init on zeroed storage leaves it zeroed: still not a context.
   std::memset(&st->s, 0, sizeof st->s);
-  iwpgpe_config bad = small(IWPGPE_TASK_REACHING);
+  iwpgpe_config bad = small(IWPGPE_TASK_REACHING, 4);
   bad.discount = -1.0f;
   iwpgpe_context* ctx = nullptr;
   CHECK(iwpgpe_init(&st->s, sizeof st->s, &bad, &ctx) == IWPGPE_INVALID_CONFIG);
@@ -338,7 +303,7 @@ TEST_CASE("C names come from the tables, versions") {
 
 TEST_CASE("C ABI: measured torques reach the drive check; a drive off its command faults drive_mismatch") {
   auto st = std::make_unique<Storage>();
-  iwpgpe_config c = small(IWPGPE_TASK_REACHING);
+  iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);
   iwpgpe_context* ctx = nullptr;
   REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
   Plant p;

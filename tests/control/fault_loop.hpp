@@ -32,6 +32,7 @@
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
+#include "../support/pgpe_config_2026_12_17.hpp"
 #include "iwpgpe_sim/arm_plant.hpp"
 #include "iwpgpe_sim/simulated_loop.hpp"
 
@@ -107,21 +108,7 @@ class FaultLoop : public LoopOf<Env> {
   /// fault scenarios rely on (which joints swing, when a joint rests on its
   /// limit). The safety promises do not depend on the learner's settings.
   static typename Learner::Config learner_config() {
-    typename Learner::Config l = Learner::default_config();
-    l.samples_per_update = 5;
-    l.reuse_window = 40;
-    l.learning_rate = 0.6;
-    l.initial_stddev = 0.5;
-    l.symmetric_sampling = false;
-    l.stddev_learning_rate = 0.1;
-    l.max_log_stddev_step = 0.2;
-    l.max_kl_step = 10;
-    l.min_update_ess = 1.5;
-    l.inner_steps = 1;
-    l.ess_rate_exponent = 0;
-    l.stddev_path_gain = 0;
-    l.scale_initial_stddev = false;
-    return l;
+    return iwpgpe_test::pgpe_config_2026_12_17<double>();
   }
 
   /// learner_config() with `seed`, config() for the controller.

@@ -40,58 +40,61 @@ void run(Ctl& ctl, Plant& plant, int ticks, std::uint32_t& phases_seen) {
   }
 }
 
+/// The controller's defaults with 40-tick trials and a quick, lenient
+/// homing (many phase changes in few ticks), configured into `ctl`.
+template <class Ctl>
+typename Ctl::Config quick_config(Ctl& ctl) {
+  using S = typename Ctl::Scalar;
+  auto c = Ctl::default_config();
+  c.rollout_ticks = 40;
+  c.homing_min_duration_s = S(0.02);
+  c.settle_ticks = 2;
+  c.settle_position_rad = S(1.0);
+  c.settle_velocity_rad_s = S(10.0);
+  REQUIRE(ctl.configure(c) == Status::kOk);
+  return c;
+}
+
+/// 4,000 ticks of `ctl` on `plant` (a fault and a re-arm half-way) with
+/// Eigen's allocator forbidden: every phase runs, nothing allocates.
+template <class Ctl, class Plant>
+void check_runs_without_allocating(Ctl& ctl, Plant& plant) {
+  std::uint32_t phases = 0;
+  AllocationWindow window;
+  {
+    EigenMallocForbidden guard;
+    run(ctl, plant, 4000, phases);
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(phases == 0x1FU);  // all five phases ran
+}
+
 }  // namespace
 
 TEST_CASE("PGPE controller tick allocates nothing in any phase") {
   using Ctl = TickController<ReachingBinding<double>, iwpgpe::PgpeLearner<double, 55, 12>>;
   auto ctl = std::make_unique<Ctl>();
-  auto c = Ctl::default_config();
-  c.rollout_ticks = 40;
-  c.homing_min_duration_s = 0.02;
-  c.settle_ticks = 2;
-  c.settle_position_rad = 1.0;
-  c.settle_velocity_rad_s = 10.0;
-  REQUIRE(ctl->configure(c) == Status::kOk);
+  const auto c = quick_config(*ctl);
   iwpgpe::PgpeConfig<double> lc;
   lc.samples_per_update = 2;
   lc.reuse_window = 6;
   REQUIRE(ctl->learner().configure(lc, Ctl::Parameters::Zero(), 1U) == Status::kOk);
   iwpgpe_test::ToyPlant<5, 3> plant;
   plant.q = c.start_posture_rad;
-  std::uint32_t phases = 0;
-  AllocationWindow window;
-  {
-    EigenMallocForbidden guard;
-    run(*ctl, plant, 4000, phases);
-  }
-  CHECK(window.allocations() == 0U);
-  CHECK(phases == 0x1FU);  // all five phases ran
+  check_runs_without_allocating(*ctl, plant);
   CHECK(ctl->updates() >= 3U);
 }
 
 TEST_CASE("REINFORCE controller tick allocates nothing") {
   using Ctl = TickController<CartPoleBinding<float>, iwpgpe::ReinforceLearner<float, 15, 5, 4>>;
   auto ctl = std::make_unique<Ctl>();
-  auto c = Ctl::default_config();
-  c.rollout_ticks = 40;
-  c.homing_min_duration_s = 0.02f;
-  c.settle_ticks = 2;
-  c.settle_position_rad = 1.0f;
-  c.settle_velocity_rad_s = 10.0f;
-  REQUIRE(ctl->configure(c) == Status::kOk);
+  const auto c = quick_config(*ctl);
   iwpgpe::ReinforceConfig<float> rc;
   rc.samples_per_update = 2;
   REQUIRE(ctl->learner().configure(rc, Ctl::Parameters::Zero(), 1U) == Status::kOk);
   iwpgpe_test::ToyPlant<5, 4, float> plant;
   plant.q = c.start_posture_rad;
-  std::uint32_t phases = 0;
-  AllocationWindow window;
-  {
-    EigenMallocForbidden guard;
-    run(*ctl, plant, 4000, phases);
-  }
-  CHECK(window.allocations() == 0U);
-  CHECK(phases == 0x1FU);
+  check_runs_without_allocating(*ctl, plant);
 }
 
 TEST_CASE("C ABI init and tick allocate nothing") {

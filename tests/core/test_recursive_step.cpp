@@ -11,6 +11,7 @@
 
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/rng.hpp"
+#include "../support/pgpe_config_2026_12_17.hpp"
 
 using namespace iwpgpe;
 
@@ -25,31 +26,7 @@ double toy_return(const Vec& t) { return -(t.array() - 1.0).square().sum() + 3.0
 /// The library default as it was before the recursive step existed
 /// (2026-12-17, 261c870), every field spelled out so a change of today's
 /// default cannot move this test.
-PgpeConfig<double> single_step_config() {
-  PgpeConfig<double> c;
-  c.samples_per_update = 5;
-  c.reuse_window = 40;
-  c.learning_rate = 0.6;
-  c.initial_stddev = 0.5;
-  c.min_stddev = 1e-3;
-  c.max_stddev = 10;
-  c.estimator = Estimator::kImportanceWeighted;
-  c.weighting = Weighting::kBalanceHeuristic;
-  c.baseline = Baseline::kOptimal;
-  c.step_rule = StepRule::kNatural;
-  c.window = ReuseWindow::kFixed;
-  c.symmetric_sampling = false;
-  c.learn_stddev = true;
-  c.stddev_learning_rate = 0.1;
-  c.max_log_stddev_step = 0.2;
-  c.max_kl_step = 10;
-  c.min_update_ess = 1.5;
-  c.inner_steps = 1;
-  c.ess_rate_exponent = 0;
-  c.stddev_path_gain = 0;
-  c.scale_initial_stddev = false;
-  return c;
-}
+PgpeConfig<double> single_step_config() { return iwpgpe_test::pgpe_config_2026_12_17<double>(); }
 
 [[maybe_unused]] std::uint64_t fnv(const Vec& v, std::uint64_t h) {  // used where the hash is pinned (x86-64)
   for (int i = 0; i < P; ++i) {

@@ -210,6 +210,41 @@ struct PgpeCheckpoint {
     const Status counters_status = checkpoint::read_counters(r, counts);
     if (counters_status != Status::kOk) { return counters_status; }
 
+    const Status ring = parse_ring<kApply>(r, generation, new_rollouts, target);
+    if (ring != Status::kOk) { return ring; }
+    const Status history = parse_generations<kApply>(r, generation, rho_bytes, target);
+    if (history != Status::kOk) { return history; }
+    if (!valid || !r.ok() || r.position() != kPayloadBytes) { return Status::kCorruptData; }
+
+    if constexpr (kApply) {
+      target->config_ = c;
+      target->distribution_.mean = mean;
+      target->distribution_.stddev = stddev;
+      target->log_normaliser_ = target->distribution_.log_normaliser();
+      target->stddev_path_ = path;
+      target->previous_step_ = previous_step;
+      target->estimator_.forget_table();
+      target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
+      target->generation_ = generation;
+      target->new_rollouts_ = new_rollouts;
+      target->has_pending_ = false;
+      target->pending_theta_.setZero();
+      target->pending_log_density_ = 0;
+      target->has_mirror_ = mirror;
+      target->mirror_z_ = mirror_z;
+      target->lost_rollouts_ = lost;
+      for (std::size_t i = 0; i < kStatusCount; ++i) { target->counters_.restore(i, counts[i]); }
+    }
+    return Status::kOk;
+  }
+
+ private:
+  /// The ring of past rollouts (C slots, the unused ones zero): at least as
+  /// many records as the current generation's new rollouts, each finite and
+  /// of a generation not after the current one. parse()'s next-to-last section.
+  template <bool kApply>
+  static Status parse_ring(checkpoint::Reader& r, std::uint32_t generation, std::uint32_t new_rollouts,
+                           Learner* target) noexcept {
     const std::size_t ring_size = r.u16();
     if (ring_size > C || new_rollouts > ring_size) { return Status::kCorruptData; }
     if constexpr (kApply) { target->ring_.clear(); }
@@ -229,7 +264,16 @@ struct PgpeCheckpoint {
       }
       if constexpr (kApply) { (void)target->ring_.push(rec); }
     }
+    return Status::kOk;
+  }
 
+  /// The sampling distributions of the stored generations (G slots, the
+  /// unused ones zero): in increasing generation order, inside the stddev
+  /// floor and ceiling, the newest one the current ρ itself (`rho_bytes`:
+  /// ρ's bytes in the blob). parse()'s last section.
+  template <bool kApply>
+  static Status parse_generations(checkpoint::Reader& r, std::uint32_t generation, const std::uint8_t* rho_bytes,
+                                  Learner* target) noexcept {
     const std::size_t generations = r.u16();
     if ((G == 0U && generations != 0U) || (G > 0U && (generations < 1U || generations > G))) {
       return Status::kCorruptData;
@@ -264,31 +308,9 @@ struct PgpeCheckpoint {
         (void)target->generations_.push(g);
       }
     }
-    if (!valid || !r.ok() || r.position() != kPayloadBytes) { return Status::kCorruptData; }
-
-    if constexpr (kApply) {
-      target->config_ = c;
-      target->distribution_.mean = mean;
-      target->distribution_.stddev = stddev;
-      target->log_normaliser_ = target->distribution_.log_normaliser();
-      target->stddev_path_ = path;
-      target->previous_step_ = previous_step;
-      target->estimator_.forget_table();
-      target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
-      target->generation_ = generation;
-      target->new_rollouts_ = new_rollouts;
-      target->has_pending_ = false;
-      target->pending_theta_.setZero();
-      target->pending_log_density_ = 0;
-      target->has_mirror_ = mirror;
-      target->mirror_z_ = mirror_z;
-      target->lost_rollouts_ = lost;
-      for (std::size_t i = 0; i < kStatusCount; ++i) { target->counters_.restore(i, counts[i]); }
-    }
     return Status::kOk;
   }
 
- private:
   // The config section: the rows of iwpgpe/pgpe_schema.h in their slot order.
   static void put(checkpoint::Writer& w, std::uint32_t v) noexcept { w.u32(v); }
   static void put(checkpoint::Writer& w, bool v) noexcept { w.boolean(v); }
