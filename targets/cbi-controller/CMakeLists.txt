@@ -8,7 +8,9 @@ target_include_directories(iwpgpe_cbi_controller_loop INTERFACE ${CMAKE_CURRENT_
 target_link_libraries(iwpgpe_cbi_controller_loop INTERFACE iwpgpe::iwpgpe iwpgpe::port)
 # Its command line is read with CLI11 (Debian's libcli11-dev, header-only).
 find_package(CLI11 2.1 CONFIG REQUIRED)
-add_executable(iwpgpe-cbi-controller main.cpp)
+# main.cpp is the wiring: options.cpp reads the command line, session.hpp sets
+# the run up, run_loop.hpp runs the real-time loop, summary.hpp prints the end.
+add_executable(iwpgpe-cbi-controller main.cpp options.cpp)
 target_link_libraries(iwpgpe-cbi-controller PRIVATE iwpgpe_cbi_controller_loop iwpgpe::port_socketcan iwpgpe::port_file
   iwpgpe_targets_common CLI11::CLI11)
 iwpgpe_host_target(iwpgpe-cbi-controller)

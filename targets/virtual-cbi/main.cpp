@@ -41,119 +41,145 @@ const char* kUsage =
     "  --seam-fd FD       instead of --interface: an inherited datagram socket carrying\n"
     "                     struct canfd_frame images (tests/port's process seam)\n";
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::string interface = "vcan0";
   std::string task = "reaching";
   double rate_hz = 1000;
   double command_timeout_ms = 20;
-  int seam_fd = -1;
+  int seam_fd = -1;  // test seam: an inherited socket carrying canfd_frame datagrams
   bool realtime = true;
   bool torque_sensor = true;
+};
+
+enum class Parsed { kRun, kHelp, kRefused };
+
+/// One option with a value (`a` and its value `v`); false after its message.
+bool parse_value(const std::string& a, const char* v, Options& o) {
+  char* end = nullptr;
+  if (a == "--interface") {
+    o.interface = v;
+  } else if (a == "--seam-fd") {
+    const long fd = std::strtol(v, &end, 10);
+    if (*end != '\0' || fd < 0 || fd > 1000000) {
+      std::fprintf(stderr, "iwpgpe-virtual-cbi: --seam-fd needs a file descriptor\n");
+      return false;
+    }
+    o.seam_fd = static_cast<int>(fd);
+  } else if (a == "--task") {
+    o.task = v;
+    if (o.task != "reaching" && o.task != "cart-pole") {
+      std::fprintf(stderr, "iwpgpe-virtual-cbi: --task must be reaching or cart-pole\n");
+      return false;
+    }
+  } else if (a == "--rate-hz") {
+    o.rate_hz = std::strtod(v, &end);
+    const double sub = 1000.0 / o.rate_hz;
+    if (*end != '\0' || !(o.rate_hz >= 1 && o.rate_hz <= 1000) || std::fabs(sub - std::round(sub)) > 1e-9) {
+      std::fprintf(stderr, "iwpgpe-virtual-cbi: --rate-hz must divide 1000 Hz\n");
+      return false;
+    }
+  } else if (a == "--command-timeout-ms") {
+    o.command_timeout_ms = std::strtod(v, &end);
+    if (*end != '\0' || !(o.command_timeout_ms > 0 && o.command_timeout_ms <= 10000)) {
+      std::fprintf(stderr, "iwpgpe-virtual-cbi: --command-timeout-ms needs (0, 10000]\n");
+      return false;
+    }
+  } else {
+    std::fprintf(stderr, "iwpgpe-virtual-cbi: unknown option '%s'\n%s", a.c_str(), kUsage);
+    return false;
+  }
+  return true;
+}
+
+/// The command line, read left to right; the first bad option ends it with
+/// its message. --help prints the usage.
+Parsed parse(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
-      return 0;
+      return Parsed::kHelp;
     }
     if (a == "--no-realtime") {
-      realtime = false;
+      o.realtime = false;
       continue;
     }
     if (a == "--no-torque-sensor") {
-      torque_sensor = false;
+      o.torque_sensor = false;
       continue;
     }
     if (i + 1 >= argc) {
       std::fprintf(stderr, "iwpgpe-virtual-cbi: %s needs a value (or is unknown)\n%s", a.c_str(), kUsage);
-      return 2;
+      return Parsed::kRefused;
     }
-    const char* v = argv[++i];
-    char* end = nullptr;
-    if (a == "--interface") {
-      interface = v;
-    } else if (a == "--seam-fd") {
-      const long fd = std::strtol(v, &end, 10);
-      if (*end != '\0' || fd < 0 || fd > 1000000) {
-        std::fprintf(stderr, "iwpgpe-virtual-cbi: --seam-fd needs a file descriptor\n");
-        return 2;
-      }
-      seam_fd = static_cast<int>(fd);
-    } else if (a == "--task") {
-      task = v;
-      if (task != "reaching" && task != "cart-pole") {
-        std::fprintf(stderr, "iwpgpe-virtual-cbi: --task must be reaching or cart-pole\n");
-        return 2;
-      }
-    } else if (a == "--rate-hz") {
-      rate_hz = std::strtod(v, &end);
-      const double sub = 1000.0 / rate_hz;
-      if (*end != '\0' || !(rate_hz >= 1 && rate_hz <= 1000) || std::fabs(sub - std::round(sub)) > 1e-9) {
-        std::fprintf(stderr, "iwpgpe-virtual-cbi: --rate-hz must divide 1000 Hz\n");
-        return 2;
-      }
-    } else if (a == "--command-timeout-ms") {
-      command_timeout_ms = std::strtod(v, &end);
-      if (*end != '\0' || !(command_timeout_ms > 0 && command_timeout_ms <= 10000)) {
-        std::fprintf(stderr, "iwpgpe-virtual-cbi: --command-timeout-ms needs (0, 10000]\n");
-        return 2;
-      }
-    } else {
-      std::fprintf(stderr, "iwpgpe-virtual-cbi: unknown option '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    }
+    if (!parse_value(a, argv[++i], o)) { return Parsed::kRefused; }
   }
+  return Parsed::kRun;
+}
 
-  const double period_s = 1.0 / rate_hz;
+/// The simulated arm at the controller's rate, its timeouts in cycles;
+/// nullptr (after the message) if the plant does not reset.
+std::unique_ptr<cbi::VirtualRobot> make_robot(const Options& o) {
+  const double period_s = 1.0 / o.rate_hz;
   cbi::VirtualRobotConfig c;
-  c.substeps = static_cast<std::uint32_t>(std::lround(1000.0 / rate_hz));
-  c.gyro = task == "cart-pole";
-  c.command_timeout_cycles = static_cast<std::uint32_t>(std::max(1.0, std::round(command_timeout_ms * 1e-3 / period_s)));
+  c.substeps = static_cast<std::uint32_t>(std::lround(1000.0 / o.rate_hz));
+  c.gyro = o.task == "cart-pole";
+  c.command_timeout_cycles =
+      static_cast<std::uint32_t>(std::max(1.0, std::round(o.command_timeout_ms * 1e-3 / period_s)));
   c.heartbeat_timeout_cycles = static_cast<std::uint32_t>(std::max(1.0, std::round(0.05 / period_s)));
   c.fault_every = static_cast<std::uint32_t>(std::max(1.0, std::round(0.01 / period_s)));
-  c.torque_sensor = torque_sensor;
+  c.torque_sensor = o.torque_sensor;
   auto robot = std::make_unique<cbi::VirtualRobot>();
   if (robot->reset(c) != iwpgpe::Status::kOk) {
     std::fprintf(stderr, "iwpgpe-virtual-cbi: plant reset failed\n");
-    return 2;
+    return nullptr;
   }
+  return robot;
+}
 
+/// CAN FD, receiving only the controller's frames: --interface, or --seam-fd's socket.
+bool open_bus(iwpgpe::port::SocketCanTransport& bus, const Options& o) {
   iwpgpe::port::SocketCanOptions bo;
   bo.fd = true;
   const std::uint32_t ids[] = {static_cast<std::uint32_t>(cbi::proto::MessageId::kControllerHeartbeat),
                                static_cast<std::uint32_t>(cbi::proto::MessageId::kSync),
                                static_cast<std::uint32_t>(cbi::proto::MessageId::kJointCommand)};
   for (const std::uint32_t id : ids) { (void)bo.add_filter(id); }
-  iwpgpe::port::SocketCanTransport bus;
-  const auto os = seam_fd >= 0 ? bus.adopt(seam_fd, bo) : bus.open(interface.c_str(), bo);
+  const auto os = o.seam_fd >= 0 ? bus.adopt(o.seam_fd, bo) : bus.open(o.interface.c_str(), bo);
   if (os != iwpgpe::port::TransportStatus::kOk) {
-    std::fprintf(stderr, "iwpgpe-virtual-cbi: cannot open CAN interface '%s': %s (%s)\n", interface.c_str(),
+    std::fprintf(stderr, "iwpgpe-virtual-cbi: cannot open CAN interface '%s': %s (%s)\n", o.interface.c_str(),
                  iwpgpe::port::transport_status_name(os), std::strerror(bus.last_errno()));
-    return 2;
+    return false;
   }
-  if (realtime) {
-    sched_param sp{};
-    sp.sched_priority = 79;  // just below the controller's 80
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-      std::fprintf(stderr, "virtual-cbi: SCHED_FIFO refused (%s): normal scheduling, replies may be late\n",
-                   std::strerror(errno));
-    }
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-      std::fprintf(stderr, "virtual-cbi: mlockall refused (%s)\n", std::strerror(errno));
-    }
+  return true;
+}
+
+/// SCHED_FIFO and mlockall unless --no-realtime; a refusal is reported, not fatal.
+void try_realtime(bool wanted) {
+  if (!wanted) { return; }
+  sched_param sp{};
+  sp.sched_priority = 79;  // just below the controller's 80
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::fprintf(stderr, "virtual-cbi: SCHED_FIFO refused (%s): normal scheduling, replies may be late\n",
+                 std::strerror(errno));
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::fprintf(stderr, "virtual-cbi: %s on %s at %g Hz, torque sensors %s\n", task.c_str(), interface.c_str(), rate_hz,
-               torque_sensor ? "on" : "off");
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "virtual-cbi: mlockall refused (%s)\n", std::strerror(errno));
+  }
+}
+
+/// Every received frame handled at once, until SIGINT / SIGTERM.
+void serve(cbi::VirtualRobot& robot, iwpgpe::port::SocketCanTransport& bus) {
   while (g_stop == 0) {
     iwpgpe::port::CanFrame f;
     const auto s = bus.receive(f, 100000000);  // 100 ms, so a signal is seen promptly
-    if (s == iwpgpe::port::TransportStatus::kOk) { robot->handle(f, bus); }
+    if (s == iwpgpe::port::TransportStatus::kOk) { robot.handle(f, bus); }
   }
-  const auto& st = robot->stats();
-  const auto& d = robot->decoder_counters();
+}
+
+void print_summary(const cbi::VirtualRobot& robot) {
+  const auto& st = robot.stats();
+  const auto& d = robot.decoder_counters();
   std::printf("summary: syncs=%llu commands=%llu heartbeats=%llu states_sent=%llu send_failures=%llu\n",
               static_cast<unsigned long long>(st.syncs), static_cast<unsigned long long>(st.commands),
               static_cast<unsigned long long>(st.heartbeats), static_cast<unsigned long long>(st.states_sent),
@@ -164,5 +190,24 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(st.skipped_cycles), static_cast<unsigned long long>(st.plant_steps),
               d.malformed(), d.accepted);
   std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const Parsed parsed = parse(argc, argv, o);
+  if (parsed != Parsed::kRun) { return parsed == Parsed::kHelp ? 0 : 2; }
+  const auto robot = make_robot(o);
+  if (robot == nullptr) { return 2; }
+  iwpgpe::port::SocketCanTransport bus;
+  if (!open_bus(bus, o)) { return 2; }
+  try_realtime(o.realtime);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::fprintf(stderr, "virtual-cbi: %s on %s at %g Hz, torque sensors %s\n", o.task.c_str(), o.interface.c_str(),
+               o.rate_hz, o.torque_sensor ? "on" : "off");
+  serve(*robot, bus);
+  print_summary(*robot);
   return 0;
 }
