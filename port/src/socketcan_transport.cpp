@@ -56,6 +56,193 @@ int set_int_option(int fd, int level, int name, int value) noexcept {
   return ::setsockopt(fd, level, name, &value, static_cast<socklen_t>(sizeof(value)));
 }
 
+// ---- set-up of open() / adopt() -------------------------------------------
+
+/// What a set-up step of open() / adopt() reports: kOk, or the status, errno's
+/// value of the failing call and the call (as last_errno() / last_error_call()
+/// will say).
+struct SetupResult {
+  TransportStatus status;
+  int err;
+  const char* call;
+};
+constexpr SetupResult kSetupOk{TransportStatus::kOk, 0, ""};
+
+/// `call` failed with status `s`: errno is read right after it.
+SetupResult failed(TransportStatus s, const char* call) noexcept { return SetupResult{s, errno, call}; }
+
+/// The index of the CAN interface `interface` (name_length bytes, checked by
+/// open()) into `ifindex`. Refuses an interface that is not CAN and, with
+/// FD frames, one whose MTU is not CANFD_MTU.
+SetupResult find_can_interface(int fd, const char* interface, std::size_t name_length, bool fd_frames,
+                               int& ifindex) noexcept {
+  struct ifreq ifr {};
+  std::memcpy(ifr.ifr_name, interface, name_length);  // ifr zeroed: NUL-terminated
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) != 0) { return failed(TransportStatus::kIoError, "ioctl(SIOCGIFINDEX)"); }
+  ifindex = ifr.ifr_ifindex;
+  if (::ioctl(fd, SIOCGIFHWADDR, &ifr) != 0) { return failed(TransportStatus::kIoError, "ioctl(SIOCGIFHWADDR)"); }
+  if (ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
+    return SetupResult{TransportStatus::kInvalidArgument, ENODEV, "open(not a CAN interface)"};
+  }
+  if (fd_frames) {
+    if (::ioctl(fd, SIOCGIFMTU, &ifr) != 0) { return failed(TransportStatus::kIoError, "ioctl(SIOCGIFMTU)"); }
+    if (ifr.ifr_mtu != CANFD_MTU) {
+      return SetupResult{TransportStatus::kInvalidArgument, EMSGSIZE, "open(fd on an interface with MTU != 72)"};
+    }
+  }
+  return kSetupOk;
+}
+
+/// The kernel receive filters of `options` (CAN_RAW_FILTER); none given: the
+/// kernel's default, every frame.
+SetupResult set_receive_filters(int fd, const SocketCanOptions& options) noexcept {
+  if (options.filter_count == 0) { return kSetupOk; }
+  struct can_filter filters[kSocketCanMaxFilters] = {};
+  for (std::uint8_t i = 0; i < options.filter_count; ++i) {
+    const SocketCanFilter& f = options.filters[i];
+    const canid_t id_mask = f.extended ? CAN_EFF_MASK : CAN_SFF_MASK;
+    filters[i].can_id = (f.id & id_mask) | (f.extended ? CAN_EFF_FLAG : 0U);
+    filters[i].can_mask = (f.mask & id_mask) | CAN_EFF_FLAG;  // kind must match; RTR passes
+  }
+  const auto bytes = static_cast<socklen_t>(sizeof(struct can_filter) * options.filter_count);
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters, bytes) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(CAN_RAW_FILTER)");
+  }
+  return kSetupOk;
+}
+
+/// The CAN_RAW options: FD frames (options.fd), the receive filters, the
+/// error classes delivered as error frames, no echo of the socket's own frames.
+SetupResult set_can_raw_options(int fd, const SocketCanOptions& options) noexcept {
+  if (options.fd && set_int_option(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(CAN_RAW_FD_FRAMES)");
+  }
+  const SetupResult filtered = set_receive_filters(fd, options);
+  if (filtered.status != TransportStatus::kOk) { return filtered; }
+  const can_err_mask_t err_mask = options.error_classes & CAN_ERR_MASK;
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, static_cast<socklen_t>(sizeof(err_mask))) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(CAN_RAW_ERR_FILTER)");
+  }
+  if (set_int_option(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, 0) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(CAN_RAW_RECV_OWN_MSGS)");
+  }
+  return kSetupOk;
+}
+
+/// The socket buffer sizes of `options` (0: the kernel's default), shared by
+/// open() and adopt().
+SetupResult set_buffer_sizes(int fd, const SocketCanOptions& options) noexcept {
+  if (options.receive_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_RCVBUF, options.receive_buffer_bytes) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(SO_RCVBUF)");
+  }
+  if (options.send_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_SNDBUF, options.send_buffer_bytes) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(SO_SNDBUF)");
+  }
+  return kSetupOk;
+}
+
+/// Everything open() sets on its fresh CAN_RAW socket, in this order: the
+/// interface lookup, the CAN_RAW options, kernel receive stamps
+/// (SO_TIMESTAMPNS) and drop counts (SO_RXQ_OVFL), the buffer sizes, then
+/// the bind to the interface. Stops at the first failing call.
+SetupResult set_up_can_socket(int fd, const char* interface, std::size_t name_length,
+                              const SocketCanOptions& options) noexcept {
+  int ifindex = 0;
+  SetupResult r = find_can_interface(fd, interface, name_length, options.fd, ifindex);
+  if (r.status == TransportStatus::kOk) { r = set_can_raw_options(fd, options); }
+  if (r.status != TransportStatus::kOk) { return r; }
+  if (set_int_option(fd, SOL_SOCKET, SO_TIMESTAMPNS, 1) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(SO_TIMESTAMPNS)");
+  }
+  if (set_int_option(fd, SOL_SOCKET, SO_RXQ_OVFL, 1) != 0) {
+    return failed(TransportStatus::kIoError, "setsockopt(SO_RXQ_OVFL)");
+  }
+  r = set_buffer_sizes(fd, options);
+  if (r.status != TransportStatus::kOk) { return r; }
+  struct sockaddr_can addr {};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifindex;
+  if (::bind(fd, reinterpret_cast<const struct sockaddr*>(&addr), static_cast<socklen_t>(sizeof(addr))) != 0) {
+    return failed(TransportStatus::kIoError, "bind");
+  }
+  return kSetupOk;
+}
+
+// ---- the receive path -----------------------------------------------------
+
+/// The buffers of one recvmsg: the frame image and its control messages
+/// (receive stamp, drop count). Refers to itself: not copied.
+struct Datagram {
+  // One byte more than the largest frame: a longer datagram shows as size 73 or MSG_TRUNC.
+  alignas(struct canfd_frame) unsigned char rx[CANFD_MTU + 1];
+  alignas(struct cmsghdr) unsigned char control[CMSG_SPACE(sizeof(struct timespec)) +
+                                                CMSG_SPACE(sizeof(std::uint32_t)) + 64];
+  struct iovec iov {};
+  struct msghdr msg {};
+
+  /// One non-blocking recvmsg on `fd` into the buffers; its result.
+  ssize_t receive_from(int fd) noexcept {
+    iov.iov_base = rx;
+    iov.iov_len = sizeof(rx);
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    return ::recvmsg(fd, &msg, MSG_DONTWAIT);
+  }
+};
+
+/// After a zero-length read: whether the SEQPACKET peer closed (POLLHUP /
+/// POLLRDHUP); if not, it was a zero-length datagram.
+bool peer_hung_up(int fd) noexcept {
+  struct pollfd pfd {};
+  pfd.fd = fd;
+  pfd.events = POLLIN | POLLRDHUP;
+  return ::poll(&pfd, 1, 0) > 0 && (pfd.revents & (POLLHUP | POLLRDHUP)) != 0;
+}
+
+/// A kernel receive stamp (SCM_TIMESTAMPNS payload at `data`, CLOCK_REALTIME)
+/// on CLOCK_MONOTONIC, ns: mapped by the realtime − monotonic offset read now,
+/// at most now, and now when it maps to 0 or below.
+std::int64_t monotonic_stamp_ns(const unsigned char* data) noexcept {
+  struct timespec ts {};
+  std::memcpy(&ts, data, sizeof(ts));
+  const std::int64_t real_now = clock_ns(CLOCK_REALTIME);
+  const std::int64_t mono_after = clock_ns(CLOCK_MONOTONIC);
+  const std::int64_t mapped = to_ns(ts) - (real_now - mono_after);
+  std::int64_t stamp = mapped > mono_after ? mono_after : mapped;
+  if (stamp <= 0) { stamp = mono_after; }
+  return stamp;
+}
+
+/// When a datagram arrived (CLOCK_MONOTONIC, ns) and where that time came from.
+struct ReceiveStamp {
+  std::int64_t stamp_ns;
+  SocketCanTimestampSource source;
+};
+
+/// The receive time from the datagram's control messages (the kernel stamp;
+/// without one, CLOCK_MONOTONIC now), and the kernel's drop count
+/// (SO_RXQ_OVFL, cumulative mod 2^32) added to `rx_overflows` since
+/// `last_drop_count`, which it updates.
+ReceiveStamp read_control_messages(struct msghdr& msg, std::uint32_t& rx_overflows,
+                                   std::uint32_t& last_drop_count) noexcept {
+  ReceiveStamp r{clock_ns(CLOCK_MONOTONIC), SocketCanTimestampSource::kMonotonicAtReceive};
+  for (struct cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET) { continue; }
+    if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(struct timespec))) {
+      r.stamp_ns = monotonic_stamp_ns(CMSG_DATA(c));
+      r.source = SocketCanTimestampSource::kKernel;
+    } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+      std::uint32_t drops = 0;
+      std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+      bump(rx_overflows, drops - last_drop_count);  // kernel counter is cumulative (mod 2^32)
+      last_drop_count = drops;
+    }
+  }
+  return r;
+}
+
 }  // namespace
 
 SocketCanTransport::~SocketCanTransport() { close(); }
@@ -123,68 +310,10 @@ TransportStatus SocketCanTransport::open(const char* interface, const SocketCanO
 
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) { return fail(TransportStatus::kIoError, errno, "socket"); }
-  // Every failure below closes fd and reports the failing call.
-  auto give_up = [&](TransportStatus s, int err, const char* call) noexcept {
-    ::close(fd);
-    return fail(s, err, call);
-  };
-
-  struct ifreq ifr {};
-  std::memcpy(ifr.ifr_name, interface, name_length);  // ifr zeroed: NUL-terminated
-  if (::ioctl(fd, SIOCGIFINDEX, &ifr) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "ioctl(SIOCGIFINDEX)");
-  }
-  const int ifindex = ifr.ifr_ifindex;
-  if (::ioctl(fd, SIOCGIFHWADDR, &ifr) != 0) { return give_up(TransportStatus::kIoError, errno, "ioctl(SIOCGIFHWADDR)"); }
-  if (ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
-    return give_up(TransportStatus::kInvalidArgument, ENODEV, "open(not a CAN interface)");
-  }
-  if (options.fd) {
-    if (::ioctl(fd, SIOCGIFMTU, &ifr) != 0) { return give_up(TransportStatus::kIoError, errno, "ioctl(SIOCGIFMTU)"); }
-    if (ifr.ifr_mtu != CANFD_MTU) {
-      return give_up(TransportStatus::kInvalidArgument, EMSGSIZE, "open(fd on an interface with MTU != 72)");
-    }
-    if (set_int_option(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1) != 0) {
-      return give_up(TransportStatus::kIoError, errno, "setsockopt(CAN_RAW_FD_FRAMES)");
-    }
-  }
-  if (options.filter_count > 0) {
-    struct can_filter filters[kSocketCanMaxFilters] = {};
-    for (std::uint8_t i = 0; i < options.filter_count; ++i) {
-      const SocketCanFilter& f = options.filters[i];
-      const canid_t id_mask = f.extended ? CAN_EFF_MASK : CAN_SFF_MASK;
-      filters[i].can_id = (f.id & id_mask) | (f.extended ? CAN_EFF_FLAG : 0U);
-      filters[i].can_mask = (f.mask & id_mask) | CAN_EFF_FLAG;  // kind must match; RTR passes
-    }
-    const auto bytes = static_cast<socklen_t>(sizeof(struct can_filter) * options.filter_count);
-    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters, bytes) != 0) {
-      return give_up(TransportStatus::kIoError, errno, "setsockopt(CAN_RAW_FILTER)");
-    }
-  }
-  const can_err_mask_t err_mask = options.error_classes & CAN_ERR_MASK;
-  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, static_cast<socklen_t>(sizeof(err_mask))) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(CAN_RAW_ERR_FILTER)");
-  }
-  if (set_int_option(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, 0) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(CAN_RAW_RECV_OWN_MSGS)");
-  }
-  if (set_int_option(fd, SOL_SOCKET, SO_TIMESTAMPNS, 1) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(SO_TIMESTAMPNS)");
-  }
-  if (set_int_option(fd, SOL_SOCKET, SO_RXQ_OVFL, 1) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(SO_RXQ_OVFL)");
-  }
-  if (options.receive_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_RCVBUF, options.receive_buffer_bytes) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(SO_RCVBUF)");
-  }
-  if (options.send_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_SNDBUF, options.send_buffer_bytes) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "setsockopt(SO_SNDBUF)");
-  }
-  struct sockaddr_can addr {};
-  addr.can_family = AF_CAN;
-  addr.can_ifindex = ifindex;
-  if (::bind(fd, reinterpret_cast<const struct sockaddr*>(&addr), static_cast<socklen_t>(sizeof(addr))) != 0) {
-    return give_up(TransportStatus::kIoError, errno, "bind");
+  const SetupResult r = set_up_can_socket(fd, interface, name_length, options);
+  if (r.status != TransportStatus::kOk) {
+    ::close(fd);  // every set-up failure closes fd and reports the failing call
+    return fail(r.status, r.err, r.call);
   }
   fd_ = fd;
   kernel_mode_ = true;
@@ -208,12 +337,8 @@ TransportStatus SocketCanTransport::adopt(int fd, const SocketCanOptions& option
   }
   kernel_timestamps_ = set_int_option(fd, SOL_SOCKET, SO_TIMESTAMPNS, 1) == 0;
   (void)set_int_option(fd, SOL_SOCKET, SO_RXQ_OVFL, 1);  // optional: AF_UNIX ignores it
-  if (options.receive_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_RCVBUF, options.receive_buffer_bytes) != 0) {
-    return fail(TransportStatus::kIoError, errno, "setsockopt(SO_RCVBUF)");
-  }
-  if (options.send_buffer_bytes > 0 && set_int_option(fd, SOL_SOCKET, SO_SNDBUF, options.send_buffer_bytes) != 0) {
-    return fail(TransportStatus::kIoError, errno, "setsockopt(SO_SNDBUF)");
-  }
+  const SetupResult r = set_buffer_sizes(fd, options);
+  if (r.status != TransportStatus::kOk) { return fail(r.status, r.err, r.call); }  // the fd stays the caller's
   fd_ = fd;
   kernel_mode_ = false;
   options_ = options;
@@ -346,6 +471,45 @@ TransportStatus SocketCanTransport::decode(const unsigned char* rx, long size, s
   return TransportStatus::kOk;
 }
 
+TransportStatus SocketCanTransport::wait_readable(std::int64_t deadline_ns, bool& polled_event_without_data) noexcept {
+  const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
+  if (now >= deadline_ns) {
+    bump(counters_.receive_timeouts);
+    return TransportStatus::kTimeout;
+  }
+  const std::int64_t remaining = deadline_ns - now;
+  struct timespec wait {};
+  wait.tv_sec = static_cast<time_t>(remaining / kNsPerSecond);
+  wait.tv_nsec = static_cast<long>(remaining % kNsPerSecond);
+  struct pollfd pfd {};
+  pfd.fd = fd_;
+  pfd.events = POLLIN;
+  const int r = ::ppoll(&pfd, 1, &wait, nullptr);
+  if (r < 0) {
+    const int perr = errno;
+    if (perr == EINTR) { return TransportStatus::kOk; }  // the deadline stays where it was
+    return fail(TransportStatus::kIoError, perr, "ppoll");
+  }
+  if (r == 0) { return TransportStatus::kOk; }  // timed out (or woke early): the next read's check decides
+  if ((pfd.revents & POLLNVAL) != 0) { return fail(TransportStatus::kIoError, EBADF, "ppoll(POLLNVAL)"); }
+  polled_event_without_data = (pfd.revents & POLLIN) == 0;
+  return TransportStatus::kOk;
+}
+
+TransportStatus SocketCanTransport::after_empty_read(int read_errno, std::int64_t deadline_ns,
+                                                     bool& polled_event_without_data) noexcept {
+  if (read_errno == EINTR) { return TransportStatus::kOk; }
+  if (read_errno != EAGAIN && read_errno != EWOULDBLOCK) {
+    return fail(TransportStatus::kIoError, read_errno, "recvmsg");
+  }
+  if (polled_event_without_data) {
+    // poll reported an event (POLLERR / POLLHUP) but there is nothing to read.
+    return fail(TransportStatus::kIoError, EIO, "ppoll(error event)");
+  }
+  // Nothing queued: wait for the rest of the time.
+  return wait_readable(deadline_ns, polled_event_without_data);
+}
+
 TransportStatus SocketCanTransport::receive(CanFrame& out, std::int64_t timeout_ns) noexcept {
   if (fd_ < 0) { return TransportStatus::kNotOpen; }
   if (timeout_ns < 0) { return TransportStatus::kInvalidArgument; }
@@ -354,98 +518,32 @@ TransportStatus SocketCanTransport::receive(CanFrame& out, std::int64_t timeout_
   bool polled_event_without_data = false;
 
   for (;;) {
-    // One byte more than the largest frame: a longer datagram shows as size 73 or MSG_TRUNC.
-    alignas(struct canfd_frame) unsigned char rx[CANFD_MTU + 1];
-    alignas(struct cmsghdr) unsigned char control[CMSG_SPACE(sizeof(struct timespec)) +
-                                                  CMSG_SPACE(sizeof(std::uint32_t)) + 64];
-    struct iovec iov {};
-    iov.iov_base = rx;
-    iov.iov_len = sizeof(rx);
-    struct msghdr msg {};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof(control);
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-
+    Datagram d;
+    const ssize_t n = d.receive_from(fd_);
     if (n < 0) {
-      const int err = errno;
-      if (err == EINTR) { continue; }
-      if (err != EAGAIN && err != EWOULDBLOCK) { return fail(TransportStatus::kIoError, err, "recvmsg"); }
-      if (polled_event_without_data) {
-        // poll reported an event (POLLERR / POLLHUP) but there is nothing to read.
-        return fail(TransportStatus::kIoError, EIO, "ppoll(error event)");
-      }
-      // Nothing queued: wait for the rest of the time.
-      const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
-      if (now >= deadline) {
-        bump(counters_.receive_timeouts);
-        return TransportStatus::kTimeout;
-      }
-      const std::int64_t remaining = deadline - now;
-      struct timespec wait {};
-      wait.tv_sec = static_cast<time_t>(remaining / kNsPerSecond);
-      wait.tv_nsec = static_cast<long>(remaining % kNsPerSecond);
-      struct pollfd pfd {};
-      pfd.fd = fd_;
-      pfd.events = POLLIN;
-      const int r = ::ppoll(&pfd, 1, &wait, nullptr);
-      if (r < 0) {
-        const int perr = errno;
-        if (perr == EINTR) { continue; }  // the deadline stays where it was
-        return fail(TransportStatus::kIoError, perr, "ppoll");
-      }
-      if (r == 0) { continue; }  // timed out (or woke early): the check above decides
-      if ((pfd.revents & POLLNVAL) != 0) { return fail(TransportStatus::kIoError, EBADF, "ppoll(POLLNVAL)"); }
-      polled_event_without_data = (pfd.revents & POLLIN) == 0;
+      const TransportStatus waited = after_empty_read(errno, deadline, polled_event_without_data);
+      if (waited != TransportStatus::kOk) { return waited; }
       continue;
     }
     polled_event_without_data = false;
-
-    if (n == 0) {
-      // SEQPACKET end of stream (the peer closed: POLLHUP / POLLRDHUP), or a
-      // zero-length datagram (malformed, below).
-      struct pollfd pfd {};
-      pfd.fd = fd_;
-      pfd.events = POLLIN | POLLRDHUP;
-      if (::poll(&pfd, 1, 0) > 0 && (pfd.revents & (POLLHUP | POLLRDHUP)) != 0) {
-        bump(extra_.peer_closed);
-        return fail(TransportStatus::kIoError, EPIPE, "recvmsg(peer closed)");
-      }
+    // SEQPACKET end of stream (the peer closed: POLLHUP / POLLRDHUP), or a
+    // zero-length datagram (malformed, below).
+    if (n == 0 && peer_hung_up(fd_)) {
+      bump(extra_.peer_closed);
+      return fail(TransportStatus::kIoError, EPIPE, "recvmsg(peer closed)");
     }
-
     // Receive time and drop count from the control messages.
-    const std::int64_t mono_now = clock_ns(CLOCK_MONOTONIC);
-    std::int64_t stamp = mono_now;
-    SocketCanTimestampSource source = SocketCanTimestampSource::kMonotonicAtReceive;
-    for (struct cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level != SOL_SOCKET) { continue; }
-      if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(struct timespec))) {
-        struct timespec ts {};
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        const std::int64_t real_now = clock_ns(CLOCK_REALTIME);
-        const std::int64_t mono_after = clock_ns(CLOCK_MONOTONIC);
-        const std::int64_t mapped = to_ns(ts) - (real_now - mono_after);
-        stamp = mapped > mono_after ? mono_after : mapped;
-        if (stamp <= 0) { stamp = mono_after; }
-        source = SocketCanTimestampSource::kKernel;
-      } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
-        std::uint32_t drops = 0;
-        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
-        bump(counters_.rx_overflows, drops - last_drop_count_);  // kernel counter is cumulative (mod 2^32)
-        last_drop_count_ = drops;
-      }
-    }
-    if ((msg.msg_flags & MSG_TRUNC) != 0) {
+    const ReceiveStamp received = read_control_messages(d.msg, counters_.rx_overflows, last_drop_count_);
+    if ((d.msg.msg_flags & MSG_TRUNC) != 0) {
       bump(extra_.malformed_datagrams);
       return fail(TransportStatus::kIoError, EMSGSIZE, "recvmsg(datagram too long)");
     }
-    if (stamp < last_stamp_ns_) { stamp = last_stamp_ns_; }
+    const std::int64_t stamp = received.stamp_ns < last_stamp_ns_ ? last_stamp_ns_ : received.stamp_ns;
 
-    const TransportStatus s = decode(rx, static_cast<long>(n), stamp, out);
+    const TransportStatus s = decode(d.rx, static_cast<long>(n), stamp, out);
     if (s == TransportStatus::kOk) {
       last_stamp_ns_ = stamp;
-      last_ts_source_ = source;
+      last_ts_source_ = received.source;
       return s;
     }
     if (s != TransportStatus::kTimeout) { return s; }

@@ -540,208 +540,308 @@ std::array<double, 3> group_medians_of(const L&) {
   return {nan, nan, nan};
 }
 
-template <class Env, class Learner>
-int run(const host_sim::Options& o) {
-  const auto group_medians = [](const Learner& l) { return group_medians_of<typename Env::Binding>(l); };
-  using R = Runner<Env, Learner>;
-  auto runner = std::make_unique<R>(o.bench);
-  if (runner->config_status() != Status::kOk) {
-    std::cerr << "controller configuration refused: " << iwpgpe::status_name(runner->config_status()) << "\n";
-    return 2;
+/// The runner's controller and learner configured from `o` (setup() also
+/// prints what --print-config / --print-initial-stddev ask for). False when
+/// either is refused, the message on stderr. n_per_update: N, the learning
+/// trials per update.
+template <class R>
+bool configure(R& runner, const host_sim::Options& o, std::uint32_t& n_per_update) {
+  if (runner.config_status() != Status::kOk) {
+    std::cerr << "controller configuration refused: " << iwpgpe::status_name(runner.config_status()) << "\n";
+    return false;
   }
   std::string err;
-  std::uint32_t n_per_update = 0;
-  if (setup(runner->controller(), runner->controller().learner(), o, n_per_update, err) != Status::kOk) {
+  if (setup(runner.controller(), runner.controller().learner(), o, n_per_update, err) != Status::kOk) {
     std::cerr << "iwpgpe-host-sim: " << err << "\n";
-    return 2;
+    return false;
   }
-  if (o.print_config || o.print_initial_stddev) { return 0; }
-  const std::uint32_t updates = o.trials ? *o.trials / n_per_update : o.updates;
+  return true;
+}
+
+/// --evaluate: one trial per θ line of stdin, "return metric" per line on
+/// stdout (flushed: one process serves a stream). Blank lines are skipped.
+/// 0 at the end of the input; 2 at the first bad line or failed trial.
+template <class R>
+int evaluate_lines(R& runner) {
   constexpr int P = R::Ctl::kParams;
-
-  if (o.evaluate) {
-    std::string line;
-    std::cout.precision(10);
-    std::uint64_t line_no = 0;
-    while (std::getline(std::cin, line)) {
-      ++line_no;
-      typename R::Ctl::Parameters theta;
-      bool blank = true;
-      if (!parse_theta_line<P>(line, theta, blank, err)) {
-        std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": " << err << " (expected " << P
-                  << " finite numbers per line)\n";
-        return 2;
-      }
-      if (blank) { continue; }
-      const auto t = runner->evaluate(theta);
-      if (!t.completed || !std::isfinite(t.return_value) || !std::isfinite(t.metric)) {
-        std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": the trial "
-                  << (t.completed ? "gave a non-finite return or metric" : "did not complete (rollout faulted)")
-                  << "; rejected\n";
-        return 2;
-      }
-      std::cout << t.return_value << " " << t.metric << std::endl;  // flushed: one process serves a stream
-    }
-    return 0;
-  }
-
-  runner->inject_faults(o.fault_rate, o.fault_seed);
-  // ---- resume from a checkpoint ------------------------------------------
-  auto& ctl = runner->controller();
-  host_sim::Progress prog;
-  const std::uint64_t fp = host_sim::fingerprint(o);
-  if (o.resume) {
-    std::vector<std::uint8_t> record;
-    std::vector<std::uint8_t> learner;
-    const int got = host_sim::load_record(o.checkpoint, record, err);
-    if (got < 0 || (got == 1 && !host_sim::decode_record(record, fp, prog, learner, err))) {
-      std::cerr << "iwpgpe-host-sim: --resume: " << err << "\n";
+  std::string line;
+  std::string err;
+  std::cout.precision(10);
+  std::uint64_t line_no = 0;
+  while (std::getline(std::cin, line)) {
+    ++line_no;
+    typename R::Ctl::Parameters theta;
+    bool blank = true;
+    if (!parse_theta_line<P>(line, theta, blank, err)) {
+      std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": " << err << " (expected " << P
+                << " finite numbers per line)\n";
       return 2;
     }
+    if (blank) { continue; }
+    const auto t = runner.evaluate(theta);
+    if (!t.completed || !std::isfinite(t.return_value) || !std::isfinite(t.metric)) {
+      std::cerr << "iwpgpe-host-sim --evaluate: line " << line_no << ": the trial "
+                << (t.completed ? "gave a non-finite return or metric" : "did not complete (rollout faulted)")
+                << "; rejected\n";
+      return 2;
+    }
+    std::cout << t.return_value << " " << t.metric << std::endl;  // flushed: one process serves a stream
+  }
+  return 0;
+}
+
+/// --bench: mean and worst host cost of the controller's tick per phase.
+template <class R>
+void report_tick_cost(const R& runner) {
+  std::fprintf(stderr, "tick cost by phase (host, this build): phase ticks mean_ns max_ns\n");
+  for (int p = 0; p < 5; ++p) {
+    const PhaseTiming& t = runner.timing()[p];
+    if (t.ticks == 0) { continue; }
+    std::fprintf(stderr, "  %-8s %10llu %10.1f %10.1f\n", iwpgpe::control::phase_name(static_cast<Phase>(p)),
+                 static_cast<unsigned long long>(t.ticks), t.total_ns / static_cast<double>(t.ticks), t.max_ns);
+  }
+}
+
+/// One learning run: updates 1 .. `updates` of the runner's learner, row k
+/// of the CSV after update k (row 0: the initial mean policy), a checkpoint
+/// after every recorded trial or update, resumable from one. What the steps
+/// share: the options, the runner, the progress the checkpoint records, the
+/// output streams and the last error message (one string for all steps, as
+/// the checkpoint's message reads it).
+template <class Env, class Learner>
+class LearningRun {
+ public:
+  using R = Runner<Env, Learner>;
+  using Trial = typename R::Trial;
+
+  LearningRun(const host_sim::Options& o, R& runner, std::uint32_t n_per_update, std::uint32_t updates)
+      : o_(o),
+        runner_(runner),
+        ctl_(runner.controller()),
+        n_per_update_(n_per_update),
+        updates_(updates),
+        fp_(host_sim::fingerprint(o)),
+        learner_blob_(Learner::kCheckpointBytes) {}
+
+  /// --resume: the learner and the progress from --checkpoint FILE if it
+  /// exists (a fresh start if not). False (message on stderr): unreadable,
+  /// another run's or refused by the learner.
+  bool resume() {
+    if (!o_.resume) { return true; }
+    std::vector<std::uint8_t> record;
+    std::vector<std::uint8_t> learner;
+    const int got = host_sim::load_record(o_.checkpoint, record, err_);
+    if (got < 0 || (got == 1 && !host_sim::decode_record(record, fp_, prog_, learner, err_))) {
+      std::cerr << "iwpgpe-host-sim: --resume: " << err_ << "\n";
+      return false;
+    }
     if (got == 1) {
-      const Status s = ctl.restore_learner(learner.data(), learner.size());
+      const Status s = ctl_.restore_learner(learner.data(), learner.size());
       if (s != Status::kOk) {
         std::cerr << "iwpgpe-host-sim: --resume: the checkpoint's learner was refused: " << iwpgpe::status_name(s)
                   << "\n";
-        return 2;
+        return false;
       }
-      runner->restore_counts(prog.attempts, prog.faults);
-      if (!o.quiet) { std::fprintf(stderr, "resumed: rows %u trials %u\n", prog.rows, prog.trials); }
+      runner_.restore_counts(prog_.attempts, prog_.faults);
+      if (!o_.quiet) { std::fprintf(stderr, "resumed: rows %u trials %u\n", prog_.rows, prog_.trials); }
     }
+    return true;
   }
-  std::vector<std::uint8_t> learner_blob(Learner::kCheckpointBytes);
-  std::vector<std::uint8_t> record_blob;
-  const auto checkpoint_now = [&]() -> bool {
-    if (o.checkpoint.empty()) { return true; }
-    prog.attempts = runner->attempts();
-    prog.faults = runner->faults();
-    std::size_t written = 0;
-    if (ctl.learner().save(learner_blob.data(), learner_blob.size(), &written) != Status::kOk ||
-        (host_sim::encode_record(fp, prog, learner_blob.data(), written, record_blob),
-         !host_sim::save_record(o.checkpoint, record_blob, err))) {
-      std::cerr << "iwpgpe-host-sim: " << (err.empty() ? "the learner's checkpoint failed" : err) << "\n";
+
+  /// Opens the CSV (stdout, a file cut back to the rows the checkpoint
+  /// counts, or none) and the trace file; writes the CSV header on a fresh
+  /// start. False (message on stderr) when a file cannot be written.
+  bool open_outputs() {
+    if (o_.csv == "-") {
+      csv_ = &std::cout;
+    } else if (!o_.csv.empty()) {
+      if (prog_.rows > 0 && !iwpgpe_targets::truncate_csv(o_.csv, prog_.rows, err_)) {
+        std::cerr << "iwpgpe-host-sim: --resume: " << err_ << "\n";
+        return false;
+      }
+      file_.open(o_.csv, prog_.rows > 0 ? std::ios::app : std::ios::trunc);
+      if (!file_) {
+        std::cerr << "iwpgpe-host-sim: cannot write " << o_.csv << "\n";
+        return false;
+      }
+      csv_ = &file_;
+    }
+    if (!o_.trace.empty()) {
+      trace_.open(o_.trace);
+      if (!trace_) {
+        std::cerr << "iwpgpe-host-sim: cannot write " << o_.trace << "\n";
+        return false;
+      }
+      trace_.precision(9);
+    }
+    if (csv_ != nullptr) { csv_->precision(8); }
+    if (csv_ != nullptr && prog_.rows == 0) { write_header(); }
+    return true;
+  }
+
+  /// Row 0 (on a fresh start), then every update still to run, each row
+  /// followed by a checkpoint. False (message on stderr): a trial or an
+  /// update that did not come, or a checkpoint that failed.
+  bool learn() {
+    start_ = Clock::now();
+    if (prog_.rows == 0) {
+      Trial eval;
+      if (!evaluate_mean(0, eval)) { return false; }
+      write_row(0, std::numeric_limits<double>::quiet_NaN(), eval);
+      prog_.rows = 1;
+      if (!checkpoint_now()) { return false; }
+    }
+    for (std::uint32_t k = prog_.rows; k <= updates_; ++k) {
+      if (!update_and_record(k)) { return false; }
+    }
+    if (csv_ != nullptr) { csv_->flush(); }
+    if (trace_.is_open()) { trace_.flush(); }
+    return true;
+  }
+
+  /// The end-of-run summary on stderr: injected and re-armed faults, the
+  /// tick cost under --bench.
+  void report() const {
+    if (o_.fault_rate > 0 && !o_.quiet) {
+      std::fprintf(stderr, "faults injected in this process: %llu\n",
+                   static_cast<unsigned long long>(runner_.injected_faults()));
+    }
+    if (runner_.faults() > 0 && !o_.quiet) {
+      std::fprintf(stderr, "faults (re-armed): %llu\n", static_cast<unsigned long long>(runner_.faults()));
+    }
+    if (o_.bench) { report_tick_cost(runner_); }
+  }
+
+ private:
+  /// Update k: learning trials until the learner updates (a checkpoint after
+  /// each recorded one unless --checkpoint-every update), then the mean
+  /// policy's trial, row k and the checkpoint.
+  bool update_and_record(std::uint32_t k) {
+    const auto after_trial = [this]() {
+      if (!o_.checkpoint_every_update && !checkpoint_now()) { std::exit(2); }
+    };
+    const std::uint64_t t0 = runner_.ticks();
+    if (!runner_.run_until_update(n_per_update_, prog_, after_trial)) {
+      if (csv_ != nullptr) { csv_->flush(); }
+      std::fprintf(stderr,
+                   "iwpgpe-host-sim: no update %u after %llu ticks (%u learning trials so far, %llu faults): the "
+                   "configuration keeps the rollouts from completing; giving up\n",
+                   k, static_cast<unsigned long long>(runner_.ticks() - t0), prog_.trials,
+                   static_cast<unsigned long long>(runner_.faults()));
       return false;
     }
-    if (!o.quiet) { std::fprintf(stderr, "checkpoint: rows %u trials %u\n", prog.rows, prog.trials); }
-    return true;
-  };
+    const double mean_new = prog_.batch_trials > 0 ? prog_.batch_return_sum / prog_.batch_trials
+                                                   : std::numeric_limits<double>::quiet_NaN();
+    Trial eval;
+    if (!evaluate_mean(k, eval)) { return false; }
+    write_row(k, mean_new, eval);
+    prog_.rows = k + 1U;
+    prog_.batch_trials = 0;
+    prog_.batch_return_sum = 0;
+    return checkpoint_now();
+  }
 
-  std::ofstream file;
-  std::ostream* csv = nullptr;
-  if (o.csv == "-") {
-    csv = &std::cout;
-  } else if (!o.csv.empty()) {
-    if (prog.rows > 0 && !iwpgpe_targets::truncate_csv(o.csv, prog.rows, err)) {
-      std::cerr << "iwpgpe-host-sim: --resume: " << err << "\n";
-      return 2;
+  /// The mean policy's trial after update k into `t` (traced after the last
+  /// update under --trace). False (message on stderr) if it did not complete.
+  bool evaluate_mean(std::uint32_t k, Trial& t) {
+    if (k == updates_ && trace_.is_open()) {
+      trace_ << "tick,t_s," << Env::trace_header() << "\n";
+      runner_.trace_next_trial(&trace_);
     }
-    file.open(o.csv, prog.rows > 0 ? std::ios::app : std::ios::trunc);
-    if (!file) {
-      std::cerr << "iwpgpe-host-sim: cannot write " << o.csv << "\n";
-      return 2;
-    }
-    csv = &file;
-  }
-  std::ofstream trace;
-  if (!o.trace.empty()) {
-    trace.open(o.trace);
-    if (!trace) {
-      std::cerr << "iwpgpe-host-sim: cannot write " << o.trace << "\n";
-      return 2;
-    }
-    trace.precision(9);
-  }
-  if (csv != nullptr) { csv->precision(8); }
-  if (csv != nullptr && prog.rows == 0) {
-    *csv << "update,trials,mean_return_new,mean_policy_return,eta_norm,mean_tau,ess,window,update_status,"
-         << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,return_spread,step_z_norm,"
-         << "step_cosine,inner_steps,final_ess,rate_factor,path_length,median_tau_position,median_tau_velocity,"
-         << "median_tau_bias,elapsed_s\n";
-  }
-  const auto start = Clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  const auto row = [&](std::uint32_t k, double mean_new, const typename R::Trial& eval) {
-    const auto& u = ctl.last_update();
-    if (csv != nullptr) {
-      *csv << k << "," << prog.trials << "," << mean_new << "," << eval.return_value << ","
-           << ctl.adapter().mean().norm() << "," << ctl.adapter().mean_exploration() << ","
-           << (k > 0 ? u.effective_sample_size : 0.0) << "," << (k > 0 ? u.window : 0U) << ","
-           << (k > 0 ? iwpgpe::status_name(u.status) : "none") << "," << eval.metric << ","
-           << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0) << ","
-           << (k > 0 ? u.step_shrink : 0.0) << "," << (k > 0 ? u.return_stddev : 0.0) << ","
-           << (k > 0 ? u.step_z_norm : 0.0) << "," << (k > 0 ? u.step_cosine : 0.0) << ","
-           << (k > 0 ? u.inner_steps : 0U) << "," << (k > 0 ? u.final_ess : 0.0) << ","
-           << (k > 0 ? u.rate_factor : 0.0) << "," << (k > 0 ? u.path_length : 0.0) << ",";
-      const auto med = group_medians(ctl.learner());
-      *csv << med[0] << "," << med[1] << "," << med[2] << "," << elapsed() << "\n";
-      // On disk before the checkpoint that counts it (a resume cuts rows
-      // the checkpoint does not count, never needs one it lacks).
-      if (!o.checkpoint.empty()) { csv->flush(); }
-    }
-    if (!o.quiet) {
-      std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
-                   updates, prog.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed());
-    }
-  };
-  const auto evaluate_mean = [&](std::uint32_t k, typename R::Trial& t) {
-    if (k == updates && trace.is_open()) {
-      trace << "tick,t_s," << Env::trace_header() << "\n";
-      runner->trace_next_trial(&trace);
-    }
-    t = runner->evaluate_mean();
+    t = runner_.evaluate_mean();
     if (!t.completed) {
       std::fprintf(stderr, "iwpgpe-host-sim: the mean-policy trial after update %u did not complete in %llu ticks\n",
                    k, static_cast<unsigned long long>(kMaxTicksPerTrial));
       return false;
     }
     return true;
-  };
-  typename R::Trial eval;
-  if (prog.rows == 0) {
-    if (!evaluate_mean(0, eval)) { return 2; }
-    row(0, std::numeric_limits<double>::quiet_NaN(), eval);
-    prog.rows = 1;
-    if (!checkpoint_now()) { return 2; }
   }
-  const auto after_trial = [&]() {
-    if (!o.checkpoint_every_update && !checkpoint_now()) { std::exit(2); }
-  };
-  for (std::uint32_t k = prog.rows; k <= updates; ++k) {
-    const std::uint64_t t0 = runner->ticks();
-    if (!runner->run_until_update(n_per_update, prog, after_trial)) {
-      if (csv != nullptr) { csv->flush(); }
-      std::fprintf(stderr,
-                   "iwpgpe-host-sim: no update %u after %llu ticks (%u learning trials so far, %llu faults): the "
-                   "configuration keeps the rollouts from completing; giving up\n",
-                   k, static_cast<unsigned long long>(runner->ticks() - t0), prog.trials,
-                   static_cast<unsigned long long>(runner->faults()));
-      return 2;
+
+  /// Writes the learner and the progress to --checkpoint FILE (nothing
+  /// without one). False (message on stderr) if the save failed.
+  bool checkpoint_now() {
+    if (o_.checkpoint.empty()) { return true; }
+    prog_.attempts = runner_.attempts();
+    prog_.faults = runner_.faults();
+    std::size_t written = 0;
+    if (ctl_.learner().save(learner_blob_.data(), learner_blob_.size(), &written) != Status::kOk ||
+        (host_sim::encode_record(fp_, prog_, learner_blob_.data(), written, record_blob_),
+         !host_sim::save_record(o_.checkpoint, record_blob_, err_))) {
+      std::cerr << "iwpgpe-host-sim: " << (err_.empty() ? "the learner's checkpoint failed" : err_) << "\n";
+      return false;
     }
-    const double mean_new = prog.batch_trials > 0 ? prog.batch_return_sum / prog.batch_trials
-                                                  : std::numeric_limits<double>::quiet_NaN();
-    if (!evaluate_mean(k, eval)) { return 2; }
-    row(k, mean_new, eval);
-    prog.rows = k + 1U;
-    prog.batch_trials = 0;
-    prog.batch_return_sum = 0;
-    if (!checkpoint_now()) { return 2; }
+    if (!o_.quiet) { std::fprintf(stderr, "checkpoint: rows %u trials %u\n", prog_.rows, prog_.trials); }
+    return true;
   }
-  if (csv != nullptr) { csv->flush(); }
-  if (trace.is_open()) { trace.flush(); }
-  if (o.fault_rate > 0 && !o.quiet) {
-    std::fprintf(stderr, "faults injected in this process: %llu\n",
-                 static_cast<unsigned long long>(runner->injected_faults()));
+
+  void write_header() {
+    *csv_ << "update,trials,mean_return_new,mean_policy_return,eta_norm,mean_tau,ess,window,update_status,"
+          << Env::kMetricName << ",kl_divergence,renyi2_divergence,step_shrink,return_spread,step_z_norm,"
+          << "step_cosine,inner_steps,final_ess,rate_factor,path_length,median_tau_position,median_tau_velocity,"
+          << "median_tau_bias,elapsed_s\n";
   }
-  if (runner->faults() > 0 && !o.quiet) { std::fprintf(stderr, "faults (re-armed): %llu\n", static_cast<unsigned long long>(runner->faults())); }
-  if (o.bench) {
-    std::fprintf(stderr, "tick cost by phase (host, this build): phase ticks mean_ns max_ns\n");
-    for (int p = 0; p < 5; ++p) {
-      const PhaseTiming& t = runner->timing()[p];
-      if (t.ticks == 0) { continue; }
-      std::fprintf(stderr, "  %-8s %10llu %10.1f %10.1f\n", iwpgpe::control::phase_name(static_cast<Phase>(p)),
-                   static_cast<unsigned long long>(t.ticks), t.total_ns / static_cast<double>(t.ticks), t.max_ns);
+
+  /// Row k of the CSV (update k's statistics; zeros / "none" for row 0) and
+  /// the progress line on stderr.
+  void write_row(std::uint32_t k, double mean_new, const Trial& eval) {
+    const auto& u = ctl_.last_update();
+    if (csv_ != nullptr) {
+      *csv_ << k << "," << prog_.trials << "," << mean_new << "," << eval.return_value << ","
+            << ctl_.adapter().mean().norm() << "," << ctl_.adapter().mean_exploration() << ","
+            << (k > 0 ? u.effective_sample_size : 0.0) << "," << (k > 0 ? u.window : 0U) << ","
+            << (k > 0 ? iwpgpe::status_name(u.status) : "none") << "," << eval.metric << ","
+            << (k > 0 ? u.kl_divergence : 0.0) << "," << (k > 0 ? u.renyi2_divergence : 0.0) << ","
+            << (k > 0 ? u.step_shrink : 0.0) << "," << (k > 0 ? u.return_stddev : 0.0) << ","
+            << (k > 0 ? u.step_z_norm : 0.0) << "," << (k > 0 ? u.step_cosine : 0.0) << ","
+            << (k > 0 ? u.inner_steps : 0U) << "," << (k > 0 ? u.final_ess : 0.0) << ","
+            << (k > 0 ? u.rate_factor : 0.0) << "," << (k > 0 ? u.path_length : 0.0) << ",";
+      const auto med = group_medians_of<typename Env::Binding>(ctl_.learner());
+      *csv_ << med[0] << "," << med[1] << "," << med[2] << "," << elapsed_s() << "\n";
+      // On disk before the checkpoint that counts it (a resume cuts rows
+      // the checkpoint does not count, never needs one it lacks).
+      if (!o_.checkpoint.empty()) { csv_->flush(); }
+    }
+    if (!o_.quiet) {
+      std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
+                   updates_, prog_.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed_s());
     }
   }
+
+  /// Wall-clock time since learn() began, s.
+  double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  const host_sim::Options& o_;
+  R& runner_;
+  typename R::Ctl& ctl_;
+  const std::uint32_t n_per_update_;
+  const std::uint32_t updates_;
+  const std::uint64_t fp_;  ///< the options' fingerprint: a checkpoint resumes only the same run
+  host_sim::Progress prog_;
+  std::string err_;
+  std::vector<std::uint8_t> learner_blob_;  ///< the learner's checkpoint, Learner::kCheckpointBytes
+  std::vector<std::uint8_t> record_blob_;   ///< the checkpoint file's record
+  std::ofstream file_;
+  std::ostream* csv_ = nullptr;  ///< &std::cout, &file_ or none
+  std::ofstream trace_;
+  Clock::time_point start_{};
+};
+
+/// One invocation: configure, then --print-config / --print-initial-stddev
+/// (done), --evaluate, or a learning run.
+template <class Env, class Learner>
+int run(const host_sim::Options& o) {
+  using R = Runner<Env, Learner>;
+  auto runner = std::make_unique<R>(o.bench);
+  std::uint32_t n_per_update = 0;
+  if (!configure(*runner, o, n_per_update)) { return 2; }
+  if (o.print_config || o.print_initial_stddev) { return 0; }
+  const std::uint32_t updates = o.trials ? *o.trials / n_per_update : o.updates;
+  if (o.evaluate) { return evaluate_lines(*runner); }
+
+  runner->inject_faults(o.fault_rate, o.fault_seed);
+  LearningRun<Env, Learner> learning(o, *runner, n_per_update, updates);
+  if (!learning.resume() || !learning.open_outputs() || !learning.learn()) { return 2; }
+  learning.report();
   return 0;
 }
 

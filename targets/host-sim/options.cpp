@@ -315,88 +315,101 @@ std::string with_learner_options(const char* text) {
   return s;
 }
 
-}  // namespace
+/// Registers `--flag VALUE`: the value is stored in `out` as it is read.
+void text_option(CLI::App& app, const char* flag, std::string& out, const char* type) {
+  value_option(app, flag, type, [&out](const std::string& v) { out = v; });
+}
+/// Registers `--flag FILE`: a non-empty file name, stored in `out`.
+void file_option(CLI::App& app, ParseState& st, const char* flag, std::string& out) {
+  value_option(app, flag, "FILE", [&st, &out, flag](const std::string& v) {
+    if (v.empty()) { st.refuse(std::string(flag) + " needs a file name"); }
+    out = v;
+  });
+}
 
-bool parse_options(int argc, char** argv, Options& o, std::string& error) {
-  ParseState st{o, error, {}, {}, {}, false};
-  // CLI11 recognises the options (--flag VALUE or --flag=VALUE; a flag may
-  // repeat, the last one wins) and reports a missing value; every value is
-  // taken as text and checked here as it is read, by parse_uint / parse_real
-  // and the schema rows' ranges.
-  CLI::App app{"iwpgpe-host-sim"};
-  app.set_help_flag();     // usage() instead
-  app.allow_extras(true);  // an unknown option: the message below
-  const auto text = [&](const char* flag, std::string& out, const char* type) {
-    value_option(app, flag, type, [&out](const std::string& v) { out = v; });
-  };
-  const auto file = [&](const char* flag, std::string& out) {
-    value_option(app, flag, "FILE", [&st, &out, flag](const std::string& v) {
-      if (v.empty()) { st.refuse(std::string(flag) + " needs a file name"); }
-      out = v;
-    });
-  };
-  const auto integer = [&st](const char* flag, const std::string& v, std::uint64_t lo, std::uint64_t hi) {
-    std::uint64_t n = 0;
-    if (!parse_uint(v.c_str(), hi, n) || n < lo) {
-      st.refuse(std::string("bad value for ") + flag + ": '" + v + "' (expected an integer in [" + std::to_string(lo) +
-                ", " + std::to_string(hi) + "])");
-    }
-    return n;
-  };
-  // A real in [lo, hi] (lo excluded when open_lo).
-  const auto real = [&st](const char* flag, const std::string& v, double lo, bool open_lo, double hi) {
-    double d = 0;
-    if (!parse_real(v.c_str(), d)) {
-      st.refuse(std::string("bad number for ") + flag + ": '" + v + "' (expected one finite number)");
-    }
-    if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
-      char range[96];
-      std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
-      st.refuse(std::string(flag) + " " + v + " is out of range " + range);
-    }
-    return d;
-  };
-  text("--task", o.task, "reaching|cart-pole");
-  text("--learner", o.learner, "NAME");
+/// The value `v` of `flag` as an integer in [lo, hi]; refuses the command
+/// line otherwise.
+std::uint64_t integer_value(ParseState& st, const char* flag, const std::string& v, std::uint64_t lo,
+                            std::uint64_t hi) {
+  std::uint64_t n = 0;
+  if (!parse_uint(v.c_str(), hi, n) || n < lo) {
+    st.refuse(std::string("bad value for ") + flag + ": '" + v + "' (expected an integer in [" + std::to_string(lo) +
+              ", " + std::to_string(hi) + "])");
+  }
+  return n;
+}
+/// The value `v` of `flag` as a real in [lo, hi] (lo excluded when
+/// open_lo); refuses the command line otherwise.
+double real_value(ParseState& st, const char* flag, const std::string& v, double lo, bool open_lo, double hi) {
+  double d = 0;
+  if (!parse_real(v.c_str(), d)) {
+    st.refuse(std::string("bad number for ") + flag + ": '" + v + "' (expected one finite number)");
+  }
+  if ((open_lo ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+    char range[96];
+    std::snprintf(range, sizeof range, "%s%g, %g]", open_lo ? "(" : "[", lo, hi);
+    st.refuse(std::string(flag) + " " + v + " is out of range " + range);
+  }
+  return d;
+}
+
+/// The options that say which run: task, learner, preset, seed, length.
+void add_run_options(CLI::App& app, ParseState& st) {
+  Options& o = st.o;
+  text_option(app, "--task", o.task, "reaching|cart-pole");
+  text_option(app, "--learner", o.learner, "NAME");
   value_option(app, "--preset", "paper", [&st](const std::string& v) {
     st.preset = v;
     st.note(st.pgpe_only, "--preset");
   });
-  value_option(app, "--seed", "S", [&](const std::string& v) { o.seed = integer("--seed", v, 0, UINT64_MAX); });
-  value_option(app, "--updates", "K", [&](const std::string& v) {
-    o.updates = static_cast<std::uint32_t>(integer("--updates", v, 0, Limits::kMaxUpdates));
-    if (o.trials) { st.refuse("--trials and --updates exclude each other"); }
+  value_option(app, "--seed", "S",
+               [&st](const std::string& v) { st.o.seed = integer_value(st, "--seed", v, 0, UINT64_MAX); });
+  value_option(app, "--updates", "K", [&st](const std::string& v) {
+    st.o.updates = static_cast<std::uint32_t>(integer_value(st, "--updates", v, 0, Limits::kMaxUpdates));
+    if (st.o.trials) { st.refuse("--trials and --updates exclude each other"); }
     st.updates_given = true;
   });
-  value_option(app, "--trials", "T", [&](const std::string& v) {
-    o.trials = static_cast<std::uint32_t>(integer("--trials", v, 0, Limits::kMaxUpdates));
+  value_option(app, "--trials", "T", [&st](const std::string& v) {
+    st.o.trials = static_cast<std::uint32_t>(integer_value(st, "--trials", v, 0, Limits::kMaxUpdates));
     if (st.updates_given) { st.refuse("--trials and --updates exclude each other"); }
   });
-  LearnerFlags::add(app, st);
-  flag_option(app, "--print-initial-stddev", [&] {
-    o.print_initial_stddev = true;
+}
+
+/// The program's options: outputs, modes, checkpoint and resume, fault
+/// injection, help.
+void add_program_options(CLI::App& app, ParseState& st) {
+  Options& o = st.o;
+  flag_option(app, "--print-initial-stddev", [&st] {
+    st.o.print_initial_stddev = true;
     st.note(st.pgpe_only, "--print-initial-stddev");
   });
-  text("--csv", o.csv, "FILE|-");
-  flag_option(app, "--no-csv", [&] { o.csv.clear(); });
-  file("--trace", o.trace);
-  flag_option(app, "--quiet", [&] { o.quiet = true; });
-  flag_option(app, "--evaluate", [&] { o.evaluate = true; });
-  value_option(app, "--reach-policy", "k", [&](const std::string& v) {
-    o.reach_policy_gain = real("--reach-policy", v, 0, true, Limits::kMaxReachGain);
+  text_option(app, "--csv", o.csv, "FILE|-");
+  flag_option(app, "--no-csv", [&o] { o.csv.clear(); });
+  file_option(app, st, "--trace", o.trace);
+  flag_option(app, "--quiet", [&o] { o.quiet = true; });
+  flag_option(app, "--evaluate", [&o] { o.evaluate = true; });
+  value_option(app, "--reach-policy", "k", [&st](const std::string& v) {
+    st.o.reach_policy_gain = real_value(st, "--reach-policy", v, 0, true, Limits::kMaxReachGain);
   });
-  flag_option(app, "--print-config", [&] { o.print_config = true; });
-  flag_option(app, "--bench", [&] { o.bench = true; });
-  file("--checkpoint", o.checkpoint);
-  value_option(app, "--checkpoint-every", "trial|update", [&](const std::string& v) {
+  flag_option(app, "--print-config", [&o] { o.print_config = true; });
+  flag_option(app, "--bench", [&o] { o.bench = true; });
+  file_option(app, st, "--checkpoint", o.checkpoint);
+  value_option(app, "--checkpoint-every", "trial|update", [&st](const std::string& v) {
     if (v != "trial" && v != "update") { st.refuse("unknown --checkpoint-every '" + v + "' (expected trial|update)"); }
-    o.checkpoint_every_update = v == "update";
+    st.o.checkpoint_every_update = v == "update";
   });
-  flag_option(app, "--resume", [&] { o.resume = true; });
-  value_option(app, "--fault-rate", "r", [&](const std::string& v) { o.fault_rate = real("--fault-rate", v, 0, false, 10); });
+  flag_option(app, "--resume", [&o] { o.resume = true; });
+  value_option(app, "--fault-rate", "r",
+               [&st](const std::string& v) { st.o.fault_rate = real_value(st, "--fault-rate", v, 0, false, 10); });
   value_option(app, "--fault-seed", "S",
-               [&](const std::string& v) { o.fault_seed = integer("--fault-seed", v, 0, UINT64_MAX); });
-  flag_option(app, "-h,--help", [&] { o.help = true; });
+               [&st](const std::string& v) { st.o.fault_seed = integer_value(st, "--fault-seed", v, 0, UINT64_MAX); });
+  flag_option(app, "-h,--help", [&o] { o.help = true; });
+}
+
+/// Runs CLI11 over argv (each option's callback checks its value as it is
+/// read). False: the first bad option, a missing value or an unknown option,
+/// the message in `error`.
+bool read_command_line(CLI::App& app, int argc, char** argv, std::string& error) {
   try {
     app.parse(argc, argv);
   } catch (const Refused&) {
@@ -409,10 +422,11 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     error = "unknown option " + app.remaining().front();
     return false;
   }
-  const std::string& preset = st.preset;
-  const std::string& iw_only = st.iw_only;
-  const std::string& pgpe_only = st.pgpe_only;
-  if (o.help) { return true; }
+  return true;
+}
+
+/// The task, learner and preset names; sets o.paper_preset.
+bool check_names(Options& o, const std::string& preset, std::string& error) {
   if (o.task != "reaching" && o.task != "cart-pole") {
     error = "unknown task '" + o.task + "' (expected reaching|cart-pole)";
     return false;
@@ -427,6 +441,14 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     return false;
   }
   o.paper_preset = preset == "paper" || o.learner == "iwpgpe-paper";
+  return true;
+}
+
+/// The learner options against the learner: PGPE-only and IW-only flags,
+/// the step rule of REINFORCE, --window under iwpgpe-adaptive.
+bool check_learner_scope(const Options& o, const ParseState& st, std::string& error) {
+  const std::string& iw_only = st.iw_only;
+  const std::string& pgpe_only = st.pgpe_only;
   if (o.learner == "reinforce") {
     if (!pgpe_only.empty() || !iw_only.empty()) {
       error = (pgpe_only.empty() ? iw_only : pgpe_only) + " does not apply to --learner reinforce";
@@ -445,6 +467,12 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     error = "--window conflicts with --learner iwpgpe-adaptive (which is --window adaptive)";
     return false;
   }
+  return true;
+}
+
+/// The program options against each other: the modes exclude each other,
+/// checkpoint, resume and faults need a learning run.
+bool check_program_modes(const Options& o, std::string& error) {
   if (o.reach_policy_gain && o.task != "reaching") {
     error = "--reach-policy is for --task reaching";
     return false;
@@ -473,6 +501,26 @@ bool parse_options(int argc, char** argv, Options& o, std::string& error) {
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool parse_options(int argc, char** argv, Options& o, std::string& error) {
+  ParseState st{o, error, {}, {}, {}, false};
+  // CLI11 recognises the options (--flag VALUE or --flag=VALUE; a flag may
+  // repeat, the last one wins) and reports a missing value; every value is
+  // taken as text and checked here as it is read, by parse_uint / parse_real
+  // and the schema rows' ranges. The options are added in this order:
+  // the run's, the learner's (the schema rows), the program's.
+  CLI::App app{"iwpgpe-host-sim"};
+  app.set_help_flag();     // usage() instead
+  app.allow_extras(true);  // an unknown option: the message in read_command_line()
+  add_run_options(app, st);
+  LearnerFlags::add(app, st);
+  add_program_options(app, st);
+  if (!read_command_line(app, argc, argv, error)) { return false; }
+  if (o.help) { return true; }
+  return check_names(o, st.preset, error) && check_learner_scope(o, st, error) && check_program_modes(o, error);
 }
 
 }  // namespace host_sim

@@ -209,6 +209,14 @@ class SocketCanTransport final : public CanTransport {
   TransportStatus decode(const unsigned char* rx, long size, std::int64_t stamp_ns, CanFrame& out) noexcept;
   TransportStatus decode_error_frame(std::uint32_t can_id, const unsigned char* data) noexcept;
   bool passes_filter(std::uint32_t raw_id) const noexcept;
+  /// receive() after a recvmsg that returned no datagram (`read_errno`):
+  /// waits for data up to `deadline_ns` (CLOCK_MONOTONIC). kOk: read again;
+  /// any other status is receive()'s result.
+  TransportStatus after_empty_read(int read_errno, std::int64_t deadline_ns, bool& polled_event_without_data) noexcept;
+  /// ppoll until the fd is readable or `deadline_ns`; kTimeout (counted) once
+  /// it has passed. kOk: read again (polled_event_without_data: the poll
+  /// reported an event other than POLLIN).
+  TransportStatus wait_readable(std::int64_t deadline_ns, bool& polled_event_without_data) noexcept;
 
   int fd_ = -1;
   bool kernel_mode_ = false;
