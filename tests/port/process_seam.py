@@ -33,11 +33,14 @@ import time
 # replies); ctest runs this test alone (RUN_SERIAL).
 RATE_HZ = "1000"
 # A shared CI host is no real-time machine: even at SCHED_FIFO its virtual
-# CPUs stall for 3-50 ms now and then (measured on the 2-core CI machine:
-# clock_nanosleep at 1 kHz, 0.1-0.6 ms late on average, worst 3-49 ms in 5 s),
-# and the controller's loop then skips those cycles. With the robot's
-# default tolerance (2 cycles) each such stall is a watchdog fault and one
-# trial lost: ~1 a second on a bad day, and no update in 150 s. The seam
+# CPUs stall for milliseconds now and then, and the controller's loop then
+# skips those cycles. Measured on the 2-core machine, 2026-12-22, with
+# `tests/vm/bench/tick_latency --rate-hz 1000 --cycles 5000 --no-can`'s loop:
+# worst wake-up 3-49 ms in 5 s at busy minutes (0.2-0.7 ms at quiet ones);
+# `tests/port/seam_probe.py build/release --seconds 20` then counted 16-30
+# faults in 20 s, all `watchdog` once lost samples were handled. With the
+# robot's default tolerance (2 cycles) each such stall is a watchdog fault
+# and one trial lost: no update in 150 s on a bad day. The seam
 # test is about the two processes, so it tolerates stalls up to 50 ms
 # (the lost-sample handling this exercises is the tick controller's,
 # tests/control "lost samples tolerated by max_missed_ticks").
