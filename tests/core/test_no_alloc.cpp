@@ -2,9 +2,8 @@
 // Eigen's runtime malloc assertion (live in this executable).
 #include <catch2/catch.hpp>
 
-#include <vector>
-
 #include "alloc_counter.hpp"
+#include "alloc_counter_canary.hpp"
 #include "eigen_malloc_guard.hpp"
 #include "iwpgpe/iwpgpe.hpp"
 
@@ -34,10 +33,7 @@ void run_updates(L& learner, int updates) {
 }  // namespace
 
 TEST_CASE("the allocation counter sees an allocation (so the checks below can fail)") {
-  AllocationWindow window;
-  std::vector<int> v(100, 1);
-  CHECK(window.allocations() >= 1U);
-  CHECK(v[99] == 1);
+  iwpgpe_test::check_counter_sees_an_allocation();
 }
 
 TEST_CASE("Eigen's runtime guard is live in this build") {

@@ -2,9 +2,8 @@
 // with the malloc-family wrapped at link time).
 #include <catch2/catch.hpp>
 
-#include <vector>
-
 #include "alloc_counter.hpp"
+#include "alloc_counter_canary.hpp"
 #include "iwpgpe/port/cbi_protocol.hpp"
 
 using namespace iwpgpe::port;
@@ -12,10 +11,7 @@ using namespace iwpgpe::port::cbi;
 using iwpgpe_test::AllocationWindow;
 
 TEST_CASE("codec no-alloc: the allocation counter sees an allocation (so the check below can fail)") {
-  AllocationWindow window;
-  std::vector<int> v(100, 1);
-  CHECK(window.allocations() >= 1U);
-  CHECK(v[99] == 1);
+  iwpgpe_test::check_counter_sees_an_allocation();
 }
 
 TEST_CASE("codec no-alloc: encode and decode of every message, accepted and rejected, allocate nothing") {

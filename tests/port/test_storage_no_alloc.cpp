@@ -5,9 +5,9 @@
 
 #include <cstdint>
 #include <cstring>
-#include <vector>
 
 #include "alloc_counter.hpp"
+#include "alloc_counter_canary.hpp"
 #include "iwpgpe/port/ram_flash.hpp"
 #include "iwpgpe/port/two_slot_store.hpp"
 #include "storage_support.hpp"
@@ -27,10 +27,7 @@ std::uint8_t g_out[Store::kMaxBlobBytes];
 }  // namespace
 
 TEST_CASE("storage no-alloc: the allocation counter sees an allocation (so the check below can fail)") {
-  AllocationWindow window;
-  std::vector<int> v(100, 1);
-  CHECK(window.allocations() >= 1U);
-  CHECK(v[99] == 1);
+  iwpgpe_test::check_counter_sees_an_allocation();
 }
 
 TEST_CASE("storage no-alloc: two-slot save, load, fall-back, refusals, faults and power cuts allocate nothing") {
