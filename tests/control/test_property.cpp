@@ -37,6 +37,7 @@
 #include "iwpgpe/rng.hpp"
 #include "iwpgpe_c/iwpgpe.h"
 #include "property_support.hpp"
+#include "../support/c_output_limits.hpp"
 
 using iwpgpe::Status;
 using namespace iwpgpe::control;
@@ -382,17 +383,6 @@ void to_c(const Cfg& k, iwpgpe_config& c) {
   c.fault_mode = static_cast<int>(k.fault_mode);
 }
 
-bool c_output_within(const iwpgpe_config& c, const iwpgpe_output& o) {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-    if (!(std::fabs(o.torque_Nm[j]) <= c.torque_max_Nm[j]) ||
-        !(std::fabs(o.desired_velocity_rad_s[j]) <= c.velocity_max_rad_s[j]) ||
-        !(o.desired_position_rad[j] >= c.position_min_rad[j] && o.desired_position_rad[j] <= c.position_max_rad[j])) {
-      return false;
-    }
-  }
-  return true;
-}
-
 struct CStorage {
   iwpgpe_storage live;
   iwpgpe_storage copy;
@@ -467,7 +457,7 @@ TEST_CASE("property: C ABI re-init with random configurations on live storage") 
       iwpgpe_tick(ctx, chance(rng, 0.005f) ? nullptr : &in, &out);
       ++ticks;
       plant.last = s;
-      v.expect(c_output_within(live_cfg, out), "C outputs inside the live configuration's limits");
+      v.expect(iwpgpe_test::c_output_within_limits(live_cfg, out), "C outputs inside the live configuration's limits");
       v.expect(out.phase != IWPGPE_PHASE_FAULT || out.fault_reason != IWPGPE_UPDATE_DUE, "never a kUpdateDue fault");
       Output o;
       o.desired_position_rad = Eigen::Map<const Eigen::Matrix<float, 5, 1>>(out.desired_position_rad);

@@ -18,7 +18,6 @@
 //    is again a valid checkpoint. Through the C ABI the context is disarmed
 //    (FAULT, DISABLED) and goes on ticking inside its limits.
 // Input format: checkpoint_format.hpp; the bases: checkpoint_bases.hpp.
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -31,6 +30,7 @@
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/crc32.hpp"
 #include "iwpgpe_c/iwpgpe.h"
+#include "../support/c_output_limits.hpp"
 
 namespace {
 
@@ -328,14 +328,7 @@ AbiView view_of(const iwpgpe_context* ctx, int task) {
 }
 
 bool within(const iwpgpe_config& c, const iwpgpe_output& o) {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-    if (!(std::fabs(o.torque_Nm[j]) <= c.torque_max_Nm[j]) ||
-        !(std::fabs(o.desired_velocity_rad_s[j]) <= c.velocity_max_rad_s[j]) ||
-        !(o.desired_position_rad[j] >= c.position_min_rad[j] && o.desired_position_rad[j] <= c.position_max_rad[j])) {
-      return false;
-    }
-  }
-  return o.phase >= 0 && o.phase < IWPGPE_PHASE_COUNT && o.status >= 0 && o.status < IWPGPE_STATUS_COUNT;
+  return iwpgpe_test::c_output_within_limits(c, o) && o.phase >= 0 && o.phase < IWPGPE_PHASE_COUNT && o.status >= 0 && o.status < IWPGPE_STATUS_COUNT;
 }
 
 /// The C ABI's save / size entry points with odd arguments.
