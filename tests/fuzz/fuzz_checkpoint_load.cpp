@@ -134,6 +134,26 @@ bool finite(const V& v) {
   return v.allFinite();
 }
 
+/// N + 2 steps of a loaded learner: the updates that fall due (every status
+/// documented, the exploration bounds kept: bounds_ok()), and step() for the
+/// rest, which returns false to end the run early (then without the final
+/// bounds check). PGPE and REINFORCE differ only in bounds_ok and step.
+template <class L, class BoundsOk, class Step>
+void run_steps(L& l, const BoundsOk& bounds_ok, const Step& step) {
+  const int steps = static_cast<int>(l.config().samples_per_update) + 2;
+  for (int i = 0; i < steps; ++i) {
+    if (l.update_due()) {
+      typename L::Report report;
+      const Status s = l.update(&report);
+      IWPGPE_FUZZ_CHECK(s == Status::kOk || s == Status::kDegenerateUpdate || s == Status::kNonFiniteUpdate);
+      IWPGPE_FUZZ_CHECK(report.status == s && bounds_ok() && !l.update_due());
+      continue;
+    }
+    if (!step()) { return; }
+  }
+  IWPGPE_FUZZ_CHECK(bounds_ok());
+}
+
 /// PGPE: N + 2 draw/record steps with the updates that fall due. Every
 /// status documented, every value finite, τ within its bounds.
 template <typename S, int P, std::size_t C, std::size_t G>
@@ -145,24 +165,16 @@ void use(iwpgpe::PgpeLearner<S, P, C, G>& l) {
            (l.stddev().array() <= l.config().max_stddev).all();
   };
   IWPGPE_FUZZ_CHECK(tau_ok() && !l.has_pending());
-  const int steps = static_cast<int>(l.config().samples_per_update) + 2;
-  for (int i = 0; i < steps; ++i) {
-    if (l.update_due()) {
-      typename L::Report report;
-      const Status s = l.update(&report);
-      IWPGPE_FUZZ_CHECK(s == Status::kOk || s == Status::kDegenerateUpdate || s == Status::kNonFiniteUpdate);
-      IWPGPE_FUZZ_CHECK(report.status == s && tau_ok() && !l.update_due());
-      continue;
-    }
+  run_steps(l, tau_ok, [&l, &theta] {
     const Status s = l.draw(theta);
     if (s == Status::kNonFiniteUpdate) {  // η + τz overflowed: nothing pending, θ = η
       IWPGPE_FUZZ_CHECK(!l.has_pending() && theta == l.mean());
-      return;
+      return false;
     }
     IWPGPE_FUZZ_CHECK(s == Status::kOk && finite(theta) && l.has_pending());
     IWPGPE_FUZZ_CHECK(l.record_return(bases::objective(theta)) == Status::kOk && !l.has_pending());
-  }
-  IWPGPE_FUZZ_CHECK(tau_ok());
+    return true;
+  });
 }
 
 /// REINFORCE: the same with 3-tick rollouts.
@@ -176,15 +188,7 @@ void use(iwpgpe::ReinforceLearner<S, F, A, B>& l) {
            (l.action_stddev().array() <= l.config().max_action_stddev).all();
   };
   IWPGPE_FUZZ_CHECK(sigma_ok() && !l.in_rollout());
-  const int steps = static_cast<int>(l.config().samples_per_update) + 2;
-  for (int i = 0; i < steps; ++i) {
-    if (l.update_due()) {
-      typename L::Report report;
-      const Status s = l.update(&report);
-      IWPGPE_FUZZ_CHECK(s == Status::kOk || s == Status::kDegenerateUpdate || s == Status::kNonFiniteUpdate);
-      IWPGPE_FUZZ_CHECK(report.status == s && sigma_ok() && !l.update_due());
-      continue;
-    }
+  run_steps(l, sigma_ok, [&l, &theta] {
     IWPGPE_FUZZ_CHECK(l.draw(theta) == Status::kOk && theta == l.mean() && l.in_rollout());
     const S r = bases::reinforce_rollout(l, 3);
     const Status s = l.record_return(r);
@@ -192,8 +196,8 @@ void use(iwpgpe::ReinforceLearner<S, F, A, B>& l) {
     IWPGPE_FUZZ_CHECK(s == Status::kOk || s == Status::kNonFiniteInput);
     if (s != Status::kOk) { IWPGPE_FUZZ_CHECK(l.discard_pending() == Status::kOk); }
     IWPGPE_FUZZ_CHECK(!l.in_rollout());
-  }
-  IWPGPE_FUZZ_CHECK(sigma_ok());
+    return true;
+  });
 }
 
 /// The object representation of a learner, for "changed nothing".
