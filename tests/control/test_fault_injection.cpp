@@ -264,6 +264,23 @@ TEST_CASE("fault injector: each kind does what it says, on its ticks only") {
 
 // ---- no false alarms ------------------------------------------------------
 
+namespace {
+// Five updates of normal learning on one task: no fault at all, and the
+// quantities the monitor bounds well inside its bounds. The loop is returned
+// for the checks that need both tasks' runs.
+template <typename Env, typename Config>
+std::unique_ptr<FaultLoop<Env>> check_normal_run(std::uint64_t seed, bool canonical, const Config& c) {
+  auto loop = std::make_unique<FaultLoop<Env>>(seed, canonical);
+  REQUIRE(loop->run_updates(5, 5U * 20000U));
+  CHECK(loop->entries.empty());
+  CHECK(loop->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
+  CHECK(loop->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
+  CHECK(loop->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
+  CHECK(loop->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
+  return loop;
+}
+}  // namespace
+
 // The monitor's defaults against normal learning, in short (the full
 // measurement behind them is the hidden case below): no fault at all, and
 // the quantities it bounds well inside its bounds.
@@ -271,20 +288,8 @@ TEST_CASE("normal learning on both tasks never trips the tracking monitor, its t
   const auto c = FaultLoop<ReachingEnv>::config();
   for (const std::uint64_t seed : {1U}) {
     for (const bool canonical : {true, false}) {
-      auto reach = std::make_unique<FaultLoop<ReachingEnv>>(seed, canonical);
-      REQUIRE(reach->run_updates(5, 5U * 20000U));
-      CHECK(reach->entries.empty());
-      CHECK(reach->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
-      CHECK(reach->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
-      CHECK(reach->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
-      CHECK(reach->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
-      auto cart = std::make_unique<FaultLoop<CartPoleEnv>>(seed, canonical);
-      REQUIRE(cart->run_updates(5, 5U * 20000U));
-      CHECK(cart->entries.empty());
-      CHECK(cart->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
-      CHECK(cart->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
-      CHECK(cart->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
-      CHECK(cart->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
+      const auto reach = check_normal_run<ReachingEnv>(seed, canonical, c);
+      const auto cart = check_normal_run<CartPoleEnv>(seed, canonical, c);
       if (canonical) {
         CHECK(reach->corrupted_records() == 0U);  // the comparison itself: a healthy run is clean
         CHECK(cart->corrupted_records() == 0U);
