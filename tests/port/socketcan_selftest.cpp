@@ -10,7 +10,6 @@
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,6 +18,7 @@
 #include <cstring>
 
 #include "iwpgpe/port/socketcan_transport.hpp"
+#include "socketcan_test_frames.hpp"
 
 using iwpgpe::port::CanFrame;
 using iwpgpe::port::SocketCanOptions;
@@ -27,19 +27,13 @@ using iwpgpe::port::SocketCanTransport;
 using iwpgpe::port::TransportStatus;
 using iwpgpe::port::transport_status_name;
 namespace port = iwpgpe::port;
+using namespace iwpgpe_test::socketcan;
 
 namespace {
 
-constexpr std::int64_t kMs = 1000000;
 int g_passed = 0;
 int g_failed = 0;
 int g_skipped = 0;
-
-std::int64_t mono_ns() {
-  struct timespec ts {};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 void check(bool ok, const char* name, const char* why = "") {
   if (ok) {
@@ -56,21 +50,6 @@ void skip(const char* name, const char* why) {
   ++g_skipped;
   std::printf("skip %s: %s\n", name, why);
   std::fflush(stdout);
-}
-
-CanFrame make_frame(std::uint32_t id, std::uint8_t length, bool fd, std::uint8_t seed = 1) {
-  CanFrame f;
-  f.id = id;
-  f.length = length;
-  f.flags = fd ? static_cast<std::uint8_t>(port::kCanFlagFd | port::kCanFlagBrs) : 0;
-  for (std::uint8_t i = 0; i < length && i < port::kCanFdMaxLength; ++i) {
-    f.data[i] = static_cast<std::uint8_t>(seed + 7 * i);
-  }
-  return f;
-}
-
-bool same_payload(const CanFrame& x, const CanFrame& y) {
-  return x.id == y.id && x.length == y.length && x.flags == y.flags && std::memcmp(x.data, y.data, x.length) == 0;
 }
 
 /// Reads until nothing came for 20 ms; returns how many data frames.
@@ -100,6 +79,16 @@ const char* why(const char* fmt, TransportStatus s, const SocketCanTransport& t)
   std::snprintf(g_why, sizeof(g_why), "%s: status %s, errno %d (%s) from %s", fmt, transport_status_name(s),
                 t.last_errno(), std::strerror(t.last_errno()), t.last_error_call());
   return g_why;
+}
+
+/// One frame from -> to: sent, received within 200 ms with the same id,
+/// length, flags and bytes.
+void check_one_way(SocketCanTransport& from, SocketCanTransport& to, const CanFrame& f, const char* name) {
+  CanFrame got;
+  const TransportStatus s = from.send(f);
+  const TransportStatus r = to.receive(got, 200 * kMs);
+  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, f), name,
+        why("send/receive", r, to));
 }
 
 /// Writes one error frame from a plain CAN_RAW socket. Returns errno, 0 on success.
@@ -207,38 +196,18 @@ int main(int argc, char** argv) {
 
   CanFrame got;
   // Classic and FD frames both ways.
-  const CanFrame classic = make_frame(0x010, 8, false, 3);
-  s = b.send(classic);
-  TransportStatus r = a.receive(got, 200 * kMs);
-  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, classic),
-        "classic frame B -> A (0x010, 8 bytes)", why("send/receive", r, a));
-  const CanFrame fd32 = make_frame(0x180, 32, true, 5);
-  s = b.send(fd32);
-  r = a.receive(got, 200 * kMs);
-  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, fd32),
-        "FD frame with BRS B -> A (0x180, 32 bytes)", why("send/receive", r, a));
-  const CanFrame fd12 = make_frame(0x190, 12, true, 9);
-  s = b.send(fd12);
-  r = a.receive(got, 200 * kMs);
-  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, fd12),
-        "FD frame B -> A (0x190, 12 bytes)", why("send/receive", r, a));
-  const CanFrame cmd = make_frame(0x100, 32, true, 11);
-  s = a.send(cmd);
-  r = b.receive(got, 200 * kMs);
-  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, cmd),
-        "FD frame A -> B (0x100, 32 bytes)", why("send/receive", r, b));
-  const CanFrame sync = make_frame(0x080, 8, false, 13);
-  s = a.send(sync);
-  r = b.receive(got, 200 * kMs);
-  check(s == TransportStatus::kOk && r == TransportStatus::kOk && same_payload(got, sync),
-        "classic frame A -> B (0x080, 8 bytes)", why("send/receive", r, b));
+  check_one_way(b, a, make_frame(0x010, 8, false, 3), "classic frame B -> A (0x010, 8 bytes)");
+  check_one_way(b, a, make_frame(0x180, 32, true, 5), "FD frame with BRS B -> A (0x180, 32 bytes)");
+  check_one_way(b, a, make_frame(0x190, 12, true, 9), "FD frame B -> A (0x190, 12 bytes)");
+  check_one_way(a, b, make_frame(0x100, 32, true, 11), "FD frame A -> B (0x100, 32 bytes)");
+  check_one_way(a, b, make_frame(0x080, 8, false, 13), "classic frame A -> B (0x080, 8 bytes)");
   check(a.receive(got, 20 * kMs) == TransportStatus::kTimeout, "own frames not received (CAN_RAW_RECV_OWN_MSGS off)");
 
   // Kernel filter: 0x123 and 0x710 never reach A; 0x70A does.
   (void)b.send(make_frame(0x123, 8, false));
   (void)b.send(make_frame(0x710, 2, false));
   (void)b.send(make_frame(0x70A, 2, false));
-  r = a.receive(got, 200 * kMs);
+  TransportStatus r = a.receive(got, 200 * kMs);
   check(r == TransportStatus::kOk && got.id == 0x70A, "kernel filter: 0x123 and 0x710 not delivered, 0x70A is",
         why("first frame", r, a));
   r = a.receive(got, 20 * kMs);

@@ -9,7 +9,6 @@
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/time.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,6 +18,7 @@
 
 #include "alloc_counter.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
+#include "socketcan_test_frames.hpp"
 
 using iwpgpe::port::CanFrame;
 using iwpgpe::port::SocketCanOptions;
@@ -26,16 +26,9 @@ using iwpgpe::port::SocketCanTimestampSource;
 using iwpgpe::port::SocketCanTransport;
 using iwpgpe::port::TransportStatus;
 namespace port = iwpgpe::port;
+using namespace iwpgpe_test::socketcan;
 
 namespace {
-
-constexpr std::int64_t kMs = 1000000;
-
-std::int64_t mono_ns() {
-  struct timespec ts {};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 struct Pair {
   int fds[2] = {-1, -1};
@@ -90,19 +83,6 @@ struct RawSeam {
     return inject(&f, sizeof(f));
   }
 };
-
-CanFrame make_frame(std::uint32_t id, std::uint8_t length, bool fd, std::uint8_t seed = 1) {
-  CanFrame f;
-  f.id = id;
-  f.length = length;
-  f.flags = fd ? static_cast<std::uint8_t>(port::kCanFlagFd | port::kCanFlagBrs) : 0;
-  for (std::uint8_t i = 0; i < length && i < port::kCanFdMaxLength; ++i) { f.data[i] = static_cast<std::uint8_t>(seed + 7 * i); }
-  return f;
-}
-
-bool same_payload(const CanFrame& x, const CanFrame& y) {
-  return x.id == y.id && x.length == y.length && x.flags == y.flags && std::memcmp(x.data, y.data, x.length) == 0;
-}
 
 }  // namespace
 
