@@ -434,6 +434,16 @@ void first_failure(CodecStatus& acc, CodecStatus s) {
   if (acc == CodecStatus::kOk) { acc = s; }
 }
 
+/// Fills `values` from the input (read_value, in order) and folds what
+/// encoding each must give into `expect`.
+template <std::size_t N>
+void read_values(Reader& r, unsigned mode, double scale, double (&values)[N], CodecStatus& expect) {
+  for (double& v : values) {
+    v = read_value(r, mode, scale);
+    first_failure(expect, value_status(v, scale));
+  }
+}
+
 bool within_half_step(double decoded, double value, double scale) {
   return std::fabs(decoded - value) <= 0.5 * scale * (1 + 1e-9);
 }
@@ -478,30 +488,15 @@ struct EncodeHarness {
         s = encoder.encode(m.sync, out);
         break;
       case 3:
-        for (int j = 0; j < kJoints; ++j) {
-          m.joint_command.desired_position_rad[j] = read_value(r, mode, kPositionScale_rad);
-          first_failure(expect, value_status(m.joint_command.desired_position_rad[j], kPositionScale_rad));
-        }
-        for (int j = 0; j < kJoints; ++j) {
-          m.joint_command.desired_velocity_rad_s[j] = read_value(r, mode, kVelocityScale_rad_s);
-          first_failure(expect, value_status(m.joint_command.desired_velocity_rad_s[j], kVelocityScale_rad_s));
-        }
-        for (int j = 0; j < kJoints; ++j) {
-          m.joint_command.torque_Nm[j] = read_value(r, mode, kTorqueScale_Nm);
-          first_failure(expect, value_status(m.joint_command.torque_Nm[j], kTorqueScale_Nm));
-        }
+        read_values(r, mode, kPositionScale_rad, m.joint_command.desired_position_rad, expect);
+        read_values(r, mode, kVelocityScale_rad_s, m.joint_command.desired_velocity_rad_s, expect);
+        read_values(r, mode, kTorqueScale_Nm, m.joint_command.torque_Nm, expect);
         s = encoder.encode(m.joint_command, out);
         break;
       case 4:
         m.joint_state.cycle = r.u16();
-        for (int j = 0; j < kJoints; ++j) {
-          m.joint_state.position_rad[j] = read_value(r, mode, kPositionScale_rad);
-          first_failure(expect, value_status(m.joint_state.position_rad[j], kPositionScale_rad));
-        }
-        for (int j = 0; j < kJoints; ++j) {
-          m.joint_state.velocity_rad_s[j] = read_value(r, mode, kVelocityScale_rad_s);
-          first_failure(expect, value_status(m.joint_state.velocity_rad_s[j], kVelocityScale_rad_s));
-        }
+        read_values(r, mode, kPositionScale_rad, m.joint_state.position_rad, expect);
+        read_values(r, mode, kVelocityScale_rad_s, m.joint_state.velocity_rad_s, expect);
         for (int j = 0; j < kJoints; ++j) {
           m.joint_state.joint_status[j] = r.u8();
           if ((m.joint_state.joint_status[j] & 0xC0U) != 0) { first_failure(expect, CodecStatus::kOutOfRange); }
@@ -521,10 +516,7 @@ struct EncodeHarness {
         break;
       default:
         m.gyro.cycle = r.u16();
-        for (int i = 0; i < 3; ++i) {
-          m.gyro.rate_rad_s[i] = read_value(r, mode, kGyroScale_rad_s);
-          first_failure(expect, value_status(m.gyro.rate_rad_s[i], kGyroScale_rad_s));
-        }
+        read_values(r, mode, kGyroScale_rad_s, m.gyro.rate_rad_s, expect);
         s = encoder.encode(m.gyro, out);
         break;
     }
