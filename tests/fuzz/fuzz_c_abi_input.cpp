@@ -210,37 +210,37 @@ T pick(const T (&table)[N], std::uint8_t i) {
   return table[i % N];
 }
 
+/// One config field of type T, in place: mode 0 raw bits from the input
+/// (raw()), mode 1 a value from `table`, mode 2 the old value nudged
+/// (nudge(v)).
+template <class T, std::size_t N, class Raw, class Nudge>
+void mutate_value(unsigned char* base, std::uint8_t mode, Reader& r, const T (&table)[N], const Raw& raw,
+                  const Nudge& nudge) {
+  T v;
+  std::memcpy(&v, base, sizeof v);
+  if (mode == 0) {
+    v = raw();
+  } else if (mode == 1) {
+    v = pick(table, r.u8());
+  } else {
+    nudge(v);
+  }
+  std::memcpy(base, &v, sizeof v);
+}
+
 void mutate_config(iwpgpe_config& c, Reader& r) {
   const ConfigField& f = kConfigFields[r.u8() % kConfigFieldCount];
   const std::uint8_t mode = r.u8() % 3U;
   auto* base = reinterpret_cast<unsigned char*>(&c) + f.offset;
   switch (f.kind) {
-    case Kind::kF32: {
-      float v;
-      std::memcpy(&v, base, sizeof v);
-      if (mode == 0) {
-        v = r.f32_bits();
-      } else if (mode == 1) {
-        v = pick(kConfigFloats, r.u8());
-      } else {
-        v *= std::exp2(static_cast<float>(static_cast<std::int8_t>(r.u8())) / 16.0f);
-      }
-      std::memcpy(base, &v, sizeof v);
+    case Kind::kF32:
+      mutate_value(base, mode, r, kConfigFloats, [&r] { return r.f32_bits(); },
+                   [&r](float& v) { v *= std::exp2(static_cast<float>(static_cast<std::int8_t>(r.u8())) / 16.0f); });
       break;
-    }
-    case Kind::kU32: {
-      std::uint32_t v;
-      std::memcpy(&v, base, sizeof v);
-      if (mode == 0) {
-        v = r.u32();
-      } else if (mode == 1) {
-        v = pick(kConfigU32s, r.u8());
-      } else {
-        v += static_cast<std::uint32_t>(static_cast<std::int8_t>(r.u8()));
-      }
-      std::memcpy(base, &v, sizeof v);
+    case Kind::kU32:
+      mutate_value(base, mode, r, kConfigU32s, [&r] { return r.u32(); },
+                   [&r](std::uint32_t& v) { v += static_cast<std::uint32_t>(static_cast<std::int8_t>(r.u8())); });
       break;
-    }
     case Kind::kI32: {
       std::int32_t v;
       std::memcpy(&v, base, sizeof v);
