@@ -22,26 +22,18 @@
 #include "iwpgpe/rng.hpp"
 #include "c_abi_fixture.hpp"
 #include "iwpgpe_c/iwpgpe.h"
+#include "../support/c_output_limits.hpp"
 
 namespace {
 
+using iwpgpe_c_test::Context;
 using iwpgpe_c_test::Plant;
 using iwpgpe_c_test::small;
+using iwpgpe_test::c_output_within_limits;
 
 struct Storage {
   iwpgpe_storage s;
 };
-
-bool output_within(const iwpgpe_config& c, const iwpgpe_output& o) {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-    if (!(std::fabs(o.torque_Nm[j]) <= c.torque_max_Nm[j])) { return false; }
-    if (!(std::fabs(o.desired_velocity_rad_s[j]) <= c.velocity_max_rad_s[j])) { return false; }
-    if (!(o.desired_position_rad[j] >= c.position_min_rad[j] && o.desired_position_rad[j] <= c.position_max_rad[j])) {
-      return false;
-    }
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -114,23 +106,19 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
     const iwpgpe_input in = p.input(i == 0 ? 0 : 1);
     iwpgpe_tick(ctx, &in, &out);
     p.step(out.torque_Nm);
-    REQUIRE(output_within(good, out));
+    REQUIRE(c_output_within_limits(good, out));
     if (i > 1) { REQUIRE(out.phase != IWPGPE_PHASE_FAULT); }  // armed by the one edge
   }
 }
 
 TEST_CASE("iwpgpe_tick with a NULL input writes a safe, counted command") {
-  auto st = std::make_unique<Storage>();
-  iwpgpe_config c = small(IWPGPE_TASK_CART_POLE, 4);
-  iwpgpe_context* ctx = nullptr;
-  REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
-  Plant p;
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) { p.q[j] = c.start_posture_rad[j]; }
+  Context live(small(IWPGPE_TASK_CART_POLE, 4));
+  iwpgpe_context* const ctx = live.ctx;
   iwpgpe_output out;
   for (int i = 0; i < 300; ++i) {
-    const iwpgpe_input in = p.input(1);
+    const iwpgpe_input in = live.plant.input(1);
     iwpgpe_tick(ctx, &in, &out);
-    p.step(out.torque_Nm);
+    live.plant.step(out.torque_Nm);
   }
   REQUIRE(out.phase != IWPGPE_PHASE_FAULT);
   std::memset(&out, 0x7F, sizeof out);  // the previous command must not survive
@@ -139,7 +127,7 @@ TEST_CASE("iwpgpe_tick with a NULL input writes a safe, counted command") {
   CHECK(out.status == IWPGPE_NON_FINITE_INPUT);
   CHECK(out.fault_reason == IWPGPE_NON_FINITE_INPUT);
   for (int j = 0; j < IWPGPE_JOINTS; ++j) { CHECK(out.torque_Nm[j] == 0.0f); }
-  CHECK(output_within(c, out));
+  CHECK(c_output_within_limits(live.config, out));
   CHECK(out.clamped == 0);
   CHECK(iwpgpe_status_count(ctx, IWPGPE_NON_FINITE_INPUT) == 1u);
   iwpgpe_tick(ctx, nullptr, nullptr);  // nothing to write: nothing happens
@@ -302,21 +290,16 @@ TEST_CASE("C names come from the tables, versions") {
 }
 
 TEST_CASE("C ABI: measured torques reach the drive check; a drive off its command faults drive_mismatch") {
-  auto st = std::make_unique<Storage>();
-  iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);
-  iwpgpe_context* ctx = nullptr;
-  REQUIRE(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
-  Plant p;
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) { p.q[j] = c.start_posture_rad[j]; }
+  Context live(small(IWPGPE_TASK_REACHING, 4));
   iwpgpe_output out;
   float delivered_Nm[IWPGPE_JOINTS] = {};
   const auto run = [&](int ticks, float offset_Nm, std::uint32_t valid) {
     for (int i = 0; i < ticks; ++i) {
-      iwpgpe_input in = p.input(1);
+      iwpgpe_input in = live.plant.input(1);
       for (int j = 0; j < IWPGPE_JOINTS; ++j) { in.torque_Nm[j] = delivered_Nm[j] + (j == 2 ? offset_Nm : 0.0f); }
       in.torque_valid = valid;
-      iwpgpe_tick(ctx, &in, &out);
-      p.step(out.torque_Nm);
+      iwpgpe_tick(live.ctx, &in, &out);
+      live.plant.step(out.torque_Nm);
       for (int j = 0; j < IWPGPE_JOINTS; ++j) { delivered_Nm[j] = out.torque_Nm[j]; }
     }
   };
@@ -329,6 +312,6 @@ TEST_CASE("C ABI: measured torques reach the drive check; a drive off its comman
   run(2, 5.0f, 0x1Fu);    // the third faults on the tick after
   CHECK(out.phase == IWPGPE_PHASE_FAULT);
   CHECK(out.fault_reason == IWPGPE_DRIVE_MISMATCH);
-  CHECK(iwpgpe_status_count(ctx, IWPGPE_DRIVE_MISMATCH) >= 1u);
-  CHECK(output_within(c, out));
+  CHECK(iwpgpe_status_count(live.ctx, IWPGPE_DRIVE_MISMATCH) >= 1u);
+  CHECK(c_output_within_limits(live.config, out));
 }
