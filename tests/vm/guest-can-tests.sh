@@ -108,6 +108,17 @@ stop_robot() {    # $1 = output file
   [ "$rc" -eq 0 ] || { say "FAIL: iwpgpe-virtual-cbi exit status $rc after SIGTERM"; show "$1"; return 1; }
 }
 
+# The end of a controller run against the virtual robot, once the caller
+# has said how it went: a run that took the whole $limit_s is a timeout
+# (rc=124), the robot is stopped (robot_ok), the bus recorder $dump_pid ends,
+# and the robot's output is shown.
+end_controller_run() {   # $1 = the robot's output file; reads took, sets rc, robot_ok
+  timed_out "$took" && { say "FAIL: the controller ran into the ${limit_s} s limit (slow guest? try VM_RATE_HZ)"; rc=124; }
+  stop_robot "$1"; robot_ok=$?
+  kill "$dump_pid" 2>/dev/null; wait "$dump_pid" 2>/dev/null
+  show "$1"
+}
+
 # (a) the SocketCAN transport's own tests on a real interface
 check_socketcan_selftest() {
   need iwpgpe-socketcan-selftest || return 1
@@ -131,10 +142,7 @@ check_controller_loop() {
   took=$(elapsed "$t")
   follow_stop
   say "controller: asked for $updates updates, ran $took s, exit status $rc"
-  timed_out "$took" && { say "FAIL: the controller ran into the ${limit_s} s limit (slow guest? try VM_RATE_HZ)"; rc=124; }
-  stop_robot "$out/robot.out"; robot_ok=$?
-  kill "$dump_pid" 2>/dev/null; wait "$dump_pid" 2>/dev/null
-  show "$out/robot.out"
+  end_controller_run "$out/robot.out"
   [ "$robot_ok" -eq 0 ] || return 1
   [ "$rc" -eq 0 ] || { say "FAIL: iwpgpe-cbi-controller exit status $rc"; return 1; }
   expect "$out/ctrl.out" updates -eq "$updates" || return 1
@@ -203,10 +211,7 @@ check_flood_and_stall() {
   took=$(elapsed "$t")
   follow_stop
   say "controller: exit status $rc after $took s"
-  timed_out "$took" && { say "FAIL: the controller ran into the ${limit_s} s limit (slow guest? try VM_RATE_HZ)"; rc=124; }
-  stop_robot "$out/robot-flood.out"; robot_ok=$?
-  kill "$dump_pid" 2>/dev/null; wait "$dump_pid" 2>/dev/null
-  show "$out/robot-flood.out"
+  end_controller_run "$out/robot-flood.out"
   bus=$(wc -l </tmp/flood-bus.log)
   malformed=$(summary_value "$out/ctrl-flood.out" malformed_frames)
   say "flood: sent $flood_sent ($flood_to_ctrl on the robot->controller IDs 0x010/0x180/0x190, the rest random IDs or controller->robot IDs); candump saw $bus frames on the bus in all; controller counted malformed_frames=${malformed:-?}"
