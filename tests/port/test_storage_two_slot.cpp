@@ -52,6 +52,15 @@ Status load(Store& s, std::vector<std::uint8_t>& got, std::size_t capacity = Sto
 
 std::vector<std::uint8_t> image(const Flash& f) { return {f.data(), f.data() + f.size_bytes()}; }
 
+// `fresh`, a store started over flash whose newest record is damaged, loads
+// `expected` (the other slot's record) and counts exactly one corrupt record.
+void check_falls_back_to(Store& fresh, const std::vector<std::uint8_t>& expected) {
+  std::vector<std::uint8_t> got;
+  REQUIRE(load(fresh, got) == Status::kOk);
+  CHECK(got == expected);
+  CHECK(fresh.counters().corrupt_records == 1U);
+}
+
 }  // namespace
 
 TEST_CASE("two-slot: a saved blob loads back byte for byte, for every length class up to the slot's capacity") {
@@ -194,10 +203,7 @@ TEST_CASE("two-slot: a corrupted payload of the newest record falls back to the 
   b.flash.data()[kSlot1 + 20 + 333] ^= 0x04U;                         // one bit of slot 1's payload
 
   Store fresh(b.flash);
-  std::vector<std::uint8_t> got;
-  REQUIRE(load(fresh, got) == Status::kOk);
-  CHECK(got == older);
-  CHECK(fresh.counters().corrupt_records == 1U);
+  check_falls_back_to(fresh, older);
   CHECK(fresh.counters().older_record_loads == 1U);
 
   // The next save overwrites the corrupt record, not the good one.
@@ -206,6 +212,7 @@ TEST_CASE("two-slot: a corrupted payload of the newest record falls back to the 
   REQUIRE(fresh.save(next.data(), next.size()) == Status::kOk);
   CHECK(std::memcmp(b.flash.data(), slot0.data(), 1024) == 0);
   CHECK(read_slot_header(b.flash.data(), kSlot1).sequence == 2U);  // newest valid was #1: 1 + 1
+  std::vector<std::uint8_t> got;
   REQUIRE(load(fresh, got) == Status::kOk);
   CHECK(got == next);
 }
@@ -219,11 +226,8 @@ TEST_CASE("two-slot: a corrupted header byte of the newest record (any of the 20
     REQUIRE(b.store.save(newer.data(), newer.size()) == Status::kOk);
     b.flash.data()[kSlot1 + byte] ^= 0x10U;
     Store fresh(b.flash);
-    std::vector<std::uint8_t> got;
     INFO("header byte " << byte);
-    REQUIRE(load(fresh, got) == Status::kOk);
-    CHECK(got == older);
-    CHECK(fresh.counters().corrupt_records == 1U);
+    check_falls_back_to(fresh, older);
   }
 }
 
@@ -239,10 +243,7 @@ TEST_CASE("two-slot: a length field beyond the slot is corrupt even with a match
   storage_test::put32(h + 12, 0);
   storage_test::put32(h + 16, iwpgpe::crc32(h, 16));
   Store fresh(b.flash);
-  std::vector<std::uint8_t> got;
-  REQUIRE(load(fresh, got) == Status::kOk);
-  CHECK(got == good);
-  CHECK(fresh.counters().corrupt_records == 1U);
+  check_falls_back_to(fresh, good);
 }
 
 TEST_CASE("two-slot: a blob larger than a slot is refused with kTruncated, the flash untouched") {
