@@ -32,6 +32,25 @@ struct Setting {
 
 constexpr int kRepetitions = 4000;
 
+/// N = 5 independent (not mirrored) draws per update, the last `window` reused.
+PgpeConfig<double> five_per_update(std::uint32_t window) {
+  PgpeConfig<double> c;
+  c.samples_per_update = 5;
+  c.symmetric_sampling = false;
+  c.reuse_window = window;
+  return c;
+}
+
+/// `n` rollouts, each a fresh draw θ whose return is objective(θ).
+template <typename Objective>
+void record_rollouts(Learner& learner, int n, const Objective& objective) {
+  for (int k = 0; k < n; ++k) {
+    Vec theta;
+    REQUIRE(learner.draw(theta) == Status::kOk);
+    REQUIRE(learner.record_return(objective(theta)) == Status::kOk);
+  }
+}
+
 PgpeConfig<double> off_policy_config(std::uint32_t window, Baseline baseline) {
   PgpeConfig<double> c;
   c.samples_per_update = window;  // the whole window is drawn under rho'
@@ -50,11 +69,7 @@ void off_policy_estimate(Learner& learner, const Setting& s, std::uint32_t windo
                          std::uint64_t seed, Vec& g_mean, Vec& g_stddev) {
   REQUIRE(learner.configure(off_policy_config(window, baseline), s.behaviour_mean, seed) == Status::kOk);
   REQUIRE(learner.set_distribution(s.behaviour_mean, s.behaviour_stddev) == Status::kOk);
-  for (std::uint32_t n = 0; n < window; ++n) {
-    Vec theta;
-    REQUIRE(learner.draw(theta) == Status::kOk);
-    REQUIRE(learner.record_return(s.problem(theta)) == Status::kOk);
-  }
+  record_rollouts(learner, static_cast<int>(window), s.problem);
   REQUIRE(learner.set_distribution(s.target_mean, s.target_stddev) == Status::kOk);
   REQUIRE(learner.gradient(g_mean, g_stddev) == Status::kOk);
 }
@@ -156,10 +171,7 @@ TEST_CASE("the optimal baseline b* gives lower gradient variance than b = 0 and 
 TEST_CASE("with N' = N and identical behaviour IW-PGPE reduces exactly to PGPE") {
   QuadraticProblem<double, P> problem;
   problem.optimum = Vec(0.7, -0.4, 1.1);
-  PgpeConfig<double> c;
-  c.samples_per_update = 5;
-  c.symmetric_sampling = false;
-  c.reuse_window = 5;
+  PgpeConfig<double> c = five_per_update(5);
   c.learning_rate = 0.3;
   c.initial_stddev = 0.5;
   Learner iw, on_policy;
@@ -251,21 +263,14 @@ TEST_CASE("balance-heuristic weights are bounded by window / newest-generation c
   // Three generations of five rollouts each, rho moving between them.
   QuadraticProblem<double, P> problem;
   problem.optimum = Vec(2.0, -2.0, 1.0);
-  PgpeConfig<double> c;
-  c.samples_per_update = 5;
-  c.symmetric_sampling = false;
-  c.reuse_window = 15;
+  PgpeConfig<double> c = five_per_update(15);
   c.learning_rate = 0.5;
   c.initial_stddev = 0.3;
   c.weighting = Weighting::kBalanceHeuristic;
   Learner learner;
   REQUIRE(learner.configure(c, Vec::Zero(), 21U) == Status::kOk);
   for (int update = 0; update < 4; ++update) {
-    for (int n = 0; n < 5; ++n) {
-      Vec theta;
-      REQUIRE(learner.draw(theta) == Status::kOk);
-      REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
-    }
+    record_rollouts(learner, 5, problem);
     Learner::Report r;
     REQUIRE(learner.update(&r) == Status::kOk);
     CHECK(r.window == (update == 0 ? 5U : update == 1 ? 10U : 15U));
@@ -286,28 +291,17 @@ TEST_CASE("balance heuristic without generation storage is refused at configure"
 TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") {
   QuadraticProblem<double, P> problem;
   problem.optimum = Vec(1.0, 1.0, 1.0);
-  PgpeConfig<double> c;
-  c.samples_per_update = 5;
-  c.symmetric_sampling = false;
-  c.reuse_window = 30;
+  PgpeConfig<double> c = five_per_update(30);
   c.initial_stddev = 0.2;
   c.window = ReuseWindow::kAdaptiveEss;
   c.min_ess_fraction = 0.9;  // ESS stays 5 with dead weights: M ≤ 5/0.9 keeps only the new five
   Learner learner;
   REQUIRE(learner.configure(c, Vec::Zero(), 4U) == Status::kOk);
-  for (int n = 0; n < 5; ++n) {
-    Vec theta;
-    REQUIRE(learner.draw(theta) == Status::kOk);
-    REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
-  }
+  record_rollouts(learner, 5, problem);
   REQUIRE(learner.update() == Status::kOk);
   // Jump far away: the first five rollouts become negligible.
   REQUIRE(learner.set_distribution(Vec(5.0, 5.0, 5.0), Vec::Constant(0.2)) == Status::kOk);
-  for (int n = 0; n < 5; ++n) {
-    Vec theta;
-    REQUIRE(learner.draw(theta) == Status::kOk);
-    REQUIRE(learner.record_return(problem(theta)) == Status::kOk);
-  }
+  record_rollouts(learner, 5, problem);
   Learner::Report r;
   REQUIRE(learner.update(&r) == Status::kOk);
   CHECK(r.window == 5U);
@@ -315,21 +309,14 @@ TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") 
 }
 
 TEST_CASE("the adaptive window keeps reusing when the distribution barely moved") {
-  PgpeConfig<double> c;
-  c.samples_per_update = 5;
-  c.symmetric_sampling = false;
-  c.reuse_window = 20;
+  PgpeConfig<double> c = five_per_update(20);
   c.initial_stddev = 0.5;
   c.window = ReuseWindow::kAdaptiveEss;
   Learner learner;
   REQUIRE(learner.configure(c, Vec::Zero(), 4U) == Status::kOk);
   std::uint32_t last_window = 0;
   for (int update = 0; update < 4; ++update) {
-    for (int n = 0; n < 5; ++n) {
-      Vec theta;
-      REQUIRE(learner.draw(theta) == Status::kOk);
-      REQUIRE(learner.record_return(-1e-6 * theta.squaredNorm()) == Status::kOk);
-    }
+    record_rollouts(learner, 5, [](const Vec& theta) { return -1e-6 * theta.squaredNorm(); });
     Learner::Report r;
     REQUIRE(learner.update(&r) == Status::kOk);
     last_window = r.window;
