@@ -178,14 +178,22 @@ std::uint8_t g_prev[BigStore::kMaxBlobBytes];
 std::uint8_t g_next[BigStore::kMaxBlobBytes];
 std::uint8_t g_after[BigStore::kMaxBlobBytes];
 
+// The small sweeps: slots of half the flash each, every cut with both kinds
+// of damage, the save after the reboot at every cut.
+template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kUnit>
+SweepResult sweep_every_cut(RamFlash<kSectorBytes, kSectorCount, kUnit>& flash, std::size_t prev_size,
+                            std::size_t new_size, Before before) {
+  static std::uint8_t snapshot[kSectorBytes * kSectorCount];  // sweep() fills it before reading it
+  using Store = TwoSlotStore<kSectorBytes, kSectorCount / 2, kUnit>;
+  return sweep<RamFlash<kSectorBytes, kSectorCount, kUnit>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after,
+                                                                    prev_size, new_size, before, true, 1);
+}
+
 }  // namespace
 
 TEST_CASE("power cut: a 300-byte save cut at every byte and every erase, 1-byte unit, both kinds of damage") {
   static RamFlash<256, 4, 1> flash;
-  static std::uint8_t snapshot[1024];
-  using Store = TwoSlotStore<256, 2, 1>;
-  const SweepResult r = sweep<RamFlash<256, 4, 1>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 297, 300,
-                                                           Before::kThreeSaves, true, 1);
+  const SweepResult r = sweep_every_cut(flash, 297, 300, Before::kThreeSaves);
   report("small, unit 1", r);
   CHECK(r.program_bytes == 320U);
   CHECK(r.erases == 2U);
@@ -195,10 +203,7 @@ TEST_CASE("power cut: a 300-byte save cut at every byte and every erase, 1-byte 
 
 TEST_CASE("power cut: a 333-byte save cut at every byte and every erase, 16-byte unit (padded header)") {
   static RamFlash<128, 8, 16> flash;
-  static std::uint8_t snapshot[1024];
-  using Store = TwoSlotStore<128, 4, 16>;
-  const SweepResult r = sweep<RamFlash<128, 8, 16>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 330,
-                                                            333, Before::kThreeSaves, true, 1);
+  const SweepResult r = sweep_every_cut(flash, 330, 333, Before::kThreeSaves);
   report("small, unit 16", r);
   CHECK(r.program_bytes == 336U + 32U);
   CHECK(r.erases == 3U);
@@ -206,10 +211,7 @@ TEST_CASE("power cut: a 333-byte save cut at every byte and every erase, 16-byte
 
 TEST_CASE("power cut: the very first save cut at every byte leaves no data (or, past the commit, the blob)") {
   static RamFlash<256, 4, 1> flash;
-  static std::uint8_t snapshot[1024];
-  using Store = TwoSlotStore<256, 2, 1>;
-  const SweepResult r = sweep<RamFlash<256, 4, 1>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after, 0, 300,
-                                                           Before::kNothing, true, 1);
+  const SweepResult r = sweep_every_cut(flash, 0, 300, Before::kNothing);
   report("first save", r);
 }
 
