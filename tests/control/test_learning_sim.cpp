@@ -69,6 +69,18 @@ class SimRun {
 using ReachRun = SimRun<iwpgpe::sim::ReachingLoopPlant<double>>;
 using CartRun = SimRun<iwpgpe::sim::CartPoleLoopPlant<double>>;
 
+// The short learning check: the mean policy's return before and after 150
+// trials, positive before and more than `factor` times that after.
+template <class Run>
+void check_improves_in_150_trials(Run& run, const char* task, double factor) {
+  const double before = run.evaluate_mean();
+  run.learn_trials(150);
+  const double after = run.evaluate_mean();
+  WARN(task << " mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
+  CHECK(before > 0.0);
+  CHECK(after > factor * before);
+}
+
 }  // namespace
 
 // The default learner's end state on two seeds the search never saw (it
@@ -101,22 +113,12 @@ TEST_CASE("reaching on the sim arm, default IW-PGPE: ends within 20 % of its bes
 
 TEST_CASE("reaching on the sim arm: IW-PGPE improves the mean-policy return x2 in 150 trials") {
   auto run = std::make_unique<ReachRun>(3U);
-  const double before = run->evaluate_mean();
-  run->learn_trials(150);
-  const double after = run->evaluate_mean();
-  WARN("reaching mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
-  CHECK(before > 0.0);
-  CHECK(after > 2.0 * before);
+  check_improves_in_150_trials(*run, "reaching", 2.0);
   CHECK(run->ctl.discarded_rollouts() == 0U);
   CHECK(run->ctl.learner().generation() == run->ctl.updates());
 }
 
 TEST_CASE("cart-pole swing-up on the sim rig: IW-PGPE improves the mean-policy return x20 in 150 trials") {
   auto run = std::make_unique<CartRun>(1U);
-  const double before = run->evaluate_mean();
-  run->learn_trials(150);
-  const double after = run->evaluate_mean();
-  WARN("cart-pole mean-policy return " << before << " -> " << after << " (x" << after / before << ")");
-  CHECK(before > 0.0);
-  CHECK(after > 20.0 * before);
+  check_improves_in_150_trials(*run, "cart-pole", 20.0);
 }
