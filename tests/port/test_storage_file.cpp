@@ -32,6 +32,14 @@ using storage_test::TempDir;
 
 namespace {
 
+// Most tests' start: a FileStore on <a fresh directory>/ckpt (the file not
+// there yet). The test body sees `dir` and `s`.
+struct StoreInFreshDir {
+  TempDir dir;
+  FileStore s;
+  StoreInFreshDir() { REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk); }
+};
+
 std::vector<std::uint8_t> blob(std::uint32_t id, std::size_t size) {
   std::vector<std::uint8_t> b(size);
   make_blob(id, b.data(), size);
@@ -76,10 +84,7 @@ double now_s() {
 
 }  // namespace
 
-TEST_CASE("file store: a saved blob loads back byte for byte, each save replaces the last") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir, "file store: a saved blob loads back byte for byte, each save replaces the last") {
   for (std::size_t size : {std::size_t{0}, std::size_t{1}, std::size_t{22000}, std::size_t{44000}, std::size_t{17}}) {
     const auto d = blob(static_cast<std::uint32_t>(size), size);
     REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
@@ -98,10 +103,7 @@ TEST_CASE("file store: a saved blob loads back byte for byte, each save replaces
   CHECK(got == blob(17, 17));
 }
 
-TEST_CASE("file store: the file is the byte table of file_store.hpp") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir, "file store: the file is the byte table of file_store.hpp") {
   const auto d = blob(5, 1234);
   REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
   const auto f = read_file(dir.file("ckpt"));
@@ -132,10 +134,7 @@ TEST_CASE("file store: a missing file is kNoData (errno ENOENT), a load too smal
   CHECK(small == std::vector<std::uint8_t>(499, 0xA5));
 }
 
-TEST_CASE("file store: a file cut at any length is kCorruptData") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir, "file store: a file cut at any length is kCorruptData") {
   const auto d = blob(2, 300);
   REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
   const auto whole = read_file(dir.file("ckpt"));
@@ -155,10 +154,7 @@ TEST_CASE("file store: a file cut at any length is kCorruptData") {
   CHECK(s.counters().corrupt_records == 317U);
 }
 
-TEST_CASE("file store: any one flipped byte of the file is kCorruptData") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir, "file store: any one flipped byte of the file is kCorruptData") {
   const auto d = blob(3, 200);
   REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
   const auto whole = read_file(dir.file("ckpt"));
@@ -190,10 +186,8 @@ TEST_CASE("file store: a length field above max_blob_bytes is corrupt, whatever 
   CHECK(load(s, got) == Status::kCorruptData);
 }
 
-TEST_CASE("file store: a leftover <path>.tmp from an interrupted save does not affect load, and the next save replaces it") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir,
+                 "file store: a leftover <path>.tmp from an interrupted save does not affect load, and the next save replaces it") {
   const auto d = blob(1, 1000);
   REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
   // What a save killed half-way leaves: the first part of a newer file.
@@ -240,10 +234,8 @@ TEST_CASE("file store: a rename that fails (the path is a directory) is kStorage
   CHECK(s.last_errno() == EISDIR);
 }
 
-TEST_CASE("file store: a write cut short by the file size limit (short write, then EFBIG) leaves the old file") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir,
+                 "file store: a write cut short by the file size limit (short write, then EFBIG) leaves the old file") {
   const auto d = blob(1, 3000);
   REQUIRE(s.save(d.data(), d.size()) == Status::kOk);
   struct rlimit old {};
@@ -298,10 +290,7 @@ TEST_CASE("file store: init checks the path and derives the directory to fsync f
   CHECK(s.load(nullptr, 0, nullptr) == Status::kInvalidConfig);
 }
 
-TEST_CASE("file store: save time of a 44 KB blob (figure for port/README.md)", "[figure]") {
-  TempDir dir;
-  FileStore s;
-  REQUIRE(s.init(dir.file("ckpt").c_str()) == Status::kOk);
+TEST_CASE_METHOD(StoreInFreshDir, "file store: save time of a 44 KB blob (figure for port/README.md)", "[figure]") {
   const auto d = blob(1, 44000);
   constexpr int kSaves = 20;
   std::vector<double> ms;
