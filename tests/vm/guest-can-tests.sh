@@ -104,8 +104,8 @@ start_robot() {   # $1 = output file; sets robot_pid
 }
 stop_robot() {    # $1 = output file
   kill -TERM "$robot_pid" 2>/dev/null || { say "FAIL: iwpgpe-virtual-cbi died during the run"; show "$1"; return 1; }
-  wait "$robot_pid"; rc=$?
-  [ "$rc" -eq 0 ] || { say "FAIL: iwpgpe-virtual-cbi exit status $rc after SIGTERM"; show "$1"; return 1; }
+  wait "$robot_pid"; robot_rc=$?   # its own variable: the caller's rc holds the controller's status
+  [ "$robot_rc" -eq 0 ] || { say "FAIL: iwpgpe-virtual-cbi exit status $robot_rc after SIGTERM"; show "$1"; return 1; }
 }
 
 # The end of a controller run against the virtual robot, once the caller
