@@ -1,7 +1,7 @@
 # tests/port/storage.cmake — the checkpoint stores: the RAM flash model, the
-# two-slot NOR flash store (behaviour, the power-cut sweep, no heap) and the
-# Linux file store (behaviour, crash atomicity under SIGKILL). Included by
-# tests/port/CMakeLists.txt.
+# two-slot NOR flash store (behaviour, the power-cut sweep, no heap), the run
+# record stored in them and the Linux file store (behaviour, crash atomicity
+# under SIGKILL). Included by tests/port/CMakeLists.txt.
 iwpgpe_add_test(test_port_storage_ram_flash
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_storage_ram_flash.cpp LIBS iwpgpe::port)
 iwpgpe_add_test(test_port_storage_two_slot
@@ -10,6 +10,12 @@ iwpgpe_add_test(test_port_storage_power_cut
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_storage_power_cut.cpp LIBS iwpgpe::port)
 iwpgpe_add_no_alloc_test(test_port_storage_no_alloc
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_storage_no_alloc.cpp LIBS iwpgpe::port)
+# The run record (port/include/iwpgpe/port/run_record.hpp) both programs
+# resume from: byte table, round trips, every refusal, cuts; no heap.
+iwpgpe_add_test(test_port_run_record
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_run_record.cpp LIBS iwpgpe::port)
+iwpgpe_add_no_alloc_test(test_port_run_record_no_alloc
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_run_record_no_alloc.cpp LIBS iwpgpe::port)
 
 # The portable archive (codec, two-slot store, RAM flash) references no
 # heap, exception or RTTI symbol.
