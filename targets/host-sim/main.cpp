@@ -621,7 +621,10 @@ class LearningRun {
         n_per_update_(n_per_update),
         updates_(updates),
         fp_(host_sim::fingerprint(o)),
-        learner_blob_(Learner::kCheckpointBytes) {}
+        record_blob_(iwpgpe::port::run_record_bytes(Learner::kCheckpointBytes)) {
+    prog_.task = host_sim::task_id(o);
+    prog_.fingerprint = fp_;
+  }
 
   /// --resume: the learner and the progress from --checkpoint FILE if it
   /// exists (a fresh start if not). False (message on stderr): unreadable,
@@ -629,21 +632,31 @@ class LearningRun {
   bool resume() {
     if (!o_.resume) { return true; }
     std::vector<std::uint8_t> record;
-    std::vector<std::uint8_t> learner;
     const int got = host_sim::load_record(o_.checkpoint, record, err_);
-    if (got < 0 || (got == 1 && !host_sim::decode_record(record, fp_, prog_, learner, err_))) {
+    if (got < 0) {
       std::cerr << "iwpgpe-host-sim: --resume: " << err_ << "\n";
       return false;
     }
-    if (got == 1) {
-      const Status s = ctl_.restore_learner(learner.data(), learner.size());
-      if (s != Status::kOk) {
-        std::cerr << "iwpgpe-host-sim: --resume: the checkpoint's learner was refused: " << iwpgpe::status_name(s)
-                  << "\n";
-        return false;
-      }
-      runner_.restore_counts(prog_.attempts, prog_.faults);
-      if (!o_.quiet) { std::fprintf(stderr, "resumed: rows %u trials %u\n", prog_.rows, prog_.trials); }
+    if (got == 0) { return true; }
+    const std::uint8_t* learner = nullptr;
+    std::size_t learner_size = 0;
+    const auto rs = iwpgpe::port::decode_run_record(record.data(), record.size(), host_sim::task_id(o_), fp_,
+                                                    &prog_, &learner, &learner_size);
+    if (rs != iwpgpe::port::RunRecordStatus::kOk) {
+      std::cerr << "iwpgpe-host-sim: --resume: " << o_.checkpoint << ": " << host_sim::refusal_message(rs) << "\n";
+      return false;
+    }
+    const Status s = ctl_.restore_learner(learner, learner_size);
+    if (s != Status::kOk) {
+      std::cerr << "iwpgpe-host-sim: --resume: the checkpoint's learner was refused: " << iwpgpe::status_name(s)
+                << "\n";
+      return false;
+    }
+    runner_.restore_counts(prog_.attempts, prog_.faults);
+    if (!o_.quiet) { std::fprintf(stderr, "resumed: rows %u trials %u\n", prog_.rows, prog_.trials); }
+    // Its last row written (the checkpoint after it): learn() has nothing to do.
+    if (prog_.rows > updates_) {
+      std::fprintf(stderr, "iwpgpe-host-sim: --resume: update %u was already reached: nothing left to run\n", updates_);
     }
     return true;
   }
@@ -763,10 +776,14 @@ class LearningRun {
     if (o_.checkpoint.empty()) { return true; }
     prog_.attempts = runner_.attempts();
     prog_.faults = runner_.faults();
+    prog_.updates = prog_.rows - 1U;  // row 0 comes before every checkpoint; row k after update k
+    // The learner straight into the record's body: the header goes in front, no copy.
+    std::uint8_t* const body = record_blob_.data() + iwpgpe::port::kRunRecordHeaderBytes;
     std::size_t written = 0;
-    if (ctl_.learner().save(learner_blob_.data(), learner_blob_.size(), &written) != Status::kOk ||
-        (host_sim::encode_record(fp_, prog_, learner_blob_.data(), written, record_blob_),
-         !host_sim::save_record(o_.checkpoint, record_blob_, err_))) {
+    if (ctl_.learner().save(body, Learner::kCheckpointBytes, &written) != Status::kOk ||
+        iwpgpe::port::encode_run_record_header(prog_, written, record_blob_.data(), record_blob_.size()) !=
+            iwpgpe::port::RunRecordStatus::kOk ||
+        !host_sim::save_record(o_.checkpoint, record_blob_.data(), iwpgpe::port::run_record_bytes(written), err_)) {
       std::cerr << "iwpgpe-host-sim: " << (err_.empty() ? "the learner's checkpoint failed" : err_) << "\n";
       return false;
     }
@@ -818,8 +835,7 @@ class LearningRun {
   const std::uint64_t fp_;  ///< the options' fingerprint: a checkpoint resumes only the same run
   host_sim::Progress prog_;
   std::string err_;
-  std::vector<std::uint8_t> learner_blob_;  ///< the learner's checkpoint, Learner::kCheckpointBytes
-  std::vector<std::uint8_t> record_blob_;   ///< the checkpoint file's record
+  std::vector<std::uint8_t> record_blob_;  ///< the checkpoint file's run record (header + learner)
   std::ofstream file_;
   std::ostream* csv_ = nullptr;  ///< &std::cout, &file_ or none
   std::ofstream trace_;

@@ -1,4 +1,4 @@
-// host-sim's checkpoint record and CSV bookkeeping (resume.hpp).
+// host-sim's run fingerprint and its checkpoint file (resume.hpp).
 #include "resume.hpp"
 
 #include <cstdio>
@@ -6,16 +6,11 @@
 #include <sstream>
 #include <type_traits>
 
-#include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/port/file_store.hpp"
 #include "learner_rows.hpp"
 
 namespace host_sim {
 namespace {
-
-constexpr std::uint32_t kRecordMagic = 0x53485749U;  // "IWHS"
-constexpr std::uint16_t kRecordVersion = 1U;
-constexpr std::size_t kRecordHeaderBytes = 4U + 2U + 2U + 8U + 4U * 3U + 8U + 8U + 8U + 4U;
 
 template <class T>
 void mix(std::uint64_t& h, const T& value) {
@@ -75,65 +70,25 @@ std::uint64_t fingerprint(const Options& o) {
   return h;
 }
 
-void encode_record(std::uint64_t fp, const Progress& p, const std::uint8_t* learner, std::size_t learner_size,
-                   std::vector<std::uint8_t>& out) {
-  out.resize(kRecordHeaderBytes + learner_size);
-  iwpgpe::checkpoint::Writer w(out.data(), out.size());
-  w.u32(kRecordMagic);
-  w.u16(kRecordVersion);
-  w.u16(0U);
-  w.u64(fp);
-  w.u32(p.rows);
-  w.u32(p.trials);
-  w.u32(p.batch_trials);
-  w.real(p.batch_return_sum);
-  w.u64(p.attempts);
-  w.u64(p.faults);
-  w.u32(static_cast<std::uint32_t>(learner_size));
-  std::memcpy(out.data() + kRecordHeaderBytes, learner, learner_size);
+std::uint16_t task_id(const Options& o) {
+  return o.task == "cart-pole" ? iwpgpe::port::kRunTaskCartPole : iwpgpe::port::kRunTaskReaching;
 }
 
-bool decode_record(const std::vector<std::uint8_t>& record, std::uint64_t fp, Progress& p,
-                   std::vector<std::uint8_t>& learner, std::string& error) {
-  if (record.size() < kRecordHeaderBytes) {
-    error = "the checkpoint is too short to be host-sim's";
-    return false;
+std::string refusal_message(iwpgpe::port::RunRecordStatus s) {
+  using iwpgpe::port::RunRecordStatus;
+  if (s == RunRecordStatus::kFingerprintMismatch) {
+    return "the checkpoint was written by a run with other options (task, learner, seed, updates, learner or "
+           "fault options): resume with the same ones";
   }
-  iwpgpe::checkpoint::Reader r(record.data(), record.size());
-  if (r.u32() != kRecordMagic) {
-    error = "the checkpoint is not host-sim's (magic)";
-    return false;
-  }
-  if (r.u16() != kRecordVersion || r.u16() != 0U) {
-    error = "the checkpoint is of another host-sim version";
-    return false;
-  }
-  if (r.u64() != fp) {
-    error = "the checkpoint was written by a run with other options (task, learner, seed, updates, learner or "
-            "fault options): resume with the same ones";
-    return false;
-  }
-  Progress q;
-  q.rows = r.u32();
-  q.trials = r.u32();
-  q.batch_trials = r.u32();
-  q.batch_return_sum = r.real<double>();
-  q.attempts = r.u64();
-  q.faults = r.u64();
-  const std::uint32_t size = r.u32();
-  if (size != record.size() - kRecordHeaderBytes) {
-    error = "the checkpoint's learner part has the wrong size";
-    return false;
-  }
-  learner.assign(record.begin() + static_cast<std::ptrdiff_t>(kRecordHeaderBytes), record.end());
-  p = q;
-  return true;
+  if (s == RunRecordStatus::kWrongTask) { return "the checkpoint is of the other --task: resume with the same one"; }
+  return std::string("the checkpoint is ") + iwpgpe::port::run_record_status_text(s) + " (" +
+         iwpgpe::port::run_record_status_name(s) + ")";
 }
 
-bool save_record(const std::string& path, const std::vector<std::uint8_t>& record, std::string& error) {
+bool save_record(const std::string& path, const std::uint8_t* record, std::size_t size, std::string& error) {
   iwpgpe::port::FileStore store;
   iwpgpe::Status s = store.init(path.c_str());
-  if (s == iwpgpe::Status::kOk) { s = store.save(record.data(), record.size()); }
+  if (s == iwpgpe::Status::kOk) { s = store.save(record, size); }
   if (s != iwpgpe::Status::kOk) {
     error = std::string("cannot write the checkpoint ") + path + ": " + iwpgpe::status_name(s) + " (" +
             std::strerror(store.last_errno()) + ")";

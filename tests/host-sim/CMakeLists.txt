@@ -32,9 +32,11 @@ add_test(NAME host-sim:kill-resume-every-update
 set_tests_properties(host-sim:kill-resume-reaching host-sim:kill-resume-cart-pole host-sim:kill-resume-every-update
   PROPERTIES TIMEOUT 600)
 
-# A run record of the host-sim before the option schema (8047049) still
-# resumes, to the same curve as that binary's uninterrupted run (fixtures/,
-# recorded on x86-64; host release builds only, like the kill tests). 5 s.
+# A record of host-sim's format before the one run record ("IWHS") is
+# refused as an older format; the same run state (8047049, before the option
+# schema) re-framed as a run record still resumes, to the same curve as that
+# binary's uninterrupted run (fixtures/, recorded on x86-64; host release
+# builds only, like the kill tests). 5 s.
 add_test(NAME host-sim:resume-older-record
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/old_record_resume.sh ${host_sim})
 set_tests_properties(host-sim:resume-older-record PROPERTIES TIMEOUT 120)

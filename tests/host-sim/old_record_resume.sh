@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
-# A run record written by an older host-sim (8047049, before the option
-# schema) must still resume: fixtures/before_schema.record and
-# before_schema.partial.csv are what that binary left when killed (-9) after
-# 14 of 40 updates of
+# Records from before the one run-record format (port/README.md, "Run
+# record"; magic "IWRR") are refused as an old format: host-sim's own
+# "IWHS" records cannot be resumed any more (an intended format change).
+# fixtures/before_schema.record and before_schema.partial.csv are what an
+# older host-sim (8047049, before the option schema) left when killed (-9)
+# after 14 of 40 updates of
 #   --task reaching --updates 40 --learning-rate 0.2 --weighting self-normalized
 #   --quiet --checkpoint before_schema.record --csv before_schema.partial.csv
-# and before_schema.full.csv is its uninterrupted run. The resumed curve must
-# equal it (every column but elapsed_s); the same record under another option
-# must be refused (exit 2), so a fingerprint that ignores options fails too.
+# and before_schema.full.csv is its uninterrupted run.
+#  1. That IWHS record: exit 2, a message naming the older format, the
+#     record and the CSV left as they were (not cut, not overwritten).
+#  2. The same run state re-framed as a run record, field for field
+#     (fixtures/before_schema.iwrr.record, made by fixtures/reframe_record.py
+#     from before_schema.record), still resumes, to the same curve as that
+#     binary's uninterrupted run (every column but elapsed_s): the options
+#     fingerprint and the learner's checkpoint are unchanged since 8047049.
+#  3. The re-framed record under another option is refused (exit 2), so a
+#     fingerprint that ignores options fails too.
 # Usage: old_record_resume.sh BIN
 set -u
 bin=$1
@@ -21,15 +30,27 @@ learning_columns() { cut -d, -f1-23 "$1"; }  # every column before elapsed_s
 
 cp "$here/before_schema.record" "$tmp/record"
 cp "$here/before_schema.partial.csv" "$tmp/curve.csv"
+"$bin" "${args[@]}" --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"
+rc=$?
+if [ "$rc" -ne 2 ] || ! grep -q "older format" "$tmp/err"; then
+  echo "FAIL: the IWHS record was not refused as an older format (exit $rc): $(cat "$tmp/err")"; fail=1
+elif ! cmp -s "$tmp/record" "$here/before_schema.record" || ! cmp -s "$tmp/curve.csv" "$here/before_schema.partial.csv"; then
+  echo "FAIL: refusing the IWHS record changed the record or the CSV"; fail=1
+else
+  echo "ok   the IWHS record is refused as an older format, files untouched: $(cat "$tmp/err")"
+fi
+
+cp "$here/before_schema.iwrr.record" "$tmp/record"
+cp "$here/before_schema.partial.csv" "$tmp/curve.csv"
 if ! "$bin" "${args[@]}" --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"; then
-  echo "FAIL: the older record did not resume: $(cat "$tmp/err")"; fail=1
+  echo "FAIL: the re-framed record did not resume: $(cat "$tmp/err")"; fail=1
 elif ! diff <(learning_columns "$tmp/curve.csv") <(learning_columns "$here/before_schema.full.csv") > "$tmp/diff"; then
   echo "FAIL: the resumed curve differs from the older binary's uninterrupted run:"; head "$tmp/diff"; fail=1
 else
-  echo "ok   the older record resumed; the curve equals the older uninterrupted run"
+  echo "ok   the re-framed record resumed; the curve equals the older uninterrupted run"
 fi
 
-cp "$here/before_schema.record" "$tmp/record"
+cp "$here/before_schema.iwrr.record" "$tmp/record"
 cp "$here/before_schema.partial.csv" "$tmp/curve.csv"
 "$bin" "${args[@]}" --learning-rate 0.21 --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"
 rc=$?
