@@ -10,10 +10,9 @@
 // older one that was not yet handed over (counted in superseded()). Both
 // buffers are allocated once, at start-up, before mlockall.
 //
-// Record (little-endian): u32 magic "IWCC", u16 version 1, u16 task
-// (0 reaching, 1 cart-pole), u32 trials, u32 updates, f64 sum of the returns
-// of the update being collected, u32 their number, u32 learner bytes, the
-// learner's checkpoint (iwpgpe/checkpoint.hpp).
+// The record is port's run record (iwpgpe/port/run_record.hpp, magic
+// "IWRR", the layout in port/README.md): the loop serialises the learner
+// into its body and offer() puts the header in front.
 #pragma once
 
 #include <atomic>
@@ -25,56 +24,10 @@
 #include <thread>
 #include <vector>
 
-#include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/port/file_store.hpp"
+#include "iwpgpe/port/run_record.hpp"
 
 namespace cbi {
-
-/// Where the controller's run stands, besides the learner.
-struct RunProgress {
-  std::uint16_t task = 0;
-  std::uint32_t trials = 0;
-  std::uint32_t updates = 0;
-  double batch_return_sum = 0;
-  std::uint32_t batch_trials = 0;
-};
-
-constexpr std::uint32_t kRunRecordMagic = 0x43435749U;  // "IWCC"
-constexpr std::size_t kRunRecordHeaderBytes = 4U + 2U + 2U + 4U + 4U + 8U + 4U + 4U;
-
-/// The record's header; `out` must hold kRunRecordHeaderBytes. No memory.
-inline void encode_run_header(const RunProgress& p, std::uint32_t learner_bytes, std::uint8_t* out) noexcept {
-  iwpgpe::checkpoint::Writer w(out, kRunRecordHeaderBytes);
-  w.u32(kRunRecordMagic);
-  w.u16(1U);
-  w.u16(p.task);
-  w.u32(p.trials);
-  w.u32(p.updates);
-  w.real(p.batch_return_sum);
-  w.u32(p.batch_trials);
-  w.u32(learner_bytes);
-}
-
-/// Parses a record's header; false on a wrong magic, version, task or size.
-/// `learner` then points into `data`.
-inline bool decode_run_record(const std::uint8_t* data, std::size_t size, std::uint16_t task, RunProgress& p,
-                              const std::uint8_t*& learner, std::size_t& learner_size) noexcept {
-  if (size < kRunRecordHeaderBytes) { return false; }
-  iwpgpe::checkpoint::Reader r(data, size);
-  if (r.u32() != kRunRecordMagic || r.u16() != 1U) { return false; }
-  RunProgress q;
-  q.task = r.u16();
-  q.trials = r.u32();
-  q.updates = r.u32();
-  q.batch_return_sum = r.real<double>();
-  q.batch_trials = r.u32();
-  const std::uint32_t n = r.u32();
-  if (q.task != task || n != size - kRunRecordHeaderBytes) { return false; }
-  p = q;
-  learner = data + kRunRecordHeaderBytes;
-  learner_size = n;
-  return true;
-}
 
 class CheckpointWriter {
  public:
@@ -87,7 +40,7 @@ class CheckpointWriter {
       return false;
     }
     learner_bytes_ = learner_bytes;
-    staging_.assign(kRunRecordHeaderBytes + learner_bytes, 0U);
+    staging_.assign(iwpgpe::port::run_record_bytes(learner_bytes), 0U);
     handed_.assign(staging_.size(), 0U);
     thread_ = std::thread([this] { run(); });
     return true;
@@ -95,13 +48,15 @@ class CheckpointWriter {
   ~CheckpointWriter() { stop(); }
 
   /// Where the loop serialises the learner (learner_bytes bytes). O(1).
-  std::uint8_t* learner_buffer() noexcept { return staging_.data() + kRunRecordHeaderBytes; }
+  std::uint8_t* learner_buffer() noexcept { return staging_.data() + iwpgpe::port::kRunRecordHeaderBytes; }
 
   /// Called by the loop after it serialised the learner into
   /// learner_buffer(): stages the record and hands it to the thread if the
   /// thread is idle. Never blocks (try_lock only). O(record) copy at most.
-  void offer(const RunProgress& p) noexcept {
-    encode_run_header(p, static_cast<std::uint32_t>(learner_bytes_), staging_.data());
+  void offer(const iwpgpe::port::RunRecord& p) noexcept {
+    // Cannot fail: staging_ has room for a header, and a learner's checkpoint
+    // (tens of kilobytes) is far below the record's 4 GiB limit.
+    (void)iwpgpe::port::encode_run_record_header(p, learner_bytes_, staging_.data(), staging_.size());
     if (staged_) { superseded_.fetch_add(1U, std::memory_order_relaxed); }
     staged_ = true;
     hand_over();

@@ -53,7 +53,8 @@ class RunLoop {
 
   LoopTally run() {
     if (s_.already_done) {
-      std::fprintf(stderr, "cbi-controller: --resume: update %u was already reached\n", o_.updates);
+      std::fprintf(stderr, "cbi-controller: --resume: update %u was already reached: nothing left to run\n",
+                   o_.updates);
     }
     while (stop_ == 0 && !s_.already_done) {
       if (!sleep_until_deadline()) { break; }
@@ -62,8 +63,9 @@ class RunLoop {
       const double elapsed = static_cast<double>(now_ns() - start_ns_) * 1e-9;
       const std::uint32_t updates_now = updates_before_ + p.updates;
       const bool row = account(p, updates_now, elapsed);
-      checkpoint(p, updates_now);
-      if (o_.updates > 0 && row && updates_now >= o_.updates) { break; }  // the row of update N is out
+      const bool last_row = o_.updates > 0 && row && updates_now >= o_.updates;  // the row of update N is out
+      checkpoint(p, updates_now, last_row);
+      if (last_row) { break; }
       if (o_.duration_s > 0 && elapsed >= o_.duration_s) { break; }
       next_deadline();
     }
@@ -99,7 +101,10 @@ class RunLoop {
       mean_policy = p.return_value;
       row = true;
     }
-    if (row) { write_row(updates_now, mean_policy, elapsed); }  // before the checkpoint of this cycle is offered
+    if (row) {
+      write_row(updates_now, mean_policy, elapsed);  // before the checkpoint of this cycle is offered
+      ++rows_;
+    }
     return row;
   }
 
@@ -116,17 +121,28 @@ class RunLoop {
     }
   }
 
-  /// A checkpoint after each recorded trial (or each update); else the
-  /// writer gets the chance to hand over a record it still holds.
-  void checkpoint(const cbi::Progress& p, std::uint32_t updates_now) {
+  /// A checkpoint after each recorded trial (or each update) and after the
+  /// run's last row: without that one, the last checkpoint would come before
+  /// the final update's evaluation (or, per update, before its row) and a
+  /// --resume of the finished run would learn again. Else the writer gets
+  /// the chance to hand over a record it still holds.
+  void checkpoint(const cbi::Progress& p, std::uint32_t updates_now, bool last_row) {
     if (s_.writer == nullptr) { return; }
-    if ((p.rollout_recorded && !o_.checkpoint_every_update) || (p.update && o_.checkpoint_every_update)) {
-      // Serialise now (tens of µs, no system call); the thread writes it.
-      (void)controller().learner().save(s_.writer->learner_buffer(), Learner::kCheckpointBytes);
-      s_.writer->offer(cbi::RunProgress{s_.task_id, tally_.trials, updates_now, sum_new_, n_new_});
-    } else {
+    if (!last_row && !(p.rollout_recorded && !o_.checkpoint_every_update) &&
+        !(p.update && o_.checkpoint_every_update)) {
       s_.writer->poll();
+      return;
     }
+    // Serialise now (tens of µs, no system call); the thread writes it.
+    (void)controller().learner().save(s_.writer->learner_buffer(), Learner::kCheckpointBytes);
+    iwpgpe::port::RunRecord r;
+    r.task = s_.task_id;
+    r.rows = rows_;
+    r.updates = updates_now;
+    r.trials = tally_.trials;
+    r.batch_trials = n_new_;
+    r.batch_return_sum = sum_new_;
+    s_.writer->offer(r);
   }
 
   /// Next absolute deadline; a whole missed period is counted and skipped.
@@ -158,6 +174,7 @@ class RunLoop {
   double sum_new_ = s_.resumed.batch_return_sum;    // returns of the update being collected
   std::uint32_t n_new_ = s_.resumed.batch_trials;   // their number
   const std::uint32_t updates_before_ = s_.resumed.updates;  // a resumed run counts on from there
+  std::uint32_t rows_ = s_.resumed.rows;             // learning-curve rows written, the resumed ones included
   double pending_mean_new_ = std::nan("");          // the last update's mean return, for its row
   LoopTally tally_;
 };

@@ -21,6 +21,7 @@
 #include "controller_loop.hpp"
 #include "csv_rows.hpp"
 #include "iwpgpe/port/file_store.hpp"
+#include "iwpgpe/port/run_record.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
 #include "options.hpp"
 
@@ -33,14 +34,15 @@ struct Session {
   using Loop = cbi::ControllerLoop<Task>;
   using Learner = std::remove_reference_t<decltype(std::declval<Loop&>().controller().learner())>;
 
-  Session() { resumed.task = task_id; }
+  Session() { resumed.task = task_id; }  // fingerprint, attempts, faults: 0 (the controller keeps none)
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
   std::unique_ptr<Loop> loop = std::make_unique<Loop>();  // before mlockall's MCL_FUTURE matters: allocated once, here
   iwpgpe::port::SocketCanTransport bus;
-  const std::uint16_t task_id = std::strcmp(Task::kName, "reaching") == 0 ? 0U : 1U;  // the checkpoint record's
-  cbi::RunProgress resumed;     // from the checkpoint under --resume; else zero progress
+  const std::uint16_t task_id = std::strcmp(Task::kName, "reaching") == 0 ? iwpgpe::port::kRunTaskReaching
+                                                                           : iwpgpe::port::kRunTaskCartPole;
+  iwpgpe::port::RunRecord resumed;  // from the checkpoint under --resume; else zero progress
   bool restored = false;        // a checkpoint was loaded
   std::unique_ptr<cbi::CheckpointWriter> writer;  // --checkpoint only
   std::ofstream csv;            // --csv only
@@ -88,15 +90,24 @@ bool open_bus(Session<Task>& s, const Options& o) {
   return true;
 }
 
+/// Why --resume refuses a run record, for a person.
+inline const char* refusal_text(iwpgpe::port::RunRecordStatus rs) {
+  using iwpgpe::port::RunRecordStatus;
+  if (rs == RunRecordStatus::kWrongTask) { return "a run record of the other --task"; }
+  // The controller's records carry fingerprint 0: another one is host-sim's.
+  if (rs == RunRecordStatus::kFingerprintMismatch) { return "a run record of another program (host-sim)"; }
+  return iwpgpe::port::run_record_status_text(rs);
+}
+
 /// --resume: the learner and the run's progress from --checkpoint FILE. No
-/// file yet: a fresh start; a file of another program or task, or one the
-/// learner refuses: false.
+/// file yet: a fresh start; a file that is no run record of this task
+/// (another program's, an older format's) or one the learner refuses: false.
 template <class Task>
 bool restore_checkpoint(Session<Task>& s, const Options& o) {
   using Learner = typename Session<Task>::Learner;
   if (!o.resume) { return true; }
   iwpgpe::port::FileStore in;
-  std::vector<std::uint8_t> record(cbi::kRunRecordHeaderBytes + Learner::kCheckpointBytes);
+  std::vector<std::uint8_t> record(iwpgpe::port::run_record_bytes(Learner::kCheckpointBytes));
   std::size_t size = 0;
   iwpgpe::Status ls = in.init(o.checkpoint.c_str());
   if (ls == iwpgpe::Status::kOk) { ls = in.load(record.data(), record.size(), &size); }
@@ -108,9 +119,12 @@ bool restore_checkpoint(Session<Task>& s, const Options& o) {
   }
   const std::uint8_t* learner = nullptr;
   std::size_t learner_size = 0;
-  if (!cbi::decode_run_record(record.data(), size, s.task_id, s.resumed, learner, learner_size)) {
-    std::fprintf(stderr, "cbi-controller: --resume: %s is not a checkpoint of this program and task\n",
-                 o.checkpoint.c_str());
+  // The controller keeps no options fingerprint: it writes and expects 0.
+  const auto rs = iwpgpe::port::decode_run_record(record.data(), size, s.task_id, 0U, &s.resumed, &learner,
+                                                  &learner_size);
+  if (rs != iwpgpe::port::RunRecordStatus::kOk) {
+    std::fprintf(stderr, "cbi-controller: --resume: %s is %s (%s)\n", o.checkpoint.c_str(), refusal_text(rs),
+                 iwpgpe::port::run_record_status_name(rs));
     return false;
   }
   ls = s.loop->controller().restore_learner(learner, learner_size);
@@ -139,26 +153,25 @@ bool start_checkpoint_writer(Session<Task>& s, const Options& o) {
   return true;
 }
 
-/// The learning-curve rows a checkpoint accounts for (every row is written
-/// before the checkpoint offered after it; resume with the same options).
-/// With the mean-policy trials, row k follows update k's evaluation:
-/// checkpoints after trials come after row `updates` (rows 0..updates; the
-/// resumed run goes on learning, an update that is due first, as the
-/// uninterrupted run would), a checkpoint at an update comes before its
-/// evaluation (rows 0..updates-1; the resumed run evaluates the restored
-/// mean for row `updates`). Without them row k is written at update k
-/// (rows 1..updates). A kill after a row and before its checkpoint leaves
-/// one more row, which the resumed run writes again: open_csv() cuts it.
-/// Also asks for the due update and notes a run already at --updates.
+/// The learning-curve rows the resumed run keeps: the record's rows (every
+/// row is written before the checkpoint offered after it; a kill after a row
+/// and before its checkpoint leaves one more row, which the resumed run
+/// writes again: open_csv() cuts it). With the mean-policy trials row k
+/// follows update k's evaluation: rows = updates + 1 means the evaluation of
+/// the restored mean is out (the run goes on learning, an update that is due
+/// first, as the uninterrupted run would), rows = updates that it is still
+/// to come (a checkpoint at an update; the configured loop asks for it).
+/// Without them row k is written at update k (rows 1..updates). Also notes
+/// a run whose row of --updates is out already (its last checkpoint comes
+/// after that row: run_loop.hpp): nothing is left to run.
 template <class Task>
 std::uint32_t plan_resumed_rows(Session<Task>& s, const Options& o) {
-  const bool row_of_updates_written = o.evaluate_mean && !o.checkpoint_every_update;
-  const std::uint32_t csv_rows = s.resumed.updates + (row_of_updates_written ? 1U : 0U);
-  if (s.restored && row_of_updates_written) { s.loop->controller().request_learning(); }
-  // The row of update --updates is already accounted for: nothing left to run.
-  const std::int64_t last_row = static_cast<std::int64_t>(csv_rows) - (o.evaluate_mean ? 1 : 0);
-  s.already_done = s.restored && o.updates > 0 && last_row >= static_cast<std::int64_t>(o.updates);
-  return csv_rows;
+  if (!s.restored) { return 0; }
+  const std::uint32_t rows = s.resumed.rows;
+  if (o.evaluate_mean && rows > s.resumed.updates) { s.loop->controller().request_learning(); }
+  const std::int64_t last_row = static_cast<std::int64_t>(rows) - (o.evaluate_mean ? 1 : 0);
+  s.already_done = o.updates > 0 && last_row >= static_cast<std::int64_t>(o.updates);
+  return rows;
 }
 
 /// --csv: a new file with its header, or (resumed) the first `csv_rows` rows

@@ -17,3 +17,14 @@ if(TARGET iwpgpe-cbi-controller AND TARGET iwpgpe-virtual-cbi)
       ${_controller} ${_robot} ${CMAKE_CURRENT_BINARY_DIR}/process-seam)
   set_tests_properties(port:process_seam PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 endif()
+
+# --resume after a finished run: "already reached", nothing run, files
+# unchanged; a larger --updates goes on from there. Lockstep, no real time
+# (no SCHED_FIFO, no deadlines): both checkpoint modes, with and without the
+# mean-policy trials, about 10 s in all.
+if(TARGET iwpgpe-cbi-controller AND TARGET iwpgpe-virtual-cbi)
+  add_test(NAME port:cbi-controller-resume-done
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cbi_resume_done.py
+      ${_controller} ${_robot} ${CMAKE_CURRENT_BINARY_DIR}/resume-done)
+  set_tests_properties(port:cbi-controller-resume-done PROPERTIES TIMEOUT 300)
+endif()

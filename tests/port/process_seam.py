@@ -129,7 +129,7 @@ def main():
     check(int(s.get("commands_sent", "0")) > 0, "commands were sent", failures)
 
     # Run 3: SIGKILL and --resume. The checkpoint file is the port FileStore's
-    # (16-byte header) around the controller's record: trials at byte 16 + 8.
+    # (16-byte header) around the run record (port/README.md): trials at byte 16 + 24.
     ckpt = os.path.join(work, "seam.ckpt")
     kcsv = os.path.join(work, "seam-kill-curve.csv")
     for f in (ckpt, ckpt + ".tmp", kcsv):
@@ -144,15 +144,15 @@ def main():
         time.sleep(0.2)
         if os.path.exists(ckpt):
             with open(ckpt, "rb") as fh:
-                head = fh.read(16 + 12)
-            if len(head) == 28:
-                trials = struct.unpack_from("<I", head, 24)[0]
+                head = fh.read(16 + 28)
+            if len(head) == 44:
+                trials = struct.unpack_from("<I", head, 40)[0]
     ctl.send_signal(signal.SIGKILL)
     finish(ctl, 10)
     rob.send_signal(signal.SIGTERM)
     finish(rob, 10)
     with open(ckpt, "rb") as fh:
-        checkpointed = struct.unpack_from("<I", fh.read(28), 24)[0]
+        checkpointed = struct.unpack_from("<I", fh.read(44), 40)[0]
     check(1 <= checkpointed < max(2, n_per_update), "the killed controller had checkpointed %d trials" % checkpointed,
           failures)
     killed_rows = open(kcsv).read().splitlines()
