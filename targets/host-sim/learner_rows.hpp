@@ -5,9 +5,10 @@
 // The order is IWPGPE_PGPE_TABLE_MEMBERS, PgpeConfig's member order, which
 // predates the schema (the ABI 3 rows in checkpoint-slot order, then the
 // later rows). --print-config prints its lines in it and the resume
-// fingerprint (resume.cpp) hashes the options in it, so a run record written
-// by an older host-sim still resumes (tests/host-sim/old_record_resume.sh)
-// and old --print-config outputs still diff clean. A new row goes at the end
+// fingerprint (resume.cpp) hashes the options in it, so the run state of
+// an older host-sim, re-framed as a run record, still resumes
+// (tests/host-sim/old_record_resume.sh) and old --print-config outputs
+// still diff clean. A new row goes at the end
 // of the table, hence at the end of this order (it changes every
 // fingerprint: its unset value is hashed too). Header-only; no memory, no
 // failure; O(rows) per visit.

@@ -60,7 +60,7 @@ std::uint64_t fingerprint(const Options& o) {
   mix(h, o.trials);
   // The learner options, one per row of iwpgpe/pgpe_schema.h with a flag (the
   // estimator has none: --learner), in learner_rows.hpp's order: the order
-  // before the schema, so older run records still resume.
+  // before the schema, so an older run's state (re-framed) still resumes.
   for_each_learner_row([&](auto row) {
     using Row = decltype(row);
     if constexpr (Row::has_flag) { mix_option(h, Row::of(o)); }
