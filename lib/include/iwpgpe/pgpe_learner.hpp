@@ -434,9 +434,7 @@ class PgpeLearner {
   /// counters). A pending θ is dropped on success. Cost: two passes of
   /// O(kCheckpointBytes) and 1 + G·P logarithms; no memory.
   Status load(const std::uint8_t* data, std::size_t size) noexcept {
-    const Status checked = check_checkpoint(data, size);
-    if (checked != Status::kOk) { return checked; }
-    return detail::PgpeCheckpoint<PgpeLearner>::template parse<true>(data, size, this);
+    return detail::load_checked<detail::PgpeCheckpoint<PgpeLearner>>(data, size, this);
   }
 
   /// Rollouts that were pending when a checkpoint in this learner's history

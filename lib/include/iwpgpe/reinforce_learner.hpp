@@ -209,9 +209,7 @@ class ReinforceLearner {
   /// failure nothing changes. An open rollout is dropped on success.
   /// Two passes of O(kCheckpointBytes); no memory.
   Status load(const std::uint8_t* data, std::size_t size) noexcept {
-    const Status checked = check_checkpoint(data, size);
-    if (checked != Status::kOk) { return checked; }
-    return detail::ReinforceCheckpoint<ReinforceLearner>::template parse<true>(data, size, this);
+    return detail::load_checked<detail::ReinforceCheckpoint<ReinforceLearner>>(data, size, this);
   }
   /// Rollouts open when a checkpoint in this learner's history was saved.
   std::uint32_t lost_rollouts() const noexcept { return lost_rollouts_; }

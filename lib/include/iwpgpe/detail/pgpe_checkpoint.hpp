@@ -36,6 +36,7 @@
 #include <type_traits>
 
 #include "iwpgpe/checkpoint.hpp"
+#include "iwpgpe/detail/learner_checkpoint.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_schema.h"
 #include "iwpgpe/rng.hpp"
@@ -102,60 +103,50 @@ struct PgpeCheckpoint {
   }
 
   static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {
-    if (written != nullptr) { *written = 0U; }
-    if (out == nullptr || capacity < kBytes) { return Status::kTruncated; }
-    checkpoint::Writer w(out, kBytes);
-    checkpoint::write_header(w, signature(), kBytes);
-    write_config(w, l.config_);
-    w.reals(l.distribution_.mean, P);
-    w.reals(l.distribution_.stddev, P);
-    w.reals(l.stddev_path_, P);
-    w.reals(l.previous_step_, P);
-    w.u64(l.normal_.generator().state());
-    w.u64(l.normal_.generator().increment());
-    w.real(l.normal_.cached());
-    w.boolean(l.normal_.has_cached());
-    w.u32(l.generation_);
-    w.u32(l.new_rollouts_);
-    // A pending draw is lost: the pair it belonged to is broken, as by
-    // discard_pending().
-    const bool mirror = l.has_mirror_ && !l.has_pending_;
-    w.boolean(mirror);
-    if (mirror) {
-      w.reals(l.mirror_z_, P);
-    } else {
-      w.zeros(kP * S);
-    }
-    w.u32(l.has_pending_ && l.lost_rollouts_ != UINT32_MAX ? l.lost_rollouts_ + 1U : l.lost_rollouts_);
-    checkpoint::write_counters(w, l.counters_);
-    w.u16(static_cast<std::uint16_t>(l.ring_.size()));
-    for (std::size_t i = 0; i < C; ++i) {
-      const Record* rec = l.ring_.oldest(i);
-      if (rec == nullptr) {
-        w.zeros(kRecordBytes);
-        continue;
+    return save_blob(signature(), kBytes, out, capacity, written, [&l](checkpoint::Writer& w) noexcept {
+      write_config(w, l.config_);
+      w.reals(l.distribution_.mean, P);
+      w.reals(l.distribution_.stddev, P);
+      w.reals(l.stddev_path_, P);
+      w.reals(l.previous_step_, P);
+      write_sampler(w, l.normal_);
+      w.u32(l.generation_);
+      w.u32(l.new_rollouts_);
+      // A pending draw is lost: the pair it belonged to is broken, as by
+      // discard_pending().
+      const bool mirror = l.has_mirror_ && !l.has_pending_;
+      w.boolean(mirror);
+      if (mirror) {
+        w.reals(l.mirror_z_, P);
+      } else {
+        w.zeros(kP * S);
       }
-      w.reals(rec->theta, P);
-      w.real(rec->return_value);
-      w.real(rec->behaviour_log_density);
-      w.u32(rec->generation);
-    }
-    w.u16(static_cast<std::uint16_t>(G > 0U ? l.generations_.size() : 0U));
-    for (std::size_t i = 0; i < G; ++i) {
-      const auto* g = l.generations_.oldest(i);
-      if (g == nullptr) {
-        w.zeros(kGenerationBytes);
-        continue;
+      w.u32(lost_after_save(l.lost_rollouts_, l.has_pending_));
+      checkpoint::write_counters(w, l.counters_);
+      w.u16(static_cast<std::uint16_t>(l.ring_.size()));
+      for (std::size_t i = 0; i < C; ++i) {
+        const Record* rec = l.ring_.oldest(i);
+        if (rec == nullptr) {
+          w.zeros(kRecordBytes);
+          continue;
+        }
+        w.reals(rec->theta, P);
+        w.real(rec->return_value);
+        w.real(rec->behaviour_log_density);
+        w.u32(rec->generation);
       }
-      w.reals(g->distribution.mean, P);
-      w.reals(g->distribution.stddev, P);
-      w.u32(g->generation);
-    }
-    w.zeros(checkpoint::kTrailerBytes);
-    if (!w.ok() || w.position() != kBytes) { return Status::kTruncated; }  // unreachable: sized above
-    checkpoint::seal(out, kBytes);
-    if (written != nullptr) { *written = kBytes; }
-    return Status::kOk;
+      w.u16(static_cast<std::uint16_t>(G > 0U ? l.generations_.size() : 0U));
+      for (std::size_t i = 0; i < G; ++i) {
+        const auto* g = l.generations_.oldest(i);
+        if (g == nullptr) {
+          w.zeros(kGenerationBytes);
+          continue;
+        }
+        w.reals(g->distribution.mean, P);
+        w.reals(g->distribution.stddev, P);
+        w.u32(g->generation);
+      }
+    });
   }
 
   /// Framing, then every field (kApply = false: nothing is written). With
@@ -182,13 +173,8 @@ struct PgpeCheckpoint {
     r.reals(path, P);
     r.reals(previous_step, P);
     if (!path.allFinite() || !previous_step.allFinite()) { return Status::kCorruptData; }
-    const std::uint64_t rng_state = r.u64();
-    const std::uint64_t rng_increment = r.u64();
-    const Scalar cached = r.template real<Scalar>();
-    const bool has_cached = r.boolean(valid);
-    if ((rng_increment & 1U) == 0U || !(std::fabs(cached) <= NormalSampler<Scalar>::kMaxAbsDeviate)) {
-      return Status::kCorruptData;
-    }
+    NormalSampler<Scalar> normal;
+    if (!read_sampler(r, valid, normal)) { return Status::kCorruptData; }
     const std::uint32_t generation = r.u32();
     const std::uint32_t new_rollouts = r.u32();
     if (new_rollouts > c.samples_per_update) { return Status::kCorruptData; }
@@ -224,7 +210,7 @@ struct PgpeCheckpoint {
       target->stddev_path_ = path;
       target->previous_step_ = previous_step;
       target->estimator_.forget_table();
-      target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
+      target->normal_ = normal;
       target->generation_ = generation;
       target->new_rollouts_ = new_rollouts;
       target->has_pending_ = false;
@@ -233,7 +219,7 @@ struct PgpeCheckpoint {
       target->has_mirror_ = mirror;
       target->mirror_z_ = mirror_z;
       target->lost_rollouts_ = lost;
-      for (std::size_t i = 0; i < kStatusCount; ++i) { target->counters_.restore(i, counts[i]); }
+      restore_counters(target->counters_, counts);
     }
     return Status::kOk;
   }

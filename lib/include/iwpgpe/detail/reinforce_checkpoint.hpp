@@ -21,6 +21,7 @@
 #include <cstdint>
 
 #include "iwpgpe/checkpoint.hpp"
+#include "iwpgpe/detail/learner_checkpoint.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/rng.hpp"
 #include "iwpgpe/status.hpp"
@@ -55,42 +56,32 @@ struct ReinforceCheckpoint {
   }
 
   static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {
-    if (written != nullptr) { *written = 0U; }
-    if (out == nullptr || capacity < kBytes) { return Status::kTruncated; }
-    checkpoint::Writer w(out, kBytes);
-    checkpoint::write_header(w, signature(), kBytes);
-    const Config& c = l.config_;
-    w.u32(c.samples_per_update);
-    w.real(c.learning_rate);
-    w.real(c.initial_action_stddev);
-    w.real(c.min_action_stddev);
-    w.real(c.max_action_stddev);
-    w.u8(static_cast<std::uint8_t>(c.baseline));
-    w.u8(static_cast<std::uint8_t>(c.step_rule));
-    w.boolean(c.learn_stddev);
-    w.reals(l.theta_, P);
-    w.reals(l.action_stddev_, A);
-    w.u64(l.normal_.generator().state());
-    w.u64(l.normal_.generator().increment());
-    w.real(l.normal_.cached());
-    w.boolean(l.normal_.has_cached());
-    w.u32(l.generation_);
-    w.u16(static_cast<std::uint16_t>(l.batch_size_));
-    w.u32(l.in_rollout_ && l.lost_rollouts_ != UINT32_MAX ? l.lost_rollouts_ + 1U : l.lost_rollouts_);
-    checkpoint::write_counters(w, l.counters_);
-    for (std::size_t i = 0; i < B; ++i) {
-      if (i >= l.batch_size_) {
-        w.zeros(kSlotBytes);
-        continue;
+    return save_blob(signature(), kBytes, out, capacity, written, [&l](checkpoint::Writer& w) noexcept {
+      const Config& c = l.config_;
+      w.u32(c.samples_per_update);
+      w.real(c.learning_rate);
+      w.real(c.initial_action_stddev);
+      w.real(c.min_action_stddev);
+      w.real(c.max_action_stddev);
+      w.u8(static_cast<std::uint8_t>(c.baseline));
+      w.u8(static_cast<std::uint8_t>(c.step_rule));
+      w.boolean(c.learn_stddev);
+      w.reals(l.theta_, P);
+      w.reals(l.action_stddev_, A);
+      write_sampler(w, l.normal_);
+      w.u32(l.generation_);
+      w.u16(static_cast<std::uint16_t>(l.batch_size_));
+      w.u32(lost_after_save(l.lost_rollouts_, l.in_rollout_));
+      checkpoint::write_counters(w, l.counters_);
+      for (std::size_t i = 0; i < B; ++i) {
+        if (i >= l.batch_size_) {
+          w.zeros(kSlotBytes);
+          continue;
+        }
+        w.reals(l.scores_[i], K);
+        w.real(l.returns_[i]);
       }
-      w.reals(l.scores_[i], K);
-      w.real(l.returns_[i]);
-    }
-    w.zeros(checkpoint::kTrailerBytes);
-    if (!w.ok() || w.position() != kBytes) { return Status::kTruncated; }  // unreachable: sized above
-    checkpoint::seal(out, kBytes);
-    if (written != nullptr) { *written = kBytes; }
-    return Status::kOk;
+    });
   }
 
   /// Framing, then every field; with kApply the checked blob is stored into
@@ -127,13 +118,8 @@ struct ReinforceCheckpoint {
         (sigma.array() > c.max_action_stddev).any()) {
       return Status::kCorruptData;
     }
-    const std::uint64_t rng_state = r.u64();
-    const std::uint64_t rng_increment = r.u64();
-    const Scalar cached = r.template real<Scalar>();
-    const bool has_cached = r.boolean(valid);
-    if ((rng_increment & 1U) == 0U || !(std::fabs(cached) <= NormalSampler<Scalar>::kMaxAbsDeviate)) {
-      return Status::kCorruptData;
-    }
+    NormalSampler<Scalar> normal;
+    if (!read_sampler(r, valid, normal)) { return Status::kCorruptData; }
     const std::uint32_t generation = r.u32();
     const std::size_t batch = r.u16();
     if (batch > c.samples_per_update) { return Status::kCorruptData; }
@@ -165,14 +151,14 @@ struct ReinforceCheckpoint {
       target->config_ = c;
       target->theta_ = theta;
       target->action_stddev_ = sigma;
-      target->normal_ = NormalSampler<Scalar>::from_raw(Pcg32::from_raw(rng_state, rng_increment), cached, has_cached);
+      target->normal_ = normal;
       target->generation_ = generation;
       target->batch_size_ = batch;
       target->in_rollout_ = false;
       target->spoiled_ = false;
       target->score_.setZero();
       target->lost_rollouts_ = lost;
-      for (std::size_t i = 0; i < kStatusCount; ++i) { target->counters_.restore(i, counts[i]); }
+      restore_counters(target->counters_, counts);
     }
     return Status::kOk;
   }
