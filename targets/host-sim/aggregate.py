@@ -339,13 +339,19 @@ def main():
     def smed(st, lv):
         return median_censored(st["sust"][lv])[0]
 
-    if "reaching" in allstats and DEFAULT in allstats["reaching"][0]:
-        stats, curves, thr, B = allstats["reaching"]
+    def sustained_goal(gid, task, within):
+        """Goal `gid`: the default learner's median trials to a sustained 90 % of R* is ≤ `within`.
+        Returns (stats, thr, B, d) of the task for its further goals."""
+        stats, curves, thr, B = allstats[task]
         d = stats[DEFAULT]
         s90 = smed(d, 90)
-        goal("a", "reaching", "reaching: ≥ 90 % of R* sustained within ≤ 300 trials",
-             math.isfinite(s90) and s90 <= 300, f"trials to sustained 90 % ({thr[90]:.1f}): {fmt_med(d['sust'][90])}",
-             s90, 300)
+        goal(gid, task, f"{task}: ≥ 90 % of R* sustained within ≤ {within} trials",
+             math.isfinite(s90) and s90 <= within,
+             f"trials to sustained 90 % ({thr[90]:.1f}): {fmt_med(d['sust'][90])}", s90, within)
+        return stats, thr, B, d
+
+    if "reaching" in allstats and DEFAULT in allstats["reaching"][0]:
+        stats, thr, B, d = sustained_goal("a", "reaching", 300)
         fin = float(np.median(d["final"]))
         goal("b", "reaching", f"reaching at {B} trials: median final return ≥ 95 % of R*", fin >= thr[95],
              f"median final {fin:.1f} [q1 {quart(d['final'])[1]:.1f}, q3 {quart(d['final'])[2]:.1f}] vs {thr[95]:.1f} "
@@ -358,12 +364,7 @@ def main():
         goal("b", "reaching", f"reaching at {B} trials: hand ≤ 2 cm in at least half the seeds",
              2 * n2 >= len(d["fmet"]), f"{n2}/{len(d['fmet'])} seeds", n2, len(d["fmet"]) / 2)
     if "cart-pole" in allstats and DEFAULT in allstats["cart-pole"][0]:
-        stats, curves, thr, B = allstats["cart-pole"]
-        d = stats[DEFAULT]
-        s90 = smed(d, 90)
-        goal("c", "cart-pole", "cart-pole: ≥ 90 % of R* sustained within ≤ 60 trials",
-             math.isfinite(s90) and s90 <= 60, f"trials to sustained 90 % ({thr[90]:.1f}): {fmt_med(d['sust'][90])}",
-             s90, 60)
+        sustained_goal("c", "cart-pole", 60)
     for task in TASKS:  # d. reuse pays
         stats, curves, thr, B = allstats[task]
         d = stats.get(DEFAULT)

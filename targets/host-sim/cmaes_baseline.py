@@ -56,7 +56,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import search  # noqa: E402  (cmaes_run, initial_stddev_vector, PARAMS)
+import search  # noqa: E402  (cmaes_run, initial_stddev_vector, PARAMS, seeds)
 from evaluator import Evaluator  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
@@ -77,14 +77,6 @@ def check_header(binary, task):
     theirs = p.stdout.splitlines()[0].strip()
     if theirs != header(task):
         sys.exit(f"cmaes_baseline: {binary}'s CSV header changed:\n  {theirs}\nexpected\n  {header(task)}")
-
-
-def seeds(text):
-    out = []
-    for part in text.split(","):
-        lo, _, hi = part.partition("-")
-        out.extend(range(int(lo), int(hi or lo) + 1))
-    return out
 
 
 def default_popsize(n):
@@ -191,7 +183,7 @@ def main():
           f"{' (default)' if popsize == 0 else ''}, {how} (mean sigma0 {np.mean(vec):.4g})", file=sys.stderr)
     os.makedirs(a.outdir, exist_ok=True)
     with Evaluator(a.bin, a.task) as ev:
-        for s in seeds(a.seeds):
+        for s in search.seeds(a.seeds):
             run(ev, a.task, popsize, vec, s, a.trials, os.path.join(a.outdir, f"{a.task}-{name}.s{s}.csv"))
 
 
