@@ -157,19 +157,14 @@ class ArmPlant {
   /// Hand angular velocity in W, rad/s. Cannot fail. O(kinematics).
   Vector3 hand_angular_velocity_rad_s() const noexcept {
     typename Dynamics::Kinematics k;
-    dyn_.kinematics(q_, k);
-    Vector3 w;
-    dyn_.hand_angular_velocity(k, qd_, w);
-    return w;
+    return hand_angular_velocity_with_kinematics(k);
   }
   /// Hand angular velocity in the hand's own frame (link 4, the frame a
   /// rigidly held gyro measures in), rad/s. Its z component is the Wii
   /// remote's pitch rate used by WiiCartPoleRig. Cannot fail. O(kinematics).
   Vector3 hand_angular_velocity_local_rad_s() const noexcept {
     typename Dynamics::Kinematics k;
-    dyn_.kinematics(q_, k);
-    Vector3 w;
-    dyn_.hand_angular_velocity(k, qd_, w);
+    const Vector3 w = hand_angular_velocity_with_kinematics(k);
     Vector3 local;
     local.noalias() = k.rotation[kJoints - 1].transpose() * w;
     return local;
@@ -211,6 +206,16 @@ class ArmPlant {
   std::uint32_t limit_events() const noexcept { return limit_events_; }
 
  private:
+  /// Hand angular velocity in W, rad/s, with the kinematics at the current
+  /// q left in `k` (the local one needs the hand's rotation from them too).
+  /// The one computation behind both public hand_angular_velocity_*().
+  /// Cannot fail. O(kinematics).
+  Vector3 hand_angular_velocity_with_kinematics(typename Dynamics::Kinematics& k) const noexcept {
+    dyn_.kinematics(q_, k);
+    Vector3 w;
+    dyn_.hand_angular_velocity(k, qd_, w);
+    return w;
+  }
   static Status validate(const Params& p) noexcept {
     bool finite = p.hand_offset_m.allFinite() && p.armature_kg_m2.allFinite() &&
                   p.damping_Nm_s_rad.allFinite() && p.position_min_rad.allFinite() &&
