@@ -69,6 +69,19 @@ CodecStatus put_scaled_i16(std::uint8_t* p, double value, double scale) noexcept
   return CodecStatus::kOk;
 }
 
+// `n` values of `v` (indexable: an array of doubles) as consecutive scaled
+// i16 fields from byte `base`: the one loop behind every vector field of
+// the encoders. Returns the first refusal of put_scaled_i16 (the fields
+// before it are written; the encoders then drop the buffer), else kOk.
+template <class Values>
+CodecStatus put_scaled_i16s(std::uint8_t* b, std::size_t base, const Values& v, int n, double scale) noexcept {
+  for (int j = 0; j < n; ++j) {
+    const CodecStatus s = put_scaled_i16(b + i16_at(base, j), v[j], scale);
+    if (s != CodecStatus::kOk) { return s; }
+  }
+  return CodecStatus::kOk;
+}
+
 double get_scaled_i16(const std::uint8_t* p, double scale) noexcept {
   return static_cast<double>(get_i16(p)) * scale;
 }
@@ -148,18 +161,12 @@ CodecStatus Encoder::encode(const Sync& m, CanFrame& out) noexcept {
 
 CodecStatus Encoder::encode(const JointCommand& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
-  for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(2, j), m.desired_position_rad[j], kPositionScale_rad);
-    if (s != CodecStatus::kOk) { return s; }
+  CodecStatus fields = put_scaled_i16s(b, 2, m.desired_position_rad, kJoints, kPositionScale_rad);
+  if (fields == CodecStatus::kOk) {
+    fields = put_scaled_i16s(b, 12, m.desired_velocity_rad_s, kJoints, kVelocityScale_rad_s);
   }
-  for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(12, j), m.desired_velocity_rad_s[j], kVelocityScale_rad_s);
-    if (s != CodecStatus::kOk) { return s; }
-  }
-  for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(22, j), m.torque_Nm[j], kTorqueScale_Nm);
-    if (s != CodecStatus::kOk) { return s; }
-  }
+  if (fields == CodecStatus::kOk) { fields = put_scaled_i16s(b, 22, m.torque_Nm, kJoints, kTorqueScale_Nm); }
+  if (fields != CodecStatus::kOk) { return fields; }
   finish(MessageId::kJointCommand, b, counter_of(counters_, MessageId::kJointCommand), out);
   return CodecStatus::kOk;
 }
@@ -167,14 +174,9 @@ CodecStatus Encoder::encode(const JointCommand& m, CanFrame& out) noexcept {
 CodecStatus Encoder::encode(const JointState& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
   put_u16(b + 2, m.cycle);
-  for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(4, j), m.position_rad[j], kPositionScale_rad);
-    if (s != CodecStatus::kOk) { return s; }
-  }
-  for (int j = 0; j < kJoints; ++j) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(14, j), m.velocity_rad_s[j], kVelocityScale_rad_s);
-    if (s != CodecStatus::kOk) { return s; }
-  }
+  CodecStatus fields = put_scaled_i16s(b, 4, m.position_rad, kJoints, kPositionScale_rad);
+  if (fields == CodecStatus::kOk) { fields = put_scaled_i16s(b, 14, m.velocity_rad_s, kJoints, kVelocityScale_rad_s); }
+  if (fields != CodecStatus::kOk) { return fields; }
   for (int j = 0; j < kJoints; ++j) {
     if ((m.joint_status[j] & kJointStatusReserved) != 0) { return CodecStatus::kOutOfRange; }
     b[24 + j] = m.joint_status[j];
@@ -196,10 +198,8 @@ CodecStatus Encoder::encode(const JointState& m, CanFrame& out) noexcept {
 CodecStatus Encoder::encode(const Gyro& m, CanFrame& out) noexcept {
   std::uint8_t b[kMaxLength] = {};
   put_u16(b + 2, m.cycle);
-  for (int k = 0; k < 3; ++k) {
-    const CodecStatus s = put_scaled_i16(b + i16_at(4, k), m.rate_rad_s[k], kGyroScale_rad_s);
-    if (s != CodecStatus::kOk) { return s; }
-  }
+  const CodecStatus fields = put_scaled_i16s(b, 4, m.rate_rad_s, 3, kGyroScale_rad_s);
+  if (fields != CodecStatus::kOk) { return fields; }
   finish(MessageId::kGyro, b, counter_of(counters_, MessageId::kGyro), out);
   return CodecStatus::kOk;
 }
