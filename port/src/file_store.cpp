@@ -17,6 +17,8 @@ namespace iwpgpe::port {
 namespace {
 
 using detail::bump;
+using detail::count_load;
+using detail::count_save;
 using detail::get_le32;
 using detail::put_le32;
 
@@ -147,10 +149,7 @@ Status FileStore::save_file(const std::uint8_t* data, std::size_t size) noexcept
 }
 
 Status FileStore::save(const std::uint8_t* data, std::size_t size) noexcept {
-  const Status st = save_file(data, size);
-  bump(st == Status::kOk ? counters_.saves : counters_.save_failures);
-  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
-  return st;
+  return count_save(counters_, save_file(data, size));
 }
 
 Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
@@ -203,11 +202,7 @@ Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t
 }
 
 Status FileStore::load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
-  const Status st = load_file(out, capacity, size);
-  bump(st == Status::kOk ? counters_.loads : counters_.load_failures);
-  if (st == Status::kNoData) { bump(counters_.no_data); }
-  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
-  return st;
+  return count_load(counters_, load_file(out, capacity, size));
 }
 
 }  // namespace iwpgpe::port

@@ -12,6 +12,8 @@ namespace iwpgpe::port {
 namespace {
 
 using detail::bump;
+using detail::count_load;
+using detail::count_save;
 using detail::get_le32;
 using detail::put_le32;
 
@@ -185,10 +187,7 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
 }
 
 Status TwoSlotStoreBase::counted_save(const std::uint8_t* data, std::size_t size) noexcept {
-  const Status st = save_record(data, size);
-  bump(st == Status::kOk ? counters_.saves : counters_.save_failures);
-  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
-  return st;
+  return count_save(counters_, save_record(data, size));
 }
 
 Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
@@ -207,11 +206,7 @@ Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, st
 }
 
 Status TwoSlotStoreBase::counted_load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
-  const Status st = load_record(out, capacity, size);
-  bump(st == Status::kOk ? counters_.loads : counters_.load_failures);
-  if (st == Status::kNoData) { bump(counters_.no_data); }
-  if (st == Status::kStorageError) { bump(counters_.storage_errors); }
-  return st;
+  return count_load(counters_, load_record(out, capacity, size));
 }
 
 }  // namespace iwpgpe::port
