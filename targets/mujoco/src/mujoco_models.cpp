@@ -26,6 +26,19 @@ std::string num(double x) {
 }
 std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
 
+// The opening both models share: the model's name, angles in radians,
+// inertias given (not from the geoms), and the sim plants' integration (1 ms
+// RK4, no contacts) under `gravity` (the vector, as MJCF text: the arm's
+// world is y-up, the cart-pole's z-up).
+std::string mjcf_opening(const char* model, const std::string& gravity) {
+  std::string x;
+  x += std::string("<mujoco model=\"") + model + "\">\n";
+  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
+  x += "  <option timestep=\"0.001\" integrator=\"RK4\" gravity=\"" + gravity +
+       "\">\n    <flag contact=\"disable\"/>\n  </option>\n";
+  return x;
+}
+
 }  // namespace
 
 int mujoco_warning_count() { return g_warnings; }
@@ -33,11 +46,7 @@ int mujoco_warning_count() { return g_warnings; }
 std::string arm_mjcf(const ArmParams<double>& p, bool with_target) {
   static const char* const kColors[5] = {"0.6 0.6 0.65 1", "0.3 0.3 0.35 1", "0.3 0.3 0.35 1",
                                          "0.2 0.45 0.8 1", "0.2 0.6 0.9 1"};
-  std::string x;
-  x += "<mujoco model=\"cbi_arm\">\n";
-  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  x += "  <option timestep=\"0.001\" integrator=\"RK4\" gravity=\"0 " + num(-p.gravity_m_s2) +
-       " 0\">\n    <flag contact=\"disable\"/>\n  </option>\n";
+  std::string x = mjcf_opening("cbi_arm", "0 " + num(-p.gravity_m_s2) + " 0");
   x += "  <visual><global offwidth=\"960\" offheight=\"720\"/></visual>\n";
   x += "  <worldbody>\n";
   x += "    <light pos=\"1.5 2.5 1.5\" dir=\"-1 -2 -1\" diffuse=\"0.8 0.8 0.8\"/>\n";
@@ -89,11 +98,7 @@ std::string arm_mjcf(const ArmParams<double>& p, bool with_target) {
 std::string cart_pole_mjcf(const tasks::CartPoleParams<double>& p) {
   const double half = 0.5 * p.pole_length_m;
   const double i_com = p.pole_mass_kg * p.pole_length_m * p.pole_length_m / 12.0;
-  std::string x;
-  x += "<mujoco model=\"wii_cart_pole\">\n";
-  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  x += "  <option timestep=\"0.001\" integrator=\"RK4\" gravity=\"0 0 " + num(-p.gravity_m_s2) +
-       "\">\n    <flag contact=\"disable\"/>\n  </option>\n";
+  std::string x = mjcf_opening("wii_cart_pole", "0 0 " + num(-p.gravity_m_s2));
   x += "  <worldbody>\n";
   x += "    <body name=\"cart\">\n";
   x += "      <joint name=\"slider\" type=\"slide\" axis=\"1 0 0\" limited=\"false\" damping=\"" +
