@@ -17,8 +17,6 @@ namespace iwpgpe::port {
 namespace {
 
 using detail::bump;
-using detail::count_load;
-using detail::count_save;
 using detail::get_le32;
 using detail::put_le32;
 
@@ -149,7 +147,7 @@ Status FileStore::save_file(const std::uint8_t* data, std::size_t size) noexcept
 }
 
 Status FileStore::save(const std::uint8_t* data, std::size_t size) noexcept {
-  return count_save(counters_, save_file(data, size));
+  return detail::count_save(counters_, save_file(data, size));
 }
 
 Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
@@ -202,7 +200,7 @@ Status FileStore::load_file(std::uint8_t* out, std::size_t capacity, std::size_t
 }
 
 Status FileStore::load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
-  return count_load(counters_, load_file(out, capacity, size));
+  return detail::count_load(counters_, load_file(out, capacity, size));
 }
 
 }  // namespace iwpgpe::port

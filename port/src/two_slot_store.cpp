@@ -12,8 +12,6 @@ namespace iwpgpe::port {
 namespace {
 
 using detail::bump;
-using detail::count_load;
-using detail::count_save;
 using detail::get_le32;
 using detail::put_le32;
 
@@ -187,7 +185,7 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
 }
 
 Status TwoSlotStoreBase::counted_save(const std::uint8_t* data, std::size_t size) noexcept {
-  return count_save(counters_, save_record(data, size));
+  return detail::count_save(counters_, save_record(data, size));
 }
 
 Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
@@ -206,7 +204,7 @@ Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, st
 }
 
 Status TwoSlotStoreBase::counted_load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
-  return count_load(counters_, load_record(out, capacity, size));
+  return detail::count_load(counters_, load_record(out, capacity, size));
 }
 
 }  // namespace iwpgpe::port
