@@ -20,6 +20,22 @@
 
 namespace iwpgpe::detail {
 
+/// The signature of a learner type's blobs: its kind, scalar size, two
+/// dimensions and two capacities, each narrowed to its 16-bit field (the
+/// learners' compile-time sizes are far below 65536). Cannot fail. O(1).
+template <typename Scalar>
+constexpr checkpoint::Signature learner_signature(checkpoint::LearnerKind kind, int dimension0, int dimension1,
+                                                  std::size_t capacity, std::size_t generation_capacity) noexcept {
+  checkpoint::Signature s;
+  s.kind = kind;
+  s.scalar_bytes = static_cast<std::uint8_t>(checkpoint::scalar_bytes<Scalar>());
+  s.dimension0 = static_cast<std::uint16_t>(dimension0);
+  s.dimension1 = static_cast<std::uint16_t>(dimension1);
+  s.capacity = static_cast<std::uint16_t>(capacity);
+  s.generation_capacity = static_cast<std::uint16_t>(generation_capacity);
+  return s;
+}
+
 /// Writes one blob of `total_size` bytes into `out`: the header of
 /// `signature`, then `body(writer)` (the payload), then the CRC trailer.
 /// Fails with kTruncated (out null or capacity < total_size; nothing

@@ -92,14 +92,7 @@ struct PgpeCheckpoint {
   static_assert(kBytes <= UINT32_MAX, "checkpoint too large for its size field");
 
   static constexpr checkpoint::Signature signature() noexcept {
-    checkpoint::Signature s;
-    s.kind = checkpoint::LearnerKind::kPgpe;
-    s.scalar_bytes = static_cast<std::uint8_t>(S);
-    s.dimension0 = static_cast<std::uint16_t>(P);
-    s.dimension1 = 0U;
-    s.capacity = static_cast<std::uint16_t>(C);
-    s.generation_capacity = static_cast<std::uint16_t>(G);
-    return s;
+    return learner_signature<Scalar>(checkpoint::LearnerKind::kPgpe, P, 0, C, G);
   }
 
   static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {

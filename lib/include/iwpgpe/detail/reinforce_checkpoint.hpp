@@ -45,14 +45,7 @@ struct ReinforceCheckpoint {
   static_assert(kBytes <= UINT32_MAX, "checkpoint too large for its size field");
 
   static constexpr checkpoint::Signature signature() noexcept {
-    checkpoint::Signature s;
-    s.kind = checkpoint::LearnerKind::kReinforce;
-    s.scalar_bytes = static_cast<std::uint8_t>(S);
-    s.dimension0 = static_cast<std::uint16_t>(Learner::kFeatures);
-    s.dimension1 = static_cast<std::uint16_t>(A);
-    s.capacity = static_cast<std::uint16_t>(B);
-    s.generation_capacity = 0U;
-    return s;
+    return learner_signature<Scalar>(checkpoint::LearnerKind::kReinforce, Learner::kFeatures, A, B, 0U);
   }
 
   static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {
