@@ -26,12 +26,26 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 # ccache, when installed (scripts/setup.sh installs it), in front of every
 # compiler: a rebuild of an unchanged file is a cache hit. A clean clone on
 # a machine with an empty cache gains nothing; -DIWPGPE_CCACHE=OFF turns it off.
+# The tests compile against a precompiled header (tests/CMakeLists.txt),
+# which ccache refuses to cache unless told that the PCH's macros and
+# timestamps may be trusted (sloppiness) and, with GCC, unless the compiler
+# names the .gch it reads in its preprocessed output (-fpch-preprocess):
+# without both, every test file was a cache miss on every run. BASEDIR:
+# paths inside the checkout are hashed relative to it, so a clone at another
+# path (a CI run's fresh clone) hits the entries of an earlier one.
 option(IWPGPE_CCACHE "Compile through ccache when it is installed" ON)
 if(IWPGPE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(IWPGPE_CCACHE_PROGRAM ccache)
   if(IWPGPE_CCACHE_PROGRAM)
-    set(CMAKE_C_COMPILER_LAUNCHER ${IWPGPE_CCACHE_PROGRAM})
-    set(CMAKE_CXX_COMPILER_LAUNCHER ${IWPGPE_CCACHE_PROGRAM})
+    set(_iwpgpe_ccache ${CMAKE_COMMAND} -E env
+        CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+        CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+        ${IWPGPE_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${_iwpgpe_ccache})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${_iwpgpe_ccache})
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fpch-preprocess>)
+    endif()
   endif()
 endif()
 include(IwpgpeFlags)
