@@ -9,8 +9,13 @@ iwpgpe_host_target(iwpgpe_catch_main)
 # microseconds: -O1 (the tests' own files keep the build type's flags).
 target_compile_options(iwpgpe_catch_main PRIVATE -O1)
 
-# iwpgpe_add_test(<name> SOURCES ... LIBS ...): one Catch2 executable, its
-# TEST_CASEs discovered and registered with ctest one by one. Under a
+# iwpgpe_add_test(<area>_<suite> SOURCES ... LIBS ...): one Catch2
+# executable, its TEST_CASEs discovered and registered with ctest one by one
+# as <area>:<suite>:<TEST_CASE name>. <area> is the tests/ folder that calls
+# it (core, tasks, control, c_abi, sim, port); the executable's name must
+# begin with <area>_ and <suite> is the rest, so control_no_alloc's cases are
+# control:no_alloc:<case> and `ctest -R '^port:'` selects a whole layer.
+# Script tests follow the same scheme by hand: <area>:<name>. Under a
 # CMAKE_CROSSCOMPILING_EMULATOR (qemu-user), the TEST_CASEs tagged
 # [no-emulator] are left out: each says at its tag what the emulator lacks.
 # Catch2 and Eigen/Dense are parsed once per build, not once per test file:
@@ -36,6 +41,17 @@ function(iwpgpe_add_test name)
   if(NOT T_PCH)
     set(T_PCH iwpgpe_test_pch)
   endif()
+  # <area>: the first folder below tests/ of the calling CMakeLists.txt
+  # (an included tests/port/*.cmake keeps its includer's folder).
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_FUNCTION_LIST_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(REGEX REPLACE "/.*" "" area "${rel}")
+  set(suite "")
+  if(area MATCHES "^[a-z_]+$")
+    string(REGEX REPLACE "^${area}_" "" suite "${name}")
+  endif()
+  if(suite STREQUAL "" OR suite STREQUAL name)
+    message(FATAL_ERROR "iwpgpe_add_test(${name}) in tests/${rel}: name the executable ${area}_<suite>")
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE iwpgpe_catch_main ${T_LIBS})
   target_precompile_headers(${name} REUSE_FROM ${T_PCH})
@@ -44,7 +60,7 @@ function(iwpgpe_add_test name)
   if(CMAKE_CROSSCOMPILING_EMULATOR)
     set(spec TEST_SPEC "~[no-emulator]")
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" ${spec})
+  catch_discover_tests(${name} TEST_PREFIX "${area}:${suite}:" ${spec})
 endfunction()
 
 # iwpgpe_add_no_alloc_test(<name> SOURCES ... LIBS ...): like iwpgpe_add_test,

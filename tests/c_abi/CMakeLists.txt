@@ -4,10 +4,10 @@
 # arguments, defaults equal to the C++ defaults field by field, the layout of
 # iwpgpe_config) and iwpgpe_save / iwpgpe_load (round trip, continuation,
 # refusals).
-iwpgpe_add_test(test_c_abi_cpp
+iwpgpe_add_test(c_abi_cpp
   SOURCES test_c_abi_contract.cpp test_c_abi_checkpoint.cpp
   LIBS iwpgpe::iwpgpe)
-target_compile_definitions(test_c_abi_cpp PRIVATE
+target_compile_definitions(c_abi_cpp PRIVATE
   IWPGPE_PROJECT_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
   IWPGPE_PROJECT_VERSION_MINOR=${PROJECT_VERSION_MINOR}
   IWPGPE_PROJECT_VERSION_PATCH=${PROJECT_VERSION_PATCH})

@@ -1,15 +1,15 @@
 # tests/control — the tick controller and its safety logic (the C ABI: tests/c_abi).
-iwpgpe_add_test(test_control
+iwpgpe_add_test(control_unit
   SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_controller_safety.cpp
           test_exploration.cpp
   LIBS iwpgpe::iwpgpe)
 
-iwpgpe_add_no_alloc_test(test_control_no_alloc
+iwpgpe_add_no_alloc_test(control_no_alloc
   SOURCES test_no_alloc_control.cpp
   LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 
 if(TARGET iwpgpe::sim AND IWPGPE_LONG_TESTS)
-  iwpgpe_add_test(test_control_learning
+  iwpgpe_add_test(control_learning
     SOURCES test_learning_sim.cpp
     LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()
@@ -17,14 +17,14 @@ endif()
 # Randomized property test against a reference model. Fixed seeds;
 # IWPGPE_PROPERTY_CASES=<n> for a longer run. Counted allocations: linked
 # with the allocation counter.
-iwpgpe_add_no_alloc_test(test_control_property
+iwpgpe_add_no_alloc_test(control_property
   SOURCES test_property.cpp
   LIBS iwpgpe::iwpgpe)
 
 # Fault injection in the simulated loop: every fault kind on the
 # sim arm / cart-pole rig with the real TickController and the default learner.
 if(TARGET iwpgpe::sim)
-  iwpgpe_add_test(test_control_faults
+  iwpgpe_add_test(control_faults
     SOURCES test_fault_injection.cpp
     LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
 endif()

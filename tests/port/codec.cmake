@@ -2,13 +2,13 @@
 # bus-load figures of port/PROTOCOL.md. Included by tests/port/CMakeLists.txt.
 set(IWPGPE_CBI_DBC ${PROJECT_SOURCE_DIR}/port/dbc/cbi.dbc)
 
-iwpgpe_add_test(test_port_bus_load SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_bus_load.cpp LIBS iwpgpe::port)
+iwpgpe_add_test(port_bus_load SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_bus_load.cpp LIBS iwpgpe::port)
 
 # The codec's own rules, and the codec against the DBC read at test time.
-iwpgpe_add_test(test_port_codec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec.cpp LIBS iwpgpe::port)
-iwpgpe_add_test(test_port_dbc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_dbc.cpp LIBS iwpgpe::port)
-target_compile_definitions(test_port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
-iwpgpe_add_no_alloc_test(test_port_codec_no_alloc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_no_alloc.cpp LIBS iwpgpe::port)
+iwpgpe_add_test(port_codec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec.cpp LIBS iwpgpe::port)
+iwpgpe_add_test(port_dbc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_dbc.cpp LIBS iwpgpe::port)
+target_compile_definitions(port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
+iwpgpe_add_no_alloc_test(port_codec_no_alloc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_no_alloc.cpp LIBS iwpgpe::port)
 
 # iwpgpe-dbc-decode: a candump -L log decoded with the DBC (not the codec).
 add_executable(iwpgpe-dbc-decode ${CMAKE_CURRENT_LIST_DIR}/dbc_decode.cpp)
@@ -19,23 +19,23 @@ target_link_libraries(test_port_codec_log_gen PRIVATE iwpgpe::port)
 
 set(_cbi_logs ${CMAKE_CURRENT_BINARY_DIR}/cbi_logs)
 iwpgpe_runner(test_port_codec_log_gen _log_gen)
-add_test(NAME port_dbc_decode:generate_logs
+add_test(NAME port:dbc_decode:generate_logs
   COMMAND ${CMAKE_COMMAND} -E env sh -c "mkdir -p '${_cbi_logs}' && '${_log_gen}' --good '${_cbi_logs}/good.log' --bad '${_cbi_logs}/bad.log' --flood '${_cbi_logs}/flood.log'")
-set_tests_properties(port_dbc_decode:generate_logs PROPERTIES FIXTURES_SETUP cbi_logs)
-add_test(NAME port_dbc_decode:codec_log_decodes_cleanly
+set_tests_properties(port:dbc_decode:generate_logs PROPERTIES FIXTURES_SETUP cbi_logs)
+add_test(NAME port:dbc_decode:codec_log_decodes_cleanly
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/good.log --quiet)
-set_tests_properties(port_dbc_decode:codec_log_decodes_cleanly PROPERTIES FIXTURES_REQUIRED cbi_logs
+set_tests_properties(port:dbc_decode:codec_log_decodes_cleanly PROPERTIES FIXTURES_REQUIRED cbi_logs
   PASS_REGULAR_EXPRESSION "decoded=839 bad=0 unknown=4")
-add_test(NAME port_dbc_decode:corrupted_log_fails
+add_test(NAME port:dbc_decode:corrupted_log_fails
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/bad.log --quiet)
-set_tests_properties(port_dbc_decode:corrupted_log_fails PROPERTIES FIXTURES_REQUIRED cbi_logs WILL_FAIL TRUE)
-add_test(NAME port_dbc_decode:corrupted_log_counts
+set_tests_properties(port:dbc_decode:corrupted_log_fails PROPERTIES FIXTURES_REQUIRED cbi_logs WILL_FAIL TRUE)
+add_test(NAME port:dbc_decode:corrupted_log_counts
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/bad.log --quiet --allow-bad)
-set_tests_properties(port_dbc_decode:corrupted_log_counts PROPERTIES FIXTURES_REQUIRED cbi_logs
+set_tests_properties(port:dbc_decode:corrupted_log_counts PROPERTIES FIXTURES_REQUIRED cbi_logs
   PASS_REGULAR_EXPRESSION "decoded=838 bad=5 unknown=4")
-add_test(NAME port_dbc_decode:flood_allowed
+add_test(NAME port:dbc_decode:flood_allowed
   COMMAND iwpgpe-dbc-decode --dbc ${IWPGPE_CBI_DBC} --log ${_cbi_logs}/flood.log --quiet --allow-bad)
-set_tests_properties(port_dbc_decode:flood_allowed PROPERTIES FIXTURES_REQUIRED cbi_logs
+set_tests_properties(port:dbc_decode:flood_allowed PROPERTIES FIXTURES_REQUIRED cbi_logs
   PASS_REGULAR_EXPRESSION "bad=[1-9][0-9]* unknown=[1-9]")
 
 # The codec checked by an independent tool: test_port_dbc_frames_gen encodes
@@ -56,12 +56,12 @@ target_link_libraries(test_port_dbc_frames_gen PRIVATE iwpgpe::port)
 set(_cbi_frames ${CMAKE_CURRENT_BINARY_DIR}/cbi_frames)
 set(_canmatrix_check ${IWPGPE_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/dbc_canmatrix_check.py)
 iwpgpe_runner(test_port_dbc_frames_gen _frames_gen)
-add_test(NAME port_dbc_canmatrix:generate_frames
+add_test(NAME port:dbc_canmatrix:generate_frames
   COMMAND ${CMAKE_COMMAND} -E env sh -c "mkdir -p '${_cbi_frames}' && '${_frames_gen}' --out '${_cbi_frames}/frames.txt' && '${_frames_gen}' --out '${_cbi_frames}/flipped.txt' --flip 1000 && '${_frames_gen}' --out '${_cbi_frames}/unqualified.txt' --clear-valid 10")
-set_tests_properties(port_dbc_canmatrix:generate_frames PROPERTIES FIXTURES_SETUP cbi_frames)
-add_test(NAME port_dbc_canmatrix:codec_frames_decode
+set_tests_properties(port:dbc_canmatrix:generate_frames PROPERTIES FIXTURES_SETUP cbi_frames)
+add_test(NAME port:dbc_canmatrix:codec_frames_decode
   COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
-set_tests_properties(port_dbc_canmatrix:codec_frames_decode PROPERTIES FIXTURES_REQUIRED cbi_frames)
+set_tests_properties(port:dbc_canmatrix:codec_frames_decode PROPERTIES FIXTURES_REQUIRED cbi_frames)
 
 file(READ ${IWPGPE_CBI_DBC} _dbc)
 string(REPLACE "SG_ Torque2 : 208|16@1- (0.01,0)" "SG_ Torque2 : 208|16@1- (0.02,0)" _altered "${_dbc}")
@@ -71,20 +71,20 @@ if(_altered STREQUAL _dbc)
 endif()
 file(WRITE ${_cbi_frames}/altered.dbc "${_altered}")
 file(WRITE ${_cbi_frames}/no_canmatrix/canmatrix/__init__.py "raise ImportError('hidden by the canary test')\n")
-add_test(NAME port_dbc_canmatrix:altered_dbc_fails
+add_test(NAME port:dbc_canmatrix:altered_dbc_fails
   COMMAND ${_canmatrix_check} ${_cbi_frames}/altered.dbc ${_cbi_frames}/frames.txt)
-set_tests_properties(port_dbc_canmatrix:altered_dbc_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+set_tests_properties(port:dbc_canmatrix:altered_dbc_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
   PASS_REGULAR_EXPRESSION "mismatched: .*JointCommand.Torque2 .*JointState.Joint3DriveFault .*dbc_canmatrix: FAIL")
-add_test(NAME port_dbc_canmatrix:flipped_bit_fails
+add_test(NAME port:dbc_canmatrix:flipped_bit_fails
   COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/flipped.txt)
-set_tests_properties(port_dbc_canmatrix:flipped_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+set_tests_properties(port:dbc_canmatrix:flipped_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
   PASS_REGULAR_EXPRESSION "MISMATCH line 1001 [A-Za-z]+: CRC decoded.*dbc_canmatrix: FAIL")
 # Frame 10 is JointState 1, every field at its maximum (torque 327.67 N·m, valid).
-add_test(NAME port_dbc_canmatrix:torque_without_valid_bit_fails
+add_test(NAME port:dbc_canmatrix:torque_without_valid_bit_fails
   COMMAND ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/unqualified.txt)
-set_tests_properties(port_dbc_canmatrix:torque_without_valid_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+set_tests_properties(port:dbc_canmatrix:torque_without_valid_bit_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
   PASS_REGULAR_EXPRESSION "MISMATCH line 11 JointState: MeasuredTorque0 raw 32767 while Joint0TorqueValid is 0.*dbc_canmatrix: FAIL")
-add_test(NAME port_dbc_canmatrix:missing_canmatrix_fails
+add_test(NAME port:dbc_canmatrix:missing_canmatrix_fails
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${_cbi_frames}/no_canmatrix ${_canmatrix_check} ${IWPGPE_CBI_DBC} ${_cbi_frames}/frames.txt)
-set_tests_properties(port_dbc_canmatrix:missing_canmatrix_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
+set_tests_properties(port:dbc_canmatrix:missing_canmatrix_fails PROPERTIES FIXTURES_REQUIRED cbi_frames
   PASS_REGULAR_EXPRESSION "dbc_canmatrix: FAIL: canmatrix is not importable")
