@@ -5,6 +5,9 @@
 #   iwpgpe-fw-reaching[-paper]   the C ABI tick controller learning reaching
 #                                against the sim arm (reaching_main.c)
 #   iwpgpe-fw-selftest           the on-target property checks (selftest.cpp)
+#
+# Their ctests are fw:<name>: the image's name without iwpgpe-fw- and what
+# the test checks (fw:reaching-host, fw:selftest-<board>, ...).
 
 # C99 -pedantic for C, the project's embedded rules for C++.
 function(iwpgpe_fw_flags target)
@@ -74,46 +77,49 @@ target_link_libraries(iwpgpe-fw-selftest PRIVATE iwpgpe::port)  # the two-slot s
 
 if(IWPGPE_HOST)
   if(IWPGPE_BUILD_TESTS)
-    add_test(NAME fw-reaching-host COMMAND iwpgpe-fw-reaching)
-    add_test(NAME fw-selftest-host COMMAND iwpgpe-fw-selftest)
+    add_test(NAME fw:reaching-host COMMAND iwpgpe-fw-reaching)
+    add_test(NAME fw:selftest-host COMMAND iwpgpe-fw-selftest)
   endif()
   return()
 endif()
 
 # ---- cross build: the images under QEMU, their symbols, the host twin ------
 foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-selftest)
-  add_test(NAME ${image}-no-heap-symbols
+  string(REPLACE "iwpgpe-fw-" "" short ${image})
+  add_test(NAME fw:${short}-no-heap-symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}>
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake)
 endforeach()
 # The reaching images: no cart-pole symbol, no calibration loop.
 foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper)
-  add_test(NAME ${image}-reaching-only
+  string(REPLACE "iwpgpe-fw-" "" short ${image})
+  add_test(NAME fw:${short}-reaching-only
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}> "-DFORBID=CartPole|fw_calibrate"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake)
 endforeach()
 set(board ${IWPGPE_QEMU_MACHINE})
-add_test(NAME fw-reaching-${board} COMMAND iwpgpe-fw-reaching)
-set_tests_properties(fw-reaching-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "result,improved")
-add_test(NAME fw-selftest-${board} COMMAND iwpgpe-fw-selftest)
-set_tests_properties(fw-selftest-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION " 0 failed")
+add_test(NAME fw:reaching-${board} COMMAND iwpgpe-fw-reaching)
+set_tests_properties(fw:reaching-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "result,improved")
+add_test(NAME fw:selftest-${board} COMMAND iwpgpe-fw-selftest)
+set_tests_properties(fw:selftest-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION " 0 failed")
 
 # Cost regression: the reaching image's per-phase tick cost under -icount
 # (deterministic) against cost_baseline.txt, +10 % allowed (check_cost.cmake).
-add_test(NAME fw-cost-${board}
+add_test(NAME fw:cost-${board}
   COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
     -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
     -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
-set_tests_properties(fw-cost-${board} PROPERTIES TIMEOUT 180)
+set_tests_properties(fw:cost-${board} PROPERTIES TIMEOUT 180)
 
 # Host vs target: the host twins come from a host build of the same tree
 # (the release preset's by default); without one the tests are skipped.
 set(IWPGPE_FW_HOST_TWIN_DIR "${PROJECT_SOURCE_DIR}/build/release/targets/cortex-m" CACHE PATH
   "Where the host twins (iwpgpe-fw-reaching[-paper]) of a host build are")
 foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper)
-  add_test(NAME ${image}-${board}-vs-host
+  string(REPLACE "iwpgpe-fw-" "" short ${image})
+  add_test(NAME fw:${short}-${board}-vs-host
     COMMAND ${CMAKE_COMMAND} "-DTARGET_CMD=${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:${image}>"
       -DHOST_CMD=${IWPGPE_FW_HOST_TWIN_DIR}/${image} -DREL_TOL_PPB=100000
       -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_curves.cmake)
-  set_tests_properties(${image}-${board}-vs-host PROPERTIES TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP: no host twin")
+  set_tests_properties(fw:${short}-${board}-vs-host PROPERTIES TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP: no host twin")
 endforeach()
