@@ -9,7 +9,7 @@
 #      Cortex-M4F and a Cortex-M7, the images run under qemu-system-arm, and
 #      the archives checked for heap, exception and RTTI symbols, and the
 #      M4F images again at -O2; each board's tick cost checked against
-#      targets/cortex-m/cost_baseline.txt (fw-cost-*: +10 % fails),
+#      targets/cortex-m/cost_baseline.txt (fw:cost-*: +10 % fails),
 #   6. everything cross-compiled for aarch64 Linux and the suite run under
 #      qemu-aarch64 (without the MuJoCo cross-checks, the VM test and the
 #      three long learning runs: preset aarch64-ci).

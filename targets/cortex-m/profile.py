@@ -49,7 +49,7 @@ OUT_PHASE, OUT_TICK, OUT_UPDATES = 60, 72, 80  # offsets in iwpgpe_output (iwpgp
 # iwpgpe_input (8-aligned: its double), then the iwpgpe_output. Checked
 # against the tick's third argument wherever the tick still takes one.
 OUT_IN_RUNNER = 88
-# The M4F files compare with the fw-cost check's reference (the per-tick
+# The M4F files compare with the fw:cost-<board> check's reference (the per-tick
 # mean and max of the 3-update test image, per board and build type), kept
 # current with the code, rather than with README figures.
 BASELINE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "cost_baseline.txt")

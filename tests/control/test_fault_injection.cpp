@@ -299,7 +299,7 @@ TEST_CASE("normal learning on both tasks never trips the tracking monitor, its t
 }
 
 // The measurement behind ControllerConfig's monitor defaults (release build):
-//   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
+//   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/control_faults "[.measure]"
 TEST_CASE("measure: tracking errors of the default learner on the sim, no faults", "[.measure]") {
   const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
   const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 20U;
@@ -569,7 +569,7 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
 
 // How many records the random mix of every kind corrupts, over many seeds
 // (release build; the figure in tracking_monitor.hpp and the README):
-//   IWPGPE_MEASURE_SEEDS=20 [IWPGPE_MEASURE_FIRST_SEED=101] ./build/release/tests/control/test_control_faults "[.corruption]"
+//   IWPGPE_MEASURE_SEEDS=20 [IWPGPE_MEASURE_FIRST_SEED=101] ./build/release/tests/control/control_faults "[.corruption]"
 // runs seeds FIRST .. FIRST+SEEDS-1 (default 101 .. 110), so the figure can be
 // checked on seeds that were not used for tuning.
 TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.corruption]") {

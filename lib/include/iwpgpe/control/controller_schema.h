@@ -23,7 +23,7 @@
  * 100 seeds x 40 updates on each task, homing from the exact start state
  * (host-sim) and from where each rollout ended (the robot): 80 000 rollouts,
  * 167 M ticks,
- *   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
+ *   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/control_faults "[.measure]"
  * (release, about 7 min): |psi_des - psi| <= 0.80 rad (the torso reversing at
  * the 4.8 rad/s speed limit with its 150 N m saturated lags that far; the
  * other joints <= 0.54 rad), above 0.8 rad on at most 18 consecutive ticks,
