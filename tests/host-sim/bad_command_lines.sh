@@ -24,7 +24,7 @@ expect_2() {
     echo "ok   exit 2: $* -> $(head -1 "$tmp/err")"
   fi
 }
-# the issue's list
+# malformed and out-of-range values, options that exclude each other or do not apply
 expect_2 - "bad value for --updates" --updates 4294967296
 expect_2 - "exclude each other" --updates 3 --trials 10
 expect_2 - "exclude each other" --trials 10 --updates 3
