@@ -19,7 +19,7 @@ option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuz
 # Scope of a test stage (CMakePresets.json): a stage that repeats the host
 # suite under a sanitizer or an emulator builds only what it runs.
 option(IWPGPE_BUILD_HOST_SIM "Build targets/host-sim (the research program) and its tests" ON)
-option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (test_control_learning)" ON)
+option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (control_learning: the ctests control:learning:*)" ON)
 option(IWPGPE_FUZZ_REPLAY "Replay the fuzz corpora and regressions in the test suite (the fuzz preset runs them anyway)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
