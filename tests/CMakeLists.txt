@@ -8,9 +8,9 @@ iwpgpe_host_target(iwpgpe_catch_main)
 # Catch2's runner is the slowest file to compile at -O3 and runs for
 # microseconds: -O1 (the tests' own files keep the build type's flags).
 target_compile_options(iwpgpe_catch_main PRIVATE -O1)
-# Nor does it need the sanitizers: uninstrumented, it compiles in a fifth of
-# the time (80 s under ASan + UBSan on the 2-core machine), and every test's
-# own code, and the libraries it calls, stay instrumented.
+# Nor does it need the sanitizers: uninstrumented, it compiles in a third of
+# the time (31 s → 11 s on the 2-core machine, 2026-12-23), and every
+# test's own code, and the libraries it calls, stay instrumented.
 if(IWPGPE_SANITIZE)
   target_compile_options(iwpgpe_catch_main PRIVATE -fno-sanitize=all)
 endif()
