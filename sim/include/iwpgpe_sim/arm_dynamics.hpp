@@ -193,8 +193,9 @@ class ArmDynamics {
   /// scalars: coordinate-axis joints rotate two columns (12 products instead
   /// of 27), inertias are rotated as R·diag(I)·Rᵀ with symmetric storage,
   /// zero joint offsets are skipped, and M is factored by a square-root-free
-  /// LDLᵀ interleaved with the CRBA. Cost for n = 5, double, on the 2-core
-  /// EPYC of sim/README.md: ≈ 0.21 µs plus 5 sin/cos (≈ 50 ns), no memory.
+  /// LDLᵀ interleaved with the CRBA. Cost: O(n) for the kinematics and the
+  /// RNEA, O(n²) for the CRBA, O(n³) for the n × n LDLᵀ, n sin/cos pairs; no
+  /// memory. Measured: see sim/README.md, "Benchmark".
   Status forward(const JointVector& q_rad, const JointVector& qd_rad_s,
                  const JointVector& tau_Nm, JointVector& qdd_rad_s2) const noexcept {
     JointVector sin_q, cos_q;

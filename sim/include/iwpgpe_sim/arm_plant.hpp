@@ -91,8 +91,8 @@ class ArmPlant {
   /// with valid parameters): kNonFiniteUpdate, state unchanged.
   /// Cost: 4 forward-dynamics evaluations (each kinematics + CRBA + RNEA +
   /// 5×5 LDLᵀ, fused in ArmDynamics::forward_sin_cos), sin/cos by angle
-  /// addition (5 std::sin/cos every 64th step), ≈ 0.9 µs in double on the
-  /// machine of sim/README.md, no memory.
+  /// addition (5 std::sin/cos every 64th step); no memory. Measured: see
+  /// sim/README.md, "Benchmark".
   Status step(const JointVector& torque_Nm) noexcept {
     if (!torque_Nm.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
     const Params& p = dyn_.params();
