@@ -7,8 +7,9 @@
  * policy gradients with parameter-based exploration), records each trial's
  * discounted return and updates the policy distribution every N trials,
  * with every safety check inside each tick. One fixed build: single
- * precision (iwpgpe_real = float: an update fits a 1 ms tick on a
- * Cortex-M4F's single-precision FPU); the paper's reaching task (55
+ * precision (iwpgpe_real = float, for a Cortex-M4F's single-precision FPU;
+ * the update runs in bounded slices, one per tick; measured per tick:
+ * targets/cortex-m/README.md, 'Figures'); the paper's reaching task (55
  * parameters) or Wii cart-pole swing-up (75); a learner keeping the newest
  * IWPGPE_RING_CAPACITY trials and IWPGPE_GENERATION_CAPACITY past policy
  * distributions. Semantics in full (phases, faults, clamps, costs):
@@ -84,8 +85,8 @@ extern "C" {
 /* IWPGPE_RING_CAPACITY: trials kept for reuse (reuse_window <= this): 64,
  * or 32 in the compact build — the archive iwpgpe::c_reaching, which the
  * firmware links, defines IWPGPE_RING_CAPACITY=32 for itself and its users
- * (10 KiB less RAM; the default learner's window is 32, so it learns the
- * same). The library and its users must see the same value: it is part of
+ * (IWPGPE_REACHING_CONTEXT_SIZE 23552 instead of 34816 bytes; the default
+ * learner's window is 32, so it learns the same). The library and its users must see the same value: it is part of
  * IWPGPE_ABI_VERSION, so a config made under the other one is refused. */
 #ifndef IWPGPE_RING_CAPACITY
 #define IWPGPE_RING_CAPACITY 64

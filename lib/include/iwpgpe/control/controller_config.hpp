@@ -53,8 +53,8 @@ struct ControllerConfig {
   // tracking τ = −K_P(ψ − ψ^des) − K_D(ψ̇ − ψ̇^des); limits enforced inside
   // every tick, whatever θ says; the rollout (T ticks, period, γ); homing to
   // the start posture and the settle check; the input checks; the tracking
-  // monitor (tracking_monitor.hpp) with its measured defaults (in the schema's
-  // comment) and the drive-torque check.
+  // monitor (tracking_monitor.hpp) with its defaults (why they are safe: the
+  // schema's comment; measured figures: README.md) and the drive-torque check.
   IWPGPE_CONTROLLER_TABLE_MEMBERS(IWPGPE_SCHEMA_MEMBER)
 
   /// kOk or kInvalidConfig (non-finite or outside the ranges above, start

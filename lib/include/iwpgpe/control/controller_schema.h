@@ -17,26 +17,17 @@
  * position_min < position_max, the start posture inside them, the longest
  * homing path within kMaxHomingTicks, period_s < watchdog_timeout_s.
  *
- * The tracking monitor's defaults (tracking_monitor.hpp), every phase but
- * kFault, as measured on the sim arm (tests/control/fault_loop.hpp:
- * host-sim's limits, these defaults, the default IW-PGPE learner), no faults,
- * 100 seeds x 40 updates on each task, homing from the exact start state
- * (host-sim) and from where each rollout ended (the robot): 80 000 rollouts,
- * 167 M ticks,
- *   IWPGPE_MEASURE_SEEDS=100 ./build/release/tests/control/test_control_faults "[.measure]"
- * (release, about 7 min): |psi_des - psi| <= 0.80 rad (the torso reversing at
- * the 4.8 rad/s speed limit with its 150 N m saturated lags that far; the
- * other joints <= 0.54 rad), above 0.8 rad on at most 18 consecutive ticks,
- * never above 1.0 rad; in homing <= 0.29 rad. A position reading inside the
- * limits never stood still on a tick with a commanded motion (0 rad). With
- * the sim's torque sensors, 25 seeds x 40 updates, both homing modes: 10,000
- * rollouts a task, 64 M ticks (1 min 44 s, 2026-12-18): position and
- * velocity readings disagreed by <= 8.3e-5 rad (velocity_consistency_rad
- * 1e-3), a measured torque differed from the command by <= 0.236 N m beyond
- * its 10 % (drive_torque_tolerance_Nm 0.5): 0 faults. tracking_error_max_rad
- * 1 rad is 1.25 x the largest lag measured, held 5 x longer than any lag above
- * 0.8 rad; the lag of a healthy joint grows with the speed limit and shrinks
- * with the torque limits: re-measure for other limits and gains.
+ * The tracking monitor's defaults (tracking_monitor.hpp) are set above what
+ * fault-free learning on the sim arm reaches, in every phase but kFault
+ * (tests/control/fault_loop.hpp: host-sim's limits, these defaults, the
+ * default IW-PGPE learner): tracking_error_max_rad 1 rad and
+ * tracking_error_ticks 100 leave a margin above the largest lag and above
+ * its longest run near that lag; velocity_consistency_rad 1e-3 and
+ * drive_torque_tolerance_Nm 0.5 lie above the largest disagreements seen
+ * with the sim's torque sensors. The lag of a healthy joint grows with the
+ * speed limit and shrinks with the torque limits: re-measure for other
+ * limits and gains. Measured: see README.md, 'Never losing the experience: checkpoints, storage, resume' (the fault-injection item),
+ * with the test_control_faults "[.measure]" command.
  * stuck_reading_motion_rad 0.05 rad is 500 steps of the CB-i bus's 1e-4 rad
  * position resolution (10 ticks at 4.8 rad/s, 100 at 0.5 rad/s);
  * velocity_consistency_rad 1e-3 rad is 10 of them (the bus's 1e-3 rad/s

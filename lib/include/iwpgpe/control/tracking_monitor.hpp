@@ -28,27 +28,27 @@
 //    limp, torque-starved or blocked — once the command has moved away from
 //    it by the bound (the only plant-fault check without torque sensors).
 //
-// How fast, with the defaults, on the sim arm (tests/control/
-// test_fault_injection.cpp, torque sensors with 0.03 N·m noise and up to
-// 0.1 N·m offset): a limp, locked or starved drive in 3–20 ticks; a frozen
-// reading or a locked joint without torque sensors in 10-50 ticks while the
-// policy moves it; a limp or starved joint without torque sensors only once
-// its command leads it by 1 rad for 0.1 s (500-800 ticks), not at all for
-// one the policy hardly moves.
+// How fast: each check faults on the tick its condition has held for its
+// ticks (drive_mismatch_ticks, tracking_error_ticks) or its missed motion
+// has reached its bound; a limp or starved joint without torque sensors
+// only once its command leads it by tracking_error_max_rad, not at all for
+// one the policy hardly moves. Measured on the sim arm
+// (tests/control/test_fault_injection.cpp): see README.md, 'Never losing the
+// experience: checkpoints, storage, resume', the fault-injection item.
 //
 // Not detected: a stuck reading that misses less than the bounds (a joint
 // at rest or slow, a fault of a few ticks: 1e-3 rad of missed motion); a
 // drive that delivers less torque than commanded by less than the tolerance
 // (small commands, or a mild loss); any fault while it lasts less than the
 // check's ticks. Each changes the trajectory, so the rollout it touches is
-// recorded with a return a healthy plant would not give. Measured in random
-// mixes of every kind (40 seeds, both tasks, test_fault_injection.cpp
-// "[.corruption]"; before → with these checks): faults of 1–400 ticks
-// 11.7 % → 0.9 % of the records (0.3 % on seeds 201–240), faults of 2–4 s
-// 11.9 % → 0 %; the README has the table. Dropouts, repeated samples and
-// NaN readings are the input guard's (input_guard.hpp): caught on the tick,
-// never recorded.
-// The defaults (controller_config.hpp) are measured against normal learning.
+// recorded with a return a healthy plant would not give. How many records
+// that corrupts in random mixes of every kind, before and with these checks
+// (test_fault_injection.cpp "[.corruption]"), measured: see README.md,
+// 'Never losing the experience: checkpoints, storage, resume', the
+// corruption table. Dropouts, repeated samples and NaN readings are the
+// input guard's (input_guard.hpp): caught on the tick, never recorded.
+// The defaults (controller_schema.h) lie above what fault-free learning
+// reaches; measured: the same README item.
 #pragma once
 
 #include <cmath>

@@ -620,7 +620,9 @@ class PgpeEstimator {
   static Scalar rate(Scalar base, Scalar factor) noexcept { return factor == 1 ? base : base * factor; }
   /// x^y for x > 0: std::pow in double; in float exp(y·log x), a few ulp
   /// from powf for the ESS ratios and β ∈ [0, 2] it sees, and without
-  /// newlib's powf, 2 KiB of a Cortex-M image for this one call.
+  /// newlib's powf in a Cortex-M image (its flash, measured: see
+  /// targets/cortex-m/README.md, 'Optimisation level, the M7, and the cost
+  /// check'). O(1), cannot fail.
   static Scalar power(Scalar x, Scalar y) noexcept {
     if constexpr (sizeof(Scalar) >= 8) {
       return std::pow(x, y);
