@@ -70,9 +70,9 @@ class TwoSlotStoreBase : public CheckpointStore {
   /// bytes, read back. The first save after construction (unless a load()
   /// came first) also finds the newest record: two 20-byte header reads and
   /// a CRC over the newest valid record's payload (and the other's if that
-  /// one is corrupt). Stack: at most 456 bytes on the Cortex-M4F (GCC 12
-  /// -Os -fstack-usage, 88 of them in crc32_update), plus the flash
-  /// driver's. No heap.
+  /// one is corrupt). Stack: bounded, independent of `size`, plus the flash
+  /// driver's (measured: see port/README.md, 'Two-slot store
+  /// (microcontroller)'). No heap.
   Status save(const std::uint8_t* data, std::size_t size) noexcept override { return counted_save(data, size); }
 
   /// CheckpointStore::load. Takes the newest valid record; when its payload
@@ -84,8 +84,9 @@ class TwoSlotStoreBase : public CheckpointStore {
   /// kInvalidConfig as save(). Cost: two 20-byte header reads, then one
   /// payload read into `out` and its CRC per record tried (at most two);
   /// a record longer than `capacity` is CRC-checked through a 64-byte stack
-  /// buffer instead (kTruncated only if it is valid). Stack: at most 360
-  /// bytes on the Cortex-M4F, plus the flash driver's. No heap.
+  /// buffer instead (kTruncated only if it is valid). Stack: bounded,
+  /// independent of the record's size, plus the flash driver's (measured:
+  /// see port/README.md, 'Two-slot store (microcontroller)'). No heap.
   Status load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept override {
     return counted_load(out, capacity, size);
   }
