@@ -25,17 +25,9 @@ import subprocess
 import sys
 import zlib
 
+from cbi_summary import summary
+
 UPDATES = 3
-
-
-def summary(text):
-    out = {}
-    for line in text.splitlines():
-        if line.startswith("summary:"):
-            for kv in line[len("summary:"):].split():
-                k, _, v = kv.partition("=")
-                out[k] = v
-    return out
 
 
 def run(controller, robot, args):

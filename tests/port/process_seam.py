@@ -28,6 +28,8 @@ import subprocess
 import sys
 import time
 
+from cbi_summary import summary
+
 # The paper's 1 kHz. Both processes ask for SCHED_FIFO + mlockall as on the
 # robot (granted to root, as in CI; without it they run, with more late
 # replies); ctest runs this test alone (RUN_SERIAL).
@@ -45,16 +47,6 @@ RATE_HZ = "1000"
 # (the lost-sample handling this exercises is the tick controller's,
 # tests/control "lost samples tolerated by max_missed_ticks").
 CONTROLLER_TOLERANCE = ["--max-missed-cycles", "50"]
-
-
-def summary(text):
-    out = {}
-    for line in text.splitlines():
-        if line.startswith("summary:"):
-            for kv in line[len("summary:"):].split():
-                k, _, v = kv.partition("=")
-                out[k] = v
-    return out
 
 
 def start(controller, robot, args, task="reaching"):
