@@ -35,22 +35,23 @@ start=$SECONDS
 mkdir -p build
 log=build/test-output.log
 : > "$log"
-echo "== host release build + tests"
-cmake --workflow --preset release 2>&1 | tee -a "$log"
-echo "== ASan + UBSan build + tests"
-cmake --workflow --preset sanitize 2>&1 | tee -a "$log"
-echo "== libFuzzer (clang) short runs"
-cmake --workflow --preset fuzz 2>&1 | tee -a "$log"
-echo "== Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
-cmake --workflow --preset cortex-m4f 2>&1 | tee -a "$log"
-echo "== Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"
-cmake --workflow --preset cortex-m7 2>&1 | tee -a "$log"
+# stage <preset> <title>: one workflow preset, its output kept in $log, and
+# its wall time (the README's per-stage times are these lines).
+stage() {
+  local t=$SECONDS
+  echo "== $2"
+  cmake --workflow --preset "$1" 2>&1 | tee -a "$log"
+  echo "== $1: $((SECONDS - t)) s" | tee -a "$log"
+}
+stage release "host release build + tests"
+stage sanitize "ASan + UBSan build + tests"
+stage fuzz "libFuzzer (clang) short runs"
+stage cortex-m4f "Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
+stage cortex-m7 "Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"
 archives=$(find build/cortex-m4f -name '*.a' -not -path '*/CMakeFiles/*' | sort | tr '\n' ';')
 cmake -DNM=arm-none-eabi-nm -DARCHIVES="${archives%;}" -P cmake/CheckNoHeapSymbols.cmake
-echo "== Cortex-M4F at -O2: the same images and tests, its own cost baseline"
-cmake --workflow --preset cortex-m4f-o2 2>&1 | tee -a "$log"
-echo "== aarch64 Linux cross build + tests under qemu-aarch64"
-cmake --workflow --preset aarch64-ci 2>&1 | tee -a "$log"
+stage cortex-m4f-o2 "Cortex-M4F at -O2: the same images and tests, its own cost baseline"
+stage aarch64-ci "aarch64 Linux cross build + tests under qemu-aarch64"
 echo "== all test stages passed in $((SECONDS - start)) s"
 # One closing line over both ctest runs (ctest already failed the script
 # above if any test failed).
