@@ -115,7 +115,9 @@ TEST_CASE("run record: round trip, every field and the learner's bytes") {
     CHECK(d.r.faults == 3U);
     CHECK(d.learner == rec.data() + kRunRecordHeaderBytes);  // into the record, no copy
     CHECK(d.learner_size == n);
-    CHECK(std::memcmp(d.learner, learner.data(), n) == 0);
+    // std::equal, not memcmp: an empty learner's data() may be null, and
+    // memcmp(…, nullptr, 0) is undefined (UBSan stops on it).
+    CHECK(std::equal(learner.begin(), learner.end(), d.learner));
   }
 }
 
