@@ -218,6 +218,8 @@ TEST_CASE("iwpgpe_config's layout is the ABI's: every field's name, offset and s
   IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_LAYOUT_)
   IWPGPE_PGPE_TABLE_ABI5(IWPGPE_LAYOUT_)
   IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_LAYOUT_)
+  IWPGPE_PGPE_TABLE_LATER(IWPGPE_LAYOUT_)
+  IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_LAYOUT_)
 #undef IWPGPE_LAYOUT_
   h = fnv1a(h, sizeof(iwpgpe_config));
   CHECK(sizeof(iwpgpe_config) == 376u);  // ABI 6 on every target (no pointers, 8-byte seed)

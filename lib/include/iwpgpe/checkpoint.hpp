@@ -34,6 +34,7 @@
 #include <type_traits>
 
 #include "iwpgpe/crc32.hpp"
+#include "iwpgpe/pgpe_schema.h"
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::checkpoint {
@@ -44,7 +45,11 @@ constexpr std::uint32_t kMagic = 0x43505749U;
 /// 3: the status counters take a fixed block of kCounterSlots (a new status
 /// code no longer moves anything; a file of another status count is a
 /// version mismatch; kDriveMismatch came with it).
-constexpr std::uint16_t kFormatVersion = 3U;
+/// 3 + n: the learner's config gained the n rows of
+/// IWPGPE_PGPE_TABLE_LATER (iwpgpe/pgpe_schema.h), one version each, so a
+/// new option needs no hand-written bump; any other change bumps the 3.
+/// REINFORCE shares the header, so its version follows too.
+constexpr std::uint16_t kFormatVersion = static_cast<std::uint16_t>(3U + IWPGPE_PGPE_LATER_ROWS);
 constexpr std::size_t kHeaderBytes = 24U;
 constexpr std::size_t kTrailerBytes = 4U;
 

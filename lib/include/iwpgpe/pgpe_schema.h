@@ -30,8 +30,11 @@
  *
  * Rows are in iwpgpe_config's order (the C ABI's, by the ABI version that
  * appended them); IWPGPE_PGPE_TABLE_MEMBERS lists them in PgpeConfig's
- * member order (three ABI 3 blocks swapped); a new option is a row at the end of the newest block
- * (with a new slot, a checkpoint format version and an ABI version). Cost:
+ * member order (three ABI 3 blocks swapped). A new option is a row at the
+ * end of IWPGPE_PGPE_TABLE_LATER with the next free slot; the ABI and
+ * checkpoint versions follow by themselves (IWPGPE_ABI_VERSION_BASE and
+ * checkpoint::kFormatVersion add IWPGPE_PGPE_LATER_ROWS), so a config or a
+ * checkpoint written without the row is refused rather than misread. Cost:
  * none (a macro). */
 #ifndef IWPGPE_PGPE_SCHEMA_H
 #define IWPGPE_PGPE_SCHEMA_H
@@ -103,8 +106,25 @@
   X(initial_stddev_bias, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 28, "initial-stddev-bias", 0, PGPE,            \
     "tau0 scale of the bias")
 
+/* The learner fields appended after ABI 6, oldest first: each row is one ABI
+ * version and one checkpoint format version (IWPGPE_PGPE_LATER_ROWS), so
+ * adding one needs no hand-written bump. Empty in ABI 6. Never remove or
+ * reorder a row here: that would give an older layout's version numbers to
+ * a different layout. */
+#define IWPGPE_PGPE_TABLE_LATER(X)
+
+/* `0u TABLE(IWPGPE_SCHEMA_COUNT_ROW_)` is the number of rows of TABLE, an
+ * unsigned constant expression usable in #if too. The same definition is in
+ * iwpgpe/control/controller_schema.h (an identical redefinition is valid C
+ * and C++), so that each schema stays a header without includes. */
+/* NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0u TABLE(...)`, not an expression */
+#define IWPGPE_SCHEMA_COUNT_ROW_(...) +1u
+/* The rows after ABI 6: what IWPGPE_ABI_VERSION_BASE and
+ * checkpoint::kFormatVersion add to their hand-bumped bases. */
+#define IWPGPE_PGPE_LATER_ROWS (0u IWPGPE_PGPE_TABLE_LATER(IWPGPE_SCHEMA_COUNT_ROW_))
+
 /* Every learner field, in iwpgpe_config's order. */
-#define IWPGPE_PGPE_TABLE(X) IWPGPE_PGPE_TABLE_ABI3(X) IWPGPE_PGPE_TABLE_ABI5(X)
+#define IWPGPE_PGPE_TABLE(X) IWPGPE_PGPE_TABLE_ABI3(X) IWPGPE_PGPE_TABLE_ABI5(X) IWPGPE_PGPE_TABLE_LATER(X)
 
 /* Every learner field in PgpeConfig's member order, which predates this
  * table: the sizes and rates before the choices. It is also the checkpoint
@@ -114,7 +134,7 @@
  * unchanged. */
 #define IWPGPE_PGPE_TABLE_MEMBERS(X)                                                               \
   IWPGPE_PGPE_TABLE_ABI3_SIZES(X) IWPGPE_PGPE_TABLE_ABI3_CHOICES(X) IWPGPE_PGPE_TABLE_ABI3_REST(X) \
-  IWPGPE_PGPE_TABLE_ABI5(X)
+  IWPGPE_PGPE_TABLE_ABI5(X) IWPGPE_PGPE_TABLE_LATER(X)
 
 /* The paper preset, PgpeConfig<S>::paper() (iwpgpe_paper_config in C): the
  * paper's literal setting, N = 5, N' = 10, plain weights, b*, eps = 0.1 on the

@@ -68,13 +68,15 @@ extern "C" {
 
 /* ---- versions -------------------------------------------------------------
  * IWPGPE_VERSION_*: the library release (the CMake package version).
- * IWPGPE_ABI_VERSION: bumped whenever a struct layout or a value below
+ * IWPGPE_ABI_VERSION: changes whenever a struct layout or a value below
  * changes meaning; iwpgpe_init refuses a config of another ABI version, and
- * iwpgpe_abi_version() gives the value the library was built with. */
+ * iwpgpe_abi_version() gives the value the library was built with. A config
+ * row appended after ABI 6 (the schemas' LATER blocks) adds one by itself;
+ * any other change bumps the 6 by hand. */
 #define IWPGPE_VERSION_MAJOR 0
 #define IWPGPE_VERSION_MINOR 1
 #define IWPGPE_VERSION_PATCH 0
-#define IWPGPE_ABI_VERSION_BASE 6u
+#define IWPGPE_ABI_VERSION_BASE (6u + IWPGPE_PGPE_LATER_ROWS + IWPGPE_CONTROLLER_LATER_ROWS)
 
 /* ---- dimensions (checked against the C++ types by static_assert) --------- */
 #define IWPGPE_JOINTS 5                 /* joints of the arm: every joint array */
@@ -260,6 +262,8 @@ typedef struct iwpgpe_config {
   IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_C_FIELD_) /* ABI 4: the tracking monitor, outside IWPGPE_PHASE_FAULT */
   IWPGPE_PGPE_TABLE_ABI5(IWPGPE_C_FIELD_)       /* ABI 5: recursive steps, step length from evidence, feature tau0 */
   IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_C_FIELD_) /* ABI 6: the second stuck-reading check, the drive-torque check */
+  IWPGPE_PGPE_TABLE_LATER(IWPGPE_C_FIELD_)       /* after ABI 6: one ABI version a row */
+  IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_C_FIELD_) /* after ABI 6: one ABI version a row */
 } iwpgpe_config;
 
 /** One sample, taken at the tick. Checked every tick, in this order:

@@ -36,7 +36,10 @@
  * 0.01 rad): measure the robot's and raise this above it.
  *
  * Rows are in iwpgpe_config's order (the C ABI's, by the ABI version that
- * appended them). Cost: none (a macro). */
+ * appended them). A new option is a row at the end of
+ * IWPGPE_CONTROLLER_TABLE_LATER; the ABI version follows by itself
+ * (IWPGPE_ABI_VERSION_BASE adds IWPGPE_CONTROLLER_LATER_ROWS). Cost: none
+ * (a macro). */
 #ifndef IWPGPE_CONTROL_CONTROLLER_SCHEMA_H
 #define IWPGPE_CONTROL_CONTROLLER_SCHEMA_H
 
@@ -114,9 +117,25 @@
   X(drive_torque_tolerance_ratio, REAL, 0.1, CLOSED, 0, 1, 0, 0, 0, ALL, "tolerance per N m commanded")       \
   X(drive_mismatch_ticks, U32, 3, CLOSED, 1, kMaxRolloutTicks, 0, 0, 0, ALL, "ticks in a row")
 
+/* The controller fields appended after ABI 6, oldest first: each row is one
+ * ABI version (IWPGPE_CONTROLLER_LATER_ROWS), so adding one needs no
+ * hand-written bump. iwpgpe_config puts them after the learner's later rows,
+ * so a learner row added after a controller row moves it: that layout has a
+ * new ABI version all the same. Empty in ABI 6; never remove or reorder a
+ * row here. */
+#define IWPGPE_CONTROLLER_TABLE_LATER(X)
+
+/* The row counter of iwpgpe/pgpe_schema.h, defined identically here so that
+ * each schema stays a header without includes. */
+/* NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0u TABLE(...)`, not an expression */
+#define IWPGPE_SCHEMA_COUNT_ROW_(...) +1u
+/* The rows after ABI 6: what IWPGPE_ABI_VERSION_BASE adds to its base. */
+#define IWPGPE_CONTROLLER_LATER_ROWS (0u IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_SCHEMA_COUNT_ROW_))
+
 /* Every controller field, in iwpgpe_config's order. */
-#define IWPGPE_CONTROLLER_TABLE(X) \
-  IWPGPE_CONTROLLER_TABLE_ABI3(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X)
+#define IWPGPE_CONTROLLER_TABLE(X)                                                                 \
+  IWPGPE_CONTROLLER_TABLE_ABI3(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X) \
+  IWPGPE_CONTROLLER_TABLE_LATER(X)
 
 /* Every controller field in ControllerConfig's member order, which predates
  * this table (the trial before the start posture), so that the struct's
@@ -124,6 +143,7 @@
  * unchanged. */
 #define IWPGPE_CONTROLLER_TABLE_MEMBERS(X)                                                                     \
   IWPGPE_CONTROLLER_TABLE_ABI3_LIMITS(X) IWPGPE_CONTROLLER_TABLE_ABI3_TRIAL(X) IWPGPE_CONTROLLER_TABLE_ABI3_START(X) \
-  IWPGPE_CONTROLLER_TABLE_ABI3_REST(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X)
+  IWPGPE_CONTROLLER_TABLE_ABI3_REST(X) IWPGPE_CONTROLLER_TABLE_ABI4(X) IWPGPE_CONTROLLER_TABLE_ABI6(X) \
+  IWPGPE_CONTROLLER_TABLE_LATER(X)
 
 #endif /* IWPGPE_CONTROL_CONTROLLER_SCHEMA_H */
