@@ -64,7 +64,10 @@ function(iwpgpe_add_test name)
   iwpgpe_host_target(${name})
   set(spec "")
   if(CMAKE_CROSSCOMPILING_EMULATOR)
-    set(spec TEST_SPEC "~[no-emulator]")
+    # ~[.] too: a test spec of our own replaces Catch2's default one, which
+    # leaves the hidden cases ([.measure] …) out, and without it those
+    # long measurements were registered, and run, under the emulator only.
+    set(spec TEST_SPEC "~[no-emulator]~[.]")
   endif()
   catch_discover_tests(${name} TEST_PREFIX "${area}:${suite}:" ${spec})
 endfunction()
