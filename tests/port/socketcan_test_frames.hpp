@@ -1,7 +1,8 @@
 // What the SocketCAN seam tests (test_socketcan.cpp) and the selftest on a
 // real interface (socketcan_selftest.cpp) both use: the clock the transport
-// stamps frames with, a frame with a recognisable payload, and the
-// comparison of what arrived with what was sent. Heap-free (the seam tests
+// stamps frames with, a frame with a recognisable payload, the comparison
+// of what arrived with what was sent, and the transport's names (a user's
+// `using namespace iwpgpe_test::socketcan;` brings them). Heap-free (the seam tests
 // are no-alloc tests); no Catch2 (the selftest is a plain program).
 #pragma once
 
@@ -14,6 +15,14 @@
 
 namespace iwpgpe_test::socketcan {
 
+namespace port = iwpgpe::port;
+using port::CanFrame;
+using port::SocketCanOptions;
+using port::SocketCanTimestampSource;
+using port::SocketCanTransport;
+using port::TransportStatus;
+using port::transport_status_name;
+
 inline constexpr std::int64_t kMs = 1000000;
 
 /// CLOCK_MONOTONIC in ns, the clock of the transport's timestamps.
@@ -24,9 +33,8 @@ inline std::int64_t mono_ns() {
 }
 
 /// A frame of `length` bytes seed, seed + 7, seed + 14, …; FD frames with BRS.
-inline iwpgpe::port::CanFrame make_frame(std::uint32_t id, std::uint8_t length, bool fd, std::uint8_t seed = 1) {
-  namespace port = iwpgpe::port;
-  port::CanFrame f;
+inline CanFrame make_frame(std::uint32_t id, std::uint8_t length, bool fd, std::uint8_t seed = 1) {
+  CanFrame f;
   f.id = id;
   f.length = length;
   f.flags = fd ? static_cast<std::uint8_t>(port::kCanFlagFd | port::kCanFlagBrs) : 0;
@@ -37,7 +45,7 @@ inline iwpgpe::port::CanFrame make_frame(std::uint32_t id, std::uint8_t length, 
 }
 
 /// Same id, length, flags and payload bytes (the timestamp aside).
-inline bool same_payload(const iwpgpe::port::CanFrame& x, const iwpgpe::port::CanFrame& y) {
+inline bool same_payload(const CanFrame& x, const CanFrame& y) {
   return x.id == y.id && x.length == y.length && x.flags == y.flags && std::memcmp(x.data, y.data, x.length) == 0;
 }
 

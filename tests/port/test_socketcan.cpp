@@ -20,13 +20,7 @@
 #include "iwpgpe/port/socketcan_transport.hpp"
 #include "socketcan_test_frames.hpp"
 
-using iwpgpe::port::CanFrame;
-using iwpgpe::port::SocketCanOptions;
-using iwpgpe::port::SocketCanTimestampSource;
-using iwpgpe::port::SocketCanTransport;
-using iwpgpe::port::TransportStatus;
-namespace port = iwpgpe::port;
-using namespace iwpgpe_test::socketcan;
+using namespace iwpgpe_test::socketcan;  // CanFrame, TransportStatus, port:: … (socketcan_test_frames.hpp)
 
 namespace {
 
