@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <random>
 
@@ -59,6 +60,21 @@ CodecStatus feed(Decoder& d, MessageId id, std::uint8_t counter) {
 }
 
 std::uint32_t rejected(const Decoder& d, CodecStatus s) { return d.counters().rejected[static_cast<int>(s)]; }
+
+// One frame of a counter sequence and the decoder's answer to it.
+struct Fed {
+  std::uint8_t counter;
+  CodecStatus expect;
+};
+
+// Feeds frames of `id` with the counters of `sequence` in order, checking each answer.
+void feed_all(Decoder& d, MessageId id, std::initializer_list<Fed> sequence) {
+  int k = 0;
+  for (const Fed& f : sequence) {
+    INFO("frame " << k++ << " of the sequence, counter " << static_cast<int>(f.counter));
+    CHECK(feed(d, id, f.counter) == f.expect);
+  }
+}
 
 }  // namespace
 
@@ -409,50 +425,48 @@ TEST_CASE("codec: counter rules — first accepted, repeat, lost frames, jump an
   const MessageId id = MessageId::kJointState;
   SECTION("first frame accepted whatever its counter; +1 ok; repeat rejected") {
     Decoder d;
-    CHECK(feed(d, id, 200) == CodecStatus::kOk);
-    CHECK(feed(d, id, 200) == CodecStatus::kRepeated);
-    CHECK(feed(d, id, 201) == CodecStatus::kOk);
-    CHECK(feed(d, id, 201) == CodecStatus::kRepeated);
+    feed_all(d, id, {{200, CodecStatus::kOk}, {200, CodecStatus::kRepeated},
+                     {201, CodecStatus::kOk}, {201, CodecStatus::kRepeated}});
     CHECK(rejected(d, CodecStatus::kRepeated) == 2U);
     CHECK(d.counters().accepted == 2U);
   }
   SECTION("advance 2 and 3 accepted with the gap counted, wrap 255 → 0") {
     Decoder d;
-    CHECK(feed(d, id, 250) == CodecStatus::kOk);
-    CHECK(feed(d, id, 252) == CodecStatus::kOk);  // 1 lost
-    CHECK(feed(d, id, 255) == CodecStatus::kOk);  // 2 lost
-    CHECK(feed(d, id, 0) == CodecStatus::kOk);    // wrap
-    CHECK(feed(d, id, 3) == CodecStatus::kOk);    // 2 lost across the wrap
+    feed_all(d, id, {{250, CodecStatus::kOk},
+                     {252, CodecStatus::kOk},    // 1 lost
+                     {255, CodecStatus::kOk},    // 2 lost
+                     {0, CodecStatus::kOk},      // wrap
+                     {3, CodecStatus::kOk}});    // 2 lost across the wrap
     CHECK(d.counters().frames_lost == 5U);
     CHECK(d.counters().malformed() == 0U);
   }
   SECTION("advance > 3 rejected; the next frame at rejected + 1 resynchronises") {
     Decoder d;
-    CHECK(feed(d, id, 10) == CodecStatus::kOk);
-    CHECK(feed(d, id, 14) == CodecStatus::kCounterJump);
-    CHECK(feed(d, id, 15) == CodecStatus::kOk);  // resync
-    CHECK(feed(d, id, 16) == CodecStatus::kOk);
-    CHECK(feed(d, id, 16) == CodecStatus::kRepeated);
+    feed_all(d, id, {{10, CodecStatus::kOk},
+                     {14, CodecStatus::kCounterJump},
+                     {15, CodecStatus::kOk},  // resync
+                     {16, CodecStatus::kOk},
+                     {16, CodecStatus::kRepeated}});
     CHECK(rejected(d, CodecStatus::kCounterJump) == 1U);
     CHECK(d.counters().frames_lost == 0U);
   }
   SECTION("a second jump moves the resync point; a backwards counter is a jump") {
     Decoder d;
-    CHECK(feed(d, id, 10) == CodecStatus::kOk);
-    CHECK(feed(d, id, 100) == CodecStatus::kCounterJump);
-    CHECK(feed(d, id, 50) == CodecStatus::kCounterJump);
-    CHECK(feed(d, id, 101) == CodecStatus::kCounterJump);  // resync point moved to 51
-    CHECK(feed(d, id, 9) == CodecStatus::kCounterJump);    // backwards (advance 255)
-    CHECK(feed(d, id, 10) == CodecStatus::kOk);            // 9 + 1 resyncs (advance 0 from last, but the resync rule wins)
-    CHECK(feed(d, id, 11) == CodecStatus::kOk);
+    feed_all(d, id, {{10, CodecStatus::kOk},
+                     {100, CodecStatus::kCounterJump},
+                     {50, CodecStatus::kCounterJump},
+                     {101, CodecStatus::kCounterJump},  // resync point moved to 51
+                     {9, CodecStatus::kCounterJump},    // backwards (advance 255)
+                     {10, CodecStatus::kOk},            // 9 + 1 resyncs (advance 0 from last, but the resync rule wins)
+                     {11, CodecStatus::kOk}});
     CHECK(rejected(d, CodecStatus::kCounterJump) == 4U);
   }
   SECTION("while a resync is pending, a frame within +1..+3 of the last accepted one is still accepted") {
     Decoder d;
-    CHECK(feed(d, id, 10) == CodecStatus::kOk);
-    CHECK(feed(d, id, 40) == CodecStatus::kCounterJump);
-    CHECK(feed(d, id, 11) == CodecStatus::kOk);
-    CHECK(feed(d, id, 41) == CodecStatus::kCounterJump);  // resync ended by the accepted frame
+    feed_all(d, id, {{10, CodecStatus::kOk},
+                     {40, CodecStatus::kCounterJump},
+                     {11, CodecStatus::kOk},
+                     {41, CodecStatus::kCounterJump}});  // resync ended by the accepted frame
   }
   SECTION("IDs are independent; reset_sequence forgets the history but keeps the statistics") {
     Decoder d;
