@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 
 #include "iwpgpe/control/homing.hpp"
 #include "iwpgpe/control/input_guard.hpp"
@@ -9,46 +10,49 @@
 using iwpgpe::Status;
 using namespace iwpgpe::control;
 
-TEST_CASE("input guard precedence and memory") {
-  using Guard = InputGuard<double, 2, 1>;
+namespace {
+
+// A guard over 2 joints and 1 measurement, its configuration and one input
+// sample, enabled (the rest of the sample zero).
+template <typename S>
+struct GuardBench {
+  using Guard = InputGuard<S, 2, 1>;
   Guard g;
-  ControllerConfig<double, 2> c;
-  Guard::Input in;
-  in.enable = true;
-  in.sequence = 10;
-  in.timestamp_s = 1.0;
-  CHECK(g.check(in, c) == Status::kOk);  // first sample: anything goes
-  in.sequence = 11;
-  in.timestamp_s = 1.001;
-  in.measurement[0] = INFINITY;
-  CHECK(g.check(in, c) == Status::kNonFiniteInput);  // sequence/time remembered
-  in.measurement[0] = 0;
-  in.sequence = 12;
-  in.timestamp_s = 1.002;
-  in.enable = false;
-  CHECK(g.check(in, c) == Status::kDisabled);
-  in.enable = true;
-  CHECK(g.check(in, c) == Status::kStaleInput);  // same as the remembered one
-  in.sequence = 13;
-  in.timestamp_s = 1.0025;
-  CHECK(g.check(in, c) == Status::kOk);
-  in.timestamp_s = NAN;
-  CHECK(g.check(in, c) == Status::kNonFiniteInput);
-  in.sequence = 14;
-  in.timestamp_s = 1.0035;
-  CHECK(g.check(in, c) == Status::kOk);
-  c.check_sequence = false;
-  in.sequence = 14;
-  in.timestamp_s = 1.0045;
-  CHECK(g.check(in, c) == Status::kOk);
-  c.check_timestamp = false;
-  in.timestamp_s = 5.0;
-  CHECK(g.check(in, c) == Status::kOk);
-  g.reset();
-  c = ControllerConfig<double, 2>{};
-  in.sequence = 3;
-  in.timestamp_s = 0;
-  CHECK(g.check(in, c) == Status::kOk);
+  ControllerConfig<S, 2> c;
+  typename Guard::Input in;
+  GuardBench() { in.enable = true; }
+  /// The guard's verdict on the sample as it stands.
+  Status check() { return g.check(in, c); }
+  /// The guard's verdict on the sample renumbered `sequence`, taken at `timestamp_s`.
+  Status at(std::uint32_t sequence, double timestamp_s) {
+    in.sequence = sequence;
+    in.timestamp_s = timestamp_s;
+    return check();
+  }
+};
+
+}  // namespace
+
+TEST_CASE("input guard precedence and memory") {
+  GuardBench<double> b;
+  CHECK(b.at(10, 1.0) == Status::kOk);  // first sample: anything goes
+  b.in.measurement[0] = INFINITY;
+  CHECK(b.at(11, 1.001) == Status::kNonFiniteInput);  // sequence/time remembered
+  b.in.measurement[0] = 0;
+  b.in.enable = false;
+  CHECK(b.at(12, 1.002) == Status::kDisabled);
+  b.in.enable = true;
+  CHECK(b.check() == Status::kStaleInput);  // same as the remembered one
+  CHECK(b.at(13, 1.0025) == Status::kOk);
+  CHECK(b.at(13, NAN) == Status::kNonFiniteInput);
+  CHECK(b.at(14, 1.0035) == Status::kOk);
+  b.c.check_sequence = false;
+  CHECK(b.at(14, 1.0045) == Status::kOk);
+  b.c.check_timestamp = false;
+  CHECK(b.at(14, 5.0) == Status::kOk);
+  b.g.reset();
+  b.c = ControllerConfig<double, 2>{};
+  CHECK(b.at(3, 0) == Status::kOk);
 }
 
 TEST_CASE("min-jerk path: endpoints, speed limit, duration") {
@@ -78,33 +82,21 @@ TEST_CASE("min-jerk path: endpoints, speed limit, duration") {
 TEST_CASE("a float controller's clock keeps 1 ms resolution after a day of running") {
   // The timestamp is double whatever Scalar is: in float, 86400 s + 1 ms
   // rounds back to 86400 s and every tick would look stale.
-  using Guard = InputGuard<float, 2, 1>;
-  Guard g;
-  ControllerConfig<float, 2> c;
-  Guard::Input in;
-  in.enable = true;
+  GuardBench<float> b;
   const double day_s = 86400.0;
   for (std::uint32_t k = 0; k < 2000; ++k) {
-    in.sequence = k;
-    in.timestamp_s = day_s + 0.001 * static_cast<double>(k);
-    REQUIRE(g.check(in, c) == Status::kOk);
+    REQUIRE(b.at(k, day_s + 0.001 * static_cast<double>(k)) == Status::kOk);
   }
   CHECK(static_cast<float>(day_s + 0.001) == static_cast<float>(day_s));  // why it must be double
 }
 
 TEST_CASE("input guard: implausible readings rank after non-finite, before stale") {
-  using Guard = InputGuard<float, 2, 1>;
-  Guard g;
-  ControllerConfig<float, 2> c;
-  Guard::Input in;
-  in.enable = true;
-  in.sequence = 5;
-  in.timestamp_s = 2.0;
-  CHECK(g.check(in, c) == Status::kOk);
-  in.position_rad[1] = c.position_max_rad[1] + 2 * c.reading_margin_rad;  // and stale (same sample)
-  CHECK(g.check(in, c) == Status::kOutOfRange);
-  in.velocity_rad_s[0] = NAN;
-  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+  GuardBench<float> b;
+  CHECK(b.at(5, 2.0) == Status::kOk);
+  b.in.position_rad[1] = b.c.position_max_rad[1] + 2 * b.c.reading_margin_rad;  // and stale (same sample)
+  CHECK(b.check() == Status::kOutOfRange);
+  b.in.velocity_rad_s[0] = NAN;
+  CHECK(b.check() == Status::kNonFiniteInput);
   CHECK(readings_unusable(Status::kOutOfRange));
   CHECK(readings_unusable(Status::kNonFiniteInput));
   CHECK_FALSE(readings_unusable(Status::kStaleInput));
@@ -112,28 +104,14 @@ TEST_CASE("input guard: implausible readings rank after non-finite, before stale
 }
 
 TEST_CASE("input guard: a measured torque is checked only where its joint's torque_valid bit is set") {
-  using Guard = InputGuard<double, 2, 1>;
-  Guard g;
-  ControllerConfig<double, 2> c;
-  Guard::Input in;
-  in.enable = true;
-  in.torque_Nm[1] = NAN;  // joint 1 has no sensor: its field is not a reading
-  in.torque_valid = 0x1;
-  for (std::uint32_t k = 0; k < 3; ++k) {
-    in.sequence = k;
-    in.timestamp_s = 0.001 * k;
-    CHECK(g.check(in, c) == Status::kOk);
-  }
-  in.sequence = 3;
-  in.timestamp_s = 0.003;
-  in.torque_valid = 0x3;  // now it is
-  CHECK(g.check(in, c) == Status::kNonFiniteInput);
-  in.sequence = 4;
-  in.timestamp_s = 0.004;
-  in.torque_Nm[1] = 0.5;
-  CHECK(g.check(in, c) == Status::kOk);
-  in.sequence = 5;
-  in.timestamp_s = 0.005;
-  in.torque_Nm[0] = INFINITY;
-  CHECK(g.check(in, c) == Status::kNonFiniteInput);
+  GuardBench<double> b;
+  b.in.torque_Nm[1] = NAN;  // joint 1 has no sensor: its field is not a reading
+  b.in.torque_valid = 0x1;
+  for (std::uint32_t k = 0; k < 3; ++k) { CHECK(b.at(k, 0.001 * k) == Status::kOk); }
+  b.in.torque_valid = 0x3;  // now it is
+  CHECK(b.at(3, 0.003) == Status::kNonFiniteInput);
+  b.in.torque_Nm[1] = 0.5;
+  CHECK(b.at(4, 0.004) == Status::kOk);
+  b.in.torque_Nm[0] = INFINITY;
+  CHECK(b.at(5, 0.005) == Status::kNonFiniteInput);
 }
