@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <mujoco/mujoco.h>
 
+#include <cstdint>
 #include <random>
 #include <string>
 
@@ -59,6 +60,23 @@ JV random_in_limits(std::mt19937_64& rng, const iwpgpe::sim::ArmParams<double>& 
   return q;
 }
 
+// What each comparison starts from: the MuJoCo model, the sim plant, its
+// parameters and a stream of uniform numbers in [−1, 1] seeded with kSeed.
+template <std::uint64_t kSeed>
+struct ArmBench {
+  MujocoArm mj;
+  Plant plant;
+  const iwpgpe::sim::ArmParams<double>& p = plant.params();
+  std::mt19937_64 rng{kSeed};
+  std::uniform_real_distribution<double> uv{-1.0, 1.0};
+  /// Joint i's bound[i] × a fresh uniform number in [−1, 1], joints in order.
+  JV scaled(const JV& bound) {
+    JV v;
+    for (int i = 0; i < 5; ++i) { v[i] = bound[i] * uv(rng); }
+    return v;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("arm model loads into MuJoCo with matching dimensions and masses") {
@@ -76,18 +94,12 @@ TEST_CASE("arm model loads into MuJoCo with matching dimensions and masses") {
   CHECK(iwpgpe::sim::mujoco::mujoco_warning_count() == 0);
 }
 
-TEST_CASE("arm mass matrix, bias forces, hand position, Jacobian and gyro match MuJoCo to 1e-9") {
-  MujocoArm mj;
-  Plant plant;
-  const auto& p = plant.params();
-  std::mt19937_64 rng(20240611);
-  std::uniform_real_distribution<double> uv(-1.0, 1.0);
+TEST_CASE_METHOD(ArmBench<20240611>, "arm mass matrix, bias forces, hand position, Jacobian and gyro match MuJoCo to 1e-9") {
   double worst_m = 0, worst_b = 0, worst_x = 0, worst_j = 0, worst_w = 0;
   for (int trial = 0; trial < 500; ++trial) {
     JV q = random_in_limits(rng, p);
     if (trial == 0) { q << 0, 0, 1.5707963267948966, 0, 0; }  // abduction 90°: flexion ∥ rotation axis
-    JV qd;
-    for (int i = 0; i < 5; ++i) { qd[i] = p.velocity_max_rad_s[i] * uv(rng); }
+    const JV qd = scaled(p.velocity_max_rad_s);
     REQUIRE(plant.reset(q, qd) == iwpgpe::Status::kOk);
     mj.set(q, qd);
 
@@ -131,12 +143,7 @@ TEST_CASE("arm mass matrix, bias forces, hand position, Jacobian and gyro match 
   CHECK(worst_w <= 1e-9);
 }
 
-TEST_CASE("arm forward dynamics (M, bias, damping) matches MuJoCo's qacc to 1e-9") {
-  MujocoArm mj;
-  Plant plant;
-  const auto& p = plant.params();
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> uv(-1.0, 1.0);
+TEST_CASE_METHOD(ArmBench<7>, "arm forward dynamics (M, bias, damping) matches MuJoCo's qacc to 1e-9") {
   double worst = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const JV q = random_in_limits(rng, p);
@@ -156,12 +163,7 @@ TEST_CASE("arm forward dynamics (M, bias, damping) matches MuJoCo's qacc to 1e-9
   CHECK(worst <= 1e-9);
 }
 
-TEST_CASE("1 s closed-loop PD trajectory matches MuJoCo RK4 at 1 ms to 1e-9 rad") {
-  MujocoArm mj;
-  Plant plant;
-  const auto& p = plant.params();
-  std::mt19937_64 rng(99);
-  std::uniform_real_distribution<double> uv(-1.0, 1.0);
+TEST_CASE_METHOD(ArmBench<99>, "1 s closed-loop PD trajectory matches MuJoCo RK4 at 1 ms to 1e-9 rad") {
   const double kp = 100.0, kd = 20.0;
   double worst_q = 0, worst_qd = 0, travelled = 0;
   for (int run = 0; run < 5; ++run) {
