@@ -119,6 +119,20 @@ function(iwpgpe_runner target var)
   set(${var} ${wrapper} PARENT_SCOPE)
 endfunction()
 
+# iwpgpe_add_link_check(<test name> <library target>...): the link check, a
+# ctest entry that fails when any object of the targets' archives references
+# a heap, exception or RTTI symbol (nm; cmake/CheckNoHeapSymbols.cmake).
+function(iwpgpe_add_link_check name)
+  set(archives "")
+  foreach(target IN LISTS ARGN)
+    list(APPEND archives "$<TARGET_FILE:${target}>")
+  endforeach()
+  list(JOIN archives "$<SEMICOLON>" archives)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DARCHIVES=${archives}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
+endfunction()
+
 # One folder per area; each is owned by the code it tests.
 foreach(area core tasks control c_abi sim port vm fuzz)
   if(area MATCHES "^(sim|tasks)$" AND NOT TARGET iwpgpe::sim)

@@ -10,16 +10,12 @@ iwpgpe_add_no_alloc_test(core_no_alloc
 
 # The link check: the library's objects reference no heap, exception or
 # RTTI symbol (nm). tests/sim and port add their archives to the same check.
-add_test(NAME core:link_check_no_heap_symbols
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DARCHIVES=$<TARGET_FILE:iwpgpe_core>$<SEMICOLON>$<TARGET_FILE:iwpgpe_tasks>$<SEMICOLON>$<TARGET_FILE:iwpgpe_control>$<SEMICOLON>$<TARGET_FILE:iwpgpe_c>$<SEMICOLON>$<TARGET_FILE:iwpgpe_c_reaching>"
-          -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
+iwpgpe_add_link_check(core:link_check_no_heap_symbols
+  iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c iwpgpe_c_reaching)
 
 # The link check must be able to fail: a deliberately allocating object.
 add_library(iwpgpe_link_check_canary STATIC link_check_canary.cpp)
-add_test(NAME core:link_check_detects_operator_new
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVES=$<TARGET_FILE:iwpgpe_link_check_canary>
-          -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
+iwpgpe_add_link_check(core:link_check_detects_operator_new iwpgpe_link_check_canary)
 set_tests_properties(core:link_check_detects_operator_new PROPERTIES WILL_FAIL TRUE)
 
 # find_package(iwpgpe) from an installed tree, by a tiny consumer project

@@ -22,9 +22,7 @@ if(IWPGPE_SANITIZE)
 endif()
 
 # The transport's archive references no heap, exception or RTTI symbol.
-add_test(NAME port:socketcan:link_check_no_heap_symbols
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVES=$<TARGET_FILE:iwpgpe_port_socketcan>
-          -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
+iwpgpe_add_link_check(port:socketcan:link_check_no_heap_symbols iwpgpe_port_socketcan)
 
 set(IWPGPE_SOCKETCAN_SELFTEST_INTERFACE "vcan0" CACHE STRING
   "SocketCAN interface the ctest entry port:socketcan_selftest uses")
