@@ -32,13 +32,22 @@ struct Setting {
 
 constexpr int kRepetitions = 4000;
 
-/// N = 5 independent (not mirrored) draws per update, the last `window` reused.
-PgpeConfig<double> five_per_update(std::uint32_t window) {
+/// N = 5 independent (not mirrored) draws per update, the last `window`
+/// reused, τ₀ = initial_stddev.
+PgpeConfig<double> five_per_update(std::uint32_t window, double initial_stddev) {
   PgpeConfig<double> c;
   c.samples_per_update = 5;
   c.symmetric_sampling = false;
   c.reuse_window = window;
+  c.initial_stddev = initial_stddev;
   return c;
+}
+
+/// R(θ) = −‖θ − θ*‖² (quadratic_problem.hpp).
+QuadraticProblem<double, P> quadratic_with_optimum(const Vec& theta_star) {
+  QuadraticProblem<double, P> q;
+  q.optimum = theta_star;
+  return q;
 }
 
 /// `n` rollouts, each a fresh draw θ whose return is objective(θ).
@@ -169,11 +178,9 @@ TEST_CASE("the optimal baseline b* gives lower gradient variance than b = 0 and 
 }
 
 TEST_CASE("with N' = N and identical behaviour IW-PGPE reduces exactly to PGPE") {
-  QuadraticProblem<double, P> problem;
-  problem.optimum = Vec(0.7, -0.4, 1.1);
-  PgpeConfig<double> c = five_per_update(5);
+  const auto problem = quadratic_with_optimum(Vec(0.7, -0.4, 1.1));
+  PgpeConfig<double> c = five_per_update(5, 0.5);
   c.learning_rate = 0.3;
-  c.initial_stddev = 0.5;
   Learner iw, on_policy;
   c.estimator = Estimator::kImportanceWeighted;
   REQUIRE(iw.configure(c, Vec::Zero(), 3U) == Status::kOk);
@@ -261,11 +268,9 @@ TEST_CASE("truncated weights never exceed c times the mean weight") {
 
 TEST_CASE("balance-heuristic weights are bounded by window / newest-generation count") {
   // Three generations of five rollouts each, rho moving between them.
-  QuadraticProblem<double, P> problem;
-  problem.optimum = Vec(2.0, -2.0, 1.0);
-  PgpeConfig<double> c = five_per_update(15);
+  const auto problem = quadratic_with_optimum(Vec(2.0, -2.0, 1.0));
+  PgpeConfig<double> c = five_per_update(15, 0.3);
   c.learning_rate = 0.5;
-  c.initial_stddev = 0.3;
   c.weighting = Weighting::kBalanceHeuristic;
   Learner learner;
   REQUIRE(learner.configure(c, Vec::Zero(), 21U) == Status::kOk);
@@ -289,10 +294,8 @@ TEST_CASE("balance heuristic without generation storage is refused at configure"
 }
 
 TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") {
-  QuadraticProblem<double, P> problem;
-  problem.optimum = Vec(1.0, 1.0, 1.0);
-  PgpeConfig<double> c = five_per_update(30);
-  c.initial_stddev = 0.2;
+  const auto problem = quadratic_with_optimum(Vec(1.0, 1.0, 1.0));
+  PgpeConfig<double> c = five_per_update(30, 0.2);
   c.window = ReuseWindow::kAdaptiveEss;
   c.min_ess_fraction = 0.9;  // ESS stays 5 with dead weights: M ≤ 5/0.9 keeps only the new five
   Learner learner;
@@ -309,8 +312,7 @@ TEST_CASE("the adaptive window shrinks to N when old rollouts carry no weight") 
 }
 
 TEST_CASE("the adaptive window keeps reusing when the distribution barely moved") {
-  PgpeConfig<double> c = five_per_update(20);
-  c.initial_stddev = 0.5;
+  PgpeConfig<double> c = five_per_update(20, 0.5);
   c.window = ReuseWindow::kAdaptiveEss;
   Learner learner;
   REQUIRE(learner.configure(c, Vec::Zero(), 4U) == Status::kOk);
