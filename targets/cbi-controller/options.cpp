@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_options.hpp"
 #include "strict_number.hpp"
 
 namespace cbi_controller {
@@ -48,10 +49,9 @@ const char* kUsage =
     "  --seam-fd FD         instead of --interface: an inherited datagram socket carrying\n"
     "                       struct canfd_frame images (tests/port's process seam)\n";
 
-/// Thrown from an option's callback (CLI11 runs it as the option is read, in
-/// command-line order) after it wrote `err`: the first bad option ends the
-/// parse.
-struct Refused {};
+// An option's callback that refuses its value writes `err` and throws
+// Refused (cli_options.hpp): the first bad option ends the parse.
+using iwpgpe_targets::Refused;
 
 /// The CLI11 app and the checks every option's callback shares. The add_*
 /// groups register the options in the order of the usage text; each callback
@@ -154,14 +154,7 @@ class CommandLine {
 
   /// Runs the callbacks in command-line order, then the checks across options.
   bool read(int argc, char** argv) {
-    try {
-      app_.parse(argc, argv);
-    } catch (const Refused&) {
-      return false;
-    } catch (const CLI::ParseError& e) {
-      err_ = e.what();
-      return false;
-    }
+    if (!iwpgpe_targets::parse_options(app_, argc, argv, err_)) { return false; }
     if (!app_.remaining().empty()) {
       err_ = "unknown option '" + app_.remaining().front() + "'";
       return false;
@@ -180,11 +173,11 @@ class CommandLine {
   }
   template <class Take>
   void value(const char* name, const char* type, Take take) {
-    app_.add_option_function<std::string>(name, take)->type_name(type)->trigger_on_parse();
+    iwpgpe_targets::value_option(app_, name, type, take);
   }
   template <class Take>
   void flag(const char* name, Take take) {
-    app_.add_flag_callback(name, take)->trigger_on_parse();
+    iwpgpe_targets::flag_option(app_, name, take);
   }
   /// A real (then `ok(d)` must hold), else `message`.
   template <class Ok>

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_options.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/schema.hpp"
 #include "iwpgpe_c/iwpgpe.h"
@@ -185,10 +186,12 @@ bool parse_field(const std::string& a, const std::string& v, std::optional<E>& o
   return true;
 }
 
-/// Thrown from an option's callback (CLI11 runs it as the option is read, in
-/// command-line order) after it wrote the message to the parse's `error`:
-/// the first bad option ends the parse, as before CLI11.
-struct Refused {};
+// An option's callback that refuses its value writes the message to the
+// parse's `error` and throws Refused (cli_options.hpp): the first bad option
+// ends the parse, as before CLI11.
+using iwpgpe_targets::flag_option;
+using iwpgpe_targets::Refused;
+using iwpgpe_targets::value_option;
 
 /// What the callbacks share while CLI11 reads one command line.
 struct ParseState {
@@ -206,17 +209,6 @@ struct ParseState {
     if (list.empty()) { list = flag; }
   }
 };
-
-/// Adds `--flag VALUE` to `app`; `take(value)` runs as it is read.
-template <class Take>
-void value_option(CLI::App& app, const std::string& flag, const std::string& type, Take take) {
-  app.add_option_function<std::string>(flag, take)->type_name(type)->trigger_on_parse();
-}
-/// Adds the value-less `--flag` to `app`; `take()` runs as it is read.
-template <class Take>
-void flag_option(CLI::App& app, const std::string& flag, Take take) {
-  app.add_flag_callback(flag, take)->trigger_on_parse();
-}
 
 /// The rows of iwpgpe/pgpe_schema.h as host-sim's flags, their ranges read
 /// with host-sim's learners' Scalar (double) and capacity.
@@ -410,14 +402,7 @@ void add_program_options(CLI::App& app, ParseState& st) {
 /// read). False: the first bad option, a missing value or an unknown option,
 /// the message in `error`.
 bool read_command_line(CLI::App& app, int argc, char** argv, std::string& error) {
-  try {
-    app.parse(argc, argv);
-  } catch (const Refused&) {
-    return false;
-  } catch (const CLI::ParseError& e) {
-    error = e.what();
-    return false;
-  }
+  if (!iwpgpe_targets::parse_options(app, argc, argv, error)) { return false; }
   if (!app.remaining().empty()) {
     error = "unknown option " + app.remaining().front();
     return false;
