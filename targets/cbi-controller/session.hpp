@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "cbi_bus.hpp"
 #include "checkpoint_writer.hpp"
 #include "controller_loop.hpp"
 #include "csv_rows.hpp"
@@ -75,19 +76,9 @@ bool configure(Session<Task>& s, const Options& o) {
 /// CAN FD, receiving only the robot's frames: --interface, or --seam-fd's socket.
 template <class Task>
 bool open_bus(Session<Task>& s, const Options& o) {
-  iwpgpe::port::SocketCanOptions bo;
-  bo.fd = true;
-  const std::uint32_t ids[] = {static_cast<std::uint32_t>(cbi::proto::MessageId::kRobotFault),
-                               static_cast<std::uint32_t>(cbi::proto::MessageId::kJointState),
-                               static_cast<std::uint32_t>(cbi::proto::MessageId::kGyro)};
-  for (const std::uint32_t id : ids) { (void)bo.add_filter(id); }
-  const auto os = o.seam_fd >= 0 ? s.bus.adopt(o.seam_fd, bo) : s.bus.open(o.interface.c_str(), bo);
-  if (os != iwpgpe::port::TransportStatus::kOk) {
-    std::fprintf(stderr, "cbi-controller: cannot open CAN interface '%s': %s (%s)\n", o.interface.c_str(),
-                 iwpgpe::port::transport_status_name(os), std::strerror(s.bus.last_errno()));
-    return false;
-  }
-  return true;
+  using cbi::proto::MessageId;
+  const MessageId robot[] = {MessageId::kRobotFault, MessageId::kJointState, MessageId::kGyro};
+  return iwpgpe_targets::open_cbi_bus(s.bus, robot, o.seam_fd, o.interface, "cbi-controller");
 }
 
 /// Why --resume refuses a run record, for a person.

@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 
+#include "cbi_bus.hpp"
 #include "iwpgpe/port/socketcan_transport.hpp"
 #include "virtual_robot.hpp"
 
@@ -139,19 +140,9 @@ std::unique_ptr<cbi::VirtualRobot> make_robot(const Options& o) {
 
 /// CAN FD, receiving only the controller's frames: --interface, or --seam-fd's socket.
 bool open_bus(iwpgpe::port::SocketCanTransport& bus, const Options& o) {
-  iwpgpe::port::SocketCanOptions bo;
-  bo.fd = true;
-  const std::uint32_t ids[] = {static_cast<std::uint32_t>(cbi::proto::MessageId::kControllerHeartbeat),
-                               static_cast<std::uint32_t>(cbi::proto::MessageId::kSync),
-                               static_cast<std::uint32_t>(cbi::proto::MessageId::kJointCommand)};
-  for (const std::uint32_t id : ids) { (void)bo.add_filter(id); }
-  const auto os = o.seam_fd >= 0 ? bus.adopt(o.seam_fd, bo) : bus.open(o.interface.c_str(), bo);
-  if (os != iwpgpe::port::TransportStatus::kOk) {
-    std::fprintf(stderr, "iwpgpe-virtual-cbi: cannot open CAN interface '%s': %s (%s)\n", o.interface.c_str(),
-                 iwpgpe::port::transport_status_name(os), std::strerror(bus.last_errno()));
-    return false;
-  }
-  return true;
+  using cbi::proto::MessageId;
+  const MessageId controller[] = {MessageId::kControllerHeartbeat, MessageId::kSync, MessageId::kJointCommand};
+  return iwpgpe_targets::open_cbi_bus(bus, controller, o.seam_fd, o.interface, "iwpgpe-virtual-cbi");
 }
 
 /// SCHED_FIFO and mlockall unless --no-realtime; a refusal is reported, not fatal.
