@@ -128,40 +128,48 @@ struct Command {
   V torque_Nm = V::Zero();
 };
 
+// A monitor with one sample and the command it answers (zero until set).
+struct Bench {
+  Monitor m;
+  Sample in;
+  Command out;
+  /// The monitor's verdict on `in` against `out`; `continuous`: in rollout or
+  /// homing; the sample `elapsed_ticks` periods after the last.
+  Status check(const Config& c, bool continuous = true, std::uint32_t elapsed_ticks = 1U) {
+    return m.check(in, out, c, continuous, elapsed_ticks);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("drive torque: a measured torque off the previous command for drive_mismatch_ticks faults drive_mismatch") {
   Config c = config();
   c.drive_mismatch_ticks = 3;
-  Monitor m;
-  Sample in;
-  Command out;
-  out.torque_Nm << 10.0, -2.0;
-  in.torque_valid = 0x3;
+  Bench b;
+  b.out.torque_Nm << 10.0, -2.0;
+  b.in.torque_valid = 0x3;
   // Tick 0 has no previous command; then the drive delivers 10 ± (0.5 + 1.0) N·m: fine.
-  REQUIRE(m.check(in, out, c, true) == Status::kOk);
-  in.torque_Nm << 11.4, -2.6;
-  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
+  REQUIRE(b.check(c) == Status::kOk);
+  b.in.torque_Nm << 11.4, -2.6;
+  for (int t = 0; t < 10; ++t) { REQUIRE(b.check(c) == Status::kOk); }
   // Joint 0 delivers nothing (limp, braked): the third such tick faults.
-  in.torque_Nm[0] = 0.0;
-  CHECK(m.check(in, out, c, true) == Status::kOk);
-  CHECK(m.check(in, out, c, true) == Status::kOk);
-  CHECK(m.check(in, out, c, true) == Status::kDriveMismatch);
+  b.in.torque_Nm[0] = 0.0;
+  CHECK(b.check(c) == Status::kOk);
+  CHECK(b.check(c) == Status::kOk);
+  CHECK(b.check(c) == Status::kDriveMismatch);
   // Without the joint's valid bit (no sensor), or with the check off: never.
-  m.reset();
-  in.torque_valid = 0x2;
-  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
-  m.reset();
-  in.torque_valid = 0x3;
+  b.m.reset();
+  b.in.torque_valid = 0x2;
+  for (int t = 0; t < 10; ++t) { REQUIRE(b.check(c) == Status::kOk); }
+  b.m.reset();
+  b.in.torque_valid = 0x3;
   c.check_drive_torque = false;
-  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(in, out, c, true) == Status::kOk); }
+  for (int t = 0; t < 10; ++t) { REQUIRE(b.check(c) == Status::kOk); }
 }
 
 TEST_CASE("consistency: a velocity reading frozen while the position accelerates faults stale_input") {
   const Config c = config();
-  Monitor m;
-  Sample in;
-  Command out;
+  Bench b;
   double q = 0, qd = 0;
   const double a = 20.0;  // rad/s², joint 0
   int faulted_at = -1;
@@ -169,10 +177,10 @@ TEST_CASE("consistency: a velocity reading frozen while the position accelerates
     const double dt = c.period_s;
     q += qd * dt + 0.5 * a * dt * dt;
     qd += a * dt;
-    in.position_rad[0] = q;
-    if (t < 100) { in.velocity_rad_s[0] = qd; }  // frozen from tick 100 on
-    out.desired_position_rad = in.position_rad;
-    if (m.check(in, out, c, true) != Status::kOk) { faulted_at = t; }
+    b.in.position_rad[0] = q;
+    if (t < 100) { b.in.velocity_rad_s[0] = qd; }  // frozen from tick 100 on
+    b.out.desired_position_rad = b.in.position_rad;
+    if (b.check(c) != Status::kOk) { faulted_at = t; }
   }
   // Missed motion ½ a k² Δt² reaches the 1e-3 rad bound after ~10 ticks
   // (plus the band of the two rules, ½ Δψ̇ Δt).
@@ -183,40 +191,36 @@ TEST_CASE("consistency: a velocity reading frozen while the position accelerates
 TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard acceleration passes; a frozen position faults") {
   const Config c = config();
   for (const bool backward : {true, false}) {
-    Monitor m;
-    Sample in;
-    Command out;
+    Bench b;
     double q = 0, qd = 0;
     for (int t = 0; t < 3000; ++t) {
       const double a = 200.0 * std::sin(0.01 * t);  // up to 200 rad/s², reversing
       const double dt = c.period_s;
       const double q_next = q + qd * dt + 0.5 * a * dt * dt;
       const double qd_next = qd + a * dt;
-      in.velocity_rad_s[0] = backward ? (q_next - q) / dt : qd_next;
+      b.in.velocity_rad_s[0] = backward ? (q_next - q) / dt : qd_next;
       q = q_next;
       qd = qd_next;
-      in.position_rad[0] = q;
-      out.desired_position_rad = in.position_rad;
-      REQUIRE(m.check(in, out, c, true) == Status::kOk);
+      b.in.position_rad[0] = q;
+      b.out.desired_position_rad = b.in.position_rad;
+      REQUIRE(b.check(c) == Status::kOk);
     }
     // Now the position freezes while the velocity reads ≈ 0.3 rad/s or more.
     int faulted_at = -1;
     for (int t = 0; t < 200 && faulted_at < 0; ++t) {
-      in.velocity_rad_s[0] = 0.5;
-      if (m.check(in, out, c, true) != Status::kOk) { faulted_at = t; }
+      b.in.velocity_rad_s[0] = 0.5;
+      if (b.check(c) != Status::kOk) { faulted_at = t; }
     }
     CHECK(faulted_at >= 0);
     CHECK(faulted_at < 10);  // 1e-3 rad at 0.5 rad/s: 2 ms, plus the rules' band
   }
   // Outside rollout and homing (continuous = false) the sums do not run.
-  Monitor m;
-  Sample in;
-  Command out;
-  in.velocity_rad_s[0] = 0.5;
+  Bench b;
+  b.in.velocity_rad_s[0] = 0.5;
   for (int t = 0; t < 100; ++t) {
-    in.position_rad[0] = 0.001 * t;  // the arm put back somewhere each tick: not checked
-    REQUIRE(m.check(in, out, c, false) == Status::kOk);
-    in.position_rad[0] = 0.2;
+    b.in.position_rad[0] = 0.001 * t;  // the arm put back somewhere each tick: not checked
+    REQUIRE(b.check(c, false) == Status::kOk);
+    b.in.position_rad[0] = 0.2;
   }
 }
 
@@ -227,10 +231,8 @@ TEST_CASE("consistency: samples that skip periods (elapsed_ticks > 1) are checke
   // 1 mrad of "missed" motion to both sums: past the 1e-3 rad bound on the
   // second gap. Taken over the two periods it spans, nothing.
   for (const bool told : {true, false}) {
-    Monitor m;
-    Sample in;
-    Command out;
-    in.velocity_rad_s[0] = 1.0;
+    Bench b;
+    b.in.velocity_rad_s[0] = 1.0;
     int faulted_at = -1;
     std::uint32_t elapsed = 1;
     for (int k = 0; k < 2000 && faulted_at < 0; ++k) {
@@ -238,9 +240,9 @@ TEST_CASE("consistency: samples that skip periods (elapsed_ticks > 1) are checke
         elapsed = 2;
         continue;
       }
-      in.position_rad[0] = 1e-3 * k;
-      out.desired_position_rad = in.position_rad;
-      if (m.check(in, out, c, true, told ? elapsed : 1U) != Status::kOk) { faulted_at = k; }
+      b.in.position_rad[0] = 1e-3 * k;
+      b.out.desired_position_rad = b.in.position_rad;
+      if (b.check(c, true, told ? elapsed : 1U) != Status::kOk) { faulted_at = k; }
       elapsed = 1;
     }
     if (told) {
