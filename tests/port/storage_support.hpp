@@ -1,7 +1,8 @@
 // tests/port/storage_support.hpp — what the storage tests share: distinct,
-// reproducible blobs, and the two-slot record format read and written by
-// hand from the byte table of two_slot_store.hpp (so the tests pin the
-// format down independently of the store's own code).
+// reproducible blobs, the two-slot record format read and written by hand
+// from the byte table of two_slot_store.hpp (so the tests pin the format
+// down independently of the store's own code), and the names of the stores
+// on the RAM flash (a test's `using namespace storage_test;` brings them).
 #pragma once
 
 #include <cstddef>
@@ -9,9 +10,16 @@
 #include <cstring>
 
 #include "iwpgpe/crc32.hpp"
+#include "iwpgpe/port/ram_flash.hpp"
 #include "iwpgpe/port/two_slot_store.hpp"
+#include "iwpgpe/status.hpp"
 
 namespace storage_test {
+
+using iwpgpe::Status;
+using iwpgpe::port::PowerCutDamage;
+using iwpgpe::port::RamFlash;
+using iwpgpe::port::TwoSlotStore;
 
 inline std::uint32_t le32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8U) |

@@ -12,11 +12,8 @@
 #include "iwpgpe/port/two_slot_store.hpp"
 #include "storage_support.hpp"
 
-using iwpgpe::Status;
-using iwpgpe::port::PowerCutDamage;
-using iwpgpe::port::RamFlash;
-using iwpgpe::port::TwoSlotStore;
 using iwpgpe_test::AllocationWindow;
+using namespace storage_test;  // Status, RamFlash, TwoSlotStore, PowerCutDamage, blobs (storage_support.hpp)
 
 namespace {
 using Flash = RamFlash<1024, 8, 8>;

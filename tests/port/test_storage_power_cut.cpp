@@ -21,11 +21,7 @@
 #include "iwpgpe/port/two_slot_store.hpp"
 #include "storage_support.hpp"
 
-using iwpgpe::Status;
-using iwpgpe::port::PowerCutDamage;
-using iwpgpe::port::RamFlash;
-using iwpgpe::port::TwoSlotStore;
-using storage_test::make_blob;
+using namespace storage_test;  // Status, RamFlash, TwoSlotStore, PowerCutDamage, make_blob (storage_support.hpp)
 
 namespace {
 

@@ -12,12 +12,7 @@
 #include "iwpgpe/port/two_slot_store.hpp"
 #include "storage_support.hpp"
 
-using iwpgpe::Status;
-using iwpgpe::port::RamFlash;
-using iwpgpe::port::TwoSlotStore;
-using storage_test::make_blob;
-using storage_test::plant_record;
-using storage_test::read_slot_header;
+using namespace storage_test;  // Status, RamFlash, TwoSlotStore, the record by hand (storage_support.hpp)
 
 namespace {
 
