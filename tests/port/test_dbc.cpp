@@ -84,10 +84,7 @@ std::vector<const cf::Field<T>*> field_of_signal(const dbc::Message& dm, const s
 // raw × DBC factor, the DBC reader decodes the bytes to the same value, the
 // codec decodes them back to it; E2E and reserved signals as specified.
 template <typename T>
-void check_encode_all_raw() {
-  const dbc::Message& dm = dbc_message<T>();
-  const auto fields = cf::fields(static_cast<const T*>(nullptr));
-  const auto field_of = field_of_signal(dm, fields);
+void check_encode_all_raw(const dbc::Message& dm, const std::vector<const cf::Field<T>*>& field_of) {
   std::mt19937_64 rng(0xCB1);
   Encoder enc;
   Decoder dec;
@@ -165,10 +162,7 @@ void random_payload(const dbc::Message& dm, std::mt19937_64& rng, std::uint8_t c
 // reserved signals the DBC reads as non-zero or that set a signal whose
 // ValidWhen bit is 0.
 template <typename T>
-void check_decode_random() {
-  const dbc::Message& dm = dbc_message<T>();
-  const auto fields = cf::fields(static_cast<const T*>(nullptr));
-  const auto field_of = field_of_signal(dm, fields);
+void check_decode_random(const dbc::Message& dm, const std::vector<const cf::Field<T>*>& field_of) {
   std::mt19937_64 rng(0xD8C);
   Decoder dec;
   std::uint8_t counter = 7;
@@ -209,11 +203,15 @@ void check_decode_random() {
   CHECK(dec.counters().rejected[static_cast<int>(CodecStatus::kOutOfRange)] == static_cast<std::uint32_t>(reserved_rejected));
 }
 
+// (a) and (b) for message type T, over its DBC entry and each DBC signal's codec field.
 template <typename T>
 void check_message() {
-  SECTION(std::string("encode: every raw value, DBC decode equal ") + dbc_message<T>().name) { check_encode_all_raw<T>(); }
-  SECTION(std::string("decode: random valid payloads equal the DBC decode ") + dbc_message<T>().name) {
-    check_decode_random<T>();
+  const dbc::Message& dm = dbc_message<T>();
+  const auto fields = cf::fields(static_cast<const T*>(nullptr));
+  const auto field_of = field_of_signal(dm, fields);
+  SECTION(std::string("encode: every raw value, DBC decode equal ") + dm.name) { check_encode_all_raw<T>(dm, field_of); }
+  SECTION(std::string("decode: random valid payloads equal the DBC decode ") + dm.name) {
+    check_decode_random<T>(dm, field_of);
   }
 }
 
