@@ -83,10 +83,17 @@ TEST_CASE("CRC-32 is the IEEE / zlib one", "[checkpoint]") {
 }
 
 TEST_CASE("checkpoint sizes of the robot's learners are fixed and pinned", "[checkpoint]") {
-  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23339U);
-  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46143U);
-  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31419U);
-  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62303U);
+  // The ABI 6 sizes, pinned; a row of IWPGPE_PGPE_TABLE_LATER adds its
+  // config bytes (the schema's, derived: a new option needs no edit here).
+  using F55 = detail::PgpeCheckpoint<PgpeLearner<float, 55, 64>>;
+  using D55 = detail::PgpeCheckpoint<PgpeLearner<double, 55, 64>>;
+  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23339U + F55::kLaterConfigBytes);
+  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46143U + D55::kLaterConfigBytes);
+  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31419U + F55::kLaterConfigBytes);
+  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62303U + D55::kLaterConfigBytes);
+  // The ABI 6 config section: 17 reals, 4 U32, 8 one-byte fields.
+  STATIC_REQUIRE(F55::kConfigBytes - F55::kLaterConfigBytes == 17U * 4U + 4U * 4U + 8U);
+  STATIC_REQUIRE(D55::kConfigBytes - D55::kLaterConfigBytes == 17U * 8U + 4U * 4U + 8U);
   // A double host checkpoint and a float Cortex-M one differ in the signature.
   STATIC_REQUIRE(!(PgpeLearner<float, 55, 64>::checkpoint_signature() ==
                    PgpeLearner<double, 55, 64>::checkpoint_signature()));
@@ -221,7 +228,8 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     b[0] = 'X';
     refused(b, Status::kCorruptData);
     b = good;
-    b[4] = 4;  // a later format
+    b[4] = static_cast<std::uint8_t>(checkpoint::kFormatVersion + 1U);  // a later format
+    b[5] = static_cast<std::uint8_t>((checkpoint::kFormatVersion + 1U) >> 8U);
     refused(b, Status::kVersionMismatch);
     b = good;
     b[4] = 2;  // the format whose counter block was sized by the Status enum: a version, not corrupt
@@ -237,7 +245,10 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
   }
   SECTION("resealed content out of range or inconsistent") {
     constexpr std::size_t kConfig = checkpoint::kHeaderBytes;
-    constexpr std::size_t kRho = kConfig + 24U + 17U * 8U;
+    // The config section first (the later rows at its end), then eta and tau.
+    constexpr std::size_t kRho = kConfig + detail::PgpeCheckpoint<L>::kConfigBytes;
+    STATIC_REQUIRE(detail::PgpeCheckpoint<L>::kConfigBytes - detail::PgpeCheckpoint<L>::kLaterConfigBytes ==
+                   24U + 17U * 8U);
     constexpr std::size_t kPath = kRho + 2U * 8U * 8U;
     constexpr std::size_t kRng = kPath + 2U * 8U * 8U;
     const auto edited = [&](std::size_t at, const void* value, std::size_t n) {

@@ -103,20 +103,39 @@ extern "C" {
  *  IWPGPE_CART_POLE_CONTEXT_SIZE; IWPGPE_CONTEXT_SIZE (iwpgpe_storage) holds
  *  either. Alignment IWPGPE_CONTEXT_ALIGN for both. Learner checkpoints
  *  (iwpgpe_save / iwpgpe_load) have fixed sizes (float learner); one made
- *  with the other ring capacity is refused (IWPGPE_SHAPE_MISMATCH). */
+ *  with the other ring capacity is refused (IWPGPE_SHAPE_MISMATCH). A
+ *  checkpoint size is its ABI 6 size plus the checkpoint bytes of the
+ *  learner rows appended since (IWPGPE_PGPE_TABLE_LATER: a float row 4, a
+ *  U32 4, a BOOL or an enum 1, as iwpgpe/detail/pgpe_checkpoint.hpp writes
+ *  them), so a new learner option needs no edit here; the implementation
+ *  static_asserts both against the C++ learner's kCheckpointBytes. */
+#define IWPGPE_CHECKPOINT_BYTES_REAL_ 4u /* iwpgpe_real = float */
+#define IWPGPE_CHECKPOINT_BYTES_U32_ 4u
+#define IWPGPE_CHECKPOINT_BYTES_BOOL_ 1u
+#define IWPGPE_CHECKPOINT_BYTES_ESTIMATOR_ 1u
+#define IWPGPE_CHECKPOINT_BYTES_WEIGHTING_ 1u
+#define IWPGPE_CHECKPOINT_BYTES_BASELINE_ 1u
+#define IWPGPE_CHECKPOINT_BYTES_STEP_RULE_ 1u
+#define IWPGPE_CHECKPOINT_BYTES_WINDOW_ 1u
+/* NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0u TABLE(...)`, not an expression */
+#define IWPGPE_CHECKPOINT_ROW_BYTES_(name, kind, ...) +IWPGPE_CHECKPOINT_BYTES_##kind##_
+/** The learner checkpoint bytes the rows after ABI 6 add (0 in ABI 6). */
+#define IWPGPE_CHECKPOINT_LATER_BYTES (0u IWPGPE_PGPE_TABLE_LATER(IWPGPE_CHECKPOINT_ROW_BYTES_))
 #if IWPGPE_RING_CAPACITY == 64
 #define IWPGPE_REACHING_CONTEXT_SIZE 34816u   /* 34 KiB */
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 44032u  /* 43 KiB */
-#define IWPGPE_REACHING_CHECKPOINT_SIZE 23339u
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 31419u
+#define IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 23339u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 31419u
 #elif IWPGPE_RING_CAPACITY == 32
 #define IWPGPE_REACHING_CONTEXT_SIZE 23552u   /* 23 KiB */
 #define IWPGPE_CART_POLE_CONTEXT_SIZE 30720u  /* 30 KiB */
-#define IWPGPE_REACHING_CHECKPOINT_SIZE 15915u
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE 21435u
+#define IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 15915u
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 21435u
 #else
 #error "IWPGPE_RING_CAPACITY must be 64 or 32"
 #endif
+#define IWPGPE_REACHING_CHECKPOINT_SIZE (IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES)
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE (IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES)
 #define IWPGPE_CONTEXT_SIZE IWPGPE_CART_POLE_CONTEXT_SIZE      /* the larger of the two */
 #define IWPGPE_CONTEXT_ALIGN 8u
 #define IWPGPE_CHECKPOINT_SIZE IWPGPE_CART_POLE_CHECKPOINT_SIZE  /* the larger of the two */

@@ -70,6 +70,8 @@ struct PgpeCheckpoint {
 #define IWPGPE_PGPE_FIELD_BYTES_(name, kind, ...) +IWPGPE_PGPE_BYTES_##kind
 #define IWPGPE_PGPE_SLOT_(name, kind, def, range, lo, hi, slot, ...) slot,
   static constexpr std::size_t kConfigBytes = 0U IWPGPE_PGPE_TABLE(IWPGPE_PGPE_FIELD_BYTES_);
+  /// The part of kConfigBytes the rows after ABI 6 (IWPGPE_PGPE_TABLE_LATER) add.
+  static constexpr std::size_t kLaterConfigBytes = 0U IWPGPE_PGPE_TABLE_LATER(IWPGPE_PGPE_FIELD_BYTES_);
   static constexpr std::size_t kConfigSlots[] = {IWPGPE_PGPE_TABLE(IWPGPE_PGPE_SLOT_)};
   static constexpr std::size_t kConfigFields = sizeof kConfigSlots / sizeof kConfigSlots[0];
   static_assert(schema::is_permutation(kConfigSlots), "the schema's checkpoint slots are 0 .. n-1, each once");
