@@ -178,7 +178,24 @@ constexpr ConfigField kConfigFields[] = {
 #undef IWPGPE_JOINT_FIELD_
 #undef IWPGPE_FIELD_
 constexpr std::size_t kConfigFieldCount = sizeof kConfigFields / sizeof kConfigFields[0];
-static_assert(kConfigFieldCount == 93, "every field of iwpgpe_config (ABI 6)");
+// The fields the rows after ABI 6 add (a JOINTS row one per joint), so that
+// a new option needs no edit here.
+// NOLINTNEXTLINE(bugprone-macro-parentheses): a term of the sum `0U TABLE(...)`
+#define IWPGPE_LATER_FIELDS_(name, kind, ...) +(sizeof(iwpgpe_config::name) / sizeof(float))
+constexpr std::size_t kLaterFieldCount =
+    0U IWPGPE_PGPE_TABLE_LATER(IWPGPE_LATER_FIELDS_) IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_LATER_FIELDS_);
+#undef IWPGPE_LATER_FIELDS_
+static_assert(kConfigFieldCount == 93 + kLaterFieldCount, "every field of iwpgpe_config: 93 in ABI 6, the later rows'");
+// In iwpgpe_config's order, each inside the struct and none overlapping the next.
+constexpr bool fields_in_order() {
+  for (std::size_t i = 1; i < kConfigFieldCount; ++i) {
+    if (kConfigFields[i].offset < kConfigFields[i - 1].offset + (kConfigFields[i - 1].kind == Kind::kU64 ? 8U : 4U)) {
+      return false;
+    }
+  }
+  return kConfigFields[kConfigFieldCount - 1].offset + 4U <= sizeof(iwpgpe_config);
+}
+static_assert(fields_in_order(), "kConfigFields lists iwpgpe_config's fields in order, each once");
 #define IWPGPE_CHECK_INDEX_(i, m) \
   static_assert(kConfigFields[fmt::i].offset == offsetof(iwpgpe_config, m), "fmt::" #i " is " #m)
 IWPGPE_CHECK_INDEX_(kCfgAbiVersion, abi_version);

@@ -2,11 +2,10 @@
 //
 //   fuzz_make_seeds <dir>        → <dir>/<target>/<seed name>
 //
-// Run from the repository root as
-//   <build>/tests/fuzz/fuzz_make_seeds tests/fuzz/corpus
-// after changing a target's input format (cbi_decode_format.hpp,
-// c_abi_input_format.hpp) or anything a seed encodes; the ctest
-// fuzz:seeds_up_to_date regenerates into the build tree and diffs. The seeds
+// The corpus is generated, not committed (CMakeLists.txt here): the ctest
+// fuzz:seeds writes it into the build tree before the replays, and each
+// fuzz:<target>:run into its scratch copy, so it always follows the current
+// formats, checkpoint layout and config (a new schema row). The seeds
 // are small and meaningful: valid frames of every ID and a normal bus cycle,
 // the receiver's counter rules and each rejection; a default-configuration
 // input sequence of each task long enough for updates, short-trial
@@ -606,7 +605,7 @@ bool checkpoint_seeds() {
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::fprintf(stderr, "usage: %s <corpus dir>   (e.g. tests/fuzz/corpus)\n", argv[0]);
+    std::fprintf(stderr, "usage: %s <corpus dir>   (e.g. build/release/tests/fuzz/seeds)\n", argv[0]);
     return 2;
   }
   g_root = argv[1];

@@ -1,23 +1,29 @@
 # run_fuzzer.cmake — one bounded libFuzzer run (ctest fuzz:<target>:run).
-#   cmake -DFUZZER=<exe> -DCORPUS=<dir> -DREGRESSIONS=<dir> -DWORK=<dir>
-#         -DSECONDS=<s> -DTIMEOUT=<s> -P run_fuzzer.cmake
-# Copies the seed corpus and the kept regressions into WORK/corpus (the
-# repository's corpus is never written), fuzzes for SECONDS, and fails on
-# any crash, timeout, leak or sanitizer report (libFuzzer's exit code; the
-# ctest also matches the reports' text). Crashing inputs are left in
-# WORK/artifacts/ (see README.md: how to keep one as a regression).
-foreach(v FUZZER CORPUS REGRESSIONS WORK SECONDS TIMEOUT)
+#   cmake -DMAKE_SEEDS=<fuzz_make_seeds> [-DEMULATOR=...] -DFUZZER=<exe> -DTARGET=<target>
+#         -DREGRESSIONS=<dir> -DWORK=<dir> -DSECONDS=<s> -DTIMEOUT=<s> -P run_fuzzer.cmake
+# Generates the seeds from the current code into WORK/seeds
+# (make_seeds.cmake), copies TARGET's seeds and the kept regressions into
+# WORK/corpus (the repository is never written), fuzzes for SECONDS, and
+# fails on any crash, timeout, leak or sanitizer report (libFuzzer's exit
+# code; the ctest also matches the reports' text). Crashing inputs are left
+# in WORK/artifacts/ (see README.md: how to keep one as a regression).
+foreach(v MAKE_SEEDS FUZZER TARGET REGRESSIONS WORK SECONDS TIMEOUT)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run_fuzzer.cmake: -D${v}= missing")
   endif()
 endforeach()
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK}/corpus ${WORK}/artifacts)
+set(OUT ${WORK}/seeds)
+include(${CMAKE_CURRENT_LIST_DIR}/make_seeds.cmake)
 set(n 0)
-foreach(dir ${CORPUS} ${REGRESSIONS})
+foreach(dir ${OUT}/${TARGET} ${REGRESSIONS})
   file(GLOB files LIST_DIRECTORIES false ${dir}/*)
-  get_filename_component(parent ${dir} DIRECTORY)
-  get_filename_component(kind ${parent} NAME)   # corpus / regressions
+  if("${dir}" STREQUAL "${REGRESSIONS}")
+    set(kind regressions)
+  else()
+    set(kind corpus)
+  endif()
   foreach(f IN LISTS files)
     get_filename_component(name ${f} NAME)
     if(name MATCHES "^\\.")
