@@ -204,12 +204,19 @@ std::uint64_t fnv1a(std::uint64_t h, std::size_t v) {
 }  // namespace
 
 TEST_CASE("iwpgpe_config's layout is the ABI's: every field's name, offset and size") {
-  // The struct is expanded from the schema tables: a row moved, retyped or
-  // inserted anywhere but at the end changes this, and then IWPGPE_ABI_VERSION
-  // must change too (and this value, from the new layout).
+  // The struct is expanded from the schema tables. The ABI 6 part is frozen:
+  // a row of it moved, retyped or inserted changes this hash, and then
+  // IWPGPE_ABI_VERSION_BASE's 6 must change too (and this value, from the new
+  // layout). The rows after ABI 6 (the LATER blocks) follow it in table
+  // order, each at the next offset its alignment allows, and add one ABI
+  // version each: checked, not pinned, so that a new option needs no edit.
   std::uint64_t h = 0xCBF29CE484222325ULL;
-#define IWPGPE_LAYOUT_(name, ...) \
-  h = fnv1a(fnv1a(fnv1a(h, #name), offsetof(iwpgpe_config, name)), sizeof(std::declval<iwpgpe_config&>().name));
+  std::size_t end = 0;  // of the fields so far
+  const auto round_up = [](std::size_t n, std::size_t a) { return (n + a - 1U) / a * a; };
+#define IWPGPE_LAYOUT_(name, ...)                                                                                \
+  h = fnv1a(fnv1a(fnv1a(h, #name), offsetof(iwpgpe_config, name)), sizeof(std::declval<iwpgpe_config&>().name)); \
+  CHECK(offsetof(iwpgpe_config, name) >= end);                                                                   \
+  end = offsetof(iwpgpe_config, name) + sizeof(std::declval<iwpgpe_config&>().name);
   IWPGPE_LAYOUT_(abi_version, 0)
   IWPGPE_LAYOUT_(task, 0)
   IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_LAYOUT_)
@@ -218,13 +225,23 @@ TEST_CASE("iwpgpe_config's layout is the ABI's: every field's name, offset and s
   IWPGPE_CONTROLLER_TABLE_ABI4(IWPGPE_LAYOUT_)
   IWPGPE_PGPE_TABLE_ABI5(IWPGPE_LAYOUT_)
   IWPGPE_CONTROLLER_TABLE_ABI6(IWPGPE_LAYOUT_)
-  IWPGPE_PGPE_TABLE_LATER(IWPGPE_LAYOUT_)
-  IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_LAYOUT_)
 #undef IWPGPE_LAYOUT_
-  h = fnv1a(h, sizeof(iwpgpe_config));
-  CHECK(sizeof(iwpgpe_config) == 376u);  // ABI 6 on every target (no pointers, 8-byte seed)
-  CHECK(h == 0x1677B948F5F0047CULL);     // ABI 6, as written by hand before the tables
-  CHECK(IWPGPE_ABI_VERSION_BASE == 6u);
+  // The ABI 6 struct's size: its fields' end padded to the struct's alignment.
+  const std::size_t abi6_size = round_up(end, alignof(iwpgpe_config));
+  h = fnv1a(h, abi6_size);
+  CHECK(abi6_size == 376u);           // ABI 6 on every target (no pointers, 8-byte seed)
+  CHECK(h == 0x1677B948F5F0047CULL);  // ABI 6, as written by hand before the tables
+  unsigned later_rows = 0;
+#define IWPGPE_LATER_LAYOUT_(name, ...)                                                                       \
+  CHECK(offsetof(iwpgpe_config, name) == round_up(end, alignof(decltype(std::declval<iwpgpe_config&>().name)))); \
+  end = offsetof(iwpgpe_config, name) + sizeof(std::declval<iwpgpe_config&>().name);                          \
+  ++later_rows;
+  IWPGPE_PGPE_TABLE_LATER(IWPGPE_LATER_LAYOUT_)
+  IWPGPE_CONTROLLER_TABLE_LATER(IWPGPE_LATER_LAYOUT_)
+#undef IWPGPE_LATER_LAYOUT_
+  CHECK(sizeof(iwpgpe_config) == round_up(end, alignof(iwpgpe_config)));  // nothing after the last row
+  CHECK(IWPGPE_ABI_VERSION_BASE == 6u + later_rows);
+  CHECK(iwpgpe_abi_version() == IWPGPE_ABI_VERSION);
 }
 
 TEST_CASE("the C default configuration is the C++ default, field by field") {
