@@ -9,9 +9,10 @@
 // an older host-sim, re-framed as a run record, still resumes
 // (tests/host-sim/old_record_resume.sh) and old --print-config outputs
 // still diff clean. A new row goes at the end
-// of the table, hence at the end of this order (it changes every
-// fingerprint: its unset value is hashed too). Header-only; no memory, no
-// failure; O(rows) per visit.
+// of the table (IWPGPE_PGPE_TABLE_LATER), hence at the end of this order;
+// the fingerprint hashes a later row only when it is set, so a new option
+// left at its default changes no run's fingerprint. Header-only; no memory,
+// no failure; O(rows) per visit.
 #pragma once
 
 #include <type_traits>
@@ -21,14 +22,21 @@
 namespace host_sim {
 namespace rows {
 
-#define HOST_SIM_ROW_TAG_(name_, kind, def, range, lo, hi, slot, flag_, flag_off, scope, help) \
-  struct name_ {                                                                                \
-    static constexpr const char* name = #name_;                                                 \
-    static constexpr bool has_flag = !std::is_same_v<decltype(flag_), int>;                     \
-    template <class T>                                                                          \
-    static auto& of(T& t) { return t.name_; }                                                   \
+#define HOST_SIM_ROW_TAG_(later_, name_, kind, def, range, lo, hi, slot, flag_, flag_off, scope, help) \
+  struct name_ {                                                                                        \
+    static constexpr const char* name = #name_;                                                         \
+    static constexpr bool has_flag = !std::is_same_v<decltype(flag_), int>;                             \
+    static constexpr bool later = later_; /* a row of IWPGPE_PGPE_TABLE_LATER */                        \
+    template <class T>                                                                                  \
+    static auto& of(T& t) { return t.name_; }                                                           \
   };
-IWPGPE_PGPE_TABLE(HOST_SIM_ROW_TAG_)
+#define HOST_SIM_ROW_TAG_ABI6_(...) HOST_SIM_ROW_TAG_(false, __VA_ARGS__)
+#define HOST_SIM_ROW_TAG_LATER_(...) HOST_SIM_ROW_TAG_(true, __VA_ARGS__)
+IWPGPE_PGPE_TABLE_ABI3(HOST_SIM_ROW_TAG_ABI6_)
+IWPGPE_PGPE_TABLE_ABI5(HOST_SIM_ROW_TAG_ABI6_)
+IWPGPE_PGPE_TABLE_LATER(HOST_SIM_ROW_TAG_LATER_)
+#undef HOST_SIM_ROW_TAG_LATER_
+#undef HOST_SIM_ROW_TAG_ABI6_
 #undef HOST_SIM_ROW_TAG_
 
 }  // namespace rows

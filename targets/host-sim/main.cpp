@@ -649,6 +649,9 @@ class LearningRun {
     const Status s = ctl_.restore_learner(learner, learner_size);
     if (s != Status::kOk) {
       std::cerr << "iwpgpe-host-sim: --resume: the checkpoint's learner was refused: " << iwpgpe::status_name(s)
+                << (s == Status::kVersionMismatch ? " (a learner checkpoint of another format version, e.g. an older "
+                                                    "library's: this build cannot resume it)"
+                                                  : "")
                 << "\n";
       return false;
     }

@@ -61,9 +61,21 @@ std::uint64_t fingerprint(const Options& o) {
   // The learner options, one per row of iwpgpe/pgpe_schema.h with a flag (the
   // estimator has none: --learner), in learner_rows.hpp's order: the order
   // before the schema, so an older run's state (re-framed) still resumes.
+  // A row after ABI 6 only when set, with its name: a new option left
+  // unset keeps every fingerprint (an older run's record is then refused,
+  // if at all, for its learner checkpoint's format version).
   for_each_learner_row([&](auto row) {
     using Row = decltype(row);
-    if constexpr (Row::has_flag) { mix_option(h, Row::of(o)); }
+    if constexpr (Row::has_flag) {
+      if constexpr (Row::later) {
+        if (Row::of(o)) {
+          mix(h, Row::name);
+          mix_option(h, Row::of(o));
+        }
+      } else {
+        mix_option(h, Row::of(o));
+      }
+    }
   });
   mix(h, o.fault_rate);
   mix(h, o.fault_seed);

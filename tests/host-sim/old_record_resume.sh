@@ -15,6 +15,11 @@
 #     from before_schema.record), still resumes, to the same curve as that
 #     binary's uninterrupted run (every column but elapsed_s): the options
 #     fingerprint and the learner's checkpoint are unchanged since 8047049.
+#     That holds while its learner checkpoint's format version
+#     (checkpoint::kFormatVersion, u16 after the "IWPC" magic) is this
+#     build's. A learner row added since (IWPGPE_PGPE_TABLE_LATER) moves
+#     the version by design: then the record must be refused instead (exit
+#     2, "version_mismatch", the record and the CSV untouched).
 #  3. The re-framed record under another option is refused (exit 2), so a
 #     fingerprint that ignores options fails too.
 # Usage: old_record_resume.sh BIN
@@ -40,14 +45,39 @@ else
   echo "ok   the IWHS record is refused as an older format, files untouched: $(cat "$tmp/err")"
 fi
 
+# The learner checkpoint format version in a record: the u16 after "IWPC".
+learner_format() {
+  local at
+  at=$(grep -obUaF IWPC "$1" | head -1 | cut -d: -f1)
+  [ -n "$at" ] && od -An -tu2 -j $((at + 4)) -N2 --endian=little "$1" | tr -d ' '
+}
+"$bin" --task reaching --updates 1 --quiet --checkpoint "$tmp/fresh" --csv "$tmp/fresh.csv" 2> "$tmp/err" ||
+  { echo "FAIL: a fresh one-update run failed: $(cat "$tmp/err")"; exit 1; }
+fixture_format=$(learner_format "$here/before_schema.iwrr.record")
+current_format=$(learner_format "$tmp/fresh")
+[ -n "$fixture_format" ] && [ -n "$current_format" ] || { echo "FAIL: no learner checkpoint in the records"; exit 1; }
+
 cp "$here/before_schema.iwrr.record" "$tmp/record"
 cp "$here/before_schema.partial.csv" "$tmp/curve.csv"
-if ! "$bin" "${args[@]}" --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"; then
+if [ "$fixture_format" != "$current_format" ]; then
+  "$bin" "${args[@]}" --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"
+  rc=$?
+  if [ "$fixture_format" -gt "$current_format" ]; then
+    echo "FAIL: the fixture's learner format $fixture_format is newer than this build's $current_format"; fail=1
+  elif [ "$rc" -ne 2 ] || ! grep -q "learner was refused: version_mismatch" "$tmp/err"; then
+    echo "FAIL: the record of learner format $fixture_format (this build: $current_format) was not refused as" \
+      "a version mismatch (exit $rc): $(cat "$tmp/err")"; fail=1
+  elif ! cmp -s "$tmp/record" "$here/before_schema.iwrr.record" || ! cmp -s "$tmp/curve.csv" "$here/before_schema.partial.csv"; then
+    echo "FAIL: refusing the older learner format changed the record or the CSV"; fail=1
+  else
+    echo "ok   the re-framed record (learner format $fixture_format, this build $current_format) is refused: $(cat "$tmp/err")"
+  fi
+elif ! "$bin" "${args[@]}" --checkpoint "$tmp/record" --csv "$tmp/curve.csv" --resume 2> "$tmp/err"; then
   echo "FAIL: the re-framed record did not resume: $(cat "$tmp/err")"; fail=1
 elif ! diff <(learning_columns "$tmp/curve.csv") <(learning_columns "$here/before_schema.full.csv") > "$tmp/diff"; then
   echo "FAIL: the resumed curve differs from the older binary's uninterrupted run:"; head "$tmp/diff"; fail=1
 else
-  echo "ok   the re-framed record resumed; the curve equals the older uninterrupted run"
+  echo "ok   the re-framed record (learner format $current_format) resumed; the curve equals the older uninterrupted run"
 fi
 
 cp "$here/before_schema.iwrr.record" "$tmp/record"
