@@ -56,40 +56,63 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
   REQUIRE(out.phase == IWPGPE_PHASE_FAULT);
   p.q[0] += 1.0;  // pushed away: the hold torque saturates at the configured 5 N·m
 
-  // Every way an init can fail, on the live storage.
-  std::vector<std::function<void(iwpgpe_config&)>> breakers = {
-      [](iwpgpe_config& c) { c.discount = 2.0f; },
-      [](iwpgpe_config& c) { c.abi_version = 0u; },
-      [](iwpgpe_config& c) { c.task = 9; },
-      [](iwpgpe_config& c) { c.fault_mode = 7; },
-      [](iwpgpe_config& c) { c.check_sequence = 2; },
-      [](iwpgpe_config& c) { c.weighting = IWPGPE_WEIGHTING_COUNT; },
-      [](iwpgpe_config& c) { c.step_rule = -1; },
-      [](iwpgpe_config& c) { c.reuse_window = IWPGPE_RING_CAPACITY + 1u; },
-      [](iwpgpe_config& c) { c.min_stddev = 1e-20f; c.initial_stddev = 1e-20f; },
-      [](iwpgpe_config& c) { c.position_max_rad[3] = 3e38f; },
-      [](iwpgpe_config& c) { c.homing_max_speed_rad_s = 1e-30f; },
-      [](iwpgpe_config& c) { c.max_missed_ticks = UINT32_MAX; },
-      [](iwpgpe_config& c) { c.learning_rate = NAN; },
-      [](iwpgpe_config& c) { c.check_tracking = 3; },
-      [](iwpgpe_config& c) { c.tracking_error_max_rad = 0.0f; },
-      [](iwpgpe_config& c) { c.tracking_error_ticks = 0u; },
-      [](iwpgpe_config& c) { c.check_stuck_reading = -1; },
-      [](iwpgpe_config& c) { c.stuck_reading_motion_rad = NAN; },
-      [](iwpgpe_config& c) { c.velocity_consistency_rad = 0.0f; },
-      [](iwpgpe_config& c) { c.check_drive_torque = 2; },
-      [](iwpgpe_config& c) { c.drive_torque_tolerance_Nm = -1.0f; },
-      [](iwpgpe_config& c) { c.drive_torque_tolerance_ratio = 1.5f; },
-      [](iwpgpe_config& c) { c.drive_mismatch_ticks = 0u; },
+  // Every way an init can fail, on the live storage: the header's fields, a
+  // cross-field condition, and each row of the schemas (so a new option is
+  // covered without an edit) with a value its range refuses: NaN for a real
+  // (one joint of a JOINTS row), 2 for a BOOL, -1 for an enum, for a U32 0
+  // below a lower bound of 1, else UINT32_MAX above its upper bound (a U32
+  // of range ANY has no such value).
+  struct Breaker {
+    const char* field;
+    std::function<void(iwpgpe_config&)> apply;
   };
+#define IWPGPE_BREAK_REAL(name, range, lo) {#name, [](iwpgpe_config& c) { c.name = NAN; }},
+#define IWPGPE_BREAK_JOINTS(name, range, lo) {#name, [](iwpgpe_config& c) { c.name[3] = NAN; }},
+#define IWPGPE_BREAK_BOOL(name, range, lo) {#name, [](iwpgpe_config& c) { c.name = 2; }},
+#define IWPGPE_BREAK_ENUM_(name) {#name, [](iwpgpe_config& c) { c.name = -1; }},
+#define IWPGPE_BREAK_ESTIMATOR(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_WEIGHTING(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_BASELINE(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_STEP_RULE(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_WINDOW(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_FAULT_MODE(name, range, lo) IWPGPE_BREAK_ENUM_(name)
+#define IWPGPE_BREAK_U32(name, range, lo) IWPGPE_BREAK_U32_##range(name, lo)
+#define IWPGPE_BREAK_U32_CLOSED(name, lo) {#name, [](iwpgpe_config& c) { c.name = (lo) > 0 ? 0u : UINT32_MAX; }},
+#define IWPGPE_BREAK_U32_HAND(name, lo) IWPGPE_BREAK_U32_CLOSED(name, lo)
+#define IWPGPE_BREAK_U32_LO_OPEN(name, lo) IWPGPE_BREAK_U32_CLOSED(name, lo)
+#define IWPGPE_BREAK_U32_ANY(name, lo)
+#define IWPGPE_BREAKER_(name, kind, def, range, lo, ...) IWPGPE_BREAK_##kind(name, range, lo)
+  const std::vector<Breaker> breakers = {
+      {"abi_version", [](iwpgpe_config& c) { c.abi_version = 0u; }},
+      {"task", [](iwpgpe_config& c) { c.task = 9; }},
+      {"min_stddev > initial_stddev", [](iwpgpe_config& c) { c.min_stddev = 1e-20f; c.initial_stddev = 1e-20f; }},
+      IWPGPE_CONTROLLER_TABLE(IWPGPE_BREAKER_) IWPGPE_PGPE_TABLE(IWPGPE_BREAKER_)
+  };
+#undef IWPGPE_BREAKER_
+#undef IWPGPE_BREAK_U32_ANY
+#undef IWPGPE_BREAK_U32_LO_OPEN
+#undef IWPGPE_BREAK_U32_HAND
+#undef IWPGPE_BREAK_U32_CLOSED
+#undef IWPGPE_BREAK_U32
+#undef IWPGPE_BREAK_FAULT_MODE
+#undef IWPGPE_BREAK_WINDOW
+#undef IWPGPE_BREAK_STEP_RULE
+#undef IWPGPE_BREAK_BASELINE
+#undef IWPGPE_BREAK_WEIGHTING
+#undef IWPGPE_BREAK_ESTIMATOR
+#undef IWPGPE_BREAK_ENUM_
+#undef IWPGPE_BREAK_BOOL
+#undef IWPGPE_BREAK_JOINTS
+#undef IWPGPE_BREAK_REAL
+  CHECK(breakers.size() > 60u);
   auto before = std::make_unique<Storage>();
   std::memcpy(&before->s, &st->s, sizeof st->s);
-  for (std::size_t k = 0; k < breakers.size(); ++k) {
+  for (const Breaker& breaker : breakers) {
     iwpgpe_config bad = good;
-    breakers[k](bad);
     for (float& t : bad.torque_max_Nm) { t = 50.0f; }
+    breaker.apply(bad);
     iwpgpe_context* other = nullptr;
-    CAPTURE(k);
+    CAPTURE(breaker.field);
     CHECK(iwpgpe_init(&st->s, sizeof st->s, &bad, &other) != IWPGPE_OK);
     CHECK(other == nullptr);
     CHECK(std::memcmp(&before->s, &st->s, sizeof st->s) == 0);

@@ -355,32 +355,24 @@ TEST_CASE("property: random configurations and adversarial inputs against the re
 
 namespace {
 
+// The controller fields of ABI 3 (the ones the random configurations set),
+// row by row of the schema, by kind: a joint vector element-wise, a BOOL as
+// 0/1, the fault mode as its enumerator's value.
 void to_c(const Cfg& k, iwpgpe_config& c) {
-  for (int j = 0; j < IWPGPE_JOINTS; ++j) {
-    c.kp_Nm_rad[j] = k.kp_Nm_rad[j];
-    c.kd_Nm_s_rad[j] = k.kd_Nm_s_rad[j];
-    c.position_min_rad[j] = k.position_min_rad[j];
-    c.position_max_rad[j] = k.position_max_rad[j];
-    c.velocity_max_rad_s[j] = k.velocity_max_rad_s[j];
-    c.torque_max_Nm[j] = k.torque_max_Nm[j];
-    c.start_posture_rad[j] = k.start_posture_rad[j];
-  }
-  c.rollout_ticks = k.rollout_ticks;
-  c.period_s = k.period_s;
-  c.discount = k.discount;
-  c.homing_min_duration_s = k.homing_min_duration_s;
-  c.homing_max_speed_rad_s = k.homing_max_speed_rad_s;
-  c.settle_position_rad = k.settle_position_rad;
-  c.settle_velocity_rad_s = k.settle_velocity_rad_s;
-  c.settle_ticks = k.settle_ticks;
-  c.settle_timeout_ticks = k.settle_timeout_ticks;
-  c.check_sequence = k.check_sequence ? 1 : 0;
-  c.check_timestamp = k.check_timestamp ? 1 : 0;
-  c.max_missed_ticks = k.max_missed_ticks;
-  c.watchdog_timeout_s = k.watchdog_timeout_s;
-  c.reading_margin_rad = k.reading_margin_rad;
-  c.reading_velocity_max_rad_s = k.reading_velocity_max_rad_s;
-  c.fault_mode = static_cast<int>(k.fault_mode);
+#define IWPGPE_TO_C_REAL(name) c.name = k.name;
+#define IWPGPE_TO_C_U32(name) c.name = k.name;
+#define IWPGPE_TO_C_BOOL(name) c.name = k.name ? 1 : 0;
+#define IWPGPE_TO_C_FAULT_MODE(name) c.name = static_cast<int>(k.name);
+#define IWPGPE_TO_C_JOINTS(name) \
+  for (int j = 0; j < IWPGPE_JOINTS; ++j) { c.name[j] = k.name[j]; }
+#define IWPGPE_TO_C_(name, kind, ...) IWPGPE_TO_C_##kind(name)
+  IWPGPE_CONTROLLER_TABLE_ABI3(IWPGPE_TO_C_)
+#undef IWPGPE_TO_C_
+#undef IWPGPE_TO_C_JOINTS
+#undef IWPGPE_TO_C_FAULT_MODE
+#undef IWPGPE_TO_C_BOOL
+#undef IWPGPE_TO_C_U32
+#undef IWPGPE_TO_C_REAL
 }
 
 struct CStorage {

@@ -2,8 +2,10 @@
 // happens when the inputs are bad.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 
 #include "iwpgpe/pgpe_learner.hpp"
@@ -284,22 +286,24 @@ TEST_CASE("the paper preset is the paper's literal setting over the defaults, fi
   CHECK(p.ess_rate_exponent == 0.0);
   CHECK(p.stddev_path_gain == 0.0);
   CHECK(!p.scale_initial_stddev);
-  // every other field is the default's
-  CHECK(p.estimator == d.estimator);
-  CHECK(p.baseline == d.baseline);
-  CHECK(p.initial_stddev == d.initial_stddev);
-  CHECK(p.min_stddev == d.min_stddev);
-  CHECK(p.max_stddev == d.max_stddev);
-  CHECK(p.min_ess_fraction == d.min_ess_fraction);
-  CHECK(p.truncation_factor == d.truncation_factor);
-  CHECK(p.learn_stddev == d.learn_stddev);
-  CHECK(p.max_kl_step == d.max_kl_step);
-  CHECK(p.inner_min_ess_fraction == d.inner_min_ess_fraction);
-  CHECK(p.max_backtracks == d.max_backtracks);
-  CHECK(p.stddev_path_rate == d.stddev_path_rate);
-  CHECK(p.initial_stddev_position == d.initial_stddev_position);
-  CHECK(p.initial_stddev_velocity == d.initial_stddev_velocity);
-  CHECK(p.initial_stddev_bias == d.initial_stddev_bias);
+  // every other field is the default's: each row of the schema the paper
+  // table does not list (a new row too)
+  const auto in_paper_table = [](const char* name) {
+#define IWPGPE_PAPER_NAME_(name, ...) #name,
+    const char* const listed[] = {IWPGPE_PGPE_PAPER_TABLE(IWPGPE_PAPER_NAME_)};
+#undef IWPGPE_PAPER_NAME_
+    return std::any_of(std::begin(listed), std::end(listed), [&](const char* l) { return std::strcmp(l, name) == 0; });
+  };
+  int defaults = 0;
+#define IWPGPE_SAME_AS_DEFAULT_(name, ...) \
+  if (!in_paper_table(#name)) {            \
+    INFO(#name);                           \
+    CHECK(p.name == d.name);               \
+    ++defaults;                            \
+  }
+  IWPGPE_PGPE_TABLE(IWPGPE_SAME_AS_DEFAULT_)
+#undef IWPGPE_SAME_AS_DEFAULT_
+  CHECK(defaults >= 14);  // the 14 rows of ABI 6 outside the paper table, and any later one
   // the float preset rounds the same decimals
   const PgpeConfig<float> f = PgpeConfig<float>::paper();
   CHECK(f.learning_rate == 0.1F);
