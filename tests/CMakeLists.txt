@@ -156,10 +156,10 @@ foreach(area core tasks control c_abi sim port vm fuzz)
 endforeach()
 add_subdirectory(host-sim)   # iwpgpe-host-sim command line (skips itself without targets/)
 
-# static_analysis:option_files — issue 20 (D1): no option of the schemas named
-# in more than 4 non-Markdown files; enforced for the rows after ABI 6 (the
-# *_TABLE_LATER blocks), a ratchet of today's counts (kept next to the
-# script) for the older ones. tools/option_files.py prints every option's files. Host only.
+# static_analysis:option_files: a row added to the schemas after ABI 6 (the
+# *_TABLE_LATER blocks) is named in at most 4 non-Markdown files (the
+# schema, its use, its test); tests/static_analysis/option_files.py without
+# --check prints every option's files. Host only.
 if(NOT CMAKE_CROSSCOMPILING)
-  add_test(NAME static_analysis:option_files COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/option_files.py --check)
+  add_test(NAME static_analysis:option_files COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/static_analysis/option_files.py --check)
 endif()

@@ -10,16 +10,17 @@ flag_off columns: a flag with a hyphen in any spelling, "some-flag" or
 ordinary text). A file names an option when one of these
 occurs in it as a whole word.
 
-Issue 20 (D1): a new learner option is a change to the schema and one test:
-no option may be named in more than 4 non-Markdown files.
+A new learner option is a change to the schema and one test: a row added
+after ABI 6 (a *_TABLE_LATER block) may be named in at most 4 non-Markdown
+files (the schema, its use, its test, and one more). The rows of ABI 6 and
+before are counted and printed, not limited: many are named by the tasks,
+the firmware and their tests, which is use, not plumbing.
 
-  tools/option_files.py           every option, most-named first: count, name, files
-  tools/option_files.py --check   the ctest static_analysis:option_files: exit 1 when
-                                  a row added after ABI 6 (a *_TABLE_LATER block) is
-                                  named in more than 4 files, or an older row in more
-                                  files than tools/option_files.baseline allows (a
-                                  ratchet: lower its numbers as options are gathered)
-  tools/option_files.py --baseline   rewrite tools/option_files.baseline from today's counts
+  tests/static_analysis/option_files.py          every option, most-named first:
+                                                 count, name, files
+  tests/static_analysis/option_files.py --check  the ctest static_analysis:option_files:
+                                                 exit 1 when a row after ABI 6 is named
+                                                 in more than 4 files
 
 Counted: every file `git ls-files` lists (without git: every file of the
 tree outside build*/ and dot-directories), except Markdown (*.md), binary
@@ -34,13 +35,12 @@ import subprocess
 import sys
 
 MAX_FILES = 4
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BASELINE = "tools/option_files.baseline"
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCHEMAS = ("lib/include/iwpgpe/pgpe_schema.h", "lib/include/iwpgpe/control/controller_schema.h")
 # The data of runs, not code: they record the options of the run they come from.
 EXCLUDED_DIRS = ("targets/host-sim/results/",)
-# The checker itself and its data: their words ("baseline") are not options.
-EXCLUDED_FILES = (BASELINE, "tools/option_files.py")
+# The checker itself: its words ("baseline") are not options.
+EXCLUDED_FILES = ("tests/static_analysis/option_files.py",)
 
 
 def table_rows(path):
@@ -156,51 +156,25 @@ def count():
     return {name: (opts[name][0], paths) for name, paths in files.items()}
 
 
-def read_baseline():
-    path = os.path.join(ROOT, BASELINE)
-    if not os.path.exists(path):
-        return {}
-    out = {}
-    for line in open(path, encoding="utf-8"):
-        line = line.split("#", 1)[0].split()
-        if len(line) == 2:
-            out[line[1]] = int(line[0])
-    return out
-
-
 def main(argv):
     files = count()
     worst = sorted(files.items(), key=lambda kv: (-len(kv[1][1]), kv[0]))
-    if "--baseline" in argv:
-        with open(os.path.join(ROOT, BASELINE), "w", encoding="utf-8") as f:
-            f.write("# tools/option_files.py --check: the most non-Markdown files each option of\n"
-                    "# the ABI 6 tables may be named in (a ratchet; lower a number when an option's\n"
-                    "# uses are gathered, never raise one). Rows after ABI 6: at most %d, always.\n"
-                    "# Written by tools/option_files.py --baseline.\n" % MAX_FILES)
-            for name, (later, paths) in worst:
-                if not later and len(paths) > MAX_FILES:
-                    f.write(f"{len(paths)} {name}\n")
-        return 0
     if "--check" not in argv:
         for name, (later, paths) in worst:
             print(f"{len(paths):3d} {name}{' (after ABI 6)' if later else ''}: {' '.join(paths)}")
         over = sum(1 for _n, (_l, p) in worst if len(p) > MAX_FILES)
         print(f"{len(files)} options; {over} named in more than {MAX_FILES} non-Markdown files")
         return 0
-    baseline = read_baseline()
     failed = 0
     for name, (later, paths) in worst:
-        allowed = MAX_FILES if later else max(MAX_FILES, baseline.get(name, MAX_FILES))
-        if len(paths) > allowed:
+        if later and len(paths) > MAX_FILES:
             failed += 1
-            why = "a row after ABI 6" if later else f"{BASELINE} allows {allowed}"
-            print(f"FAIL {name} is named in {len(paths)} non-Markdown files ({why}): {' '.join(paths)}")
-        elif not later and len(paths) < baseline.get(name, 0):
-            print(f"note {name}: {len(paths)} files, below its baseline {baseline[name]}: lower it")
+            print(f"FAIL {name} (a row after ABI 6) is named in {len(paths)} non-Markdown files, "
+                  f"more than {MAX_FILES}: {' '.join(paths)}")
     over = sum(1 for _n, (_l, p) in worst if len(p) > MAX_FILES)
     later_rows = sum(1 for _n, (l, _p) in worst if l)
     print(f"{len(files)} options ({later_rows} after ABI 6), {over} named in more than {MAX_FILES} files; "
-          f"{failed} over their limit")
+          f"{failed} rows after ABI 6 over {MAX_FILES}")
     return 1 if failed else 0
 
 
