@@ -20,7 +20,6 @@ option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuz
 # suite under a sanitizer or an emulator builds only what it runs.
 option(IWPGPE_BUILD_HOST_SIM "Build targets/host-sim (the research program) and its tests" ON)
 option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (control_learning: the ctests control:learning:*)" ON)
-option(IWPGPE_UNITY_TESTS "Compile each test executable's files in unity batches (tests/CMakeLists.txt): less CPU for a build that is made once (the sanitize and aarch64-ci stages)" OFF)
 option(IWPGPE_FUZZ_REPLAY "Replay the fuzz corpora and regressions in the test suite (the fuzz preset runs them anyway)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

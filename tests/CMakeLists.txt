@@ -15,15 +15,6 @@ if(IWPGPE_SANITIZE)
   target_compile_options(iwpgpe_catch_main PRIVATE -fno-sanitize=all)
 endif()
 
-# IWPGPE_UNITY_TESTS (the sanitize and aarch64-ci stages, which build once
-# and never edit): each test executable's files are compiled as unity
-# batches of 8, so Catch2's and Eigen's templates are instantiated once per
-# batch instead of once per file. A file whose file-local names (anonymous
-# namespace: a `Learner` alias, a `P` constant …) clash with a neighbour's
-# is listed with SKIP_UNITY_BUILD_INCLUSION in its folder's CMakeLists.txt
-# and compiled alone; the release stage builds every file alone, so a file
-# that lacks an include of its own still fails there.
-
 # iwpgpe_add_test(<area>_<suite> SOURCES ... LIBS ...): one Catch2
 # executable, its TEST_CASEs discovered and registered with ctest one by one
 # as <area>:<suite>:<TEST_CASE name>. <area> is the tests/ folder that calls
@@ -71,9 +62,6 @@ function(iwpgpe_add_test name)
   target_link_libraries(${name} PRIVATE iwpgpe_catch_main ${T_LIBS})
   target_precompile_headers(${name} REUSE_FROM ${T_PCH})
   iwpgpe_host_target(${name})
-  if(IWPGPE_UNITY_TESTS)
-    set_target_properties(${name} PROPERTIES UNITY_BUILD ON)
-  endif()
   set(spec "")
   if(CMAKE_CROSSCOMPILING_EMULATOR)
     # ~[.] too: a test spec of our own replaces Catch2's default one, which

@@ -1,8 +1,3 @@
-# Compiled alone in a unity build (IWPGPE_UNITY_TESTS): their file-local
-# `P`, `Learner`, `toy_return` … clash with a neighbour's, and test_finite's
-# TEMPLATE_TEST_CASE with another file's at the same line.
-set_source_files_properties(test_pgpe_learner.cpp test_reinforce.cpp test_natural_step.cpp
-  test_update_slices.cpp test_recursive_step.cpp test_finite.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 iwpgpe_add_test(core_unit
   SOURCES test_rng.cpp test_ring_buffer.cpp test_gaussian.cpp
           test_pgpe_estimator.cpp test_pgpe_learner.cpp test_reinforce.cpp

@@ -1,6 +1,3 @@
-# Compiled alone in a unity build (IWPGPE_UNITY_TESTS): its `JV` alias would
-# shadow test_arm_sanity's.
-set_source_files_properties(test_arm_fast_path.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # tests/sim — physics sanity tests of sim/ and (IWPGPE_MUJOCO_CHECKS) its
 # cross-checks against MuJoCo, plus two programs that are not tests: the
 # benchmark (iwpgpe_sim_bench) and the README picture (iwpgpe_sim_render).
