@@ -13,7 +13,6 @@
 #   6. everything cross-compiled for aarch64 Linux and the suite run under
 #      qemu-aarch64 (without the MuJoCo cross-checks, the VM test and the
 #      three long learning runs: preset aarch64-ci).
-# 2–3 (the host lane) and 4–6 (the cross lane) run side by side (below).
 #
 # --quick: the inner loop — step 1, the host release build, and its unit
 # tests (test preset quick: no VM, no kill-resume runs, no learning curves);
@@ -35,54 +34,26 @@ fi
 start=$SECONDS
 mkdir -p build
 log=build/test-output.log
-cross_log=build/test-output-cross.log
 : > "$log"
-: > "$cross_log"
-# stage <log> <preset> <title>: one workflow preset, its output appended to
-# <log> (and shown, for the host lane), and its wall time: the README's
-# per-stage times are these `== <preset>: N s` lines.
+# stage <preset> <title>: one workflow preset, its output kept in $log, and
+# its wall time (the README's per-stage times are these lines).
 stage() {
-  local t=$SECONDS out=$1
-  echo "== $3" | tee -a "$out"
-  if [[ $out == "$log" ]]; then
-    cmake --workflow --preset "$2" 2>&1 | tee -a "$out"
-  else
-    cmake --workflow --preset "$2" >>"$out" 2>&1
-  fi
-  echo "== $2: $((SECONDS - t)) s" | tee -a "$out"
+  local t=$SECONDS
+  echo "== $2"
+  cmake --workflow --preset "$1" 2>&1 | tee -a "$log"
+  echo "== $1: $((SECONDS - t)) s" | tee -a "$log"
 }
-# Two lanes at once, one per core's worth of work: the host lane (release,
-# then sanitize) and the cross lane (fuzz, the three firmware builds, then
-# aarch64). Run one after the other, the stages left a core idle for a
-# quarter of the run (the VM tests, configure steps, the emulators' single
-# test processes); side by side, each fills the other's gaps. The cross
-# lane's output goes to build/test-output-cross.log (its stage lines are
-# shown as they end; the whole log is shown if it fails).
-cross_lane() {
-  stage "$cross_log" fuzz "libFuzzer (clang) short runs"
-  stage "$cross_log" cortex-m4f "Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
-  stage "$cross_log" cortex-m7 "Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"
-  archives=$(find build/cortex-m4f -name '*.a' -not -path '*/CMakeFiles/*' | sort | tr '\n' ';')
-  cmake -DNM=arm-none-eabi-nm -DARCHIVES="${archives%;}" -P cmake/CheckNoHeapSymbols.cmake >>"$cross_log" 2>&1
-  stage "$cross_log" cortex-m4f-o2 "Cortex-M4F at -O2: the same images and tests, its own cost baseline"
-  stage "$cross_log" aarch64-ci "aarch64 Linux cross build + tests under qemu-aarch64"
-}
-set -m   # the cross lane in a process group of its own, so that a failure of
-cross_lane &   # the host lane stops it whole (the trap below)
-cross_pid=$!
-set +m
-trap 'kill -- -$cross_pid 2>/dev/null || kill $cross_pid 2>/dev/null || true' EXIT
-stage "$log" release "host release build + tests"
-stage "$log" sanitize "ASan + UBSan build + tests"
-if ! wait "$cross_pid"; then
-  trap - EXIT
-  echo "== the cross lane failed; its log (build/test-output-cross.log):"
-  cat "$cross_log"
-  exit 1
-fi
-trap - EXIT
+stage release "host release build + tests"
+stage sanitize "ASan + UBSan build + tests"
+stage fuzz "libFuzzer (clang) short runs (the three fuzzers at once)"
+stage cortex-m4f "Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
+stage cortex-m7 "Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"
+archives=$(find build/cortex-m4f -name '*.a' -not -path '*/CMakeFiles/*' | sort | tr '\n' ';')
+cmake -DNM=arm-none-eabi-nm -DARCHIVES="${archives%;}" -P cmake/CheckNoHeapSymbols.cmake
+stage cortex-m4f-o2 "Cortex-M4F at -O2: the same images and tests, its own cost baseline"
+stage aarch64-ci "aarch64 Linux cross build + tests under qemu-aarch64"
 echo "== all test stages passed in $((SECONDS - start)) s"
-# One closing line over every ctest run (ctest already failed the script
+# One closing line over both ctest runs (ctest already failed the script
 # above if any test failed).
 awk '/tests passed, [0-9]+ tests failed out of/ { total += $NF; failed += $(NF-4) }
-     END { printf "tests: %d passed, %d failed\n", total - failed, failed }' "$log" "$cross_log"
+     END { printf "tests: %d passed, %d failed\n", total - failed, failed }' "$log"
