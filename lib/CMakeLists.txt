@@ -31,11 +31,16 @@ target_include_directories(iwpgpe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Every translation unit that sees an iwpgpe type must agree on Eigen's
-# layout: no static over-alignment (objects may live in any caller-provided
-# static storage, C ABI included) and no fused multiply-add contraction, so
-# host and Cortex-M draw and update bit-for-bit alike where libm agrees.
+# layout and arithmetic: no static over-alignment (objects may live in any
+# caller-provided static storage, C ABI included), no explicit SIMD and no
+# fused multiply-add contraction. Without SIMD every sum runs in index
+# order: Eigen's vectorised reductions start at the first 16-byte-aligned
+# element, so two learners at addresses 8 bytes apart summed in different
+# orders and parted in the last bits (core:unit "a learner's results do not
+# depend on its address"). So host, aarch64 and Cortex-M (which has no
+# Eigen SIMD anyway) draw and update bit-for-bit alike where libm agrees.
 # PUBLIC on core, so every other part and every user inherits them.
-target_compile_definitions(iwpgpe_core PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=0)
+target_compile_definitions(iwpgpe_core PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=0 EIGEN_DONT_VECTORIZE)
 target_compile_options(iwpgpe_core PUBLIC -ffp-contract=off)
 
 iwpgpe_lib_part(tasks SOURCES src/tasks/instantiations.cpp DEPENDS iwpgpe_core)

@@ -7,7 +7,8 @@ add_library(iwpgpe::sim ALIAS iwpgpe_sim)
 iwpgpe_embedded_target(iwpgpe_sim)
 target_include_directories(iwpgpe_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-# PUBLIC so every user agrees with lib/ on EIGEN_MAX_STATIC_ALIGN_BYTES=0 and -ffp-contract=off.
+# PUBLIC so every user agrees with lib/ on EIGEN_MAX_STATIC_ALIGN_BYTES=0, EIGEN_DONT_VECTORIZE
+# and -ffp-contract=off.
 target_link_libraries(iwpgpe_sim PUBLIC iwpgpe::tasks iwpgpe::core Eigen3::Eigen)
 
 # iwpgpe::sim_loop — header-only simulated_loop.hpp: the sim plants in closed

@@ -106,7 +106,7 @@ TEST_CASE("configure_learner applies the feature scales only when asked, and the
   REQUIRE(ctl.configure(k) == Status::kOk);
   PgpeConfig<double> c = scaled(0.1, 0.2, 0.3);
   REQUIRE(configure_learner(ctl, c, k, Ctl::Parameters::Zero(), 1U) == Status::kOk);
-  ReachingVec expect;
+  ReachingVec expect = ReachingVec::Zero();  // filled below; zeroed for GCC 12's -Wmaybe-uninitialized
   REQUIRE(feature_initial_stddev<RB>(c, k.position_min_rad, k.position_max_rad, k.velocity_max_rad_s, expect) ==
           Status::kOk);
   CHECK(ctl.learner().stddev() == expect);
@@ -129,7 +129,7 @@ TEST_CASE("the C ABI builds the feature-scaled τ₀ from its own joint limits")
   iwpgpe_context* ctx = nullptr;
   REQUIRE(iwpgpe_init(&storage, sizeof storage, &cfg, &ctx) == IWPGPE_OK);
   using RF = ReachingBinding<float>;
-  Eigen::Matrix<float, 55, 1> expect;
+  Eigen::Matrix<float, 55, 1> expect = Eigen::Matrix<float, 55, 1>::Zero();  // ditto
   Eigen::Matrix<float, 5, 1> lo, hi, v;
   for (int j = 0; j < 5; ++j) {
     lo[j] = cfg.position_min_rad[j];

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iterator>
 #include <limits>
+#include <new>
 
 #include "iwpgpe/pgpe_learner.hpp"
 #include "quadratic_problem.hpp"
@@ -97,6 +98,59 @@ TEST_CASE("the same seed gives bit-identical rho after K updates, another seed d
   CHECK(std::memcmp(a.mean().data(), b.mean().data(), sizeof(double) * P) == 0);
   CHECK(std::memcmp(a.stddev().data(), b.stddev().data(), sizeof(double) * P) == 0);
   CHECK(a.mean() != c.mean());
+}
+
+namespace {
+
+/// Two learners built in place at addresses that differ by `offset` bytes
+/// modulo 64 (both correctly aligned for Scalar), fed the same returns.
+template <typename Scalar>
+bool same_results_at_two_addresses(std::size_t offset) {
+  using Big = PgpeLearner<Scalar, 55, 64>;  // the reaching learner's shape
+  alignas(64) static unsigned char storage_a[sizeof(Big) + 64];
+  alignas(64) static unsigned char storage_b[sizeof(Big) + 64];
+  Big* a = new (storage_a) Big;
+  Big* b = new (storage_b + offset) Big;
+  const auto config = Big::default_config();
+  REQUIRE(a->configure(config, Big::Vector::Zero(), 7U) == Status::kOk);
+  REQUIRE(b->configure(config, Big::Vector::Zero(), 7U) == Status::kOk);
+  const auto r = [](const typename Big::Vector& t) {
+    Scalar s = 0;  // an ill-conditioned quadratic, so the steps differ per coordinate
+    for (int i = 0; i < 55; ++i) {
+      const Scalar d = t(i) - static_cast<Scalar>(0.01) * static_cast<Scalar>(i);
+      s -= d * d * static_cast<Scalar>(1 + i % 7);
+    }
+    return s;
+  };
+  bool same = true;
+  for (int k = 0; k < 120 && same; ++k) {
+    for (Big* l : {a, b}) {
+      while (!l->update_due()) {
+        typename Big::Vector theta;
+        REQUIRE(l->draw(theta) == Status::kOk);
+        REQUIRE(l->record_return(r(theta)) == Status::kOk);
+      }
+      REQUIRE(l->update() == Status::kOk);
+    }
+    same = std::memcmp(a->mean().data(), b->mean().data(), sizeof(Scalar) * 55) == 0 &&
+           std::memcmp(a->stddev().data(), b->stddev().data(), sizeof(Scalar) * 55) == 0;
+  }
+  a->~Big();
+  b->~Big();
+  return same;
+}
+
+}  // namespace
+
+TEST_CASE("a learner's results do not depend on its address") {
+  // Objects live in caller-provided storage of any alignment (the C ABI's
+  // included): with Eigen's SIMD on, a vectorised sum starts at the first
+  // 16-byte-aligned element, so learners 8 bytes apart parted in the last
+  // bits after ~50 updates. lib/ builds with EIGEN_DONT_VECTORIZE.
+  CHECK(same_results_at_two_addresses<double>(8));
+  CHECK(same_results_at_two_addresses<double>(24));
+  CHECK(same_results_at_two_addresses<float>(4));
+  CHECK(same_results_at_two_addresses<float>(12));
 }
 
 TEST_CASE("a NaN or Inf return is rejected, counted, and changes nothing") {

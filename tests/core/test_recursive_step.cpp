@@ -57,8 +57,9 @@ void run_updates(Learner& l, int updates) {
 TEST_CASE("K = 1 with the new options off is the single natural step of before, bit for bit") {
   // Hashes of η and τ after 30 updates, seed 7, made by the code before the
   // recursive step, the path and the density table (commit 261c870, x86-64,
-  // -ffp-contract=off): balance heuristic, plain, self-normalised, and
-  // symmetric pairs with a tight region.
+  // -ffp-contract=off, and — as lib/ builds since 2026-12-23 — with
+  // EIGEN_DONT_VECTORIZE, so every sum in index order): balance heuristic,
+  // plain, self-normalised, and symmetric pairs with a tight region.
   struct Case {
     Weighting w;
     bool pairs;
@@ -67,10 +68,10 @@ TEST_CASE("K = 1 with the new options off is the single natural step of before, 
     double tau0;
   };
   const Case cases[] = {
-      {Weighting::kBalanceHeuristic, false, 0x63063f20a34a1732ULL, 2.5169732753018463, 0.36602803210543211},
-      {Weighting::kPlain, false, 0xcd0139c0658a171bULL, 2.4180125447462855, 0.35678800036161673},
-      {Weighting::kSelfNormalized, false, 0x7d453415a008a0c0ULL, 2.4283990499336219, 0.37712051647403605},
-      {Weighting::kBalanceHeuristic, true, 0xa0608142690cead7ULL, 2.5498077681684639, 0.36748708846533901},
+      {Weighting::kBalanceHeuristic, false, 0xc9603281fda505e6ULL, 2.5169732753018463, 0.36602803210543211},
+      {Weighting::kPlain, false, 0xb1f3a37f4fcc6ff5ULL, 2.4180125447462859, 0.35678800036161673},
+      {Weighting::kSelfNormalized, false, 0x3e4090fd8b29fcd0ULL, 2.4283990499336223, 0.37712051647403616},
+      {Weighting::kBalanceHeuristic, true, 0x6804cb095efcc2b9ULL, 2.5498077681684643, 0.36748708846533901},
   };
   for (const Case& k : cases) {
     PgpeConfig<double> c = single_step_config();
