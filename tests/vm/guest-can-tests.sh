@@ -13,8 +13,11 @@
 # Knobs (can-vm.sh --env NAME=VALUE):
 #   VM_RATE_HZ      controller --rate-hz (default: the program's own, 1 kHz)
 #   VM_UPDATES      learner updates for the loop check (2)
-#   VM_FLOOD_S      how long the controller runs in the flood check (65 s: the
-#                   flood, the stall, the re-arm and one whole trial after it)
+#   VM_AFTER_UPDATES  learner updates the flood check's controller must log
+#                   after the robot came back before it is stopped by SIGTERM
+#                   (2: the second holds only trials run after the resumption)
+#   VM_FLOOD_S      the longest wait for them (120 s; the run used to last a
+#                   fixed 65 s, ≈ 50 s of it after the check was decided)
 #   VM_FLOOD_N      frames per cangen run in the flood (200)
 #   VM_FLOOD_GAP_MS cangen -g (1)
 #   VM_STALL_S      how long the virtual robot is stopped (1)
@@ -33,7 +36,8 @@ iface=vcan0
 task=reaching
 rate_hz=${VM_RATE_HZ:-}
 updates=${VM_UPDATES:-2}
-flood_s=${VM_FLOOD_S:-65}
+flood_s=${VM_FLOOD_S:-120}
+after_updates=${VM_AFTER_UPDATES:-2}
 flood_n=${VM_FLOOD_N:-200}
 flood_gap=${VM_FLOOD_GAP_MS:-1}
 stall_s=${VM_STALL_S:-1}
@@ -164,7 +168,8 @@ check_dbc_decode() {
 
 # (d) garbage on the bus, then the robot stalls: the controller must reject
 # the garbage, stop safely, resume, and run at least one whole trial after
-# the resumption (learning goes on)
+# the resumption (learning goes on); it is stopped by SIGTERM once it has
+# logged $after_updates updates after the robot came back
 flood_sent=0
 flood_to_ctrl=0   # of them on the IDs the controller receives (robot -> ctrl)
 flood() {   # cangen args...: one flood run of $flood_n frames, counted
@@ -195,7 +200,7 @@ check_flood_and_stall() {
   t=$(up)
   : >"$out/ctrl-flood.out"; follow_start "$out/ctrl-flood.out"
   # shellcheck disable=SC2046
-  timeout "$limit_s" iwpgpe-cbi-controller $(controller_args 0 /tmp/curve-flood.csv --duration-s "$flood_s") >"$out/ctrl-flood.out" 2>&1 &
+  timeout "$limit_s" iwpgpe-cbi-controller $(controller_args 0 /tmp/curve-flood.csv) >"$out/ctrl-flood.out" 2>&1 &
   ctrl_pid=$!
   sleep 1
   run_flood; flood_ok=$?
@@ -204,8 +209,15 @@ check_flood_and_stall() {
     kill -STOP "$robot_pid"; sleep "$stall_s"; kill -CONT "$robot_pid"
     say "stall: virtual robot stopped for $stall_s s and continued"
     stall_ok=0
+    logged() { grep -c '^update ' "$out/ctrl-flood.out"; }
+    want=$(($(logged) + after_updates)); waited=0
+    while [ "$(logged)" -lt "$want" ] && kill -0 "$ctrl_pid" 2>/dev/null && [ "$waited" -lt $((flood_s * 5)) ]; do
+      sleep 0.2; waited=$((waited + 1))
+    done
+    [ "$(logged)" -ge "$want" ] || { say "FAIL: fewer than $after_updates updates logged within $flood_s s after the stall"; stall_ok=1; }
+    kill -TERM "$ctrl_pid" 2>/dev/null
   else
-    say "FAIL: the controller ended before the stall (raise VM_FLOOD_S)"; stall_ok=1
+    say "FAIL: the controller ended before the stall"; stall_ok=1
   fi
   wait "$ctrl_pid"; rc=$?
   took=$(elapsed "$t")
