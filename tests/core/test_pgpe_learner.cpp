@@ -103,12 +103,13 @@ TEST_CASE("the same seed gives bit-identical rho after K updates, another seed d
 namespace {
 
 /// Two learners built in place at addresses that differ by `offset` bytes
-/// modulo 64 (both correctly aligned for Scalar), fed the same returns.
+/// modulo 64 (a multiple of the learner's alignment), fed the same returns.
 template <typename Scalar>
 bool same_results_at_two_addresses(std::size_t offset) {
   using Big = PgpeLearner<Scalar, 55, 64>;  // the reaching learner's shape
   alignas(64) static unsigned char storage_a[sizeof(Big) + 64];
   alignas(64) static unsigned char storage_b[sizeof(Big) + 64];
+  REQUIRE(offset % alignof(Big) == 0);
   Big* a = new (storage_a) Big;
   Big* b = new (storage_b + offset) Big;
   const auto config = Big::default_config();
@@ -143,14 +144,15 @@ bool same_results_at_two_addresses(std::size_t offset) {
 }  // namespace
 
 TEST_CASE("a learner's results do not depend on its address") {
-  // Objects live in caller-provided storage of any alignment (the C ABI's
-  // included): with Eigen's SIMD on, a vectorised sum starts at the first
-  // 16-byte-aligned element, so learners 8 bytes apart parted in the last
-  // bits after ~50 updates. lib/ builds with EIGEN_DONT_VECTORIZE.
+  // Objects live in caller-provided storage aligned only as their type
+  // needs (the C ABI's included): with Eigen's SIMD on, a vectorised sum
+  // starts at the first 16-byte-aligned element, so learners 8 bytes apart
+  // parted in the last bits after ~50 updates. lib/ builds with
+  // EIGEN_DONT_VECTORIZE.
   CHECK(same_results_at_two_addresses<double>(8));
   CHECK(same_results_at_two_addresses<double>(24));
-  CHECK(same_results_at_two_addresses<float>(4));
-  CHECK(same_results_at_two_addresses<float>(12));
+  CHECK(same_results_at_two_addresses<float>(8));
+  CHECK(same_results_at_two_addresses<float>(24));
 }
 
 TEST_CASE("a NaN or Inf return is rejected, counted, and changes nothing") {
