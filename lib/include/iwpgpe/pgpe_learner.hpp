@@ -106,30 +106,7 @@ class PgpeLearner {
   /// truncation_factor 0 or ≥ 1 (finite); N even for symmetric sampling.
   /// Returns kOk, kInvalidConfig, or kUnsupported (balance heuristic without
   /// generation storage). Cannot modify anything. O(1).
-  static Status validate(const Config& c) noexcept {
-#define IWPGPE_PGPE_CHECK_(...) IWPGPE_SCHEMA_CHECK(c, Status::kInvalidConfig, __VA_ARGS__)
-    IWPGPE_PGPE_TABLE(IWPGPE_PGPE_CHECK_)
-#undef IWPGPE_PGPE_CHECK_
-    if (c.estimator == Estimator::kImportanceWeighted &&
-        (c.reuse_window < c.samples_per_update || c.reuse_window > Capacity)) {
-      return Status::kInvalidConfig;
-    }
-    if (!(c.min_stddev <= c.initial_stddev) || !(c.initial_stddev <= c.max_stddev)) { return Status::kInvalidConfig; }
-    const std::uint32_t window_max =
-        c.estimator == Estimator::kImportanceWeighted ? c.reuse_window : c.samples_per_update;
-    if (!(c.min_update_ess >= 1) || !(c.min_update_ess <= static_cast<Scalar>(window_max))) {
-      return Status::kInvalidConfig;
-    }
-    if (!std::isfinite(c.truncation_factor) || c.truncation_factor < 0 ||
-        (c.truncation_factor > 0 && c.truncation_factor < 1)) {
-      return Status::kInvalidConfig;
-    }
-    if (c.symmetric_sampling && (c.samples_per_update % 2U) != 0U) { return Status::kInvalidConfig; }
-    if (c.weighting == Weighting::kBalanceHeuristic && GenerationCapacity == 0U) {
-      return Status::kUnsupported;
-    }
-    return Status::kOk;
-  }
+  static Status validate(const Config& c) noexcept;
   static constexpr std::uint32_t kMaxInnerSteps = 16U;
   static constexpr std::uint32_t kMaxBacktracks = 16U;
 
@@ -137,13 +114,7 @@ class PgpeLearner {
   /// ring, generator seeded with `seed`. On any failure (invalid config,
   /// non-finite mean) nothing changes. Counters are kept (they only go up).
   /// O(Capacity) to clear the ring, P logarithms.
-  Status configure(const Config& config, const Vector& initial_mean, std::uint64_t seed) noexcept {
-    const Status valid = validate(config);
-    if (valid != Status::kOk) { return counters_.note(valid); }
-    if (!initial_mean.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    reset(config, initial_mean, seed);
-    return Status::kOk;
-  }
+  Status configure(const Config& config, const Vector& initial_mean, std::uint64_t seed) noexcept;
 
   /// As configure(), with τ₀ given per parameter (e.g. from the task's
   /// feature scales: control/exploration.hpp) instead of config.initial_stddev
@@ -151,42 +122,13 @@ class PgpeLearner {
   /// kNonFiniteInput (non-finite mean or τ₀) or kOutOfRange (some τ₀ outside
   /// [min_stddev, max_stddev]). O(Capacity), P logarithms.
   Status configure(const Config& config, const Vector& initial_mean, const Vector& initial_stddev,
-                   std::uint64_t seed) noexcept {
-    const Status valid = validate(config);
-    if (valid != Status::kOk) { return counters_.note(valid); }
-    if (!initial_mean.allFinite() || !initial_stddev.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    if ((initial_stddev.array() < config.min_stddev).any() || (initial_stddev.array() > config.max_stddev).any()) {
-      return counters_.note(Status::kOutOfRange);
-    }
-    reset(config, initial_mean, seed, &initial_stddev);
-    return Status::kOk;
-  }
+                   std::uint64_t seed) noexcept;
 
 
  private:
   // configure()'s body, shared with the constructor; `config` already valid.
   void reset(const Config& config, const Vector& initial_mean, std::uint64_t seed,
-             const Vector* initial_stddev = nullptr) noexcept {
-    config_ = config;
-    distribution_.mean = initial_mean;
-    if (initial_stddev != nullptr) {
-      distribution_.stddev = *initial_stddev;
-    } else {
-      distribution_.stddev.setConstant(config.initial_stddev);
-    }
-    log_normaliser_ = distribution_.log_normaliser();
-    normal_ = NormalSampler<Scalar>(Pcg32(seed));
-    ring_.clear();
-    generations_.clear();
-    generation_ = 0;
-    remember_generation();
-    has_pending_ = false;
-    has_mirror_ = false;
-    new_rollouts_ = 0;
-    stddev_path_.setZero();
-    previous_step_.setZero();
-    estimator_.forget_table();
-  }
+             const Vector* initial_stddev = nullptr) noexcept;
 
  public:
   /// Replaces the estimator options (estimator, weighting, baseline, step
@@ -195,37 +137,14 @@ class PgpeLearner {
   /// with validate()'s codes, kOutOfRange (the current τ lies outside the new
   /// bounds) or kRolloutInProgress (changing symmetric pairing mid-pair).
   /// O(P).
-  Status set_options(const Config& config) noexcept {
-    const Status valid = validate(config);
-    if (valid != Status::kOk) { return counters_.note(valid); }
-    if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
-    if ((distribution_.stddev.array() < config.min_stddev).any() ||
-        (distribution_.stddev.array() > config.max_stddev).any()) {
-      return counters_.note(Status::kOutOfRange);
-    }
-    config_ = config;
-    has_mirror_ = false;
-    estimator_.cancel();
-    return Status::kOk;
-  }
+  Status set_options(const Config& config) noexcept;
 
   /// Replaces ρ (e.g. restoring a checkpoint). Fails with kNonFiniteInput or
   /// kOutOfRange (τ outside [min_stddev, max_stddev]) and then changes nothing;
   /// on success it starts a new generation, so the ring's samples are
   /// re-weighted against the new ρ. Refused (kRolloutInProgress) while a
   /// drawn θ is pending. O(P).
-  Status set_distribution(const Vector& mean, const Vector& stddev) noexcept {
-    if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
-    if (!mean.allFinite() || !stddev.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    if ((stddev.array() < config_.min_stddev).any() || (stddev.array() > config_.max_stddev).any()) {
-      return counters_.note(Status::kOutOfRange);
-    }
-    distribution_.mean = mean;
-    distribution_.stddev = stddev;
-    start_new_generation();
-    estimator_.cancel();
-    return Status::kOk;
-  }
+  Status set_distribution(const Vector& mean, const Vector& stddev) noexcept;
 
   /// Draws θ for the next rollout from the current ρ and keeps it pending
   /// until record_return() or discard_pending(). Fails with
@@ -233,63 +152,19 @@ class PgpeLearner {
   /// rollouts are in: call update() first; θ is set to η, the mean policy),
   /// or kNonFiniteUpdate (η + τz overflowed; θ = η, nothing pending). Cost: O(P), P normal deviates (none for the mirrored half of a
   /// symmetric pair).
-  Status draw(Vector& theta) noexcept {
-    if (has_pending_) {
-      theta = pending_theta_;
-      return counters_.note(Status::kRolloutInProgress);
-    }
-    if (update_due()) {
-      theta = distribution_.mean;
-      return counters_.note(Status::kUpdateDue);
-    }
-    if (config_.symmetric_sampling) {
-      if (has_mirror_) {
-        theta.noalias() = distribution_.mean - distribution_.stddev.cwiseProduct(mirror_z_);
-        has_mirror_ = false;
-      } else {
-        DiagonalGaussian<Scalar, P>::sample_standard(normal_, mirror_z_);
-        theta.noalias() = distribution_.mean + distribution_.stddev.cwiseProduct(mirror_z_);
-        has_mirror_ = true;
-      }
-    } else {
-      distribution_.sample(normal_, theta);
-    }
-    if (!theta.allFinite()) {  // η + τz overflowed: nothing is pending
-      has_mirror_ = false;
-      theta = distribution_.mean;
-      return counters_.note(Status::kNonFiniteUpdate);
-    }
-    pending_theta_ = theta;
-    pending_log_density_ = distribution_.log_density(theta, log_normaliser_);
-    has_pending_ = true;
-    return Status::kOk;
-  }
+  Status draw(Vector& theta) noexcept;
 
   /// Records the return of the pending rollout into the ring (evicting the
   /// oldest when full). Fails with kNoPendingRollout or kNonFiniteInput (NaN
   /// or Inf return: the pending θ stays pending, so the caller may retry or
   /// discard). Units: whatever the task's reward is, summed with discount. O(P).
-  Status record_return(Scalar return_value) noexcept {
-    if (!has_pending_) { return counters_.note(Status::kNoPendingRollout); }
-    if (!std::isfinite(return_value)) { return counters_.note(Status::kNonFiniteInput); }
-    push_record(pending_theta_, return_value, pending_log_density_);
-    has_pending_ = false;
-    return Status::kOk;
-  }
+  Status record_return(Scalar return_value) noexcept;
 
   /// Records a rollout whose θ the caller drew from the current ρ by other
   /// means (e.g. replayed from a log). Its behaviour density is taken as the
   /// current p(θ|ρ). Fails with kRolloutInProgress, kUpdateDue or
   /// kNonFiniteInput (NaN/Inf θ or return); nothing changes then. O(P).
-  Status record_rollout(const Vector& theta, Scalar return_value) noexcept {
-    if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
-    if (update_due()) { return counters_.note(Status::kUpdateDue); }
-    if (!theta.allFinite() || !std::isfinite(return_value)) {
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    push_record(theta, return_value, distribution_.log_density(theta, log_normaliser_));
-    return Status::kOk;
-  }
+  Status record_rollout(const Vector& theta, Scalar return_value) noexcept;
 
   /// Drops the pending θ (a rollout cut short by a fault is not a valid
   /// sample of its return). For symmetric sampling the pair is broken: the
@@ -340,32 +215,7 @@ class PgpeLearner {
   /// and the gradient, O(P) exponentials and logarithms for the step and
   /// the new generation (plus K−1 inner steps of O((1 + B)·M·P) each, B
   /// = max_backtracks, when inner_steps K > 1). Figures: README, "Update cost".
-  Status update_slice(bool& finished, Report* report = nullptr) noexcept {
-    finished = true;
-    if (!update_due()) {
-      Report r;
-      r.generation = generation_;
-      r.status = counters_.note(Status::kNotReady);
-      if (report != nullptr) { *report = r; }
-      return r.status;
-    }
-    if (!update_in_progress()) {
-      update_report_ = Report{};
-      update_report_.generation = generation_;
-    }
-    bool done = false;
-    const Status proposed = estimator_.advance(view(), update_report_, done);
-    if (!done) {
-      finished = false;
-      return Status::kOk;
-    }
-    new_rollouts_ = 0;
-    if (proposed == Status::kOk) { apply_step(); }
-    update_report_.status = counters_.note(proposed);
-    update_report_.generation = generation_;
-    if (report != nullptr) { *report = update_report_; }
-    return update_report_.status;
-  }
+  Status update_slice(bool& finished, Report* report = nullptr) noexcept;
 
   /// An update_slice() sequence has begun and not finished. O(1).
   bool update_in_progress() const noexcept { return estimator_.stage() != EstimatorMath::Stage::kIdle; }
@@ -377,23 +227,7 @@ class PgpeLearner {
   /// kDegenerateUpdate (empty window or all weights underflow) or
   /// kNonFiniteUpdate (a weight overflowed); the outputs are then zero.
   /// Cost O(M·P). Units: return units per unit of η and τ.
-  Status gradient(Vector& d_mean, Vector& d_stddev, Report* report = nullptr) noexcept {
-    Report r;
-    r.generation = generation_;
-    r.status = estimator_.estimate(view(), r);
-    d_mean.setZero();
-    d_stddev.setZero();
-    if (r.status == Status::kOk) {
-      estimator_.scaled_gradient(d_mean, d_stddev);
-      if (!d_mean.allFinite() || !d_stddev.allFinite()) {
-        d_mean.setZero();
-        d_stddev.setZero();
-        r.status = Status::kNonFiniteUpdate;
-      }
-    }
-    if (report != nullptr) { *report = r; }
-    return counters_.note(r.status);
-  }
+  Status gradient(Vector& d_mean, Vector& d_stddev, Report* report = nullptr) noexcept;
 
   // ---- checkpoints (format: iwpgpe/checkpoint.hpp, detail/pgpe_checkpoint.hpp)
 
@@ -413,9 +247,7 @@ class PgpeLearner {
   /// changed. Fails with kTruncated (out null or capacity <
   /// kCheckpointBytes; nothing written). `written` (may be null) gets the
   /// size, 0 on failure. Cost: O(kCheckpointBytes), one CRC pass; no memory.
-  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept {
-    return detail::PgpeCheckpoint<PgpeLearner>::save(*this, out, capacity, written);
-  }
+  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept;
 
   /// Checks `size` bytes as a checkpoint of this learner type without
   /// loading it. Returns kOk, kTruncated (too short), kCorruptData (magic,
@@ -423,9 +255,7 @@ class PgpeLearner {
   /// kShapeMismatch (another learner kind, Scalar, P or capacity). Bytes
   /// past kCheckpointBytes are ignored. Cannot modify anything (it is not
   /// counted). Cost: O(kCheckpointBytes), no memory beyond ~3P scalars of stack.
-  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept {
-    return detail::PgpeCheckpoint<PgpeLearner>::template parse<false>(data, size, nullptr);
-  }
+  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept;
 
   /// Replaces the whole state with a checkpoint's: the learner continues
   /// exactly as the one that saved it would have (same draws, same updates),
@@ -433,9 +263,7 @@ class PgpeLearner {
   /// check_checkpoint()'s codes and then changes nothing (not even the
   /// counters). A pending θ is dropped on success. Cost: two passes of
   /// O(kCheckpointBytes) and 1 + G·P logarithms; no memory.
-  Status load(const std::uint8_t* data, std::size_t size) noexcept {
-    return detail::load_checked<detail::PgpeCheckpoint<PgpeLearner>>(data, size, this);
-  }
+  Status load(const std::uint8_t* data, std::size_t size) noexcept;
 
   /// Rollouts that were pending when a checkpoint in this learner's history
   /// was saved, and so were lost on loading it. Only goes up (saturates).
@@ -523,6 +351,232 @@ class PgpeLearner {
   EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
   Report update_report_{};     ///< the report of the update under way (update_slice())
 };
+
+// ---- member definitions ---------------------------------------------------
+// Out of the class and not inline, so that a user of a shape declared
+// `extern template` below links the iwpgpe::core archive's copy instead of
+// instantiating it again (GCC instantiates the in-class, implicitly inline
+// members of an extern template for inlining at -O1 and above).
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::validate(const Config& c) noexcept {
+#define IWPGPE_PGPE_CHECK_(...) IWPGPE_SCHEMA_CHECK(c, Status::kInvalidConfig, __VA_ARGS__)
+  IWPGPE_PGPE_TABLE(IWPGPE_PGPE_CHECK_)
+#undef IWPGPE_PGPE_CHECK_
+  if (c.estimator == Estimator::kImportanceWeighted &&
+      (c.reuse_window < c.samples_per_update || c.reuse_window > Capacity)) {
+    return Status::kInvalidConfig;
+  }
+  if (!(c.min_stddev <= c.initial_stddev) || !(c.initial_stddev <= c.max_stddev)) { return Status::kInvalidConfig; }
+  const std::uint32_t window_max =
+      c.estimator == Estimator::kImportanceWeighted ? c.reuse_window : c.samples_per_update;
+  if (!(c.min_update_ess >= 1) || !(c.min_update_ess <= static_cast<Scalar>(window_max))) {
+    return Status::kInvalidConfig;
+  }
+  if (!std::isfinite(c.truncation_factor) || c.truncation_factor < 0 ||
+      (c.truncation_factor > 0 && c.truncation_factor < 1)) {
+    return Status::kInvalidConfig;
+  }
+  if (c.symmetric_sampling && (c.samples_per_update % 2U) != 0U) { return Status::kInvalidConfig; }
+  if (c.weighting == Weighting::kBalanceHeuristic && GenerationCapacity == 0U) { return Status::kUnsupported; }
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::configure(const Config& config, const Vector& initial_mean,
+                                                                       std::uint64_t seed) noexcept {
+  const Status valid = validate(config);
+  if (valid != Status::kOk) { return counters_.note(valid); }
+  if (!initial_mean.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+  reset(config, initial_mean, seed);
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::configure(const Config& config, const Vector& initial_mean,
+                                                                       const Vector& initial_stddev,
+                                                                       std::uint64_t seed) noexcept {
+  const Status valid = validate(config);
+  if (valid != Status::kOk) { return counters_.note(valid); }
+  if (!initial_mean.allFinite() || !initial_stddev.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+  if ((initial_stddev.array() < config.min_stddev).any() || (initial_stddev.array() > config.max_stddev).any()) {
+    return counters_.note(Status::kOutOfRange);
+  }
+  reset(config, initial_mean, seed, &initial_stddev);
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+void PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::reset(const Config& config, const Vector& initial_mean,
+                                                                 std::uint64_t seed,
+                                                                 const Vector* initial_stddev) noexcept {
+  config_ = config;
+  distribution_.mean = initial_mean;
+  if (initial_stddev != nullptr) {
+    distribution_.stddev = *initial_stddev;
+  } else {
+    distribution_.stddev.setConstant(config.initial_stddev);
+  }
+  log_normaliser_ = distribution_.log_normaliser();
+  normal_ = NormalSampler<Scalar>(Pcg32(seed));
+  ring_.clear();
+  generations_.clear();
+  generation_ = 0;
+  remember_generation();
+  has_pending_ = false;
+  has_mirror_ = false;
+  new_rollouts_ = 0;
+  stddev_path_.setZero();
+  previous_step_.setZero();
+  estimator_.forget_table();
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::set_options(const Config& config) noexcept {
+  const Status valid = validate(config);
+  if (valid != Status::kOk) { return counters_.note(valid); }
+  if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
+  if ((distribution_.stddev.array() < config.min_stddev).any() ||
+      (distribution_.stddev.array() > config.max_stddev).any()) {
+    return counters_.note(Status::kOutOfRange);
+  }
+  config_ = config;
+  has_mirror_ = false;
+  estimator_.cancel();
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::set_distribution(const Vector& mean,
+                                                                              const Vector& stddev) noexcept {
+  if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
+  if (!mean.allFinite() || !stddev.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+  if ((stddev.array() < config_.min_stddev).any() || (stddev.array() > config_.max_stddev).any()) {
+    return counters_.note(Status::kOutOfRange);
+  }
+  distribution_.mean = mean;
+  distribution_.stddev = stddev;
+  start_new_generation();
+  estimator_.cancel();
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::draw(Vector& theta) noexcept {
+  if (has_pending_) {
+    theta = pending_theta_;
+    return counters_.note(Status::kRolloutInProgress);
+  }
+  if (update_due()) {
+    theta = distribution_.mean;
+    return counters_.note(Status::kUpdateDue);
+  }
+  if (config_.symmetric_sampling) {
+    if (has_mirror_) {
+      theta.noalias() = distribution_.mean - distribution_.stddev.cwiseProduct(mirror_z_);
+      has_mirror_ = false;
+    } else {
+      DiagonalGaussian<Scalar, P>::sample_standard(normal_, mirror_z_);
+      theta.noalias() = distribution_.mean + distribution_.stddev.cwiseProduct(mirror_z_);
+      has_mirror_ = true;
+    }
+  } else {
+    distribution_.sample(normal_, theta);
+  }
+  if (!theta.allFinite()) {  // η + τz overflowed: nothing is pending
+    has_mirror_ = false;
+    theta = distribution_.mean;
+    return counters_.note(Status::kNonFiniteUpdate);
+  }
+  pending_theta_ = theta;
+  pending_log_density_ = distribution_.log_density(theta, log_normaliser_);
+  has_pending_ = true;
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::record_return(Scalar return_value) noexcept {
+  if (!has_pending_) { return counters_.note(Status::kNoPendingRollout); }
+  if (!std::isfinite(return_value)) { return counters_.note(Status::kNonFiniteInput); }
+  push_record(pending_theta_, return_value, pending_log_density_);
+  has_pending_ = false;
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::record_rollout(const Vector& theta,
+                                                                            Scalar return_value) noexcept {
+  if (has_pending_) { return counters_.note(Status::kRolloutInProgress); }
+  if (update_due()) { return counters_.note(Status::kUpdateDue); }
+  if (!theta.allFinite() || !std::isfinite(return_value)) { return counters_.note(Status::kNonFiniteInput); }
+  push_record(theta, return_value, distribution_.log_density(theta, log_normaliser_));
+  return Status::kOk;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::update_slice(bool& finished, Report* report) noexcept {
+  finished = true;
+  if (!update_due()) {
+    Report r;
+    r.generation = generation_;
+    r.status = counters_.note(Status::kNotReady);
+    if (report != nullptr) { *report = r; }
+    return r.status;
+  }
+  if (!update_in_progress()) {
+    update_report_ = Report{};
+    update_report_.generation = generation_;
+  }
+  bool done = false;
+  const Status proposed = estimator_.advance(view(), update_report_, done);
+  if (!done) {
+    finished = false;
+    return Status::kOk;
+  }
+  new_rollouts_ = 0;
+  if (proposed == Status::kOk) { apply_step(); }
+  update_report_.status = counters_.note(proposed);
+  update_report_.generation = generation_;
+  if (report != nullptr) { *report = update_report_; }
+  return update_report_.status;
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::gradient(Vector& d_mean, Vector& d_stddev,
+                                                                      Report* report) noexcept {
+  Report r;
+  r.generation = generation_;
+  r.status = estimator_.estimate(view(), r);
+  d_mean.setZero();
+  d_stddev.setZero();
+  if (r.status == Status::kOk) {
+    estimator_.scaled_gradient(d_mean, d_stddev);
+    if (!d_mean.allFinite() || !d_stddev.allFinite()) {
+      d_mean.setZero();
+      d_stddev.setZero();
+      r.status = Status::kNonFiniteUpdate;
+    }
+  }
+  if (report != nullptr) { *report = r; }
+  return counters_.note(r.status);
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::save(std::uint8_t* out, std::size_t capacity,
+                                                                  std::size_t* written) const noexcept {
+  return detail::PgpeCheckpoint<PgpeLearner>::save(*this, out, capacity, written);
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::check_checkpoint(const std::uint8_t* data,
+                                                                              std::size_t size) noexcept {
+  return detail::PgpeCheckpoint<PgpeLearner>::template parse<false>(data, size, nullptr);
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::load(const std::uint8_t* data, std::size_t size) noexcept {
+  return detail::load_checked<detail::PgpeCheckpoint<PgpeLearner>>(data, size, this);
+}
 
 // The robot's shapes (reaching: 11 features x 5 joints = 55 parameters;
 // cart-pole: 15 x 5 = 75), compiled once into the iwpgpe::core archive
