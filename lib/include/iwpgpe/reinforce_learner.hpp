@@ -66,41 +66,17 @@ class ReinforceLearner {
   ReinforceLearner() noexcept { (void)configure(Config{}, Vector::Zero(), 0U); }
 
   /// Checks the ranges of `c`. Returns kOk or kInvalidConfig. O(1).
-  static Status validate(const Config& c) noexcept {
-    if (c.samples_per_update < 1U || c.samples_per_update > MaxBatch) { return Status::kInvalidConfig; }
-    if (!(std::isfinite(c.learning_rate) && c.learning_rate > 0)) { return Status::kInvalidConfig; }
-    if (!(std::isfinite(c.min_action_stddev) && c.min_action_stddev > 0) ||
-        !std::isfinite(c.max_action_stddev) || c.min_action_stddev > c.initial_action_stddev ||
-        c.initial_action_stddev > c.max_action_stddev) {
-      return Status::kInvalidConfig;
-    }
-    return Status::kOk;
-  }
+  static Status validate(const Config& c) noexcept;
 
   /// Starts afresh with Θ = initial_theta and σ = initial_action_stddev.
   /// On failure (kInvalidConfig, kNonFiniteInput) nothing changes. O(N·P).
-  Status configure(const Config& config, const Vector& initial_theta, std::uint64_t seed) noexcept {
-    const Status valid = validate(config);
-    if (valid != Status::kOk) { return counters_.note(valid); }
-    if (!initial_theta.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    config_ = config;
-    theta_ = initial_theta;
-    action_stddev_.setConstant(config.initial_action_stddev);
-    normal_ = NormalSampler<Scalar>(Pcg32(seed));
-    in_rollout_ = false;
-    batch_size_ = 0;
-    generation_ = 0;
-    return Status::kOk;
-  }
+  Status configure(const Config& config, const Vector& initial_theta, std::uint64_t seed) noexcept;
 
   /// Starts a rollout, with the same verb as PgpeLearner::draw(): `theta`
   /// is set to Θ, which stays fixed for the rollout (exploration is on the
   /// actions, drawn by act()). Fails, changing nothing but `theta` (= Θ),
   /// with kRolloutInProgress or kUpdateDue. O(P).
-  Status draw(Vector& theta) noexcept {
-    theta = theta_;
-    return begin_rollout();
-  }
+  Status draw(Vector& theta) noexcept;
 
   /// True while a rollout is started and not yet recorded or discarded
   /// (PgpeLearner's name for in_rollout()). O(1).
@@ -108,54 +84,18 @@ class ReinforceLearner {
 
   /// Starts a rollout: clears the trajectory's score. Fails with
   /// kRolloutInProgress or kUpdateDue. O(P).
-  Status begin_rollout() noexcept {
-    if (in_rollout_) { return counters_.note(Status::kRolloutInProgress); }
-    if (update_due()) { return counters_.note(Status::kUpdateDue); }
-    score_.setZero();
-    spoiled_ = false;
-    in_rollout_ = true;
-    return Status::kOk;
-  }
+  Status begin_rollout() noexcept;
 
   /// One tick: u = Θᵀφ + σ⊙ξ, and the score ∇ log π(u|φ) is accumulated.
   /// Fails with kNoPendingRollout (u = Θᵀφ, nothing accumulated) or
   /// kNonFiniteInput (NaN/Inf φ: u = 0 and the rollout is spoiled — the
   /// caller must discard_pending()). Cost O(F·A), A normal deviates.
-  Status act(const Features& phi, Action& u) noexcept {
-    if (!phi.allFinite()) {
-      u.setZero();
-      spoiled_ = in_rollout_;
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    const Eigen::Map<const Eigen::Matrix<Scalar, F, A>> gain(theta_.data());
-    u.noalias() = gain.transpose() * phi;
-    if (!in_rollout_) { return counters_.note(Status::kNoPendingRollout); }
-    for (int a = 0; a < A; ++a) {
-      const Scalar xi = normal_.next();
-      const Scalar inv_sigma = static_cast<Scalar>(1) / action_stddev_(a);
-      u(a) += action_stddev_(a) * xi;
-      // ∂/∂Θ(f,a) log N(u | μ, σ²) = (u−μ)/σ² φ_f = ξ/σ φ_f
-      score_.template segment<F>(a * F).noalias() += (xi * inv_sigma) * phi;
-      // ∂/∂σ_a log N = ((u−μ)² − σ²)/σ³ = (ξ² − 1)/σ
-      score_(kParams + a) += (xi * xi - static_cast<Scalar>(1)) * inv_sigma;
-    }
-    return Status::kOk;
-  }
+  Status act(const Features& phi, Action& u) noexcept;
 
   /// Stores the finished rollout's return with its score. Fails with
   /// kNoPendingRollout, kNonFiniteInput (NaN/Inf return or a spoiled
   /// rollout: the rollout stays open for discard_pending()). O(P).
-  Status record_return(Scalar return_value) noexcept {
-    if (!in_rollout_) { return counters_.note(Status::kNoPendingRollout); }
-    if (!std::isfinite(return_value) || spoiled_ || !score_.allFinite()) {
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    scores_[batch_size_] = score_;
-    returns_[batch_size_] = return_value;
-    ++batch_size_;
-    in_rollout_ = false;
-    return Status::kOk;
-  }
+  Status record_return(Scalar return_value) noexcept;
 
   /// Drops the open rollout. Fails with kNoPendingRollout. O(1).
   Status discard_pending() noexcept {
@@ -171,20 +111,7 @@ class ReinforceLearner {
   /// kNotReady, kDegenerateUpdate (zero gradient or all returns equal under
   /// kNormalized) or kNonFiniteUpdate; on the last two Θ and σ are unchanged.
   /// Cost O(N·(P + A)), no memory beyond the object.
-  Status update(Report* report = nullptr) noexcept {
-    Report r;
-    r.generation = generation_;
-    if (!update_due()) {
-      r.status = counters_.note(Status::kNotReady);
-      if (report != nullptr) { *report = r; }
-      return r.status;
-    }
-    r.status = counters_.note(compute_step(r));
-    batch_size_ = 0;
-    r.generation = generation_;
-    if (report != nullptr) { *report = r; }
-    return r.status;
-  }
+  Status update(Report* report = nullptr) noexcept;
 
   // ---- checkpoints (format: iwpgpe/checkpoint.hpp, detail/reinforce_checkpoint.hpp)
 
@@ -197,20 +124,14 @@ class ReinforceLearner {
   /// configuration and update count. A rollout in progress is not written
   /// (a learner loaded from it counts it in lost_rollouts()). Fails with
   /// kTruncated (out null or capacity < kCheckpointBytes). O(kCheckpointBytes).
-  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept {
-    return detail::ReinforceCheckpoint<ReinforceLearner>::save(*this, out, capacity, written);
-  }
+  Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept;
   /// Checks a checkpoint without loading it: kOk, kTruncated, kCorruptData,
   /// kVersionMismatch or kShapeMismatch. Cannot modify anything. O(kCheckpointBytes).
-  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept {
-    return detail::ReinforceCheckpoint<ReinforceLearner>::template parse<false>(data, size, nullptr);
-  }
+  static Status check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept;
   /// Replaces the whole state with a checkpoint's (counters included); on
   /// failure nothing changes. An open rollout is dropped on success.
   /// Two passes of O(kCheckpointBytes); no memory.
-  Status load(const std::uint8_t* data, std::size_t size) noexcept {
-    return detail::load_checked<detail::ReinforceCheckpoint<ReinforceLearner>>(data, size, this);
-  }
+  Status load(const std::uint8_t* data, std::size_t size) noexcept;
   /// Rollouts open when a checkpoint in this learner's history was saved.
   std::uint32_t lost_rollouts() const noexcept { return lost_rollouts_; }
 
@@ -299,6 +220,119 @@ class ReinforceLearner {
   std::uint32_t lost_rollouts_ = 0;
   ScoreVector gradient_, fisher_, step_;
 };
+
+// Member definitions out of the class, not inline: users of the shapes declared extern template below link the
+// archive's copy (see pgpe_learner.hpp).
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::validate(const Config& c) noexcept {
+  if (c.samples_per_update < 1U || c.samples_per_update > MaxBatch) { return Status::kInvalidConfig; }
+  if (!(std::isfinite(c.learning_rate) && c.learning_rate > 0)) { return Status::kInvalidConfig; }
+  if (!(std::isfinite(c.min_action_stddev) && c.min_action_stddev > 0) || !std::isfinite(c.max_action_stddev) ||
+      c.min_action_stddev > c.initial_action_stddev || c.initial_action_stddev > c.max_action_stddev) {
+    return Status::kInvalidConfig;
+  }
+  return Status::kOk;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::configure(const Config& config, const Vector& initial_theta,
+                                                           std::uint64_t seed) noexcept {
+  const Status valid = validate(config);
+  if (valid != Status::kOk) { return counters_.note(valid); }
+  if (!initial_theta.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+  config_ = config;
+  theta_ = initial_theta;
+  action_stddev_.setConstant(config.initial_action_stddev);
+  normal_ = NormalSampler<Scalar>(Pcg32(seed));
+  in_rollout_ = false;
+  batch_size_ = 0;
+  generation_ = 0;
+  return Status::kOk;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::draw(Vector& theta) noexcept {
+  theta = theta_;
+  return begin_rollout();
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::begin_rollout() noexcept {
+  if (in_rollout_) { return counters_.note(Status::kRolloutInProgress); }
+  if (update_due()) { return counters_.note(Status::kUpdateDue); }
+  score_.setZero();
+  spoiled_ = false;
+  in_rollout_ = true;
+  return Status::kOk;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::act(const Features& phi, Action& u) noexcept {
+  if (!phi.allFinite()) {
+    u.setZero();
+    spoiled_ = in_rollout_;
+    return counters_.note(Status::kNonFiniteInput);
+  }
+  const Eigen::Map<const Eigen::Matrix<Scalar, F, A>> gain(theta_.data());
+  u.noalias() = gain.transpose() * phi;
+  if (!in_rollout_) { return counters_.note(Status::kNoPendingRollout); }
+  for (int a = 0; a < A; ++a) {
+    const Scalar xi = normal_.next();
+    const Scalar inv_sigma = static_cast<Scalar>(1) / action_stddev_(a);
+    u(a) += action_stddev_(a) * xi;
+    // ∂/∂Θ(f,a) log N(u | μ, σ²) = (u−μ)/σ² φ_f = ξ/σ φ_f
+    score_.template segment<F>(a * F).noalias() += (xi * inv_sigma) * phi;
+    // ∂/∂σ_a log N = ((u−μ)² − σ²)/σ³ = (ξ² − 1)/σ
+    score_(kParams + a) += (xi * xi - static_cast<Scalar>(1)) * inv_sigma;
+  }
+  return Status::kOk;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::record_return(Scalar return_value) noexcept {
+  if (!in_rollout_) { return counters_.note(Status::kNoPendingRollout); }
+  if (!std::isfinite(return_value) || spoiled_ || !score_.allFinite()) {
+    return counters_.note(Status::kNonFiniteInput);
+  }
+  scores_[batch_size_] = score_;
+  returns_[batch_size_] = return_value;
+  ++batch_size_;
+  in_rollout_ = false;
+  return Status::kOk;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::update(Report* report) noexcept {
+  Report r;
+  r.generation = generation_;
+  if (!update_due()) {
+    r.status = counters_.note(Status::kNotReady);
+    if (report != nullptr) { *report = r; }
+    return r.status;
+  }
+  r.status = counters_.note(compute_step(r));
+  batch_size_ = 0;
+  r.generation = generation_;
+  if (report != nullptr) { *report = r; }
+  return r.status;
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::save(std::uint8_t* out, std::size_t capacity,
+                                                      std::size_t* written) const noexcept {
+  return detail::ReinforceCheckpoint<ReinforceLearner>::save(*this, out, capacity, written);
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::check_checkpoint(const std::uint8_t* data, std::size_t size) noexcept {
+  return detail::ReinforceCheckpoint<ReinforceLearner>::template parse<false>(data, size, nullptr);
+}
+
+template <typename Scalar, int F, int A, std::size_t MaxBatch>
+Status ReinforceLearner<Scalar, F, A, MaxBatch>::load(const std::uint8_t* data, std::size_t size) noexcept {
+  return detail::load_checked<detail::ReinforceCheckpoint<ReinforceLearner>>(data, size, this);
+}
 
 // The robot's shapes (reaching: 11 features x 5 joints = 55 parameters;
 // cart-pole: 15 x 5 = 75), compiled once into the iwpgpe::core archive

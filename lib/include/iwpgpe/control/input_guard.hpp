@@ -43,48 +43,7 @@ class InputGuard {
   /// tick, and one corrupt sequence/timestamp costs at most two ticks).
   /// Sequence numbers wrap (differences are taken modulo 2^32; ≥ 2^31
   /// counts as going back). Cannot fail otherwise. O(J + M).
-  Status check(const Input& in, const Config& c) noexcept {
-    elapsed_ticks_ = 1;
-    if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
-    bool torque_finite = true;  // only the measured joints (torque_valid)
-    for (int i = 0; i < J; ++i) {
-      torque_finite = torque_finite && (((in.torque_valid >> i) & 1U) == 0U || std::isfinite(in.torque_Nm[i]));
-    }
-    const bool values_finite = all_finite(in.position_rad) && all_finite(in.velocity_rad_s) &&
-                               all_finite(in.measurement) && torque_finite;
-    Status s = Status::kOk;
-    if (has_previous_) {
-      const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
-      // One double subtraction (the clock stays exact after hours), then the
-      // comparisons in Scalar: on a single-precision FPU each double
-      // comparison is a soft-float call, and a period-sized difference loses
-      // nothing in float.
-      const auto dt = static_cast<Scalar>(in.timestamp_s - previous_timestamp_s_);
-      const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
-      const bool time_stale = c.check_timestamp && !(dt > 0);
-      // dseq ≥ 1 here, so dseq − 1 cannot wrap (max_missed_ticks may be large).
-      const bool seq_jump = c.check_sequence && !seq_stale && dseq - 1U > c.max_missed_ticks;
-      const bool time_jump = c.check_timestamp && !time_stale && dt > c.watchdog_timeout_s;
-      if (seq_stale || time_stale) {
-        s = Status::kStaleInput;
-      } else if (seq_jump || time_jump) {
-        s = Status::kWatchdog;
-      } else if (c.check_sequence) {
-        elapsed_ticks_ = dseq;  // 1 + the ticks missed, ≤ 1 + max_missed_ticks
-      }
-    }
-    has_previous_ = true;
-    previous_sequence_ = in.sequence;
-    previous_timestamp_s_ = in.timestamp_s;
-    if (!values_finite) {
-      s = Status::kNonFiniteInput;
-    } else if (!plausible(in, c)) {
-      s = Status::kOutOfRange;
-    } else if (s == Status::kOk && !in.enable) {
-      s = Status::kDisabled;
-    }
-    return s;
-  }
+  Status check(const Input& in, const Config& c) noexcept;
 
   /// The periods the last check()ed sample stands for: 1 + the ticks the
   /// sequence skipped (≤ 1 + max_missed_ticks) when check_sequence is on and
@@ -111,6 +70,53 @@ class InputGuard {
   std::uint32_t previous_sequence_ = 0;
   double previous_timestamp_s_ = 0;
 };
+
+// Member definitions out of the class, not inline: users of the shapes declared extern template below link the
+// archive's copy (see pgpe_learner.hpp).
+
+template <typename Scalar, int J, int M>
+Status InputGuard<Scalar, J, M>::check(const Input& in, const Config& c) noexcept {
+  elapsed_ticks_ = 1;
+  if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
+  bool torque_finite = true;  // only the measured joints (torque_valid)
+  for (int i = 0; i < J; ++i) {
+    torque_finite = torque_finite && (((in.torque_valid >> i) & 1U) == 0U || std::isfinite(in.torque_Nm[i]));
+  }
+  const bool values_finite =
+      all_finite(in.position_rad) && all_finite(in.velocity_rad_s) && all_finite(in.measurement) && torque_finite;
+  Status s = Status::kOk;
+  if (has_previous_) {
+    const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
+    // One double subtraction (the clock stays exact after hours), then the
+    // comparisons in Scalar: on a single-precision FPU each double
+    // comparison is a soft-float call, and a period-sized difference loses
+    // nothing in float.
+    const auto dt = static_cast<Scalar>(in.timestamp_s - previous_timestamp_s_);
+    const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
+    const bool time_stale = c.check_timestamp && !(dt > 0);
+    // dseq ≥ 1 here, so dseq − 1 cannot wrap (max_missed_ticks may be large).
+    const bool seq_jump = c.check_sequence && !seq_stale && dseq - 1U > c.max_missed_ticks;
+    const bool time_jump = c.check_timestamp && !time_stale && dt > c.watchdog_timeout_s;
+    if (seq_stale || time_stale) {
+      s = Status::kStaleInput;
+    } else if (seq_jump || time_jump) {
+      s = Status::kWatchdog;
+    } else if (c.check_sequence) {
+      elapsed_ticks_ = dseq;  // 1 + the ticks missed, ≤ 1 + max_missed_ticks
+    }
+  }
+  has_previous_ = true;
+  previous_sequence_ = in.sequence;
+  previous_timestamp_s_ = in.timestamp_s;
+  if (!values_finite) {
+    s = Status::kNonFiniteInput;
+  } else if (!plausible(in, c)) {
+    s = Status::kOutOfRange;
+  } else if (s == Status::kOk && !in.enable) {
+    s = Status::kDisabled;
+  }
+  return s;
+}
 
 // The robot's shape (5 joints), compiled once into the iwpgpe::control archive
 // (src/control/instantiations.cpp): users of exactly these types link that

@@ -45,72 +45,20 @@ class CartPolePlant {
   /// Replaces the parameters and resets to hanging. kNonFiniteInput / kInvalidConfig
   /// (non-positive mass, length, rail or gyro range; negative friction, gain or g)
   /// leave the plant unchanged. O(1).
-  Status configure(const Params& p) noexcept {
-    const Scalar all[] = {p.cart_mass_kg,        p.pole_mass_kg,         p.pole_length_m,
-                          p.cart_friction_N_s_m, p.coupling_gain_N_s_m, p.coupling_alpha_m_rad,
-                          p.gravity_m_s2,        p.rail_half_length_m,   p.gyro_max_rad_s};
-    for (const Scalar x : all) {
-      if (!std::isfinite(x)) { return counters_.note(Status::kNonFiniteInput); }
-    }
-    if (!(p.cart_mass_kg > Scalar(0) && p.pole_mass_kg > Scalar(0) && p.pole_length_m > Scalar(0) &&
-          p.cart_friction_N_s_m >= Scalar(0) && p.coupling_gain_N_s_m >= Scalar(0) &&
-          p.gravity_m_s2 >= Scalar(0) && p.rail_half_length_m > Scalar(0) &&
-          p.gyro_max_rad_s > Scalar(0))) {
-      return counters_.note(Status::kInvalidConfig);
-    }
-    p_ = p;
-    reset_hanging();
-    return counters_.note(Status::kOk);
-  }
+  Status configure(const Params& p) noexcept;
 
   /// Cart at rest at z = 0, pole hanging at rest (θ = π). Cannot fail. O(1).
   void reset_hanging() noexcept { x_[0] = x_[1] = x_[3] = Scalar(0); x_[2] = kPi; }
 
   /// Sets an arbitrary state (z m, ż m/s, θ rad, θ̇ rad/s). kNonFiniteInput
   /// or kOutOfRange (|z| beyond the rail) leave the state unchanged. O(1).
-  Status reset(Scalar z_m, Scalar zd_m_s, Scalar theta_rad, Scalar thetad_rad_s) noexcept {
-    if (!std::isfinite(z_m) || !std::isfinite(zd_m_s) || !std::isfinite(theta_rad) ||
-        !std::isfinite(thetad_rad_s)) {
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    if (std::abs(z_m) > p_.rail_half_length_m) { return counters_.note(Status::kOutOfRange); }
-    x_[0] = z_m; x_[1] = zd_m_s; x_[2] = theta_rad; x_[3] = thetad_rad_s;
-    return counters_.note(Status::kOk);
-  }
+  Status reset(Scalar z_m, Scalar zd_m_s, Scalar theta_rad, Scalar thetad_rad_s) noexcept;
 
   /// Advances 1 ms with the Wii remote's angular velocity ω (rad/s, held).
   /// NaN/Inf: kNonFiniteInput, state unchanged. |ω| > gyro_max_rad_s:
   /// saturated, stepped, kOutOfRange. Cost: 4 derivative evaluations
   /// (one sin/cos pair each), no memory.
-  Status step(Scalar wii_angular_velocity_rad_s) noexcept {
-    if (!std::isfinite(wii_angular_velocity_rad_s)) {
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    Scalar w = wii_angular_velocity_rad_s;
-    const bool saturated = std::abs(w) > p_.gyro_max_rad_s;
-    if (w > p_.gyro_max_rad_s) { w = p_.gyro_max_rad_s; }
-    if (w < -p_.gyro_max_rad_s) { w = -p_.gyro_max_rad_s; }
-    const Scalar drive_N = p_.coupling_gain_N_s_m * p_.coupling_alpha_m_rad * w;
-    const Scalar h = kStep_s;
-    Scalar k1[4], k2[4], k3[4], k4[4], y[4];
-    derivative(x_, drive_N, k1);
-    for (int i = 0; i < 4; ++i) { y[i] = x_[i] + Scalar(0.5) * h * k1[i]; }
-    derivative(y, drive_N, k2);
-    for (int i = 0; i < 4; ++i) { y[i] = x_[i] + Scalar(0.5) * h * k2[i]; }
-    derivative(y, drive_N, k3);
-    for (int i = 0; i < 4; ++i) { y[i] = x_[i] + h * k3[i]; }
-    derivative(y, drive_N, k4);
-    Scalar next[4];
-    bool finite = true;
-    for (int i = 0; i < 4; ++i) {
-      next[i] = x_[i] + h / Scalar(6) * (k1[i] + Scalar(2) * k2[i] + Scalar(2) * k3[i] + k4[i]);
-      finite = finite && std::isfinite(next[i]);
-    }
-    if (!finite) { return counters_.note(Status::kNonFiniteUpdate); }
-    apply_rail(next);
-    for (int i = 0; i < 4; ++i) { x_[i] = next[i]; }
-    return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
-  }
+  Status step(Scalar wii_angular_velocity_rad_s) noexcept;
 
   Scalar cart_position_m() const noexcept { return x_[0]; }
   Scalar cart_velocity_m_s() const noexcept { return x_[1]; }
@@ -198,6 +146,69 @@ class CartPolePlant {
   StatusCounters counters_;
   std::uint32_t rail_hits_ = 0;
 };
+
+// Member definitions out of the class, not inline: users of the shapes declared extern template below link the
+// archive's copy (see pgpe_learner.hpp).
+
+template <class Scalar>
+Status CartPolePlant<Scalar>::configure(const Params& p) noexcept {
+  const Scalar all[] = {p.cart_mass_kg,        p.pole_mass_kg,        p.pole_length_m,
+                        p.cart_friction_N_s_m, p.coupling_gain_N_s_m, p.coupling_alpha_m_rad,
+                        p.gravity_m_s2,        p.rail_half_length_m,  p.gyro_max_rad_s};
+  for (const Scalar x : all) {
+    if (!std::isfinite(x)) { return counters_.note(Status::kNonFiniteInput); }
+  }
+  if (!(p.cart_mass_kg > Scalar(0) && p.pole_mass_kg > Scalar(0) && p.pole_length_m > Scalar(0) &&
+        p.cart_friction_N_s_m >= Scalar(0) && p.coupling_gain_N_s_m >= Scalar(0) && p.gravity_m_s2 >= Scalar(0) &&
+        p.rail_half_length_m > Scalar(0) && p.gyro_max_rad_s > Scalar(0))) {
+    return counters_.note(Status::kInvalidConfig);
+  }
+  p_ = p;
+  reset_hanging();
+  return counters_.note(Status::kOk);
+}
+
+template <class Scalar>
+Status CartPolePlant<Scalar>::reset(Scalar z_m, Scalar zd_m_s, Scalar theta_rad, Scalar thetad_rad_s) noexcept {
+  if (!std::isfinite(z_m) || !std::isfinite(zd_m_s) || !std::isfinite(theta_rad) || !std::isfinite(thetad_rad_s)) {
+    return counters_.note(Status::kNonFiniteInput);
+  }
+  if (std::abs(z_m) > p_.rail_half_length_m) { return counters_.note(Status::kOutOfRange); }
+  x_[0] = z_m;
+  x_[1] = zd_m_s;
+  x_[2] = theta_rad;
+  x_[3] = thetad_rad_s;
+  return counters_.note(Status::kOk);
+}
+
+template <class Scalar>
+Status CartPolePlant<Scalar>::step(Scalar wii_angular_velocity_rad_s) noexcept {
+  if (!std::isfinite(wii_angular_velocity_rad_s)) { return counters_.note(Status::kNonFiniteInput); }
+  Scalar w = wii_angular_velocity_rad_s;
+  const bool saturated = std::abs(w) > p_.gyro_max_rad_s;
+  if (w > p_.gyro_max_rad_s) { w = p_.gyro_max_rad_s; }
+  if (w < -p_.gyro_max_rad_s) { w = -p_.gyro_max_rad_s; }
+  const Scalar drive_N = p_.coupling_gain_N_s_m * p_.coupling_alpha_m_rad * w;
+  const Scalar h = kStep_s;
+  Scalar k1[4], k2[4], k3[4], k4[4], y[4];
+  derivative(x_, drive_N, k1);
+  for (int i = 0; i < 4; ++i) { y[i] = x_[i] + Scalar(0.5) * h * k1[i]; }
+  derivative(y, drive_N, k2);
+  for (int i = 0; i < 4; ++i) { y[i] = x_[i] + Scalar(0.5) * h * k2[i]; }
+  derivative(y, drive_N, k3);
+  for (int i = 0; i < 4; ++i) { y[i] = x_[i] + h * k3[i]; }
+  derivative(y, drive_N, k4);
+  Scalar next[4];
+  bool finite = true;
+  for (int i = 0; i < 4; ++i) {
+    next[i] = x_[i] + h / Scalar(6) * (k1[i] + Scalar(2) * k2[i] + Scalar(2) * k3[i] + k4[i]);
+    finite = finite && std::isfinite(next[i]);
+  }
+  if (!finite) { return counters_.note(Status::kNonFiniteUpdate); }
+  apply_rail(next);
+  for (int i = 0; i < 4; ++i) { x_[i] = next[i]; }
+  return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
+}
 
 // Compiled once into the iwpgpe::tasks archive (src/tasks/instantiations.cpp).
 extern template class CartPolePlant<float>;
