@@ -18,6 +18,28 @@ add_library(iwpgpe_link_check_canary STATIC link_check_canary.cpp)
 iwpgpe_add_link_check(core:link_check_detects_operator_new iwpgpe_link_check_canary)
 set_tests_properties(core:link_check_detects_operator_new PROPERTIES WILL_FAIL TRUE)
 
+# A file that uses an explicitly instantiated learner shape compiles none of
+# its big members (defined out of the class, not inline, in
+# pgpe_learner.hpp; in-class, GCC instantiated them in every such file for
+# inlining): nm shows its draw/record_return/update_slice/configure as
+# calls into another object (the iwpgpe::core archive), never defined; the
+# canary, the same file for a shape lib/ does not instantiate, compiles
+# them itself and must fail the check.
+foreach(shape 55 7)
+  add_library(iwpgpe_extern_shape_user_${shape} OBJECT extern_shape_user.cpp)
+  target_link_libraries(iwpgpe_extern_shape_user_${shape} PRIVATE iwpgpe::core)
+  target_compile_definitions(iwpgpe_extern_shape_user_${shape} PRIVATE IWPGPE_SHAPE_P=${shape})
+  set(test_name core:extern_shape_not_recompiled)
+  if(shape STREQUAL "7")
+    set(test_name core:extern_shape_check_fails_for_a_local_shape)
+  endif()
+  add_test(NAME ${test_name}
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:iwpgpe_extern_shape_user_${shape}>"
+            "-DPATTERN=PgpeLearner<double, ${shape}, 64[ul]*, 16[ul]*>::(draw|record_return|update_slice|configure)\\("
+            -P ${PROJECT_SOURCE_DIR}/cmake/CheckCallsArchive.cmake)
+endforeach()
+set_tests_properties(core:extern_shape_check_fails_for_a_local_shape PROPERTIES WILL_FAIL TRUE)
+
 # find_package(iwpgpe) from an installed tree, by a tiny consumer project
 # that links the umbrella and each part alone (a cross build runs it under
 # its emulator).

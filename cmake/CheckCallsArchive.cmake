@@ -1,0 +1,32 @@
+# cmake -DNM=<nm> -DOBJECTS="a.o;b.o" -DPATTERN=<regex> -P CheckCallsArchive.cmake
+#
+# Passes when the objects call functions matching PATTERN (demangled) in
+# another object — nm lists them as undefined (U) — and define none of
+# them; fails otherwise, printing what it found. core:extern_shape_not_recompiled.
+if(NOT NM OR NOT OBJECTS OR NOT PATTERN)
+  message(FATAL_ERROR "usage: cmake -DNM=nm -DOBJECTS=a.o;b.o -DPATTERN=regex -P CheckCallsArchive.cmake")
+endif()
+set(undefined 0)
+set(defined 0)
+foreach(object IN LISTS OBJECTS)
+  execute_process(COMMAND ${NM} -C ${object} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${NM} failed on ${object}")
+  endif()
+  string(REPLACE "\n" ";" lines "${out}")
+  foreach(line IN LISTS lines)
+    if(NOT line MATCHES "${PATTERN}")
+      continue()
+    endif()
+    if(line MATCHES "^ +U ")
+      math(EXPR undefined "${undefined} + 1")
+    else()
+      message(SEND_ERROR "${object} defines: ${line}")
+      math(EXPR defined "${defined} + 1")
+    endif()
+  endforeach()
+endforeach()
+if(defined GREATER 0 OR undefined EQUAL 0)
+  message(FATAL_ERROR "${defined} definition(s) and ${undefined} call(s) to another object of ${PATTERN}: want 0 and at least 1")
+endif()
+message(STATUS "${undefined} call(s) to another object of ${PATTERN}, no definition, in ${OBJECTS}")
