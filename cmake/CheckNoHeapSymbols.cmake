@@ -12,13 +12,10 @@ set(forbidden
   "^_Znw" "^_Zna" "^_Zdl" "^_Zda"
   "^__cxa_(throw|allocate_exception|begin_catch|end_catch|rethrow|guard_acquire)$"
   "^__gxx_personality" "^_Unwind_Resume$" "^_ZTI" "^__dynamic_cast$")
+include(${CMAKE_CURRENT_LIST_DIR}/NmLines.cmake)
 set(failed FALSE)
 foreach(archive IN LISTS ARCHIVES)
-  execute_process(COMMAND ${NM} -u ${archive} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "${NM} failed on ${archive}")
-  endif()
-  string(REPLACE "\n" ";" lines "${out}")
+  iwpgpe_nm_lines(lines ${archive} -u)
   set(count 0)
   foreach(line IN LISTS lines)
     string(STRIP "${line}" line)
