@@ -126,11 +126,7 @@ bool same_results_at_two_addresses(std::size_t offset) {
   bool same = true;
   for (int k = 0; k < 120 && same; ++k) {
     for (Big* l : {a, b}) {
-      while (!l->update_due()) {
-        typename Big::Vector theta;
-        REQUIRE(l->draw(theta) == Status::kOk);
-        REQUIRE(l->record_return(r(theta)) == Status::kOk);
-      }
+      collect(*l, r);
       REQUIRE(l->update() == Status::kOk);
     }
     same = std::memcmp(a->mean().data(), b->mean().data(), sizeof(Scalar) * 55) == 0 &&
