@@ -280,6 +280,54 @@ TEST_CASE("tau stays inside its configured bounds whatever the gradient says") {
   }
 }
 
+TEST_CASE("max_mean_step bounds |d eta_i| of the additive step rules, and 0 leaves them unbounded") {
+  QuadraticProblem<double, P> steep = toy_problem();
+  steep.offset = 100.0;  // returns far from 0: large, noisy gradient estimates
+  constexpr double kBound_theta = 0.05;
+  for (StepRule rule : {StepRule::kFixed, StepRule::kNormalized}) {
+    PgpeConfig<double> c = toy_config();
+    c.step_rule = rule;
+    c.learning_rate = 5.0;  // large: an unbounded step overshoots the bound
+    CHECK(c.max_mean_step == 0.0);  // off by default
+    // The same seed with 0 and with a bound that never binds: bit-identical
+    // runs, so 0 is exactly "unbounded".
+    PgpeConfig<double> loose = c;
+    loose.max_mean_step = 1e300;
+    PgpeConfig<double> bounded = c;
+    bounded.max_mean_step = kBound_theta;
+    Learner off, never, on;
+    REQUIRE(off.configure(c, Vec::Zero(), 12U) == Status::kOk);
+    REQUIRE(never.configure(loose, Vec::Zero(), 12U) == Status::kOk);
+    REQUIRE(on.configure(bounded, Vec::Zero(), 12U) == Status::kOk);
+    double largest_unbounded_theta = 0.0;
+    int bound_reached = 0;
+    for (int k = 0; k < 10; ++k) {
+      collect(off, steep);
+      collect(never, steep);
+      collect(on, steep);
+      const Vec before_off = off.mean();
+      const Vec before_on = on.mean();
+      REQUIRE(off.update() == Status::kOk);
+      REQUIRE(never.update() == Status::kOk);
+      REQUIRE(on.update() == Status::kOk);
+      CHECK(never.mean() == off.mean());
+      CHECK(never.stddev() == off.stddev());
+      largest_unbounded_theta = std::max(largest_unbounded_theta, (off.mean() - before_off).cwiseAbs().maxCoeff());
+      const double largest_bounded_theta = (on.mean() - before_on).cwiseAbs().maxCoeff();
+      CHECK(largest_bounded_theta <= kBound_theta * (1 + 1e-12));  // eta + step rounds
+      if (largest_bounded_theta >= kBound_theta * (1 - 1e-12)) { ++bound_reached; }
+      CHECK(on.stddev().allFinite());
+    }
+    CHECK(largest_unbounded_theta > 4 * kBound_theta);  // the bound had something to do
+    CHECK(bound_reached > 0);
+  }
+  // Negative bounds are refused like any other out-of-range field.
+  PgpeConfig<double> c = toy_config();
+  c.max_mean_step = -1.0;
+  Learner learner;
+  CHECK(learner.configure(c, Vec::Zero(), 1U) == Status::kInvalidConfig);
+}
+
 TEST_CASE("configuration ranges are checked and a refused configure changes nothing") {
   Learner learner;
   REQUIRE(learner.configure(toy_config(), Vec::Constant(0.25), 9U) == Status::kOk);

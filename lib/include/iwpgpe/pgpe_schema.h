@@ -111,7 +111,9 @@
  * adding one needs no hand-written bump. Empty in ABI 6. Never remove or
  * reorder a row here: that would give an older layout's version numbers to
  * a different layout. */
-#define IWPGPE_PGPE_TABLE_LATER(X)
+#define IWPGPE_PGPE_TABLE_LATER(X)                                                                             \
+  X(max_mean_step, REAL, 0, CLOSED, 0, kRealMax, 29, "max-mean-step", 0, PGPE,                                  \
+    "bound on |d eta_i| per update of the fixed and normalized step rules, units of theta; 0 off")
 
 /* `0u TABLE(IWPGPE_SCHEMA_COUNT_ROW_)` is the number of rows of TABLE, an
  * unsigned constant expression usable in #if too. The same definition is in

@@ -795,6 +795,14 @@ class PgpeEstimator {
   Status apply_additive_step(const View& v) noexcept {
     if (!v.config.learn_stddev) { step_stddev_.setZero(); }
     if (!step_mean_.allFinite() || !step_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
+    // A trust bound for the additive rules, which (unlike the natural step's
+    // KL region) take any length the gradient estimate gives: on a robot one
+    // noisy batch must not move a gain further than max_mean_step. Per
+    // coordinate, so the step's direction may turn; 0 leaves it unbounded.
+    if (v.config.max_mean_step > 0) {
+      const Scalar bound = v.config.max_mean_step;
+      step_mean_ = step_mean_.cwiseMax(-bound).cwiseMin(bound);
+    }
     next_mean_.noalias() = v.distribution.mean + step_mean_;
     next_stddev_.noalias() = v.distribution.stddev + step_stddev_;
     next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
