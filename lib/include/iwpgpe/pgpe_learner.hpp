@@ -233,7 +233,7 @@ class PgpeLearner {
 
   /// Size of every checkpoint of this learner type, in bytes (fixed: the
   /// whole ring and generation store are written, unused slots as zeros).
-  /// P = 55, ring 64, 16 generations: 23,339 bytes float, 46,143 double.
+  /// The shipped shapes' sizes: IWPGPE_*_CHECKPOINT_SIZE and the README.
   static constexpr std::size_t kCheckpointBytes = detail::PgpeCheckpoint<PgpeLearner>::kBytes;
   /// The signature this learner type writes and accepts (bytes 6..15).
   static constexpr checkpoint::Signature checkpoint_signature() noexcept {
