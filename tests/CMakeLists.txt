@@ -133,6 +133,34 @@ function(iwpgpe_add_link_check name)
             -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoHeapSymbols.cmake)
 endfunction()
 
+# iwpgpe_add_extern_check(<test> <canary test> SOURCE <file> LIB <target>
+#   DEFINE <macro> KEPT <value> LOCAL <value> PATTERN <regex with @V@>):
+# a file using a type the library instantiates explicitly (extern template,
+# big members out of the class) must call those members in the library's
+# archive and define none of them (nm; cmake/CheckCallsArchive.cmake); the
+# same file with <macro> set to a LOCAL value, which the library does not
+# instantiate, compiles them itself, and its check must fail (the canary).
+# @V@ in PATTERN is replaced by the value.
+function(iwpgpe_add_extern_check name canary)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "SOURCE;LIB;DEFINE;KEPT;LOCAL;PATTERN" "")
+  foreach(kind KEPT LOCAL)
+    set(value ${arg_${kind}})
+    string(MAKE_C_IDENTIFIER "${name}_${kind}" object)
+    add_library(${object} OBJECT ${arg_SOURCE})
+    target_link_libraries(${object} PRIVATE ${arg_LIB})
+    target_compile_definitions(${object} PRIVATE "${arg_DEFINE}=${value}")
+    string(REPLACE "@V@" "${value}" pattern "${arg_PATTERN}")
+    set(test ${name})
+    if(kind STREQUAL "LOCAL")
+      set(test ${canary})
+    endif()
+    add_test(NAME ${test}
+      COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:${object}>" "-DPATTERN=${pattern}"
+              -P ${PROJECT_SOURCE_DIR}/cmake/CheckCallsArchive.cmake)
+  endforeach()
+  set_tests_properties(${canary} PROPERTIES WILL_FAIL TRUE)
+endfunction()
+
 # One folder per area; each is owned by the code it tests.
 foreach(area core tasks control c_abi sim port vm fuzz)
   if(area MATCHES "^(sim|tasks)$" AND NOT TARGET iwpgpe::sim)

@@ -25,20 +25,9 @@ set_tests_properties(core:link_check_detects_operator_new PROPERTIES WILL_FAIL T
 # calls into another object (the iwpgpe::core archive), never defined; the
 # canary, the same file for a shape lib/ does not instantiate, compiles
 # them itself and must fail the check.
-foreach(shape 55 7)
-  add_library(iwpgpe_extern_shape_user_${shape} OBJECT extern_shape_user.cpp)
-  target_link_libraries(iwpgpe_extern_shape_user_${shape} PRIVATE iwpgpe::core)
-  target_compile_definitions(iwpgpe_extern_shape_user_${shape} PRIVATE IWPGPE_SHAPE_P=${shape})
-  set(test_name core:extern_shape_not_recompiled)
-  if(shape STREQUAL "7")
-    set(test_name core:extern_shape_check_fails_for_a_local_shape)
-  endif()
-  add_test(NAME ${test_name}
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:iwpgpe_extern_shape_user_${shape}>"
-            "-DPATTERN=PgpeLearner<double, ${shape}, 64[ul]*, 16[ul]*>::(draw|record_return|update_slice|configure)\\("
-            -P ${PROJECT_SOURCE_DIR}/cmake/CheckCallsArchive.cmake)
-endforeach()
-set_tests_properties(core:extern_shape_check_fails_for_a_local_shape PROPERTIES WILL_FAIL TRUE)
+iwpgpe_add_extern_check(core:extern_shape_not_recompiled core:extern_shape_check_fails_for_a_local_shape
+  SOURCE extern_shape_user.cpp LIB iwpgpe::core DEFINE IWPGPE_SHAPE_P KEPT 55 LOCAL 7
+  PATTERN "PgpeLearner<double, @V@, 64[ul]*, 16[ul]*>::(draw|record_return|update_slice|configure)\\(")
 
 # find_package(iwpgpe) from an installed tree, by a tiny consumer project
 # that links the umbrella and each part alone (a cross build runs it under

@@ -54,35 +54,12 @@ class ArmPlant {
   /// a mass, armature, damping, limit or g is negative, a limit range is
   /// empty, a link mass/inertia is not positive or an axis is not unit;
   /// on failure the plant is unchanged. O(n).
-  Status configure(const Params& params) noexcept {
-    const Status s = validate(params);
-    if (s != Status::kOk) { return counters_.note(s); }
-    dyn_ = Dynamics(params);
-    q_.setZero();
-    qd_.setZero();
-    q_ = q_.cwiseMax(params.position_min_rad).cwiseMin(params.position_max_rad);
-    refresh_trig();
-    return counters_.note(Status::kOk);
-  }
+  Status configure(const Params& params) noexcept;
 
   /// Sets the state. Fails with kNonFiniteInput (NaN/Inf) or kOutOfRange
   /// (outside the position or velocity limits); on failure the state is
   /// unchanged. O(n).
-  Status reset(const JointVector& position_rad, const JointVector& velocity_rad_s) noexcept {
-    if (!position_rad.allFinite() || !velocity_rad_s.allFinite()) {
-      return counters_.note(Status::kNonFiniteInput);
-    }
-    const Params& p = dyn_.params();
-    if ((position_rad.array() < p.position_min_rad.array()).any() ||
-        (position_rad.array() > p.position_max_rad.array()).any() ||
-        (velocity_rad_s.cwiseAbs().array() > p.velocity_max_rad_s.array()).any()) {
-      return counters_.note(Status::kOutOfRange);
-    }
-    q_ = position_rad;
-    refresh_trig();
-    qd_ = velocity_rad_s;
-    return counters_.note(Status::kOk);
-  }
+  Status reset(const JointVector& position_rad, const JointVector& velocity_rad_s) noexcept;
 
   /// Advances the state by one control period (1 ms) under `torque_Nm`
   /// (N·m, held constant). NaN/Inf torque: kNonFiniteInput, state unchanged.
@@ -93,51 +70,7 @@ class ArmPlant {
   /// 5×5 LDLᵀ, fused in ArmDynamics::forward_sin_cos), sin/cos by angle
   /// addition (5 std::sin/cos every 64th step); no memory. Measured: see
   /// sim/README.md, "Benchmark".
-  Status step(const JointVector& torque_Nm) noexcept {
-    if (!torque_Nm.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
-    const Params& p = dyn_.params();
-    const JointVector tau = torque_Nm.cwiseMax(-p.torque_max_Nm).cwiseMin(p.torque_max_Nm);
-    const bool saturated = (tau.array() != torque_Nm.array()).any();
-
-    const Scalar h = kStep_s;
-    const Scalar half = Scalar(0.5) * h;
-    // sin/cos of the stage postures q_ + δ by angle addition from sin/cos of
-    // q_ (same values to a few ulp). sin/cos of q_ itself are carried from
-    // step to step the same way and recomputed exactly every kTrigRefresh
-    // steps, so rounding cannot drift: 5 sin/cos per 64 steps instead of 20
-    // per step.
-    if (trig_age_ >= kTrigRefresh) { refresh_trig(); }
-    const JointVector& s0 = sin_q_;
-    const JointVector& c0 = cos_q_;
-    JointVector sn, cs;
-    JointVector a1, a2, a3, a4;
-    Status s = dyn_.forward_sin_cos(s0, c0, qd_, tau, a1);
-    Dynamics::shift_angles(s0, c0, half * qd_, sn, cs);
-    const JointVector v2 = qd_ + half * a1;
-    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v2, tau, a2); }
-    Dynamics::shift_angles(s0, c0, half * v2, sn, cs);
-    const JointVector v3 = qd_ + half * a2;
-    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v3, tau, a3); }
-    Dynamics::shift_angles(s0, c0, h * v3, sn, cs);
-    const JointVector v4 = qd_ + h * a3;
-    if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v4, tau, a4); }
-    if (s != Status::kOk) { return counters_.note(s); }
-    const Scalar sixth = h / Scalar(6);
-    JointVector q_new = q_ + sixth * (qd_ + Scalar(2) * v2 + Scalar(2) * v3 + v4);
-    JointVector qd_new = qd_ + sixth * (a1 + Scalar(2) * a2 + Scalar(2) * a3 + a4);
-    if (!q_new.allFinite() || !qd_new.allFinite()) {
-      return counters_.note(Status::kNonFiniteUpdate);
-    }
-    apply_limits(p, q_new, qd_new);
-    Dynamics::shift_angles(s0, c0, JointVector(q_new - q_), sn, cs);
-    sin_q_ = sn;
-    cos_q_ = cs;
-    ++trig_age_;
-    q_ = q_new;
-    qd_ = qd_new;
-    applied_Nm_ = tau;
-    return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
-  }
+  Status step(const JointVector& torque_Nm) noexcept;
 
   /// Joint positions, rad. Cannot fail. O(1).
   const JointVector& position_rad() const noexcept { return q_; }
@@ -216,29 +149,7 @@ class ArmPlant {
     dyn_.hand_angular_velocity(k, qd_, w);
     return w;
   }
-  static Status validate(const Params& p) noexcept {
-    bool finite = p.hand_offset_m.allFinite() && p.armature_kg_m2.allFinite() &&
-                  p.damping_Nm_s_rad.allFinite() && p.position_min_rad.allFinite() &&
-                  p.position_max_rad.allFinite() && p.velocity_max_rad_s.allFinite() &&
-                  p.torque_max_Nm.allFinite() && std::isfinite(p.gravity_m_s2);
-    bool valid = true;
-    for (int i = 0; i < kJoints; ++i) {
-      const auto iu = static_cast<std::size_t>(i);
-      finite = finite && p.joint_offset_m[iu].allFinite() && p.joint_axis[iu].allFinite() &&
-               std::isfinite(p.link_mass_kg[iu]) && p.link_com_m[iu].allFinite() &&
-               p.link_inertia_kg_m2[iu].allFinite();
-      valid = valid && p.link_mass_kg[iu] > Scalar(0) &&
-              (p.link_inertia_kg_m2[iu].array() > Scalar(0)).all() &&
-              std::abs(p.joint_axis[iu].norm() - Scalar(1)) < Scalar(1e-4);
-    }
-    if (!finite) { return Status::kNonFiniteInput; }
-    valid = valid && (p.armature_kg_m2.array() >= Scalar(0)).all() &&
-            (p.damping_Nm_s_rad.array() >= Scalar(0)).all() &&
-            (p.position_min_rad.array() < p.position_max_rad.array()).all() &&
-            (p.velocity_max_rad_s.array() > Scalar(0)).all() &&
-            (p.torque_max_Nm.array() > Scalar(0)).all() && p.gravity_m_s2 >= Scalar(0);
-    return valid ? Status::kOk : Status::kInvalidConfig;
-  }
+  static Status validate(const Params& p) noexcept;
 
   void refresh_trig() noexcept {
     for (int i = 0; i < kJoints; ++i) {
@@ -248,24 +159,7 @@ class ArmPlant {
     trig_age_ = 0;
   }
 
-  void apply_limits(const Params& p, JointVector& q, JointVector& qd) noexcept {
-    for (int i = 0; i < kJoints; ++i) {
-      bool hit = false;
-      if (qd[i] > p.velocity_max_rad_s[i]) { qd[i] = p.velocity_max_rad_s[i]; hit = true; }
-      if (qd[i] < -p.velocity_max_rad_s[i]) { qd[i] = -p.velocity_max_rad_s[i]; hit = true; }
-      if (q[i] > p.position_max_rad[i]) {
-        q[i] = p.position_max_rad[i];
-        if (qd[i] > Scalar(0)) { qd[i] = Scalar(0); }
-        hit = true;
-      }
-      if (q[i] < p.position_min_rad[i]) {
-        q[i] = p.position_min_rad[i];
-        if (qd[i] < Scalar(0)) { qd[i] = Scalar(0); }
-        hit = true;
-      }
-      if (hit && limit_events_ != UINT32_MAX) { ++limit_events_; }
-    }
-  }
+  void apply_limits(const Params& p, JointVector& q, JointVector& qd) noexcept;
 
   Dynamics dyn_;
   JointVector q_ = JointVector::Zero();
@@ -278,6 +172,132 @@ class ArmPlant {
   JointVector cos_q_ = JointVector::Ones();
   std::uint32_t trig_age_ = 0;  // steps since refresh_trig()
 };
+
+// ---- member definitions ---------------------------------------------------
+// Out of the class and not inline, so that a user of a scalar declared
+// `extern template` below links the iwpgpe::sim archive's copy instead of
+// instantiating it again (as iwpgpe/pgpe_learner.hpp's).
+
+template <class Scalar>
+Status ArmPlant<Scalar>::configure(const Params& params) noexcept {
+  const Status s = validate(params);
+  if (s != Status::kOk) { return counters_.note(s); }
+  dyn_ = Dynamics(params);
+  q_.setZero();
+  qd_.setZero();
+  q_ = q_.cwiseMax(params.position_min_rad).cwiseMin(params.position_max_rad);
+  refresh_trig();
+  return counters_.note(Status::kOk);
+}
+
+template <class Scalar>
+Status ArmPlant<Scalar>::reset(const JointVector& position_rad, const JointVector& velocity_rad_s) noexcept {
+  if (!position_rad.allFinite() || !velocity_rad_s.allFinite()) {
+    return counters_.note(Status::kNonFiniteInput);
+  }
+  const Params& p = dyn_.params();
+  if ((position_rad.array() < p.position_min_rad.array()).any() ||
+      (position_rad.array() > p.position_max_rad.array()).any() ||
+      (velocity_rad_s.cwiseAbs().array() > p.velocity_max_rad_s.array()).any()) {
+    return counters_.note(Status::kOutOfRange);
+  }
+  q_ = position_rad;
+  refresh_trig();
+  qd_ = velocity_rad_s;
+  return counters_.note(Status::kOk);
+}
+
+template <class Scalar>
+Status ArmPlant<Scalar>::step(const JointVector& torque_Nm) noexcept {
+  if (!torque_Nm.allFinite()) { return counters_.note(Status::kNonFiniteInput); }
+  const Params& p = dyn_.params();
+  const JointVector tau = torque_Nm.cwiseMax(-p.torque_max_Nm).cwiseMin(p.torque_max_Nm);
+  const bool saturated = (tau.array() != torque_Nm.array()).any();
+
+  const Scalar h = kStep_s;
+  const Scalar half = Scalar(0.5) * h;
+  // sin/cos of the stage postures q_ + δ by angle addition from sin/cos of
+  // q_ (same values to a few ulp). sin/cos of q_ itself are carried from
+  // step to step the same way and recomputed exactly every kTrigRefresh
+  // steps, so rounding cannot drift: 5 sin/cos per 64 steps instead of 20
+  // per step.
+  if (trig_age_ >= kTrigRefresh) { refresh_trig(); }
+  const JointVector& s0 = sin_q_;
+  const JointVector& c0 = cos_q_;
+  JointVector sn, cs;
+  JointVector a1, a2, a3, a4;
+  Status s = dyn_.forward_sin_cos(s0, c0, qd_, tau, a1);
+  Dynamics::shift_angles(s0, c0, half * qd_, sn, cs);
+  const JointVector v2 = qd_ + half * a1;
+  if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v2, tau, a2); }
+  Dynamics::shift_angles(s0, c0, half * v2, sn, cs);
+  const JointVector v3 = qd_ + half * a2;
+  if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v3, tau, a3); }
+  Dynamics::shift_angles(s0, c0, h * v3, sn, cs);
+  const JointVector v4 = qd_ + h * a3;
+  if (s == Status::kOk) { s = dyn_.forward_sin_cos(sn, cs, v4, tau, a4); }
+  if (s != Status::kOk) { return counters_.note(s); }
+  const Scalar sixth = h / Scalar(6);
+  JointVector q_new = q_ + sixth * (qd_ + Scalar(2) * v2 + Scalar(2) * v3 + v4);
+  JointVector qd_new = qd_ + sixth * (a1 + Scalar(2) * a2 + Scalar(2) * a3 + a4);
+  if (!q_new.allFinite() || !qd_new.allFinite()) {
+    return counters_.note(Status::kNonFiniteUpdate);
+  }
+  apply_limits(p, q_new, qd_new);
+  Dynamics::shift_angles(s0, c0, JointVector(q_new - q_), sn, cs);
+  sin_q_ = sn;
+  cos_q_ = cs;
+  ++trig_age_;
+  q_ = q_new;
+  qd_ = qd_new;
+  applied_Nm_ = tau;
+  return counters_.note(saturated ? Status::kOutOfRange : Status::kOk);
+}
+
+template <class Scalar>
+Status ArmPlant<Scalar>::validate(const Params& p) noexcept {
+  bool finite = p.hand_offset_m.allFinite() && p.armature_kg_m2.allFinite() &&
+                p.damping_Nm_s_rad.allFinite() && p.position_min_rad.allFinite() &&
+                p.position_max_rad.allFinite() && p.velocity_max_rad_s.allFinite() &&
+                p.torque_max_Nm.allFinite() && std::isfinite(p.gravity_m_s2);
+  bool valid = true;
+  for (int i = 0; i < kJoints; ++i) {
+    const auto iu = static_cast<std::size_t>(i);
+    finite = finite && p.joint_offset_m[iu].allFinite() && p.joint_axis[iu].allFinite() &&
+             std::isfinite(p.link_mass_kg[iu]) && p.link_com_m[iu].allFinite() &&
+             p.link_inertia_kg_m2[iu].allFinite();
+    valid = valid && p.link_mass_kg[iu] > Scalar(0) &&
+            (p.link_inertia_kg_m2[iu].array() > Scalar(0)).all() &&
+            std::abs(p.joint_axis[iu].norm() - Scalar(1)) < Scalar(1e-4);
+  }
+  if (!finite) { return Status::kNonFiniteInput; }
+  valid = valid && (p.armature_kg_m2.array() >= Scalar(0)).all() &&
+          (p.damping_Nm_s_rad.array() >= Scalar(0)).all() &&
+          (p.position_min_rad.array() < p.position_max_rad.array()).all() &&
+          (p.velocity_max_rad_s.array() > Scalar(0)).all() &&
+          (p.torque_max_Nm.array() > Scalar(0)).all() && p.gravity_m_s2 >= Scalar(0);
+  return valid ? Status::kOk : Status::kInvalidConfig;
+}
+
+template <class Scalar>
+void ArmPlant<Scalar>::apply_limits(const Params& p, JointVector& q, JointVector& qd) noexcept {
+  for (int i = 0; i < kJoints; ++i) {
+    bool hit = false;
+    if (qd[i] > p.velocity_max_rad_s[i]) { qd[i] = p.velocity_max_rad_s[i]; hit = true; }
+    if (qd[i] < -p.velocity_max_rad_s[i]) { qd[i] = -p.velocity_max_rad_s[i]; hit = true; }
+    if (q[i] > p.position_max_rad[i]) {
+      q[i] = p.position_max_rad[i];
+      if (qd[i] > Scalar(0)) { qd[i] = Scalar(0); }
+      hit = true;
+    }
+    if (q[i] < p.position_min_rad[i]) {
+      q[i] = p.position_min_rad[i];
+      if (qd[i] < Scalar(0)) { qd[i] = Scalar(0); }
+      hit = true;
+    }
+    if (hit && limit_events_ != UINT32_MAX) { ++limit_events_; }
+  }
+}
 
 // Instantiated once, in sim/src/instantiations.cpp: users of these
 // scalars do not compile them again.
