@@ -134,15 +134,16 @@ function(iwpgpe_add_link_check name)
 endfunction()
 
 # iwpgpe_add_extern_check(<test> <canary test> SOURCE <file> LIB <target>
-#   DEFINE <macro> KEPT <value> LOCAL <value> PATTERN <regex with @V@>):
+#   DEFINE <macro> KEPT <value> LOCAL <value> PATTERN <regex with @V@> CALLS <n>):
 # a file using a type the library instantiates explicitly (extern template,
-# big members out of the class) must call those members in the library's
-# archive and define none of them (nm; cmake/CheckCallsArchive.cmake); the
+# big members out of the class) must make <n> calls to those members in the
+# library's archive (one per member it uses: a member inlined whole makes
+# none) and define none of them (nm; cmake/CheckCallsArchive.cmake); the
 # same file with <macro> set to a LOCAL value, which the library does not
 # instantiate, compiles them itself, and its check must fail (the canary).
 # @V@ in PATTERN is replaced by the value.
 function(iwpgpe_add_extern_check name canary)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "" "SOURCE;LIB;DEFINE;KEPT;LOCAL;PATTERN" "")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "SOURCE;LIB;DEFINE;KEPT;LOCAL;PATTERN;CALLS" "")
   foreach(kind KEPT LOCAL)
     set(value ${arg_${kind}})
     string(MAKE_C_IDENTIFIER "${name}_${kind}" object)
@@ -156,6 +157,7 @@ function(iwpgpe_add_extern_check name canary)
     endif()
     add_test(NAME ${test}
       COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:${object}>" "-DPATTERN=${pattern}"
+              -DMIN_CALLS=${arg_CALLS}
               -P ${PROJECT_SOURCE_DIR}/cmake/CheckCallsArchive.cmake)
   endforeach()
   set_tests_properties(${canary} PROPERTIES WILL_FAIL TRUE)

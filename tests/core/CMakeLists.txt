@@ -27,7 +27,7 @@ set_tests_properties(core:link_check_detects_operator_new PROPERTIES WILL_FAIL T
 # them itself and must fail the check.
 iwpgpe_add_extern_check(core:extern_shape_not_recompiled core:extern_shape_check_fails_for_a_local_shape
   SOURCE extern_shape_user.cpp LIB iwpgpe::core DEFINE IWPGPE_SHAPE_P KEPT 55 LOCAL 7
-  PATTERN "PgpeLearner<double, @V@, 64[ul]*, 16[ul]*>::(draw|record_return|update_slice|configure)\\(")
+  PATTERN "PgpeLearner<double, @V@, 64[ul]*, 16[ul]*>::(draw|record_return|update_slice|configure)\\(" CALLS 4)
 
 # find_package(iwpgpe) from an installed tree, by a tiny consumer project
 # that links the umbrella and each part alone (a cross build runs it under

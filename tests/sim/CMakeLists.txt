@@ -7,11 +7,11 @@ iwpgpe_add_test(sim_sanity
 
 # The same for the arm plant (members out of the class in arm_plant.hpp and
 # arm_dynamics.hpp): a user of ArmPlant<double> calls the iwpgpe::sim
-# archive's step/reset/configure; the canary's long double plant is not
+# archive's step/reset/configure and ArmDynamics::forward; the canary's long double plant is not
 # instantiated by sim/ and compiles them itself.
 iwpgpe_add_extern_check(sim:extern_plant_not_recompiled sim:extern_plant_check_fails_for_a_local_scalar
   SOURCE extern_plant_user.cpp LIB iwpgpe::sim DEFINE IWPGPE_PLANT_SCALAR KEPT double LOCAL "long double"
-  PATTERN "ArmPlant<@V@>::(step|reset|configure)\\(")
+  PATTERN "(ArmPlant<@V@>::(step|reset|configure)|ArmDynamics<@V@>::forward)\\(" CALLS 4)
 
 if(IWPGPE_MUJOCO_CHECKS)
   find_package(mujoco REQUIRED)  # the models: iwpgpe::mujoco_models (targets/mujoco), built when MuJoCo is found
