@@ -282,7 +282,7 @@ void ArmDynamics<Scalar>::hand_jacobian(const Kinematics& k, HandJacobian& jac) 
 
 template <class Scalar>
 void ArmDynamics<Scalar>::hand_angular_velocity(const Kinematics& k, const JointVector& qd_rad_s,
-                           Vector3& w_rad_s) const noexcept {
+                                                Vector3& w_rad_s) const noexcept {
   w_rad_s.setZero();
   for (int j = 0; j < kJoints; ++j) {
     w_rad_s += k.axis[static_cast<std::size_t>(j)] * qd_rad_s[j];
@@ -291,7 +291,7 @@ void ArmDynamics<Scalar>::hand_angular_velocity(const Kinematics& k, const Joint
 
 template <class Scalar>
 Status ArmDynamics<Scalar>::forward(const JointVector& q_rad, const JointVector& qd_rad_s,
-               const JointVector& tau_Nm, JointVector& qdd_rad_s2) const noexcept {
+                                    const JointVector& tau_Nm, JointVector& qdd_rad_s2) const noexcept {
   JointVector sin_q, cos_q;
   for (int i = 0; i < kJoints; ++i) {
     sin_q[i] = std::sin(q_rad[i]);
@@ -302,8 +302,8 @@ Status ArmDynamics<Scalar>::forward(const JointVector& q_rad, const JointVector&
 
 template <class Scalar>
 Status ArmDynamics<Scalar>::forward_sin_cos(const JointVector& sin_q, const JointVector& cos_q,
-                       const JointVector& qd_rad_s, const JointVector& tau_Nm,
-                       JointVector& qdd_rad_s2) const noexcept {
+                                            const JointVector& qd_rad_s, const JointVector& tau_Nm,
+                                            JointVector& qdd_rad_s2) const noexcept {
   // ---- kinematics (world frame W). Symmetric 3×3 stored as xx yy zz xy xz yz.
   Matrix3 r = Matrix3::Identity();
   Scalar o[3] = {Scalar(0), Scalar(0), Scalar(0)};
@@ -525,8 +525,8 @@ Status ArmDynamics<Scalar>::forward_sin_cos(const JointVector& sin_q, const Join
 
 template <class Scalar>
 void ArmDynamics<Scalar>::shift_angles(const JointVector& sin_q, const JointVector& cos_q,
-                         const JointVector& delta_rad, JointVector& sin_out,
-                         JointVector& cos_out) noexcept {
+                                       const JointVector& delta_rad, JointVector& sin_out,
+                                       JointVector& cos_out) noexcept {
   for (int i = 0; i < kJoints; ++i) {
     const Scalar d = delta_rad[i];
     Scalar sd, cd;
