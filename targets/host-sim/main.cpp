@@ -119,6 +119,7 @@ const char* name(iwpgpe::StepRule r) {
     case iwpgpe::StepRule::kFixed: return "fixed";
     case iwpgpe::StepRule::kNormalized: return "normalized";
     case iwpgpe::StepRule::kNatural: return "natural";
+    case iwpgpe::StepRule::kClipUp: return "clipup";
   }
   return "?";
 }
@@ -170,23 +171,33 @@ bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::
     return false;
   }
   std::string natural_only;  // the flags of the rows of scope NATURAL, the given ones first
+  std::string adaptive_only;  // ... of scope ADAPTIVE (natural or clipup)
   bool natural_given = false;
+  bool adaptive_given = false;
 #define HOST_SIM_NATURAL_ALL(name, flag)
 #define HOST_SIM_NATURAL_PGPE(name, flag)
 #define HOST_SIM_NATURAL_IW(name, flag)
 #define HOST_SIM_NATURAL_NATURAL(name, flag)                          \
   natural_given = natural_given || o.name.has_value();              \
   natural_only += std::string(natural_only.empty() ? "--" : ", --") + flag;
+#define HOST_SIM_NATURAL_ADAPTIVE(name, flag)                         \
+  adaptive_given = adaptive_given || o.name.has_value();            \
+  adaptive_only += std::string(adaptive_only.empty() ? "--" : ", --") + flag;
 #define HOST_SIM_NATURAL_(name, kind, def, range, lo, hi, slot, flag, flag_off, scope, help) \
   HOST_SIM_NATURAL_##scope(name, flag)
   IWPGPE_PGPE_TABLE(HOST_SIM_NATURAL_)
 #undef HOST_SIM_NATURAL_
+#undef HOST_SIM_NATURAL_ADAPTIVE
 #undef HOST_SIM_NATURAL_NATURAL
 #undef HOST_SIM_NATURAL_IW
 #undef HOST_SIM_NATURAL_PGPE
 #undef HOST_SIM_NATURAL_ALL
   if (c.step_rule != iwpgpe::StepRule::kNatural && natural_given) {
     err = natural_only + " need the natural step; the step rule is " + name(c.step_rule);
+    return false;
+  }
+  if (c.step_rule != iwpgpe::StepRule::kNatural && c.step_rule != iwpgpe::StepRule::kClipUp && adaptive_given) {
+    err = adaptive_only + " need the natural or the clipup step; the step rule is " + name(c.step_rule);
     return false;
   }
   if (c.symmetric_sampling && c.samples_per_update % 2U != 0U) {
@@ -748,9 +759,11 @@ class LearningRun {
     }
     const double mean_new = prog_.batch_trials > 0 ? prog_.batch_return_sum / prog_.batch_trials
                                                    : std::numeric_limits<double>::quiet_NaN();
-    Trial eval;
-    if (!evaluate_mean(k, eval)) { return false; }
-    write_row(k, mean_new, eval);
+    if (k % o_.eval_every == 0U || k == updates_) {  // --eval-every: the rows in between are left out
+      Trial eval;
+      if (!evaluate_mean(k, eval)) { return false; }
+      write_row(k, mean_new, eval);
+    }
     prog_.rows = k + 1U;
     prog_.batch_trials = 0;
     prog_.batch_return_sum = 0;

@@ -51,6 +51,8 @@ const char* usage() {
          "  --print-config                   print the learner configuration that would run, and exit\n"
          "  --print-initial-stddev           print tau0 of every parameter (one line, theta's layout), and exit\n"
          "  --bench                          report per-phase tick cost after the run\n"
+         "  --eval-every K                   the mean-policy trial and its CSV row only every K updates and\n"
+         "                                   after the last (searches: fewer trials), 1 .. 1000000 (1)\n"
          "checkpoint and resume:\n"
          "  --checkpoint FILE                write the learner and the run's progress to FILE, atomically\n"
          "                                   (temporary, fsync, rename, fsync of the directory)\n"
@@ -132,7 +134,7 @@ bool parse_choice(const std::string& s, E& e) {
 }
 
 using iwpgpe::schema::Range;
-enum class Scope { kALL, kPGPE, kIW, kNATURAL };
+enum class Scope { kALL, kPGPE, kIW, kNATURAL, kADAPTIVE };
 
 std::string range_text(Range r, double lo, double hi) {
   char text[96];
@@ -221,6 +223,7 @@ struct LearnerFlags {
   static constexpr double kRealMax = L::kRealMax;
   static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
   static constexpr double kMaxBacktracks = L::kMaxBacktracks;
+  static constexpr double kMaxStallUpdates = L::kMaxStallUpdates;
 
   /// Adds one CLI11 option per flag of a row (a BOOL row: its flag and its
   /// flag_off) to `app`; each stores into its field of st.o as it is read.
@@ -240,6 +243,7 @@ struct LearnerFlags {
                           const char* help, const std::string& range) {
       if (flag == nullptr) { return; }
       if (scope == Scope::kNATURAL && last != Scope::kNATURAL) { out += "  natural step only:\n"; }
+      if (scope == Scope::kADAPTIVE && last != Scope::kADAPTIVE) { out += "  natural and clipup steps:\n"; }
       last = scope;
       std::string left = std::string("  --") + flag + (flag_off != nullptr ? std::string(" | --") + flag_off : arg);
       if (left.size() < 35) { left.resize(35, ' '); } else { left += ' '; }
@@ -385,6 +389,9 @@ void add_program_options(CLI::App& app, ParseState& st) {
   });
   flag_option(app, "--print-config", [&o] { o.print_config = true; });
   flag_option(app, "--bench", [&o] { o.bench = true; });
+  value_option(app, "--eval-every", "K", [&st](const std::string& v) {
+    st.o.eval_every = static_cast<std::uint32_t>(integer_value(st, "--eval-every", v, 1, Limits::kMaxUpdates));
+  });
   file_option(app, st, "--checkpoint", o.checkpoint);
   value_option(app, "--checkpoint-every", "trial|update", [&st](const std::string& v) {
     if (v != "trial" && v != "update") { st.refuse("unknown --checkpoint-every '" + v + "' (expected trial|update)"); }
@@ -439,8 +446,9 @@ bool check_learner_scope(const Options& o, const ParseState& st, std::string& er
       error = (pgpe_only.empty() ? iw_only : pgpe_only) + " does not apply to --learner reinforce";
       return false;
     }
-    if (o.step_rule && *o.step_rule == iwpgpe::StepRule::kNatural) {
-      error = "--step-rule natural does not apply to --learner reinforce (normalized|fixed)";
+    if (o.step_rule && (*o.step_rule == iwpgpe::StepRule::kNatural || *o.step_rule == iwpgpe::StepRule::kClipUp)) {
+      error = std::string("--step-rule ") + (*o.step_rule == iwpgpe::StepRule::kNatural ? "natural" : "clipup") +
+              " does not apply to --learner reinforce (normalized|fixed)";
       return false;
     }
   }
@@ -464,6 +472,10 @@ bool check_program_modes(const Options& o, std::string& error) {
   }
   if (o.evaluate && !o.trace.empty()) {
     error = "--trace records the final mean-policy trial of a learning run, not --evaluate";
+    return false;
+  }
+  if (o.eval_every != 1 && !o.checkpoint.empty()) {
+    error = "--eval-every and --checkpoint exclude each other (a resumed run counts one CSV row per update)";
     return false;
   }
   if (o.resume && o.checkpoint.empty()) {

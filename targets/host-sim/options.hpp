@@ -56,6 +56,7 @@ struct Options {
   bool bench = false;
   bool print_config = false;
   bool print_initial_stddev = false;  // --print-initial-stddev: τ₀ per parameter, one line
+  std::uint32_t eval_every = 1;       // --eval-every K: the mean-policy trial (and its CSV row) every K updates and after the last
   // ---- checkpoint and resume (resume.hpp) ------------------------------------
   std::string checkpoint;                 // --checkpoint FILE: "" = none
   bool checkpoint_every_update = false;   // --checkpoint-every update (default: every recorded trial)

@@ -84,13 +84,21 @@ TEST_CASE("CRC-32 is the IEEE / zlib one", "[checkpoint]") {
 
 TEST_CASE("checkpoint sizes of the robot's learners are fixed and pinned", "[checkpoint]") {
   // The ABI 6 sizes, pinned; a row of IWPGPE_PGPE_TABLE_LATER adds its
-  // config bytes (the schema's, derived: a new option needs no edit here).
+  // config bytes (the schema's, derived: a new option needs no edit here),
+  // and the state added since (ClipUp's velocity, τ₀, the stall rule) its
+  // kLaterStateBytes, pinned here: 3 P scalars + 1 scalar + 9 bytes.
   using F55 = detail::PgpeCheckpoint<PgpeLearner<float, 55, 64>>;
   using D55 = detail::PgpeCheckpoint<PgpeLearner<double, 55, 64>>;
-  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23339U + F55::kLaterConfigBytes);
-  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46143U + D55::kLaterConfigBytes);
-  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31419U + F55::kLaterConfigBytes);
-  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62303U + D55::kLaterConfigBytes);
+  using F75 = detail::PgpeCheckpoint<PgpeLearner<float, 75, 64>>;
+  using D75 = detail::PgpeCheckpoint<PgpeLearner<double, 75, 64>>;
+  STATIC_REQUIRE(F55::kLaterStateBytes == 3U * 55U * 4U + 4U + 9U);
+  STATIC_REQUIRE(D55::kLaterStateBytes == 3U * 55U * 8U + 8U + 9U);
+  STATIC_REQUIRE(F75::kLaterStateBytes == 3U * 75U * 4U + 4U + 9U);
+  STATIC_REQUIRE(D75::kLaterStateBytes == 3U * 75U * 8U + 8U + 9U);
+  STATIC_REQUIRE(PgpeLearner<float, 55, 64>::kCheckpointBytes == 23339U + F55::kLaterConfigBytes + F55::kLaterStateBytes);
+  STATIC_REQUIRE(PgpeLearner<double, 55, 64>::kCheckpointBytes == 46143U + D55::kLaterConfigBytes + D55::kLaterStateBytes);
+  STATIC_REQUIRE(PgpeLearner<float, 75, 64>::kCheckpointBytes == 31419U + F55::kLaterConfigBytes + F75::kLaterStateBytes);
+  STATIC_REQUIRE(PgpeLearner<double, 75, 64>::kCheckpointBytes == 62303U + D55::kLaterConfigBytes + D75::kLaterStateBytes);
   // The ABI 6 config section: 17 reals, 4 U32, 8 one-byte fields.
   STATIC_REQUIRE(F55::kConfigBytes - F55::kLaterConfigBytes == 17U * 4U + 4U * 4U + 8U);
   STATIC_REQUIRE(D55::kConfigBytes - D55::kLaterConfigBytes == 17U * 8U + 4U * 4U + 8U);

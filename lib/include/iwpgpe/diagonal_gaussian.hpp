@@ -48,9 +48,14 @@ struct DiagonalGaussian {
   /// normaliser passed in (it changes only when ρ does). Cannot fail; −Inf or
   /// NaN only for non-finite θ. O(P), no transcendental functions.
   Scalar log_density(const Vector& theta, Scalar log_normaliser_value) const noexcept {
+    return log_density(theta.data(), log_normaliser_value);
+  }
+  /// The same on P contiguous scalars (a ring record's θ; the estimator's
+  /// window keeps pointers to them). Cannot fail. O(P).
+  Scalar log_density(const Scalar* theta, Scalar log_normaliser_value) const noexcept {
     Scalar quadratic = 0;
     for (int i = 0; i < P; ++i) {
-      const Scalar z = (theta(i) - mean(i)) / stddev(i);
+      const Scalar z = (theta[i] - mean(i)) / stddev(i);
       quadratic += z * z;
     }
     return static_cast<Scalar>(-0.5) * quadratic - log_normaliser_value;
@@ -61,28 +66,35 @@ struct DiagonalGaussian {
     return log_density(theta, log_normaliser());
   }
 
+  /// The scores of one coordinate from diff = θ_i − η_i and inv_tau = 1/τ_i:
+  /// ∂log p/∂η_i = diff/τ_i², ∂log p/∂τ_i = (diff²/τ_i² − 1)/τ_i. The one
+  /// place these formulas are written: scores(), score_norm_squared() and the
+  /// estimator's gradient (detail/pgpe_estimator.hpp, which loops over the
+  /// window per coordinate) all call it, so they agree to the bit. O(1).
+  static void coordinate_scores(Scalar diff, Scalar inv_tau, Scalar& d_mean, Scalar& d_stddev) noexcept {
+    const Scalar inv_tau2 = inv_tau * inv_tau;
+    d_mean = diff * inv_tau2;
+    d_stddev = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+  }
+
   /// Scores at θ: ∂log p/∂η_i = (θ_i−η_i)/τ_i², ∂log p/∂τ_i = ((θ_i−η_i)²−τ_i²)/τ_i³.
   /// Cannot fail. O(P), no transcendental functions.
   void scores(const Vector& theta, Vector& d_mean, Vector& d_stddev) const noexcept {
     for (int i = 0; i < P; ++i) {
-      const Scalar diff = theta(i) - mean(i);
-      const Scalar inv_tau = static_cast<Scalar>(1) / stddev(i);
-      const Scalar inv_tau2 = inv_tau * inv_tau;
-      d_mean(i) = diff * inv_tau2;
-      d_stddev(i) = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+      coordinate_scores(theta(i) - mean(i), static_cast<Scalar>(1) / stddev(i), d_mean(i), d_stddev(i));
     }
   }
 
   /// ‖∇ρ log p(θ|ρ)‖² = Σ_i (∂η_i)² + (∂τ_i)², without storing the scores.
   /// Cannot fail. O(P).
-  Scalar score_norm_squared(const Vector& theta) const noexcept {
+  Scalar score_norm_squared(const Vector& theta) const noexcept { return score_norm_squared(theta.data()); }
+  /// The same on P contiguous scalars. Cannot fail. O(P).
+  Scalar score_norm_squared(const Scalar* theta) const noexcept {
     Scalar sum = 0;
     for (int i = 0; i < P; ++i) {
-      const Scalar diff = theta(i) - mean(i);
-      const Scalar inv_tau = static_cast<Scalar>(1) / stddev(i);
-      const Scalar inv_tau2 = inv_tau * inv_tau;
-      const Scalar d_eta = diff * inv_tau2;
-      const Scalar d_tau = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+      Scalar d_eta = 0;
+      Scalar d_tau = 0;
+      coordinate_scores(theta[i] - mean(i), static_cast<Scalar>(1) / stddev(i), d_eta, d_tau);
       sum += d_eta * d_eta + d_tau * d_tau;
     }
     return sum;

@@ -49,6 +49,12 @@ enum class StepRule : std::uint8_t {
   /// can inflate the step. τ is multiplicative: it never jumps to a clamp.
   /// Default.
   kNatural,
+  /// ClipUp (Toklu, Liskowski, Srivastava, PPSN 2020; pgpelib's semantics)
+  /// for η: the natural-η gradient τ² ⊙ g_η normalised to unit length,
+  /// v ← m v + ε ĝ with ‖v‖ clipped to clipup_max_speed (units of θ per
+  /// update), η ← η + v: the mean travels at a bounded speed whatever τ is.
+  /// τ as pgpelib: τ ← τ + ε_τ τ² ⊙ g_τ, each |Δτ_i| ≤ max_stddev_change·τ_i.
+  kClipUp,
 };
 
 /// How many past rollouts are reused (IW-PGPE only).

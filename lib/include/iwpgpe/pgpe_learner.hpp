@@ -33,6 +33,7 @@
 
 #include "iwpgpe/detail/pgpe_checkpoint.hpp"
 #include "iwpgpe/detail/pgpe_estimator.hpp"
+#include "iwpgpe/detail/stall_rule.hpp"
 #include "iwpgpe/diagonal_gaussian.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_config.hpp"
@@ -109,6 +110,8 @@ class PgpeLearner {
   static Status validate(const Config& c) noexcept;
   static constexpr std::uint32_t kMaxInnerSteps = 16U;
   static constexpr std::uint32_t kMaxBacktracks = 16U;
+  /// Largest stall_updates (the stall rule's K).
+  static constexpr std::uint32_t kMaxStallUpdates = 1000000U;
 
   /// Starts learning afresh: η = initial_mean, τ = initial_stddev, empty
   /// ring, generator seeded with `seed`. On any failure (invalid config,
@@ -276,6 +279,15 @@ class PgpeLearner {
   const Config& config() const noexcept { return config_; }
   /// The step-size path s after the last update (zero after configure()).
   const Vector& stddev_path() const noexcept { return stddev_path_; }
+  /// ClipUp's velocity v, units of θ per update (zero after configure(), a
+  /// restart, and for the other step rules).
+  const Vector& velocity() const noexcept { return velocity_; }
+  /// τ₀, per parameter, as configure() set it: the restart level's reference.
+  const Vector& initial_stddev() const noexcept { return initial_stddev_; }
+  /// The stall rule's state: the best estimated return, updates since, restarts.
+  const detail::StallState<Scalar>& stall_state() const noexcept { return stall_; }
+  /// The mean at which the best estimated return was reached (η₀ before any).
+  const Vector& best_mean() const noexcept { return best_mean_; }
   const RingBuffer<Record, Capacity>& rollouts() const noexcept { return ring_; }
   const StatusCounters& counters() const noexcept { return counters_; }
   std::uint32_t generation() const noexcept { return generation_; }
@@ -318,16 +330,39 @@ class PgpeLearner {
 
   /// The view of the learner's state the estimator reads.
   typename EstimatorMath::View view() const noexcept {
-    return typename EstimatorMath::View{config_, distribution_, log_normaliser_, ring_,
-                                        generations_, generation_, stddev_path_, previous_step_};
+    return typename EstimatorMath::View{config_,       distribution_,  log_normaliser_, ring_,    generations_,
+                                        generation_,   stddev_path_,   previous_step_,  velocity_};
   }
 
-  /// The proposal of a finished update becomes ρ: a new generation.
-  void apply_step() noexcept {
+  /// The proposal of a finished update becomes ρ: a new generation. The
+  /// stall rule (detail/stall_rule.hpp) judges the update's estimate of
+  /// the return under the ρ it leaves; a restart replaces the proposal by
+  /// the best mean with τ widened to the restart level. O(P) (+ P
+  /// logarithms when the rule looks at τ).
+  void apply_step(Report& r) noexcept {
+    const Vector old_mean = distribution_.mean;
     distribution_.mean = estimator_.next_mean();
     distribution_.stddev = estimator_.next_stddev();
     stddev_path_ = estimator_.next_path();
     previous_step_ = estimator_.step_z();
+    velocity_ = estimator_.next_velocity();
+    const auto log_ratio = [this]() noexcept {
+      return (distribution_.stddev.array() / initial_stddev_.array()).log().mean();
+    };
+    const detail::StallVerdict verdict = detail::stall_verdict(stall_, r.mean_return, config_.stall_updates,
+                                                               config_.stall_min_gain, config_.restart_stddev, log_ratio);
+    if (verdict == detail::StallVerdict::kImproved) { best_mean_ = old_mean; }
+    if (verdict == detail::StallVerdict::kRestart) {
+      distribution_.mean = best_mean_;
+      distribution_.stddev = distribution_.stddev.cwiseMax(config_.restart_stddev * initial_stddev_)
+                                 .cwiseMax(config_.min_stddev)
+                                 .cwiseMin(config_.max_stddev);
+      stddev_path_.setZero();
+      previous_step_.setZero();
+      velocity_.setZero();
+      r.restarted = 1U;
+    }
+    r.updates_since_best = stall_.since_best;
     start_new_generation();
   }
 
@@ -348,6 +383,10 @@ class PgpeLearner {
   std::uint32_t lost_rollouts_ = 0;
   Vector stddev_path_ = Vector::Zero();    ///< the step-size path s (PgpeConfig::stddev_path_rate)
   Vector previous_step_ = Vector::Zero();  ///< Δη/τ of the last successful update
+  Vector velocity_ = Vector::Zero();       ///< ClipUp's v (PgpeConfig::clipup_momentum, clipup_max_speed)
+  Vector initial_stddev_ = Vector::Zero(); ///< τ₀ as configured: the stall rule's restart reference
+  Vector best_mean_ = Vector::Zero();      ///< η of the best estimated return (the stall rule)
+  detail::StallState<Scalar> stall_{};
   EstimatorMath estimator_{};  // the update's scratch, inside the object: no stack arrays of size Capacity
   Report update_report_{};     ///< the report of the update under way (update_slice())
 };
@@ -418,6 +457,10 @@ void PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::reset(const Config& c
     distribution_.stddev.setConstant(config.initial_stddev);
   }
   log_normaliser_ = distribution_.log_normaliser();
+  initial_stddev_ = distribution_.stddev;
+  best_mean_ = initial_mean;
+  stall_ = detail::StallState<Scalar>{};
+  velocity_.setZero();
   normal_ = NormalSampler<Scalar>(Pcg32(seed));
   ring_.clear();
   generations_.clear();
@@ -534,7 +577,7 @@ Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::update_slice(bool& 
     return Status::kOk;
   }
   new_rollouts_ = 0;
-  if (proposed == Status::kOk) { apply_step(); }
+  if (proposed == Status::kOk) { apply_step(update_report_); }
   update_report_.status = counters_.note(proposed);
   update_report_.generation = generation_;
   if (report != nullptr) { *report = update_report_; }

@@ -23,7 +23,9 @@
  *   flag     the command-line flag without "--" (BOOL: sets 1), or 0
  *   flag_off BOOL: the flag that sets 0; otherwise 0
  *   scope    which learners the option applies to: ALL (REINFORCE too), PGPE,
- *            IW (importance-weighted only), NATURAL (StepRule::kNatural only)
+ *            IW (importance-weighted only), NATURAL (StepRule::kNatural only),
+ *            ADAPTIVE (the rules that adapt τ multiplicatively or by pgpelib's
+ *            rule and keep the step-size path: kNatural and kClipUp)
  *   help     one line for --help
  * Cross-field conditions (min ≤ initial ≤ max, N even when symmetric,
  * N ≤ N' ≤ capacity, min_update_ess ≤ window) stay written in validate().
@@ -71,8 +73,8 @@
     "theta = eta +- tau z in mirrored pairs (needs N even)")                                                   \
   X(learn_stddev, BOOL, 1, ENUM, 0, 0, 14, "learn-stddev", "fixed-stddev", ALL,                                \
     "learn tau too / the mean only")                                                                           \
-  X(stddev_learning_rate, REAL, 0.425513, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, NATURAL,        \
-    "eps_tau: rate of log tau")                                                                                \
+  X(stddev_learning_rate, REAL, 0.425513, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, ADAPTIVE,       \
+    "eps_tau: rate of log tau (natural) or of tau (clipup)")                                                                                \
   X(max_log_stddev_step, REAL, 0.0759098, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,         \
     NATURAL, "bound on |d log tau_i| per update; below ln2/2 the next weights keep a finite variance")         \
   X(max_kl_step, REAL, 10, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                                \
@@ -93,10 +95,10 @@
     "halvings of a rejected inner step")                                                                       \
   X(ess_rate_exponent, REAL, 0.554023, CLOSED, 0, 2, 23, "ess-rate-exponent", 0, NATURAL,                      \
     "beta: rates x (ESS/N)^beta; 0 off")                                                                       \
-  X(stddev_path_rate, REAL, 0.3, LO_OPEN, 0, 1, 24, "stddev-path-rate", 0, NATURAL,                            \
+  X(stddev_path_rate, REAL, 0.3, LO_OPEN, 0, 1, 24, "stddev-path-rate", 0, ADAPTIVE,                           \
     "rate c of the cumulative step path")                                                                      \
-  X(stddev_path_gain, REAL, 0, CLOSED, 0, 1, 25, "stddev-path-gain", 0, NATURAL,                               \
-    "kappa: log tau += kappa (|path|/sqrt(P) - 1) per update; 0 off")                                          \
+  X(stddev_path_gain, REAL, 0, CLOSED, 0, 1, 25, "stddev-path-gain", 0, ADAPTIVE,                              \
+    "kappa: log tau += kappa (|path|/E|N(0,I)| - 1) per update; 0 off")                                          \
   X(scale_initial_stddev, BOOL, 0, ENUM, 0, 0, 21, "feature-stddev", "uniform-stddev", PGPE,                   \
     "tau0 per parameter from the task's feature scales / initial-stddev for all")                              \
   X(initial_stddev_position, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 26, "initial-stddev-position", 0, PGPE,    \
@@ -113,7 +115,25 @@
  * a different layout. */
 #define IWPGPE_PGPE_TABLE_LATER(X)                                                                             \
   X(max_mean_step, REAL, 0, CLOSED, 0, kRealMax, 29, "max-mean-step", 0, PGPE,                                  \
-    "bound on |d eta_i| per update of the fixed and normalized step rules, units of theta; 0 off")
+    "bound on |d eta_i| per update of the fixed and normalized step rules, units of theta; 0 off")            \
+  X(rank_returns, BOOL, 0, ENUM, 0, 0, 30, "rank-returns", "raw-returns", PGPE,                                \
+    "returns replaced by their centered ranks in [-0.5, 0.5], weighted by the importance weights")             \
+  X(clipup_momentum, REAL, 0.9, CLOSED, 0, 0.999, 31, "clipup-momentum", 0, PGPE,                              \
+    "ClipUp: velocity decay m, v <- m v + eps g/|g|")                                                          \
+  X(clipup_max_speed, REAL, 0.15, LO_OPEN, 0, kRealMax, 32, "clipup-max-speed", 0, PGPE,                       \
+    "ClipUp: bound on |v|, units of theta per update")                                                         \
+  X(max_stddev_change, REAL, 0.2, CLOSED, 0, 1, 33, "max-stddev-change", 0, PGPE,                              \
+    "fixed, normalized and clipup rules: bound on |d tau_i| / tau_i per update; 0 off")                        \
+  X(stddev_path_fresh, BOOL, 0, ENUM, 0, 0, 34, "stddev-path-fresh", "stddev-path-step", ADAPTIVE,            \
+    "the step-size path follows the new rollouts' selected direction / the mean's step")                      \
+  X(stddev_shape_only, BOOL, 0, ENUM, 0, 0, 35, "stddev-shape-only", "stddev-full-gradient", ADAPTIVE,         \
+    "the gradient's d log tau has its mean over parameters removed: it shapes tau, the path scales it")        \
+  X(stall_updates, U32, 0, CLOSED, 0, kMaxStallUpdates, 36, "stall-updates", 0, PGPE,                           \
+    "K: restart exploration after K updates without a new best estimated return, tau below the restart level; 0 off") \
+  X(stall_min_gain, REAL, 1e-3, CLOSED, 0, kRealMax, 37, "stall-min-gain", 0, PGPE,                             \
+    "a new best must exceed the old by this fraction of |best|")                                               \
+  X(restart_stddev, REAL, 0.5, LO_OPEN, 0, 1, 38, "restart-stddev", 0, PGPE,                                    \
+    "a restart sets tau_i >= this fraction of tau0_i, around the best mean")
 
 /* `0u TABLE(IWPGPE_SCHEMA_COUNT_ROW_)` is the number of rows of TABLE, an
  * unsigned constant expression usable in #if too. The same definition is in

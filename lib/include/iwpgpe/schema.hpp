@@ -56,7 +56,7 @@ constexpr bool declared(Weighting w) noexcept {
 }
 constexpr bool declared(Baseline b) noexcept { return b == Baseline::kOptimal || b == Baseline::kZero || b == Baseline::kMean; }
 constexpr bool declared(StepRule r) noexcept {
-  return r == StepRule::kFixed || r == StepRule::kNormalized || r == StepRule::kNatural;
+  return r == StepRule::kFixed || r == StepRule::kNormalized || r == StepRule::kNatural || r == StepRule::kClipUp;
 }
 constexpr bool declared(ReuseWindow w) noexcept { return w == ReuseWindow::kFixed || w == ReuseWindow::kAdaptiveEss; }
 

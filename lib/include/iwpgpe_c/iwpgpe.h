@@ -87,7 +87,7 @@ extern "C" {
 /* IWPGPE_RING_CAPACITY: trials kept for reuse (reuse_window <= this): 64,
  * or 32 in the compact build — the archive iwpgpe::c_reaching, which the
  * firmware links, defines IWPGPE_RING_CAPACITY=32 for itself and its users
- * (IWPGPE_REACHING_CONTEXT_SIZE 23552 instead of 34816 bytes; the default
+ * (IWPGPE_REACHING_CONTEXT_SIZE 24576 instead of 35840 bytes; the default
  * learner's window is 32, so it learns the same). The library and its users must see the same value: it is part of
  * IWPGPE_ABI_VERSION, so a config made under the other one is refused. */
 #ifndef IWPGPE_RING_CAPACITY
@@ -122,20 +122,26 @@ extern "C" {
 /** The learner checkpoint bytes the rows after ABI 6 add (0 in ABI 6). */
 #define IWPGPE_CHECKPOINT_LATER_BYTES (0u IWPGPE_PGPE_TABLE_LATER(IWPGPE_CHECKPOINT_ROW_BYTES_))
 #if IWPGPE_RING_CAPACITY == 64
-#define IWPGPE_REACHING_CONTEXT_SIZE 34816u   /* 34 KiB */
-#define IWPGPE_CART_POLE_CONTEXT_SIZE 44032u  /* 43 KiB */
+#define IWPGPE_REACHING_CONTEXT_SIZE 35840u   /* 35 KiB */
+#define IWPGPE_CART_POLE_CONTEXT_SIZE 45056u  /* 44 KiB */
 #define IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 23339u
 #define IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 31419u
 #elif IWPGPE_RING_CAPACITY == 32
-#define IWPGPE_REACHING_CONTEXT_SIZE 23552u   /* 23 KiB */
-#define IWPGPE_CART_POLE_CONTEXT_SIZE 30720u  /* 30 KiB */
+#define IWPGPE_REACHING_CONTEXT_SIZE 24576u   /* 24 KiB */
+#define IWPGPE_CART_POLE_CONTEXT_SIZE 31744u  /* 31 KiB */
 #define IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 15915u
 #define IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 21435u
 #else
 #error "IWPGPE_RING_CAPACITY must be 64 or 32"
 #endif
-#define IWPGPE_REACHING_CHECKPOINT_SIZE (IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES)
-#define IWPGPE_CART_POLE_CHECKPOINT_SIZE (IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES)
+/** The learner state added after ABI 6 for P policy parameters (ABI 17 on:
+ *  ClipUp's velocity, tau0 and the stall rule's best mean, P floats each,
+ *  and its best return, flag and two counters: 13 bytes). */
+#define IWPGPE_CHECKPOINT_STATE_LATER_BYTES(P) (3u * 4u * (P) + 13u)
+#define IWPGPE_REACHING_CHECKPOINT_SIZE \
+  (IWPGPE_REACHING_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES + IWPGPE_CHECKPOINT_STATE_LATER_BYTES(55u))
+#define IWPGPE_CART_POLE_CHECKPOINT_SIZE \
+  (IWPGPE_CART_POLE_CHECKPOINT_SIZE_ABI6 + IWPGPE_CHECKPOINT_LATER_BYTES + IWPGPE_CHECKPOINT_STATE_LATER_BYTES(75u))
 #define IWPGPE_CONTEXT_SIZE IWPGPE_CART_POLE_CONTEXT_SIZE      /* the larger of the two */
 #define IWPGPE_CONTEXT_ALIGN 8u
 #define IWPGPE_CHECKPOINT_SIZE IWPGPE_CART_POLE_CHECKPOINT_SIZE  /* the larger of the two */
@@ -220,7 +226,8 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
 #define IWPGPE_STEP_RULE_TABLE(X) /* iwpgpe::StepRule */                                                \
   X(IWPGPE_STEP_FIXED, 0, kFixed, "fixed", "rho += eps g: the paper")                                   \
   X(IWPGPE_STEP_NORMALIZED, 1, kNormalized, "normalized", "standardised returns, inverse-Fisher step")  \
-  X(IWPGPE_STEP_NATURAL, 2, kNatural, "natural", "bounded natural step in (eta, log tau), KL trust region")
+  X(IWPGPE_STEP_NATURAL, 2, kNatural, "natural", "bounded natural step in (eta, log tau), KL trust region") \
+  X(IWPGPE_STEP_CLIPUP, 3, kClipUp, "clipup", "ClipUp: normalised gradient, momentum, clipped speed (pgpelib)")
 #define IWPGPE_WINDOW_TABLE(X) /* iwpgpe::ReuseWindow */                                                \
   X(IWPGPE_WINDOW_FIXED, 0, kFixed, "fixed", "the newest N' trials")                                    \
   X(IWPGPE_WINDOW_ADAPTIVE_ESS, 1, kAdaptiveEss, "adaptive_ess", "largest M in [N, N'] with ESS >= fraction M")

@@ -14,6 +14,9 @@
 //                 velocities, bias)                              24 + 17 S
 //   ρ             η[P], τ[P]                                    2 P S
 //   step path     s[P], previous Δη/τ [P]                       2 P S
+//   ClipUp, τ₀    velocity v[P], τ₀[P]                          2 P S
+//   stall rule    best mean[P], best return S, has best bool,
+//                 updates since best u32, restarts u32          P S + S + 9
 //   generator     PCG32 state u64, increment u64, cached normal S, bool 17 + S
 //   progress      generation u32, rollouts since update u32      8
 //   pair          mirror pending bool, z[P]                     1 + P S
@@ -37,6 +40,7 @@
 
 #include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/detail/learner_checkpoint.hpp"
+#include "iwpgpe/detail/stall_rule.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_schema.h"
 #include "iwpgpe/rng.hpp"
@@ -87,7 +91,10 @@ struct PgpeCheckpoint {
 #undef IWPGPE_PGPE_BYTES_REAL
   static constexpr std::size_t kRecordBytes = kP * S + 2U * S + 4U;
   static constexpr std::size_t kGenerationBytes = 2U * kP * S + 4U;
-  static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + 2U * kP * S + (17U + S) + 8U + (1U + kP * S) + 4U +
+  /// The learner state added after ABI 6 (format 5 on): ClipUp's velocity,
+  /// τ₀ and the stall rule's state (IWPGPE_CHECKPOINT_STATE_LATER_BYTES in C).
+  static constexpr std::size_t kLaterStateBytes = 3U * kP * S + S + 9U;
+  static constexpr std::size_t kPayloadBytes = kConfigBytes + 2U * kP * S + 2U * kP * S + kLaterStateBytes + (17U + S) + 8U + (1U + kP * S) + 4U +
                                                checkpoint::kCountersBytes + 2U + C * kRecordBytes + 2U +
                                                G * kGenerationBytes;
   static constexpr std::size_t kBytes = checkpoint::kHeaderBytes + kPayloadBytes + checkpoint::kTrailerBytes;
@@ -104,6 +111,13 @@ struct PgpeCheckpoint {
       w.reals(l.distribution_.stddev, P);
       w.reals(l.stddev_path_, P);
       w.reals(l.previous_step_, P);
+      w.reals(l.velocity_, P);
+      w.reals(l.initial_stddev_, P);
+      w.reals(l.best_mean_, P);
+      w.real(l.stall_.best_return);
+      w.boolean(l.stall_.has_best);
+      w.u32(l.stall_.since_best);
+      w.u32(l.stall_.restarts);
       write_sampler(w, l.normal_);
       w.u32(l.generation_);
       w.u32(l.new_rollouts_);
@@ -168,6 +182,20 @@ struct PgpeCheckpoint {
     r.reals(path, P);
     r.reals(previous_step, P);
     if (!path.allFinite() || !previous_step.allFinite()) { return Status::kCorruptData; }
+    Vector velocity, initial_stddev, best_mean;
+    r.reals(velocity, P);
+    r.reals(initial_stddev, P);
+    r.reals(best_mean, P);
+    detail::StallState<Scalar> stall;
+    stall.best_return = r.template real<Scalar>();
+    stall.has_best = r.boolean(valid);
+    stall.since_best = r.u32();
+    stall.restarts = r.u32();
+    if (!velocity.allFinite() || !best_mean.allFinite() || !std::isfinite(stall.best_return) ||
+        !initial_stddev.allFinite() || (initial_stddev.array() < Learner::kStddevFloor).any() ||
+        (initial_stddev.array() > Learner::kStddevCeiling).any() || (!stall.has_best && stall.best_return != 0)) {
+      return Status::kCorruptData;
+    }
     NormalSampler<Scalar> normal;
     if (!read_sampler(r, valid, normal)) { return Status::kCorruptData; }
     const std::uint32_t generation = r.u32();
@@ -204,6 +232,10 @@ struct PgpeCheckpoint {
       target->log_normaliser_ = target->distribution_.log_normaliser();
       target->stddev_path_ = path;
       target->previous_step_ = previous_step;
+      target->velocity_ = velocity;
+      target->initial_stddev_ = initial_stddev;
+      target->best_mean_ = best_mean;
+      target->stall_ = stall;
       target->estimator_.forget_table();
       target->normal_ = normal;
       target->generation_ = generation;

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -94,8 +95,9 @@ class PgpeEstimator {
     const RingBuffer<Record, Capacity>& ring;
     const RingBuffer<GenerationRecord, GenerationSlots>& generations;
     std::uint32_t generation;
-    const Vector& stddev_path;    ///< the cumulative step path s (kNatural)
+    const Vector& stddev_path;    ///< the cumulative step path s (kNatural, kClipUp)
     const Vector& previous_step;  ///< Δη/τ of the previous successful update (zero before it)
+    const Vector& velocity;       ///< ClipUp's velocity v, units of θ per update (zero for the other rules)
   };
 
   /// The stages of one update, in order; each is one call of advance(), and
@@ -108,7 +110,7 @@ class PgpeEstimator {
   /// divisions) → kGradient (O(M·P)) → kStep (the step rule: O(P), 3P
   /// exps/logs; with inner_steps K > 1 also K−1 inner steps of
   /// O((1 + max_backtracks)·M·P) each, all in this one call).
-  enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kBaseline, kGradient, kStep };
+  enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kShape, kBaseline, kGradient, kStep };
   /// Table cells (log-densities of P parameters) one kBehaviour call
   /// computes beyond its first row; a row's mixture counts kMixtureCells.
   static constexpr std::size_t kSliceCells = 24U;
@@ -142,8 +144,12 @@ class PgpeEstimator {
         if (s == Status::kOk) {
           r.mean_return = weighing_.mean_return;
           r.return_stddev = std::sqrt(weighing_.var_return);
-          stage_ = Stage::kBaseline;
+          stage_ = Stage::kShape;
         }
+        break;
+      case Stage::kShape:
+        shape_values(v);
+        stage_ = Stage::kBaseline;
         break;
       case Stage::kBaseline:
         baseline_ = baseline_at(v, v.distribution, weighing_);
@@ -175,6 +181,8 @@ class PgpeEstimator {
   const Vector& next_path() const noexcept { return next_path_; }
   /// The proposed step of η in units of the old τ, Δη/τ.
   const Vector& step_z() const noexcept { return step_z_; }
+  /// ClipUp's velocity after the proposed step (the other rules: unchanged).
+  const Vector& next_velocity() const noexcept { return next_velocity_; }
   /// The last estimate's gradient in absolute units (return units per unit of η, τ).
   void scaled_gradient(Vector& d_mean, Vector& d_stddev) const noexcept {
     d_mean.noalias() = gradient_scale_ * gradient_mean_;
@@ -343,7 +351,7 @@ class PgpeEstimator {
     for (std::size_t i = 0; i < m; ++i) {
       Scalar lw = 0;
       if (v.config.estimator == Estimator::kImportanceWeighted) {
-        lw = (from_table ? log_target_[i] : log_density(d, theta_[i], log_norm)) - log_behaviour_[i];
+        lw = (from_table ? log_target_[i] : d.log_density(theta_[i], log_norm)) - log_behaviour_[i];
       }
       log_weight_[i] = lw;
       max_lw = std::max(max_lw, lw);
@@ -430,6 +438,87 @@ class PgpeEstimator {
     return Status::kOk;
   }
 
+  /// kShape: value_[0..m) = what the estimate follows for each window row —
+  /// its return, or with rank_returns its centered weighted rank (below) —
+  /// and their weighted mean and variance under the weights weigh() left.
+  /// O(M) for returns; O(M²) comparisons at worst for ranks (an insertion
+  /// sort of the window, M ≤ Capacity), no transcendental functions.
+  void shape_values(const View& v) noexcept {
+    const std::size_t m = window_;
+    if (v.config.rank_returns) {
+      centered_ranks(v, m);
+    } else {
+      for (std::size_t i = 0; i < m; ++i) { value_[i] = v.ring.at_age(i).return_value; }
+    }
+    Scalar sum = 0;
+    Scalar mean = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      mean += relative_[i] * value_[i];
+      sum += relative_[i];
+    }
+    mean /= sum;
+    Scalar var = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const Scalar d = value_[i] - mean;
+      var += relative_[i] * d * d;
+    }
+    value_mean_ = mean;
+    value_stddev_ = std::sqrt(var / sum);
+  }
+
+  /// Centered weighted ranks (Salimans et al. 2017; pgpelib's
+  /// compute_centered_ranks, weighted): with the rows sorted by return and
+  /// W = Σ w, row i's midpoint rank F_i = (Σ_{R_j < R_i} w_j + ½ Σ_{R_j = R_i}
+  /// w_j) / W, mapped affinely so that the lowest return gets −½ and the
+  /// highest +½. With equal weights and no ties this is pgpelib's
+  /// rank/(M − 1) − ½; tied returns share one value; all returns equal give
+  /// 0 everywhere (the step is then degenerate). Invariant to any increasing
+  /// transformation of the returns, and bounded: one outlier cannot set the
+  /// step. O(M²) comparisons at worst.
+  void centered_ranks(const View& v, std::size_t m) noexcept {
+    for (std::size_t i = 0; i < m; ++i) {  // insertion sort of the rows by return, ascending
+      const Scalar r = v.ring.at_age(i).return_value;
+      std::size_t j = i;
+      while (j > 0U && v.ring.at_age(order_[j - 1U]).return_value > r) {
+        order_[j] = order_[j - 1U];
+        --j;
+      }
+      order_[j] = static_cast<Order>(i);
+    }
+    Scalar total = 0;
+    for (std::size_t i = 0; i < m; ++i) { total += relative_[i]; }
+    Scalar below = 0;
+    Scalar lowest = 0;
+    Scalar highest = 0;
+    for (std::size_t k = 0; k < m;) {  // groups of equal returns
+      const Scalar r = v.ring.at_age(order_[k]).return_value;
+      std::size_t end = k;
+      Scalar group = 0;
+      while (end < m && v.ring.at_age(order_[end]).return_value == r) { group += relative_[order_[end++]]; }
+      const Scalar mid = (below + static_cast<Scalar>(0.5) * group) / total;
+      for (std::size_t j = k; j < end; ++j) { value_[order_[j]] = mid; }
+      if (k == 0U) { lowest = mid; }
+      highest = mid;
+      below += group;
+      k = end;
+    }
+    const Scalar span = highest - lowest;
+    for (std::size_t i = 0; i < m; ++i) {
+      value_[i] = span > 0 ? (value_[i] - lowest) / span - static_cast<Scalar>(0.5) : static_cast<Scalar>(0);
+    }
+  }
+
+  /// Σ w value / Σ w of the first m rows under the weights in relative_.
+  Scalar weighted_value_mean(std::size_t m) const noexcept {
+    Scalar num = 0;
+    Scalar den = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      num += relative_[i] * value_[i];
+      den += relative_[i];
+    }
+    return den > 0 ? num / den : 0;
+  }
+
   /// The baseline and g = (1/M) Σ (R − b) w ∇ρ log p(θ|ρ) at `d`, from the
   /// weights weigh() left, accumulated in relative scale. Returns b.
   /// The gradient is accumulated parameter by parameter (each θ_i over the
@@ -447,13 +536,13 @@ class PgpeEstimator {
     const std::size_t m = window_;
     Scalar b = 0;
     if (v.config.baseline == Baseline::kMean) {
-      b = w.mean_return;
+      b = v.config.rank_returns ? weighted_value_mean(m) : w.mean_return;
     } else if (v.config.baseline == Baseline::kOptimal) {
       Scalar num = 0;
       Scalar den = 0;
       for (std::size_t n = 0; n < m; ++n) {
-        const Scalar q = relative_[n] * relative_[n] * score_norm_squared(d, theta_[n]);
-        num += q * v.ring.at_age(n).return_value;
+        const Scalar q = relative_[n] * relative_[n] * d.score_norm_squared(theta_[n]);
+        num += q * value_[n];
         den += q;
       }
       b = den > 0 ? num / den : 0;
@@ -464,18 +553,17 @@ class PgpeEstimator {
   /// The gradient of gradient_at() with the baseline b.
   void gradient_with(const View& v, const Gaussian& d, Scalar b, const Weighing& w) noexcept {
     const std::size_t m = window_;
-    for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = (v.ring.at_age(n).return_value - b) * relative_[n]; }
+    (void)v;
+    for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = (value_[n] - b) * relative_[n]; }
     for (int i = 0; i < P; ++i) {
       const Scalar eta = d.mean(i);
       const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
-      const Scalar inv_tau2 = inv_tau * inv_tau;
       Scalar gm = 0;
       Scalar gs = 0;
       for (std::size_t n = 0; n < m; ++n) {
-        // As DiagonalGaussian::scores(): ∂η = diff/τ², ∂τ = (diff²/τ² − 1)/τ.
-        const Scalar diff = theta_[n][i] - eta;
-        const Scalar d_mean = diff * inv_tau2;
-        const Scalar d_stddev = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
+        Scalar d_mean = 0;
+        Scalar d_stddev = 0;
+        Gaussian::coordinate_scores(theta_[n][i] - eta, inv_tau, d_mean, d_stddev);
         gm += coefficient_[n] * d_mean;
         gs += coefficient_[n] * d_stddev;
       }
@@ -483,30 +571,6 @@ class PgpeEstimator {
       gradient_stddev_(i) = gs;
     }
     gradient_scale_ = w.absolute_scale / static_cast<Scalar>(m);
-  }
-
-  /// DiagonalGaussian::score_norm_squared() on a raw θ (the same operations).
-  static Scalar score_norm_squared(const Gaussian& d, const Scalar* theta) noexcept {
-    Scalar sum = 0;
-    for (int i = 0; i < P; ++i) {
-      const Scalar diff = theta[i] - d.mean(i);
-      const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
-      const Scalar inv_tau2 = inv_tau * inv_tau;
-      const Scalar d_eta = diff * inv_tau2;
-      const Scalar d_tau = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
-      sum += d_eta * d_eta + d_tau * d_tau;
-    }
-    return sum;
-  }
-
-  /// DiagonalGaussian::log_density() on a raw θ (the same operations).
-  static Scalar log_density(const Gaussian& d, const Scalar* theta, Scalar log_norm) noexcept {
-    Scalar quadratic = 0;
-    for (int i = 0; i < P; ++i) {
-      const Scalar z = (theta[i] - d.mean(i)) / d.stddev(i);
-      quadratic += z * z;
-    }
-    return static_cast<Scalar>(-0.5) * quadratic - log_norm;
   }
 
  public:
@@ -552,10 +616,12 @@ class PgpeEstimator {
   /// kStep: the configured step rule on the finished estimate.
   Status step(const View& v, Report& r) noexcept {
     Status proposed = Status::kOk;
+    next_velocity_ = v.velocity;
     switch (v.config.step_rule) {
       case StepRule::kNatural: proposed = propose_natural_step(v, r); break;
       case StepRule::kNormalized: proposed = propose_normalized_step(v, r); break;
       case StepRule::kFixed: proposed = propose_fixed_step(v); break;
+      case StepRule::kClipUp: proposed = propose_clipup_step(v, r); break;
     }
     if (proposed != Status::kOk) { return proposed; }
     if (!next_mean_.allFinite() || !next_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
@@ -570,18 +636,20 @@ class PgpeEstimator {
   }
 
  private:
-  /// Standard deviation of the window's returns without weights: the scale
-  /// of the natural step. A dominant weight cannot shrink it.
-  Scalar unweighted_return_stddev(const View& v) const noexcept {
+  /// Standard deviation of the window's values (returns or ranks) without
+  /// weights: the scale of the natural step. A dominant weight cannot shrink
+  /// it. `mean_out`: their unweighted mean.
+  Scalar unweighted_value_stddev(Scalar& mean_out) const noexcept {
     const std::size_t m = window_;
     Scalar mean = 0;
-    for (std::size_t i = 0; i < m; ++i) { mean += v.ring.at_age(i).return_value; }
+    for (std::size_t i = 0; i < m; ++i) { mean += value_[i]; }
     mean /= static_cast<Scalar>(m);
     Scalar var = 0;
     for (std::size_t i = 0; i < m; ++i) {
-      const Scalar d = v.ring.at_age(i).return_value - mean;
+      const Scalar d = value_[i] - mean;
       var += d * d;
     }
+    mean_out = mean;
     return std::sqrt(var / static_cast<Scalar>(m));
   }
 
@@ -614,6 +682,7 @@ class PgpeEstimator {
     step_mean_.array() = (rate(v.config.learning_rate, rate_factor) * factor) * tau.square() * gradient_mean_.array();
     step_stddev_.array() = (rate(v.config.stddev_learning_rate, rate_factor) * factor * static_cast<Scalar>(0.5)) *
                            tau * gradient_stddev_.array();  // Δ log τ
+    if (v.config.stddev_shape_only) { step_stddev_.array() -= step_stddev_.mean(); }
     if (!v.config.learn_stddev) { step_stddev_.setZero(); }
     return step_mean_.allFinite() && step_stddev_.allFinite();
   }
@@ -642,8 +711,9 @@ class PgpeEstimator {
   /// same bounds around ρ₀. Last the step-size path.
   Status propose_natural_step(const View& v, Report& r) noexcept {
     if (r.effective_sample_size < v.config.min_update_ess) { return Status::kDegenerateUpdate; }
-    const Scalar spread = unweighted_return_stddev(v);
-    if (!(spread > std::numeric_limits<Scalar>::epsilon() * (std::fabs(r.mean_return) + 1))) {
+    Scalar value_mean = 0;
+    const Scalar spread = unweighted_value_stddev(value_mean);
+    if (!(spread > std::numeric_limits<Scalar>::epsilon() * (std::fabs(v.config.rank_returns ? value_mean : r.mean_return) + 1))) {
       return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
     }
     r.return_stddev = spread;
@@ -727,27 +797,60 @@ class PgpeEstimator {
     next_stddev_ = current.stddev;
   }
 
-  /// The step-size path (cumulative step adaptation in the style of CMA-ES,
-  /// Hansen & Ostermeier 2001): s ← (1 − c) s + √(c(2 − c)) √P u/‖u‖ with
-  /// u = Δη/τ₀ of this update, ℓ = ‖s‖/√P (≈ 1 when successive directions
-  /// are unrelated, up to √((2 − c)/c) when they agree), and every log τ
-  /// moved by κ (ℓ − 1) on top of the natural step, inside the same
-  /// per-coordinate clip and KL region. κ = 0 leaves τ as the natural step set it.
-  void stddev_path(const View& v, Report& r) noexcept {
+  /// E‖N(0, I_P)‖ ≈ √P (1 − 1/(4P) + 1/(21P²)) (Hansen's approximation):
+  /// the path's length when successive directions are unrelated.
+  static constexpr Scalar expected_path_norm() noexcept {
+    const double p = static_cast<double>(P);
+    double root = p;  // √P by Newton's method (constexpr; P ≥ 1)
+    for (int k = 0; k < 64; ++k) { root = 0.5 * (root + p / root); }
+    return static_cast<Scalar>(root * (1.0 - 1.0 / (4.0 * p) + 1.0 / (21.0 * p * p)));
+  }
+
+  /// The step-size path (cumulative step-size adaptation, Hansen &
+  /// Ostermeier 2001): s ← (1 − c) s + √(c(2 − c)) √P u/‖u‖ and ℓ = ‖s‖ /
+  /// E‖N(0, I)‖ (≈ 1 when successive directions are unrelated, up to
+  /// √((2 − c)/c) when they agree). u is this update's step Δη/τ₀, or with
+  /// stddev_path_fresh the direction the new rollouts selected, Σ_fresh
+  /// (f_n − b) z_n with z_n = (θ_n − η)/τ: the window's step reuses most of
+  /// the previous step's rollouts, so two steps agree even when nothing is
+  /// learnt and the path grows without evidence; the new rollouts' z are
+  /// independent of every earlier one, and for any values f independent of
+  /// z (no selection) u/‖u‖ is uniform on the sphere — the path then keeps
+  /// E‖s‖² = P, as CMA-ES's. Sets next_path_, step_z_, r.path_length;
+  /// returns ℓ (NaN when there was no direction: the path is then
+  /// unchanged). O(M·P) fresh, O(P) otherwise; one square root.
+  Scalar path_step(const View& v, Report& r) noexcept {
     const Vector& tau0 = v.distribution.stddev;
     step_z_ = (next_mean_ - v.distribution.mean).cwiseQuotient(tau0);
-    const Scalar norm = step_z_.norm();
     next_path_ = v.stddev_path;
+    offset_mean_ = step_z_;  // u
+    if (v.config.stddev_path_fresh) {
+      offset_mean_.setZero();
+      for (std::size_t n = 0; n < window_ && v.ring.at_age(n).generation == v.generation; ++n) {
+        const Scalar f = value_[n] - baseline_;
+        for (int i = 0; i < P; ++i) { offset_mean_(i) += f * ((theta_[n][i] - v.distribution.mean(i)) / tau0(i)); }
+      }
+    }
+    const Scalar norm = offset_mean_.norm();
     if (!(norm > 0) || !std::isfinite(norm)) {
-      r.path_length = next_path_.norm() / std::sqrt(static_cast<Scalar>(P));
-      return;
+      r.path_length = next_path_.norm() / expected_path_norm();
+      return std::numeric_limits<Scalar>::quiet_NaN();
     }
     const Scalar c = v.config.stddev_path_rate;
     const Scalar gain = std::sqrt(c * (2 - c) * static_cast<Scalar>(P)) / norm;
-    next_path_ = (1 - c) * v.stddev_path + gain * step_z_;
-    const Scalar length = next_path_.norm() / std::sqrt(static_cast<Scalar>(P));
+    next_path_ = (1 - c) * v.stddev_path + gain * offset_mean_;
+    const Scalar length = next_path_.norm() / expected_path_norm();
     r.path_length = length;
+    return length;
+  }
+
+  /// kNatural's use of the path: every log τ moved by κ (ℓ − 1) on top of
+  /// the natural step, inside the same per-coordinate clip and KL region.
+  /// κ = 0 leaves τ as the natural step set it.
+  void stddev_path(const View& v, Report& r) noexcept {
+    const Scalar length = path_step(v, r);
     if (!(v.config.stddev_path_gain > 0) || !v.config.learn_stddev || !std::isfinite(length)) { return; }
+    const Vector& tau0 = v.distribution.stddev;
     const Scalar clip = v.config.max_log_stddev_step;
     offset_mean_ = next_mean_ - v.distribution.mean;
     offset_log_stddev_.array() = (next_stddev_.array() / tau0.array()).log();
@@ -763,7 +866,7 @@ class PgpeEstimator {
 
   /// ‖Δη/τ‖ and its cosine with the previous update's.
   void step_diagnostics(const View& v, Report& r) noexcept {
-    if (v.config.step_rule != StepRule::kNatural) {
+    if (v.config.step_rule != StepRule::kNatural && v.config.step_rule != StepRule::kClipUp) {
       step_z_ = (next_mean_ - v.distribution.mean).cwiseQuotient(v.distribution.stddev);
       next_path_ = v.stddev_path;
     }
@@ -772,12 +875,15 @@ class PgpeEstimator {
     r.step_cosine = (r.step_z_norm > 0 && previous > 0) ? step_z_.dot(v.previous_step) / (r.step_z_norm * previous) : 0;
   }
 
-  /// kNormalized: Δη = ε τ² g_η / σ_R, Δτ = ε τ²/2 g_τ / σ_R, σ_R weighted.
+  /// kNormalized: Δη = ε τ² g_η / σ_R, Δτ = ε τ²/2 g_τ / σ_R, σ_R the
+  /// values' weighted spread (the returns', or the ranks').
   Status propose_normalized_step(const View& v, Report& r) noexcept {
-    if (!(r.return_stddev > std::numeric_limits<Scalar>::epsilon() * (std::fabs(r.mean_return) + 1))) {
+    const Scalar centre = v.config.rank_returns ? value_mean_ : r.mean_return;
+    if (!(value_stddev_ > std::numeric_limits<Scalar>::epsilon() * (std::fabs(centre) + 1))) {
       return Status::kDegenerateUpdate;  // all returns equal: no direction to follow
     }
-    const Scalar gain = v.config.learning_rate * gradient_scale_ / r.return_stddev;
+    r.return_stddev = value_stddev_;
+    const Scalar gain = v.config.learning_rate * gradient_scale_ / value_stddev_;
     const auto tau2 = v.distribution.stddev.array().square();
     step_mean_.array() = gain * tau2 * gradient_mean_.array();
     step_stddev_.array() = (gain * static_cast<Scalar>(0.5)) * tau2 * gradient_stddev_.array();
@@ -805,7 +911,55 @@ class PgpeEstimator {
     }
     next_mean_.noalias() = v.distribution.mean + step_mean_;
     next_stddev_.noalias() = v.distribution.stddev + step_stddev_;
+    bound_stddev_change(v);
+    return Status::kOk;
+  }
+
+  /// next_stddev_ within max_stddev_change·τ_i of the current τ_i (pgpelib's
+  /// stdev_max_change; 0: no bound), then inside [min_stddev, max_stddev]. O(P).
+  void bound_stddev_change(const View& v) noexcept {
+    const Scalar c = v.config.max_stddev_change;
+    if (c > 0) {
+      const auto tau = v.distribution.stddev.array();
+      next_stddev_.array() = next_stddev_.array().max(tau * (1 - c)).min(tau * (1 + c));
+    }
     next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
+  }
+
+  /// kClipUp (Toklu et al. 2020, as pgpelib's PGPE with optimizer "clipup"):
+  /// the ascent direction of η is the natural-η gradient τ² ⊙ g_η (pgpelib's
+  /// Σ (f − b) (θ − η) / n), made unit length; v ← m v + ε ĝ, ‖v‖ clipped to
+  /// clipup_max_speed, η ← η + v. τ ← τ + ε_τ τ² ⊙ g_τ (pgpelib's
+  /// Σ (f − b) ((θ − η)² − τ²)/τ / n), its mean removed with
+  /// stddev_shape_only, times exp(κ (ℓ − 1)) of the step-size path when
+  /// κ > 0, each |Δτ_i| ≤ max_stddev_change·τ_i. O(P), 2 square roots and
+  /// P exponentials with the path.
+  Status propose_clipup_step(const View& v, Report& r) noexcept {
+    const auto tau = v.distribution.stddev.array();
+    step_mean_.array() = tau.square() * gradient_mean_.array();  // relative scale: only its direction is used
+    const Scalar length = step_mean_.norm();
+    if (!std::isfinite(length)) { return Status::kNonFiniteUpdate; }
+    if (!(length > 0)) { return Status::kDegenerateUpdate; }
+    next_velocity_ = v.config.clipup_momentum * v.velocity + (v.config.learning_rate / length) * step_mean_;
+    const Scalar speed = next_velocity_.norm();
+    r.step_shrink = 1;
+    if (speed > v.config.clipup_max_speed) {
+      r.step_shrink = v.config.clipup_max_speed / speed;
+      next_velocity_ *= r.step_shrink;
+    }
+    if (!next_velocity_.allFinite()) { return Status::kNonFiniteUpdate; }
+    next_mean_.noalias() = v.distribution.mean + next_velocity_;
+    step_stddev_.array() = (v.config.stddev_learning_rate * gradient_scale_) * tau.square() * gradient_stddev_.array();
+    if (v.config.stddev_shape_only) { step_stddev_.array() -= tau * step_stddev_.cwiseQuotient(v.distribution.stddev).mean(); }
+    if (!v.config.learn_stddev) { step_stddev_.setZero(); }
+    if (!step_stddev_.allFinite()) { return Status::kNonFiniteUpdate; }
+    next_stddev_.noalias() = v.distribution.stddev + step_stddev_;
+    next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev);  // positive before the path's factor
+    const Scalar path = path_step(v, r);
+    if (v.config.learn_stddev && v.config.stddev_path_gain > 0 && std::isfinite(path)) {
+      next_stddev_ *= std::exp(v.config.stddev_path_gain * (path - 1));
+    }
+    bound_stddev_change(v);
     return Status::kOk;
   }
 
@@ -834,6 +988,9 @@ class PgpeEstimator {
   std::array<Scalar, Capacity> log_behaviour_{};
   std::array<Scalar, Capacity> log_target_{};
   std::array<Scalar, Capacity> coefficient_{};
+  std::array<Scalar, Capacity> value_{};
+  using Order = std::conditional_t<(Capacity <= 255U), std::uint8_t, std::uint16_t>;
+  std::array<Order, Capacity> order_{};
   std::array<const Scalar*, Capacity> theta_{};
   std::array<std::uint32_t, GenerationSlots> run_generation_{};
   std::array<Scalar, GenerationSlots> run_log_share_{};
@@ -845,12 +1002,15 @@ class PgpeEstimator {
   std::uint32_t oldest_ = 0;           ///< the oldest generation of the behaviour pass's window
   Weighing weighing_{};
   Scalar baseline_ = 0;
+  Scalar value_mean_ = 0;
+  Scalar value_stddev_ = 0;
   Table table_{};
   Vector gradient_mean_ = Vector::Zero(), gradient_stddev_ = Vector::Zero();
   Vector step_mean_ = Vector::Zero(), step_stddev_ = Vector::Zero();
   Vector offset_mean_ = Vector::Zero(), offset_log_stddev_ = Vector::Zero();
   Vector next_mean_ = Vector::Zero(), next_stddev_ = Vector::Zero();
   Vector next_path_ = Vector::Zero(), step_z_ = Vector::Zero();
+  Vector next_velocity_ = Vector::Zero();
   Scalar gradient_scale_ = 0;
 };
 
