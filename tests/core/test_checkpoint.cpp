@@ -258,7 +258,9 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     STATIC_REQUIRE(detail::PgpeCheckpoint<L>::kConfigBytes - detail::PgpeCheckpoint<L>::kLaterConfigBytes ==
                    24U + 17U * 8U);
     constexpr std::size_t kPath = kRho + 2U * 8U * 8U;
-    constexpr std::size_t kRng = kPath + 2U * 8U * 8U;
+    // ClipUp's velocity, τ₀, the stall rule's best mean, best return, flag, counters.
+    constexpr std::size_t kLater = kPath + 2U * 8U * 8U;
+    constexpr std::size_t kRng = kLater + detail::PgpeCheckpoint<L>::kLaterStateBytes;
     const auto edited = [&](std::size_t at, const void* value, std::size_t n) {
       Bytes b = good;
       std::memcpy(b.data() + at, value, n);
@@ -279,6 +281,12 @@ TEST_CASE("a checkpoint that is not this learner's is refused with its reason, t
     refused(edited(kRng + 8U, &even, 8), Status::kCorruptData);             // PCG increment even
     refused(edited(kPath, &nan, 8), Status::kCorruptData);                  // step path NaN
     refused(edited(kPath + 8U * 8U, &nan, 8), Status::kCorruptData);        // previous step NaN
+    refused(edited(kLater, &nan, 8), Status::kCorruptData);                 // ClipUp velocity NaN
+    const double tiny = 1e-300;
+    refused(edited(kLater + 8U * 8U, &tiny, 8), Status::kCorruptData);      // τ₀ below the floor
+    refused(edited(kLater + 2U * 8U * 8U, &nan, 8), Status::kCorruptData);  // best mean NaN
+    refused(edited(kLater + 3U * 8U * 8U, &nan, 8), Status::kCorruptData);  // best return NaN
+    refused(edited(kLater + 3U * 8U * 8U + 8U, &two, 1), Status::kCorruptData);  // has-best bool 2
     const std::uint32_t many = 17;
     refused(edited(kConfig + 8U + 32U + 5U + 16U + 2U + 32U, &many, 4), Status::kCorruptData);  // K = 17
     const std::size_t ring = kRng + 25U + 8U + (1U + 64U) + 4U + checkpoint::kCountersBytes;

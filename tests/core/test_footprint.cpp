@@ -12,12 +12,13 @@ TEST_CASE("a reaching rollout (float, P = 55) takes 232 bytes in the ring") {
   CHECK(PgpeLearner<double, 55, 64>::bytes_per_rollout() == 464U);
 }
 
-TEST_CASE("the reaching learner with 64 reused rollouts and 16 generations fits in 32 KiB") {
+TEST_CASE("the reaching learner with 64 reused rollouts and 16 generations fits in 33 KiB") {
   // 64 × 232 B ring + 16 × 448 B behaviour distributions (balance heuristic,
   // the default) + the 64 × 16 density table of the balance heuristic (4 KiB
-  // + 512 B of row ranges) + ~5 KB of ρ, path, scratch and state.
-  CHECK(sizeof(PgpeLearner<float, 55, 64>) <= 32U * 1024U);
+  // + 512 B of row ranges) + ~6 KB of ρ, path, velocity, τ₀, the stall
+  // rule's best mean, scratch (the window's values and rank order) and state.
+  CHECK(sizeof(PgpeLearner<float, 55, 64>) <= 33U * 1024U);
   CHECK(sizeof(PgpeLearner<float, 55, 64>) >= 64U * 232U + 16U * 2U * 55U * 4U + 64U * 16U * 4U);
   // Without generation storage (no balance heuristic, no table) the ring dominates.
-  CHECK(sizeof(PgpeLearner<float, 55, 64, 0>) <= 21U * 1024U);
+  CHECK(sizeof(PgpeLearner<float, 55, 64, 0>) <= 22U * 1024U);
 }
