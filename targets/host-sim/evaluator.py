@@ -1,6 +1,8 @@
 """One long-lived `iwpgpe-host-sim --evaluate` process: write one θ per
-line, read back "return metric". Shared by reference_search.py and
-cmaes_baseline.py (Debian's /usr/bin/python3, standard library only)."""
+line, read back "return metric". Shared by reference_search.py,
+cmaes_baseline.py and search.py (Debian's /usr/bin/python3, standard library
+only). `ev(theta)` evaluates one θ; `ev.many(thetas)` writes a whole batch
+(a CMA-ES generation) before reading its answers, so the pipe is never idle."""
 import subprocess
 
 
@@ -23,6 +25,25 @@ class Evaluator:
         self.trials += 1
         r, m = line.split()
         return float(r), float(m)
+
+    def many(self, thetas):
+        """[(return, metric)] of a batch of θ, in order. The answers are a few
+        bytes each, so the evaluator never blocks on its output while the
+        batch is written."""
+        thetas = list(thetas)
+        for theta in thetas:
+            self.proc.stdin.write(" ".join(repr(float(v)) for v in theta) + "\n")
+        self.proc.stdin.flush()
+        out = []
+        for _ in thetas:
+            line = self.proc.stdout.readline()
+            if not line:
+                rc = self.proc.wait()
+                raise RuntimeError(f"iwpgpe-host-sim --evaluate exited ({rc}) on trial {self.trials + 1}")
+            self.trials += 1
+            r, m = line.split()
+            out.append((float(r), float(m)))
+        return out
 
     def close(self):
         if self.proc.poll() is None:
