@@ -1,44 +1,84 @@
 #!/usr/bin/python3
-"""The hyper-parameter search: Optuna (Debian's python3-optuna,
-TPE, multivariate, median pruning) over every knob of one method at once,
-scored on BOTH tasks together (reaching 600 learning trials, cart-pole 100)
-on the training seeds only (1-10 unless told). Every method gets the same
-budget: the same number of Optuna trials, the same seeds, the same score, the
-same pruner.
+"""The hyper-parameter search that scores the long run: Optuna (Debian's
+python3-optuna 3.1: TPE, multivariate, constant liar, median pruning) over
+every knob of one method at once, on BOTH tasks together, on training seeds
+only (reaching 1-5, cart-pole 1-16 unless told; never the held-out 101-120).
 
-  methods: iwpgpe (the library's PGPE learner with reuse), pgpe (the same
-  learner, on-policy: no reuse), reinforce, cmaes (python3-cmaes through one
-  streaming `iwpgpe-host-sim --evaluate` per task).
+  methods (their search spaces: the marked "SEARCH SPACES" section below,
+  one function per method):
+    iwpgpe       the library's PGPE learner with reuse (natural or ClipUp step)
+    pgpe-clipup  on-policy PGPE (`--learner pgpe`) with the ClipUp step, pairs
+    reinforce    REINFORCE on the same linear policy
+    cmaes        python3-cmaes through one streaming `--evaluate` per task
 
-Score of one run: 0.5 x the area under the mean-policy return curve over the
-trial budget + 0.5 x the mean of the last 10 % of it, both as fractions of the
-fixed reference return R* (results/reference_returns.csv); the trial's score is
-the mean over tasks and seeds. Intermediate values (for pruning) are the
-running mean after each seed, seeds in a fixed order.
+Objective. Each run's mean-policy return curve (CSV column mean_policy_return
+against trials) is read at the budgets B: reaching 300, 600, 1200, 2400
+trials; cart-pole 100, 300, 600. The value at B is the mean of the curve's
+points with trials in (0.9 B, B] (the last point <= B if there is none), as a
+fraction of the fixed reference return R* (results/reference_returns.csv).
+Score of a trial = mean over the two tasks of (mean over the task's budgets
+of (mean over seeds of that fraction)). The old score (0.5 x the area under
+the curve + 0.5 x its last 10 %, reaching 600, cart-pole 100: `run_score`) is
+still computed for the record (user attribute / log field "old_score"), but
+is not the objective.
+
+Pruning (MedianPruner, n_startup_trials = --startup, n_warmup_steps = 0) at
+the steps 0: {reaching 300, cart-pole 100}, 1: {600, 300}, 2: {1200, 600},
+3: {reaching 2400}; the value reported at step s is the objective restricted
+to the budgets reached so far. A host-sim trial starts all its seed runs (both
+tasks) at once as subprocesses streaming their CSV (`--csv - --quiet`,
+`--eval-every max(1, 10 // N)`: a CSV row at most every 10 learning trials),
+reads them as they come, holds (SIGSTOP) a run that has passed the step's
+budget until every run has, reports, and on a prune kills them all. CMA-ES
+steps the same way in Python, round-robin over the seeds' CMA objects (one
+`--evaluate` process per task serves every seed; the mean is evaluated every
+max(1, 10 // popsize) generations and after the last). A local worker
+(`--workers N`) is pinned to one CPU (the runs of its trial time-slice it);
+--no-pin leaves the scheduler free.
 
 Workers share one study storage: SQLite by default (local processes), any
-SQLAlchemy URL (e.g. postgresql://user@host/db) for many machines.
+SQLAlchemy URL (e.g. postgresql://user@host/db) for many machines. A study
+records its objective; a study or log of another objective (the old
+AUC + final search) is refused, not mixed.
 
   /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --trials 150 --workers 2
-  /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --report        # best trial, log
+  /usr/bin/python3 targets/host-sim/search.py --method pgpe-clipup --report     # best trial, its JSON
   /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --worker \\
       --storage postgresql://iwpgpe@localhost/iwpgpe_search     # one more worker on a shared study
+  /usr/bin/python3 targets/host-sim/search.py --noise default                  # seed noise, seeds 1-40
+  /usr/bin/python3 targets/host-sim/search.py --noise "--N 4 --Nprime 20" --noise-seeds 2 --out /tmp/n
 
-Writes results/search/<method>.log (one line per finished trial) and
-results/search/<method>-best.json; the study itself lives in the storage
-(default build/search/<method>.db).
+--noise CONFIG runs one host-sim configuration (its flags, or `default` for the
+library default) on seeds 1-40 (--noise-seeds K: 1-K) of both tasks to the
+last budget, prints per task the mean and the seed-to-seed standard deviation
+of the per-seed score component (mean over the task's budgets of the
+fraction) and the seeds n = ceil((sd / 0.01)^2) a standard error of 0.01
+needs, and writes OUT/noise.md (command, date, commit).
+
+Writes OUT/<study>.log (one JSON line per finished trial: state, value,
+intermediate values, per-budget fractions, old score, params, flags, wall and
+CPU seconds, the commit at start with "-dirty" if tracked files were modified,
+the binary's sha256) and OUT/<study>-best.json; OUT = results/search unless
+--out; the study lives in the storage (default build/search/<study>.db).
 """
 import argparse
+import datetime
+import hashlib
 import json
 import math
 import os
+import selectors
+import shlex
 import shutil
+import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-import optuna
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
@@ -46,10 +86,22 @@ sys.path.insert(0, HERE)
 from evaluator import Evaluator  # noqa: E402
 
 BIN = os.path.join(ROOT, "build/release/targets/host-sim/iwpgpe-host-sim")
-BUDGET = {"reaching": 600, "cart-pole": 100}
 PARAMS = {"reaching": 55, "cart-pole": 75}
 TASKS = ("reaching", "cart-pole")
 OUT = os.path.join(HERE, "results", "search")
+METHODS = ("iwpgpe", "pgpe-clipup", "reinforce", "cmaes")
+
+# ---- the objective's budgets --------------------------------------------------
+BUDGETS = {"reaching": (300, 600, 1200, 2400), "cart-pole": (100, 300, 600)}
+STEPS = ({"reaching": 300, "cart-pole": 100}, {"reaching": 600, "cart-pole": 300},
+         {"reaching": 1200, "cart-pole": 600}, {"reaching": 2400})
+MAX_BUDGET = {t: max(b) for t, b in BUDGETS.items()}
+OLD_BUDGET = {"reaching": 600, "cart-pole": 100}  # the paper's budgets, of the old score
+BUDGET = OLD_BUDGET  # the old name (the old score's budgets), for older callers
+CSV_RESOLUTION = 10  # at most this many learning trials between two rows of the curve
+OBJECTIVE = ("longrun-1: mean over tasks of mean over budgets (reaching 300/600/1200/2400, cart-pole "
+             "100/300/600) of mean over seeds of the mean-policy return in (0.9 B, B] / R*")
+REACH_SEEDS, CART_SEEDS = "1-5", "1-16"
 
 
 def reference_returns():
@@ -73,12 +125,81 @@ def seeds(text):
     return out
 
 
-def run_score(trials, returns, task):
-    """0.5 AUC + 0.5 final, as fractions of R*, of a mean-policy curve:
-    returns[k] holds from trials[k] until trials[k+1] (the last to the budget)."""
-    budget = BUDGET[task]
-    t = np.minimum(np.asarray(trials, dtype=float), budget)
-    y = np.asarray(returns, dtype=float) / R_STAR[task]
+def commit_stamp():
+    """Short HEAD, "-dirty" if tracked files are modified (as compare.sh)."""
+    try:
+        c = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], check=True, capture_output=True,
+                           text=True).stdout.strip()
+        st = subprocess.run(["git", "-C", ROOT, "status", "--porcelain"], check=True, capture_output=True,
+                            text=True).stdout
+        return c + ("-dirty" if any(l and not l.startswith("??") for l in st.splitlines()) else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()[:16]
+
+
+# ---- scoring -------------------------------------------------------------------
+
+def value_at(trials, returns, budget):
+    """The curve's value at a budget: mean of its points with trials in
+    (0.9 B, B], or its last point <= B if there is none (nan if none at all)."""
+    t = np.asarray(trials, dtype=float)
+    y = np.asarray(returns, dtype=float)
+    win = (t > 0.9 * budget) & (t <= budget)
+    if win.any():
+        return float(np.mean(y[win]))
+    before = np.nonzero(t <= budget)[0]
+    return float(y[before[-1]]) if len(before) else math.nan
+
+
+def fraction_at(trials, returns, task, budget):
+    """value_at as a fraction of R*; a non-finite value counts 0."""
+    v = value_at(trials, returns, budget) / R_STAR[task]
+    return v if math.isfinite(v) else 0.0
+
+
+def budgets_through(task, step):
+    """The task's budgets reached at pruning step `step` (all of them for None)."""
+    if step is None:
+        return list(BUDGETS[task])
+    return [st[task] for st in STEPS[:step + 1] if task in st]
+
+
+def seed_component(curve, task, step=None):
+    """One run's share of the score: mean over the task's budgets (through
+    `step`) of its fraction of R*."""
+    return float(np.mean([fraction_at(curve[0], curve[1], task, b) for b in budgets_through(task, step)]))
+
+
+def long_run_score(curves, step=None):
+    """The objective (step None) or its value at pruning step `step`.
+    curves: {task: [(trials, returns) per seed]}. Returns (score,
+    {task: {budget: mean fraction over seeds}})."""
+    parts, task_means = {}, []
+    for task in TASKS:
+        if not curves.get(task):
+            continue
+        per = {b: float(np.mean([fraction_at(t, r, task, b) for t, r in curves[task]]))
+               for b in budgets_through(task, step)}
+        parts[task] = per
+        task_means.append(np.mean(list(per.values())))
+    return float(np.mean(task_means)), parts
+
+
+def run_score(trials, returns, task, budget=None):
+    """The OLD score, kept for the record: 0.5 AUC + 0.5 final, as fractions
+    of R*, of a mean-policy curve over `budget` (default the paper's, reaching
+    600, cart-pole 100): returns[k] holds from trials[k] until trials[k+1] (the
+    last to the budget); points beyond the budget are ignored."""
+    budget = budget or OLD_BUDGET[task]
+    t = np.asarray(trials, dtype=float)
+    keep = t <= budget
+    t = t[keep]
+    y = np.asarray(returns, dtype=float)[keep] / R_STAR[task]
     y = np.where(np.isfinite(y), y, 0.0)
     ends = np.append(t[1:], budget)
     auc = float(np.sum(y * np.maximum(ends - t, 0.0)) / budget)
@@ -87,38 +208,99 @@ def run_score(trials, returns, task):
     return 0.5 * auc + 0.5 * final
 
 
-# ---- the methods: a search space and one run ---------------------------------
+def old_score(curves):
+    return float(np.mean([run_score(t, r, task) for task in TASKS for t, r in curves.get(task, [])]))
 
-def space_pgpe(trial, reuse):
-    """Flags of iwpgpe-host-sim for one trial (PGPE family)."""
-    pairs = trial.suggest_categorical("symmetric", [False, True])
-    n = 2 * trial.suggest_int("pairs_per_update", 1, 5) if pairs else trial.suggest_int("N", 2, 10)
-    flags = ["--learner", "iwpgpe" if reuse else "pgpe", "--N", str(n)]
-    flags += ["--symmetric" if pairs else "--no-symmetric"]
-    if reuse:
-        flags += ["--Nprime", str(max(n, trial.suggest_int("Nprime", 5, 64)))]
-    flags += ["--learning-rate", f"{trial.suggest_float('learning_rate', 0.1, 3.0, log=True):.6g}"]
-    flags += ["--stddev-learning-rate", f"{trial.suggest_float('stddev_learning_rate', 0.02, 1.0, log=True):.6g}"]
-    flags += ["--max-log-stddev-step", f"{trial.suggest_float('max_log_stddev_step', 0.05, 0.3465):.6g}"]
-    flags += ["--max-kl-step", f"{trial.suggest_float('max_kl_step', 0.1, 100.0, log=True):.6g}"]
+
+# ==== SEARCH SPACES (one function per method; edit here) =========================
+# Each host-sim space returns (flags, N): the iwpgpe-host-sim flags of one
+# Optuna trial beyond --task/--seed/--updates, and the rollouts per update.
+# cmaes returns (popsize, per-feature scales or None, uniform sigma0 or None).
+# A parameter name must keep its kind (float / int / categorical) in every
+# trial of a study; names differ where the meaning differs (natural vs ClipUp).
+
+CLIPUP_STEP_AS_RATIO = True  # pgpelib's parametrisation: step size = ratio x max speed
+
+
+def clipup_knobs(trial):
+    """ClipUp's step (both PGPE families): step size (--learning-rate), max
+    speed (θ per update), momentum, τ's rate and pgpelib's bounded relative τ
+    change per update."""
+    speed = trial.suggest_float("clipup_max_speed", 1e-3, 1.0, log=True)
+    if CLIPUP_STEP_AS_RATIO:
+        step = speed * trial.suggest_float("clipup_step_ratio", 0.05, 1.0, log=True)
+    else:
+        step = trial.suggest_float("clipup_step_size", 1e-3, 1.0, log=True)
+    return ["--step-rule", "clipup", "--learning-rate", f"{step:.6g}", "--clipup-max-speed", f"{speed:.6g}",
+            "--clipup-momentum", f"{trial.suggest_float('clipup_momentum', 0.5, 0.99):.6g}",
+            "--stddev-learning-rate",
+            f"{trial.suggest_float('clipup_stddev_learning_rate', 1e-3, 1.0, log=True):.6g}",
+            "--max-stddev-change", f"{trial.suggest_float('max_stddev_change', 0.02, 0.5):.6g}"]
+
+
+def initial_stddev_knobs(trial, uniform_lo):
+    """τ₀: uniform (log uniform_lo .. 1 for ClipUp, 0.02 .. 2 before) or per feature group."""
     if trial.suggest_categorical("feature_stddev", [False, True]):
-        flags += ["--feature-stddev"]
+        flags = ["--feature-stddev"]
         for g in ("position", "velocity", "bias"):
             flags += [f"--initial-stddev-{g}", f"{trial.suggest_float('stddev_' + g, 0.003, 1.0, log=True):.6g}"]
+        return flags
+    lo, hi = uniform_lo
+    return ["--uniform-stddev", "--initial-stddev", f"{trial.suggest_float('initial_stddev', lo, hi, log=True):.6g}"]
+
+
+def rank_knob(trial):
+    return ["--rank-returns" if trial.suggest_categorical("rank_returns", [False, True]) else "--raw-returns"]
+
+
+def space_iwpgpe(trial):
+    """The library learner with reuse: the issue-17 space (natural step) plus
+    the step rule natural | clipup, rank returns, the step-size path's input
+    (fresh / step), shape-only τ gradient and the stall rule."""
+    pairs = trial.suggest_categorical("symmetric", [False, True])
+    n = 2 * trial.suggest_int("pairs_per_update", 1, 5) if pairs else trial.suggest_int("N", 2, 10)
+    flags = ["--learner", "iwpgpe", "--N", str(n), "--symmetric" if pairs else "--no-symmetric"]
+    flags += ["--Nprime", str(max(n, trial.suggest_int("Nprime", 5, 64)))]
+    if trial.suggest_categorical("step_rule", ["natural", "clipup"]) == "clipup":
+        flags += clipup_knobs(trial)
     else:
-        flags += ["--uniform-stddev", "--initial-stddev",
-                  f"{trial.suggest_float('initial_stddev', 0.02, 2.0, log=True):.6g}"]
-    k = trial.suggest_int("inner_steps", 1, 8)
-    flags += ["--inner-steps", str(k)]
-    if k > 1:
-        flags += ["--inner-min-ess-fraction",
-                  f"{trial.suggest_float('inner_min_ess_fraction', 0.02, 0.5, log=True):.6g}"]
-    flags += ["--ess-rate-exponent", f"{trial.suggest_float('ess_rate_exponent', 0.0, 1.0):.6g}"]
+        flags += ["--step-rule", "natural"]
+        flags += ["--learning-rate", f"{trial.suggest_float('learning_rate', 0.1, 3.0, log=True):.6g}"]
+        flags += ["--stddev-learning-rate", f"{trial.suggest_float('stddev_learning_rate', 0.02, 1.0, log=True):.6g}"]
+        flags += ["--max-log-stddev-step", f"{trial.suggest_float('max_log_stddev_step', 0.05, 0.3465):.6g}"]
+        flags += ["--max-kl-step", f"{trial.suggest_float('max_kl_step', 0.1, 100.0, log=True):.6g}"]
+        k = trial.suggest_int("inner_steps", 1, 8)
+        flags += ["--inner-steps", str(k)]
+        if k > 1:
+            flags += ["--inner-min-ess-fraction",
+                      f"{trial.suggest_float('inner_min_ess_fraction', 0.02, 0.5, log=True):.6g}"]
+        flags += ["--ess-rate-exponent", f"{trial.suggest_float('ess_rate_exponent', 0.0, 1.0):.6g}"]
+    flags += initial_stddev_knobs(trial, (0.02, 2.0))
+    flags += rank_knob(trial)
     if trial.suggest_categorical("stddev_path", [False, True]):
         flags += ["--stddev-path-gain", f"{trial.suggest_float('stddev_path_gain', 0.005, 0.5, log=True):.6g}",
-                  "--stddev-path-rate", f"{trial.suggest_float('stddev_path_rate', 0.05, 1.0, log=True):.6g}"]
+                  "--stddev-path-rate", f"{trial.suggest_float('stddev_path_rate', 0.05, 1.0, log=True):.6g}",
+                  "--stddev-path-" + trial.suggest_categorical("stddev_path_input", ["fresh", "step"])]
     else:
         flags += ["--stddev-path-gain", "0"]
+    flags += ["--stddev-shape-only" if trial.suggest_categorical("stddev_shape_only", [False, True])
+              else "--stddev-full-gradient"]
+    if trial.suggest_categorical("stall", [False, True]):
+        flags += ["--stall-updates", str(trial.suggest_int("stall_updates", 10, 400, log=True)),
+                  "--stall-min-gain", f"{trial.suggest_float('stall_min_gain', 1e-4, 1e-1, log=True):.6g}",
+                  "--restart-stddev", f"{trial.suggest_float('restart_stddev', 0.05, 1.0):.6g}"]
+    else:
+        flags += ["--stall-updates", "0"]
+    return flags, n
+
+
+def space_pgpe_clipup(trial):
+    """On-policy PGPE with ClipUp (the pgpelib family): mirrored pairs only."""
+    n = 2 * trial.suggest_int("pairs_per_update", 1, 16)
+    flags = ["--learner", "pgpe", "--N", str(n), "--symmetric"]
+    flags += clipup_knobs(trial)
+    flags += initial_stddev_knobs(trial, (0.01, 1.0))
+    flags += rank_knob(trial)
     return flags, n
 
 
@@ -133,30 +315,163 @@ def space_reinforce(trial):
     return flags, n
 
 
-def host_sim_run(task, seed, flags, n):
-    updates = BUDGET[task] // n
-    cmd = [BIN, "--task", task, "--seed", str(seed), "--updates", str(updates), "--quiet", "--csv", "-"] + flags
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)}: {p.stderr.strip()}")
-    lines = p.stdout.strip().splitlines()
+def space_cmaes(trial):
+    popsize = trial.suggest_int("popsize", 4, 40)
+    if trial.suggest_categorical("feature_stddev", [False, True]):
+        scales = {g: trial.suggest_float("stddev_" + g, 0.003, 1.0, log=True) for g in ("position", "velocity", "bias")}
+        return popsize, scales, None
+    return popsize, None, trial.suggest_float("sigma0", 0.02, 2.0, log=True)
+
+
+HOST_SPACES = {"iwpgpe": space_iwpgpe, "pgpe-clipup": space_pgpe_clipup, "reinforce": space_reinforce}
+cmaes_space = space_cmaes  # the old name
+# ==== end of SEARCH SPACES ========================================================
+
+
+class RunError(RuntimeError):
+    pass
+
+
+def _die_with_parent():
+    """preexec_fn: SIGKILL the child if the worker dies (a held run would
+    otherwise stay stopped forever)."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def eval_every(n):
+    return max(1, CSV_RESOLUTION // n)
+
+
+def host_sim_cmd(task, seed, flags, n, budget=None):
+    budget = budget or MAX_BUDGET[task]
+    return [BIN, "--task", task, "--seed", str(seed), "--updates", str(budget // n), "--eval-every",
+            str(eval_every(n)), "--quiet", "--csv", "-"] + list(flags)
+
+
+def parse_curve(text):
+    """(trials, returns) of a host-sim CSV."""
+    lines = text.strip().splitlines()
     head = lines[0].split(",")
     ti, ri = head.index("trials"), head.index("mean_policy_return")
-    rows = [l.split(",") for l in lines[1:]]
+    rows = [l.split(",") for l in lines[1:] if l]
     return [int(r[ti]) for r in rows], [float(r[ri]) for r in rows]
 
 
-def cmaes_space(trial):
-    popsize = trial.suggest_int("popsize", 4, 40)
-    feature = trial.suggest_categorical("feature_stddev", [False, True])
-    if feature:
-        scales = {g: trial.suggest_float("stddev_" + g, 0.003, 1.0, log=True) for g in ("position", "velocity", "bias")}
-        sigma = None
-    else:
-        scales = None
-        sigma = trial.suggest_float("sigma0", 0.02, 2.0, log=True)
-    return popsize, scales, sigma
+def host_sim_run(task, seed, flags, n, budget=None):
+    """One whole run (no streaming): its mean-policy curve (trials, returns)."""
+    cmd = host_sim_cmd(task, seed, flags, n, budget)
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RunError(f"{' '.join(cmd)}: {p.stderr.strip()}")
+    return parse_curve(p.stdout)
 
+
+class StreamRun:
+    """One host-sim run whose CSV is read as it is written."""
+
+    def __init__(self, task, seed, flags, n):
+        self.task, self.seed = task, seed
+        self.cmd = host_sim_cmd(task, seed, flags, n)
+        self.err = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=self.err, stdin=subprocess.DEVNULL,
+                                     preexec_fn=_die_with_parent)
+        self.fd = self.proc.stdout.fileno()
+        self.buf = b""
+        self.cols = None
+        self.trials, self.returns = [], []
+        self.done = False
+        self.held = False
+
+    def feed(self, data):
+        if not data:
+            self.done = True
+            rc = self.proc.wait()
+            if rc != 0:
+                self.err.seek(0)
+                msg = self.err.read().decode(errors="replace").strip()
+                raise RunError(f"{shlex.join(self.cmd)}: exit {rc}: {msg[-300:]}")
+            return
+        self.buf += data
+        *lines, self.buf = self.buf.split(b"\n")
+        for line in lines:
+            parts = line.decode().split(",")
+            if self.cols is None:
+                self.cols = (parts.index("trials"), parts.index("mean_policy_return"))
+                continue
+            self.trials.append(int(parts[self.cols[0]]))
+            self.returns.append(float(parts[self.cols[1]]))
+
+    def passed(self, budget):
+        return self.done or (bool(self.trials) and self.trials[-1] >= budget)
+
+    def hold(self, on):
+        if on != self.held and not self.done and self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGSTOP if on else signal.SIGCONT)
+        self.held = on
+
+    def kill(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        self.proc.stdout.close()
+        self.err.close()
+
+
+class HostSimBatch:
+    """Every seed run of one trial (both tasks), started at once."""
+
+    def __init__(self, flags, n, seed_lists):
+        self.runs = []
+        try:
+            for task in TASKS:
+                for s in seed_lists[task]:
+                    self.runs.append(StreamRun(task, s, flags, n))
+        except BaseException:
+            self.close()
+            raise
+        self.sel = selectors.DefaultSelector()
+        for r in self.runs:
+            self.sel.register(r.fd, selectors.EVENT_READ, r)
+
+    def advance(self, step):
+        """Reads until every run has passed the step's budget of its task;
+        a run ahead of the others is held meanwhile."""
+        def need(r):
+            return r.task in step and not r.passed(step[r.task])
+        while any(need(r) for r in self.runs):
+            for r in self.runs:
+                r.hold(not need(r) and not r.done)
+            for key, _ in self.sel.select():
+                r = key.data
+                data = os.read(r.fd, 1 << 16)
+                if not data:
+                    self.sel.unregister(r.fd)
+                r.feed(data)
+        for r in self.runs:
+            r.hold(False)
+
+    def curves(self):
+        out = {t: [] for t in TASKS}
+        for r in self.runs:
+            out[r.task].append((r.trials, r.returns))
+        return out
+
+    def finish(self):
+        """Reads every run to its end."""
+        self.advance({t: math.inf for t in TASKS})
+
+    def close(self):
+        for r in self.runs:
+            r.kill()
+        if hasattr(self, "sel"):
+            self.sel.close()
+
+
+# ---- CMA-ES -------------------------------------------------------------------
 
 def initial_stddev_vector(task, scales):
     """τ₀ per parameter as the library derives it (--print-initial-stddev)."""
@@ -167,83 +482,180 @@ def initial_stddev_vector(task, scales):
     return np.array([float(x) for x in out.split()])
 
 
-def cmaes_run(ev, task, seed, popsize, sigma_vector, budget, record=None):
-    """CMA-ES in coordinates x = θ / σ₀ (σ₀ per parameter, σ = 1 in x):
-    the same initial exploration vector the PGPE learner gets. Returns the
-    mean-policy curve (trials, returns); `record(g, trials, mean_new, mean_theta,
-    sigma_theta_mean)` per generation if given."""
-    from cmaes import CMA
-    P = PARAMS[task]
-    opt = CMA(mean=np.zeros(P), sigma=1.0, seed=seed, population_size=popsize)
-    trials_curve, returns_curve = [0], [ev(np.zeros(P))[0]]
-    if record:
-        record(0, 0, float("nan"), np.zeros(P), float(np.mean(sigma_vector)))
-    trials = g = 0
-    while trials + opt.population_size <= budget:
-        sols, rets = [], []
-        for _ in range(opt.population_size):
-            x = opt.ask()
-            r, _ = ev(sigma_vector * x)
-            sols.append((x, -r))
-            rets.append(r)
-        trials += len(sols)
-        opt.tell(sols)
-        g += 1
-        mean = sigma_vector * opt._mean  # python3-cmaes 0.9 keeps the distribution mean here
-        trials_curve.append(trials)
-        returns_curve.append(ev(mean)[0])
+class CmaesRun:
+    """CMA-ES in coordinates x = θ / σ₀ (σ₀ per parameter, σ = 1 in x): the
+    same initial exploration vector the PGPE learner gets; x0 = η0 = 0; full
+    generations only (trials + popsize <= budget). The distribution mean is
+    evaluated at the start, every `every` generations and after the last
+    generation of the budget; (trials, returns) is that curve."""
+
+    def __init__(self, ev, task, seed, popsize, sigma_vector, budget, every=1, record=None):
+        from cmaes import CMA
+        self.ev, self.task, self.sv, self.budget, self.every, self.record = ev, task, sigma_vector, budget, every, record
+        P = PARAMS[task]
+        self.opt = CMA(mean=np.zeros(P), sigma=1.0, seed=seed, population_size=popsize)
+        self.lam = self.opt.population_size
+        self.trials = self.g = 0
+        self.curve_t, self.curve_r = [0], [ev(np.zeros(P))[0]]
         if record:
-            tau = opt._sigma * float(np.mean(sigma_vector * np.sqrt(np.diag(opt._C))))
-            record(g, trials, float(np.mean(rets)), mean, tau)
-    return trials_curve, returns_curve
+            record(0, 0, float("nan"), np.zeros(P), float(np.mean(sigma_vector)))
+
+    def can(self, budget):
+        return self.trials + self.lam <= min(budget, self.budget)
+
+    def generation(self):
+        xs = [self.opt.ask() for _ in range(self.lam)]
+        thetas = [self.sv * x for x in xs]
+        res = self.ev.many(thetas) if hasattr(self.ev, "many") else [self.ev(t) for t in thetas]
+        rets = [r for r, _ in res]
+        self.opt.tell([(x, -r) for x, r in zip(xs, rets)])
+        self.trials += self.lam
+        self.g += 1
+        if self.g % self.every == 0 or not self.can(self.budget):
+            mean = self.sv * self.opt._mean  # python3-cmaes 0.9 keeps the distribution mean here
+            self.curve_t.append(self.trials)
+            self.curve_r.append(self.ev(mean)[0])
+            if self.record:
+                tau = self.opt._sigma * float(np.mean(self.sv * np.sqrt(np.diag(self.opt._C))))
+                self.record(self.g, self.trials, float(np.mean(rets)), mean, tau)
+
+    def advance(self, budget):
+        while self.can(budget):
+            self.generation()
 
 
-def make_objective(method, seed_list):
-    def objective(trial):
-        scores = []
-        if method == "cmaes":
-            popsize, scales, sigma = cmaes_space(trial)
-            vectors = {t: (initial_stddev_vector(t, scales) if scales else np.full(PARAMS[t], sigma)) for t in TASKS}
-            evs = {t: Evaluator(BIN, t) for t in TASKS}
-        else:
-            flags, n = space_reinforce(trial) if method == "reinforce" else space_pgpe(trial, method == "iwpgpe")
-            trial.set_user_attr("flags", " ".join(flags))
+def cmaes_run(ev, task, seed, popsize, sigma_vector, budget, record=None):
+    """One CMA-ES run to `budget`, the mean evaluated after every generation
+    (cmaes_baseline.py). Returns the mean-policy curve (trials, returns);
+    `record(g, trials, mean_new, mean_theta, sigma_theta_mean)` per generation
+    if given."""
+    run = CmaesRun(ev, task, seed, popsize, sigma_vector, budget, every=1, record=record)
+    run.advance(budget)
+    return run.curve_t, run.curve_r
+
+
+class CmaesBatch:
+    """Every seed of one CMA-ES trial, both tasks; one evaluator per task."""
+
+    def __init__(self, popsize, vectors, seed_lists):
+        self.evs = {}
         try:
-            for step, seed in enumerate(seed_list):
-                for task in TASKS:
-                    if method == "cmaes":
-                        tr, rr = cmaes_run(evs[task], task, seed, popsize, vectors[task], BUDGET[task])
-                    else:
-                        try:
-                            tr, rr = host_sim_run(task, seed, flags, n)
-                        except RuntimeError as e:
-                            trial.set_user_attr("error", str(e)[-300:])
-                            return 0.0
-                    scores.append(run_score(tr, rr, task))
-                trial.report(float(np.mean(scores)), step)
-                if trial.should_prune():
-                    raise optuna.TrialPruned()
-        finally:
+            for t in TASKS:
+                if seed_lists[t]:
+                    self.evs[t] = Evaluator(BIN, t)
+            every = eval_every(popsize)
+            self.runs = {t: [CmaesRun(self.evs[t], t, s, popsize, vectors[t], MAX_BUDGET[t], every)
+                             for s in seed_lists[t]] for t in self.evs}
+        except BaseException:
+            self.close()
+            raise
+
+    def advance(self, step):
+        for task, budget in step.items():
+            runs = self.runs.get(task, [])
+            while any(r.can(budget) for r in runs):  # round-robin: one generation of each seed at a time
+                for r in runs:
+                    if r.can(budget):
+                        r.generation()
+
+    def curves(self):
+        return {t: [(r.curve_t, r.curve_r) for r in runs] for t, runs in self.runs.items()}
+
+    def finish(self):
+        self.advance(MAX_BUDGET)
+
+    def close(self):
+        for ev in self.evs.values():
+            ev.close()
+
+
+# ---- the objective --------------------------------------------------------------
+
+def seed_lists_of(a):
+    return {"reaching": seeds(a.reach_seeds), "cart-pole": seeds(a.cart_seeds)}
+
+
+def make_objective(method, seed_lists, commit="unknown", bin_hash=None):
+    import optuna
+
+    def objective(trial):
+        trial.set_user_attr("commit", commit)
+        if bin_hash:
+            trial.set_user_attr("bin_sha256", bin_hash)
+        cpu0 = os.times()
+        try:
             if method == "cmaes":
-                for ev in evs.values():
-                    ev.close()
-        return float(np.mean(scores))
+                popsize, scales, sigma = space_cmaes(trial)
+                vectors = {t: (initial_stddev_vector(t, scales) if scales else np.full(PARAMS[t], sigma))
+                           for t in TASKS}
+                trial.set_user_attr("flags", f"cmaes popsize {popsize} " + (
+                    "feature stddev " + " ".join(f"{g} {v:.6g}" for g, v in scales.items()) if scales
+                    else f"sigma0 {sigma:.6g}"))
+                batch = CmaesBatch(popsize, vectors, seed_lists)
+            else:
+                flags, n = HOST_SPACES[method](trial)
+                trial.set_user_attr("flags", " ".join(flags))
+                batch = HostSimBatch(flags, n, seed_lists)
+        except (RunError, OSError, subprocess.CalledProcessError) as e:
+            trial.set_user_attr("error", str(e)[-300:])
+            return 0.0
+        try:
+            for s, step in enumerate(STEPS):
+                batch.advance(step)
+                value, parts = long_run_score(batch.curves(), s)
+                trial.report(value, s)
+                if s < len(STEPS) - 1 and trial.should_prune():
+                    trial.set_user_attr("per_budget", parts)
+                    raise optuna.TrialPruned()
+            batch.finish()
+            value, parts = long_run_score(batch.curves())
+            trial.set_user_attr("per_budget", parts)
+            trial.set_user_attr("old_score", round(old_score(batch.curves()), 5))
+            return value
+        except RunError as e:
+            trial.set_user_attr("error", str(e)[-300:])
+            return 0.0
+        finally:
+            batch.close()
+            cpu1 = os.times()
+            trial.set_user_attr("cpu_seconds", round(sum(cpu1[:4]) - sum(cpu0[:4]), 1))
     return objective
+
+
+# ---- the study, its log, its workers -------------------------------------------
+
+def log_path(a):
+    return os.path.join(OUT, f"{a.study or a.method}.log")
+
+
+def check_log(a):
+    """Refuse to append to a log of another objective (the old AUC + final search)."""
+    p = log_path(a)
+    if os.path.exists(p) and os.path.getsize(p):
+        with open(p) as f:
+            first = json.loads(f.readline())
+        if first.get("objective") != OBJECTIVE:
+            sys.exit(f"search: {p} holds trials of another objective ({first.get('objective') or 'the old 0.5 AUC + 0.5 final'}): "
+                     f"move it away (git mv it, e.g. to {os.path.basename(p)[:-4]}-auc.log) or give --study / --out")
 
 
 def log_line(study, trial):
     os.makedirs(OUT, exist_ok=True)
-    rec = {"number": trial.number, "state": trial.state.name, "value": trial.value,
+    u = trial.user_attrs
+    rec = {"number": trial.number, "state": trial.state.name, "value": trial.value, "objective": OBJECTIVE,
            "intermediate": {str(k): round(v, 5) for k, v in sorted(trial.intermediate_values.items())},
-           "params": trial.params, "flags": trial.user_attrs.get("flags"),
+           "per_budget": u.get("per_budget"), "old_score": u.get("old_score"),
+           "params": trial.params, "flags": u.get("flags"), "error": u.get("error"),
+           "commit": u.get("commit"), "bin_sha256": u.get("bin_sha256"), "cpu_seconds": u.get("cpu_seconds"),
            "seconds": round((trial.datetime_complete - trial.datetime_start).total_seconds(), 1)
-           if trial.datetime_complete else None}
+           if trial.datetime_complete else None, "host": socket.gethostname()}
     with open(os.path.join(OUT, f"{study.study_name}.log"), "a") as f:
         f.write(json.dumps(rec, sort_keys=True) + "\n")
 
 
 def storage_for(a):
-    url = a.storage or f"sqlite:///{os.path.join(ROOT, 'build', 'search', a.method + '.db')}"
+    import optuna
+    url = a.storage or f"sqlite:///{os.path.join(ROOT, 'build', 'search', (a.study or a.method) + '.db')}"
     if url.startswith("sqlite:///"):
         os.makedirs(os.path.dirname(url[len("sqlite:///"):]), exist_ok=True)
         return optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 120}})
@@ -251,76 +663,203 @@ def storage_for(a):
 
 
 def study_for(a, worker_seed):
+    import optuna
     sampler = optuna.samplers.TPESampler(multivariate=True, group=True, constant_liar=True,
                                          n_startup_trials=a.startup, seed=worker_seed)
-    pruner = optuna.pruners.MedianPruner(n_startup_trials=a.startup, n_warmup_steps=2)
-    return optuna.create_study(study_name=a.study or a.method, storage=storage_for(a), sampler=sampler, pruner=pruner,
-                               direction="maximize", load_if_exists=True)
+    pruner = optuna.pruners.MedianPruner(n_startup_trials=a.startup, n_warmup_steps=0)
+    study = optuna.create_study(study_name=a.study or a.method, storage=storage_for(a), sampler=sampler,
+                                pruner=pruner, direction="maximize", load_if_exists=True)
+    have = study.user_attrs.get("objective")
+    if have is None and not study.trials:
+        study.set_user_attr("objective", OBJECTIVE)
+        study.set_user_attr("method", a.method)
+        study.set_user_attr("reach_seeds", a.reach_seeds)
+        study.set_user_attr("cart_seeds", a.cart_seeds)
+    elif have != OBJECTIVE:
+        sys.exit(f"search: study {study.study_name} in {a.storage or 'build/search'} was made with another objective "
+                 f"({have or 'the old 0.5 AUC + 0.5 final'}): give a new --study")
+    elif (study.user_attrs.get("reach_seeds"), study.user_attrs.get("cart_seeds")) != (a.reach_seeds, a.cart_seeds):
+        sys.exit(f"search: study {study.study_name} runs reaching seeds {study.user_attrs.get('reach_seeds')}, "
+                 f"cart-pole seeds {study.user_attrs.get('cart_seeds')}, not {a.reach_seeds} / {a.cart_seeds}")
+    return study
+
+
+def private_binary(src, name):
+    """A private copy of the binary: a rebuild of the release tree during a
+    search (the linker replaces the file) cannot fail or change a trial."""
+    private = os.path.join(ROOT, "build", "search", "bin", f"{name}-iwpgpe-host-sim")
+    os.makedirs(os.path.dirname(private), exist_ok=True)
+    shutil.copy2(src, private + ".tmp")
+    os.replace(private + ".tmp", private)
+    return private
 
 
 def worker(a):
+    import optuna
+    global BIN
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    if a.cpu is not None:
+        os.sched_setaffinity(0, {a.cpu})  # this worker and every run it starts share one core
+    check_log(a)
     study = study_for(a, a.sampler_seed)
-    cb = optuna.study.MaxTrialsCallback(a.trials, states=(optuna.trial.TrialState.COMPLETE,
-                                                          optuna.trial.TrialState.PRUNED))
-    study.optimize(make_objective(a.method, seeds(a.seeds)), n_trials=a.trials, callbacks=[cb, log_line])
+    own = not a.private  # a worker started on its own: its own copy of the binary, removed at the end
+    if own:
+        BIN = private_binary(BIN, f"{a.study or a.method}-{socket.gethostname()}-{os.getpid()}")
+    try:
+        cb = optuna.study.MaxTrialsCallback(a.trials, states=(optuna.trial.TrialState.COMPLETE,
+                                                              optuna.trial.TrialState.PRUNED))
+        study.optimize(make_objective(a.method, seed_lists_of(a), a.commit or commit_stamp(), sha256(BIN)),
+                       n_trials=a.trials, callbacks=[cb, log_line])
+    finally:
+        if own:
+            os.remove(BIN)
 
 
 def report(a):
+    import optuna
     study = study_for(a, a.sampler_seed)
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     pruned = [t for t in study.trials if t.state == optuna.trial.TrialState.PRUNED]
+    if not done:
+        sys.exit(f"search: study {study.study_name}: no complete trial yet ({len(pruned)} pruned)")
     best = study.best_trial
-    info = {"method": a.method, "seeds": a.seeds, "trials_complete": len(done), "trials_pruned": len(pruned),
+    u = best.user_attrs
+    info = {"method": a.method, "study": study.study_name, "objective": OBJECTIVE,
+            "reach_seeds": a.reach_seeds, "cart_seeds": a.cart_seeds,
+            "seeds": f"reaching {a.reach_seeds}, cart-pole {a.cart_seeds}",
+            "trials_complete": len(done), "trials_pruned": len(pruned),
             "best_number": best.number, "best_value": best.value, "best_params": best.params,
-            "best_flags": best.user_attrs.get("flags")}
+            "best_flags": u.get("flags") if a.method != "cmaes" else None,
+            "best_per_budget": u.get("per_budget"), "best_old_score": u.get("old_score"),
+            "best_intermediate": {str(k): v for k, v in sorted(best.intermediate_values.items())},
+            "commit": u.get("commit"), "bin_sha256": u.get("bin_sha256"),
+            "worker_seconds": round(sum((t.datetime_complete - t.datetime_start).total_seconds()
+                                        for t in done + pruned if t.datetime_complete), 1)}
     os.makedirs(OUT, exist_ok=True)
-    with open(os.path.join(OUT, f"{a.study or a.method}-best.json"), "w") as f:
+    with open(os.path.join(OUT, f"{study.study_name}-best.json"), "w") as f:
         json.dump(info, f, indent=1, sort_keys=True)
         f.write("\n")
     print(json.dumps(info, indent=1, sort_keys=True))
-    top = sorted(done, key=lambda t: -t.value)[:a.top]
-    for t in top:
+    for t in sorted(done, key=lambda t: -t.value)[:a.top]:
         print(f"#{t.number} {t.value:.4f} {t.user_attrs.get('flags', t.params)}")
+
+
+# ---- seed noise of one configuration --------------------------------------------
+
+def noise(a):
+    global BIN
+    commit = commit_stamp()
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    BIN = private_binary(BIN, f"noise-{os.getpid()}")
+    try:
+        noise_runs(a, commit, date)
+    finally:
+        os.remove(BIN)
+
+
+def noise_runs(a, commit, date):
+    flags = [] if a.noise.strip() == "default" else shlex.split(a.noise)
+    cfg = subprocess.run([BIN, "--print-config"] + flags, capture_output=True, text=True)
+    if cfg.returncode != 0:
+        sys.exit(f"search: --noise: iwpgpe-host-sim --print-config rejects '{a.noise}': {cfg.stderr.strip()}")
+    n = int(dict(l.split(" ", 1) for l in cfg.stdout.splitlines())["samples_per_update"])
+    seed_list = list(range(1, a.noise_seeds + 1))
+    jobs = [(t, s) for t in TASKS for s in seed_list]
+    t0 = time.time()
+    with ThreadPoolExecutor(max(1, a.workers)) as pool:
+        curves = dict(zip(jobs, pool.map(lambda j: host_sim_run(j[0], j[1], flags, n), jobs)))
+    secs = time.time() - t0
+    rows, res = [], {}
+    for task in TASKS:
+        comp = np.array([seed_component(curves[(task, s)], task) for s in seed_list])
+        per_b = {b: np.array([fraction_at(*curves[(task, s)], task, b) for s in seed_list]) for b in BUDGETS[task]}
+        sd = float(np.std(comp, ddof=1)) if len(comp) > 1 else math.nan
+        need = math.ceil((sd / 0.01) ** 2) if math.isfinite(sd) else None
+        res[task] = {"mean": float(np.mean(comp)), "sd": sd, "n_for_se_0.01": need, "components": comp.tolist(),
+                     "per_budget": {b: (float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else math.nan)
+                                    for b, v in per_b.items()}}
+        print(f"{task}: mean {res[task]['mean']:.4f}, sd {sd:.4f} over {len(comp)} seeds; "
+              f"n for SE 0.01: {need}")
+        rows.append(f"| {task} | {len(comp)} | {res[task]['mean']:.4f} | {sd:.4f} | {need} | "
+                    + ", ".join(f"{b}: {m:.3f} ± {s:.3f}" for b, (m, s) in res[task]["per_budget"].items()) + " |")
+    n_r, n_c = len(seeds(a.reach_seeds)), len(seeds(a.cart_seeds))
+    se = 0.5 * math.sqrt(res["reaching"]["sd"] ** 2 / n_r + res["cart-pole"]["sd"] ** 2 / n_c)
+    print(f"the objective's standard error with reaching seeds {a.reach_seeds} ({n_r}) and cart-pole seeds "
+          f"{a.cart_seeds} ({n_c}): {se:.4f}")
+    cmd = "/usr/bin/python3 targets/host-sim/search.py " + shlex.join(sys.argv[1:])
+    md = ["# Seed noise of the search's objective", "",
+          f"Measured at commit `{commit}` (the checkout; binary sha256 `{sha256(BIN)}`) on {date}, "
+          f"{os.cpu_count()} cores, {secs:.0f} s, with", "", f"    {cmd}", "",
+          f"Configuration: `{a.noise}` (N = {n}; `--eval-every {eval_every(n)}`), seeds 1–{a.noise_seeds} of both "
+          "tasks. Per-seed score component = mean over the task's budgets (reaching 300/600/1200/2400, cart-pole "
+          "100/300/600 trials) of the mean-policy return in (0.9 B, B] as a fraction of R*; sd = seed-to-seed "
+          "standard deviation (ddof 1); n = ⌈(sd / 0.01)²⌉ seeds for a standard error of 0.01 on the task's mean.",
+          "", "| task | seeds | mean | sd | n for SE 0.01 | per budget: mean ± sd of the fraction |",
+          "| --- | --- | --- | --- | --- | --- |"] + rows + [
+          "", f"Standard error of the objective (0.5 × the two task means) with the search's seeds (reaching "
+          f"{a.reach_seeds}: {n_r}, cart-pole {a.cart_seeds}: {n_c}): **{se:.4f}**.", "",
+          "Per-seed components: " + "; ".join(f"{t}: " + ", ".join(f"{x:.3f}" for x in res[t]["components"])
+                                             for t in TASKS) + "."]
+    os.makedirs(OUT, exist_ok=True)
+    with open(os.path.join(OUT, "noise.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    print(f"search: wrote {os.path.join(OUT, 'noise.md')} ({secs:.0f} s)", file=sys.stderr)
 
 
 def main():
     global BIN, OUT
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--method", required=True, choices=["iwpgpe", "pgpe", "reinforce", "cmaes"])
+    ap.add_argument("--method", choices=METHODS)
     ap.add_argument("--trials", type=int, default=150, help="total Optuna trials of the study (all workers)")
-    ap.add_argument("--workers", type=int, default=2, help="local worker processes")
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes (--noise: concurrent runs)")
     ap.add_argument("--worker", action="store_true", help="run as one worker of an existing or new study")
-    ap.add_argument("--storage", default=None, help="SQLAlchemy URL (default sqlite:///build/search/METHOD.db)")
-    ap.add_argument("--seeds", default="1-10", help="training seeds (never the held-out 101-120)")
+    ap.add_argument("--storage", default=None, help="SQLAlchemy URL (default sqlite:///build/search/STUDY.db)")
+    ap.add_argument("--reach-seeds", default=REACH_SEEDS, help=f"reaching training seeds ({REACH_SEEDS})")
+    ap.add_argument("--cart-seeds", default=CART_SEEDS, help=f"cart-pole training seeds ({CART_SEEDS})")
+    ap.add_argument("--seeds", default=None, help="the same training seeds for both tasks (overrides both)")
     ap.add_argument("--startup", type=int, default=20, help="random trials before TPE, and before pruning")
     ap.add_argument("--sampler-seed", type=int, default=17)
     ap.add_argument("--report", action="store_true", help="print and write the best trial")
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--bin", default=BIN)
     ap.add_argument("--study", default=None, help="study name (default: the method)")
-    ap.add_argument("--out", default=OUT, help="where the log and the best trial go (default results/search)")
+    ap.add_argument("--out", default=OUT, help="where the log, the best trial and noise.md go (default results/search)")
+    ap.add_argument("--no-pin", action="store_true", help="local workers not pinned to one CPU each")
+    ap.add_argument("--noise", default=None, metavar="CONFIG",
+                    help="seed noise of one host-sim configuration (its flags, or 'default'); no search")
+    ap.add_argument("--noise-seeds", type=int, default=40, help="--noise: seeds 1..K of both tasks (40)")
+    ap.add_argument("--cpu", type=int, default=None, help=argparse.SUPPRESS)  # set by the local launcher
+    ap.add_argument("--commit", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--private", action="store_true", help=argparse.SUPPRESS)  # --bin is already a private copy
     a = ap.parse_args()
+    if a.seeds:
+        a.reach_seeds = a.cart_seeds = a.seeds
     BIN = a.bin
     OUT = os.path.abspath(a.out)
+    if a.noise is not None:
+        if a.noise_seeds < 1:
+            ap.error("--noise-seeds must be >= 1")
+        noise(a)
+        return
+    if not a.method:
+        ap.error("--method is required (or --noise)")
     if a.report:
         report(a)
         return
     if a.worker:
         worker(a)
         return
+    check_log(a)
     study_for(a, a.sampler_seed)  # create it once before the workers race for it
-    # The workers run a private copy of the binary: a rebuild of the release
-    # tree during a search (the linker replaces the file) cannot fail a trial.
-    private = os.path.join(ROOT, "build", "search", "bin", f"{a.study or a.method}-iwpgpe-host-sim")
-    os.makedirs(os.path.dirname(private), exist_ok=True)
-    shutil.copy2(BIN, private + ".tmp")
-    os.replace(private + ".tmp", private)
-    BIN = private
+    commit = commit_stamp()
+    BIN = private_binary(BIN, a.study or a.method)
+    cpus = sorted(os.sched_getaffinity(0))
     t0 = time.time()
-    procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--method", a.method, "--trials", str(a.trials),
-                               "--seeds", a.seeds, "--startup", str(a.startup), "--sampler-seed",
-                               str(a.sampler_seed * 10 + i), "--bin", BIN, "--out", OUT]
+    procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--private", "--method", a.method,
+                               "--trials", str(a.trials), "--reach-seeds", a.reach_seeds, "--cart-seeds", a.cart_seeds,
+                               "--startup", str(a.startup), "--sampler-seed", str(a.sampler_seed * 10 + i),
+                               "--bin", BIN, "--out", OUT, "--commit", commit]
+                              + ([] if a.no_pin else ["--cpu", str(cpus[i % len(cpus)])])
                               + (["--study", a.study] if a.study else [])
                               + (["--storage", a.storage] if a.storage else []))
              for i in range(a.workers)]
