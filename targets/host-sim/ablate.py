@@ -1,12 +1,17 @@
 #!/usr/bin/python3
-"""Ablations of a configuration on the TRAINING seeds, with search.py's score:
-each variant is the base flags with some flags replaced, run on both tasks
-and every seed, and reported as the search's score, its two parts per task
-and the median final return, beside the update diagnostics that explain it
-(mean ‖Δη/τ‖, mean step cosine, the share of updates with more than one
-inner step, the final median τ of the position gains, the mean ESS).
+"""Ablations of a configuration on the TRAINING seeds, with search.py's
+objective (the long-run score: the mean-policy return at reaching
+300/600/1200/2400 and cart-pole 100/300/600 trials as fractions of R*; the
+runs go to the last budget, a CSV row every max(1, 10 // N) updates): each
+variant is the base flags with some flags replaced, run on both tasks and
+every seed, and reported as the search's score, its part per task, the old
+score (0.5 AUC + 0.5 final at reaching 600, cart-pole 100, on the same runs
+cut there) and the median final return, beside the update diagnostics that
+explain it (mean ‖Δη/τ‖, mean step cosine, the share of updates with more
+than one inner step, the final median τ of the position gains, the mean ESS;
+means over the CSV rows, i.e. every max(1, 10 // N)-th update).
 
-  /usr/bin/python3 targets/host-sim/ablate.py --seeds 1-10 --jobs 2 \\
+  /usr/bin/python3 targets/host-sim/ablate.py --jobs 2 \\
       --base "" --variant "K=1:--inner-steps 1" --variant "no pairs:--no-symmetric --N 2"
 
 --base "" is the library default; a variant's flags replace the base's
@@ -28,7 +33,10 @@ import search  # noqa: E402
 
 NEGATIONS = {"--symmetric": "--no-symmetric", "--no-symmetric": "--symmetric",
              "--feature-stddev": "--uniform-stddev", "--uniform-stddev": "--feature-stddev",
-             "--fixed-stddev": "--learn-stddev", "--learn-stddev": "--fixed-stddev"}
+             "--fixed-stddev": "--learn-stddev", "--learn-stddev": "--fixed-stddev",
+             "--rank-returns": "--raw-returns", "--raw-returns": "--rank-returns",
+             "--stddev-path-fresh": "--stddev-path-step", "--stddev-path-step": "--stddev-path-fresh",
+             "--stddev-shape-only": "--stddev-full-gradient", "--stddev-full-gradient": "--stddev-shape-only"}
 SWITCHES = set(NEGATIONS)
 
 
@@ -65,8 +73,7 @@ def n_of(flags):
 
 
 def one(task, seed, flags, n):
-    updates = search.BUDGET[task] // n
-    cmd = [search.BIN, "--task", task, "--seed", str(seed), "--updates", str(updates), "--quiet", "--csv", "-"] + flags
+    cmd = search.host_sim_cmd(task, seed, flags, n)
     p = subprocess.run(cmd, capture_output=True, text=True, check=True)
     lines = p.stdout.strip().splitlines()
     head = lines[0].split(",")
@@ -79,7 +86,8 @@ def one(task, seed, flags, n):
     col = {h: i for i, h in enumerate(head)}
     trials, R = rows[:, col["trials"]], rows[:, col["mean_policy_return"]]
     upd = rows[1:]
-    return {"score": search.run_score(trials, R, task),
+    return {"score": search.seed_component((trials, R), task),
+            "old": search.run_score(trials, R, task),
             "final": R[-1],
             "zn": np.nanmean(upd[:, col["step_z_norm"]]),
             "cos": np.nanmean(upd[:, col["step_cosine"]]),
@@ -92,26 +100,35 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--base", default="", help="host-sim flags of the base configuration")
     ap.add_argument("--variant", action="append", default=[], help="NAME:FLAGS (replacing the base's)")
-    ap.add_argument("--seeds", default="1-10")
+    ap.add_argument("--reach-seeds", default=search.REACH_SEEDS)
+    ap.add_argument("--cart-seeds", default=search.CART_SEEDS)
+    ap.add_argument("--seeds", default=None, help="the same seeds for both tasks (overrides both)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--bin", default=search.BIN)
     a = ap.parse_args()
+    if a.seeds:
+        a.reach_seeds = a.cart_seeds = a.seeds
+    search.BIN = a.bin
     variants = [("base", merge(a.base, ""))] + [(v.split(":", 1)[0], merge(a.base, v.split(":", 1)[1]))
                                                  for v in a.variant]
-    seeds = search.seeds(a.seeds)
-    print(f"Training seeds {a.seeds}; base flags: `{a.base or '(the library default)'}`\n")
-    print("| variant | score | reaching score | reaching final (median) | cart-pole score | cart-pole final (median) "
-          "| mean ‖Δη/τ‖ | mean cos | updates with inner steps | mean ESS | final median τ (positions, reaching) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    seeds = {"reaching": search.seeds(a.reach_seeds), "cart-pole": search.seeds(a.cart_seeds)}
+    print(f"Training seeds: reaching {a.reach_seeds}, cart-pole {a.cart_seeds}; base flags: "
+          f"`{a.base or '(the library default)'}`\n")
+    print("| variant | score | old score | reaching score | reaching final (median) | cart-pole score "
+          "| cart-pole final (median) | mean ‖Δη/τ‖ | mean cos | updates with inner steps | mean ESS "
+          "| final median τ (positions, reaching) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     with ThreadPoolExecutor(a.jobs) as pool:
         for name, flags in variants:
             n = n_of(flags)
-            jobs = {(t, s): pool.submit(one, t, s, flags, n) for t in search.TASKS for s in seeds}
+            jobs = {(t, s): pool.submit(one, t, s, flags, n) for t in search.TASKS for s in seeds[t]}
             r = {k: f.result() for k, f in jobs.items()}
-            per = {t: [r[(t, s)] for s in seeds] for t in search.TASKS}
+            per = {t: [r[(t, s)] for s in seeds[t]] for t in search.TASKS}
             sc = {t: np.mean([x["score"] for x in per[t]]) for t in search.TASKS}
+            old = np.mean([x["old"] for t in search.TASKS for x in per[t]])
             fin = {t: np.median([x["final"] for x in per[t]]) for t in search.TASKS}
             rr = per["reaching"]
-            print(f"| {name} | {np.mean(list(sc.values())):.4f} | {sc['reaching']:.4f} | {fin['reaching']:.1f} | "
+            print(f"| {name} | {np.mean(list(sc.values())):.4f} | {old:.4f} | {sc['reaching']:.4f} | {fin['reaching']:.1f} | "
                   f"{sc['cart-pole']:.4f} | {fin['cart-pole']:.1f} | {np.mean([x['zn'] for x in rr]):.3g} | "
                   f"{np.mean([x['cos'] for x in rr]):.2f} | {np.mean([x['inner'] for x in rr]):.0%} | "
                   f"{np.mean([x['ess'] for x in rr]):.3g} | {np.median([x['tau_pos'] for x in rr]):.3g} |", flush=True)
