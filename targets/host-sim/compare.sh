@@ -1,25 +1,33 @@
 #!/usr/bin/env bash
-# The held-out comparison, on both tasks at the same learning-
-# trial budget (reaching 600, cart-pole 100) and on seeds the search never saw
-# (SEED_FIRST.. = 101..120; search.py tunes on 1-10):
+# The held-out comparison, on both tasks at the same learning-trial budget
+# (reaching 2400, cart-pole 600: the long run issue 31 asks about) and on seeds
+# the search never saw (SEED_FIRST.. = 101..120; search.py tunes on reaching
+# 1-5, cart-pole 1-16):
 #   iwpgpe           the library default (`--learner iwpgpe`, nothing else)
 #   iwpgpe-paper     `--learner iwpgpe-paper` (PgpeConfig::paper())
 #   pgpe             the library default's on-policy ablation (`--learner pgpe`)
-#   pgpe-tuned       best_flags of SEARCH_DIR/pgpe-best.json
+#   pgpe-clipup      best_flags of SEARCH_DIR/pgpe-clipup-best.json (on-policy
+#                    PGPE with ClipUp, the on-policy family the goals compare with)
 #   reinforce-tuned  best_flags of SEARCH_DIR/reinforce-best.json
 #   cmaes-tuned      cmaes_baseline.py --best-json SEARCH_DIR/cmaes-best.json
 #   cmaes-default    cmaes_baseline.py --library-default --popsize 0
-# A tuned method whose best JSON is missing is skipped with a message. Host-sim
-# learners run budget / N updates (N = samples_per_update of `--print-config`
-# with the method's flags); CMA-ES runs full generations within the budget.
-# aggregate.py tabulates trials to 80 / 90 / 95 % of the fixed reference
-# returns R* (results/reference_returns.csv, made by reference_search.py) as
-# first touch and sustained, final-return quartiles, Mann–Whitney p-values
-# against iwpgpe, a collapse check over COLLAPSE_SEEDS seeds and the comparison's
-# goals table for iwpgpe; this script then draws the gnuplot learning curves
-# (median + quartile band, CMA-ES dashed, 80/90/95 % lines) and the filmstrip
-# of iwpgpe's median-seed final reaching trial (skipped, with a message, when
-# iwpgpe-host-sim-filmstrip is not built).
+# A searched method whose best JSON is missing is skipped with a message.
+# Host-sim learners run budget / N updates (N = samples_per_update of
+# `--print-config` with the method's flags), the mean-policy trial every
+# EVAL_EVERY updates and after the last; CMA-ES runs full generations within
+# the budget, its mean evaluated after every generation.
+# aggregate.py tabulates, per task and method: the final return (quartiles,
+# Mann–Whitney p against iwpgpe), the task metric, the return at each budget
+# (reaching 150/300/600/1200/2400, cart-pole 100/300/600) as median and % of
+# the fixed reference return R* (results/reference_returns.csv, made by
+# reference_search.py), trials to a sustained 80 / 90 / 95 % of R*, the
+# stalled runs (last 600 trials gained < 1 % of R*), the worst run at the
+# budget; then the goals of issue 31 (and issue 17's, on the runs cut at its
+# budgets) as met / not met with the figure. This script then draws the
+# gnuplot learning curves (median + quartile band, CMA-ES dashed, 80/90/95 %
+# lines, x up to the budget) and the filmstrip of iwpgpe's median-seed final
+# reaching trial (skipped, with a message, when iwpgpe-host-sim-filmstrip is
+# not built).
 #
 # Writes OUT/{table.md,summary.json,<task>-learning-curves.png,reaching-filmstrip.png}
 # and, under RAW, the per-seed CSVs, the .dat curves, methods.tsv (what ran,
@@ -28,31 +36,32 @@
 # and search/ (copies of the best JSONs used). Every table in table.md carries
 # that stamp.
 #
-#   bash targets/host-sim/compare.sh                         # 20 held-out seeds, collapse check over the same
-#   OUT=/tmp/cmp-out RAW=/tmp/cmp-raw SEEDS=2 REACH_TRIALS=60 CART_TRIALS=30 JOBS=1 \
+#   bash targets/host-sim/compare.sh                         # 20 held-out seeds, 2400 / 600 trials
+#   OUT=/tmp/cmp-out RAW=/tmp/cmp-raw SEEDS=2 REACH_TRIALS=60 CART_TRIALS=30 JOBS=2 \
 #     bash targets/host-sim/compare.sh                       # smoke test
 #   AGGREGATE_ONLY=1 bash targets/host-sim/compare.sh        # re-tabulate RAW (its stamp.tsv, methods.tsv)
-# Environment: SEED_FIRST (101), SEEDS (20), COLLAPSE_SEEDS (= SEEDS; seeds
-# SEED_FIRST..), JOBS (2), REACH_TRIALS (600), CART_TRIALS (100), BIN (the
-# release build's iwpgpe-host-sim; when unset it is built first), RAW
-# (build/compare), OUT (targets/host-sim/results), SEARCH_DIR
-# (targets/host-sim/results/search), REFERENCE (results/reference_returns.csv),
-# AGGREGATE_ONLY (1: no runs; seeds, budgets and methods come from RAW).
-# Paths are relative to the repository root.
+# Environment: SEED_FIRST (101), SEEDS (20), JOBS (2), REACH_TRIALS (2400),
+# CART_TRIALS (600), EVAL_EVERY (1: a mean-policy row after every update),
+# BIN (the release build's iwpgpe-host-sim; when unset it is built first —
+# give a private copy when someone may rebuild meanwhile), RAW (build/compare),
+# OUT (targets/host-sim/results), SEARCH_DIR (targets/host-sim/results/search),
+# REFERENCE (results/reference_returns.csv), FILMSTRIP (iwpgpe-host-sim-filmstrip
+# beside BIN, else the release build's), AGGREGATE_ONLY (1: no runs; seeds,
+# budgets and methods come from RAW). Paths are relative to the repository root.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 # this command line with the environment variables that shape it, for the stamp
 cmdline=""
-for v in SEED_FIRST SEEDS COLLAPSE_SEEDS JOBS REACH_TRIALS CART_TRIALS BIN RAW OUT SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
+for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
   if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
 done
 cmdline+="bash targets/host-sim/compare.sh"
 SEED_FIRST=${SEED_FIRST:-101}
 SEEDS=${SEEDS:-20}
-COLLAPSE_SEEDS=${COLLAPSE_SEEDS:-$SEEDS}
 JOBS=${JOBS:-2}
-REACH_TRIALS=${REACH_TRIALS:-600}   # the paper's 120 updates × 5
-CART_TRIALS=${CART_TRIALS:-100}     # the paper's ~20 updates × 5
+REACH_TRIALS=${REACH_TRIALS:-2400}  # issue 31's long run (the paper's 600 is a column of the table)
+CART_TRIALS=${CART_TRIALS:-600}     # (the paper's 100 likewise)
+EVAL_EVERY=${EVAL_EVERY:-1}
 raw=${RAW:-build/compare}
 out=${OUT:-targets/host-sim/results}
 search=${SEARCH_DIR:-targets/host-sim/results/search}
@@ -86,14 +95,15 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
   # name | kind | options (host: host-sim flags beyond --task/--seed/--updates; cmaes: cmaes_baseline.py's)
   methods=("iwpgpe|host|--learner iwpgpe" "iwpgpe-paper|host|--learner iwpgpe-paper" "pgpe|host|--learner pgpe")
   skipped=()
-  for s in pgpe reinforce; do
-    f=$search/$s-best.json
+  for s in pgpe-clipup:pgpe-clipup reinforce:reinforce-tuned; do   # search result : method name
+    f=$search/${s%%:*}-best.json
+    name=${s#*:}
     flags=""
     [ -f "$f" ] && flags=$($py -c 'import json, sys; print(json.load(open(sys.argv[1])).get("best_flags") or "")' "$f")
     if [ -n "$flags" ]; then
-      cp "$f" "$raw/search/"; methods+=("$s-tuned|host|$flags")
+      cp "$f" "$raw/search/"; methods+=("$name|host|$flags")
     else
-      echo "compare: $f missing (or without best_flags): $s-tuned skipped" >&2; skipped+=("$s-tuned")
+      echo "compare: $f missing (or without best_flags): $name skipped" >&2; skipped+=("$name")
     fi
   done
   f=$search/cmaes-best.json
@@ -104,8 +114,7 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
   fi
   methods+=("cmaes-default|cmaes|--library-default --popsize 0")
 
-  nseeds=$(( SEEDS > COLLAPSE_SEEDS ? SEEDS : COLLAPSE_SEEDS ))
-  last=$(( SEED_FIRST + nseeds - 1 ))
+  last=$(( SEED_FIRST + SEEDS - 1 ))
   jobs_file=$(mktemp)
   trap 'rm -f "$jobs_file"' EXIT
   : > "$raw/methods.tsv"
@@ -135,7 +144,7 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
           echo "$py $here/cmaes_baseline.py --bin $BIN --task $task $opts --seeds $SEED_FIRST-$last --trials $budget --outdir $raw --name $name" >> "$jobs_file"
         else
           for seed in $(seq "$SEED_FIRST" "$last"); do
-            echo "$BIN --task $task --seed $seed --updates $((budget / ${per_update[$name]})) $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
+            echo "$BIN --task $task --seed $seed --updates $((budget / ${per_update[$name]})) --eval-every $EVAL_EVERY $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
           done
         fi
       done
@@ -146,15 +155,16 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
   {
     printf 'commit\t%s\ndate\t%s\ncommand\t%s\nrun_seconds\t%s\njobs\t%s\ncores\t%s\n' \
       "$commit" "$date" "$cmdline" "$(( SECONDS - start ))" "$JOBS" "$(nproc)"
-    printf 'seed_first\t%s\nseeds\t%s\ncollapse_seeds\t%s\nreach_trials\t%s\ncart_trials\t%s\nbin\t%s\nskipped\t%s\n' \
-      "$SEED_FIRST" "$SEEDS" "$COLLAPSE_SEEDS" "$REACH_TRIALS" "$CART_TRIALS" "$BIN" "${skipped[*]:-}"
+    printf 'seed_first\t%s\nseeds\t%s\nreach_trials\t%s\ncart_trials\t%s\neval_every\t%s\nbin\t%s\nskipped\t%s\n' \
+      "$SEED_FIRST" "$SEEDS" "$REACH_TRIALS" "$CART_TRIALS" "$EVAL_EVERY" "$BIN" "${skipped[*]:-}"
   } > "$raw/stamp.tsv"
   tabulated=""
 else
   [ -f "$raw/stamp.tsv" ] && [ -f "$raw/methods.tsv" ] ||
     { echo "compare: AGGREGATE_ONLY: $raw/stamp.tsv or methods.tsv missing (run without AGGREGATE_ONLY first)" >&2; exit 2; }
   # the run's seeds and budgets, whatever the environment says now
-  SEED_FIRST=$(stamp_get seed_first); SEEDS=$(stamp_get seeds); REACH_TRIALS=$(stamp_get reach_trials)
+  SEED_FIRST=$(stamp_get seed_first); SEEDS=$(stamp_get seeds)
+  REACH_TRIALS=$(stamp_get reach_trials); CART_TRIALS=$(stamp_get cart_trials)
   tabulated="commit \`$(commit_stamp)\` on $(date -u '+%F %H:%M UTC') by \`$cmdline\`"
 fi
 commit=$(stamp_get commit)
@@ -165,6 +175,7 @@ table=$out/table.md
 
 colors=("#c0392b" "#e67e22" "#27ae60" "#7b5b2e" "#8e44ad" "#1f3a93" "#5dade2" "#16a085")
 for task in reaching cart-pole; do
+  budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
   R=$(awk -F, -v t="$task" '$1 == t { print $2 }' "$ref")
   plot="plot "
   i=0
@@ -182,6 +193,7 @@ set terminal pngcairo size 1150,620 font ",11"
 set output "$out/$task-learning-curves.png"
 set title sprintf("$task: mean-policy return, median and quartile band over $SEEDS held-out seeds (CMA-ES dashed; R* = %.1f; $commit)", $R)
 set yrange [0:$R * 1.05]
+set xrange [0:$budget]
 set xlabel "trials (learning rollouts)"
 set ylabel "return of the mean policy"
 set key outside right top
@@ -192,7 +204,8 @@ done
 
 # Filmstrip of the default learner's final mean-policy reaching trial, for the
 # held-out seed with the median final return.
-film=$(dirname "$BIN")/iwpgpe-host-sim-filmstrip
+film=${FILMSTRIP:-$(dirname "$BIN")/iwpgpe-host-sim-filmstrip}
+[ -x "$film" ] || film=build/release/targets/host-sim/iwpgpe-host-sim-filmstrip   # BIN a private copy
 if [ -x "$film" ]; then
   seed=$(for s in $(seq "$SEED_FIRST" $((SEED_FIRST + SEEDS - 1))); do
            tail -1 "$raw/reaching-iwpgpe.s$s.csv" | awk -F, -v s="$s" '{ print $4, s }'; done |
