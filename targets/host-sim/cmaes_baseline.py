@@ -4,7 +4,8 @@ seeds, θ evaluated through one streaming `iwpgpe-host-sim --evaluate`
 process, CSVs with exactly host-sim's --csv header so compare.sh aggregates
 them.
 
-The optimiser is search.py's `cmaes_run` (imported, not copied): python3-cmaes
+The optimiser is search.py's `cmaes_run` (imported, not copied; the search
+itself steps the same CmaesRun round-robin over its seeds): python3-cmaes
 in coordinates x = θ / σ₀ with σ₀ a per-parameter vector (σ = 1, C = I at the
 start), x0 = η0 = 0, full generations only (trials + popsize ≤ budget). σ₀
 comes from exactly one of
@@ -36,10 +37,10 @@ group) has no CMA-ES analogue and is 0. The header is checked against the
 binary's own (`--updates 0 --csv -`) at start-up.
 
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task reaching --library-default \
-      --seeds 101-120 --trials 600 --outdir build/compare --name cmaes-default
+      --seeds 101-120 --trials 2400 --outdir build/compare --name cmaes-default
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task cart-pole \
       --best-json targets/host-sim/results/search/cmaes-best.json \
-      --seeds 101-120 --trials 100 --outdir build/compare --name cmaes-tuned
+      --seeds 101-120 --trials 600 --outdir build/compare --name cmaes-tuned
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task reaching --popsize 10 \
       --feature-stddev --stddev-position 0.05 --stddev-velocity 0.05 --stddev-bias 0.1 ...
 (Debian's /usr/bin/python3: python3-cmaes, numpy; search.py also imports optuna.)

@@ -370,14 +370,20 @@ def host_sim_run(task, seed, flags, n, budget=None):
     return parse_curve(p.stdout)
 
 
+# host-sim's CSV goes through std::cout, block-buffered on a pipe: a row would
+# arrive up to ~4 kB (~20 rows) late, so a run would overshoot the step it is
+# held at and a prune would come late. coreutils' stdbuf makes it line-buffered.
+LINE_BUFFERED = ["stdbuf", "-oL"] if shutil.which("stdbuf") else []
+
+
 class StreamRun:
-    """One host-sim run whose CSV is read as it is written."""
+    """One host-sim run whose CSV is read as it is written (line-buffered)."""
 
     def __init__(self, task, seed, flags, n):
         self.task, self.seed = task, seed
         self.cmd = host_sim_cmd(task, seed, flags, n)
         self.err = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=self.err, stdin=subprocess.DEVNULL,
+        self.proc = subprocess.Popen(LINE_BUFFERED + self.cmd, stdout=subprocess.PIPE, stderr=self.err, stdin=subprocess.DEVNULL,
                                      preexec_fn=_die_with_parent)
         self.fd = self.proc.stdout.fileno()
         self.buf = b""
