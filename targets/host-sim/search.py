@@ -269,11 +269,9 @@ def space_iwpgpe(trial):
         flags += ["--stddev-learning-rate", f"{trial.suggest_float('stddev_learning_rate', 0.02, 1.0, log=True):.6g}"]
         flags += ["--max-log-stddev-step", f"{trial.suggest_float('max_log_stddev_step', 0.05, 0.3465):.6g}"]
         flags += ["--max-kl-step", f"{trial.suggest_float('max_kl_step', 0.1, 100.0, log=True):.6g}"]
-        k = trial.suggest_int("inner_steps", 1, 8)
-        flags += ["--inner-steps", str(k)]
-        if k > 1:
-            flags += ["--inner-min-ess-fraction",
-                      f"{trial.suggest_float('inner_min_ess_fraction', 0.02, 0.5, log=True):.6g}"]
+        # K = 1: the recursive step was inert or worse in the last search
+        # (results/search/auc-2026-12-17/ablation.md); one fewer dimension.
+        flags += ["--inner-steps", "1"]
         flags += ["--ess-rate-exponent", f"{trial.suggest_float('ess_rate_exponent', 0.0, 1.0):.6g}"]
     flags += initial_stddev_knobs(trial, (0.02, 2.0))
     flags += rank_knob(trial)
@@ -630,6 +628,18 @@ def make_objective(method, seed_lists, commit="unknown", bin_hash=None):
 
 # ---- the study, its log, its workers -------------------------------------------
 
+def enqueue(study, method, path):
+    """The method's known starting points (results/search/starting-points.json:
+    the library default before this search, the published recipes) as the
+    study's first trials, in order; they count against its budget like any
+    other trial, and every method gets its own."""
+    with open(path) as f:
+        points = json.load(f).get(method, [])
+    for params in points:
+        study.enqueue_trial(params)
+    print(f"search: {method}: {len(points)} starting points enqueued from {path}", file=sys.stderr)
+
+
 def log_path(a):
     return os.path.join(OUT, f"{a.study or a.method}.log")
 
@@ -831,6 +841,9 @@ def main():
     ap.add_argument("--study", default=None, help="study name (default: the method)")
     ap.add_argument("--out", default=OUT, help="where the log, the best trial and noise.md go (default results/search)")
     ap.add_argument("--no-pin", action="store_true", help="local workers not pinned to one CPU each")
+    ap.add_argument("--enqueue", default=None, metavar="FILE",
+                    help="JSON {method: [params, ...]}: known starting points, the study's first trials "
+                         "(counted in its budget; only into a study without trials)")
     ap.add_argument("--noise", default=None, metavar="CONFIG",
                     help="seed noise of one host-sim configuration (its flags, or 'default'); no search")
     ap.add_argument("--noise-seeds", type=int, default=40, help="--noise: seeds 1..K of both tasks (40)")
@@ -856,7 +869,9 @@ def main():
         worker(a)
         return
     check_log(a)
-    study_for(a, a.sampler_seed)  # create it once before the workers race for it
+    study = study_for(a, a.sampler_seed)  # create it once before the workers race for it
+    if a.enqueue and not study.trials:
+        enqueue(study, a.method, a.enqueue)
     commit = commit_stamp()
     BIN = private_binary(BIN, a.study or a.method)
     cpus = sorted(os.sched_getaffinity(0))
