@@ -35,6 +35,7 @@
 #include "options.hpp"
 #include "csv_rows.hpp"
 #include "resume.hpp"
+#include "reference_returns.hpp"
 
 namespace {
 
@@ -48,6 +49,11 @@ using Clock = std::chrono::steady_clock;
 
 struct ReachingEnv : iwpgpe::sim::ReachingLoopPlant<double> {
   static constexpr const char* kMetricName = "final_hand_distance_m";
+  static constexpr const char* kTaskName = "reaching";
+  static constexpr double kReferenceReturn = host_sim::kReferenceReturnReaching;
+  static void describe_metric(double m, char* out, std::size_t n) {
+    std::snprintf(out, n, "hand %.3f m from the target", m);
+  }
   // Metric of an evaluation trial: hand-to-target distance at its end.
   void metric_begin() {}
   void metric_tick() {}
@@ -66,6 +72,11 @@ struct CartPoleEnv : iwpgpe::sim::CartPoleLoopPlant<double> {
   // 0.6/ω (0.06 s at 10 rad/s): "|θ| < 0.3 rad at some moment" cannot tell
   // the two apart, this can (README, "Cart-pole goal").
   static constexpr const char* kMetricName = "upright_time_s";
+  static constexpr const char* kTaskName = "cart-pole";
+  static constexpr double kReferenceReturn = host_sim::kReferenceReturnCartPole;
+  static void describe_metric(double m, char* out, std::size_t n) {
+    std::snprintf(out, n, "pole held upright for %.2f s of 1 s", m);
+  }
   static constexpr double kUprightBand_rad = 0.3;
   double run_s = 0;
   double best_run_s = 0;
@@ -726,6 +737,31 @@ class LearningRun {
     return true;
   }
 
+  /// The one summary line (stderr, also under --quiet): the final
+  /// mean-policy return as a fraction of the task's reference return R*
+  /// (results/reference_returns.csv), the task metric, trials, updates, the
+  /// learning time, and where the curve and its plot went. With --plot FILE
+  /// the plot is drawn first (gnuplot; a missing gnuplot is said, not fatal).
+  void summary() const {
+    if (!have_eval_) { return; }
+    std::string plotted;
+    if (!o_.plot.empty()) { plotted = plot(); }
+    char metric[96];
+    Env::describe_metric(last_eval_.metric, metric, sizeof metric);
+    const double r = last_eval_.return_value;
+    std::string where;
+    if (o_.csv == "-") {
+      where = "curve on stdout";
+    } else if (!o_.csv.empty()) {
+      where = "curve " + o_.csv;
+    }
+    if (!plotted.empty()) { where += (where.empty() ? "" : ", ") + plotted; }
+    std::fprintf(stderr, "%s: after %u trials (%u updates) the mean policy returns %.1f = %.1f %% of R* %.1f, %s; %.1f s%s%s\n",
+                 Env::kTaskName, prog_.trials, prog_.rows > 0 ? prog_.rows - 1U : 0U, r,
+                 100.0 * r / Env::kReferenceReturn, Env::kReferenceReturn, metric, elapsed_s(),
+                 where.empty() ? "" : "; ", where.c_str());
+  }
+
   /// The end-of-run summary on stderr: injected and re-armed faults, the
   /// tick cost under --bench.
   void report() const {
@@ -834,6 +870,8 @@ class LearningRun {
       // the checkpoint does not count, never needs one it lacks).
       if (!o_.checkpoint.empty()) { csv_->flush(); }
     }
+    last_eval_ = eval;
+    have_eval_ = true;
     if (!o_.quiet) {
       std::fprintf(stderr, "update %u/%u  trials %u  mean return %.4f  mean-policy return %.4f  %s %.4f  %.1f s\n", k,
                    updates_, prog_.trials, mean_new, eval.return_value, Env::kMetricName, eval.metric, elapsed_s());
@@ -842,6 +880,32 @@ class LearningRun {
 
   /// Wall-clock time since learn() began, s.
   double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  /// --plot FILE: the learning curve of --csv FILE drawn by gnuplot (the
+  /// mean-policy return against trials, with R* and 90 % of it). Returns
+  /// "plot FILE", or why there is none.
+  std::string plot() const {
+    if (o_.csv.empty() || o_.csv == "-") { return "no plot (--plot needs --csv FILE)"; }
+    FILE* gp = popen("gnuplot 2>/dev/null", "w");
+    if (gp == nullptr) { return "no plot (gnuplot did not start)"; }
+    const auto quoted = [](const std::string& path) {
+      std::string q = "'";
+      for (const char c : path) { q += c == '\'' ? std::string("''") : std::string(1, c); }
+      return q + "'";
+    };
+    std::fprintf(gp,
+                 "set terminal pngcairo size 900,520 font ',11'\nset output %s\nset datafile separator ','\n"
+                 "set title '%s: mean-policy return, %s'\nset xlabel 'trials (learning rollouts)'\n"
+                 "set ylabel 'return of the mean policy'\nset yrange [0:%g]\nset key bottom right\nset grid\n"
+                 "plot %s using 2:4 every ::1 with lines lw 2 lc rgb '#c0392b' title 'iwpgpe-host-sim', "
+                 "%g with lines dt 2 lc rgb 'gray30' title 'R* (best known)', "
+                 "%g with lines dt 3 lc rgb 'gray50' title '90 %% of R*'\n",
+                 quoted(o_.plot).c_str(), Env::kTaskName, o_.learner.c_str(), 1.05 * Env::kReferenceReturn,
+                 quoted(o_.csv).c_str(), Env::kReferenceReturn, 0.9 * Env::kReferenceReturn);
+    const int rc = pclose(gp);
+    if (rc != 0) { return "no plot (gnuplot failed or is not installed: apt-get install gnuplot-nox)"; }
+    return "plot " + o_.plot;
+  }
 
   const host_sim::Options& o_;
   R& runner_;
@@ -856,6 +920,8 @@ class LearningRun {
   std::ostream* csv_ = nullptr;  ///< &std::cout, &file_ or none
   std::ofstream trace_;
   Clock::time_point start_{};
+  Trial last_eval_{};        ///< the last mean-policy trial written (the summary's)
+  bool have_eval_ = false;
 };
 
 /// One invocation: configure, then --print-config / --print-initial-stddev
@@ -873,6 +939,7 @@ int run(const host_sim::Options& o) {
   runner->inject_faults(o.fault_rate, o.fault_seed);
   LearningRun<Env, Learner> learning(o, *runner, n_per_update, updates);
   if (!learning.resume() || !learning.open_outputs() || !learning.learn()) { return 2; }
+  learning.summary();
   learning.report();
   return 0;
 }

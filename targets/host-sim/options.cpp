@@ -43,7 +43,8 @@ const char* usage() {
          "  --no-csv                         no learning curve\n"
          "  --trace FILE                     per tick of the final mean-policy trial: joint angles, hand\n"
          "                                   position (and cart, pole for the cart-pole)\n"
-         "  --quiet                          no progress on stderr\n"
+         "  --plot FILE.png                  after the run, the learning curve of --csv FILE drawn by gnuplot\n"
+         "  --quiet                          no progress on stderr: only the summary line at the end\n"
          "  --evaluate                       read theta vectors (one per line) on stdin, print\n"
          "                                   'return metric' per line (flushed)\n"
          "  --reach-policy k                 print the hand-made exact-reach theta for reaching:\n"
@@ -382,6 +383,7 @@ void add_program_options(CLI::App& app, ParseState& st) {
   text_option(app, "--csv", o.csv, "FILE|-");
   flag_option(app, "--no-csv", [&o] { o.csv.clear(); });
   file_option(app, st, "--trace", o.trace);
+  file_option(app, st, "--plot", o.plot);
   flag_option(app, "--quiet", [&o] { o.quiet = true; });
   flag_option(app, "--evaluate", [&o] { o.evaluate = true; });
   value_option(app, "--reach-policy", "k", [&st](const std::string& v) {
@@ -468,6 +470,10 @@ bool check_learner_scope(const Options& o, const ParseState& st, std::string& er
 bool check_program_modes(const Options& o, std::string& error) {
   if (o.reach_policy_gain && o.task != "reaching") {
     error = "--reach-policy is for --task reaching";
+    return false;
+  }
+  if (!o.plot.empty() && (o.csv.empty() || o.csv == "-")) {
+    error = "--plot draws the curve of --csv FILE: give a file";
     return false;
   }
   if (o.evaluate && !o.trace.empty()) {

@@ -51,6 +51,7 @@ struct Options {
   // ---- program --------------------------------------------------------------
   std::string csv = "-";    // file, "-" = stdout, "" = none
   std::string trace;        // file for the final mean-policy trial, "" = none
+  std::string plot;         // --plot FILE.png: the curve drawn by gnuplot after the run, "" = none
   bool quiet = false;
   bool evaluate = false;
   bool bench = false;
