@@ -2,6 +2,7 @@ iwpgpe_add_test(core_unit
   SOURCES test_rng.cpp test_ring_buffer.cpp test_gaussian.cpp
           test_pgpe_estimator.cpp test_pgpe_learner.cpp test_reinforce.cpp
           test_footprint.cpp test_natural_step.cpp test_checkpoint.cpp test_recursive_step.cpp test_update_slices.cpp test_finite.cpp
+          test_stall_rule.cpp test_exploration_rules.cpp
   LIBS iwpgpe::core)
 
 iwpgpe_add_no_alloc_test(core_no_alloc

@@ -107,7 +107,7 @@ TEST_CASE("checkpoint sizes of the robot's learners are fixed and pinned", "[che
                    PgpeLearner<double, 55, 64>::checkpoint_signature()));
 }
 
-TEST_CASE("a loaded PGPE learner continues bit for bit, for every weighting and step rule", "[checkpoint]") {
+TEST_CASE("a loaded PGPE learner continues bit for bit, for every weighting, step rule and exploration option", "[checkpoint]") {
   using L = PgpeLearner<double, 12, 24, 8>;
   PgpeConfig<double> c = L::default_config();
   c.reuse_window = 20;
@@ -133,6 +133,22 @@ TEST_CASE("a loaded PGPE learner continues bit for bit, for every weighting and 
     c.symmetric_sampling = true;
     c.samples_per_update = 6;
     check_continues_bit_for_bit<L>(c);  // 37 rollouts: the save falls mid-pair
+  }
+  SECTION("ClipUp, ranks, the fresh path, shape-only tau and the stall rule (restarting)") {
+    c.step_rule = StepRule::kClipUp;
+    c.learning_rate = 0.05;
+    c.clipup_max_speed = 0.1;
+    c.stddev_learning_rate = 0.2;
+    c.rank_returns = true;
+    c.stddev_path_fresh = true;
+    c.stddev_path_gain = 0.2;
+    c.stddev_shape_only = true;
+    c.stall_updates = 2;
+    c.restart_stddev = 1.0;
+    check_continues_bit_for_bit<L>(c);
+    c.step_rule = StepRule::kNatural;
+    c.learning_rate = 0.3;
+    check_continues_bit_for_bit<L>(c);
   }
   SECTION("float, and without generation storage") {
     check_continues_bit_for_bit<PgpeLearner<float, 12, 24, 8>>(PgpeLearner<float, 12, 24, 8>::default_config());

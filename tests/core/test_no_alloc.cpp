@@ -50,22 +50,37 @@ TEST_CASE("IW-PGPE draw, record and update allocate nothing, for every estimator
                                   Weighting::kBalanceHeuristic};
   for (Weighting w : weightings) {
     for (ReuseWindow win : {ReuseWindow::kFixed, ReuseWindow::kAdaptiveEss}) {
-      PgpeConfig<double> c;
-      c.weighting = w;
-      c.window = win;
-      c.learning_rate = 0.3;
-      c.initial_stddev = 0.5;
-      c.symmetric_sampling = (w == Weighting::kTruncated);
-      c.samples_per_update = 4;
-      c.reuse_window = 12;
-      static Learner learner;  // static storage, as on the robot
-      REQUIRE(learner.configure(c, Learner::Vector::Constant(1.0), 5U) == Status::kOk);
-      AllocationWindow window;
-      {
-        EigenMallocForbidden guard;
-        run_updates(learner, 20);
+      for (int variant = 0; variant < 3; ++variant) {
+        PgpeConfig<double> c;
+        c.weighting = w;
+        c.window = win;
+        c.learning_rate = 0.3;
+        c.initial_stddev = 0.5;
+        c.symmetric_sampling = (w == Weighting::kTruncated);
+        c.samples_per_update = 4;
+        c.reuse_window = 12;
+        if (variant > 0) {  // issue 31's options: ranks, the fresh path, shape-only τ, restarts
+          c.rank_returns = true;
+          c.stddev_path_fresh = true;
+          c.stddev_path_gain = 0.2;
+          c.stddev_shape_only = variant == 1;
+          c.stall_updates = 2;
+          c.restart_stddev = 1.0;
+        }
+        if (variant == 2) {  // ClipUp
+          c.step_rule = StepRule::kClipUp;
+          c.learning_rate = 0.05;
+          c.clipup_max_speed = 0.1;
+        }
+        static Learner learner;  // static storage, as on the robot
+        REQUIRE(learner.configure(c, Learner::Vector::Constant(1.0), 5U) == Status::kOk);
+        AllocationWindow window;
+        {
+          EigenMallocForbidden guard;
+          run_updates(learner, 20);
+        }
+        CHECK(window.allocations() == 0U);
       }
-      CHECK(window.allocations() == 0U);
     }
   }
 }

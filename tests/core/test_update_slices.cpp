@@ -123,6 +123,30 @@ PgpeConfig<float> variant(int k) {
       c.reuse_window = 64;
       c.window = ReuseWindow::kAdaptiveEss;
       break;
+    case 10:  // ClipUp with ranks, the fresh path and the stall rule
+      c.step_rule = StepRule::kClipUp;
+      c.learning_rate = 0.02F;
+      c.clipup_max_speed = 0.05F;
+      c.stddev_learning_rate = 0.1F;
+      c.rank_returns = true;
+      c.stddev_path_fresh = true;
+      c.stddev_path_gain = 0.1F;
+      c.stall_updates = 3;
+      c.restart_stddev = 1.0F;
+      break;
+    case 11:  // the natural step with ranks, shape-only τ, the fresh path, restarts
+      c.rank_returns = true;
+      c.stddev_shape_only = true;
+      c.stddev_path_fresh = true;
+      c.stddev_path_gain = 0.2F;
+      c.stall_updates = 3;
+      c.restart_stddev = 1.0F;
+      break;
+    case 12:  // the additive rules' bounded relative τ change
+      c.step_rule = StepRule::kNormalized;
+      c.max_stddev_change = 0.05F;
+      c.rank_returns = true;
+      break;
     default: break;
   }
   return c;
@@ -131,7 +155,7 @@ PgpeConfig<float> variant(int k) {
 }  // namespace
 
 TEST_CASE("an update spread over slices gives update()'s bits for every estimator option") {
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < 13; ++k) {
     INFO("variant " << k);
     Learner a;
     Learner b;
