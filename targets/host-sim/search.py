@@ -2,7 +2,7 @@
 """The hyper-parameter search that scores the long run: Optuna (Debian's
 python3-optuna 3.1: TPE, multivariate, constant liar, median pruning) over
 every knob of one method at once, on BOTH tasks together, on training seeds
-only (reaching 1-5, cart-pole 1-16 unless told; never the held-out 101-120).
+only (reaching 41-45, cart-pole 41-56 unless told; never the held-out 101-120).
 
   methods (their search spaces: the marked "SEARCH SPACES" section below,
   one function per method):
@@ -101,7 +101,10 @@ BUDGET = OLD_BUDGET  # the old name (the old score's budgets), for older callers
 CSV_RESOLUTION = 10  # at most this many learning trials between two rows of the curve
 OBJECTIVE = ("longrun-1: mean over tasks of mean over budgets (reaching 300/600/1200/2400, cart-pole "
              "100/300/600) of mean over seeds of the mean-policy return in (0.9 B, B] / R*")
-REACH_SEEDS, CART_SEEDS = "1-5", "1-16"
+# Training seeds none of the earlier work tuned on: 1-10 were the last
+# search's (its default scores 0.71 on reaching seeds 1-5 and 0.62 on 201-205:
+# it fits them), 21-40 its finalists' validation, 101-120 are held out.
+REACH_SEEDS, CART_SEEDS = "41-45", "41-56"
 
 
 def reference_returns():
