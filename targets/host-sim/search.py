@@ -102,8 +102,9 @@ CSV_RESOLUTION = 10  # at most this many learning trials between two rows of the
 OBJECTIVE = ("longrun-1: mean over tasks of mean over budgets (reaching 300/600/1200/2400, cart-pole "
              "100/300/600) of mean over seeds of the mean-policy return in (0.9 B, B] / R*")
 # Training seeds none of the earlier work tuned on: 1-10 were the last
-# search's (its default scores 0.71 on reaching seeds 1-5 and 0.62 on 201-205:
-# it fits them), 21-40 its finalists' validation, 101-120 are held out.
+# search's (its default reaches 0.85 of R* on reaching seeds 1-5, averaged
+# over the four budgets, and 0.68 on seeds 201-205: it fits them), 21-40 its
+# finalists' validation, 101-120 are held out.
 REACH_SEEDS, CART_SEEDS = "41-45", "41-56"
 
 

@@ -1,11 +1,48 @@
 // iwpgpe/detail/pgpe_estimator.hpp — the estimator math behind
 // PgpeLearner::update(): importance weights (plain, self-normalised,
-// truncated, balance heuristic), the ESS-selected window, the weighted return
-// statistics, the optimal baseline b*, the gradient, and the three step rules
-// with their trust region and divergences; for the natural rule also the
-// recursive inner steps on the window's importance-weighted surrogate and the
-// step-size path. Not a public interface: it reads the learner's state
-// through a View and keeps only scratch.
+// truncated, balance heuristic), the ESS-selected window, the window's values
+// (returns or centered weighted ranks), the optimal baseline b*, the
+// gradient, and the four step rules (fixed, normalised, natural, ClipUp) with
+// their bounds and divergences; for the natural rule also the recursive inner
+// steps on the window's importance-weighted surrogate, and for the natural and
+// ClipUp rules the step-size path. Not a public interface: it reads the
+// learner's state through a View and keeps only scratch. The Gaussian's
+// log-density and scores are DiagonalGaussian's (diagonal_gaussian.hpp), not
+// a copy.
+//
+// The stages of advance() and the scratch each writes and reads (M = window_,
+// rows 0..M-1 newest first). A member may be read from the stage that writes
+// it until the update finishes (advance() back at kIdle) or is cancel()ed;
+// after a finished kOk update only the proposal (next_mean_, next_stddev_,
+// next_path_, step_z_, next_velocity_) and gradient_* / gradient_scale_ (for
+// gradient() and scaled_gradient()) stay meaningful, until the next advance().
+// table_ alone outlives updates (its rows are kept by generation and
+// forgotten by forget_row()/forget_table()).
+//
+//   stage          writes                                        reads
+//   kIdle          window_, theta_, row_, after_behaviour_,      the ring, the stored generations
+//   (start)        runs_, run_generation_, run_log_share_,
+//                  oldest_ (balance heuristic)
+//   kBehaviour     table_ cells and row ranges, log_behaviour_,  window_, row_, theta_, runs_, run_*,
+//   (one or more)  log_target_ (balance heuristic), row_         oldest_; plain/self-normalised/
+//                                                                truncated: the records' log p(θ|ρ')
+//   kSelectWindow  log_weight_; then as kIdle for the selected   log_behaviour_, log_target_, theta_
+//   (adaptive)     window (window_, theta_, row_, run_*, ...)
+//   kWeigh         log_weight_, relative_, weighing_             theta_, log_behaviour_, log_target_,
+//                                                                the ring's returns
+//   kShape         value_, order_ (ranks), value_mean_,           relative_, the ring's returns
+//                  value_stddev_
+//   kBaseline      baseline_                                     relative_, value_, theta_, weighing_
+//   kGradient      coefficient_, gradient_mean_,                 value_, relative_, baseline_, theta_,
+//                  gradient_stddev_, gradient_scale_             weighing_.absolute_scale
+//   kStep          step_mean_, step_stddev_, offset_mean_,        gradient_*, gradient_scale_, value_,
+//                  offset_log_stddev_, next_mean_, next_stddev_,  value_mean_, value_stddev_, baseline_,
+//                  next_path_, step_z_, next_velocity_; inner    theta_, window_, the View's path,
+//                  steps (K > 1) also log_weight_, relative_,    previous step and velocity
+//                  coefficient_, gradient_* under candidates
+//
+// Scratch not in the table: stage_ (the next stage). Every stage is bounded:
+// see Stage below for its cost.
 #pragma once
 
 #include <algorithm>
@@ -108,8 +145,10 @@ class PgpeEstimator {
   /// kSelectWindow (kAdaptiveEss only, O(M·P); then kBehaviour again for
   /// the selected window) → kWeigh (O(M·P), 2M exps) → kBaseline (O(M·P)
   /// divisions) → kGradient (O(M·P)) → kStep (the step rule: O(P), 3P
-  /// exps/logs; with inner_steps K > 1 also K−1 inner steps of
-  /// O((1 + max_backtracks)·M·P) each, all in this one call).
+  /// exps/logs, O(M·P) more for the fresh path; with inner_steps K > 1 also
+  /// K−1 inner steps of O((1 + max_backtracks)·M·P) each, all in this one
+  /// call). kShape, between kWeigh and kBaseline: O(M) for returns, O(M²)
+  /// comparisons at worst for ranks.
   enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kShape, kBaseline, kGradient, kStep };
   /// Table cells (log-densities of P parameters) one kBehaviour call
   /// computes beyond its first row; a row's mixture counts kMixtureCells.
