@@ -496,7 +496,11 @@ def issue31_goals(allstats, budget, ref, nseeds):
         else:
             k = len(d["stalled"])
             fin = ", ".join(f"{d['final'][i] / ref['reaching']:.1%}" for i in d["stalled"])
-            goal("3", "reaching", text, k == 0, f"{k}/{len(d['gain'])} stalled" + (f" (final {fin})" if k else ""),
+            # A run that has converged gains little too: the count is literal,
+            # and how many of the stalled runs ended below 95 % of R* is said beside it.
+            low = sum(1 for i in d["stalled"] if d["final"][i] < 0.95 * ref["reaching"])
+            goal("3", "reaching", text, k == 0,
+                 f"{k}/{len(d['gain'])} stalled" + (f" (final {fin}; {low} of them below 95 % of R*)" if k else ""),
                  k, 0)
         at_goal("4", "reaching", 600, 90)
         for gid, lv, within in (("5", 80, 330), ("6", 90, 600), ("7", 95, 900)):
