@@ -134,7 +134,7 @@ extern "C" {
 #else
 #error "IWPGPE_RING_CAPACITY must be 64 or 32"
 #endif
-/** The learner state added after ABI 6 for P policy parameters (ABI 17 on:
+/** The learner state added after ABI 6 for P policy parameters (ABI 16 on:
  *  ClipUp's velocity, tau0 and the stall rule's best mean, P floats each,
  *  and its best return, flag and two counters: 13 bytes). */
 #define IWPGPE_CHECKPOINT_STATE_LATER_BYTES(P) (3u * 4u * (P) + 13u)
