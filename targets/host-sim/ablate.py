@@ -31,12 +31,20 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import search  # noqa: E402
 
-NEGATIONS = {"--symmetric": "--no-symmetric", "--no-symmetric": "--symmetric",
-             "--feature-stddev": "--uniform-stddev", "--uniform-stddev": "--feature-stddev",
-             "--fixed-stddev": "--learn-stddev", "--learn-stddev": "--fixed-stddev",
-             "--rank-returns": "--raw-returns", "--raw-returns": "--rank-returns",
-             "--stddev-path-fresh": "--stddev-path-step", "--stddev-path-step": "--stddev-path-fresh",
-             "--stddev-shape-only": "--stddev-full-gradient", "--stddev-full-gradient": "--stddev-shape-only"}
+def negations(binary=None):
+    """Every on/off switch of the learner and its negation, read from
+    `iwpgpe-host-sim --help` (a BOOL row of the schema prints
+    "--flag | --flag-off"): a new switch needs no edit here."""
+    import re
+    import subprocess
+    text = subprocess.run([binary or search.BIN, "--help"], capture_output=True, text=True, check=True).stdout
+    out = {}
+    for a, b in re.findall(r"^\s+(--[a-z0-9-]+) \| (--[a-z0-9-]+)\s", text, re.M):
+        out[a], out[b] = b, a
+    return out
+
+
+NEGATIONS = negations() if os.path.exists(search.BIN) else {}
 SWITCHES = set(NEGATIONS)
 
 

@@ -134,21 +134,13 @@ TEST_CASE("a loaded PGPE learner continues bit for bit, for every weighting, ste
     c.samples_per_update = 6;
     check_continues_bit_for_bit<L>(c);  // 37 rollouts: the save falls mid-pair
   }
-  SECTION("ClipUp, ranks, the fresh path, shape-only tau and the stall rule (restarting)") {
-    c.step_rule = StepRule::kClipUp;
-    c.learning_rate = 0.05;
-    c.clipup_max_speed = 0.1;
-    c.stddev_learning_rate = 0.2;
-    c.rank_returns = true;
-    c.stddev_path_fresh = true;
-    c.stddev_path_gain = 0.2;
-    c.stddev_shape_only = true;
-    c.stall_updates = 2;
-    c.restart_stddev = 1.0;
-    check_continues_bit_for_bit<L>(c);
-    c.step_rule = StepRule::kNatural;
-    c.learning_rate = 0.3;
-    check_continues_bit_for_bit<L>(c);
+  SECTION("every option after ABI 6 on (ClipUp, ranks, the fresh path, shape-only tau, restarts), both steps") {
+    PgpeConfig<double> e = PgpeConfig<double>::exercising_later_rows();
+    e.reuse_window = 20;
+    check_continues_bit_for_bit<L>(e);
+    e.step_rule = StepRule::kNatural;
+    e.learning_rate = 0.3;
+    check_continues_bit_for_bit<L>(e);
   }
   SECTION("float, and without generation storage") {
     check_continues_bit_for_bit<PgpeLearner<float, 12, 24, 8>>(PgpeLearner<float, 12, 24, 8>::default_config());

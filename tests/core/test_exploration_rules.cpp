@@ -260,7 +260,7 @@ TEST_CASE("the fresh-rollout path stays at its null length when returns are nois
   CHECK(step > 1.3);
 }
 
-TEST_CASE("every option of issue 31 refuses a value outside its range, changing nothing") {
+TEST_CASE("ClipUp's and the tau options refuse a value outside their range, changing nothing") {
   Learner l;
   REQUIRE(l.configure(clipup_config(), Vec::Constant(0.5), 1U) == Status::kOk);
   const Vec mean = l.mean();
@@ -286,21 +286,6 @@ TEST_CASE("every option of issue 31 refuses a value outside its range, changing 
   }
   {
     PgpeConfig<double> c = clipup_config();
-    c.stall_updates = Learner::kMaxStallUpdates + 1U;
-    refused(c);
-  }
-  for (const double bad : {-1e-3, kNaN, kInf}) {
-    PgpeConfig<double> c = clipup_config();
-    c.stall_min_gain = bad;
-    refused(c);
-  }
-  for (const double bad : {0.0, -0.5, 1.5, kNaN}) {
-    PgpeConfig<double> c = clipup_config();
-    c.restart_stddev = bad;
-    refused(c);
-  }
-  {
-    PgpeConfig<double> c = clipup_config();
     c.step_rule = static_cast<StepRule>(4);  // not a declared rule
     refused(c);
   }
@@ -310,8 +295,5 @@ TEST_CASE("every option of issue 31 refuses a value outside its range, changing 
   PgpeConfig<double> edge = clipup_config();
   edge.clipup_momentum = 0;
   edge.max_stddev_change = 1;
-  edge.stall_updates = Learner::kMaxStallUpdates;
-  edge.stall_min_gain = 0;
-  edge.restart_stddev = 1;
   CHECK(Learner::validate(edge) == Status::kOk);
 }

@@ -59,18 +59,13 @@ TEST_CASE("IW-PGPE draw, record and update allocate nothing, for every estimator
         c.symmetric_sampling = (w == Weighting::kTruncated);
         c.samples_per_update = 4;
         c.reuse_window = 12;
-        if (variant > 0) {  // issue 31's options: ranks, the fresh path, shape-only τ, restarts
-          c.rank_returns = true;
-          c.stddev_path_fresh = true;
-          c.stddev_path_gain = 0.2;
-          c.stddev_shape_only = variant == 1;
-          c.stall_updates = 2;
-          c.restart_stddev = 1.0;
-        }
-        if (variant == 2) {  // ClipUp
-          c.step_rule = StepRule::kClipUp;
-          c.learning_rate = 0.05;
-          c.clipup_max_speed = 0.1;
+        if (variant > 0) {  // every option after ABI 6 on, on the ClipUp (1) and the natural (2) step
+          const PgpeConfig<double> e = PgpeConfig<double>::exercising_later_rows();
+          c.step_rule = variant == 1 ? e.step_rule : StepRule::kNatural;
+#define IWPGPE_TEST_LATER_ROW_(name, ...) c.name = e.name;
+          IWPGPE_PGPE_TABLE_LATER(IWPGPE_TEST_LATER_ROW_)
+#undef IWPGPE_TEST_LATER_ROW_
+          if (variant == 1) { c.learning_rate = e.learning_rate; }
         }
         static Learner learner;  // static storage, as on the robot
         REQUIRE(learner.configure(c, Learner::Vector::Constant(1.0), 5U) == Status::kOk);

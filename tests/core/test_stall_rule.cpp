@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "iwpgpe/detail/stall_rule.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
@@ -90,7 +91,6 @@ using Vec = Learner::Vector;
 PgpeConfig<double> stall_config(std::uint32_t k) {
   PgpeConfig<double> c = Learner::default_config();
   c.reuse_window = 16;
-  c.rank_returns = true;
   c.stall_updates = k;
   c.stall_min_gain = 1e-3;
   c.restart_stddev = 0.5;
@@ -156,6 +156,36 @@ TEST_CASE("the learner never restarts while its return improves steadily") {
   }
   CHECK(l.stall_state().best_return > first);  // it did improve
   CHECK(q(l.mean()) > q(Vec::Zero()));
+}
+
+TEST_CASE("the stall rule's options refuse a value outside their range, changing nothing") {
+  Learner l;
+  REQUIRE(l.configure(stall_config(5U), Vec::Constant(0.5), 1U) == Status::kOk);
+  const auto refused = [&](const PgpeConfig<double>& c) {
+    CHECK(Learner::validate(c) == Status::kInvalidConfig);
+    CHECK(l.configure(c, Vec::Zero(), 2U) == Status::kInvalidConfig);
+    CHECK(l.set_options(c) == Status::kInvalidConfig);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  PgpeConfig<double> c = stall_config(Learner::kMaxStallUpdates + 1U);
+  refused(c);
+  for (const double bad : {-1e-3, nan, inf}) {
+    c = stall_config(5U);
+    c.stall_min_gain = bad;
+    refused(c);
+  }
+  for (const double bad : {0.0, -0.5, 1.5, nan}) {
+    c = stall_config(5U);
+    c.restart_stddev = bad;
+    refused(c);
+  }
+  CHECK(l.mean() == Vec::Constant(0.5));
+  CHECK(l.config().stall_updates == 5U);
+  c = stall_config(Learner::kMaxStallUpdates);  // the edges are accepted
+  c.stall_min_gain = 0;
+  c.restart_stddev = 1;
+  CHECK(Learner::validate(c) == Status::kOk);
 }
 
 TEST_CASE("stall_updates = 0 never restarts, and leaves rho exactly as without the rule's state") {

@@ -123,29 +123,18 @@ PgpeConfig<float> variant(int k) {
       c.reuse_window = 64;
       c.window = ReuseWindow::kAdaptiveEss;
       break;
-    case 10:  // ClipUp with ranks, the fresh path and the stall rule
-      c.step_rule = StepRule::kClipUp;
-      c.learning_rate = 0.02F;
-      c.clipup_max_speed = 0.05F;
-      c.stddev_learning_rate = 0.1F;
-      c.rank_returns = true;
-      c.stddev_path_fresh = true;
-      c.stddev_path_gain = 0.1F;
-      c.stall_updates = 3;
-      c.restart_stddev = 1.0F;
+    case 10:  // every option after ABI 6 on: ClipUp, ranks, the fresh path, shape-only τ, restarts
+      c = PgpeConfig<float>::exercising_later_rows();
       break;
-    case 11:  // the natural step with ranks, shape-only τ, the fresh path, restarts
-      c.rank_returns = true;
-      c.stddev_shape_only = true;
-      c.stddev_path_fresh = true;
-      c.stddev_path_gain = 0.2F;
-      c.stall_updates = 3;
-      c.restart_stddev = 1.0F;
+    case 11:  // the same on the natural step
+      c = PgpeConfig<float>::exercising_later_rows();
+      c.step_rule = StepRule::kNatural;
+      c.learning_rate = 0.3F;
       break;
-    case 12:  // the additive rules' bounded relative τ change
+    case 12:  // ... on the normalised step (the bounded relative τ change, the mean-step bound)
+      c = PgpeConfig<float>::exercising_later_rows();
       c.step_rule = StepRule::kNormalized;
-      c.max_stddev_change = 0.05F;
-      c.rank_returns = true;
+      c.learning_rate = 0.3F;
       break;
     default: break;
   }

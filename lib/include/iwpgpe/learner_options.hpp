@@ -51,9 +51,9 @@ enum class StepRule : std::uint8_t {
   kNatural,
   /// ClipUp (Toklu, Liskowski, Srivastava, PPSN 2020; pgpelib's semantics)
   /// for η: the natural-η gradient τ² ⊙ g_η normalised to unit length,
-  /// v ← m v + ε ĝ with ‖v‖ clipped to clipup_max_speed (units of θ per
+  /// v ← m v + ε ĝ with ‖v‖ clipped to a maximum speed (units of θ per
   /// update), η ← η + v: the mean travels at a bounded speed whatever τ is.
-  /// τ as pgpelib: τ ← τ + ε_τ τ² ⊙ g_τ, each |Δτ_i| ≤ max_stddev_change·τ_i.
+  /// τ as pgpelib: τ ← τ + ε_τ τ² ⊙ g_τ, each |Δτ_i| bounded relative to τ_i.
   kClipUp,
 };
 

@@ -58,6 +58,19 @@ struct PgpeConfig {
 #undef IWPGPE_PGPE_PAPER_
     return c;
   }
+
+  /// Every option after ABI 6 on, at a value that exercises it (the rows of
+  /// IWPGPE_PGPE_EXERCISE_TABLE over the defaults; the ClipUp step): not a
+  /// tuned configuration, but what the tests run the learner's guarantees
+  /// under (sliced update, checkpoint round trip, no allocation), so that a
+  /// new option is covered by its schema line. Cannot fail. O(1).
+  static constexpr PgpeConfig exercising_later_rows() noexcept {
+    PgpeConfig c{};
+#define IWPGPE_PGPE_EXERCISE_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
+    IWPGPE_PGPE_EXERCISE_TABLE(IWPGPE_PGPE_EXERCISE_)
+#undef IWPGPE_PGPE_EXERCISE_
+    return c;
+  }
 };
 
 }  // namespace iwpgpe

@@ -110,7 +110,7 @@ class PgpeLearner {
   static Status validate(const Config& c) noexcept;
   static constexpr std::uint32_t kMaxInnerSteps = 16U;
   static constexpr std::uint32_t kMaxBacktracks = 16U;
-  /// Largest stall_updates (the stall rule's K).
+  /// Largest K of the stall rule (its schema row's upper bound).
   static constexpr std::uint32_t kMaxStallUpdates = 1000000U;
 
   /// Starts learning afresh: η = initial_mean, τ = initial_stddev, empty
@@ -383,7 +383,7 @@ class PgpeLearner {
   std::uint32_t lost_rollouts_ = 0;
   Vector stddev_path_ = Vector::Zero();    ///< the step-size path s (PgpeConfig::stddev_path_rate)
   Vector previous_step_ = Vector::Zero();  ///< Δη/τ of the last successful update
-  Vector velocity_ = Vector::Zero();       ///< ClipUp's v (PgpeConfig::clipup_momentum, clipup_max_speed)
+  Vector velocity_ = Vector::Zero();       ///< ClipUp's v (StepRule::kClipUp)
   Vector initial_stddev_ = Vector::Zero(); ///< τ₀ as configured: the stall rule's restart reference
   Vector best_mean_ = Vector::Zero();      ///< η of the best estimated return (the stall rule)
   detail::StallState<Scalar> stall_{};

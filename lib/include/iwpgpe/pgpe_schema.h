@@ -182,4 +182,27 @@
   X(stddev_path_gain, REAL, 0)                                                                                 \
   X(scale_initial_stddev, BOOL, 0)
 
+/* Every row after ABI 6 set to a value that exercises it (not a tuned
+ * configuration: PgpeConfig<S>::exercising_later_rows(), over the defaults):
+ * what the tests run the learner's guarantees under — a sliced update equals
+ * update(), a checkpoint continues bit for bit, nothing allocates — with each
+ * later option on (the ClipUp step; the natural step is the same with
+ * step_rule kNatural). A new row adds its line here, so those tests cover it
+ * without naming it. X(name, kind, value) as IWPGPE_PGPE_PAPER_TABLE. */
+#define IWPGPE_PGPE_EXERCISE_TABLE(X)                                                                          \
+  X(step_rule, STEP_RULE, kClipUp)                                                                             \
+  X(learning_rate, REAL, 0.03)                                                                                 \
+  X(stddev_learning_rate, REAL, 0.1)                                                                           \
+  X(stddev_path_gain, REAL, 0.1)                                                                               \
+  X(max_mean_step, REAL, 0.5)                                                                                  \
+  X(rank_returns, BOOL, 1)                                                                                     \
+  X(clipup_momentum, REAL, 0.8)                                                                                \
+  X(clipup_max_speed, REAL, 0.06)                                                                              \
+  X(max_stddev_change, REAL, 0.1)                                                                              \
+  X(stddev_path_fresh, BOOL, 1)                                                                                \
+  X(stddev_shape_only, BOOL, 1)                                                                                \
+  X(stall_updates, U32, 2)                                                                                     \
+  X(stall_min_gain, REAL, 0.01)                                                                                \
+  X(restart_stddev, REAL, 1)
+
 #endif /* IWPGPE_PGPE_SCHEMA_H */

@@ -32,7 +32,7 @@ struct UpdateReport {
   Scalar final_ess = 0;              ///< ESS of the window under the proposed ρ (the candidate's), rollouts
   Scalar rate_factor = 0;            ///< (ESS/N)^β the rates were multiplied by (1: off)
   Scalar path_length = 0;            ///< ‖s‖/E‖N(0,I)‖ of the step-size path after this update (≈ 1: unrelated steps)
-  // ---- the stall rule (PgpeConfig::stall_updates)
+  // ---- the stall rule (detail/stall_rule.hpp)
   std::uint32_t updates_since_best = 0;  ///< updates since the estimated return last reached a new best
   std::uint32_t restarted = 0;           ///< 1: this update restarted exploration around the best mean
   // ---- filled by the tick controller, which knows the task's feature groups (0 from a learner alone)

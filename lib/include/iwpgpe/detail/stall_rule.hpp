@@ -1,5 +1,5 @@
-// iwpgpe/detail/stall_rule.hpp — the stall rule of PgpeLearner
-// (PgpeConfig::stall_updates, stall_min_gain, restart_stddev): a small pure
+// iwpgpe/detail/stall_rule.hpp — the stall rule of PgpeLearner (its three
+// rows in iwpgpe/pgpe_schema.h: K, the minimal gain, the restart level): a small pure
 // function of plain data, so that the learner's mode logic is tested on the
 // host by itself (tests/core/test_stall_rule.cpp). Not a public interface.
 //
@@ -7,11 +7,11 @@
 // of the expected return under the distribution it has just left, Ĵ(ρ) =
 // Σ w R / Σ w over the window (UpdateReport::mean_return; generic: never the
 // target or a task metric). A new best is an estimate above the best so far
-// by more than stall_min_gain·|best|. When K = stall_updates updates in a row
+// by more than the minimal gain times |best|. When K updates in a row
 // bring none and τ has shrunk below the restart level (the geometric mean of
-// τ_i/τ₀_i at most restart_stddev: exploration has converged), the verdict is
+// τ_i/τ₀_i at most the restart level: exploration has converged), the verdict is
 // a restart: the learner moves η back to the mean of the best estimate and
-// widens every τ_i to at least restart_stddev·τ₀_i (a local restart in the
+// widens every τ_i to at least the level times τ₀_i (a local restart in the
 // style of IPOP-/BIPOP-CMA-ES), keeping the ring, whose rollouts the next
 // updates re-weight as usual. The state only ever counts up between restarts.
 #pragma once
@@ -38,14 +38,15 @@ enum class StallVerdict : std::uint8_t {
 };
 
 /// The verdict on one successful update, with its estimated return
-/// `estimate` (finite). `log_stddev_ratio()` returns mean_i log(τ_i/τ₀_i)
+/// `estimate` (finite), K = `k`, the minimal relative gain `min_gain` and the
+/// restart level `restart_level`. `log_stddev_ratio()` returns mean_i log(τ_i/τ₀_i)
 /// of the distribution after the update; it is called only when K updates
 /// without a new best have passed (its P logarithms are paid only then).
-/// stall_updates = 0 turns restarts off (the best is still tracked). Cannot
+/// k = 0 turns restarts off (the best is still tracked). Cannot
 /// fail. O(1) plus the callback.
 template <typename Scalar, class LogStddevRatio>
-StallVerdict stall_verdict(StallState<Scalar>& s, Scalar estimate, std::uint32_t stall_updates, Scalar min_gain,
-                           Scalar restart_stddev, LogStddevRatio&& log_stddev_ratio) noexcept {
+StallVerdict stall_verdict(StallState<Scalar>& s, Scalar estimate, std::uint32_t k, Scalar min_gain,
+                           Scalar restart_level, LogStddevRatio&& log_stddev_ratio) noexcept {
   if (!s.has_best || estimate > s.best_return + min_gain * std::fabs(s.best_return)) {
     s.best_return = estimate;
     s.has_best = true;
@@ -53,9 +54,9 @@ StallVerdict stall_verdict(StallState<Scalar>& s, Scalar estimate, std::uint32_t
     return StallVerdict::kImproved;
   }
   if (s.since_best < std::numeric_limits<std::uint32_t>::max()) { ++s.since_best; }
-  if (stall_updates == 0U || s.since_best < stall_updates) { return StallVerdict::kWaiting; }
+  if (k == 0U || s.since_best < k) { return StallVerdict::kWaiting; }
   const Scalar ratio = log_stddev_ratio();
-  if (!(ratio <= std::log(restart_stddev))) { return StallVerdict::kWaiting; }
+  if (!(ratio <= std::log(restart_level))) { return StallVerdict::kWaiting; }
   s.since_best = 0;
   if (s.restarts < std::numeric_limits<std::uint32_t>::max()) { ++s.restarts; }
   return StallVerdict::kRestart;
