@@ -171,6 +171,7 @@ void override_field(T& field, const std::optional<U>& given) {
 template <class Learner>
 bool build_config(const host_sim::Options& o, typename Learner::Config& c, std::string& err) {
   c = o.paper_preset ? Learner::Config::paper() : Learner::default_config();
+  if (o.learner == "pgpe-clipup") { c = Learner::Config::pgpe_clipup(); }
   if (o.learner == "pgpe") { c.estimator = iwpgpe::Estimator::kOnPolicy; }
   if (o.learner == "iwpgpe-adaptive") { c.window = iwpgpe::ReuseWindow::kAdaptiveEss; }
 #define HOST_SIM_OVERRIDE_(name, ...) override_field(c.name, o.name);

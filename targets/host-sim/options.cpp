@@ -31,6 +31,7 @@ const char* usage() {
          "      iwpgpe           the library default configuration\n"
          "      pgpe             the default with estimator on-policy (same step)\n"
          "      iwpgpe-paper     the paper's literal setting (= --preset paper)\n"
+         "      pgpe-clipup      the strongest on-policy PGPE: PgpeConfig::pgpe_clipup() (ClipUp, ranks, no reuse)\n"
          "      iwpgpe-adaptive  the default with the ESS-selected window (= --window adaptive)\n"
          "      reinforce        REINFORCE on the same linear policy (ReinforceConfig defaults)\n"
          "  --preset paper                   start from PgpeConfig::paper() instead of the default\n"
@@ -425,13 +426,17 @@ bool check_names(Options& o, const std::string& preset, std::string& error) {
     error = "unknown task '" + o.task + "' (expected reaching|cart-pole)";
     return false;
   }
-  if (o.learner != "iwpgpe" && o.learner != "pgpe" && o.learner != "iwpgpe-paper" &&
+  if (o.learner != "iwpgpe" && o.learner != "pgpe" && o.learner != "iwpgpe-paper" && o.learner != "pgpe-clipup" &&
       o.learner != "iwpgpe-adaptive" && o.learner != "reinforce") {
-    error = "unknown learner '" + o.learner + "' (expected iwpgpe|pgpe|iwpgpe-paper|iwpgpe-adaptive|reinforce)";
+    error = "unknown learner '" + o.learner + "' (expected iwpgpe|pgpe|iwpgpe-paper|pgpe-clipup|iwpgpe-adaptive|reinforce)";
     return false;
   }
   if (!preset.empty() && preset != "paper") {
     error = "unknown preset '" + preset + "' (expected paper)";
+    return false;
+  }
+  if (!preset.empty() && o.learner == "pgpe-clipup") {
+    error = "--preset does not apply to --learner pgpe-clipup (which is PgpeConfig::pgpe_clipup())";
     return false;
   }
   o.paper_preset = preset == "paper" || o.learner == "iwpgpe-paper";
@@ -454,8 +459,8 @@ bool check_learner_scope(const Options& o, const ParseState& st, std::string& er
       return false;
     }
   }
-  if (o.learner == "pgpe" && !iw_only.empty()) {
-    error = iw_only + " does not apply to --learner pgpe (on-policy: no reuse)";
+  if ((o.learner == "pgpe" || o.learner == "pgpe-clipup") && !iw_only.empty()) {
+    error = iw_only + " does not apply to --learner " + o.learner + " (on-policy: no reuse)";
     return false;
   }
   if (o.learner == "iwpgpe-adaptive" && o.window) {

@@ -297,3 +297,28 @@ TEST_CASE("ClipUp's and the tau options refuse a value outside their range, chan
   edge.max_stddev_change = 1;
   CHECK(Learner::validate(edge) == Status::kOk);
 }
+
+TEST_CASE("the pgpe_clipup preset is on-policy ClipUp on ranks with mirrored pairs, valid, and it learns") {
+  constexpr PgpeConfig<double> c = PgpeConfig<double>::pgpe_clipup();
+  STATIC_REQUIRE(c.estimator == Estimator::kOnPolicy);
+  STATIC_REQUIRE(c.step_rule == StepRule::kClipUp);
+  STATIC_REQUIRE(c.rank_returns);
+  STATIC_REQUIRE(c.symmetric_sampling);
+  STATIC_REQUIRE(c.samples_per_update % 2U == 0U);
+  STATIC_REQUIRE(c.max_stddev_change > 0);
+  using L = PgpeLearner<double, P, 64, 16>;
+  REQUIRE(L::validate(c) == Status::kOk);
+  const auto q = far_problem();
+  L l;
+  REQUIRE(l.configure(c, L::Vector::Zero(), 3U) == Status::kOk);
+  for (int u = 0; u < 40; ++u) {
+    while (!l.update_due()) {
+      L::Vector th;
+      REQUIRE(l.draw(th) == Status::kOk);
+      REQUIRE(l.record_return(q(th)) == Status::kOk);
+    }
+    REQUIRE(l.update() == Status::kOk);
+    CHECK(l.velocity().norm() <= c.clipup_max_speed * (1 + 1e-12));
+  }
+  CHECK(q(l.mean()) > 0.5 * q(L::Vector::Zero()));
+}

@@ -59,6 +59,18 @@ struct PgpeConfig {
     return c;
   }
 
+  /// The strongest on-policy PGPE (the rows of IWPGPE_PGPE_CLIPUP_TABLE over
+  /// the defaults): no reuse, mirrored pairs, ClipUp on centered ranks,
+  /// pgpelib's bounded relative τ change, tuned by the default's search; what
+  /// "reuse pays" is measured against. Cannot fail. O(1).
+  static constexpr PgpeConfig pgpe_clipup() noexcept {
+    PgpeConfig c{};
+#define IWPGPE_PGPE_CLIPUP_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
+    IWPGPE_PGPE_CLIPUP_TABLE(IWPGPE_PGPE_CLIPUP_)
+#undef IWPGPE_PGPE_CLIPUP_
+    return c;
+  }
+
   /// Every option after ABI 6 on, at a value that exercises it (the rows of
   /// IWPGPE_PGPE_EXERCISE_TABLE over the defaults; the ClipUp step): not a
   /// tuned configuration, but what the tests run the learner's guarantees

@@ -182,6 +182,27 @@
   X(stddev_path_gain, REAL, 0)                                                                                 \
   X(scale_initial_stddev, BOOL, 0)
 
+/* The strongest on-policy PGPE as a library configuration,
+ * PgpeConfig<S>::pgpe_clipup(): PGPE without reuse (the newest N rollouts, in
+ * mirrored pairs), the ClipUp step on centered ranks and pgpelib's bounded
+ * relative change of tau — the recipe of nnaisense/pgpelib, its knobs tuned
+ * by the same search as the default (targets/host-sim/search.py --method
+ * pgpe-clipup; results/search/pgpe-clipup-best.json); the comparison's row
+ * "pgpe-clipup". X(name, kind, value) over the defaults, as the paper table. */
+#define IWPGPE_PGPE_CLIPUP_TABLE(X)                                                                            \
+  X(estimator, ESTIMATOR, kOnPolicy)                                                                           \
+  X(step_rule, STEP_RULE, kClipUp)                                                                             \
+  X(samples_per_update, U32, 16)                                                                               \
+  X(symmetric_sampling, BOOL, 1)                                                                               \
+  X(learning_rate, REAL, 0.15)                                                                                 \
+  X(initial_stddev, REAL, 0.2)                                                                                 \
+  X(stddev_learning_rate, REAL, 0.1)                                                                           \
+  X(min_update_ess, REAL, 1)                                                                                   \
+  X(rank_returns, BOOL, 1)                                                                                     \
+  X(clipup_momentum, REAL, 0.9)                                                                                \
+  X(clipup_max_speed, REAL, 0.3)                                                                               \
+  X(max_stddev_change, REAL, 0.2)
+
 /* Every row after ABI 6 set to a value that exercises it (not a tuned
  * configuration: PgpeConfig<S>::exercising_later_rows(), over the defaults):
  * what the tests run the learner's guarantees under — a sliced update equals
