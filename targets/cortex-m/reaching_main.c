@@ -53,6 +53,11 @@ typedef struct runner {
   int enable;
   uint32_t faults;
   phase_cost cost[IWPGPE_PHASE_COUNT + 1]; /* the last: a rollout's first tick (it draws theta) */
+  /* Whole updates: the sum of one update's consecutive kUpdate ticks (its
+   * slices); `whole` counts the finished ones, `open_counts` the one under way. */
+  phase_cost whole;
+  uint32_t open_counts;
+  uint32_t last_whole;
 } runner;
 
 /* The tick as firmware calls it; its own function so that callgrind on the
@@ -75,6 +80,15 @@ static void tick(runner* r) {
   fw_controller_tick(r->ctx, &r->in, &r->out);
   dt = (fw_counter() - t0) & FW_COUNTER_MASK;
   ++r->in.sequence;
+  if (r->out.phase == IWPGPE_PHASE_UPDATE) {
+    r->open_counts += dt;
+  } else if (r->open_counts > 0u) {  /* the update's slices are over */
+    ++r->whole.calls;
+    r->whole.total += r->open_counts;
+    if (r->open_counts > r->whole.max) { r->whole.max = r->open_counts; }
+    r->last_whole = r->open_counts;
+    r->open_counts = 0u;
+  }
   if (r->out.phase >= 0 && r->out.phase < IWPGPE_PHASE_COUNT) {
     const int first = r->out.phase == IWPGPE_PHASE_ROLLOUT && r->out.rollout_tick == 0u;
     c = &r->cost[first ? IWPGPE_PHASE_COUNT : r->out.phase];
@@ -188,6 +202,16 @@ int main(void) {
   fw_puts("# cost,phase,calls,mean_counts,max_counts (instructions only under -icount)\n");
   for (j = 0; j < IWPGPE_PHASE_COUNT; ++j) { put_cost_row(iwpgpe_phase_name((int)j), &r.cost[j]); }
   put_cost_row("rollout_first_tick", &r.cost[IWPGPE_PHASE_COUNT]);
+  /* Not a tick: the sum of an update's slices (updates, mean, max, the last one). */
+  fw_puts("# whole_update,updates,mean_counts,max_counts,last_counts\nwhole_update,");
+  fw_put_u32(r.whole.calls);
+  fw_puts(",");
+  fw_put_u32(r.whole.calls > 0u ? (uint32_t)(r.whole.total / r.whole.calls) : 0u);
+  fw_puts(",");
+  fw_put_u32(r.whole.max);
+  fw_puts(",");
+  fw_put_u32(r.last_whole);
+  fw_puts("\n");
 #if FW_CALIBRATION
   fw_puts("cost,calibration_1024_nops,1,");
   fw_put_u32(fw_calibrate());
