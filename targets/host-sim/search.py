@@ -783,7 +783,7 @@ def noise_runs(a, commit, date):
     if cfg.returncode != 0:
         sys.exit(f"search: --noise: iwpgpe-host-sim --print-config rejects '{a.noise}': {cfg.stderr.strip()}")
     n = int(dict(l.split(" ", 1) for l in cfg.stdout.splitlines())["samples_per_update"])
-    seed_list = list(range(1, a.noise_seeds + 1))
+    seed_list = list(range(a.noise_first, a.noise_first + a.noise_seeds))
     jobs = [(t, s) for t in TASKS for s in seed_list]
     t0 = time.time()
     with ThreadPoolExecutor(max(1, a.workers)) as pool:
@@ -810,7 +810,7 @@ def noise_runs(a, commit, date):
     md = ["# Seed noise of the search's objective", "",
           f"Measured at commit `{commit}` (the checkout; binary sha256 `{sha256(BIN)}`) on {date}, "
           f"{os.cpu_count()} cores, {secs:.0f} s, with", "", f"    {cmd}", "",
-          f"Configuration: `{a.noise}` (N = {n}; `--eval-every {eval_every(n)}`), seeds 1–{a.noise_seeds} of both "
+          f"Configuration: `{a.noise}` (N = {n}; `--eval-every {eval_every(n)}`), seeds {seed_list[0]}–{seed_list[-1]} of both "
           "tasks. Per-seed score component = mean over the task's budgets (reaching 300/600/1200/2400, cart-pole "
           "100/300/600 trials) of the mean-policy return in (0.9 B, B] as a fraction of R*; sd = seed-to-seed "
           "standard deviation (ddof 1); n = ⌈(sd / 0.01)²⌉ seeds for a standard error of 0.01 on the task's mean.",
@@ -824,6 +824,86 @@ def noise_runs(a, commit, date):
     with open(os.path.join(OUT, "noise.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print(f"search: wrote {os.path.join(OUT, 'noise.md')} ({secs:.0f} s)", file=sys.stderr)
+
+
+# ---- the finalists on validation seeds ---------------------------------------------
+
+VAL_REACH_SEEDS, VAL_CART_SEEDS = "61-70", "61-100"
+
+
+def finalist_batch(method, trial):
+    """The batch of runs that re-runs a finished trial's configuration."""
+    if method == "cmaes":
+        p = trial.params
+        scales = ({g: float(p["stddev_" + g]) for g in ("position", "velocity", "bias")}
+                  if p.get("feature_stddev") else None)
+        vectors = {t: (initial_stddev_vector(t, scales) if scales else np.full(PARAMS[t], float(p["sigma0"])))
+                   for t in TASKS}
+        return lambda seed_lists: CmaesBatch(int(p["popsize"]), vectors, seed_lists)
+    flags = shlex.split(trial.user_attrs["flags"])
+    cfg = subprocess.run([BIN, "--print-config"] + flags, capture_output=True, text=True, check=True).stdout
+    n = int(dict(l.split(" ", 1) for l in cfg.splitlines())["samples_per_update"])
+    return lambda seed_lists: HostSimBatch(flags, n, seed_lists)
+
+
+def validate(a):
+    """The study's --top complete trials re-run on validation seeds (reaching
+    61-70, cart-pole 61-100 unless told: neither training nor held out); the
+    one with the best validation score is the method's choice. Writes
+    OUT/<study>-validation.md and OUT/<study>-chosen.json."""
+    import optuna
+    global BIN
+    study = study_for(a, a.sampler_seed)
+    done = sorted([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE], key=lambda t: -t.value)
+    top = done[:a.top]
+    if not top:
+        sys.exit(f"search: study {study.study_name}: no complete trial to validate")
+    commit = commit_stamp()
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    BIN = private_binary(BIN, f"validate-{os.getpid()}")
+    seed_lists = {"reaching": seeds(a.val_reach_seeds), "cart-pole": seeds(a.val_cart_seeds)}
+    rows, results = [], []
+    t0 = time.time()
+    try:
+        for t in top:
+            batch = finalist_batch(a.method, t)(seed_lists)
+            try:
+                batch.finish()
+                value, parts = long_run_score(batch.curves())
+            finally:
+                batch.close()
+            results.append((value, t, parts))
+            print(f"#{t.number}: training {t.value:.4f}, validation {value:.4f}", file=sys.stderr)
+    finally:
+        os.remove(BIN)
+    secs = time.time() - t0
+    best_value, best, best_parts = max(results, key=lambda r: r[0])
+    for value, t, parts in results:
+        per = "; ".join(f"{task} " + " / ".join(f"{parts[task][b]:.3f}" for b in BUDGETS[task]) for task in TASKS)
+        rows.append(f"| {'**' if t is best else ''}#{t.number}{'**' if t is best else ''} | {t.value:.4f} | "
+                    f"{value:.4f} | {per} | `{t.user_attrs.get('flags')}` |")
+    cmd = "/usr/bin/python3 targets/host-sim/search.py " + shlex.join(sys.argv[1:])
+    md = [f"# {study.study_name}: the search's {len(top)} best trials on validation seeds", "",
+          f"Measured at commit `{commit}` on {date}, {os.cpu_count()} cores, {secs:.0f} s, with", "", f"    {cmd}", "",
+          f"Training seeds reaching {study.user_attrs.get('reach_seeds')}, cart-pole "
+          f"{study.user_attrs.get('cart_seeds')}; validation seeds reaching {a.val_reach_seeds}, cart-pole "
+          f"{a.val_cart_seeds} (neither training nor the held-out 101-120). Score = the search's objective; "
+          "per budget: the mean fraction of R* at reaching 300 / 600 / 1200 / 2400 and cart-pole 100 / 300 / 600 "
+          f"trials. The choice (bold): #{best.number}, validation {best_value:.4f}.", "",
+          "| trial | training | validation | per budget (validation) | configuration |", "| --- | --- | --- | --- | --- |"]
+    md += rows
+    os.makedirs(OUT, exist_ok=True)
+    with open(os.path.join(OUT, f"{study.study_name}-validation.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    info = {"method": a.method, "study": study.study_name, "chosen_number": best.number,
+            "training_value": best.value, "validation_value": best_value, "validation_per_budget": best_parts,
+            "val_reach_seeds": a.val_reach_seeds, "val_cart_seeds": a.val_cart_seeds,
+            "best_params": best.params, "best_flags": best.user_attrs.get("flags") if a.method != "cmaes" else None,
+            "commit": commit}
+    with open(os.path.join(OUT, f"{study.study_name}-chosen.json"), "w") as f:
+        json.dump(info, f, indent=1, sort_keys=True)
+        f.write("\n")
+    print("\n".join(md))
 
 
 def main():
@@ -850,7 +930,12 @@ def main():
                          "(counted in its budget; only into a study without trials)")
     ap.add_argument("--noise", default=None, metavar="CONFIG",
                     help="seed noise of one host-sim configuration (its flags, or 'default'); no search")
-    ap.add_argument("--noise-seeds", type=int, default=40, help="--noise: seeds 1..K of both tasks (40)")
+    ap.add_argument("--noise-seeds", type=int, default=40, help="--noise: seeds FIRST..FIRST+K-1 of both tasks (40)")
+    ap.add_argument("--noise-first", type=int, default=1, help="--noise: the first seed (1)")
+    ap.add_argument("--validate", action="store_true",
+                    help="re-run the study's --top complete trials on the validation seeds; write the choice")
+    ap.add_argument("--val-reach-seeds", default=VAL_REACH_SEEDS, help=f"--validate: reaching seeds ({VAL_REACH_SEEDS})")
+    ap.add_argument("--val-cart-seeds", default=VAL_CART_SEEDS, help=f"--validate: cart-pole seeds ({VAL_CART_SEEDS})")
     ap.add_argument("--cpu", type=int, default=None, help=argparse.SUPPRESS)  # set by the local launcher
     ap.add_argument("--commit", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--private", action="store_true", help=argparse.SUPPRESS)  # --bin is already a private copy
@@ -868,6 +953,9 @@ def main():
         ap.error("--method is required (or --noise)")
     if a.report:
         report(a)
+        return
+    if a.validate:
+        validate(a)
         return
     if a.worker:
         worker(a)
