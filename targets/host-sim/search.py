@@ -253,6 +253,20 @@ def initial_stddev_knobs(trial, uniform_lo):
     return ["--uniform-stddev", "--initial-stddev", f"{trial.suggest_float('initial_stddev', lo, hi, log=True):.6g}"]
 
 
+def min_stddev_knob(trial):
+    """τ's floor (--min-stddev, units of θ) as a fraction of the smallest τ₀
+    the τ₀ knobs give (uniform: initial_stddev; per feature group: ≈ 0.76 × the
+    smallest group scale, the smallest entry --print-initial-stddev shows for
+    either task), so the floor never lies above τ₀."""
+    p = trial.params
+    if p.get("feature_stddev"):
+        ref = 0.76 * min(p["stddev_position"], p["stddev_velocity"], p["stddev_bias"])
+    else:
+        ref = p["initial_stddev"]
+    frac = trial.suggest_float("min_stddev_fraction", 0.004, 0.3, log=True)
+    return ["--min-stddev", f"{max(frac * ref, 1e-6):.6g}"]
+
+
 def rank_knob(trial):
     return ["--rank-returns" if trial.suggest_categorical("rank_returns", [False, True]) else "--raw-returns"]
 
@@ -278,10 +292,11 @@ def space_iwpgpe(trial):
         flags += ["--inner-steps", "1"]
         flags += ["--ess-rate-exponent", f"{trial.suggest_float('ess_rate_exponent', 0.0, 1.0):.6g}"]
     flags += initial_stddev_knobs(trial, (0.02, 2.0))
+    flags += min_stddev_knob(trial)
     flags += rank_knob(trial)
     if trial.suggest_categorical("stddev_path", [False, True]):
         flags += ["--stddev-path-gain", f"{trial.suggest_float('stddev_path_gain', 0.005, 0.5, log=True):.6g}",
-                  "--stddev-path-rate", f"{trial.suggest_float('stddev_path_rate', 0.05, 1.0, log=True):.6g}",
+                  "--stddev-path-rate", f"{trial.suggest_float('stddev_path_rate', 0.005, 1.0, log=True):.6g}",
                   "--stddev-path-" + trial.suggest_categorical("stddev_path_input", ["fresh", "step"])]
     else:
         flags += ["--stddev-path-gain", "0"]
@@ -302,6 +317,7 @@ def space_pgpe_clipup(trial):
     flags = ["--learner", "pgpe", "--N", str(n), "--symmetric"]
     flags += clipup_knobs(trial)
     flags += initial_stddev_knobs(trial, (0.01, 1.0))
+    flags += min_stddev_knob(trial)
     flags += rank_knob(trial)
     return flags, n
 
