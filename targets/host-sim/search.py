@@ -737,6 +737,7 @@ def worker(a):
     if a.cpu is not None:
         os.sched_setaffinity(0, {a.cpu})  # this worker and every run it starts share one core
     check_log(a)
+    time.sleep(a.start_delay)
     study = study_for(a, a.sampler_seed)
     own = not a.private  # a worker started on its own: its own copy of the binary, removed at the end
     if own:
@@ -953,6 +954,9 @@ def main():
     ap.add_argument("--val-reach-seeds", default=VAL_REACH_SEEDS, help=f"--validate: reaching seeds ({VAL_REACH_SEEDS})")
     ap.add_argument("--val-cart-seeds", default=VAL_CART_SEEDS, help=f"--validate: cart-pole seeds ({VAL_CART_SEEDS})")
     ap.add_argument("--cpu", type=int, default=None, help=argparse.SUPPRESS)  # set by the local launcher
+    # Local workers start 5 s apart: two that start at once can both take the
+    # same enqueued trial from SQLite (optuna 3.1), and the second one fails.
+    ap.add_argument("--start-delay", type=float, default=0, help=argparse.SUPPRESS)
     ap.add_argument("--commit", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--private", action="store_true", help=argparse.SUPPRESS)  # --bin is already a private copy
     a = ap.parse_args()
@@ -987,7 +991,7 @@ def main():
     procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--private", "--method", a.method,
                                "--trials", str(a.trials), "--reach-seeds", a.reach_seeds, "--cart-seeds", a.cart_seeds,
                                "--startup", str(a.startup), "--sampler-seed", str(a.sampler_seed * 10 + i),
-                               "--bin", BIN, "--out", OUT, "--commit", commit]
+                               "--bin", BIN, "--out", OUT, "--commit", commit, "--start-delay", str(5 * i)]
                               + ([] if a.no_pin else ["--cpu", str(cpus[i % len(cpus)])])
                               + (["--study", a.study] if a.study else [])
                               + (["--storage", a.storage] if a.storage else []))
