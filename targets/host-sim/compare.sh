@@ -6,10 +6,12 @@
 #   iwpgpe           the library default (`--learner iwpgpe`, nothing else)
 #   iwpgpe-paper     `--learner iwpgpe-paper` (PgpeConfig::paper())
 #   pgpe             the library default's on-policy ablation (`--learner pgpe`)
-#   pgpe-clipup      best_flags of SEARCH_DIR/pgpe-clipup-best.json (on-policy
-#                    PGPE with ClipUp, the on-policy family the goals compare with)
-#   reinforce-tuned  best_flags of SEARCH_DIR/reinforce-best.json
-#   cmaes-tuned      cmaes_baseline.py --best-json SEARCH_DIR/cmaes-best.json
+#   pgpe-clipup      `--learner pgpe-clipup` (PgpeConfig::pgpe_clipup(): on-policy
+#                    PGPE with ClipUp on ranks, the library configuration its
+#                    search chose; the on-policy family the goals compare with)
+#   reinforce-tuned  best_flags of SEARCH_DIR/reinforce-chosen.json (the search's
+#                    finalist chosen on validation seeds; -best.json without it)
+#   cmaes-tuned      cmaes_baseline.py --best-json SEARCH_DIR/cmaes-chosen.json (or -best.json)
 #   cmaes-default    cmaes_baseline.py --library-default --popsize 0
 # A searched method whose best JSON is missing is skipped with a message.
 # Host-sim learners run budget / N updates (N = samples_per_update of
@@ -93,10 +95,12 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
   date=$(date -u '+%F %H:%M UTC')
   rm -rf "$raw/search" "$raw/stamp.tsv"; mkdir -p "$raw/search"   # no stamp until every run has finished
   # name | kind | options (host: host-sim flags beyond --task/--seed/--updates; cmaes: cmaes_baseline.py's)
-  methods=("iwpgpe|host|--learner iwpgpe" "iwpgpe-paper|host|--learner iwpgpe-paper" "pgpe|host|--learner pgpe")
+  methods=("iwpgpe|host|--learner iwpgpe" "iwpgpe-paper|host|--learner iwpgpe-paper" "pgpe|host|--learner pgpe"
+           "pgpe-clipup|host|--learner pgpe-clipup")
   skipped=()
-  for s in pgpe-clipup:pgpe-clipup reinforce:reinforce-tuned; do   # search result : method name
-    f=$search/${s%%:*}-best.json
+  chosen() { if [ -f "$search/$1-chosen.json" ]; then echo "$search/$1-chosen.json"; else echo "$search/$1-best.json"; fi; }
+  for s in reinforce:reinforce-tuned; do   # search result : method name
+    f=$(chosen "${s%%:*}")
     name=${s#*:}
     flags=""
     [ -f "$f" ] && flags=$($py -c 'import json, sys; print(json.load(open(sys.argv[1])).get("best_flags") or "")' "$f")
@@ -106,7 +110,7 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
       echo "compare: $f missing (or without best_flags): $name skipped" >&2; skipped+=("$name")
     fi
   done
-  f=$search/cmaes-best.json
+  f=$(chosen cmaes)
   if [ -f "$f" ] && $py -c 'import json, sys; sys.exit(0 if "popsize" in (json.load(open(sys.argv[1])).get("best_params") or {}) else 1)' "$f"; then
     cp "$f" "$raw/search/"; methods+=("cmaes-tuned|cmaes|--best-json $f")
   else
