@@ -56,11 +56,11 @@
   X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")            \
   X(reuse_window, U32, 32, HAND, 1, Capacity, 1, "Nprime", 0, IW,                                              \
     "N': rollouts reused, N .. capacity; the largest window under the adaptive window")              \
-  X(learning_rate, REAL, 0.260913, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                          \
+  X(learning_rate, REAL, 0.461575, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                          \
     "eps: rate of eta (all step rules)")                                                                       \
-  X(initial_stddev, REAL, 0.222576, CLOSED, kStddevFloor, kStddevCeiling, 3, "initial-stddev", 0, ALL,         \
+  X(initial_stddev, REAL, 0.195333, CLOSED, kStddevFloor, kStddevCeiling, 3, "initial-stddev", 0, ALL,         \
     "tau0, units of theta (REINFORCE: the action sigma)")                                                      \
-  X(min_stddev, REAL, 1e-3, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,                     \
+  X(min_stddev, REAL, 0.000905159, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,                     \
     "lower clamp of tau, <= initial-stddev")                                                                   \
   X(max_stddev, REAL, 10, CLOSED, kStddevFloor, kStddevCeiling, 5, "max-stddev", 0, ALL,                       \
     "upper clamp of tau, >= initial-stddev")
@@ -73,11 +73,11 @@
     "theta = eta +- tau z in mirrored pairs (needs N even)")                                                   \
   X(learn_stddev, BOOL, 1, ENUM, 0, 0, 14, "learn-stddev", "fixed-stddev", ALL,                                \
     "learn tau too / the mean only")                                                                           \
-  X(stddev_learning_rate, REAL, 0.425513, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, ADAPTIVE,       \
+  X(stddev_learning_rate, REAL, 0.270047, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, ADAPTIVE,       \
     "eps_tau: rate of log tau (natural) or of tau (clipup)")                                                                                \
-  X(max_log_stddev_step, REAL, 0.0759098, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,         \
+  X(max_log_stddev_step, REAL, 0.108937, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,         \
     NATURAL, "bound on |d log tau_i| per update; below ln2/2 the next weights keep a finite variance")         \
-  X(max_kl_step, REAL, 10, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                                \
+  X(max_kl_step, REAL, 1.28017, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                                \
     "trust region per update, nats (second-order KL)")                                                         \
   X(min_update_ess, REAL, 1.5, HAND, 1, Capacity, 18, "min-update-ess", 0, NATURAL,                            \
     "refuse an update whose window ESS is below this, [1, window]")
@@ -93,7 +93,7 @@
     "ESS an inner step must keep, fraction of the window")                                                     \
   X(max_backtracks, U32, 3, CLOSED, 0, kMaxBacktracks, 20, "max-backtracks", 0, NATURAL,                       \
     "halvings of a rejected inner step")                                                                       \
-  X(ess_rate_exponent, REAL, 0.554023, CLOSED, 0, 2, 23, "ess-rate-exponent", 0, NATURAL,                      \
+  X(ess_rate_exponent, REAL, 0.314451, CLOSED, 0, 2, 23, "ess-rate-exponent", 0, NATURAL,                      \
     "beta: rates x (ESS/N)^beta; 0 off")                                                                       \
   X(stddev_path_rate, REAL, 0.3, LO_OPEN, 0, 1, 24, "stddev-path-rate", 0, ADAPTIVE,                           \
     "rate c of the cumulative step path")                                                                      \
@@ -128,11 +128,11 @@
     "the step-size path follows the new rollouts' selected direction / the mean's step")                      \
   X(stddev_shape_only, BOOL, 0, ENUM, 0, 0, 35, "stddev-shape-only", "stddev-full-gradient", ADAPTIVE,         \
     "the gradient's d log tau has its mean over parameters removed: it shapes tau, the path scales it")        \
-  X(stall_updates, U32, 0, CLOSED, 0, kMaxStallUpdates, 36, "stall-updates", 0, PGPE,                           \
+  X(stall_updates, U32, 260, CLOSED, 0, kMaxStallUpdates, 36, "stall-updates", 0, PGPE,                           \
     "K: restart exploration after K updates without a new best estimated return, tau below the restart level; 0 off") \
-  X(stall_min_gain, REAL, 1e-3, CLOSED, 0, kRealMax, 37, "stall-min-gain", 0, PGPE,                             \
+  X(stall_min_gain, REAL, 0.0271447, CLOSED, 0, kRealMax, 37, "stall-min-gain", 0, PGPE,                             \
     "a new best must exceed the old by this fraction of |best|")                                               \
-  X(restart_stddev, REAL, 0.5, LO_OPEN, 0, 1, 38, "restart-stddev", 0, PGPE,                                    \
+  X(restart_stddev, REAL, 0.463625, LO_OPEN, 0, 1, 38, "restart-stddev", 0, PGPE,                                    \
     "a restart sets tau_i >= this fraction of tau0_i, around the best mean")
 
 /* `0u TABLE(IWPGPE_SCHEMA_COUNT_ROW_)` is the number of rows of TABLE, an
@@ -160,8 +160,9 @@
 
 /* The paper preset, PgpeConfig<S>::paper() (iwpgpe_paper_config in C): the
  * paper's literal setting, N = 5, N' = 10, plain weights, b*, eps = 0.1 on the
- * fixed step rho += eps g, one step per update; tau0, which the paper does
- * not give, is the default's uniform initial_stddev. X(name, kind, value): a
+ * fixed step rho += eps g, one step per update, no stall rule; tau0 and its
+ * floor, which the paper does not give, are the default's uniform
+ * initial_stddev and min_stddev. X(name, kind, value): a
  * row of the table above (its kind again, so that a wrong one does not
  * compile) and its paper value, read as the default column; every row not
  * listed keeps its default. stddev_learning_rate and max_log_stddev_step are
@@ -180,7 +181,8 @@
   X(inner_steps, U32, 1)                                                                                       \
   X(ess_rate_exponent, REAL, 0)                                                                                \
   X(stddev_path_gain, REAL, 0)                                                                                 \
-  X(scale_initial_stddev, BOOL, 0)
+  X(scale_initial_stddev, BOOL, 0)                                                                             \
+  X(stall_updates, U32, 0)
 
 /* The strongest on-policy PGPE as a library configuration,
  * PgpeConfig<S>::pgpe_clipup(): PGPE without reuse (the newest N rollouts, in
