@@ -77,12 +77,12 @@ DESCRIPTION = {
     "iwpgpe": "the library default `PgpeLearner::default_config()` (`PgpeConfig{}` fitted to the capacities)",
     "iwpgpe-paper": "`PgpeConfig::paper()` (N = 5, N′ = 10, plain weights, ε = 0.1 on the fixed step)",
     "pgpe": "the library default with the on-policy estimator (the same step, no reuse)",
-    "pgpe-clipup": "on-policy PGPE with the ClipUp step, the best flags of search.py (`results/search/pgpe-clipup-best.json`)",
-    "reinforce-tuned": "REINFORCE with the best flags of search.py (`results/search/reinforce-best.json`)",
-    "cmaes-tuned": "python3-cmaes with the best popsize and σ₀ of search.py (`results/search/cmaes-best.json`)",
+    "pgpe-clipup": "on-policy PGPE with the ClipUp step, the library configuration `PgpeConfig::pgpe_clipup()` (`--learner pgpe-clipup`): the search's finalist (`results/search/pgpe-clipup-chosen.json`)",
+    "reinforce-tuned": "REINFORCE with the flags search.py chose (`results/search/reinforce-chosen.json`, else -best.json)",
+    "cmaes-tuned": "python3-cmaes with the popsize and σ₀ search.py chose (`results/search/cmaes-chosen.json`, else -best.json)",
     "cmaes-default": "python3-cmaes, its default popsize 4 + ⌊3 ln n⌋ (16), σ₀ = the library default's τ₀ vector",
 }
-SEARCH_SOURCE = {"pgpe-clipup": "pgpe-clipup", "reinforce-tuned": "reinforce", "cmaes-tuned": "cmaes"}
+SEARCH_SOURCE = {"iwpgpe": "iwpgpe", "pgpe-clipup": "pgpe-clipup", "reinforce-tuned": "reinforce", "cmaes-tuned": "cmaes"}
 
 
 def read(path):
@@ -248,8 +248,8 @@ def main():
     seed_text = f"held-out seeds {seeds[0]}–{seeds[-1]}" if nseeds > 1 else f"held-out seed {seeds[0]}"
     out = ["# Learner comparison on the host simulation (held-out seeds)", "",
            f"*{stamp_line}*", "",
-           f"Every method runs on the {seed_text} (search.py tunes on the training seeds: reaching 1–5, cart-pole "
-           f"1–16) with the same learning-trial budget — reaching {budget['reaching']}, cart-pole "
+           f"Every method runs on the {seed_text} (search.py tunes on the training seeds: reaching 41–45, cart-pole "
+           f"41–56, and chooses among its best on validation seeds reaching 61–70, cart-pole 61–100) with the same learning-trial budget — reaching {budget['reaching']}, cart-pole "
            f"{budget['cart-pole']} trials; host-sim learners get budget / N updates, CMA-ES full generations while "
            "trials + popsize ≤ budget. The mean-policy (CMA-ES: distribution-mean) trial is not counted as a learning "
            f"trial; host-sim evaluates it every {ev} update(s) and after the last, CMA-ES after every generation. "
@@ -270,7 +270,20 @@ def main():
                                                                "trials_pruned", "seeds", "objective", "commit",
                                                                "best_params")}
                 bits = []
-                if info.get("best_number") is not None:
+                pc = os.path.join(a.raw, "search", f"{src}-chosen.json")
+                chosen = None
+                if os.path.exists(pc):
+                    with open(pc) as f:
+                        chosen = json.load(f)
+                    search_info[name].update({k: chosen.get(k) for k in ("chosen_number", "validation_value",
+                                                                          "val_reach_seeds", "val_cart_seeds")})
+                    if chosen.get("best_params"):
+                        search_info[name]["best_params"] = chosen["best_params"]
+                if chosen is not None:
+                    bits.append(f"Optuna trial #{chosen['chosen_number']}, chosen on validation seeds (reaching "
+                                f"{chosen.get('val_reach_seeds')}, cart-pole {chosen.get('val_cart_seeds')}: "
+                                f"{chosen.get('validation_value', float('nan')):.4f}) among the best on training")
+                elif info.get("best_number") is not None:
                     bits.append(f"Optuna trial #{info['best_number']}")
                 if info.get("best_value") is not None:
                     bits.append(f"training score {info['best_value']:.4f}"
@@ -281,9 +294,10 @@ def main():
                     bits.append(f"seeds {info['seeds']}")
                 if bits:
                     what += " — " + ", ".join(bits)
-                if name == CMAES_TUNED and info.get("best_params"):
+                params = search_info[name].get("best_params")
+                if name == CMAES_TUNED and params:
                     what += "; " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
-                                             for k, v in sorted(info["best_params"].items()))
+                                             for k, v in sorted(params.items()))
         out.append(f"| {name} | {what} | {n} | `{opts}` |")
     out.append("")
     skipped = stamp.get("skipped", "")

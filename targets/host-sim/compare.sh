@@ -2,7 +2,7 @@
 # The held-out comparison, on both tasks at the same learning-trial budget
 # (reaching 2400, cart-pole 600: the long run issue 31 asks about) and on seeds
 # the search never saw (SEED_FIRST.. = 101..120; search.py tunes on reaching
-# 1-5, cart-pole 1-16):
+# 41-45, cart-pole 41-56, and validates its finalists on 61-70 and 61-100):
 #   iwpgpe           the library default (`--learner iwpgpe`, nothing else)
 #   iwpgpe-paper     `--learner iwpgpe-paper` (PgpeConfig::paper())
 #   pgpe             the library default's on-policy ablation (`--learner pgpe`)
@@ -10,7 +10,8 @@
 #                    PGPE with ClipUp on ranks, the library configuration its
 #                    search chose; the on-policy family the goals compare with)
 #   reinforce-tuned  best_flags of SEARCH_DIR/reinforce-chosen.json (the search's
-#                    finalist chosen on validation seeds; -best.json without it)
+#                    finalist chosen on validation seeds; -best.json without it;
+#                    OLD_SEARCH_DIR's without a study of today's objective)
 #   cmaes-tuned      cmaes_baseline.py --best-json SEARCH_DIR/cmaes-chosen.json (or -best.json)
 #   cmaes-default    cmaes_baseline.py --library-default --popsize 0
 # A searched method whose best JSON is missing is skipped with a message.
@@ -46,7 +47,8 @@
 # CART_TRIALS (600), EVAL_EVERY (1: a mean-policy row after every update),
 # BIN (the release build's iwpgpe-host-sim; when unset it is built first —
 # give a private copy when someone may rebuild meanwhile), RAW (build/compare),
-# OUT (targets/host-sim/results), SEARCH_DIR (targets/host-sim/results/search),
+# OUT (targets/host-sim/results), SEARCH_DIR (targets/host-sim/results/search), OLD_SEARCH_DIR
+# (SEARCH_DIR/auc-2026-12-17: the earlier search, for a method without a study of today's objective),
 # REFERENCE (results/reference_returns.csv), FILMSTRIP (iwpgpe-host-sim-filmstrip
 # beside BIN, else the release build's), AGGREGATE_ONLY (1: no runs; seeds,
 # budgets and methods come from RAW). Paths are relative to the repository root.
@@ -54,7 +56,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 # this command line with the environment variables that shape it, for the stamp
 cmdline=""
-for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
+for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
   if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
 done
 cmdline+="bash targets/host-sim/compare.sh"
@@ -67,6 +69,7 @@ EVAL_EVERY=${EVAL_EVERY:-1}
 raw=${RAW:-build/compare}
 out=${OUT:-targets/host-sim/results}
 search=${SEARCH_DIR:-targets/host-sim/results/search}
+old_search=${OLD_SEARCH_DIR:-$search/auc-2026-12-17}
 py=/usr/bin/python3   # Debian's python3 (cmaes, numpy, scipy, optuna); not the first python3 on PATH
 here=targets/host-sim
 ref=${REFERENCE:-$here/results/reference_returns.csv}
@@ -98,21 +101,43 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
   methods=("iwpgpe|host|--learner iwpgpe" "iwpgpe-paper|host|--learner iwpgpe-paper" "pgpe|host|--learner pgpe"
            "pgpe-clipup|host|--learner pgpe-clipup")
   skipped=()
-  chosen() { if [ -f "$search/$1-chosen.json" ]; then echo "$search/$1-chosen.json"; else echo "$search/$1-best.json"; fi; }
+  # the finalist chosen on validation seeds, else the search's best trial, else (a method
+  # without a study of the current objective) its best trial of the earlier search
+  chosen() {
+    local d
+    for d in "$search" "$old_search"; do
+      if [ -f "$d/$1-chosen.json" ]; then echo "$d/$1-chosen.json"; return; fi
+      if [ -f "$d/$1-best.json" ]; then
+        [ "$d" = "$search" ] || echo "compare: $1: no study of the current objective; the earlier search's $d/$1-best.json" >&2
+        echo "$d/$1-best.json"; return
+      fi
+    done
+    echo "$search/$1-best.json"
+  }
+  keep() {  # the method's search record(s) beside the runs, for the table
+    local d; d=$(dirname "$2")
+    cp "$2" "$raw/search/"
+    [ -f "$d/$1-best.json" ] && cp "$d/$1-best.json" "$raw/search/"
+    return 0
+  }
+  for s in iwpgpe pgpe-clipup; do   # the library configurations' search records, for the table
+    f=$(chosen "$s" 2>/dev/null)
+    if [ -f "$f" ]; then keep "$s" "$f"; fi
+  done
   for s in reinforce:reinforce-tuned; do   # search result : method name
     f=$(chosen "${s%%:*}")
     name=${s#*:}
     flags=""
     [ -f "$f" ] && flags=$($py -c 'import json, sys; print(json.load(open(sys.argv[1])).get("best_flags") or "")' "$f")
     if [ -n "$flags" ]; then
-      cp "$f" "$raw/search/"; methods+=("$name|host|$flags")
+      keep "${s%%:*}" "$f"; methods+=("$name|host|$flags")
     else
       echo "compare: $f missing (or without best_flags): $name skipped" >&2; skipped+=("$name")
     fi
   done
   f=$(chosen cmaes)
   if [ -f "$f" ] && $py -c 'import json, sys; sys.exit(0 if "popsize" in (json.load(open(sys.argv[1])).get("best_params") or {}) else 1)' "$f"; then
-    cp "$f" "$raw/search/"; methods+=("cmaes-tuned|cmaes|--best-json $f")
+    keep cmaes "$f"; methods+=("cmaes-tuned|cmaes|--best-json $f")
   else
     echo "compare: $f missing (or without best_params): cmaes-tuned skipped" >&2; skipped+=("cmaes-tuned")
   fi

@@ -875,7 +875,7 @@ def validate(a):
     top = done[:a.top]
     if not top:
         sys.exit(f"search: study {study.study_name}: no complete trial to validate")
-    commit = commit_stamp()
+    commit = a.commit or commit_stamp()  # --commit: the frozen binary's commit
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     BIN = private_binary(BIN, f"validate-{os.getpid()}")
     seed_lists = {"reaching": seeds(a.val_reach_seeds), "cart-pole": seeds(a.val_cart_seeds)}
