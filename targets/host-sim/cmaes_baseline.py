@@ -108,7 +108,7 @@ def run(ev, task, popsize, sigma_vector, seed, budget, path):
     lam = popsize or default_popsize(PARAMS[task])
     last = LastResult(ev)
     t0 = time.time()
-    with open(path, "w") as f:
+    with open(path + ".tmp", "w") as f:  # renamed when complete: a killed run leaves no CSV
         f.write(header(task) + "\n")
 
         def record(g, trials, mean_new, mean_theta, tau):
@@ -117,6 +117,7 @@ def run(ev, task, popsize, sigma_vector, seed, budget, path):
                     f"{'none' if g == 0 else 'ok'},{m:.8g},0,0,0,0,0,0,0,0,0,0,0,0,0,{time.time() - t0:.4g}\n")
 
         search.cmaes_run(last, task, seed, popsize or None, sigma_vector, budget, record=record)
+    os.replace(path + ".tmp", path)
 
 
 def sigma_vector_and_popsize(a):

@@ -51,12 +51,14 @@
 # (SEARCH_DIR/auc-2026-12-17: the earlier search, for a method without a study of today's objective),
 # REFERENCE (results/reference_returns.csv), FILMSTRIP (iwpgpe-host-sim-filmstrip
 # beside BIN, else the release build's), AGGREGATE_ONLY (1: no runs; seeds,
-# budgets and methods come from RAW). Paths are relative to the repository root.
+# budgets and methods come from RAW), RESUME (1: runs whose CSV is in RAW are kept, the
+# rest run — after an interruption, or to add a method; same seeds, budgets and BIN,
+# which the caller must keep). Paths are relative to the repository root.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 # this command line with the environment variables that shape it, for the stamp
 cmdline=""
-for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY; do
+for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY RESUME; do
   if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
 done
 cmdline+="bash targets/host-sim/compare.sh"
@@ -170,10 +172,16 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
       for task in reaching cart-pole; do
         budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
         if [ "$k" = cmaes ]; then
+          have=0
+          for seed in $(seq "$SEED_FIRST" "$last"); do [ -f "$raw/$task-$name.s$seed.csv" ] && have=$((have + 1)); done
+          [ -n "${RESUME:-}" ] && [ "$have" = "$SEEDS" ] && continue
           echo "$py $here/cmaes_baseline.py --bin $BIN --task $task $opts --seeds $SEED_FIRST-$last --trials $budget --outdir $raw --name $name" >> "$jobs_file"
         else
           for seed in $(seq "$SEED_FIRST" "$last"); do
-            echo "$BIN --task $task --seed $seed --updates $((budget / ${per_update[$name]})) --eval-every $EVAL_EVERY $opts --quiet --csv $raw/$task-$name.s$seed.csv" >> "$jobs_file"
+            csv=$raw/$task-$name.s$seed.csv
+            [ -n "${RESUME:-}" ] && [ -f "$csv" ] && continue
+            # written under .tmp and renamed when complete: a killed run leaves no CSV
+            echo "$BIN --task $task --seed $seed --updates $((budget / ${per_update[$name]})) --eval-every $EVAL_EVERY $opts --quiet --csv $csv.tmp && mv $csv.tmp $csv" >> "$jobs_file"
           done
         fi
       done
