@@ -53,12 +53,14 @@
 # beside BIN, else the release build's), AGGREGATE_ONLY (1: no runs; seeds,
 # budgets and methods come from RAW), RESUME (1: runs whose CSV is in RAW are kept, the
 # rest run — after an interruption, or to add a method; same seeds, budgets and BIN,
-# which the caller must keep). Paths are relative to the repository root.
+# which the caller must keep), METHODS (names: run only these now — with RESUME, a
+# first pass of some methods and a last pass of all, which runs the rest and tabulates
+# everything). Paths are relative to the repository root.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 # this command line with the environment variables that shape it, for the stamp
 cmdline=""
-for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY RESUME; do
+for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY RESUME METHODS; do
   if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
 done
 cmdline+="bash targets/host-sim/compare.sh"
@@ -169,6 +171,7 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
     for m in "${methods[@]}"; do
       IFS='|' read -r name k opts <<< "$m"
       [ "$k" = "$kind" ] || continue
+      case " ${METHODS:-$name} " in *" $name "*) ;; *) continue ;; esac   # METHODS: run only these now
       for task in reaching cart-pole; do
         budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
         if [ "$k" = cmaes ]; then
@@ -206,6 +209,10 @@ else
 fi
 commit=$(stamp_get commit)
 echo "compare: $(stamp_get run_seconds) s of runs (JOBS = $(stamp_get jobs)) at $commit" >&2
+if [ -n "${METHODS:-}" ] && [ -z "${AGGREGATE_ONLY:-}" ]; then
+  echo "compare: METHODS: a partial pass ($METHODS); RESUME=1 without METHODS runs the rest and tabulates" >&2
+  exit 0
+fi
 
 $py $here/aggregate.py "$raw" "$out" --reference "$ref" ${tabulated:+--tabulated "$tabulated"}
 table=$out/table.md

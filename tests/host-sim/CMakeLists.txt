@@ -9,6 +9,15 @@ add_test(NAME host-sim:bad-command-lines
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_command_lines.sh ${host_sim})
 set_tests_properties(host-sim:bad-command-lines PROPERTIES TIMEOUT 120)
 
+# PgpeConfig{} and PgpeConfig::pgpe_clipup() are, row for row, the
+# finalists the search chose (results/search/<method>-chosen.json): a
+# default edited by hand, or a new search result not carried into the
+# schema, fails here. 1 s.
+add_test(NAME host-sim:presets-match-search
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/presets_match_search.sh ${host_sim}
+          ${PROJECT_SOURCE_DIR}/targets/host-sim/results/search)
+set_tests_properties(host-sim:presets-match-search PROPERTIES TIMEOUT 60)
+
 # Host release builds only: under ASan the same is scripts/soak.sh's job
 # (hours of it), under qemu-user the kill timing would measure the emulator.
 if(IWPGPE_SANITIZE OR CMAKE_CROSSCOMPILING)
