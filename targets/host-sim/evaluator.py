@@ -16,15 +16,7 @@ class Evaluator:
 
     def __call__(self, theta):
         """Returns (return, metric) of one deterministic trial of θ."""
-        self.proc.stdin.write(" ".join(repr(float(v)) for v in theta) + "\n")
-        self.proc.stdin.flush()
-        line = self.proc.stdout.readline()
-        if not line:
-            rc = self.proc.wait()
-            raise RuntimeError(f"iwpgpe-host-sim --evaluate exited ({rc}) on trial {self.trials + 1}")
-        self.trials += 1
-        r, m = line.split()
-        return float(r), float(m)
+        return self.many([theta])[0]
 
     def many(self, thetas):
         """[(return, metric)] of a batch of θ, in order. The answers are a few

@@ -1,9 +1,12 @@
 // iwpgpe/pgpe_config.hpp — the run-time hyper-parameters of PGPE / IW-PGPE.
 //
-// PgpeConfig<S>{} is the configuration that won the hyper-parameter search
-// on the host simulation (targets/host-sim/search.py, both tasks, training
-// seeds 1–10; results/search/) and is reported on held-out seeds
-// (targets/host-sim/results/table.md); PgpeConfig<S>::paper() is
+// PgpeConfig<S>{} is the configuration the hyper-parameter search chose on
+// the host simulation (targets/host-sim/search.py: both tasks, scored at
+// reaching 300–2,400 and cart-pole 100–600 trials on training seeds, the
+// finalists compared on validation seeds; results/search/iwpgpe-chosen.json,
+// checked row for row by the ctest host-sim:presets-match-search) and is
+// reported on held-out seeds (targets/host-sim/results/table.md);
+// PgpeConfig<S>::paper() is
 // the paper's literal setting (N = 5, N' = 10, plain weights, ε = 0.1 on the
 // fixed step), kept for reproduction — it is known to collapse on the sim
 // reaching task (README, "Results"). The fields, their defaults and ranges
@@ -31,9 +34,8 @@ struct PgpeConfig {
   // bounded (below ½ ln 2 ≈ 0.347 the next update's weights of
   // this update's samples have finite variance, D₂ < ∞) and a KL region of
   // max_kl_step nats (the step is scaled so that ½ Σ (Δη_i/τ_i)² + Σ (Δ log
-  // τ_i)² stays below it; the exact KL is then at most 1.27× this; 3 and 5
-  // nats measured slower on the cart-pole, 20 and 93 no better:
-  // targets/host-sim/results/search/ablation.md), updates refused below a
+  // τ_i)² stays below it; the exact KL is then at most 1.27× this), updates
+  // refused below a
   // window ESS of min_update_ess; K = inner_steps recursive natural steps
   // (Sugimoto et al. 2016; PB-POIS, Metelli et al. 2018: steps 2..K re-weight
   // the window under the candidate and are accepted only while its ESS stays
@@ -43,31 +45,35 @@ struct PgpeConfig {
   // every log τ by κ (‖s‖/√P − 1); and with scale_initial_stddev τ₀(f, a) =
   // s_g · u_a / φ_f per feature group (applied by whoever knows the features:
   // control/exploration.hpp configure_learner(), the C ABI, host-sim;
-  // PgpeLearner::configure() without a τ₀ vector uses initial_stddev).
+  // PgpeLearner::configure() without a τ₀ vector uses initial_stddev); the
+  // stall rule (stall_updates K > 0: after K updates without a new best
+  // estimate and τ shrunk, η ← the best mean and τ raised; detail/stall_rule.hpp).
   IWPGPE_PGPE_TABLE_MEMBERS(IWPGPE_SCHEMA_MEMBER)
+
+  // A preset is a table of (row, kind, value) over the defaults (pgpe_schema.h).
+#define IWPGPE_PGPE_PRESET_ROW_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
 
   /// The paper's literal setting: N = 5, N' = 10, plain weights, b*, ε = 0.1
   /// on the fixed step ρ ← ρ + ε ĝ, one step per update; the rows of
-  /// IWPGPE_PGPE_PAPER_TABLE (iwpgpe/pgpe_schema.h) over the defaults. τ₀,
-  /// which the paper does not give, is the default's uniform initial_stddev.
+  /// IWPGPE_PGPE_PAPER_TABLE (iwpgpe/pgpe_schema.h) over the defaults, no
+  /// stall rule. τ₀ and its floor, which the paper does not give, are the
+  /// default's uniform initial_stddev and min_stddev.
   /// Cannot fail. O(1).
   static constexpr PgpeConfig paper() noexcept {
     PgpeConfig c{};
-#define IWPGPE_PGPE_PAPER_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
-    IWPGPE_PGPE_PAPER_TABLE(IWPGPE_PGPE_PAPER_)
-#undef IWPGPE_PGPE_PAPER_
+    IWPGPE_PGPE_PAPER_TABLE(IWPGPE_PGPE_PRESET_ROW_)
     return c;
   }
 
   /// The strongest on-policy PGPE (the rows of IWPGPE_PGPE_CLIPUP_TABLE over
   /// the defaults): no reuse, mirrored pairs, ClipUp on centered ranks,
-  /// pgpelib's bounded relative τ change, tuned by the default's search; what
-  /// "reuse pays" is measured against. Cannot fail. O(1).
+  /// pgpelib's bounded relative τ change, no stall rule, its knobs the
+  /// finalist of its own search (results/search/pgpe-clipup-chosen.json, the
+  /// same budget as the default's); what "reuse pays" is measured against.
+  /// Cannot fail. O(1).
   static constexpr PgpeConfig pgpe_clipup() noexcept {
     PgpeConfig c{};
-#define IWPGPE_PGPE_CLIPUP_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
-    IWPGPE_PGPE_CLIPUP_TABLE(IWPGPE_PGPE_CLIPUP_)
-#undef IWPGPE_PGPE_CLIPUP_
+    IWPGPE_PGPE_CLIPUP_TABLE(IWPGPE_PGPE_PRESET_ROW_)
     return c;
   }
 
@@ -78,11 +84,10 @@ struct PgpeConfig {
   /// new option is covered by its schema line. Cannot fail. O(1).
   static constexpr PgpeConfig exercising_later_rows() noexcept {
     PgpeConfig c{};
-#define IWPGPE_PGPE_EXERCISE_(name, kind, value) c.name = IWPGPE_SCHEMA_DEFAULT_##kind(value);
-    IWPGPE_PGPE_EXERCISE_TABLE(IWPGPE_PGPE_EXERCISE_)
-#undef IWPGPE_PGPE_EXERCISE_
+    IWPGPE_PGPE_EXERCISE_TABLE(IWPGPE_PGPE_PRESET_ROW_)
     return c;
   }
+#undef IWPGPE_PGPE_PRESET_ROW_
 };
 
 }  // namespace iwpgpe
