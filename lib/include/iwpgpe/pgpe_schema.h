@@ -47,20 +47,20 @@
   X(estimator, ESTIMATOR, kImportanceWeighted, ENUM, 0, 0, 6, 0, 0, PGPE,                                      \
     "which rollouts enter the estimate: the newest N (PGPE) or the newest N' with importance weights")         \
   X(weighting, WEIGHTING, kBalanceHeuristic, ENUM, 0, 0, 7, "weighting", 0, IW,                                \
-    "importance weights")                                                                            \
-  X(baseline, BASELINE, kOptimal, ENUM, 0, 0, 8, "baseline", 0, ALL, "the constant baseline b")               \
+    "importance weights")                                                                                      \
+  X(baseline, BASELINE, kOptimal, ENUM, 0, 0, 8, "baseline", 0, ALL, "the constant baseline b")                \
   X(step_rule, STEP_RULE, kNatural, ENUM, 0, 0, 9, "step-rule", 0, ALL,                                        \
     "how the gradient becomes a step (REINFORCE: normalized|fixed)")                                           \
   X(window, WINDOW, kFixed, ENUM, 0, 0, 10, "window", 0, IW, "how many past rollouts are reused")
 #define IWPGPE_PGPE_TABLE_ABI3_SIZES(X)                                                                        \
-  X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")            \
+  X(samples_per_update, U32, 2, CLOSED, 1, Capacity, 0, "N", 0, ALL, "N: new rollouts per update")             \
   X(reuse_window, U32, 32, HAND, 1, Capacity, 1, "Nprime", 0, IW,                                              \
-    "N': rollouts reused, N .. capacity; the largest window under the adaptive window")              \
-  X(learning_rate, REAL, 0.461575, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                          \
+    "N': rollouts reused, N .. capacity; the largest window under the adaptive window")                        \
+  X(learning_rate, REAL, 0.461575, LO_OPEN, 0, kRealMax, 2, "learning-rate", 0, ALL,                           \
     "eps: rate of eta (all step rules)")                                                                       \
   X(initial_stddev, REAL, 0.195333, CLOSED, kStddevFloor, kStddevCeiling, 3, "initial-stddev", 0, ALL,         \
     "tau0, units of theta (REINFORCE: the action sigma)")                                                      \
-  X(min_stddev, REAL, 0.000905159, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,                     \
+  X(min_stddev, REAL, 0.000905159, CLOSED, kStddevFloor, kStddevCeiling, 4, "min-stddev", 0, ALL,              \
     "lower clamp of tau, <= initial-stddev")                                                                   \
   X(max_stddev, REAL, 10, CLOSED, kStddevFloor, kStddevCeiling, 5, "max-stddev", 0, ALL,                       \
     "upper clamp of tau, >= initial-stddev")
@@ -74,10 +74,10 @@
   X(learn_stddev, BOOL, 1, ENUM, 0, 0, 14, "learn-stddev", "fixed-stddev", ALL,                                \
     "learn tau too / the mean only")                                                                           \
   X(stddev_learning_rate, REAL, 0.270047, LO_OPEN, 0, kRealMax, 15, "stddev-learning-rate", 0, ADAPTIVE,       \
-    "eps_tau: rate of log tau (natural) or of tau (clipup)")                                                                                \
-  X(max_log_stddev_step, REAL, 0.108937, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,         \
+    "eps_tau: rate of log tau (natural) or of tau (clipup)")                                                   \
+  X(max_log_stddev_step, REAL, 0.108937, LO_OPEN, 0, kMaxLogStddevStep, 16, "max-log-stddev-step", 0,          \
     NATURAL, "bound on |d log tau_i| per update; below ln2/2 the next weights keep a finite variance")         \
-  X(max_kl_step, REAL, 1.28017, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                                \
+  X(max_kl_step, REAL, 1.28017, LO_OPEN, 0, kRealMax, 17, "max-kl-step", 0, NATURAL,                           \
     "trust region per update, nats (second-order KL)")                                                         \
   X(min_update_ess, REAL, 1.5, HAND, 1, Capacity, 18, "min-update-ess", 0, NATURAL,                            \
     "refuse an update whose window ESS is below this, [1, window]")
@@ -98,7 +98,7 @@
   X(stddev_path_rate, REAL, 0.3, LO_OPEN, 0, 1, 24, "stddev-path-rate", 0, ADAPTIVE,                           \
     "rate c of the cumulative step path")                                                                      \
   X(stddev_path_gain, REAL, 0, CLOSED, 0, 1, 25, "stddev-path-gain", 0, ADAPTIVE,                              \
-    "kappa: log tau += kappa (|path|/E|N(0,I)| - 1) per update; 0 off")                                          \
+    "kappa: log tau += kappa (|path|/E|N(0,I)| - 1) per update; 0 off")                                        \
   X(scale_initial_stddev, BOOL, 0, ENUM, 0, 0, 21, "feature-stddev", "uniform-stddev", PGPE,                   \
     "tau0 per parameter from the task's feature scales / initial-stddev for all")                              \
   X(initial_stddev_position, REAL, 0.1, LO_OPEN, 0, kStddevCeiling, 26, "initial-stddev-position", 0, PGPE,    \
@@ -114,8 +114,8 @@
  * reorder a row here: that would give an older layout's version numbers to
  * a different layout. */
 #define IWPGPE_PGPE_TABLE_LATER(X)                                                                             \
-  X(max_mean_step, REAL, 0, CLOSED, 0, kRealMax, 29, "max-mean-step", 0, PGPE,                                  \
-    "bound on |d eta_i| per update of the fixed and normalized step rules, units of theta; 0 off")            \
+  X(max_mean_step, REAL, 0, CLOSED, 0, kRealMax, 29, "max-mean-step", 0, PGPE,                                 \
+    "bound on |d eta_i| per update of the fixed and normalized step rules, units of theta; 0 off")             \
   X(rank_returns, BOOL, 0, ENUM, 0, 0, 30, "rank-returns", "raw-returns", PGPE,                                \
     "returns replaced by their centered ranks in [-0.5, 0.5], weighted by the importance weights")             \
   X(clipup_momentum, REAL, 0.9, CLOSED, 0, 0.999, 31, "clipup-momentum", 0, PGPE,                              \
@@ -124,15 +124,15 @@
     "ClipUp: bound on |v|, units of theta per update")                                                         \
   X(max_stddev_change, REAL, 0.2, CLOSED, 0, 1, 33, "max-stddev-change", 0, PGPE,                              \
     "fixed, normalized and clipup rules: bound on |d tau_i| / tau_i per update; 0 off")                        \
-  X(stddev_path_fresh, BOOL, 0, ENUM, 0, 0, 34, "stddev-path-fresh", "stddev-path-step", ADAPTIVE,            \
-    "the step-size path follows the new rollouts' selected direction / the mean's step")                      \
+  X(stddev_path_fresh, BOOL, 0, ENUM, 0, 0, 34, "stddev-path-fresh", "stddev-path-step", ADAPTIVE,             \
+    "the step-size path follows the new rollouts' selected direction / the mean's step")                       \
   X(stddev_shape_only, BOOL, 0, ENUM, 0, 0, 35, "stddev-shape-only", "stddev-full-gradient", ADAPTIVE,         \
     "the gradient's d log tau has its mean over parameters removed: it shapes tau, the path scales it")        \
-  X(stall_updates, U32, 260, CLOSED, 0, kMaxStallUpdates, 36, "stall-updates", 0, PGPE,                           \
+  X(stall_updates, U32, 260, CLOSED, 0, kMaxStallUpdates, 36, "stall-updates", 0, PGPE,                        \
     "K: restart exploration after K updates without a new best estimated return, tau below the restart level; 0 off") \
-  X(stall_min_gain, REAL, 0.0271447, CLOSED, 0, kRealMax, 37, "stall-min-gain", 0, PGPE,                             \
+  X(stall_min_gain, REAL, 0.0271447, CLOSED, 0, kRealMax, 37, "stall-min-gain", 0, PGPE,                       \
     "a new best must exceed the old by this fraction of |best|")                                               \
-  X(restart_stddev, REAL, 0.463625, LO_OPEN, 0, 1, 38, "restart-stddev", 0, PGPE,                                    \
+  X(restart_stddev, REAL, 0.463625, LO_OPEN, 0, 1, 38, "restart-stddev", 0, PGPE,                              \
     "a restart sets tau_i >= this fraction of tau0_i, around the best mean")
 
 /* `0u TABLE(IWPGPE_SCHEMA_COUNT_ROW_)` is the number of rows of TABLE, an
@@ -154,8 +154,8 @@
  * lines and resume fingerprint. The C++ struct keeps it so that its layout,
  * hence the code reading it (the firmware's instruction counts), is
  * unchanged. */
-#define IWPGPE_PGPE_TABLE_MEMBERS(X)                                                               \
-  IWPGPE_PGPE_TABLE_ABI3_SIZES(X) IWPGPE_PGPE_TABLE_ABI3_CHOICES(X) IWPGPE_PGPE_TABLE_ABI3_REST(X) \
+#define IWPGPE_PGPE_TABLE_MEMBERS(X)                                                                           \
+  IWPGPE_PGPE_TABLE_ABI3_SIZES(X) IWPGPE_PGPE_TABLE_ABI3_CHOICES(X) IWPGPE_PGPE_TABLE_ABI3_REST(X)             \
   IWPGPE_PGPE_TABLE_ABI5(X) IWPGPE_PGPE_TABLE_LATER(X)
 
 /* The paper preset, PgpeConfig<S>::paper() (iwpgpe_paper_config in C): the
@@ -187,23 +187,27 @@
 /* The strongest on-policy PGPE as a library configuration,
  * PgpeConfig<S>::pgpe_clipup(): PGPE without reuse (the newest N rollouts, in
  * mirrored pairs), the ClipUp step on centered ranks and pgpelib's bounded
- * relative change of tau — the recipe of nnaisense/pgpelib, its knobs tuned
- * by the same search as the default (targets/host-sim/search.py --method
- * pgpe-clipup; results/search/pgpe-clipup-best.json); the comparison's row
- * "pgpe-clipup". X(name, kind, value) over the defaults, as the paper table. */
+ * relative change of tau — the recipe of nnaisense/pgpelib, its knobs the
+ * finalist of its own search with the default's objective and budget
+ * (targets/host-sim/search.py --method pgpe-clipup: trial #52, chosen on
+ * validation seeds, results/search/pgpe-clipup-chosen.json; the ctest
+ * host-sim:presets-match-search holds the two equal), no stall rule (its
+ * search did not have one); the comparison's row "pgpe-clipup".
+ * X(name, kind, value) over the defaults, as the paper table. */
 #define IWPGPE_PGPE_CLIPUP_TABLE(X)                                                                            \
   X(estimator, ESTIMATOR, kOnPolicy)                                                                           \
   X(step_rule, STEP_RULE, kClipUp)                                                                             \
-  X(samples_per_update, U32, 16)                                                                               \
+  X(samples_per_update, U32, 10)                                                                               \
   X(symmetric_sampling, BOOL, 1)                                                                               \
-  X(learning_rate, REAL, 0.15)                                                                                 \
-  X(initial_stddev, REAL, 0.2)                                                                                 \
-  X(stddev_learning_rate, REAL, 0.1)                                                                           \
-  X(min_update_ess, REAL, 1)                                                                                   \
+  X(learning_rate, REAL, 0.35023)                                                                              \
+  X(initial_stddev, REAL, 0.13797)                                                                             \
+  X(min_stddev, REAL, 0.000602192)                                                                             \
+  X(stddev_learning_rate, REAL, 0.819203)                                                                      \
   X(rank_returns, BOOL, 1)                                                                                     \
-  X(clipup_momentum, REAL, 0.9)                                                                                \
-  X(clipup_max_speed, REAL, 0.3)                                                                               \
-  X(max_stddev_change, REAL, 0.2)
+  X(clipup_momentum, REAL, 0.796613)                                                                           \
+  X(clipup_max_speed, REAL, 0.440657)                                                                          \
+  X(max_stddev_change, REAL, 0.292374)                                                                         \
+  X(stall_updates, U32, 0)
 
 /* Every row after ABI 6 set to a value that exercises it (not a tuned
  * configuration: PgpeConfig<S>::exercising_later_rows(), over the defaults):
