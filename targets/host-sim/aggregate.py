@@ -76,6 +76,7 @@ UPRIGHT_GOAL_S = 0.5  # cart-pole metric: the pole within 0.3 rad of upright for
 DESCRIPTION = {
     "iwpgpe": "the library default `PgpeLearner::default_config()` (`PgpeConfig{}` fitted to the capacities)",
     "iwpgpe-paper": "`PgpeConfig::paper()` (N = 5, N′ = 10, plain weights, ε = 0.1 on the fixed step)",
+    "iwpgpe-before": "the default before issue 31 (`PgpeConfig{}` at b899dc1, by its flags: the 0.5 AUC + 0.5 final search's winner, no stall rule)",
     "pgpe": "the library default with the on-policy estimator (the same step, no reuse)",
     "pgpe-clipup": "on-policy PGPE with the ClipUp step, the library configuration `PgpeConfig::pgpe_clipup()` (`--learner pgpe-clipup`): the search's finalist (`results/search/pgpe-clipup-chosen.json`)",
     "reinforce-tuned": "REINFORCE with the flags search.py chose (`results/search/reinforce-chosen.json`, else -best.json)",

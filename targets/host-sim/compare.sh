@@ -55,12 +55,14 @@
 # rest run — after an interruption, or to add a method; same seeds, budgets and BIN,
 # which the caller must keep), METHODS (names: run only these now — with RESUME, a
 # first pass of some methods and a last pass of all, which runs the rest and tabulates
-# everything). Paths are relative to the repository root.
+# everything), EXTRA ("name|host-sim flags" rows separated by ';': more host-sim
+# configurations, e.g. an earlier default by its flags). Paths are relative to the
+# repository root.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 # this command line with the environment variables that shape it, for the stamp
 cmdline=""
-for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY RESUME METHODS; do
+for v in SEED_FIRST SEEDS JOBS REACH_TRIALS CART_TRIALS EVAL_EVERY BIN FILMSTRIP RAW OUT SEARCH_DIR OLD_SEARCH_DIR REFERENCE AGGREGATE_ONLY RESUME METHODS EXTRA; do
   if [ -n "${!v+x}" ]; then cmdline+="$v=$(printf '%q' "${!v}") "; fi
 done
 cmdline+="bash targets/host-sim/compare.sh"
@@ -146,6 +148,10 @@ if [ -z "${AGGREGATE_ONLY:-}" ]; then
     echo "compare: $f missing (or without best_params): cmaes-tuned skipped" >&2; skipped+=("cmaes-tuned")
   fi
   methods+=("cmaes-default|cmaes|--library-default --popsize 0")
+  if [ -n "${EXTRA:-}" ]; then   # more host-sim rows: "name|flags" separated by ';'
+    IFS=';' read -ra extra <<< "$EXTRA"
+    for e in "${extra[@]}"; do methods+=("${e%%|*}|host|${e#*|}"); done
+  fi
 
   last=$(( SEED_FIRST + SEEDS - 1 ))
   jobs_file=$(mktemp)
