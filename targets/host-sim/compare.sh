@@ -223,7 +223,7 @@ fi
 $py $here/aggregate.py "$raw" "$out" --reference "$ref" ${tabulated:+--tabulated "$tabulated"}
 table=$out/table.md
 
-colors=("#c0392b" "#e67e22" "#27ae60" "#7b5b2e" "#8e44ad" "#1f3a93" "#5dade2" "#16a085")
+colors=("#c0392b" "#e67e22" "#27ae60" "#7b5b2e" "#8e44ad" "#1f3a93" "#5dade2" "#d4ac0d" "#16a085")
 for task in reaching cart-pole; do
   budget=$REACH_TRIALS; [ "$task" = cart-pole ] && budget=$CART_TRIALS
   R=$(awk -F, -v t="$task" '$1 == t { print $2 }' "$ref")
