@@ -39,7 +39,7 @@ binary's own (`--updates 0 --csv -`) at start-up.
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task reaching --library-default \
       --seeds 101-120 --trials 2400 --outdir build/compare --name cmaes-default
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task cart-pole \
-      --best-json targets/host-sim/results/search/cmaes-best.json \
+      --best-json targets/host-sim/results/search/auc-2026-12-17/cmaes-best.json \
       --seeds 101-120 --trials 600 --outdir build/compare --name cmaes-tuned
   /usr/bin/python3 targets/host-sim/cmaes_baseline.py --task reaching --popsize 10 \
       --feature-stddev --stddev-position 0.05 --stddev-velocity 0.05 --stddev-bias 0.1 ...
