@@ -202,3 +202,9 @@ TEST_CASE("stall_updates = 0 never restarts, and leaves rho exactly as without t
   CHECK(a.mean() == b.mean());
   CHECK(a.stddev() == b.stddev());
 }
+
+TEST_CASE("the presets without a stall rule: paper() and pgpe_clipup() (their searches had none), the default has it on") {
+  STATIC_REQUIRE(PgpeConfig<double>::paper().stall_updates == 0U);
+  STATIC_REQUIRE(PgpeConfig<double>::pgpe_clipup().stall_updates == 0U);
+  STATIC_REQUIRE(PgpeConfig<double>{}.stall_updates > 0U);
+}

@@ -7,7 +7,10 @@
 # applies: N' above 16 x N (the balance heuristic's 16 stored generations
 # bound the window, so a larger N' is the same learner, bit for bit) is
 # compared as 16 x N; pgpe-clipup's search did not search the stall rule
-# (its study predates the rule's default), so its flags get --stall-updates 0.
+# (its study predates the rule's default), so its flags are laid over the
+# preset (`--learner pgpe-clipup` instead of the trial's `--learner pgpe`):
+# every searched row must equal the preset's, and the rule's being off is
+# tests/core/test_stall_rule.cpp's to check.
 # Usage: presets_match_search.sh IWPGPE_HOST_SIM SEARCH_DIR
 set -euo pipefail
 bin=$1 dir=$2
@@ -32,5 +35,6 @@ np=$(config "${iw[@]}" | awk '$1 == "reuse_window" { print $2 }')
 check "PgpeConfig{}" "--learner iwpgpe" "${iw[@]}"
 # shellcheck disable=SC2207
 cu=($(flags_of "$dir/pgpe-clipup-chosen.json"))
-check "PgpeConfig::pgpe_clipup()" "--learner pgpe-clipup" "${cu[@]}" --stall-updates 0
+[ "${cu[0]} ${cu[1]}" = "--learner pgpe" ] || { echo "FAIL: pgpe-clipup's chosen flags do not start with --learner pgpe" >&2; exit 1; }
+check "PgpeConfig::pgpe_clipup()" "--learner pgpe-clipup" --learner pgpe-clipup "${cu[@]:2}"
 exit $fail

@@ -46,8 +46,8 @@ struct PgpeConfig {
   // s_g · u_a / φ_f per feature group (applied by whoever knows the features:
   // control/exploration.hpp configure_learner(), the C ABI, host-sim;
   // PgpeLearner::configure() without a τ₀ vector uses initial_stddev); the
-  // stall rule (stall_updates K > 0: after K updates without a new best
-  // estimate and τ shrunk, η ← the best mean and τ raised; detail/stall_rule.hpp).
+  // stall rule (on with K > 0: after K updates without a new best estimate
+  // and τ shrunk, η ← the best mean and τ raised; detail/stall_rule.hpp).
   IWPGPE_PGPE_TABLE_MEMBERS(IWPGPE_SCHEMA_MEMBER)
 
   // A preset is a table of (row, kind, value) over the defaults (pgpe_schema.h).
