@@ -69,7 +69,10 @@ function(iwpgpe_add_test name)
     # long measurements were registered, and run, under the emulator only.
     set(spec TEST_SPEC "~[no-emulator]~[.]")
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${area}:${suite}:" ${spec})
+  # A case whose name the discovery cut (a ";" in it) would run nothing and
+  # pass: a test spec that matches no case fails instead.
+  catch_discover_tests(${name} TEST_PREFIX "${area}:${suite}:" ${spec}
+    PROPERTIES FAIL_REGULAR_EXPRESSION "No test cases matched|No tests ran")
 endfunction()
 
 # iwpgpe_add_no_alloc_test(<name> SOURCES ... LIBS ...): like iwpgpe_add_test,

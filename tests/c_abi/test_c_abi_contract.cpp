@@ -5,6 +5,7 @@
 // by field.
 #include <catch2/catch.hpp>
 
+#include <climits>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -331,7 +332,7 @@ TEST_CASE("C names come from the tables, versions") {
 #endif
 }
 
-TEST_CASE("C ABI: measured torques reach the drive check; a drive off its command faults drive_mismatch") {
+TEST_CASE("C ABI: measured torques reach the drive check, a drive off its command faults drive_mismatch") {
   Context live(small(IWPGPE_TASK_REACHING, 4));
   iwpgpe_output out;
   float delivered_Nm[IWPGPE_JOINTS] = {};
@@ -356,4 +357,51 @@ TEST_CASE("C ABI: measured torques reach the drive check; a drive off its comman
   CHECK(out.fault_reason == IWPGPE_DRIVE_MISMATCH);
   CHECK(iwpgpe_status_count(live.ctx, IWPGPE_DRIVE_MISMATCH) >= 1u);
   CHECK(c_output_within_limits(live.config, out));
+}
+
+TEST_CASE("every enum field refuses values that would wrap into a declared enumerator: 256, 257, 511, -1 and the int extremes") {
+  // An enum's C field is an int; the library keeps 8-bit enumerators, so an
+  // int above 255 must be refused before the cast (256 would read as 0).
+#define IWPGPE_ENUMF_REAL(name)
+#define IWPGPE_ENUMF_JOINTS(name)
+#define IWPGPE_ENUMF_BOOL(name)
+#define IWPGPE_ENUMF_U32(name)
+#define IWPGPE_ENUMF_ESTIMATOR(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_WEIGHTING(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_BASELINE(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_STEP_RULE(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_WINDOW(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_FAULT_MODE(name) {#name, &iwpgpe_config::name},
+#define IWPGPE_ENUMF_(name, kind, ...) IWPGPE_ENUMF_##kind(name)
+  struct Field {
+    const char* name;
+    int iwpgpe_config::*member;
+  };
+  const std::vector<Field> fields = {IWPGPE_CONTROLLER_TABLE(IWPGPE_ENUMF_) IWPGPE_PGPE_TABLE(IWPGPE_ENUMF_)};
+#undef IWPGPE_ENUMF_
+#undef IWPGPE_ENUMF_FAULT_MODE
+#undef IWPGPE_ENUMF_WINDOW
+#undef IWPGPE_ENUMF_STEP_RULE
+#undef IWPGPE_ENUMF_BASELINE
+#undef IWPGPE_ENUMF_WEIGHTING
+#undef IWPGPE_ENUMF_ESTIMATOR
+#undef IWPGPE_ENUMF_U32
+#undef IWPGPE_ENUMF_BOOL
+#undef IWPGPE_ENUMF_JOINTS
+#undef IWPGPE_ENUMF_REAL
+  REQUIRE(fields.size() >= 6U);  // estimator, weighting, baseline, step_rule, window, fault mode
+  auto st = std::make_unique<Storage>();
+  for (const Field& f : fields) {
+    for (const int bad : {256, 257, 511, 1 << 16, -1, -256, INT_MAX, INT_MIN}) {
+      INFO(f.name << " = " << bad);
+      iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);
+      c.*f.member = bad;
+      iwpgpe_context* ctx = nullptr;
+      CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_INVALID_CONFIG);
+      CHECK(ctx == nullptr);
+    }
+    iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);  // and its own value still passes
+    iwpgpe_context* ctx = nullptr;
+    CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
+  }
 }

@@ -115,3 +115,29 @@ TEST_CASE("input guard: a measured torque is checked only where its joint's torq
   b.in.torque_Nm[0] = INFINITY;
   CHECK(b.at(5, 0.005) == Status::kNonFiniteInput);
 }
+
+TEST_CASE("input guard: a sequence step of exactly 2^31 counts as going back, 2^31 - 1 as a jump forward") {
+  // The boundary of "differences >= 2^31 go back": one below it is a (far) step forward.
+  GuardBench<double> b;
+  b.c.check_timestamp = false;
+  REQUIRE(b.at(5U, 1.0) == Status::kOk);
+  CHECK(b.at(5U + 0x80000000U, 1.0) == Status::kStaleInput);
+  b.g.reset();
+  REQUIRE(b.at(5U, 1.0) == Status::kOk);
+  CHECK(b.at(5U + 0x7FFFFFFFU, 1.0) == Status::kWatchdog);
+  b.g.reset();  // and across the wrap: 0xFFFFFFFF -> 0 is one step forward
+  REQUIRE(b.at(0xFFFFFFFFU, 1.0) == Status::kOk);
+  CHECK(b.at(0U, 1.0) == Status::kOk);
+}
+
+TEST_CASE("input guard: a timestamp step of exactly the watchdog timeout passes, one ulp more trips it") {
+  for (const double timeout_s : {0.25, 0.5}) {  // exact in float and double, and so are the steps
+    GuardBench<float> b;
+    b.c.check_sequence = false;
+    b.c.watchdog_timeout_s = static_cast<float>(timeout_s);
+    REQUIRE(b.at(0U, 1.0) == Status::kOk);
+    CHECK(b.at(0U, 1.0 + timeout_s) == Status::kOk);
+    const double over_s = static_cast<double>(std::nextafter(static_cast<float>(timeout_s), 1.0F));
+    CHECK(b.at(0U, 1.0 + timeout_s + over_s) == Status::kWatchdog);
+  }
+}

@@ -188,7 +188,7 @@ TEST_CASE("consistency: a velocity reading frozen while the position accelerates
   CHECK(faulted_at < 125);
 }
 
-TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard acceleration passes; a frozen position faults") {
+TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard acceleration passes, a frozen position faults") {
   const Config c = config();
   for (const bool backward : {true, false}) {
     Bench b;
@@ -252,4 +252,18 @@ TEST_CASE("consistency: samples that skip periods (elapsed_ticks > 1) are checke
       CHECK(faulted_at < 20);
     }
   }
+}
+
+TEST_CASE("tracking error: exactly at the bound is inside, the next double above it counts") {
+  Config c = config();
+  c.tracking_error_max_rad = 0.5;  // exact, and so is 0.5 - 0
+  Monitor m;
+  const V q(0.0, 0.0);
+  const V at(0.0, 0.5);
+  const V v(0.0, 0.0);
+  for (int t = 0; t < 10; ++t) { REQUIRE(m.check(q, at, v, c) == Status::kOk); }
+  const V over(0.0, std::nextafter(0.5, 1.0));
+  CHECK(m.check(q, over, v, c) == Status::kOk);
+  CHECK(m.check(q, over, v, c) == Status::kOk);
+  CHECK(m.check(q, over, v, c) == Status::kOutOfRange);  // tracking_error_ticks = 3 in a row
 }

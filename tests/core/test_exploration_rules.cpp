@@ -222,7 +222,7 @@ TEST_CASE("the shape-only tau gradient keeps the geometric mean of tau (the path
   CHECK(moved);  // the shape did change
 }
 
-TEST_CASE("the fresh-rollout path stays at its null length when returns are noise; the mean's step path grows") {
+TEST_CASE("the fresh-rollout path stays at its null length when returns are noise, the mean's step path grows") {
   // Returns independent of θ: nothing to learn. The window's steps reuse most
   // of the previous step's rollouts, so successive steps agree and the
   // mean-step path grows; the new rollouts' directions are independent, so

@@ -176,7 +176,7 @@ TEST_CASE("arm model: the robot-side hand position is the simulated plant's, bit
   CHECK(p.torque_max_Nm == m.torque_max_Nm);
 }
 
-TEST_CASE("arm_controller_config: limits 0.02 rad inside the arm's, 80 % of its speed, its torque; the rest kept") {
+TEST_CASE("arm_controller_config: limits 0.02 rad inside the arm's, 80 % of its speed, its torque, the rest kept") {
   // Any config with the four joint vectors (ControllerConfig is one).
   struct Config {
     Eigen::Matrix<double, 5, 1> position_min_rad = Eigen::Matrix<double, 5, 1>::Constant(-9);
