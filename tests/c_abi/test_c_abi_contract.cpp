@@ -60,7 +60,8 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
   // Every way an init can fail, on the live storage: the header's fields, a
   // cross-field condition, and each row of the schemas (so a new option is
   // covered without an edit) with a value its range refuses: NaN for a real
-  // (one joint of a JOINTS row), 2 for a BOOL, -1 for an enum, for a U32 0
+  // (one joint of a JOINTS row), 2 for a BOOL, for an enum -1 and ints above
+  // 255 (an 8-bit cast would wrap 256 into enumerator 0) up to INT_MAX, for a U32 0
   // below a lower bound of 1, else UINT32_MAX above its upper bound (a U32
   // of range ANY has no such value).
   struct Breaker {
@@ -70,7 +71,11 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
 #define IWPGPE_BREAK_REAL(name, range, lo) {#name, [](iwpgpe_config& c) { c.name = NAN; }},
 #define IWPGPE_BREAK_JOINTS(name, range, lo) {#name, [](iwpgpe_config& c) { c.name[3] = NAN; }},
 #define IWPGPE_BREAK_BOOL(name, range, lo) {#name, [](iwpgpe_config& c) { c.name = 2; }},
-#define IWPGPE_BREAK_ENUM_(name) {#name, [](iwpgpe_config& c) { c.name = -1; }},
+#define IWPGPE_BREAK_ENUM_AT_(name, v) {#name " = " #v, [](iwpgpe_config& c) { c.name = (v); }},
+#define IWPGPE_BREAK_ENUM_(name)                                                                     \
+  IWPGPE_BREAK_ENUM_AT_(name, -1) IWPGPE_BREAK_ENUM_AT_(name, -256) IWPGPE_BREAK_ENUM_AT_(name, INT_MIN) \
+  IWPGPE_BREAK_ENUM_AT_(name, 256) IWPGPE_BREAK_ENUM_AT_(name, 257) IWPGPE_BREAK_ENUM_AT_(name, 511)     \
+  IWPGPE_BREAK_ENUM_AT_(name, 65536) IWPGPE_BREAK_ENUM_AT_(name, INT_MAX)
 #define IWPGPE_BREAK_ESTIMATOR(name, range, lo) IWPGPE_BREAK_ENUM_(name)
 #define IWPGPE_BREAK_WEIGHTING(name, range, lo) IWPGPE_BREAK_ENUM_(name)
 #define IWPGPE_BREAK_BASELINE(name, range, lo) IWPGPE_BREAK_ENUM_(name)
@@ -102,6 +107,7 @@ TEST_CASE("a failed iwpgpe_init leaves a live context exactly as it was") {
 #undef IWPGPE_BREAK_WEIGHTING
 #undef IWPGPE_BREAK_ESTIMATOR
 #undef IWPGPE_BREAK_ENUM_
+#undef IWPGPE_BREAK_ENUM_AT_
 #undef IWPGPE_BREAK_BOOL
 #undef IWPGPE_BREAK_JOINTS
 #undef IWPGPE_BREAK_REAL
@@ -357,51 +363,4 @@ TEST_CASE("C ABI: measured torques reach the drive check, a drive off its comman
   CHECK(out.fault_reason == IWPGPE_DRIVE_MISMATCH);
   CHECK(iwpgpe_status_count(live.ctx, IWPGPE_DRIVE_MISMATCH) >= 1u);
   CHECK(c_output_within_limits(live.config, out));
-}
-
-TEST_CASE("every enum field refuses values that would wrap into a declared enumerator: 256, 257, 511, -1 and the int extremes") {
-  // An enum's C field is an int; the library keeps 8-bit enumerators, so an
-  // int above 255 must be refused before the cast (256 would read as 0).
-#define IWPGPE_ENUMF_REAL(name)
-#define IWPGPE_ENUMF_JOINTS(name)
-#define IWPGPE_ENUMF_BOOL(name)
-#define IWPGPE_ENUMF_U32(name)
-#define IWPGPE_ENUMF_ESTIMATOR(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_WEIGHTING(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_BASELINE(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_STEP_RULE(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_WINDOW(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_FAULT_MODE(name) {#name, &iwpgpe_config::name},
-#define IWPGPE_ENUMF_(name, kind, ...) IWPGPE_ENUMF_##kind(name)
-  struct Field {
-    const char* name;
-    int iwpgpe_config::*member;
-  };
-  const std::vector<Field> fields = {IWPGPE_CONTROLLER_TABLE(IWPGPE_ENUMF_) IWPGPE_PGPE_TABLE(IWPGPE_ENUMF_)};
-#undef IWPGPE_ENUMF_
-#undef IWPGPE_ENUMF_FAULT_MODE
-#undef IWPGPE_ENUMF_WINDOW
-#undef IWPGPE_ENUMF_STEP_RULE
-#undef IWPGPE_ENUMF_BASELINE
-#undef IWPGPE_ENUMF_WEIGHTING
-#undef IWPGPE_ENUMF_ESTIMATOR
-#undef IWPGPE_ENUMF_U32
-#undef IWPGPE_ENUMF_BOOL
-#undef IWPGPE_ENUMF_JOINTS
-#undef IWPGPE_ENUMF_REAL
-  REQUIRE(fields.size() >= 6U);  // estimator, weighting, baseline, step_rule, window, fault mode
-  auto st = std::make_unique<Storage>();
-  for (const Field& f : fields) {
-    for (const int bad : {256, 257, 511, 1 << 16, -1, -256, INT_MAX, INT_MIN}) {
-      INFO(f.name << " = " << bad);
-      iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);
-      c.*f.member = bad;
-      iwpgpe_context* ctx = nullptr;
-      CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_INVALID_CONFIG);
-      CHECK(ctx == nullptr);
-    }
-    iwpgpe_config c = small(IWPGPE_TASK_REACHING, 4);  // and its own value still passes
-    iwpgpe_context* ctx = nullptr;
-    CHECK(iwpgpe_init(&st->s, sizeof st->s, &c, &ctx) == IWPGPE_OK);
-  }
 }
