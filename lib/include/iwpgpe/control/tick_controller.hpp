@@ -167,38 +167,28 @@ class TickController {
     config_ = c;
     if (!has_reading_) { last_valid_rad_ = config_.start_posture_rad; }
     (void)clamp_position(last_valid_rad_, config_.start_posture_rad);
-    abandon_rollout();  // also one kept pending through an input fault in kFault
-    if (phase_ != Phase::kFault) {
-      phase_ = Phase::kFault;
-      latch(Status::kDisabled);
-    }
+    disarm();
     if (!has_reading_) { hold_rad_ = last_valid_rad_; }
     (void)clamp_position(hold_rad_, config_.start_posture_rad);
     desired_rad_ = hold_rad_;
-    guard_.reset();
-    monitor_.reset();
-    homed_ = false;
-    pending_fault_ = Status::kOk;
     return Status::kOk;
   }
 
   /// Replaces the learner's whole state with a checkpoint (Learner::load:
   /// ρ, the ring of past rollouts, generator, counters, ...) and disarms as
-  /// configure() does: phase kFault, reason kDisabled, a running learning
-  /// rollout discarded and counted (its θ belonged to the replaced state);
-  /// the operator re-arms (enable off, then on) and the arm homes first.
+  /// configure() does (disarm()): phase kFault (reason kDisabled coming
+  /// from another phase; a latched fault keeps its reason), a running
+  /// learning rollout discarded and counted (its θ belonged to the replaced
+  /// state), the input history, the tracking monitor's history and a fault
+  /// found on the last tick forgotten, the enable history kept; the
+  /// operator re-arms (enable off, then on) and the arm homes first.
   /// Fails with the checkpoint codes kTruncated, kCorruptData,
   /// kVersionMismatch or kShapeMismatch (counted here) and then changes
   /// nothing, the learner included. Cost: O(Learner::kCheckpointBytes), no memory.
   Status restore_learner(const std::uint8_t* data, std::size_t size) noexcept {
     const Status checked = Learner::check_checkpoint(data, size);
     if (checked != Status::kOk) { return counters_.note(checked); }
-    abandon_rollout();
-    if (phase_ != Phase::kFault) {
-      phase_ = Phase::kFault;
-      latch(Status::kDisabled);
-    }
-    homed_ = false;
+    disarm();
     return adapter_.learner.load(data, size);
   }
 
@@ -379,6 +369,26 @@ class TickController {
     rollout_.state = Rollout::State::kRunning;
     desired_rad_ = last_valid_rad_;  // ψ^des(0) = ψ(0), clamped into the limits
     return Status::kOk;
+  }
+
+  /// What configure() and restore_learner() share: phase kFault (coming
+  /// from another phase, reason kDisabled and the hold posture latched; a
+  /// latched fault keeps both), the running or pending learning rollout
+  /// discarded (counted), and the state of the run before forgotten — the
+  /// input guard's previous sample (the next sample's sequence and
+  /// timestamp are accepted as they are), the tracking monitor's history, a
+  /// fault found on the last tick (pending_fault_), the homing's "homed".
+  /// The enable history is kept. Cannot fail. O(J).
+  void disarm() noexcept {
+    abandon_rollout();  // also one kept pending through an input fault in kFault
+    if (phase_ != Phase::kFault) {
+      phase_ = Phase::kFault;
+      latch(Status::kDisabled);
+    }
+    guard_.reset();
+    monitor_.reset();
+    homed_ = false;
+    pending_fault_ = Status::kOk;
   }
 
   void abandon_rollout() noexcept {
