@@ -79,7 +79,7 @@ int run(const Options& o) {
 
   s.loop->send_final_stop(s.bus);
   if (s.csv.is_open()) { s.csv.flush(); }
-  if (s.writer != nullptr) { cc::finish_checkpoints(*s.writer, s.resumed.trials); }
+  if (s.writer != nullptr) { cc::finish_checkpoints(*s.writer, s.resumed.trials, tally.checkpoint_save_failures); }
   cc::print_run_summary(s, o, tally);
   cc::print_fault_causes(s);
   cc::print_frame_summary(s);

@@ -12,10 +12,13 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <ostream>
 
+#include "iwpgpe/port/run_record.hpp"
+#include "iwpgpe/status.hpp"
 #include "options.hpp"
 #include "session.hpp"
 
@@ -39,7 +42,31 @@ struct LoopTally {
   std::uint64_t deadline_misses = 0;
   std::uint64_t skipped_cycles = 0;  // whole periods skipped after the misses
   std::uint32_t trials = 0;          // recorded learning trials, the resumed ones included
+  std::uint64_t checkpoint_save_failures = 0;  // serialisations that failed: no record offered (offer_checkpoint)
 };
+
+/// A checkpoint the cycle earned: serialises `learner` into `writer`'s
+/// staging buffer (`capacity` bytes there; the loop passes the learner's
+/// kCheckpointBytes, the size the writer was started with) and, only if that
+/// succeeded, offers `record` (the run's progress) with it. A failed
+/// serialisation — the learner's save() refuses a null or too small buffer
+/// with kTruncated, writing nothing — offers nothing: the buffer still holds
+/// an older learner state, which must not go out under the new row and
+/// trial counts; the newest record the writer holds (staged or written)
+/// stays the newest, and `failures` counts one more (it only goes up,
+/// saturating). Returns the save's status. Never blocks (offer() does not);
+/// O(kCheckpointBytes), no memory.
+template <class Learner, class Writer>
+iwpgpe::Status offer_checkpoint(const Learner& learner, Writer& writer, std::size_t capacity,
+                                const iwpgpe::port::RunRecord& record, std::uint64_t& failures) noexcept {
+  const iwpgpe::Status s = learner.save(writer.learner_buffer(), capacity);
+  if (s != iwpgpe::Status::kOk) {
+    if (failures != UINT64_MAX) { ++failures; }
+    return s;
+  }
+  writer.offer(record);
+  return s;
+}
 
 /// Runs cycles until `stop` is set, --updates' row is out or --duration-s
 /// has passed. Constructed once the process is set up (its clock starts then).
@@ -133,8 +160,6 @@ class RunLoop {
       s_.writer->poll();
       return;
     }
-    // Serialise now (tens of µs, no system call); the thread writes it.
-    (void)controller().learner().save(s_.writer->learner_buffer(), Learner::kCheckpointBytes);
     iwpgpe::port::RunRecord r;
     r.task = s_.task_id;
     r.rows = rows_;
@@ -142,7 +167,13 @@ class RunLoop {
     r.trials = tally_.trials;
     r.batch_trials = n_new_;
     r.batch_return_sum = sum_new_;
-    s_.writer->offer(r);
+    // Serialise now (tens of µs, no system call); the thread writes it.
+    const iwpgpe::Status saved = offer_checkpoint(controller().learner(), *s_.writer, Learner::kCheckpointBytes, r,
+                                                  tally_.checkpoint_save_failures);
+    if (saved != iwpgpe::Status::kOk && tally_.checkpoint_save_failures == 1U) {  // the first only: no flood
+      std::fprintf(stderr, "cbi-controller: the learner's serialisation failed (%s): no checkpoint offered; "
+                   "counted in the summary (checkpoint_save_failures)\n", iwpgpe::status_name(saved));
+    }
   }
 
   /// Next absolute deadline; a whole missed period is counted and skipped.

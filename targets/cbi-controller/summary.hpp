@@ -15,13 +15,18 @@
 namespace cbi_controller {
 
 /// Hands over the last offered record and waits for it, stops the thread,
-/// and prints the checkpoints' summary line.
-inline void finish_checkpoints(cbi::CheckpointWriter& writer, std::uint32_t resumed_trials) {
+/// and prints the checkpoints' summary line: the records written, the
+/// writes that failed, the records a newer one replaced before their write,
+/// the serialisations that failed (`save_failures`, LoopTally: no record
+/// offered for them) and the trials the run resumed from.
+inline void finish_checkpoints(cbi::CheckpointWriter& writer, std::uint32_t resumed_trials,
+                               std::uint64_t save_failures) {
   const bool flushed = writer.flush();
-  std::printf("summary: checkpoints_written=%llu checkpoint_failures=%llu superseded=%llu resumed_trials=%u%s\n",
+  std::printf("summary: checkpoints_written=%llu checkpoint_failures=%llu superseded=%llu "
+              "checkpoint_save_failures=%llu resumed_trials=%u%s\n",
               static_cast<unsigned long long>(writer.written()), static_cast<unsigned long long>(writer.failures()),
-              static_cast<unsigned long long>(writer.superseded()), resumed_trials,
-              flushed ? "" : " (the last write failed)");
+              static_cast<unsigned long long>(writer.superseded()), static_cast<unsigned long long>(save_failures),
+              resumed_trials, flushed ? "" : " (the last write failed)");
   writer.stop();
 }
 
