@@ -452,6 +452,7 @@ class Runner {
     loop_.restore_rearms(faults);
   }
   std::uint64_t ticks() const { return loop_.ticks(); }
+  /// Indexed by Phase value, iwpgpe::control::kPhaseCount entries.
   const PhaseTiming* timing() const { return timing_; }
 
  private:
@@ -467,7 +468,7 @@ class Runner {
   std::uint64_t injected_ = 0;
   std::ostream* trace_ = nullptr;
   Status config_status_ = Status::kOk;
-  PhaseTiming timing_[5] = {};
+  PhaseTiming timing_[iwpgpe::control::kPhaseCount] = {};  ///< by Phase value
 };
 
 /// Splits one --evaluate line into exactly P finite numbers, |θ_i| ≤
@@ -617,7 +618,7 @@ int evaluate_lines(R& runner) {
 template <class R>
 void report_tick_cost(const R& runner) {
   std::fprintf(stderr, "tick cost by phase (host, this build): phase ticks mean_ns max_ns\n");
-  for (int p = 0; p < 5; ++p) {
+  for (int p = 0; p < iwpgpe::control::kPhaseCount; ++p) {
     const PhaseTiming& t = runner.timing()[p];
     if (t.ticks == 0) { continue; }
     std::fprintf(stderr, "  %-8s %10llu %10.1f %10.1f\n", iwpgpe::control::phase_name(static_cast<Phase>(p)),
@@ -925,6 +926,28 @@ class LearningRun {
   bool have_eval_ = false;
 };
 
+/// --trials T: the updates it buys, T / N (N = n_per_update, the learning
+/// trials per update). False, with a message, for 0 < T < N, which would buy
+/// no update at all (T = 0 asks for none, as --updates 0). A T that is not a
+/// multiple of N runs T / N updates, T − T mod N trials, and says so on
+/// stderr (unless quiet).
+inline bool trial_budget_updates(std::uint32_t trials, std::uint32_t n_per_update, bool quiet,
+                                 std::uint32_t& updates) {
+  if (trials > 0U && trials < n_per_update) {
+    std::cerr << "iwpgpe-host-sim: --trials " << trials << " is below N = " << n_per_update
+              << " (the learning trials per update): it buys no update; give --trials " << n_per_update
+              << " or more (a multiple of N), or --updates K\n";
+    return false;
+  }
+  updates = trials / n_per_update;
+  if (!quiet && trials % n_per_update != 0U) {
+    std::cerr << "iwpgpe-host-sim: --trials " << trials << " with N = " << n_per_update << ": " << updates
+              << " updates, " << updates * n_per_update << " learning trials (the last " << trials % n_per_update
+              << " buy no update and are not run)\n";
+  }
+  return true;
+}
+
 /// One invocation: configure, then --print-config / --print-initial-stddev
 /// (done), --evaluate, or a learning run.
 template <class Env, class Learner>
@@ -934,8 +957,9 @@ int run(const host_sim::Options& o) {
   std::uint32_t n_per_update = 0;
   if (!configure(*runner, o, n_per_update)) { return 2; }
   if (o.print_config || o.print_initial_stddev) { return 0; }
-  const std::uint32_t updates = o.trials ? *o.trials / n_per_update : o.updates;
   if (o.evaluate) { return evaluate_lines(*runner); }
+  std::uint32_t updates = o.updates;
+  if (o.trials && !trial_budget_updates(*o.trials, n_per_update, o.quiet, updates)) { return 2; }
 
   runner->inject_faults(o.fault_rate, o.fault_seed);
   LearningRun<Env, Learner> learning(o, *runner, n_per_update, updates);

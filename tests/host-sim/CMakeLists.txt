@@ -9,6 +9,13 @@ add_test(NAME host-sim:bad-command-lines
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_command_lines.sh ${host_sim})
 set_tests_properties(host-sim:bad-command-lines PROPERTIES TIMEOUT 120)
 
+# --trials T below N (the learning trials per update) buys no update: exit 2
+# with a message naming T and N; T = 0 runs none, as asked; a T that is no
+# multiple of N says what it runs. A second.
+add_test(NAME host-sim:trials-budget
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trials_budget.sh ${host_sim})
+set_tests_properties(host-sim:trials-budget PROPERTIES TIMEOUT 120)
+
 # PgpeConfig{} and PgpeConfig::pgpe_clipup() are, row for row, the
 # finalists the search chose (results/search/<method>-chosen.json): a
 # default edited by hand, or a new search result not carried into the

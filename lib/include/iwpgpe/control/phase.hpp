@@ -62,8 +62,11 @@ enum class Phase : std::uint8_t {
   kUpdate,     ///< the learner's update, one bounded slice per tick (TickController's cost notes)
 };
 
-/// Number of Phase values (the C ABI mirrors every one).
+/// Number of Phase values (the C ABI mirrors every one; arrays indexed by
+/// Phase are sized by it). The values run 0 .. kPhaseCount − 1, kUpdate last.
 constexpr int kPhaseCount = 5;
+static_assert(static_cast<int>(Phase::kFault) == 0 && static_cast<int>(Phase::kUpdate) + 1 == kPhaseCount,
+              "kPhaseCount: one past the last Phase value, kUpdate (a phase added after it moves this check to it)");
 
 /// What happened, as the controller saw it at the start of a tick.
 struct PhaseEvents {
