@@ -4,6 +4,13 @@ iwpgpe_add_test(control_unit
           test_exploration.cpp test_restore_disarm.cpp
   LIBS iwpgpe::iwpgpe)
 
+# Exhaustive where the domain is small (issue 32): the phase function over
+# every Phase byte × event combination; every float class in every input
+# field and every clamp, through the real TickController in every phase.
+iwpgpe_add_test(control_exhaustive
+  SOURCES test_phase_exhaustive.cpp test_float_classes.cpp
+  LIBS iwpgpe::iwpgpe)
+
 iwpgpe_add_no_alloc_test(control_no_alloc
   SOURCES test_no_alloc_control.cpp
   LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)
