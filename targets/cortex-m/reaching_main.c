@@ -11,7 +11,8 @@
  *   curve,<update>,<learning trials>,<mean-policy return>,<its float bits>
  * then the cost figures (cost,... rows; see README.md), and the exit
  * status is 0 iff the last return beats the first (1 if not, 2 on error).
- * Build-time choices: FW_UPDATES (3), FW_SEED (1), FW_PRESET_PAPER (0: the
+ * Build-time choices: FW_UPDATES (3), FW_SEED (1; any 64-bit value, printed
+ * whole in the "# reaching" header line), FW_PRESET_PAPER (0: the
  * library default learner; 1: iwpgpe_paper_config), FW_CALIBRATION (0; 1:
  * also the cost of 1024 NOPs, the bench image's -icount calibration). */
 #include <stdint.h>
@@ -114,6 +115,19 @@ static int run_trial(runner* r, const float start[IWPGPE_JOINTS]) {
   return completed;
 }
 
+/* All 64 bits of `value` in decimal (fw_put_u32 holds 32; no printf, whose
+ * newlib-nano build lacks %llu): the seed in the header. */
+static void put_u64(uint64_t value) {
+  char buf[21];
+  int i = 20;
+  buf[i] = '\0';
+  do {
+    buf[--i] = (char)('0' + (int)(value % 10u));
+    value /= 10u;
+  } while (value != 0u);
+  fw_puts(&buf[i]);
+}
+
 static void put_curve_row(uint32_t update, uint32_t trials, float value) {
   uint32_t bits;
   memcpy(&bits, &value, sizeof bits);
@@ -175,7 +189,7 @@ int main(void) {
 
   fw_puts(FW_PRESET_PAPER ? "# reaching, paper preset" : "# reaching, default learner");
   fw_puts(", seed ");
-  fw_put_u32((uint32_t)cfg.seed);
+  put_u64(cfg.seed);
   fw_puts(", N ");
   fw_put_u32(cfg.samples_per_update);
   fw_puts(", N' ");
