@@ -31,3 +31,11 @@ target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
 target_link_libraries(test_c_abi_reaching_only PRIVATE iwpgpe::c_reaching iwpgpe::control iwpgpe::tasks iwpgpe::core)
 add_test(NAME c_abi:c99 COMMAND test_c_abi)
 add_test(NAME c_abi:c99_reaching_only COMMAND test_c_abi_reaching_only)
+
+# The header's phase transition table, read from its text, both ways against
+# the transitions of a context driven through the C ABI (trials, updates,
+# faults of every input kind, checkpoint loads). Under a second.
+iwpgpe_add_test(c_abi_phase_table
+  SOURCES test_c_abi_phase_table.cpp
+  LIBS iwpgpe::iwpgpe)
+target_compile_definitions(c_abi_phase_table PRIVATE IWPGPE_C_HEADER="${PROJECT_SOURCE_DIR}/lib/include/iwpgpe_c/iwpgpe.h")

@@ -175,9 +175,11 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_OK, 0, kOk, "ok", "success")                                                                 \
   X(IWPGPE_INVALID_CONFIG, 1, kInvalidConfig, "invalid_config",                                        \
     "a configuration value out of range; also a NULL, uninitialised or invalid argument or context")    \
-  X(IWPGPE_NON_FINITE_INPUT, 2, kNonFiniteInput, "non_finite_input", "a NaN or Inf input, or no input") \
+  X(IWPGPE_NON_FINITE_INPUT, 2, kNonFiniteInput, "non_finite_input",                                  \
+    "a NaN or Inf input (or a task feature or reward computed from one), or no input")                  \
   X(IWPGPE_OUT_OF_RANGE, 3, kOutOfRange, "out_of_range",                                               \
-    "an implausible reading, a settle timeout or a non-finite command")                                 \
+    "an implausible reading, a settle timeout, a non-finite command, or a joint that does not follow "  \
+    "its command (tracking monitor)")                                                                   \
   X(IWPGPE_NO_PENDING_ROLLOUT, 4, kNoPendingRollout, "no_pending_rollout", "record without a drawn theta") \
   X(IWPGPE_ROLLOUT_IN_PROGRESS, 5, kRolloutInProgress, "rollout_in_progress", "draw while one is pending") \
   X(IWPGPE_UPDATE_DUE, 6, kUpdateDue, "update_due", "draw while an update is due")                      \
@@ -185,8 +187,11 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_DEGENERATE_UPDATE, 8, kDegenerateUpdate, "degenerate_update", "update refused, policy unchanged") \
   X(IWPGPE_NON_FINITE_UPDATE, 9, kNonFiniteUpdate, "non_finite_update", "step or draw overflowed, unchanged") \
   X(IWPGPE_UNSUPPORTED, 10, kUnsupported, "unsupported", "option not available in this build")          \
-  X(IWPGPE_STALE_INPUT, 11, kStaleInput, "stale_input", "sequence or timestamp did not advance")        \
-  X(IWPGPE_DISABLED, 12, kDisabled, "disabled", "enable off (e-stop), or disarmed by a reconfiguration") \
+  X(IWPGPE_STALE_INPUT, 11, kStaleInput, "stale_input",                                                \
+    "sequence or timestamp did not advance, or a position reading stood still while commanded to move " \
+    "or disagreed with the velocity readings (tracking monitor)")                                       \
+  X(IWPGPE_DISABLED, 12, kDisabled, "disabled",                                                        \
+    "enable off (e-stop); also the reason of a new context (iwpgpe_init) and of a disarm by iwpgpe_load") \
   X(IWPGPE_WATCHDOG, 13, kWatchdog, "watchdog", "sequence or timestamp jumped: missed ticks")           \
   X(IWPGPE_MALFORMED_FRAME, 14, kMalformedFrame, "malformed_frame", "a bus frame was malformed (port)")  \
   X(IWPGPE_CORRUPT_DATA, 15, kCorruptData, "corrupt_data", "checkpoint: bad magic, checksum or content") \
@@ -197,15 +202,54 @@ typedef struct iwpgpe_context iwpgpe_context; /* opaque */
   X(IWPGPE_STORAGE_ERROR, 19, kStorageError, "storage_error", "storage backend failed (port)")          \
   X(IWPGPE_NO_DATA, 20, kNoData, "no_data", "storage holds no complete checkpoint (port)")             \
   X(IWPGPE_DRIVE_MISMATCH, 21, kDriveMismatch, "drive_mismatch",                                       \
-    "a measured torque disagreed with the command, or a rollout's readings were implausible")
+    "a measured torque (torque_valid) disagreed with the last command (tracking monitor)")
 
 /* ---- phases: X(C name, value, iwpgpe::control::Phase enumerator, iwpgpe_phase_name, meaning) */
 #define IWPGPE_PHASE_TABLE(X)                                                                           \
-  X(IWPGPE_PHASE_FAULT, 0, kFault, "fault", "latched; left only on a rising edge of enable on valid input") \
-  X(IWPGPE_PHASE_HOMING, 1, kHoming, "homing", "min-jerk path to the start posture, then the settle check") \
-  X(IWPGPE_PHASE_ROLLOUT, 2, kRollout, "rollout", "T ticks of the policy under test")                    \
-  X(IWPGPE_PHASE_RECORD, 3, kRecord, "record", "one tick after the homing that confirmed the arm: the trial's return goes to the learner") \
-  X(IWPGPE_PHASE_UPDATE, 4, kUpdate, "update", "one tick: the learner's update")
+  X(IWPGPE_PHASE_FAULT, 0, kFault, "fault",                                                             \
+    "PD to the posture latched at the fault (fault_mode hold_posture; zero torque on an unusable "      \
+    "reading) or zero torque (zero_torque); latched: left only on a rising edge of enable (off in one " \
+    "valid sample, on in a later one) on a tick without a fault")                                       \
+  X(IWPGPE_PHASE_HOMING, 1, kHoming, "homing",                                                          \
+    "min-jerk path to the start posture, then the settle check: before every trial, and after each "    \
+    "(a trial is recorded only once the homing after it has passed)")                                   \
+  X(IWPGPE_PHASE_ROLLOUT, 2, kRollout, "rollout",                                                       \
+    "T ticks (rollout_tick 0 .. T-1) of the policy under test; a fault ends it (a learning trial is "   \
+    "discarded)")                                                                                       \
+  X(IWPGPE_PHASE_RECORD, 3, kRecord, "record",                                                          \
+    "one tick after the homing that confirmed the arm: a learning trial's return goes to the learner "  \
+    "(an evaluation's is only kept: iwpgpe_last_return); the arm held")                                 \
+  X(IWPGPE_PHASE_UPDATE, 4, kUpdate, "update",                                                          \
+    "one bounded slice of the learner's update a tick, as many ticks as it has slices (several: "       \
+    "README, 'Update cost'), the arm held at the last desired posture; out.updates counts up on the last")
+
+/* ---- phase transitions ------------------------------------------------------
+ * out.phase of an iwpgpe_tick against the one before it on the same
+ * context (an iwpgpe_load between them disarms: the next tick is in fault).
+ * Every pair listed can happen and no other can: the learning cycle is
+ * homing, rollout (T ticks), homing, record (1 tick), then every N-th
+ * record an update (several ticks), then homing for the next trial.
+ * tests/c_abi/test_c_abi_phase_table.cpp reads this table from this file,
+ * holds the same as data, and drives a context through many trials,
+ * updates, faults and loads: a pair seen that is not listed, or a listed
+ * one never seen, fails it.
+ *   fault   -> fault     latched: no rising edge of enable yet (or a fault on its tick)
+ *   fault   -> homing    a rising edge of enable on a tick without a fault
+ *   homing  -> homing    the path and the settle check (homing_min_duration_s, then settle_ticks at least)
+ *   homing  -> rollout   homed, no trial awaiting its record and no update due: the next trial
+ *   homing  -> record    homed after a trial: that trial's record
+ *   homing  -> update    an update still due after a fault (missed, interrupted) or a load: after the re-arm
+ *   homing  -> fault     any fault, a settle timeout, or a trial the learner refused to start
+ *   rollout -> rollout   the T ticks
+ *   rollout -> homing    after the T-th tick
+ *   rollout -> fault     any fault: the trial is discarded
+ *   record  -> homing    no update due (fewer than N new trials since the last, or an evaluation)
+ *   record  -> update    the N-th
+ *   record  -> fault     any fault (an update it made due runs from the homing after the re-arm)
+ *   update  -> update    the update's next slice
+ *   update  -> homing    after its last slice
+ *   update  -> fault     any fault (the update goes on from the homing after the re-arm)
+ */
 
 /* ---- configuration choices: X(C name, value, C++ enumerator, name, meaning) */
 #define IWPGPE_FAULT_MODE_TABLE(X) /* iwpgpe::control::FaultMode */                                     \
@@ -386,7 +430,9 @@ int iwpgpe_request_evaluation_of_mean(iwpgpe_context* ctx);
 size_t iwpgpe_mean(const iwpgpe_context* ctx, iwpgpe_real* theta, size_t capacity);
 /** Mean exploration stddev tau over the parameters; 0 for a NULL/invalid ctx. O(P). */
 iwpgpe_real iwpgpe_mean_stddev(const iwpgpe_context* ctx);
-/** Return of the last recorded trial (0 before the first, or for a NULL/invalid ctx). O(1). */
+/** Return of the last trial that reached its IWPGPE_PHASE_RECORD tick, a
+ *  learning trial's or an evaluation's (0 before the first, or for a
+ *  NULL/invalid ctx). O(1). */
 iwpgpe_real iwpgpe_last_return(const iwpgpe_context* ctx);
 /** Learning trials discarded (cut short by a fault, or refused by the
  *  learner); 0 for a NULL/invalid ctx. O(1). */
@@ -422,8 +468,11 @@ int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t
 
 /** Replaces the learner's state with the checkpoint in `data` (`size`
  *  bytes, extra bytes ignored) and disarms: phase IWPGPE_PHASE_FAULT, reason
- *  IWPGPE_DISABLED, a running learning trial discarded; re-arm with enable
- *  off then on (the arm homes first). Returns IWPGPE_OK,
+ *  IWPGPE_DISABLED (a fault already latched keeps its reason), a running
+ *  learning trial or one awaiting its record discarded, the input history
+ *  (the next sample's sequence and timestamp are accepted as they are), the
+ *  tracking monitor's and a fault found on the last tick forgotten; re-arm
+ *  with enable off then on (the arm homes first). Returns IWPGPE_OK,
  *  IWPGPE_INVALID_CONFIG (NULL or invalid ctx), IWPGPE_TRUNCATED (NULL
  *  data or too short), IWPGPE_CORRUPT_DATA (magic, CRC or content),
  *  IWPGPE_VERSION_MISMATCH or IWPGPE_SHAPE_MISMATCH (another task, scalar
