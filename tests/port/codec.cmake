@@ -6,6 +6,10 @@ iwpgpe_add_test(port_bus_load SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_bus_load.cp
 
 # The codec's own rules, and the codec against the DBC read at test time.
 iwpgpe_add_test(port_codec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec.cpp LIBS iwpgpe::port)
+# The decoder over whole domains (issue 32): every 11-bit ID × length 0..64,
+# the 29-bit IDs aliasing a CB-i ID, every flags and CRC byte, every payload
+# bit, every counter pair and (jump, next) pair. A few seconds.
+iwpgpe_add_test(port_cbi_decode_exhaustive SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cbi_decode_exhaustive.cpp LIBS iwpgpe::port)
 iwpgpe_add_test(port_dbc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_dbc.cpp LIBS iwpgpe::port)
 target_compile_definitions(port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
 iwpgpe_add_no_alloc_test(port_codec_no_alloc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_no_alloc.cpp LIBS iwpgpe::port)
