@@ -8,25 +8,30 @@
 //
 // Then records, each an op byte (op & 0x0F selects) and its operands. The
 // harness keeps a plant that tracks the command perfectly (each tick's
-// reading is the previous tick's desired position and velocity), advances
-// sequence by 1 and the timestamp by period_s, holds enable and the task
-// measurements; records perturb it:
+// reading is the previous tick's desired position and velocity) with a
+// torque sensor on every drive (torque_Nm the previous tick's commanded
+// torque, torque_valid every joint's bit), advances sequence by 1 and the
+// timestamp by period_s, holds enable and the task measurements; records
+// perturb it:
 //   kRun      n = 1 + u8 nominal ticks (×64 if op & 0x80)
 //   kPerturb  field (u8 % kInputFields: 0 sequence, 1 timestamp, 2–6
-//             position, 7–11 velocity, 12–15 measurement, 16 enable), then a
-//             value in mode (op >> 4) & 3: 0 raw bits (u32 / f64 / f32 / i32),
-//             1 a special value (u8 index: NaN, ±Inf, extremes, the
-//             configured limits ± one ulp, stale and jumping clocks), 2 the
-//             nominal value plus i16 small steps, 3 clear every persistent
-//             override. op & 0x80: persistent (until cleared), else for
-//             the next tick only; one tick follows.
+//             position, 7–11 velocity, 12–15 measurement, 16 enable, 17–21
+//             torque, 22 torque_valid), then a value in mode (op >> 4) & 3:
+//             0 raw bits (u32 / f64 / f32 / i32), 1 a special value (u8
+//             index: NaN, ±Inf, extremes, the configured limits ± one ulp,
+//             the drive-torque tolerance band around the command ± one ulp,
+//             valid-bit patterns, stale and jumping clocks), 2 the nominal
+//             value plus i16 small steps, 3 clear every persistent
+//             override. op & 0x80: persistent (until cleared), else for the
+//             next tick only; one tick follows.
 //   kJump     sequence += u32, timestamp += f64 (raw bits), one tick
 //   kEnable   enable = u8 & 1 (op & 0x80: a raw i32, e.g. 2 or −1), one tick
 //   kRearm    a tick with enable 0, then enable 1 (persistent) and a tick
 //   kNullIn   iwpgpe_tick(ctx, NULL, &out)
 //   kNullOut  iwpgpe_tick(ctx, &in, NULL): nothing may happen
 //   kRawInput every field of one iwpgpe_input from the bytes (u32, f64,
-//             14 × f32, i32), one tick
+//             14 × f32, i32; op & 0x80: then 5 × f32 torque and u32
+//             torque_valid, else torques 0 and torque_valid 0), one tick
 //   kCall     u8 selects another entry point, its arguments from the bytes
 //             (request_learning / evaluation_of_mean, status_count with any
 //             int, status_name / phase_name with any int, mean with any
@@ -58,6 +63,7 @@ inline constexpr std::uint8_t kOpReinit = 10;
 
 inline constexpr std::uint8_t kRunTimes64 = 0x80;
 inline constexpr std::uint8_t kPersistent = 0x80;
+inline constexpr std::uint8_t kRawWithTorque = 0x80;  // kRawInput: the torque fields follow
 
 inline constexpr int kFieldSequence = 0;
 inline constexpr int kFieldTimestamp = 1;
@@ -65,7 +71,9 @@ inline constexpr int kFieldPosition = 2;
 inline constexpr int kFieldVelocity = 7;
 inline constexpr int kFieldMeasurement = 12;
 inline constexpr int kFieldEnable = 16;
-inline constexpr int kInputFields = 17;
+inline constexpr int kFieldTorque = 17;       // + joint
+inline constexpr int kFieldTorqueValid = 22;
+inline constexpr int kInputFields = 23;
 
 inline constexpr std::uint8_t kModeRaw = 0;
 inline constexpr std::uint8_t kModeSpecial = 1;

@@ -1,8 +1,10 @@
 // fuzz_c_abi_input — the C ABI (iwpgpe_c/iwpgpe.h) under arbitrary input
 // sequences. A context of either task, default or paper configuration, is
 // driven through homing, trials, records and updates by a perfectly
-// tracking plant, and the fuzzer's bytes perturb what it reads (NaN, ±Inf,
-// huge values, the configured limits ± one ulp, sequence and timestamp
+// tracking plant with a torque sensor on every drive, and the fuzzer's
+// bytes perturb what it reads (NaN, ±Inf, huge values, the configured
+// limits ± one ulp, measured torques off the command by the drive-torque
+// tolerance ± one ulp, any torque_valid pattern, sequence and timestamp
 // jumps, enable toggles and odd enable values), tick without input or
 // without output, call the other entry points with any argument (NULL
 // where the header says it is checked), pass invalid contexts and re-init
@@ -12,11 +14,19 @@
 //    |desired_velocity| ≤ velocity_max, desired position in [min, max];
 //  - phase, status and fault_reason valid enumerators; fault_reason OK
 //    outside IWPGPE_PHASE_FAULT and a reason inside; clamped 0 or 1;
-//  - the input checks as the header orders them (non-finite, implausible,
-//    stale, watchdog, disabled), from an independent model: such a tick
-//    reports exactly that status in IWPGPE_PHASE_FAULT, with zero torque
-//    and zero desired velocity when the readings are unusable; NULL input
-//    is IWPGPE_NON_FINITE_INPUT with zero torque;
+//  - the input checks as the header orders them (non-finite — a torque
+//    only where its torque_valid bit is set, bits from IWPGPE_JOINTS up
+//    ignored —, implausible, stale, watchdog, disabled), from an independent
+//    model: such a tick reports exactly that status in IWPGPE_PHASE_FAULT,
+//    with zero torque and zero desired velocity when the readings are
+//    unusable; NULL input is IWPGPE_NON_FINITE_INPUT with zero torque;
+//  - the drive-torque check (tracking_monitor.hpp), both ways: a fault
+//    entered for IWPGPE_DRIVE_MISMATCH follows drive_mismatch_ticks
+//    consecutive ticks outside FAULT on which some joint's valid torque
+//    reading differed from the previous tick's command (the one source of
+//    that status today: a new one must widen this); and such a run with
+//    every difference clearly beyond the tolerance (twice it, and with the
+//    monitor's previous command known) is followed by FAULT on the next tick;
 //  - in IWPGPE_PHASE_FAULT: desired velocity 0, the latched posture held,
 //    zero torque in IWPGPE_FAULT_ZERO_TORQUE;
 //  - only the transitions of phase.hpp's table; rollout_tick counts
@@ -64,7 +74,7 @@ std::size_t params_of(int task) { return task == IWPGPE_TASK_REACHING ? IWPGPE_R
 
 // ---- the input checks, as the header states them ----------------------------------
 // Order: non-finite anything (the task's measurements only: reaching's [3]
-// is unused), implausible readings, sequence/timestamp not advancing, then
+// is unused; a torque only where its valid bit is set), implausible readings, sequence/timestamp not advancing, then
 // jumping, then enable off. A sample with a non-finite timestamp is not
 // remembered; the differences are taken in the ABI's float (as
 // InputGuard documents: one double subtraction, the comparison in Scalar).
@@ -84,6 +94,9 @@ struct GuardModel {
                   std::fabs(in.velocity_rad_s[j]) <= c.reading_velocity_max_rad_s;
     }
     for (int m = 0; m < measurements_of(c.task); ++m) { values_finite = values_finite && finite(in.measurement[m]); }
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {  // a torque is read only where its bit is set
+      if (((in.torque_valid >> j) & 1U) != 0U) { values_finite = values_finite && finite(in.torque_Nm[j]); }
+    }
     int s = IWPGPE_OK;
     if (has_previous) {
       const std::uint32_t dseq = in.sequence - previous_sequence;
@@ -329,7 +342,7 @@ class Harness {
           break;
         case fmt::kOpNullIn: tick(nullptr); break;
         case fmt::kOpNullOut: null_out(); break;
-        case fmt::kOpRawInput: raw_input(r); break;
+        case fmt::kOpRawInput: raw_input(op, r); break;
         case fmt::kOpCall: call(r); break;
         case fmt::kOpBadCtx: bad_context(r); break;
         case fmt::kOpReinit: reinit(op, r); break;
@@ -376,7 +389,12 @@ class Harness {
     for (int j = 0; j < IWPGPE_JOINTS; ++j) {
       position_[j] = c.start_posture_rad[j];
       velocity_[j] = 0;
+      torque_[j] = 0;
+      suspicious_ticks_[j] = 0;
+      mismatch_ticks_[j] = 0;
     }
+    torque_valid_ = (1U << IWPGPE_JOINTS) - 1U;
+    drive_fault_due_ = false;
     const float reaching[IWPGPE_MAX_MEASUREMENTS] = {0.3f, -0.2f, 0.1f, 0.0f};
     const float cart_pole[IWPGPE_MAX_MEASUREMENTS] = {0.0f, 0.0f, 3.14159265f, 0.0f};
     for (int m = 0; m < IWPGPE_MAX_MEASUREMENTS; ++m) {
@@ -405,6 +423,8 @@ class Harness {
       in.velocity_rad_s[j] = velocity_[j];
     }
     for (int m = 0; m < IWPGPE_MAX_MEASUREMENTS; ++m) { in.measurement[m] = measurement_[m]; }
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) { in.torque_Nm[j] = torque_[j]; }
+    in.torque_valid = torque_valid_;
     in.enable = enable_;
     return in;
   }
@@ -420,8 +440,12 @@ class Harness {
       in.velocity_rad_s[field - fmt::kFieldVelocity] = static_cast<float>(o.value);
     } else if (field < fmt::kFieldEnable) {
       in.measurement[field - fmt::kFieldMeasurement] = static_cast<float>(o.value);
-    } else {
+    } else if (field == fmt::kFieldEnable) {
       in.enable = static_cast<int>(static_cast<std::int32_t>(static_cast<std::uint32_t>(o.bits)));
+    } else if (field < fmt::kFieldTorqueValid) {
+      in.torque_Nm[field - fmt::kFieldTorque] = static_cast<float>(o.value);
+    } else {
+      in.torque_valid = static_cast<std::uint32_t>(o.bits);
     }
   }
 
@@ -477,6 +501,24 @@ class Harness {
       const double table[] = {0, 1, 2, -1, 256, 257, INT_MIN, INT_MAX};
       return table[i % (sizeof table / sizeof table[0])];
     }
+    if (field == fmt::kFieldTorqueValid) {  // every low pattern that matters, and high bits (ignored)
+      const double table[] = {0, 1, 2, 4, 8, 16, 31, 21, 10, 30, 15, 32, 64, 4294967264.0, 2147483648.0, 4294967295.0};
+      return table[i % (sizeof table / sizeof table[0])];
+    }
+    if (field >= fmt::kFieldTorque) {
+      // The drive-torque tolerance band around the command the reading
+      // answers (the nominal reading), ± one ulp; ±torque_max ± one ulp; extremes.
+      const int j = field - fmt::kFieldTorque;
+      const float cmd = torque_[j];
+      const float band = cfg_.drive_torque_tolerance_Nm + cfg_.drive_torque_tolerance_ratio * std::fabs(cmd);
+      const float tmax = cfg_.torque_max_Nm[j];
+      const float table[] = {kNanF, kInfF, -kInfF, FLT_MAX, -FLT_MAX, 0.0f, -0.0f, FLT_MIN, 1e-45f,
+                             cmd + band, cmd - band, std::nextafter(cmd + band, kInfF), std::nextafter(cmd - band, -kInfF),
+                             std::nextafter(cmd + band, -kInfF), std::nextafter(cmd - band, kInfF),
+                             2.0f * band + cmd, -cmd, 0.5f * cmd, tmax, -tmax, std::nextafter(tmax, kInfF),
+                             std::nextafter(-tmax, -kInfF), 1e30f, -1e30f};
+      return static_cast<double>(table[i % (sizeof table / sizeof table[0])]);
+    }
     // Floats: the configured edges of the plausibility checks ± one ulp, and extremes.
     float lo = -1;
     float hi = 1;
@@ -502,7 +544,9 @@ class Harness {
     if (field < fmt::kFieldVelocity) { return static_cast<double>(in.position_rad[field - fmt::kFieldPosition]); }
     if (field < fmt::kFieldMeasurement) { return static_cast<double>(in.velocity_rad_s[field - fmt::kFieldVelocity]); }
     if (field < fmt::kFieldEnable) { return static_cast<double>(in.measurement[field - fmt::kFieldMeasurement]); }
-    return in.enable;
+    if (field == fmt::kFieldEnable) { return in.enable; }
+    if (field < fmt::kFieldTorqueValid) { return static_cast<double>(in.torque_Nm[field - fmt::kFieldTorque]); }
+    return in.torque_valid;
   }
 
   static std::uint64_t to_bits(double integer_value) {
@@ -518,7 +562,7 @@ class Harness {
     Override o;
     o.active = true;
     o.persistent = (op & fmt::kPersistent) != 0;
-    const bool integer = field == fmt::kFieldSequence || field == fmt::kFieldEnable;
+    const bool integer = field == fmt::kFieldSequence || field == fmt::kFieldEnable || field == fmt::kFieldTorqueValid;
     switch (mode) {
       case fmt::kModeRaw:
         if (integer) {
@@ -551,7 +595,7 @@ class Harness {
     nominal_tick();
   }
 
-  void raw_input(Reader& r) {
+  void raw_input(std::uint8_t op, Reader& r) {
     iwpgpe_input in;
     std::memset(&in, 0, sizeof in);
     in.sequence = r.u32();
@@ -560,6 +604,10 @@ class Harness {
     for (float& x : in.velocity_rad_s) { x = r.f32_bits(); }
     for (float& x : in.measurement) { x = r.f32_bits(); }
     in.enable = r.i32();
+    if ((op & fmt::kRawWithTorque) != 0) {
+      for (float& x : in.torque_Nm) { x = r.f32_bits(); }
+      in.torque_valid = r.u32();
+    }
     tick(&in);
   }
 
@@ -575,6 +623,7 @@ class Harness {
     for (int j = 0; j < IWPGPE_JOINTS; ++j) {
       position_[j] = out.desired_position_rad[j];
       velocity_[j] = out.desired_velocity_rad_s[j];
+      torque_[j] = out.torque_Nm[j];  // what the drive delivers over the coming period
     }
     if (in != nullptr) {
       plant_sequence_ = in->sequence;
@@ -658,10 +707,45 @@ class Harness {
     if (prev_phase_ == IWPGPE_PHASE_UPDATE && o.phase == IWPGPE_PHASE_HOMING) { IWPGPE_FUZZ_CHECK(prev_counted_); }
     prev_counted_ = counted;
     IWPGPE_FUZZ_CHECK(o.updates <= o.rollouts_completed);
+    check_drive(o, in);
     prev_phase_ = o.phase;
     prev_rollout_tick_ = o.rollout_tick;
     prev_completed_ = o.rollouts_completed;
     prev_updates_ = o.updates;
+  }
+
+  /// The drive-torque check (tracking_monitor.hpp) between two bounds, kept
+  /// per joint over the ticks: `suspicious_ticks_` counts the consecutive
+  /// ticks outside FAULT whose valid torque reading differs at all from the
+  /// previous tick's command (torque_, still the previous tick's here), at
+  /// least the monitor's count; `mismatch_ticks_` those where it differs by
+  /// more than twice the tolerance and the monitor has that previous command
+  /// (the tick before ran outside FAULT too), at most the monitor's count.
+  void check_drive(const iwpgpe_output& o, const iwpgpe_input* in) {
+    const iwpgpe_config& c = cfg_;
+    const bool on = c.check_drive_torque == 1;
+    if (o.status == IWPGPE_DRIVE_MISMATCH) {  // the tick that enters FAULT for it
+      std::uint32_t longest = 0;
+      for (std::uint32_t n : suspicious_ticks_) { longest = n > longest ? n : longest; }
+      IWPGPE_FUZZ_CHECK(on && prev_phase_ != IWPGPE_PHASE_FAULT && longest >= c.drive_mismatch_ticks);
+    }
+    if (drive_fault_due_) { IWPGPE_FUZZ_CHECK(o.phase == IWPGPE_PHASE_FAULT); }
+    drive_fault_due_ = false;
+    const bool running = o.phase != IWPGPE_PHASE_FAULT;
+    const bool monitored_before = prev_phase_ != IWPGPE_PHASE_FAULT;
+    for (int j = 0; j < IWPGPE_JOINTS; ++j) {
+      const bool measured = running && in != nullptr && ((in->torque_valid >> j) & 1U) != 0U;
+      const float reading = measured ? in->torque_Nm[j] : 0.0f;
+      const float command = torque_[j];
+      suspicious_ticks_[j] = measured && !(reading == command) ? suspicious_ticks_[j] + 1U : 0U;
+      const double band = static_cast<double>(c.drive_torque_tolerance_Nm) +
+                          static_cast<double>(c.drive_torque_tolerance_ratio) * std::fabs(static_cast<double>(command));
+      const bool clear = on && measured && monitored_before &&
+                         std::fabs(static_cast<double>(reading) - static_cast<double>(command)) >
+                             2.0 * band + 1e-6 * std::fabs(static_cast<double>(command));
+      mismatch_ticks_[j] = clear ? mismatch_ticks_[j] + 1U : 0U;
+      drive_fault_due_ = drive_fault_due_ || mismatch_ticks_[j] >= c.drive_mismatch_ticks;
+    }
   }
 
   /// Σ status counts = ticks made; the others as documented.
@@ -871,7 +955,13 @@ class Harness {
   float position_[IWPGPE_JOINTS] = {};
   float velocity_[IWPGPE_JOINTS] = {};
   float measurement_[IWPGPE_MAX_MEASUREMENTS] = {};
+  float torque_[IWPGPE_JOINTS] = {};  ///< the last command: a perfect drive's torque reading
+  std::uint32_t torque_valid_ = 0;
   int enable_ = 1;
+  // The drive-torque check's two bounds (check_drive()).
+  std::uint32_t suspicious_ticks_[IWPGPE_JOINTS] = {};  ///< ≥ the monitor's mismatch count
+  std::uint32_t mismatch_ticks_[IWPGPE_JOINTS] = {};    ///< ≤ the monitor's mismatch count
+  bool drive_fault_due_ = false;
   Override overrides_[fmt::kInputFields];
 };
 
