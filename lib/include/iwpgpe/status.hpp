@@ -36,7 +36,7 @@ enum class Status : std::uint8_t {
   kTruncated,          ///< fewer bytes than the format needs, or an output buffer too small
   kStorageError,       ///< the storage backend failed (I/O error, erase/program failure)
   kNoData,             ///< the storage holds no complete record yet
-  kDriveMismatch,      ///< a drive's measured torque disagreed with the command, or a recorded rollout's readings were implausible
+  kDriveMismatch,      ///< a drive's measured torque disagreed with the command (tracking monitor)
   kCount_              ///< number of codes; not a status
 };
 
