@@ -21,6 +21,7 @@
 // state; off, nothing is reset, as on the robot.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -69,7 +70,13 @@ struct TrackingStats {
   double max_homing_error_rad = 0;      ///< the same in kHoming
   std::uint32_t longest_run_over[kBounds] = {};  ///< consecutive ticks with |ψ^des − ψ| > kBounds_rad[k], one joint
   double max_unchanged_motion_rad = 0;  ///< max Σ|ψ̇^des|Δt while a reading inside the limits stood still
+  /// max Σ|ψ̇^des|Δt of the motion commanded away from a stop while a
+  /// reading on or beyond that limit stood still (a joint held on its stop)
+  double max_unchanged_motion_at_stop_rad = 0;
   double max_consistency_rad = 0;       ///< max of the smaller leaky sum when both agree in sign (velocity_consistency_rad)
+  /// max |Δψ − ψ̇Δt| on a tick that starts or ends on a hard stop, as a
+  /// share of what the consistency check allows there (1: the allowance)
+  double max_stop_term_share = 0;
   double max_torque_excess_Nm = 0;      ///< max |τ^meas − τ_cmd(previous tick)| − ratio·|τ_cmd|
   std::uint64_t ticks = 0;
   std::uint64_t rollouts = 0;           ///< rollouts that ran all T ticks
@@ -134,6 +141,13 @@ class FaultLoop : public LoopOf<Env> {
                                    ctl.discarded_rollouts() != discarded_before, awaiting_before});
     }
     phases.push_back(out.phase);
+    for (std::size_t i = 0; i < injector.size(); ++i) {
+      const auto& f = injector.fault(i);
+      if (out.phase != Phase::kFault && f.active(this->fault_tick) && f.index >= 0 && f.index < 5) {
+        double& m = largest_command_in_fault_Nm[f.index];
+        m = std::max(m, std::abs(out.torque_Nm[f.index]));
+      }
+    }
     if (out.phase == Phase::kRollout && out.rollout_tick + 1U == ctl.config().rollout_ticks) { ++stats.rollouts; }
     if (out.phase == Phase::kRollout && out.rollout_tick == 0U) {  // the state this sample was taken from
       rollout_start_ = env;
@@ -259,6 +273,9 @@ class FaultLoop : public LoopOf<Env> {
   // the drives reported it) are the loop's.
   std::vector<FaultEntry> entries;
   std::vector<Phase> phases;  ///< the phase of every tick
+  /// Per joint, the largest |τ| commanded outside kFault on a tick a fault
+  /// on that joint (FaultSpec::index) was active, N·m.
+  double largest_command_in_fault_Nm[5] = {};
   TrackingStats stats;
 
  private:
@@ -315,20 +332,34 @@ class FaultLoop : public LoopOf<Env> {
       if (!has_previous_ || !inside || q != previous_rad_[j]) { unchanged_motion_rad_[j] = 0; }
       stats.max_unchanged_motion_rad = std::max(stats.max_unchanged_motion_rad, unchanged_motion_rad_[j]);
       unchanged_motion_rad_[j] += std::abs(out.desired_velocity_rad_s[j]) * static_cast<double>(c.period_s);
+      // On or beyond a limit: the commanded motion away from that stop while the reading stood still.
+      const double qd_des = out.desired_velocity_rad_s[j];
+      if (!has_previous_ || inside || q != previous_rad_[j]) { away_from_stop_rad_[j] = 0; }
+      if (!inside && ((q <= c.position_min_rad[j] && qd_des > 0) || (q >= c.position_max_rad[j] && qd_des < 0))) {
+        away_from_stop_rad_[j] += std::abs(qd_des) * static_cast<double>(c.period_s);
+      }
+      stats.max_unchanged_motion_at_stop_rad = std::max(stats.max_unchanged_motion_at_stop_rad, away_from_stop_rad_[j]);
       const double speed_max = c.velocity_max_rad_s[j];
       const bool previous_inside = previous_rad_[j] > c.position_min_rad[j] && previous_rad_[j] < c.position_max_rad[j];
       const bool on_stop = (!inside || !previous_inside) && (sample.velocity_rad_s[j] == 0 || previous_rad_s_[j] == 0);
       const auto continuous = [](Phase p) { return p == Phase::kRollout || p == Phase::kHoming; };
-      const bool counted = continuous(previous_phase_) && has_previous_ && !on_stop;
+      const bool counted = continuous(previous_phase_) && has_previous_;
       const double dq = q - previous_rad_[j];
       double term_back = counted ? dq - sample.velocity_rad_s[j] * c.period_s : 0.0;
       double term_fwd = counted ? dq - previous_rad_s_[j] * c.period_s : 0.0;
-      if (std::abs(sample.velocity_rad_s[j]) > speed_max || std::abs(previous_rad_s_[j]) > speed_max) {
-        const double allowed = 0.05 * (std::abs(sample.velocity_rad_s[j]) + std::abs(previous_rad_s_[j])) * c.period_s;
-        const auto deadband = [](double x, double w) { return x > w ? x - w : (x < -w ? x + w : 0.0); };
-        term_back = deadband(term_back, allowed);
-        term_fwd = deadband(term_fwd, allowed);
+      const double speed_now = std::abs(sample.velocity_rad_s[j]);
+      const double speed_before = std::abs(previous_rad_s_[j]);
+      double allowed = 0;
+      if (on_stop) {  // at most twice the period's motion at the faster reading or the speed limit
+        allowed = 2 * std::max(speed_max, std::max(speed_now, speed_before)) * c.period_s;
+        stats.max_stop_term_share = std::max(stats.max_stop_term_share,
+                                             std::max(std::abs(term_back), std::abs(term_fwd)) / allowed);
+      } else if (speed_now > speed_max || speed_before > speed_max) {
+        allowed = 0.05 * (speed_now + speed_before) * c.period_s;
       }
+      const auto deadband = [](double x, double w) { return x > w ? x - w : (x < -w ? x + w : 0.0); };
+      term_back = deadband(term_back, allowed);
+      term_fwd = deadband(term_fwd, allowed);
       constexpr double kKeep = 1.0 - 1.0 / Ctl::Monitor::kConsistencyTicks;
       back_rad_[j] = continuous(out.phase) ? kKeep * back_rad_[j] + term_back : 0.0;
       fwd_rad_[j] = continuous(out.phase) ? kKeep * fwd_rad_[j] + term_fwd : 0.0;
@@ -355,6 +386,7 @@ class FaultLoop : public LoopOf<Env> {
   std::vector<Start> starts_;
   std::uint32_t run_[TrackingStats::kBounds][5] = {};
   double unchanged_motion_rad_[5] = {};
+  double away_from_stop_rad_[5] = {};
   double back_rad_[5] = {};
   double fwd_rad_[5] = {};
   JointVector previous_rad_ = JointVector::Zero();

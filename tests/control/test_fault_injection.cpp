@@ -21,6 +21,8 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <utility>
 
 #include "fault_loop.hpp"
@@ -141,7 +143,9 @@ void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
     all.max_error_rad = std::max(all.max_error_rad, t.max_error_rad);
     all.max_homing_error_rad = std::max(all.max_homing_error_rad, t.max_homing_error_rad);
     all.max_unchanged_motion_rad = std::max(all.max_unchanged_motion_rad, t.max_unchanged_motion_rad);
+    all.max_unchanged_motion_at_stop_rad = std::max(all.max_unchanged_motion_at_stop_rad, t.max_unchanged_motion_at_stop_rad);
     all.max_consistency_rad = std::max(all.max_consistency_rad, t.max_consistency_rad);
+    all.max_stop_term_share = std::max(all.max_stop_term_share, t.max_stop_term_share);
     all.max_torque_excess_Nm = std::max(all.max_torque_excess_Nm, t.max_torque_excess_Nm);
     all.rollouts += t.rollouts;
     false_faults += static_cast<std::uint32_t>(loop->entries.size());
@@ -161,8 +165,10 @@ void measure(std::uint32_t seeds, std::uint32_t updates, bool canonical) {
                   << "), longest run over 0.6/0.8/1.0/1.2 rad: " << all.longest_run_over[0] << "/"
                   << all.longest_run_over[1] << "/" << all.longest_run_over[2] << "/" << all.longest_run_over[3]
                   << " ticks; max commanded motion while a reading inside the limits stood still "
-                  << all.max_unchanged_motion_rad << " rad; max |position - integrated velocity| "
-                  << all.max_consistency_rad << " rad; max torque error beyond the ratio "
+                  << all.max_unchanged_motion_rad << " rad (on or beyond a limit, the motion away from it "
+                  << all.max_unchanged_motion_at_stop_rad << " rad); max |position - integrated velocity| "
+                  << all.max_consistency_rad << " rad (on a hard stop, " << all.max_stop_term_share
+                  << " of the allowance); max torque error beyond the ratio "
                   << all.max_torque_excess_Nm << " N m; " << all.rollouts << " rollouts, " << false_faults
                   << " faults");
 }
@@ -567,6 +573,41 @@ TEST_CASE("random mix of every fault kind: limits hold, learning resumes, corrup
   CHECK(detected == faults);
 }
 
+TEST_CASE("a reading frozen on a hard stop while the joint leaves it faults stale_input when it reads again, and the rollout is discarded") {
+  // From the every-kind mix of seed 116 (cart-pole, the "[.corruption]"
+  // measurement below): the elbow rests on its stop, 20 mrad beyond its
+  // lower limit, when its position and velocity readings freeze for 52 ticks
+  // (from rollout tick 88). The joint leaves the stop meanwhile; on and
+  // beyond a limit the stuck check is exempt, and the frozen velocity reads
+  // 0. Before the stop ticks were checked at all, the rollout was recorded
+  // with a return of 16.86 instead of 26.25; now the sample that reads
+  // again (0.150 rad from the stop at 6 rad/s: 12× the stop's allowance of
+  // twice the period's motion) faults.
+  std::uint32_t detected = 0;
+  std::uint32_t faults = 0;
+  auto cart = soak<CartPoleEnv>(116U, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults);
+  const iwpgpe::sim::FaultSpec<double>* frozen = nullptr;
+  for (std::size_t i = 0; i < cart->injector.size(); ++i) {
+    const auto& f = cart->injector.fault(i);
+    if (f.kind == FaultKind::kStuckSensor && f.index == 4 && f.start_tick == 34419U) { frozen = &f; }
+  }
+  REQUIRE(frozen != nullptr);
+  REQUIRE(frozen->duration_ticks == 52U);
+  // The first entry into kFault from the fault's start on: the tick after
+  // the first sample that reads again (the monitor's finding takes effect
+  // on the next tick, tick_controller.hpp).
+  const FaultEntry* entry = nullptr;
+  for (const auto& e : cart->entries) {
+    if (entry == nullptr && e.tick >= frozen->start_tick) { entry = &e; }
+  }
+  REQUIRE(entry != nullptr);
+  CHECK(entry->tick == frozen->start_tick + frozen->duration_ticks + 1U);
+  CHECK(entry->reason == Status::kStaleInput);
+  CHECK(entry->cut == Phase::kRollout);
+  CHECK(entry->discarded);
+  CHECK(cart->corrupted_records(frozen->start_tick) == 0U);
+}
+
 // How many records the random mix of every kind corrupts, over many seeds
 // (release build; the figure in tracking_monitor.hpp and the README):
 //   IWPGPE_MEASURE_SEEDS=20 [IWPGPE_MEASURE_FIRST_SEED=101] ./build/release/tests/control/control_faults "[.corruption]"
@@ -592,6 +633,8 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
   std::uint32_t runs_with_corruption[2] = {};
   std::uint32_t by_kind[iwpgpe::sim::kFaultKindCount][2] = {};  // [kind][fault outlasts the rollout]
   std::uint32_t by_error[3] = {};  // relative return error ≤ 1e-6, ≤ 1e-3, above
+  double worst_by_kind[iwpgpe::sim::kFaultKindCount] = {};  // the largest relative return error of a record it overlapped
+  double worst = 0;
   for (std::uint64_t seed = first_seed; seed < first_seed + seeds; ++seed) {
     auto reach = soak<ReachingEnv>(seed, (1U << iwpgpe::sim::kFaultKindCount) - 1U, detected, faults, min_ticks,
                                    max_ticks);
@@ -603,11 +646,14 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
         const std::uint32_t first = bad.first_tick;
         const double error = std::abs(bad.recorded - bad.clean) / std::max(1e-12, std::abs(bad.clean));
         ++by_error[error > 1e-3 ? 2 : (error > 1e-6 ? 1 : 0)];
+        worst = std::isnan(error) ? HUGE_VAL : std::max(worst, error);
         for (std::size_t i = 0; i < loop.injector.size(); ++i) {
           const auto& f = loop.injector.fault(i);
           if (f.start_tick <= first + t_ticks && first < f.start_tick + f.duration_ticks) {
             const bool outlasts = f.start_tick + f.duration_ticks > first + t_ticks;
             ++by_kind[static_cast<int>(f.kind)][outlasts ? 1 : 0];
+            double& w = worst_by_kind[static_cast<int>(f.kind)];
+            w = std::isnan(error) ? HUGE_VAL : std::max(w, error);
             if (std::getenv("IWPGPE_MEASURE_VERBOSE") != nullptr) {
               WARN(loop.env.kName << " seed " << seed << ": kind " << static_cast<int>(f.kind) << " channel "
                            << static_cast<int>(f.channel) << " joint " << f.index << " from rollout tick "
@@ -635,40 +681,154 @@ TEST_CASE("measure: corrupted records in random mixes of every fault kind", "[.c
                                 << corrupted[1] << " of " << records[1] << " (" << runs_with_corruption[1]
                                 << " runs)");
   WARN("  relative return error of the corrupted records: <= 1e-6 " << by_error[0] << ", <= 1e-3 " << by_error[1]
-                                                                       << ", above " << by_error[2]);
+                                                                       << ", above " << by_error[2]
+                                                                       << "; the largest " << worst);
   for (int k = 0; k < iwpgpe::sim::kFaultKindCount; ++k) {
     WARN("  overlapping fault kind " << k << ": ended within the rollout " << by_kind[k][0]
-                                     << ", outlasted it " << by_kind[k][1]);
+                                     << ", outlasted it " << by_kind[k][1] << "; largest relative return error "
+                                     << worst_by_kind[k]);
   }
   CHECK(detected == faults);
 }
 
 // ---- what the controller cannot see ------------------------------------------
 
-TEST_CASE("not detected: a drive that delivers half the torque, a short fault in a rollout's last ticks, a limp joint gravity brings home") {
-  // A weaker drive changes the trajectory but keeps the lag under the bound,
-  // and on this joint the commands stay so small that half of them is
-  // within the torque tolerance (0.5 N·m + 10 %): no fault, and the rollout
-  // is recorded with another return than on a healthy plant
-  // (tracking_monitor.hpp, "Not detected").
+
+namespace {
+
+/// The largest relative return error, |R − R_clean| / |R_clean|, of the
+/// records `loop` corrupted on or after `since_tick` (0 if none; +∞ for a
+/// record whose clean re-run failed), and their count added to `corrupted`.
+template <class Env>
+double worst_relative_error(const FaultLoop<Env>& loop, std::uint32_t since_tick, std::uint32_t& corrupted,
+                            double* worst_absolute = nullptr) {
+  double worst = 0;
+  for (const auto& bad : loop.corrupted(since_tick)) {
+    ++corrupted;
+    const double e = std::abs(bad.recorded - bad.clean) / std::abs(bad.clean);
+    worst = std::isnan(e) ? HUGE_VAL : std::max(worst, e);
+    if (worst_absolute != nullptr) { *worst_absolute = std::max(*worst_absolute, std::abs(bad.recorded - bad.clean)); }
+  }
+  return worst;
+}
+
+/// What a fault kind did over a set of scenarios: how many faulted (the
+/// first entry into kFault at or after the fault's start), and the records
+/// corrupted all the same (the fault was seen late, or not at all).
+struct Undetected {
+  std::uint32_t scenarios = 0;
+  std::uint32_t detected = 0;
+  std::uint32_t corrupting = 0;  ///< scenarios with a corrupted record
+  std::uint32_t corrupted = 0;   ///< records
+  double worst = 0;              ///< the largest relative return error of those records
+  double worst_absolute = 0;     ///< their largest |R − R_clean|
+  std::string worst_scenario;
+};
+
+/// A drive delivering half its torque on `joint` for 600 ticks from rollout
+/// tick `at_tick`, after warmed(seed, 2). Returns the scenario's worst
+/// relative return error (0: no corrupted record); `largest_Nm`: the
+/// largest |τ| commanded on the joint outside kFault while it lasted.
+template <class Env>
+double half_torque(std::uint64_t seed, int joint, std::uint32_t at_tick, bool& detected, double& largest_Nm,
+                   std::uint32_t& corrupted, double* worst_absolute = nullptr) {
   Seen seen;
-  Spec half = spec(FaultKind::kTorqueSaturation, 600, 3);
+  Spec half = spec(FaultKind::kTorqueSaturation, 600, joint);
   half.torque_gain = 0.5;
-  auto reach = run_scenario<ReachingEnv>(7U, half, 2, 100, seen);
-  CHECK_FALSE(seen.detected);
-  CHECK(reach->limit_violations() == 0U);
-  CHECK(reach->corrupted_records() == 1U);
-  // A stuck reading from rollout tick 995 on: 5 ticks of frozen feedback,
-  // too little commanded motion (< 0.05 rad) and too little missed motion
-  // (< 1e-3 rad against the velocity) to be told from a joint that moves,
-  // and the rollout is recorded on the tick after.
-  auto cart = run_scenario<CartPoleEnv>(6U, spec(FaultKind::kStuckSensor, 5, 0, Channel::kPositionAndVelocity), 2,
-                                        994, seen);
-  CHECK_FALSE(seen.detected);
-  CHECK(cart->corrupted_records() == 1U);
-  // Without torque sensors, a joint gone limp in a rollout's last ticks that
-  // gravity alone brings back to the start posture (the arm hangs there):
-  // the homing after the rollout settles, and the rollout is recorded.
+  auto run = run_scenario<Env>(seed, half, 2, at_tick, seen);
+  CHECK(run->limit_violations() == 0U);
+  CHECK(run->kept_cut_rollouts() == 0U);
+  detected = seen.detected;
+  largest_Nm = run->largest_command_in_fault_Nm[joint];
+  return worst_relative_error(*run, seen.start, corrupted, worst_absolute);
+}
+
+/// `joint`'s reading `ch` frozen on a rollout's last 5 ticks (995-999),
+/// after warmed(seed, 2). Returns as half_torque().
+template <class Env>
+double frozen_tail(std::uint64_t seed, int joint, Channel ch, bool& detected, std::uint32_t& corrupted,
+                   double* worst_absolute = nullptr) {
+  Seen seen;
+  auto run = run_scenario<Env>(seed, spec(FaultKind::kStuckSensor, 5, joint, ch), 2, 994, seen);
+  CHECK(run->limit_violations() == 0U);
+  CHECK(run->kept_cut_rollouts() == 0U);
+  detected = seen.detected;
+  return worst_relative_error(*run, seen.start, corrupted, worst_absolute);
+}
+
+void add_scenario(Undetected& u, bool detected, std::uint32_t corrupted_before, double error, const std::string& name) {
+  ++u.scenarios;
+  u.detected += detected ? 1U : 0U;
+  u.corrupting += u.corrupted > corrupted_before ? 1U : 0U;
+  if (error > u.worst) {
+    u.worst = error;
+    u.worst_scenario = name;
+  }
+}
+
+}  // namespace
+
+// Two faults the checks cannot tell from a healthy robot (tracking_monitor.hpp,
+// "Not detected"), bounded instead: what they can do to a recorded return,
+// measured with the "[.undetected]" case below on 40 seeds (1–40; 1,200
+// scenarios of each), pinned here on the worst scenarios it found and on the
+// two this file pinned as "not detected" before.
+//  * A drive that delivers half its torque on a joint whose commands stay
+//    under 1.25 N·m: the missing torque (≤ 0.63 N·m) is within the drive
+//    check's tolerance (0.5 N·m + 10 %), and on the joints these policies
+//    hardly load it is below the sensors' calibration offsets (up to 0.1
+//    N·m, unknown to the controller): no check can see it without faulting
+//    healthy drives. Measured: ≤ 7.4e-4 relative (0.0051 absolute).
+//  * A reading frozen on a rollout's last 5 ticks: the motion it misses
+//    (6e-5 rad in cart-pole seed 6's, a joint at 0.013 rad/s) is below the
+//    CB-i bus's position step (1e-4 rad), where a healthy joint's reading
+//    stands still as long. Measured: ≤ 1.5e-6 relative.
+// A detection that catches either one day passes (its record is discarded).
+TEST_CASE("bounded, not detected: a half-torque drive under 1.25 N m changes a recorded return by at most 1e-3, a 5-tick frozen tail by at most 1e-5 (relative)") {
+  constexpr double kHalfTorqueBound = 1e-3;
+  constexpr double kFrozenTailBound = 1e-5;
+  struct Half {
+    bool cart;
+    std::uint64_t seed;
+    int joint;
+    std::uint32_t at_tick;
+  };
+  // Reaching seed 7 joint 3: the scenario pinned as "not detected" before;
+  // reaching seed 12 joint 3 and cart-pole seed 18 joint 2: the largest errors.
+  for (const Half h : {Half{false, 7U, 3, 100U}, Half{false, 12U, 3, 500U}, Half{true, 18U, 2, 500U}}) {
+    CAPTURE(h.cart, h.seed, h.joint, h.at_tick);
+    bool detected = false;
+    double largest_Nm = 0;
+    std::uint32_t corrupted = 0;
+    const double error = h.cart ? half_torque<CartPoleEnv>(h.seed, h.joint, h.at_tick, detected, largest_Nm, corrupted)
+                                : half_torque<ReachingEnv>(h.seed, h.joint, h.at_tick, detected, largest_Nm, corrupted);
+    CHECK(largest_Nm < 1.25);  // the class: half of every command within the tolerance
+    CHECK(error <= kHalfTorqueBound);
+  }
+  struct Tail {
+    bool cart;
+    std::uint64_t seed;
+    int joint;
+    Channel channel;
+  };
+  // Cart-pole seed 6 joint 0: pinned as "not detected" before; the others:
+  // the largest errors (a frozen velocity misses least and is seen least).
+  for (const Tail t : {Tail{true, 6U, 0, Channel::kPositionAndVelocity}, Tail{false, 24U, 2, Channel::kVelocity},
+                       Tail{false, 17U, 4, Channel::kVelocity}, Tail{true, 27U, 4, Channel::kVelocity}}) {
+    CAPTURE(t.cart, t.seed, t.joint, static_cast<int>(t.channel));
+    bool detected = false;
+    std::uint32_t corrupted = 0;
+    const double error = t.cart ? frozen_tail<CartPoleEnv>(t.seed, t.joint, t.channel, detected, corrupted)
+                                : frozen_tail<ReachingEnv>(t.seed, t.joint, t.channel, detected, corrupted);
+    CHECK(error <= kFrozenTailBound);
+  }
+}
+
+TEST_CASE("not detected without torque sensors: a limp joint that gravity brings home") {
+  // A joint gone limp in a rollout's last ticks that gravity alone brings
+  // back to the start posture (the arm hangs there): the homing after the
+  // rollout settles, and the rollout is recorded.
+  Seen seen;
   auto limp = run_scenario<ReachingEnv>(7U, spec(FaultKind::kJointLimp, 3000, 1), 10, 950, seen, false);
   CHECK_FALSE(seen.detected);
   CHECK(limp->corrupted_records() == 1U);
@@ -680,3 +840,71 @@ TEST_CASE("with torque sensors a limp joint that gravity brings home is caught i
   check_scenario(*limp, seen, Status::kDriveMismatch, 49);
 }
 
+// The measurement behind the bounds pinned below (release build, ~2 min):
+//   IWPGPE_MEASURE_SEEDS=20 [IWPGPE_MEASURE_FIRST_SEED=1] ./build/release/tests/control/control_faults "[.undetected]"
+TEST_CASE("measure: what a half-torque drive or a frozen tail does to a recorded return", "[.undetected]") {
+  const char* s = std::getenv("IWPGPE_MEASURE_SEEDS");
+  const std::uint32_t seeds = s != nullptr ? static_cast<std::uint32_t>(std::atoi(s)) : 4U;
+  const char* first_env = std::getenv("IWPGPE_MEASURE_FIRST_SEED");
+  const std::uint64_t first = first_env != nullptr ? std::strtoull(first_env, nullptr, 10) : 1U;
+  Undetected half[2][2];  // [task][the commands stayed under 1.25 N·m outside kFault]
+  Undetected tail[2][3];
+  const Channel channels[3] = {Channel::kPosition, Channel::kVelocity, Channel::kPositionAndVelocity};
+  const char* task[2] = {"reaching", "cart-pole"};
+  const char* channel[3] = {"position", "velocity", "position and velocity"};
+  for (std::uint64_t seed = first; seed < first + seeds; ++seed) {
+    for (int joint = 0; joint < 5; ++joint) {
+      for (const std::uint32_t at : {100U, 500U, 900U}) {
+        for (int k = 0; k < 2; ++k) {
+          bool detected = false;
+          double largest = 0;
+          std::uint32_t n = 0;
+          double abs_error = 0;
+          const double e = k == 0 ? half_torque<ReachingEnv>(seed, joint, at, detected, largest, n, &abs_error)
+                                  : half_torque<CartPoleEnv>(seed, joint, at, detected, largest, n, &abs_error);
+          Undetected& u = half[k][largest < 1.25 ? 1 : 0];
+          const std::uint32_t before = u.corrupted;
+          u.corrupted += n;
+          u.worst_absolute = std::max(u.worst_absolute, abs_error);
+          std::ostringstream name;
+          name << "seed " << seed << " joint " << joint << " from rollout tick " << at << ", largest command " << largest
+               << " N m";
+          add_scenario(u, detected, before, e, name.str());
+        }
+      }
+      for (int c = 0; c < 3; ++c) {
+        for (int k = 0; k < 2; ++k) {
+          bool detected = false;
+          std::uint32_t n = 0;
+          double abs_error = 0;
+          const double e = k == 0 ? frozen_tail<ReachingEnv>(seed, joint, channels[c], detected, n, &abs_error)
+                                  : frozen_tail<CartPoleEnv>(seed, joint, channels[c], detected, n, &abs_error);
+          Undetected& u = tail[k][c];
+          const std::uint32_t before = u.corrupted;
+          u.corrupted += n;
+          u.worst_absolute = std::max(u.worst_absolute, abs_error);
+          std::ostringstream name;
+          name << "seed " << seed << " joint " << joint;
+          add_scenario(u, detected, before, e, name.str());
+        }
+      }
+    }
+  }
+  const auto line = [](const Undetected& u) {
+    std::ostringstream o;
+    o << u.detected << " of " << u.scenarios << " faulted; " << u.corrupting << " corrupted " << u.corrupted
+      << " records, worst relative return error " << u.worst << " (" << u.worst_scenario << "), largest absolute "
+      << u.worst_absolute;
+    return o.str();
+  };
+  for (int k = 0; k < 2; ++k) {
+    for (int small = 1; small >= 0; --small) {
+      WARN(task[k] << ", seeds " << first << "-" << first + seeds - 1U
+                   << ", half torque for 600 ticks from rollout tick 100, 500 or 900, commands "
+                   << (small != 0 ? "under" : "reaching") << " 1.25 N m: " << line(half[k][small]));
+    }
+    for (int c = 0; c < 3; ++c) {
+      WARN(task[k] << ", frozen " << channel[c] << " on rollout ticks 995-999: " << line(tail[k][c]));
+    }
+  }
+}

@@ -2,6 +2,7 @@
 // checks, their switches and precedence, and the configuration ranges.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "iwpgpe/control/tracking_monitor.hpp"
@@ -222,6 +223,54 @@ TEST_CASE("consistency: a backward-difference or a trapezoid velocity under hard
     REQUIRE(b.check(c, false) == Status::kOk);
     b.in.position_rad[0] = 0.2;
   }
+}
+
+TEST_CASE("consistency: a joint that hits and leaves a hard stop passes, a reading frozen on the stop that comes back far from it faults stale_input") {
+  const Config c = config();  // limits ±1 rad, speed limit 5 rad/s
+  Bench b;
+  // 40 bounces within the sums' memory: 4 rad/s into the upper stop (which
+  // lies 2 mrad beyond the limit; the stop takes the velocity within the
+  // period), 20 ticks on it, then 4 rad/s away. Each tick on or off the stop
+  // misses up to 4 mrad of motion against one of the velocity readings:
+  // inside the allowance there (twice the period's motion at the speed
+  // limit), so nothing adds up.
+  double q = 0.9;
+  for (int bounce = 0; bounce < 40; ++bounce) {
+    for (int t = 0; t < 40; ++t) {  // up to the stop
+      q = std::min(q + 0.004, 1.002);
+      const bool stopped = q >= 1.002;
+      b.in.position_rad[0] = q;
+      b.in.velocity_rad_s[0] = stopped ? 0.0 : 4.0;
+      b.out.desired_position_rad = b.in.position_rad;
+      REQUIRE(b.check(c) == Status::kOk);
+    }
+    for (int t = 0; t < 25; ++t) {  // away from it
+      q -= 0.004;
+      b.in.position_rad[0] = q;
+      b.in.velocity_rad_s[0] = -4.0;
+      b.out.desired_position_rad = b.in.position_rad;
+      REQUIRE(b.check(c) == Status::kOk);
+    }
+  }
+  // On the stop, then the reading freezes there (position and velocity)
+  // while the joint leaves at 4 rad/s; 30 ticks later it reads again, 0.12
+  // rad away: that tick faults (the stop's allowance is 10 mrad).
+  for (int t = 0; t < 40; ++t) {
+    q = std::min(q + 0.004, 1.002);
+    b.in.position_rad[0] = q;
+    b.in.velocity_rad_s[0] = q >= 1.002 ? 0.0 : 4.0;
+    b.out.desired_position_rad = b.in.position_rad;
+    REQUIRE(b.check(c) == Status::kOk);
+  }
+  REQUIRE(b.in.velocity_rad_s[0] == 0.0);
+  for (int t = 0; t < 30; ++t) {
+    q -= 0.004;
+    REQUIRE(b.check(c) == Status::kOk);  // frozen on the stop: nothing to see
+  }
+  b.in.position_rad[0] = q - 0.004;
+  b.in.velocity_rad_s[0] = -4.0;
+  b.out.desired_position_rad = b.in.position_rad;
+  CHECK(b.check(c) == Status::kStaleInput);
 }
 
 TEST_CASE("consistency: samples that skip periods (elapsed_ticks > 1) are checked over the time they span") {

@@ -17,7 +17,10 @@
 //    beside a live velocity, or a frozen velocity beside a position that
 //    accelerates, whatever the command does. Any sensor whose velocity lies
 //    between the two rules (an encoder's backward difference, a continuous
-//    plant's trapezoid) passes.
+//    plant's trapezoid) passes. A tick that starts or ends on a hard stop
+//    adds only what exceeds twice the period's motion at the faster
+//    reading (or the speed limit): a reading frozen on the stop while the
+//    joint leaves it shows on the tick it reads again.
 //  * drive torque (kDriveMismatch): where ControlInput::torque_valid says a
 //    drive measures its torque, |τ^meas − τ_command(previous tick)| >
 //    drive_torque_tolerance_Nm + drive_torque_tolerance_ratio·|τ_command| on
@@ -41,12 +44,21 @@
 // drive that delivers less torque than commanded by less than the tolerance
 // (small commands, or a mild loss); any fault while it lasts less than the
 // check's ticks. Each changes the trajectory, so the rollout it touches is
-// recorded with a return a healthy plant would not give. How many records
-// that corrupts in random mixes of every kind, before and with these checks
-// (test_fault_injection.cpp "[.corruption]"), measured: see README.md,
-// 'Never losing the experience: checkpoints, storage, resume', the
-// corruption table. Dropouts, repeated samples and NaN readings are the
-// input guard's (input_guard.hpp): caught on the tick, never recorded.
+// recorded with a return a healthy plant would not give. Two of them cannot
+// be told from a healthy robot by any check on these readings, and are
+// bounded instead (test_fault_injection.cpp, "bounded, not detected", on the
+// sim, measured on 1,200 scenarios each): a drive delivering half its
+// torque on a joint whose commands stay under 1.25 N·m (the missing torque
+// within the tolerance, on lightly loaded joints below the sensors'
+// unknown offsets) changes a recorded return by ≤ 7.4e-4 (relative); a
+// reading frozen on a rollout's last 5 ticks (its missed motion below the
+// CB-i bus's 1e-4 rad position step) by ≤ 1.5e-6. How many records these
+// faults corrupt in random mixes of every kind, before and with these
+// checks (test_fault_injection.cpp "[.corruption]"), and by how much,
+// measured: see README.md, 'Never losing the experience: checkpoints,
+// storage, resume', the corruption table. Dropouts, repeated samples and NaN
+// readings are the input guard's (input_guard.hpp): caught on the tick,
+// never recorded.
 // The defaults (controller_schema.h) lie above what fault-free learning
 // reaches; measured: the same README item.
 #pragma once
@@ -145,19 +157,25 @@ class TrackingMonitor {
       // command; a simulator may put it back at its start in the other
       // phases). A tick that ends or starts on a hard stop (a reading on or
       // beyond a position limit with a zero velocity reading: the stop took
-      // the velocity within the period) adds nothing; one with a reading
+      // or gave the velocity within the period, so the joint moved by at
+      // most its faster reading, or the speed limit, times the period) adds
+      // only what exceeds twice that: a reading frozen on the stop that
+      // comes back far from it shows on that tick. A tick with a reading
       // faster than velocity_max_rad_s (the joint is not following the
       // command: a drive or plant that caps its own speed within the
       // period) adds only what exceeds 10 % of the period's motion.
       const Scalar speed_max = c.velocity_max_rad_s[i];
+      const Scalar speed_now = std::abs(qd_in[i]);
+      const Scalar speed_before = std::abs(previous_qd[i]);
       const bool previous_inside = previous[i] > c.position_min_rad[i] && previous[i] < c.position_max_rad[i];
       const bool on_stop = (!inside || !previous_inside) && (qd_in[i] == 0 || previous_qd[i] == 0);
-      const bool counted = was_continuous_ && !on_stop;
       const Scalar dq = q - previous[i];
-      Scalar term_back = counted ? dq - qd_in[i] * step_s : Scalar(0);
-      Scalar term_fwd = counted ? dq - previous_qd[i] * step_s : Scalar(0);
-      if (std::abs(qd_in[i]) > speed_max || std::abs(previous_qd[i]) > speed_max) {
-        const Scalar allowed = static_cast<Scalar>(0.05) * (std::abs(qd_in[i]) + std::abs(previous_qd[i])) * step_s;
+      Scalar term_back = was_continuous_ ? dq - qd_in[i] * step_s : Scalar(0);
+      Scalar term_fwd = was_continuous_ ? dq - previous_qd[i] * step_s : Scalar(0);
+      if (on_stop || speed_now > speed_max || speed_before > speed_max) {  // else: as read, no extra cost
+        const Scalar faster = speed_now > speed_before ? speed_now : speed_before;
+        const Scalar allowed = on_stop ? Scalar(2) * (faster > speed_max ? faster : speed_max) * step_s
+                                       : static_cast<Scalar>(0.05) * (speed_now + speed_before) * step_s;
         term_back = deadband(term_back, allowed);
         term_fwd = deadband(term_fwd, allowed);
       }
