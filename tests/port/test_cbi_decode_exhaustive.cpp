@@ -20,9 +20,10 @@
 //  - every single payload bit set, CRC recomputed: reserved bits refused,
 //    data bits accepted and decoded as the encoder would write them back;
 //  - the counter: every (last accepted, next) pair of the 256² per ID (wrap,
-//    repeat, skips of 1–2 lost frames, jumps), and every (jump, next) pair
-//    after a fixed start near the wrap (re-synchronisation), against the
-//    state machine of the class comment, lost frames counted exactly.
+//    repeat, skips of 1–2 lost frames, jumps), every (second, third) pair
+//    after a fixed start near the wrap (re-synchronisation), and every
+//    (second, fourth) after an accepted third (a resync ended by it),
+//    against the state machine of the class comment, lost frames exact.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
@@ -49,11 +50,9 @@ int index_of(std::uint32_t id) {
 
 // ---- CRC-8 SAE J1850, bit by bit ----------------------------------------------------
 std::uint8_t crc8_bits(std::uint8_t crc, std::uint8_t byte) {
-  crc = static_cast<std::uint8_t>(crc ^ byte);
-  for (int b = 0; b < 8; ++b) {
-    crc = static_cast<std::uint8_t>((crc & 0x80U) != 0U ? (crc << 1U) ^ 0x1DU : crc << 1U);
-  }
-  return crc;
+  unsigned c = static_cast<unsigned>(crc) ^ static_cast<unsigned>(byte);
+  for (int b = 0; b < 8; ++b) { c = ((c & 0x80U) != 0U ? (c << 1U) ^ 0x1DU : c << 1U) & 0xFFU; }
+  return static_cast<std::uint8_t>(c);
 }
 /// Byte 0 of a frame: over the data ID (low byte, high byte: the low 16 bits
 /// of the CAN ID) and then bytes 1 .. length−1.
@@ -490,7 +489,7 @@ TEST_CASE("cbi decode exhaustive: every (last accepted, next) counter pair per I
   WARN("counter-pair decodes: " << ck.decodes);
 }
 
-TEST_CASE("cbi decode exhaustive: every (second, third) counter after a start at 250 — jumps and re-synchronisation") {
+TEST_CASE("cbi decode exhaustive: every (second, third) counter after a start at 250, and a fourth after an accepted third") {
   Checker ck;
   std::uint32_t resyncs = 0;
   for (int k = 0; k < kMessageCount; ++k) {
@@ -509,6 +508,23 @@ TEST_CASE("cbi decode exhaustive: every (second, third) counter after a start at
         if (d.counters().frames_lost != lost) {
           ++ck.mismatches;
           CHECK(d.counters().frames_lost == lost);
+        }
+      }
+    }
+    // An accepted frame ends a pending re-synchronisation: after the jump to
+    // c1, a frame one to three on from 250, then every c3 (c1 + 1 among
+    // them). One ID (the state machine is the same code for each; 0.8 M decodes).
+    for (unsigned c1 = 0; c1 < (kIds[k] == 0x180U ? 256U : 0U); ++c1) {
+      for (unsigned c2 = 251; c2 <= 253U; ++c2) {
+        for (unsigned c3 = 0; c3 < 256U; ++c3) {
+          Decoder d;
+          CounterModel model;
+          std::uint32_t lost = 0;
+          Message m = sentinel();
+          ck.decode(d, frames[250], model.step(250, lost), m, "start");
+          ck.decode(d, frames[c1], model.step(static_cast<std::uint8_t>(c1), lost), m, "second");
+          ck.decode(d, frames[c2], model.step(static_cast<std::uint8_t>(c2), lost), m, "third");
+          ck.decode(d, frames[c3], model.step(static_cast<std::uint8_t>(c3), lost), m, "fourth");
         }
       }
     }
