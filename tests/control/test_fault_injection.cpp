@@ -282,6 +282,7 @@ std::unique_ptr<FaultLoop<Env>> check_normal_run(std::uint64_t seed, bool canoni
   CHECK(loop->stats.max_error_rad < 0.8 * c.tracking_error_max_rad);
   CHECK(loop->stats.max_unchanged_motion_rad < 0.5 * c.stuck_reading_motion_rad);
   CHECK(loop->stats.max_consistency_rad < 0.5 * c.velocity_consistency_rad);
+  CHECK(loop->stats.max_stop_term_share < 0.75);  // a joint meets or leaves a stop within one period's motion: 0.5
   CHECK(loop->stats.max_torque_excess_Nm < 0.7 * c.drive_torque_tolerance_Nm);
   return loop;
 }
