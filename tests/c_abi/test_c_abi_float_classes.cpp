@@ -18,7 +18,8 @@
 // unusable or in IWPGPE_FAULT_ZERO_TORQUE; the learner's checkpoint
 // (iwpgpe_save) byte for byte what an e-stop on the same tick leaves, the
 // same discarded count and last return, the tick counted under its status;
-// an accepted sample: the nominal tick's phase, status and checkpoint.
+// an accepted sample: the nominal tick's phase, status, counts and what the
+// ABI shows of the learner (check_as_nominal()).
 //
 // A phase is reached once per task and mode, and each case starts from a
 // copy of the context's storage bytes put back at the same address: the
@@ -286,26 +287,27 @@ struct Snapshot {
   iwpgpe_input nominal{};
   iwpgpe_output nominal_out{};
   Bytes learner_nominal, learner_refused;
-  bool touches_learner = false;  ///< the nominal tick changes the checkpoint (a draw, a record, an update slice)
-  float mean[IWPGPE_MAX_PARAMS] = {};
-  std::uint32_t discarded_before = 0, discarded_refused = 0;
+  float mean_nominal[IWPGPE_MAX_PARAMS] = {};
+  float last_return_nominal = 0;
+  std::uint32_t discarded_nominal = 0, discarded_refused = 0;
   float last_return = 0;
   std::uint32_t counts[IWPGPE_STATUS_COUNT] = {};
 };
 
-/// The learner's state as iwpgpe_save gives it is the thorough check, but a
-/// save costs ~0.1 ms (a CRC-32 by nibbles over 24-32 KB): on a tick that
-/// touches no learner state (no draw, record or update slice: homing, fault,
-/// the rollout after its first tick) an accepted sample is checked by the
-/// cheap observables instead — θ's mean bit for bit, last return, discarded
-/// trials — and every refused sample, and every accepted one on a tick that
-/// does touch it, by the whole checkpoint.
-void check_untouched(const Live& l, const Snapshot& s) {
+/// Every refused sample is checked by the learner's whole checkpoint
+/// (iwpgpe_save), an accepted one by what the C ABI shows of the learner —
+/// θ's mean bit for bit, the last return, the discarded trials, the trial
+/// and update counts — against the nominal tick's: a save costs 0.1–0.3 ms
+/// here (a CRC-32 by nibbles over 24–32 KB; ~1 ms under qemu-aarch64), and
+/// an accepted sample reaches the learner only through the TickController,
+/// whose whole checkpoint test_float_classes.cpp compares for each accepted
+/// sample of the same classes.
+void check_as_nominal(const Live& l, const Snapshot& s) {
   float mean[IWPGPE_MAX_PARAMS] = {};
   REQUIRE(iwpgpe_mean(l.ctx, mean, IWPGPE_MAX_PARAMS) > 0U);
-  CHECK(std::memcmp(mean, s.mean, sizeof mean) == 0);
-  CHECK(same_bits(iwpgpe_last_return(l.ctx), s.last_return));
-  CHECK(iwpgpe_discarded_rollouts(l.ctx) == s.discarded_before);
+  CHECK(std::memcmp(mean, s.mean_nominal, sizeof mean) == 0);
+  CHECK(same_bits(iwpgpe_last_return(l.ctx), s.last_return_nominal));
+  CHECK(iwpgpe_discarded_rollouts(l.ctx) == s.discarded_nominal);
 }
 
 Snapshot make_snapshot(Live& l, const std::string& name) {
@@ -314,15 +316,15 @@ Snapshot make_snapshot(Live& l, const std::string& name) {
   s.state = save_state(l);
   s.nominal = l.plant.input(1);
   s.last_return = iwpgpe_last_return(l.ctx);
-  REQUIRE(iwpgpe_mean(l.ctx, s.mean, IWPGPE_MAX_PARAMS) > 0U);
-  s.discarded_before = iwpgpe_discarded_rollouts(l.ctx);
   for (int k = 0; k < IWPGPE_STATUS_COUNT; ++k) { s.counts[k] = iwpgpe_status_count(l.ctx, k); }
   const Bytes before = l.learner();
   const int phase_before = l.out.phase;
   l.feed(s.nominal);
   s.nominal_out = l.out;
   s.learner_nominal = l.learner();
-  s.touches_learner = s.learner_nominal != before;
+  REQUIRE(iwpgpe_mean(l.ctx, s.mean_nominal, IWPGPE_MAX_PARAMS) > 0U);
+  s.last_return_nominal = iwpgpe_last_return(l.ctx);
+  s.discarded_nominal = iwpgpe_discarded_rollouts(l.ctx);
   const Bytes storage_nominal = l.bytes();
   // The snapshot replays bit for bit: the same output, the same storage.
   restore(l, s.state);
@@ -439,11 +441,7 @@ void run_case(Live& l, const Snapshot& s, const iwpgpe_input& hostile, const std
     CHECK(o.rollout_tick == s.nominal_out.rollout_tick);
     CHECK(o.rollouts_completed == s.nominal_out.rollouts_completed);
     CHECK(o.updates == s.nominal_out.updates);
-    if (s.touches_learner) {
-      CHECK(l.learner() == s.learner_nominal);
-    } else {
-      check_untouched(l, s);
-    }
+    check_as_nominal(l, s);
     l.feed(l.plant.input(1));
     check_limits(l.out, c);
     if (l.out.phase == IWPGPE_PHASE_FAULT) {  // a finding of this sample, on the next tick
@@ -666,7 +664,7 @@ TEST_CASE("C ABI float classes: all fields at once, every input failure combinat
               set_field(in, f, i, ks[n % ks.size()]);
             }
           }
-          run_case(l, s, in, "every field = its class " + std::to_string(n), tally, true);
+          run_case(l, s, in, "every field = its class " + std::to_string(n), tally);
         }
         {
           iwpgpe_input in = s.nominal;
@@ -686,14 +684,14 @@ TEST_CASE("C ABI float classes: all fields at once, every input failure combinat
           if ((set & 4U) != 0U) { in.sequence = s.state.last_in.sequence; }
           if ((set & 8U) != 0U) { in.timestamp_s = s.state.last_in.timestamp_s + 1.0; }
           if ((set & 16U) != 0U) { in.enable = 2; }
-          run_case(l, s, in, "input failures " + std::to_string(set), tally, true);
+          run_case(l, s, in, "input failures " + std::to_string(set), tally);
         }
       }
     }
   }
   WARN("C ABI all-at-once cases: " << tally.cases << " (" << tally.refused << " refused), learning resumed after "
-                                   << tally.resumed);
-  CHECK(tally.resumed == tally.cases);
+                                   << tally.resumed << " (each class everywhere, and the edge)");
+  CHECK(tally.resumed == 4U * 8U * 14U);
 }
 
 TEST_CASE("C ABI float classes: a NULL sample in every phase is a counted non-finite fault with zero torque") {

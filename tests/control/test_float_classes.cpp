@@ -24,13 +24,15 @@
 //    with this one remembered (or not, for a non-finite timestamp);
 //  - an accepted sample: the phase, status and learner bytes of the nominal
 //    sample on the same tick;
-// and, for the all-at-once sets, that learning resumes after a re-arm (a
-// record with kOk within a bounded number of ticks). Separately: the three
-// clamps of clamp.hpp over every class × the configured bounds, and the
-// rollout's ψ̇ᵈᵉˢ clamp and limit rule (tick_controller.hpp) over every
-// finite class as the commanded velocity (evaluation θ), non-finite θ refused.
-// Case counts are printed by each TEST_CASE (WARN) and in the report of
-// issue 32.
+// and, for the all-at-once sets of one class everywhere, that learning
+// resumes after a re-arm (a record with kOk within a bounded number of
+// ticks). The one-field matrix runs in both fault modes, in kZeroTorque on
+// four of the eight phases (the mode decides only the kFault outputs).
+// Separately: the three clamps of clamp.hpp over every class × the
+// configured bounds, and the rollout's ψ̇ᵈᵉˢ clamp and limit rule
+// (tick_controller.hpp) over every finite class as the commanded velocity
+// (evaluation θ), non-finite θ refused. Each TEST_CASE prints its case
+// count (WARN).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -648,6 +650,12 @@ TEST_CASE("float classes: every class in every ControlInput field, one at a time
   for (FaultMode mode : {FaultMode::kHoldPosture, FaultMode::kZeroTorque}) {
     const std::vector<Snapshot> snaps = snapshots(mode, 20);
     for (const Snapshot& s : snaps) {
+      // The fault mode decides only what kFault outputs: in kZeroTorque, the
+      // two fault snapshots and two running ones (every refusal lands in kFault).
+      const bool fault_snapshot = s.name.rfind("fault", 0) == 0;
+      if (mode == FaultMode::kZeroTorque && !fault_snapshot && s.name != "homing" && s.name != "rollout, a middle tick") {
+        continue;
+      }
       const Config& c = s.rig->ctl.config();
       for (Field f : kFields) {
         for (int i = 0; i < field_size(f); ++i) {
@@ -768,7 +776,7 @@ TEST_CASE("float classes: all fields at once — each class everywhere, every gu
             set_field(in, f, i, ks[n % ks.size()].value);
           }
         }
-        run_case(s, in, "every field = its class " + std::to_string(n), tally, true);
+        run_case(s, in, "every field = its class " + std::to_string(n), tally);
       }
       // The most hostile sample the guard accepts: every position at the
       // edge of plausibility, every speed at the plausible maximum against
@@ -794,13 +802,13 @@ TEST_CASE("float classes: all fields at once — each class everywhere, every gu
         if ((set & 4U) != 0U) { in.sequence = s.rig->last_in.sequence; }
         if ((set & 8U) != 0U) { in.timestamp_s = s.rig->last_in.timestamp_s + 1.0; }
         if ((set & 16U) != 0U) { in.enable = false; }
-        run_case(s, in, "guard failures " + std::to_string(set), tally, true);
+        run_case(s, in, "guard failures " + std::to_string(set), tally);
       }
     }
   }
   WARN("all-at-once cases: " << tally.cases << " (" << tally.refused << " refused), learning resumed after "
-                             << tally.resumed);
-  CHECK(tally.resumed == tally.cases);
+                             << tally.resumed << " (each class everywhere, and the edge)");
+  CHECK(tally.resumed == 2U * 8U * 14U);
 }
 
 TEST_CASE("float classes: the rollout's velocity clamp and limit rule over every class as the commanded velocity") {

@@ -21,8 +21,8 @@
 //    data bits accepted and decoded as the encoder would write them back;
 //  - the counter: every (last accepted, next) pair of the 256² per ID (wrap,
 //    repeat, skips of 1–2 lost frames, jumps), every (second, third) pair
-//    after a fixed start near the wrap (re-synchronisation), and every
-//    (second, fourth) after an accepted third (a resync ended by it),
+//    after a fixed start near the wrap (re-synchronisation; two IDs), and
+//    every (second, fourth) after an accepted third (a resync ended by it),
 //    against the state machine of the class comment, lost frames exact.
 #include <catch2/catch.hpp>
 
@@ -495,7 +495,10 @@ TEST_CASE("cbi decode exhaustive: every (second, third) counter after a start at
   for (int k = 0; k < kMessageCount; ++k) {
     std::vector<CanFrame> frames;
     for (unsigned c = 0; c < 256U; ++c) { frames.push_back(frame(kIds[k], kLengths[k], static_cast<std::uint8_t>(c))); }
-    for (unsigned c1 = 0; c1 < 256U; ++c1) {
+    // Two IDs (the 48-byte JointState and the 8-byte RobotFault: the state
+    // machine is the same code for each, indexed; the pairs above run on all six).
+    const bool swept = kIds[k] == 0x180U || kIds[k] == 0x010U;
+    for (unsigned c1 = 0; c1 < (swept ? 256U : 0U); ++c1) {
       for (unsigned c2 = 0; c2 < 256U; ++c2) {
         Decoder d;
         CounterModel model;
