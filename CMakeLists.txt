@@ -21,6 +21,10 @@ option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuz
 option(IWPGPE_BUILD_HOST_SIM "Build targets/host-sim (the research program) and its tests" ON)
 option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (control_learning: the ctests control:learning:*)" ON)
 option(IWPGPE_FUZZ_REPLAY "Replay the fuzz corpora and regressions in the test suite (the fuzz preset runs them anyway)" ON)
+set(IWPGPE_TEST_AREAS "core;tasks;control;c_abi;sim;port;vm;fuzz;host-sim;static_analysis" CACHE STRING
+  "The tests/ folders whose tests are built and registered; port/<part> for one part of tests/port (codec, transport, loop, storage)")
+set(IWPGPE_TEST_SKIP "" CACHE STRING "Test programs (iwpgpe_add_test names) not built, in the areas that are")
+option(IWPGPE_COVERAGE "GCC --coverage on every object, and the ctest coverage:check (cmake/Coverage.cmake; preset coverage)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 # ccache, when installed (scripts/setup.sh installs it), in front of every
@@ -65,6 +69,15 @@ if(IWPGPE_SANITIZE)
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
 endif()
+if(IWPGPE_COVERAGE)
+  # Branch and line counts of every object (gcov); the preset builds at -O0
+  # so that each branch of the source is one in the object code.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    message(FATAL_ERROR "IWPGPE_COVERAGE needs GCC (gcov, gcovr): cmake --preset coverage")
+  endif()
+  add_compile_options(--coverage)
+  add_link_options(--coverage)
+endif()
 if(IWPGPE_FUZZ)
   # tests/fuzz/README.md: every object gets libFuzzer's coverage
   # instrumentation (on top of IWPGPE_SANITIZE's ASan + UBSan); the fuzz
@@ -94,6 +107,9 @@ if(IWPGPE_BUILD_TESTS)
 elseif(IWPGPE_FUZZ)
   enable_testing()
   add_subdirectory(tests/fuzz)   # the fuzz preset: the fuzzers and nothing else of tests/
+endif()
+if(IWPGPE_COVERAGE AND IWPGPE_BUILD_TESTS)
+  include(Coverage)   # ctest coverage:check and the target iwpgpe_coverage_reset
 endif()
 # The Cortex-M firmware: images and their QEMU ctests in an arm-none-eabi
 # build, the same mains as host programs elsewhere (targets/cortex-m/README.md).

@@ -8,6 +8,7 @@ packages=(
   clang libclang-rt-dev llvm      # tests/fuzz: clang++ with libFuzzer + ASan/UBSan runtimes, llvm-symbolizer for reports
   libeigen3-dev                   # the only library lib/ depends on
   clang-tidy cppcheck             # static analysis of lib/ and port/: the ctests static_analysis:* (.clang-tidy, cmake/StaticAnalysis.cmake)
+  gcovr                           # branch coverage of the safety code: the ctest coverage:check (preset coverage, cmake/Coverage.cmake)
   catch2                          # tests (v2.13)
   libcli11-dev                    # command lines of targets/host-sim (2.1, header-only)
   libmujoco-dev libqhull-dev      # MuJoCo cross-checks of sim/ (qhull: MuJoCo's exported include dir)

@@ -43,6 +43,9 @@ target_compile_definitions(iwpgpe_test_pch_no_alloc PRIVATE EIGEN_RUNTIME_NO_MAL
 target_compile_options(iwpgpe_test_pch_no_alloc PRIVATE -UNDEBUG)
 
 function(iwpgpe_add_test name)
+  if(name IN_LIST IWPGPE_TEST_SKIP)
+    return()   # a stage that leaves it out (IWPGPE_TEST_SKIP: the coverage preset)
+  endif()
   cmake_parse_arguments(T "" "PCH" "SOURCES;LIBS" ${ARGN})
   if(NOT T_PCH)
     set(T_PCH iwpgpe_test_pch)
@@ -91,6 +94,9 @@ add_library(iwpgpe_alloc_counter STATIC support/alloc_counter.cpp)
 iwpgpe_host_target(iwpgpe_alloc_counter)
 target_include_directories(iwpgpe_alloc_counter PUBLIC support)
 function(iwpgpe_add_no_alloc_test name)
+  if(name IN_LIST IWPGPE_TEST_SKIP)
+    return()
+  endif()
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   iwpgpe_add_test(${name} PCH iwpgpe_test_pch_no_alloc SOURCES ${T_SOURCES} LIBS iwpgpe_alloc_counter ${T_LIBS})
   target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
@@ -168,6 +174,9 @@ endfunction()
 
 # One folder per area; each is owned by the code it tests.
 foreach(area core tasks control c_abi sim port vm fuzz)
+  if(NOT area IN_LIST IWPGPE_TEST_AREAS AND NOT IWPGPE_TEST_AREAS MATCHES "(^|;)${area}/")
+    continue()   # a stage that builds only some areas (IWPGPE_TEST_AREAS: the coverage preset)
+  endif()
   if(area MATCHES "^(sim|tasks)$" AND NOT TARGET iwpgpe::sim)
     continue()   # configured with -DIWPGPE_BUILD_SIM=OFF
   endif()
@@ -175,12 +184,14 @@ foreach(area core tasks control c_abi sim port vm fuzz)
     add_subdirectory(${area})
   endif()
 endforeach()
-add_subdirectory(host-sim)   # iwpgpe-host-sim command line (skips itself without targets/)
+if("host-sim" IN_LIST IWPGPE_TEST_AREAS)
+  add_subdirectory(host-sim)   # iwpgpe-host-sim command line (skips itself without targets/)
+endif()
 
 # static_analysis:option_files: a row added to the schemas after ABI 6 (the
 # *_TABLE_LATER blocks) is named in at most 4 non-Markdown files (the
 # schema, its use, its test); tests/static_analysis/option_files.py without
 # --check prints every option's files. Host only.
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT CMAKE_CROSSCOMPILING AND "static_analysis" IN_LIST IWPGPE_TEST_AREAS)
   add_test(NAME static_analysis:option_files COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/static_analysis/option_files.py --check)
 endif()

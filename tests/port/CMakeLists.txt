@@ -1,10 +1,12 @@
 # tests/port — the CB-i protocol codec, the SocketCAN transport, the
 # controller ↔ virtual robot loop over a socketpair seam and the checkpoint
 # stores. Each part keeps its rules in its own file.
-include(${CMAKE_CURRENT_SOURCE_DIR}/codec.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/loop.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/storage.cmake OPTIONAL)
+# (IWPGPE_TEST_AREAS: "port" for all of them, "port/<part>" for one.)
+foreach(part codec transport loop storage)
+  if("port" IN_LIST IWPGPE_TEST_AREAS OR "port/${part}" IN_LIST IWPGPE_TEST_AREAS)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake OPTIONAL)
+  endif()
+endforeach()
 
 # iwpgpe-cbi-controller's command line: bad ones exit 2 before the bus is
 # touched, with strict_number.hpp's number rules. A second.
