@@ -65,6 +65,15 @@ file(GLOB_RECURSE counts LIST_DIRECTORIES false "${BUILD_DIR}/*.gcda")
 if(NOT counts)
   message(FATAL_ERROR "coverage: no counts (*.gcda) under ${BUILD_DIR}: run the tests first (ctest --preset coverage)")
 endif()
+# gcovr searches the folders that hold counts: the objects of a program this
+# run did not start (left out by IWPGPE_TEST_SKIP, or a target an earlier
+# configuration of the build had) are not read as code no test took.
+set(searched "")
+foreach(c IN LISTS counts)
+  get_filename_component(d "${c}" DIRECTORY)
+  list(APPEND searched "${d}")
+endforeach()
+list(REMOVE_DUPLICATES searched)
 
 # One absolute-path filter per entry; the source files it stands for.
 set(filters "")
@@ -96,7 +105,7 @@ execute_process(
           --gcov-executable "/usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/gcov_all_branches.py ${GCOV}"
           --json ${REPORT_DIR}/coverage.json --json-summary ${REPORT_DIR}/summary.json --json-summary-pretty
           --txt ${REPORT_DIR}/lines.txt --html-details ${REPORT_DIR}/index.html
-          ${BUILD_DIR}
+          ${searched}
   WORKING_DIRECTORY ${BUILD_DIR}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -18,6 +18,12 @@ iwpgpe_add_test(c_abi_float_classes
   SOURCES test_c_abi_float_classes.cpp
   LIBS iwpgpe::iwpgpe)
 
+# The entry points' edges the contract leaves (every branch of c_abi.cpp:
+# the coverage check, cmake/Coverage.cmake).
+iwpgpe_add_test(c_abi_branches
+  SOURCES test_c_abi_branches.cpp
+  LIBS iwpgpe::iwpgpe)
+
 # From C99, strict: the header must compile as C and each program drives the
 # library through it alone. test_c_abi_reaching_only links the reaching-only
 # archive: the same header, cart-pole refused.

@@ -11,6 +11,12 @@ iwpgpe_add_test(control_exhaustive
   SOURCES test_phase_exhaustive.cpp test_float_classes.cpp
   LIBS iwpgpe::iwpgpe)
 
+# The paths the other tests leave (every branch of lib/include/iwpgpe/control/:
+# the coverage check, cmake/Coverage.cmake).
+iwpgpe_add_test(control_branches
+  SOURCES test_branches_guard_config.cpp test_branches_tick.cpp
+  LIBS iwpgpe::iwpgpe)
+
 iwpgpe_add_no_alloc_test(control_no_alloc
   SOURCES test_no_alloc_control.cpp
   LIBS iwpgpe::iwpgpe iwpgpe::sim_loop)

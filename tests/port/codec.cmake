@@ -6,6 +6,8 @@ iwpgpe_add_test(port_bus_load SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_bus_load.cp
 
 # The codec's own rules, and the codec against the DBC read at test time.
 iwpgpe_add_test(port_codec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec.cpp LIBS iwpgpe::port)
+# Every branch of cbi_codec.cpp (the coverage check, cmake/Coverage.cmake): saturating counters, null CRC data.
+iwpgpe_add_test(port_codec_branches SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_branches.cpp LIBS iwpgpe::port)
 # The decoder over whole domains (issue 32): every 11-bit ID × length 0..64,
 # the 29-bit IDs aliasing a CB-i ID, every flags and CRC byte, every payload
 # bit, every counter pair and (jump, next) pair. A few seconds.
