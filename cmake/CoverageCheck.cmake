@@ -100,7 +100,7 @@ list(SORT sources)
 file(REMOVE_RECURSE "${REPORT_DIR}")
 file(MAKE_DIRECTORY "${REPORT_DIR}")
 execute_process(
-  COMMAND ${CMAKE_COMMAND} -E env "IWPGPE_COVERAGE_ONLY=${only}"
+  COMMAND ${CMAKE_COMMAND} -E env "IWPGPE_COVERAGE_ONLY=${only}" "IWPGPE_COVERAGE_RAW=${REPORT_DIR}/raw"
           ${GCOVR} --root ${SOURCE_DIR} ${filters}
           --gcov-executable "/usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/gcov_all_branches.py ${GCOV}"
           --json ${REPORT_DIR}/coverage.json --json-summary ${REPORT_DIR}/summary.json --json-summary-pretty
@@ -155,41 +155,19 @@ string(APPEND report "  total: branches ${branch_covered} of ${branch_total}, li
 
 # ---- the exclusions --------------------------------------------------------------
 # Every marker counts once (a _START/_STOP pair: its _START), and each must
-# say why in the same comment: at least three words after the marker.
-set(exclusions 0)
-set(unreasoned 0)
-set(listing "")
-foreach(s IN LISTS sources)
-  file(STRINGS "${s}" marked REGEX "GCOVR_EXCL_")
-  if(NOT marked)
-    continue()
-  endif()
-  file(RELATIVE_PATH rel "${SOURCE_DIR}" "${s}")
-  file(STRINGS "${s}" all)   # for the line numbers
-  set(n 0)
-  foreach(line IN LISTS all)
-    math(EXPR n "${n} + 1")
-    if(NOT line MATCHES "GCOVR_EXCL_((BR_)?(LINE|START|STOP))(.*)$")
-      continue()
-    endif()
-    set(kind "${CMAKE_MATCH_1}")
-    set(rest "${CMAKE_MATCH_4}")
-    if(kind MATCHES "STOP$")
-      continue()
-    endif()
-    math(EXPR exclusions "${exclusions} + 1")
-    string(REGEX REPLACE "^[: ]+" "" reason "${rest}")
-    string(REGEX REPLACE "[ ]*\\*/.*$" "" reason "${reason}")
-    string(REGEX MATCHALL "[A-Za-z0-9_]+" words "${reason}")
-    list(LENGTH words nwords)
-    if(nwords LESS 3)
-      math(EXPR unreasoned "${unreasoned} + 1")
-      set(reason "(no reason given)")
-    endif()
-    string(APPEND listing "  ${rel}:${n}: GCOVR_EXCL_${kind}: ${reason}\n")
-  endforeach()
-endforeach()
-string(APPEND report "exclusions (GCOVR_EXCL markers in these files): ${exclusions} of at most ${MAX_EXCLUSIONS}\n${listing}")
+# say why in the same comment (at least three words after the marker); the
+# report gives what each hides, counted before the exclusions.
+execute_process(
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/gcov_all_branches.py --exclusions ${REPORT_DIR}/raw
+          ${SOURCE_DIR} ${sources}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE listing ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT listing MATCHES "exclusions ([0-9]+) unreasoned ([0-9]+)\n$")
+  message(FATAL_ERROR "coverage: listing the exclusions failed (${rc}):\n${listing}\n${err}")
+endif()
+set(exclusions ${CMAKE_MATCH_1})
+set(unreasoned ${CMAKE_MATCH_2})
+string(REGEX REPLACE "exclusions [0-9]+ unreasoned [0-9]+\n$" "" listing "${listing}")
+string(APPEND report "exclusions (GCOVR_EXCL markers in these files; [what each hides, as counted]): ${exclusions} of at most ${MAX_EXCLUSIONS}\n${listing}")
 
 # ---- the verdict ------------------------------------------------------------------
 set(failures "")

@@ -30,6 +30,9 @@ Writing only the files of the check also spares gcovr reading every Eigen
 and Catch2 header once per object.
 
 gcovr's other calls (--help, --help-hidden, to learn the options) go to gcov.
+With IWPGPE_COVERAGE_RAW=<dir>, each call also leaves its counts there, and
+`--exclusions <dir> <root> <file>...` lists the GCOVR_EXCL markers of the
+files with what each hides (the check's report).
 """
 import hashlib
 import json
@@ -39,7 +42,12 @@ import subprocess
 import sys
 
 
+MARKER = re.compile(r'GCOVR_EXCL_((?:BR_)?(?:LINE|START|STOP))(.*)$')
+
+
 def main():
+    if sys.argv[1] == '--exclusions':
+        return exclusions(sys.argv[2], sys.argv[3], sys.argv[4:])
     gcov = sys.argv[1]
     args = sys.argv[2:]
     inputs = [a for a in args if a.endswith(('.gcda', '.gcno'))]
@@ -76,6 +84,69 @@ def main():
         name = '%s##%s.gcov' % (os.path.basename(path), hashlib.md5(path.encode()).hexdigest())
         write(name, path, inputs[0], per_line)
         print("Creating '%s'" % name)
+    raw = os.environ.get('IWPGPE_COVERAGE_RAW')
+    if raw:  # this object's counts before any exclusion, for exclusions()
+        os.makedirs(raw, exist_ok=True)
+        name = os.path.join(raw, hashlib.md5(os.path.abspath(inputs[0]).encode()).hexdigest() + '.json')
+        with open(name, 'w', encoding='utf-8') as f:
+            json.dump(sources, f)
+    return 0
+
+
+def exclusions(raw, root, files):
+    """--exclusions RAW ROOT FILE...: every GCOVR_EXCL marker in FILE... (a
+    _START/_STOP pair once), with its reason (the comment after it) and what
+    it hides — the branches and lines of its line or range, taken / run as
+    counted before any exclusion (the raw counts the gcov runs left in RAW,
+    all objects added up). One line each, then `exclusions N unreasoned M`.
+    A reason is at least three words."""
+    counts = {}
+    for name in sorted(os.listdir(raw)):
+        with open(os.path.join(raw, name), encoding='utf-8') as f:
+            for path, per_line in json.load(f).items():
+                merged = counts.setdefault(path, {})
+                for number, (count, branches) in per_line.items():
+                    entry = merged.setdefault(int(number), [0, []])
+                    entry[0] += count
+                    for k, taken in enumerate(branches):
+                        if k == len(entry[1]):
+                            entry[1].append(0)
+                        entry[1][k] += taken
+    total = 0
+    unreasoned = 0
+    for path in files:
+        with open(path, encoding='utf-8', errors='surrogateescape') as f:
+            text = f.read().splitlines()
+        per_line = counts.get(os.path.normpath(path), {})
+        start = None
+        for number, code in enumerate(text, 1):
+            m = MARKER.search(code)
+            if not m:
+                continue
+            kind, rest = m.group(1), m.group(2)
+            if kind.endswith('START'):
+                start = (number, kind, rest)
+                continue
+            if kind.endswith('STOP'):
+                if start is None:
+                    continue
+                first, kind, rest = start
+                start = None
+                span = range(first, number + 1)
+            else:
+                first, span = number, range(number, number + 1)
+            reason = re.sub(r'^[: ]+', '', rest).strip()
+            if len(re.findall(r'\w+', reason)) < 3:
+                unreasoned += 1
+                reason = '(no reason given)'
+            total += 1
+            lines = [per_line[n][0] for n in span if n in per_line]
+            branches = [t for n in span if n in per_line for t in per_line[n][1]]
+            hidden = 'branches %d of %d taken' % (sum(1 for t in branches if t > 0), len(branches))
+            if not kind.startswith('BR_'):
+                hidden += ', lines %d of %d run' % (sum(1 for c in lines if c > 0), len(lines))
+            print('  %s:%d: GCOVR_EXCL_%s: %s [%s]' % (os.path.relpath(path, root), first, kind, reason, hidden))
+    print('exclusions %d unreasoned %d' % (total, unreasoned))
     return 0
 
 

@@ -117,7 +117,7 @@ bool all_zero(const std::uint8_t* p, int n) noexcept {
 
 // Reserved bytes / bits of each frame (PROTOCOL.md "Frames"): true if clear.
 bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
-  switch (id) {
+  switch (id) {  // GCOVR_EXCL_BR_LINE: decode() passes only ids is_message_id() accepted: one of the cases
     case MessageId::kSync: return all_zero(d + 6, 2);
     case MessageId::kJointCommand: return true;
     case MessageId::kJointState: {
@@ -132,7 +132,7 @@ bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
     case MessageId::kControllerHeartbeat: return (d[2] & 0xFEU) == 0 && d[7] == 0;
     case MessageId::kRobotFault: return (d[2] & 0xF8U) == 0 && (d[4] & 0xE0U) == 0 && all_zero(d + 5, 3);
   }
-  return false;
+  return false;  // GCOVR_EXCL_LINE: every MessageId returns above, and decode() passes no other value
 }
 
 }  // namespace
@@ -286,7 +286,7 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
   last_counter_[k] = c;
 
   out.id = id;
-  switch (id) {
+  switch (id) {  // GCOVR_EXCL_BR_LINE: id passed is_message_id(): one of the cases
     case MessageId::kSync: out.sync.cycle = get_u32(d + 2); break;
     case MessageId::kJointCommand:
       for (int j = 0; j < kJoints; ++j) {

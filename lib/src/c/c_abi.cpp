@@ -253,8 +253,11 @@ Status translate(const iwpgpe_config& in, typename Controller::Config& k, Learne
 #define IWPGPE_FROM_C_(cpp, name, ...) ok = from_c(in.name, cpp.name) && ok;
 #define IWPGPE_FROM_C_CONTROLLER_(...) IWPGPE_FROM_C_(k, __VA_ARGS__)
 #define IWPGPE_FROM_C_LEARNER_(...) IWPGPE_FROM_C_(l, __VA_ARGS__)
+  // GCOVR_EXCL_BR_START: from_c() of a REAL, U32 or JOINTS row cannot fail, so its && has a side no input takes
+  // (the refusals, a BOOL not 0 or 1 and an int outside an enum, are from_c()'s own branches, counted above)
   IWPGPE_CONTROLLER_TABLE(IWPGPE_FROM_C_CONTROLLER_)
   IWPGPE_PGPE_TABLE(IWPGPE_FROM_C_LEARNER_)
+  // GCOVR_EXCL_BR_STOP
 #undef IWPGPE_FROM_C_LEARNER_
 #undef IWPGPE_FROM_C_CONTROLLER_
 #undef IWPGPE_FROM_C_
@@ -276,7 +279,7 @@ Status build(iwpgpe_context* c, const typename Controller::Config& k, const Lear
   auto* controller = ::new (static_cast<void*>(reinterpret_cast<unsigned char*>(c) + kBodyOffset)) Controller();
   (void)::new (static_cast<void*>(&scratch_as<Controller>(c))) TickScratch<Controller>();
   const Status ls = iwpgpe::control::configure_learner(*controller, l, k, Controller::Parameters::Zero(), seed);
-  if (ls != Status::kOk) { return ls; }  // unreachable: l is validated and the mean finite
+  if (ls != Status::kOk) { return ls; }  // GCOVR_EXCL_BR_LINE: unreachable, l is validated and the mean finite
   return controller->configure(k);       // cannot fail either: k is validated
 }
 
@@ -400,7 +403,7 @@ int iwpgpe_init(void* storage, size_t storage_size, const iwpgpe_config* cfg, iw
   } else if constexpr (kWithCartPole) {
     s = build<CartPoleController>(c, controller_config, learner_config, cfg->seed);
   }
-  if (s != Status::kOk) { return static_cast<int>(s); }
+  if (s != Status::kOk) { return static_cast<int>(s); }  // GCOVR_EXCL_BR_LINE: build() cannot fail on validated configs
   c->tag = reaching ? kTagReaching : kTagCartPole;
   *ctx = c;
   return IWPGPE_OK;

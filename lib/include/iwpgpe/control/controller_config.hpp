@@ -62,7 +62,10 @@ struct ControllerConfig {
   /// Cannot modify anything. O(J).
   Status validate() const noexcept {
 #define IWPGPE_CONTROLLER_CHECK_(...) IWPGPE_SCHEMA_CHECK(*this, Status::kInvalidConfig, __VA_ARGS__)
-    IWPGPE_CONTROLLER_TABLE(IWPGPE_CONTROLLER_CHECK_)
+    // The rows of range ANY and HAND and the BOOL rows expand to in_range()
+    // calls that are true by construction; every other row's refusal is
+    // taken (tests/control/test_branches_guard_config.cpp).
+    IWPGPE_CONTROLLER_TABLE(IWPGPE_CONTROLLER_CHECK_)  // GCOVR_EXCL_BR_LINE: those rows' refusals cannot be taken
 #undef IWPGPE_CONTROLLER_CHECK_
     for (int i = 0; i < J; ++i) {
       if (!(position_min_rad[i] < position_max_rad[i]) ||

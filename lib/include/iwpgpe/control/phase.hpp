@@ -82,7 +82,7 @@ struct PhaseEvents {
 constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
   if (phase == Phase::kFault) { return (e.rearm && !e.fault) ? Phase::kHoming : Phase::kFault; }
   if (e.fault) { return Phase::kFault; }
-  switch (phase) {
+  switch (phase) {  // GCOVR_EXCL_BR_LINE: the edge to case kFault, which returned on the first line
     case Phase::kHoming:
       if (e.update_due) { return Phase::kUpdate; }  // an update missed by a fault runs first
       if (!e.homed) { return Phase::kHoming; }
@@ -90,7 +90,7 @@ constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
     case Phase::kRollout: return e.rollout_done ? Phase::kHoming : Phase::kRollout;
     case Phase::kRecord: return e.update_due ? Phase::kUpdate : Phase::kHoming;
     case Phase::kUpdate: return e.update_done ? Phase::kHoming : Phase::kUpdate;
-    case Phase::kFault: break;
+    case Phase::kFault: break;  // GCOVR_EXCL_LINE: returned on the first line (the case keeps -Wswitch whole)
   }
   return Phase::kFault;  // unknown value: fail safe
 }

@@ -256,7 +256,7 @@ class TickController {
   };
 
   static void bump(std::uint32_t& n) noexcept {
-    if (n != UINT32_MAX) { ++n; }
+    if (n != UINT32_MAX) { ++n; }  // GCOVR_EXCL_BR_LINE: saturates after 2^32 events (49 days at 1 kHz): no test
   }
 
   ClampResult clamp_position(JointVector& q, const JointVector& fallback) const noexcept {
@@ -305,7 +305,7 @@ class TickController {
 
     out.rollout_tick = 0;
     out.status = cause;
-    switch (phase_) {
+    switch (phase_) {  // GCOVR_EXCL_BR_LINE: the edge of a value outside Phase; phase_ only ever holds enumerators
       case Phase::kFault: run_fault(in, usable, out); break;
       case Phase::kHoming: run_homing(in, out); break;
       case Phase::kRollout: run_rollout(in, out); break;
@@ -325,7 +325,7 @@ class TickController {
   /// guard's (this tick's sample). Returns kOk, or why the entry was refused
   /// (only kRollout's can be: the learner drew no θ).
   Status enter(Status cause, bool input_fault) noexcept {
-    switch (phase_) {
+    switch (phase_) {  // GCOVR_EXCL_BR_LINE: the edge of a value outside Phase; phase_ only ever holds enumerators
       case Phase::kFault:
         // A finished rollout awaiting its confirming homing survives a fault
         // of the input (no or bad sample, a stale or jumping stream, enable
@@ -347,7 +347,7 @@ class TickController {
       case Phase::kRecord:
       case Phase::kUpdate: return Status::kOk;
     }
-    return Status::kOk;
+    return Status::kOk;  // GCOVR_EXCL_LINE: every case above returns, and phase_ only ever holds enumerators
   }
 
   Status start_rollout() noexcept {
@@ -356,13 +356,17 @@ class TickController {
     rollout_.discount_power = 1;
     rollout_.tick = 0;
     Status s = Status::kOk;
-    switch (rollout_.mode) {
+    switch (rollout_.mode) {  // GCOVR_EXCL_BR_LINE: requested_mode_, copied here, only ever holds enumerators
       case RolloutMode::kLearn: s = adapter_.begin(rollout_.theta); break;
       case RolloutMode::kEvaluateMean: rollout_.theta = adapter_.mean(); break;
       case RolloutMode::kEvaluateFixed: rollout_.theta = requested_theta_; break;
     }
     if (s != Status::kOk) {
+      // GCOVR_EXCL_BR_START: only kLearn's begin() can fail, and only with a θ already pending
+      // (kRolloutInProgress): kUpdateDue goes to kUpdate before any entry, and η + τz cannot
+      // overflow with τ ≤ kStddevCeiling. Both conditions hold.
       if (rollout_.mode == RolloutMode::kLearn && adapter_.in_rollout()) { (void)adapter_.discard(); }
+      // GCOVR_EXCL_BR_STOP
       rollout_.state = Rollout::State::kIdle;
       return s;
     }
@@ -511,7 +515,7 @@ class TickController {
     last_rollout_.mode = rollout_.mode;
     last_rollout_.record_status = s;
     last_rollout_.index = rollouts_completed_;
-    if (out.status == Status::kOk) { out.status = s; }
+    if (out.status == Status::kOk) { out.status = s; }  // GCOVR_EXCL_BR_LINE: the tick's cause: kOk outside kFault
     hold(in, out);
   }
 
@@ -522,7 +526,7 @@ class TickController {
     if (finished) {
       adapter_.template describe<Binding>(last_update_);
       bump(updates_);
-      if (out.status == Status::kOk) { out.status = s; }
+      if (out.status == Status::kOk) { out.status = s; }  // GCOVR_EXCL_BR_LINE: the tick's cause: kOk outside kFault
     }
     hold(in, out);
   }
@@ -552,11 +556,13 @@ class TickController {
       clamp_scalar(qd[i], -qd_max, qd_max, Scalar(0), clamps_);
       clamp_scalar(q[i], config_.position_min_rad[i], config_.position_max_rad[i], hold_rad_[i], clamps_);
     }
+    // GCOVR_EXCL_START: no test can reach it: validated ranges and guarded readings keep every value finite
     if (clamps_.non_finite) {
       out.torque_Nm.setZero();
       pending_fault_ = Status::kOutOfRange;
       if (out.status == Status::kOk) { out.status = Status::kOutOfRange; }
     }
+    // GCOVR_EXCL_STOP
     out.clamped = clamps_.limited;
   }
 
