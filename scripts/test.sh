@@ -3,6 +3,9 @@
 #   1. installs what is missing (scripts/setup.sh, apt-get),
 #   2. host Release build with warnings as errors, every ctest,
 #   3. the same suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#      then the control, C ABI and codec tests in a GCC --coverage build and
+#      gcovr's check that they take every branch and line of the safety code
+#      (preset coverage, cmake/Coverage.cmake; report build/coverage/coverage/),
 #   4. the libFuzzer targets of tests/fuzz built with clang and each run for
 #      20 s from its seed corpus and kept regressions (preset fuzz),
 #   5. lib/, sim/, port/ and the firmware images cross-compiled for a
@@ -45,6 +48,8 @@ stage() {
 }
 stage release "host release build + tests"
 stage sanitize "ASan + UBSan build + tests"
+stage coverage "GCC --coverage build + control, C ABI and codec tests + branch coverage check (gcovr)"
+grep -E "^  total:|^exclusions" build/coverage/coverage/coverage.txt | tee -a "$log"
 stage fuzz "libFuzzer (clang) short runs (the three fuzzers at once)"
 stage cortex-m4f "Cortex-M4F cross build + firmware tests under QEMU (mps2-an386) + link check"
 stage cortex-m7 "Cortex-M7 cross build + firmware tests under QEMU (mps2-an500)"

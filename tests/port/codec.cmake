@@ -13,7 +13,9 @@ iwpgpe_add_test(port_codec_branches SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec
 # bit, every counter pair and (jump, next) pair. A few seconds.
 iwpgpe_add_test(port_cbi_decode_exhaustive SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cbi_decode_exhaustive.cpp LIBS iwpgpe::port)
 iwpgpe_add_test(port_dbc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_dbc.cpp LIBS iwpgpe::port)
-target_compile_definitions(port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
+if(TARGET port_dbc)   # IWPGPE_TEST_SKIP may leave it out (the coverage preset)
+  target_compile_definitions(port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
+endif()
 iwpgpe_add_no_alloc_test(port_codec_no_alloc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_no_alloc.cpp LIBS iwpgpe::port)
 
 # iwpgpe-dbc-decode: a candump -L log decoded with the DBC (not the codec).
