@@ -18,6 +18,7 @@
 #include "iwpgpe/control/clamp.hpp"
 #include "iwpgpe/control/controller_config.hpp"
 #include "iwpgpe/control/exploration.hpp"
+#include "iwpgpe/control/homing.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
@@ -188,6 +189,21 @@ TEST_CASE("ClampResult |= keeps a NaN finding from either side") {
   CHECK(t.limited);
   CHECK(x[0] == 0.25);
   CHECK(x[1] == 0.5);
+}
+
+TEST_CASE("a homing path of no length and no minimum duration is one tick long and ends at its target") {
+  MinJerkPath<double, 2> p;
+  const Eigen::Vector2d at(0.3, -0.2);
+  p.start(at, at, 0.0, 2.0, 0.001);  // 0 periods before saturation: the shortest path, one tick
+  CHECK(p.ticks() == 1U);
+  CHECK_FALSE(p.finished());
+  Eigen::Vector2d q, qd;
+  p.next(q, qd);
+  CHECK(p.finished());
+  CHECK(q == at);
+  CHECK(qd.isZero());
+  p.start(Eigen::Vector2d::Zero(), at, kNaN, 2.0, 0.001);  // a NaN count: the longest path
+  CHECK(p.ticks() == kMaxHomingTicks);
 }
 
 namespace {
