@@ -11,6 +11,11 @@ iwpgpe_add_test(control_exhaustive
   SOURCES test_phase_exhaustive.cpp test_float_classes.cpp
   LIBS iwpgpe::iwpgpe)
 
+# The mutants tests/mutation/mutate.py found surviving, killed (issue 32).
+iwpgpe_add_test(control_mutant_killers
+  SOURCES test_mutant_killers.cpp
+  LIBS iwpgpe::iwpgpe)
+
 # The paths the other tests leave (every branch of lib/include/iwpgpe/control/:
 # the coverage check, cmake/Coverage.cmake).
 iwpgpe_add_test(control_branches

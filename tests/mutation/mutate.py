@@ -660,6 +660,20 @@ def generate(path, text, functions):
                 arg = text[toks[s].start:toks[e].end]
                 what = 'std::%s(...)' % p.t(i + 2)
                 add('CLAMP', i, close, lambda o, arg=arg: '(' + arg + ')', what, arg.strip(), 'expr')
+    # the same mutation on identical lines of one file: numbered in file order
+    # (" @2"), so that every mutant's key is unique
+    seen = {}
+    for m in out:
+        k = (norm(m.line_text), m.desc)
+        seen[k] = seen.get(k, 0) + 1
+    nth = {}
+    for m in out:
+        k = (norm(m.line_text), m.desc)
+        if seen[k] > 1:
+            nth[k] = nth.get(k, 0) + 1
+            m.desc += ' @%d' % nth[k]
+        m.desc = m.desc.replace(' | ', ' |')
+        m.key = '%s|%s|%s' % (os.path.basename(m.path), norm(m.line_text), m.desc)
     return out, p
 
 
@@ -953,7 +967,11 @@ def read_equivalents(path):
         for n, l in enumerate(f, 1):
             if not l.strip() or l.lstrip().startswith('#'):
                 continue
-            parts = [x.strip() for x in l.rstrip('\n').split(' | ')]
+            # the source line may hold " | " itself: the reason is after the last one
+            parts = l.rstrip('\n').split(' | ', 3)
+            if len(parts) == 4 and ' | ' in parts[3]:
+                parts = parts[:3] + parts[3].rsplit(' | ', 1)
+            parts = [x.strip() for x in parts]
             if len(parts) != 5 or not parts[4]:
                 raise SystemExit('%s:%d: want "file | line | mutation | source line | reason"' % (path, n))
             key = '%s|%s|%s' % (parts[0], norm(parts[3]), parts[2])

@@ -12,6 +12,8 @@ iwpgpe_add_test(port_codec_branches SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec
 # the 29-bit IDs aliasing a CB-i ID, every flags and CRC byte, every payload
 # bit, every counter pair and (jump, next) pair. A few seconds.
 iwpgpe_add_test(port_cbi_decode_exhaustive SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cbi_decode_exhaustive.cpp LIBS iwpgpe::port)
+# The mutants of cbi_codec.cpp tests/mutation/mutate.py found surviving, killed (issue 32).
+iwpgpe_add_test(port_codec_mutant_killers SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_codec_mutant_killers.cpp LIBS iwpgpe::port)
 iwpgpe_add_test(port_dbc SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_dbc.cpp LIBS iwpgpe::port)
 if(TARGET port_dbc)   # IWPGPE_TEST_SKIP may leave it out (the coverage preset)
   target_compile_definitions(port_dbc PRIVATE IWPGPE_CBI_DBC_PATH="${IWPGPE_CBI_DBC}")
