@@ -262,11 +262,13 @@ TEST_CASE("the position-only check: a joint moving fast passes, its readings are
   }
 }
 
-// Kills tracking_monitor.hpp: the tick-on-a-stop exemption, its `previous_inside`
-// and `on_stop` terms — leaving or reaching a limit with a zero velocity reading
-// adds nothing, inside the limits a zero velocity beside moving readings faults.
-TEST_CASE("consistency: a tick that starts or ends on a limit with a zero velocity reading adds nothing") {
-  const Cfg2 c = exact_config();  // limits ±1 rad, speed limit 5 rad/s
+// Kills tracking_monitor.hpp: the tick-on-a-stop rule, its `previous_inside`
+// and `on_stop` terms — leaving or reaching a limit with a zero velocity
+// reading adds only what exceeds twice the period's motion at the speed limit
+// (a 10 mrad step: 0.2 mrad beyond that allowance, under the 1 mrad bound),
+// inside the limits the same step beside a zero velocity reading faults.
+TEST_CASE("consistency: a tick that starts or ends on a limit with a zero velocity reading has the stop's allowance") {
+  const Cfg2 c = exact_config();  // limits ±1 rad, speed limit 5 rad/s: the stop's allowance 2 · 5 · 2^-10 rad
   const double step = 0.01;       // 10 periods of the bound in one tick
   for (const double limit : {1.0, -1.0}) {
     const double in = limit > 0 ? -step : step;  // a step into the range

@@ -1000,7 +1000,10 @@ def main():
     ap.add_argument('--equivalents', default=os.path.join(ROOT, 'tests', 'mutation', 'equivalent.txt'))
     ap.add_argument('--report', default=os.path.join(ROOT, 'tests', 'mutation', 'REPORT.md'))
     ap.add_argument('--results', default='', help='JSON results (default <build>/mutation-results.json)')
+    ap.add_argument('--report-from', default='', help='write the report of this results JSON (no build, no run)')
     args = ap.parse_args()
+    if args.report_from:
+        return report_from(args)
 
     t_start = time.time()
     logf = open(os.path.join(args.build + '-log.txt'), 'w') if not args.list else None
@@ -1180,6 +1183,50 @@ def main():
     restore_all()
 
     # 4. equivalents, the report
+    apply_equivalents(results, equivalents)
+    elapsed = time.time() - t_start
+    res_path = args.results or os.path.join(args.build, 'mutation-results.json')
+    groups = {g: {'regex': t.regex, 'ctests': len(t.numbers), 'excluded': t.excluded} for g, t in tests.items()}
+    with open(res_path, 'w') as f:
+        json.dump({'rev': rev, 'worktree_dirty': dirty, 'elapsed_s': elapsed, 'argv': sys.argv[1:],
+                   'date': datetime.datetime.now().strftime('%Y-%m-%d %H:%M'), 'files': [p for p, _, _ in chosen],
+                   'groups': groups, 'results': [results[k] for k in sorted(results)]}, f, indent=1)
+    write_report(args, rev, dirty, results, equivalents, elapsed, chosen, groups, sys.argv[1:],
+                 datetime.datetime.now().strftime('%Y-%m-%d %H:%M'))
+    log('done in %.0f s; report %s' % (elapsed, args.report))
+    return 0
+
+
+def report_from(args):
+    """--report-from: the report of an earlier run's results JSON, with the
+    equivalents as equivalent.txt has them now (a survivor explained after the
+    run is marked without running it again)."""
+    with open(args.report_from) as f:
+        d = json.load(f)
+    results = {r['id']: r for r in d['results']}
+    for r in results.values():
+        if r['status'] == 'equivalent':
+            r['status'] = 'survived'
+        r.pop('reason', None)
+        r.pop('listed_equivalent_but', None)
+    equivalents = read_equivalents(args.equivalents)
+    apply_equivalents(results, equivalents)
+    files = d.get('files') or [p for p, _, _ in FILES]
+    chosen = [f for f in FILES if f[0] in files]
+    groups = d.get('groups')
+    if groups is None:   # a results file from before groups were recorded: count them in the build
+        groups = {}
+        for g in sorted({grp for p, grp, _ in chosen}):
+            t = Tests(args.build, GROUPS[g]['tests'], args.jobs, None)
+            t.list_tests()
+            groups[g] = {'regex': t.regex, 'ctests': len(t.numbers), 'excluded': []}
+    write_report(args, d['rev'], d.get('worktree_dirty', []), results, equivalents, d['elapsed_s'], chosen, groups,
+                 d.get('argv', []), d.get('date') or datetime.datetime.fromtimestamp(
+                     os.path.getmtime(args.report_from)).strftime('%Y-%m-%d %H:%M'))
+    return 0
+
+
+def apply_equivalents(results, equivalents):
     for r in results.values():
         if r['status'] == 'survived' and r['key'] in equivalents:
             r['status'] = 'equivalent'
@@ -1188,17 +1235,9 @@ def main():
         elif r['key'] in equivalents:
             equivalents[r['key']]['used'] = True
             r['listed_equivalent_but'] = r['status']
-    elapsed = time.time() - t_start
-    res_path = args.results or os.path.join(args.build, 'mutation-results.json')
-    with open(res_path, 'w') as f:
-        json.dump({'rev': rev, 'worktree_dirty': dirty, 'elapsed_s': elapsed, 'argv': sys.argv[1:],
-                   'results': [results[k] for k in sorted(results)]}, f, indent=1)
-    write_report(args, rev, dirty, results, equivalents, elapsed, chosen, tests)
-    log('done in %.0f s; report %s' % (elapsed, args.report))
-    return 0
 
 
-def write_report(args, rev, dirty, results, equivalents, elapsed, chosen, tests):
+def write_report(args, rev, dirty, results, equivalents, elapsed, chosen, groups, argv, date):
     rows = []
     totals = [0] * 6
     for path, group, functions in chosen:
@@ -1215,13 +1254,13 @@ def write_report(args, rev, dirty, results, equivalents, elapsed, chosen, tests)
         for idx, v in enumerate((len(rs), k, s, e, nc)):
             totals[idx] += v
     viable = totals[1] + totals[2]
-    cmd = 'bash -c "/usr/bin/python3 tests/mutation/mutate.py%s"' % (''.join(' ' + a for a in sys.argv[1:]))
-    now = datetime.datetime.now().strftime('%Y-%m-%d %H:%M')
     out = ['# Mutation report', '',
            'Run %s on commit `%s`%s, by `/usr/bin/python3 tests/mutation/mutate.py%s` '
-           '(tests/mutation/README.md), in %.0f min (%.0f s) on the shared 2-core machine.' % (
-               now, rev[:10], ' plus the working tree (%d files differing: %s)' % (len(dirty), ', '.join(dirty))
-               if dirty else '', ''.join(' ' + a for a in sys.argv[1:]), elapsed / 60, elapsed),
+           '(tests/mutation/README.md), in %.0f min (%.0f s) on the shared 2-core machine.%s' % (
+               date, rev[:10], ' plus the working tree (%d files differing: %s)' % (len(dirty), ', '.join(dirty))
+               if dirty else '', ''.join(' ' + a for a in argv), elapsed / 60, elapsed,
+               ' Equivalents as `equivalent.txt` had them at %s (`--report-from`).' % (
+                   datetime.datetime.now().strftime('%Y-%m-%d %H:%M')) if args.report_from else ''),
            '',
            'A mutant is killed when one of its group\'s ctests fails or times out, equivalent when it survives '
            'and `equivalent.txt` gives the reason, not compiled when the compiler (warnings as errors) refuses '
@@ -1239,9 +1278,9 @@ def write_report(args, rev, dirty, results, equivalents, elapsed, chosen, tests)
         by_mode[r['mode']] = by_mode.get(r['mode'], 0) + 1
     out.append('Built as: %s. Tests per group: %s.' % (
         ', '.join('%s %d' % kv for kv in sorted(by_mode.items())),
-        '; '.join('%s: %d ctests (`%s`)%s' % (g, len(t.numbers), t.regex,
-                                              ', excluded as failing on the original: ' + ', '.join(t.excluded)
-                                              if t.excluded else '') for g, t in sorted(tests.items()))))
+        '; '.join('%s: %d ctests (`%s`)%s' % (g, t['ctests'], t['regex'],
+                                              ', excluded as failing on the original: ' + ', '.join(t['excluded'])
+                                              if t['excluded'] else '') for g, t in sorted(groups.items()))))
     out.append('')
     surv = [r for r in results.values() if r['status'] == 'survived']
     out.append('## Survivors (%d)' % len(surv))
