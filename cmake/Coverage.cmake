@@ -34,12 +34,14 @@ set(IWPGPE_COVERAGE_FILES
   lib/include/iwpgpe/finite.hpp)
 # The GCOVR_EXCL markers the check allows in those files, each a branch or
 # line no test can take, its reason in its comment, listed with what it hides
-# in <build>/coverage/coverage.txt. Issue 32 aims at 10; the code holds 20
-# such defensive checks today (switches over private enums, counters that
-# saturate after 2^32 events, error returns behind validated
-# configurations, the expansion lines of the schema tables): a ratchet, to
+# in <build>/coverage/coverage.txt. Issue 32 aims at 10; the code holds 8
+# such defensive checks today (error returns behind validated
+# configurations, the tick's kOk in record and update, the non-finite
+# output gate, the expansion lines of the schema tables): a ratchet, to
 # come down as they are written without a dead side, never to go up.
-set(IWPGPE_COVERAGE_MAX_EXCLUSIONS 20)
+# (Switches over enums give their `default:` to a case, under
+# -Wswitch-enum; saturating counters add without a branch.)
+set(IWPGPE_COVERAGE_MAX_EXCLUSIONS 8)
 
 string(REPLACE ";" "|" _iwpgpe_coverage_files "${IWPGPE_COVERAGE_FILES}")
 set(_iwpgpe_coverage_script ${PROJECT_SOURCE_DIR}/cmake/CoverageCheck.cmake)

@@ -6,6 +6,12 @@
 
 #include "iwpgpe/port/cbi_protocol.hpp"
 
+// Every switch on an enum in this file names each enumerator (-Wswitch-enum), also
+// those whose `default:` shares a case so that no edge is left that no
+// value can take (the coverage check counts every branch).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic error "-Wswitch-enum"
+
 namespace iwpgpe::port::cbi {
 namespace {
 
@@ -117,7 +123,9 @@ bool all_zero(const std::uint8_t* p, int n) noexcept {
 
 // Reserved bytes / bits of each frame (PROTOCOL.md "Frames"): true if clear.
 bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
-  switch (id) {  // GCOVR_EXCL_BR_LINE: decode() passes only ids is_message_id() accepted: one of the cases
+  // decode() passes only ids is_message_id() accepted: `default:` shares the
+  // last case and adds no edge.
+  switch (id) {
     case MessageId::kSync: return all_zero(d + 6, 2);
     case MessageId::kJointCommand: return true;
     case MessageId::kJointState: {
@@ -130,9 +138,9 @@ bool reserved_clear(MessageId id, const std::uint8_t* d) noexcept {
     }
     case MessageId::kGyro: return all_zero(d + 10, 2);
     case MessageId::kControllerHeartbeat: return (d[2] & 0xFEU) == 0 && d[7] == 0;
-    case MessageId::kRobotFault: return (d[2] & 0xF8U) == 0 && (d[4] & 0xE0U) == 0 && all_zero(d + 5, 3);
+    case MessageId::kRobotFault:
+    default: return (d[2] & 0xF8U) == 0 && (d[4] & 0xE0U) == 0 && all_zero(d + 5, 3);
   }
-  return false;  // GCOVR_EXCL_LINE: every MessageId returns above, and decode() passes no other value
 }
 
 }  // namespace
@@ -253,7 +261,10 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
     return s;
   };
   constexpr std::uint8_t kBadKind = kCanFlagExtended | kCanFlagRemote | kCanFlagError;
-  if ((frame.flags & kBadKind) != 0 || (frame.flags & kCanFlagFd) == 0 || !is_message_id(frame.id)) {
+  // The dense index, -1 for an id that is not a MessageId (checked before the
+  // cast: MessageId is 16 bits wide, frame.id 32).
+  const int k = is_message_id(frame.id) ? message_index(static_cast<MessageId>(frame.id)) : -1;
+  if ((frame.flags & kBadKind) != 0 || (frame.flags & kCanFlagFd) == 0 || k < 0) {
     return reject(CodecStatus::kUnknownId);
   }
   const auto id = static_cast<MessageId>(frame.id);
@@ -265,7 +276,6 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
   if (!reserved_clear(id, d)) { return reject(CodecStatus::kOutOfRange); }
 
   // E2E sequence (see the class comment).
-  const int k = message_index(id);
   const std::uint8_t c = d[1];
   if (seen_[k]) {
     const auto advance = static_cast<std::uint8_t>(c - last_counter_[k]);
@@ -286,7 +296,7 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
   last_counter_[k] = c;
 
   out.id = id;
-  switch (id) {  // GCOVR_EXCL_BR_LINE: id passed is_message_id(): one of the cases
+  switch (id) {  // id passed is_message_id(): `default:` shares the last case and adds no edge
     case MessageId::kSync: out.sync.cycle = get_u32(d + 2); break;
     case MessageId::kJointCommand:
       for (int j = 0; j < kJoints; ++j) {
@@ -316,6 +326,7 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
       out.heartbeat.updates = get_u16(d + 5);
       break;
     case MessageId::kRobotFault:
+    default:
       out.robot_fault.flags = d[2];
       out.robot_fault.fault_code = d[3];
       out.robot_fault.joint_mask = d[4];
@@ -326,3 +337,5 @@ CodecStatus Decoder::decode(const CanFrame& frame, Message& out) noexcept {
 }
 
 }  // namespace iwpgpe::port::cbi
+
+#pragma GCC diagnostic pop

@@ -52,6 +52,12 @@
 
 #include <cstdint>
 
+// Every switch on an enum below names each enumerator (-Wswitch-enum), also
+// those whose `default:` shares a case so that no edge is left that no
+// value can take (the coverage check counts every branch).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic error "-Wswitch-enum"
+
 namespace iwpgpe::control {
 
 enum class Phase : std::uint8_t {
@@ -80,9 +86,11 @@ struct PhaseEvents {
 
 /// The transition function. Pure, cannot fail, O(1).
 constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
-  if (phase == Phase::kFault) { return (e.rearm && !e.fault) ? Phase::kHoming : Phase::kFault; }
-  if (e.fault) { return Phase::kFault; }
-  switch (phase) {  // GCOVR_EXCL_BR_LINE: the edge to case kFault, which returned on the first line
+  if (e.fault) { return Phase::kFault; }  // from any phase, kFault's own included
+  switch (phase) {
+    case Phase::kFault:
+    default:  // a value outside Phase stays in kFault (fail safe), re-armed or not
+      return (e.rearm && phase == Phase::kFault) ? Phase::kHoming : Phase::kFault;
     case Phase::kHoming:
       if (e.update_due) { return Phase::kUpdate; }  // an update missed by a fault runs first
       if (!e.homed) { return Phase::kHoming; }
@@ -90,9 +98,7 @@ constexpr Phase next_phase(Phase phase, const PhaseEvents& e) noexcept {
     case Phase::kRollout: return e.rollout_done ? Phase::kHoming : Phase::kRollout;
     case Phase::kRecord: return e.update_due ? Phase::kUpdate : Phase::kHoming;
     case Phase::kUpdate: return e.update_done ? Phase::kHoming : Phase::kUpdate;
-    case Phase::kFault: break;  // GCOVR_EXCL_LINE: returned on the first line (the case keeps -Wswitch whole)
   }
-  return Phase::kFault;  // unknown value: fail safe
 }
 
 /// The second step: the phase after trying to enter `to`. An entry can be
@@ -116,3 +122,5 @@ constexpr const char* phase_name(Phase p) noexcept {
 }
 
 }  // namespace iwpgpe::control
+
+#pragma GCC diagnostic pop

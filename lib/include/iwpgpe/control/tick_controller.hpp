@@ -102,6 +102,12 @@
 #include "iwpgpe/linear_policy.hpp"
 #include "iwpgpe/status.hpp"
 
+// Every switch on an enum below names each enumerator (-Wswitch-enum), also
+// those whose `default:` shares a case so that no edge is left that no
+// value can take (the coverage check counts every branch).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic error "-Wswitch-enum"
+
 namespace iwpgpe::control {
 
 /// Which policy the next rollout runs.
@@ -256,7 +262,7 @@ class TickController {
   };
 
   static void bump(std::uint32_t& n) noexcept {
-    if (n != UINT32_MAX) { ++n; }  // GCOVR_EXCL_BR_LINE: saturates after 2^32 events (49 days at 1 kHz): no test
+    n += static_cast<std::uint32_t>(n != UINT32_MAX);  // saturates after 2^32 events (49 days at 1 kHz)
   }
 
   ClampResult clamp_position(JointVector& q, const JointVector& fallback) const noexcept {
@@ -305,8 +311,11 @@ class TickController {
 
     out.rollout_tick = 0;
     out.status = cause;
-    switch (phase_) {  // GCOVR_EXCL_BR_LINE: the edge of a value outside Phase; phase_ only ever holds enumerators
-      case Phase::kFault: run_fault(in, usable, out); break;
+    // `default:` shares kFault's case (phase_ only ever holds enumerators,
+    // so it adds no edge; a value outside Phase would be the fault phase).
+    switch (phase_) {
+      case Phase::kFault:
+      default: run_fault(in, usable, out); break;
       case Phase::kHoming: run_homing(in, out); break;
       case Phase::kRollout: run_rollout(in, out); break;
       case Phase::kRecord: run_record(in, out); break;
@@ -325,8 +334,9 @@ class TickController {
   /// guard's (this tick's sample). Returns kOk, or why the entry was refused
   /// (only kRollout's can be: the learner drew no θ).
   Status enter(Status cause, bool input_fault) noexcept {
-    switch (phase_) {  // GCOVR_EXCL_BR_LINE: the edge of a value outside Phase; phase_ only ever holds enumerators
+    switch (phase_) {  // `default:` shares kFault's case, as in tick()
       case Phase::kFault:
+      default:
         // A finished rollout awaiting its confirming homing survives a fault
         // of the input (no or bad sample, a stale or jumping stream, enable
         // off): the guard sees those on the tick, so none of them can have
@@ -347,7 +357,6 @@ class TickController {
       case Phase::kRecord:
       case Phase::kUpdate: return Status::kOk;
     }
-    return Status::kOk;  // GCOVR_EXCL_LINE: every case above returns, and phase_ only ever holds enumerators
   }
 
   Status start_rollout() noexcept {
@@ -356,9 +365,10 @@ class TickController {
     rollout_.discount_power = 1;
     rollout_.tick = 0;
     Status s = Status::kOk;
-    switch (rollout_.mode) {  // GCOVR_EXCL_BR_LINE: requested_mode_, copied here, only ever holds enumerators
+    switch (rollout_.mode) {  // `default:` shares kEvaluateMean's case: the mode only ever holds enumerators
       case RolloutMode::kLearn: s = adapter_.begin(rollout_.theta); break;
-      case RolloutMode::kEvaluateMean: rollout_.theta = adapter_.mean(); break;
+      case RolloutMode::kEvaluateMean:
+      default: rollout_.theta = adapter_.mean(); break;
       case RolloutMode::kEvaluateFixed: rollout_.theta = requested_theta_; break;
     }
     if (s != Status::kOk) {
@@ -595,3 +605,5 @@ class TickController {
 };
 
 }  // namespace iwpgpe::control
+
+#pragma GCC diagnostic pop

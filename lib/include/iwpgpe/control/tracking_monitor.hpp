@@ -196,13 +196,13 @@ class TrackingMonitor {
       const Scalar commanded = previous_tau[i];
       const bool measured = drive_on && ((valid >> i) & 1U) != 0U;
       if (measured && std::abs(tau_in[i] - commanded) > torque_tol_Nm + torque_ratio * std::abs(commanded)) {
-        if (mismatch[i] != UINT32_MAX) { ++mismatch[i]; }  // GCOVR_EXCL_BR_LINE: saturates after 2^32 ticks: no test
+        mismatch[i] += static_cast<std::uint32_t>(mismatch[i] != UINT32_MAX);  // saturates after 2^32 ticks
       } else {
         mismatch[i] = 0;
       }
       drive = drive || mismatch[i] >= mismatch_limit;
       if (std::abs(out.desired_position_rad[i] - q) > error_max_rad) {
-        if (over[i] != UINT32_MAX) { ++over[i]; }  // GCOVR_EXCL_BR_LINE: saturates after 2^32 ticks: no test
+        over[i] += static_cast<std::uint32_t>(over[i] != UINT32_MAX);  // saturates after 2^32 ticks
       } else {
         over[i] = 0;
       }
