@@ -286,7 +286,14 @@ def main():
                                 f"{chosen.get('validation_value', float('nan')):.4f}) among the best on training")
                 elif info.get("best_number") is not None:
                     bits.append(f"Optuna trial #{info['best_number']}")
-                if info.get("best_value") is not None:
+                if chosen is not None and chosen.get("training_value") is not None:
+                    # the finalist's own training score; the search's best trial may be another
+                    best = info.get("best_value")
+                    bits.append(f"training score {chosen['training_value']:.4f}"
+                                + (f" (the search's best {best:.4f}, #{info.get('best_number')})"
+                                   if best is not None and info.get("best_number") != chosen.get("chosen_number")
+                                   else ""))
+                elif info.get("best_value") is not None:
                     bits.append(f"training score {info['best_value']:.4f}"
                                 + ("" if info.get("objective") else " (the old AUC + final score)"))
                 if info.get("trials_complete") is not None:

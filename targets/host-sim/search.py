@@ -984,7 +984,7 @@ def main():
     study = study_for(a, a.sampler_seed)  # create it once before the workers race for it
     if a.enqueue and not study.trials:
         enqueue(study, a.method, a.enqueue)
-    commit = commit_stamp()
+    commit = a.commit or commit_stamp()  # --commit: the frozen binary's, passed to every worker
     BIN = private_binary(BIN, a.study or a.method)
     cpus = sorted(os.sched_getaffinity(0))
     t0 = time.time()
