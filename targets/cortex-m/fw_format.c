@@ -3,9 +3,9 @@
 
 #include "fw_port.h"
 
-void fw_put_u32(uint32_t value) {
-  char buf[11];
-  int i = 10;
+void fw_put_u64(uint64_t value) {
+  char buf[21];
+  int i = 20;
   buf[i] = '\0';
   do {
     buf[--i] = (char)('0' + (int)(value % 10u));
@@ -13,6 +13,8 @@ void fw_put_u32(uint32_t value) {
   } while (value != 0u);
   fw_puts(&buf[i]);
 }
+
+void fw_put_u32(uint32_t value) { fw_put_u64(value); }
 
 void fw_put_i32(int32_t value) {
   if (value < 0) {

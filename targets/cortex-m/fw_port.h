@@ -31,6 +31,7 @@ uint32_t fw_stack_peak(void);
 
 /* ---- text formatting into fw_puts (no stdio in the image) ---- */
 void fw_put_u32(uint32_t value);
+void fw_put_u64(uint64_t value); /* all 64 bits (newlib-nano's printf lacks %llu) */
 void fw_put_i32(int32_t value);
 void fw_put_hex32(uint32_t value);
 /** value with `decimals` (0..9) digits after the point, rounded; "nan"/"inf". */

@@ -115,19 +115,6 @@ static int run_trial(runner* r, const float start[IWPGPE_JOINTS]) {
   return completed;
 }
 
-/* All 64 bits of `value` in decimal (fw_put_u32 holds 32; no printf, whose
- * newlib-nano build lacks %llu): the seed in the header. */
-static void put_u64(uint64_t value) {
-  char buf[21];
-  int i = 20;
-  buf[i] = '\0';
-  do {
-    buf[--i] = (char)('0' + (int)(value % 10u));
-    value /= 10u;
-  } while (value != 0u);
-  fw_puts(&buf[i]);
-}
-
 static void put_curve_row(uint32_t update, uint32_t trials, float value) {
   uint32_t bits;
   memcpy(&bits, &value, sizeof bits);
@@ -189,7 +176,7 @@ int main(void) {
 
   fw_puts(FW_PRESET_PAPER ? "# reaching, paper preset" : "# reaching, default learner");
   fw_puts(", seed ");
-  put_u64(cfg.seed);
+  fw_put_u64(cfg.seed);
   fw_puts(", N ");
   fw_put_u32(cfg.samples_per_update);
   fw_puts(", N' ");
