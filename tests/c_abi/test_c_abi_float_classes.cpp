@@ -43,62 +43,21 @@
 
 #include "iwpgpe_c/iwpgpe.h"
 
+#include "../support/float_classes.hpp"
+
 namespace {
 
 constexpr int kJ = IWPGPE_JOINTS;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
-bool is_signalling(float x) {
-  std::uint32_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return (u & 0x7F800000U) == 0x7F800000U && (u & 0x007FFFFFU) != 0U && (u & 0x00400000U) == 0U;
-}
-bool is_signalling(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return (u & 0x7FF0000000000000ULL) == 0x7FF0000000000000ULL && (u & 0x000FFFFFFFFFFFFFULL) != 0U &&
-         (u & 0x0008000000000000ULL) == 0U;
-}
-bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-struct FloatClass {
-  float value;
-  std::string name;
-};
-
-std::string hexfloat(float v) {
-  std::ostringstream s;
-  s << std::hexfloat << static_cast<double>(v);
-  return s.str();
-}
-
-std::vector<FloatClass> special_classes() {
-  const float snan = std::numeric_limits<float>::signaling_NaN();
-  REQUIRE(is_signalling(snan));
-  return {{0.0f, "+0"},
-          {-0.0f, "-0"},
-          {std::numeric_limits<float>::denorm_min(), "+min subnormal"},
-          {-std::numeric_limits<float>::denorm_min(), "-min subnormal"},
-          {FLT_MIN, "+min normal"},
-          {-FLT_MIN, "-min normal"},
-          {FLT_MAX, "+max finite"},
-          {-FLT_MAX, "-max finite"},
-          {kInf, "+inf"},
-          {-kInf, "-inf"},
-          {kNan, "quiet NaN"},
-          {-kNan, "-quiet NaN"},
-          {snan, "signalling NaN"}};
-}
-void add_limit(std::vector<FloatClass>& v, float limit, const std::string& name) {
-  v.push_back({limit, name + " (" + hexfloat(limit) + ")"});
-  v.push_back({std::nextafter(limit, -kInf), name + " - 1 ulp"});
-  v.push_back({std::nextafter(limit, kInf), name + " + 1 ulp"});
-}
-void add_symmetric_limit(std::vector<FloatClass>& v, float limit, const std::string& name) {
-  add_limit(v, limit, "+" + name);
-  add_limit(v, -limit, "-" + name);
-}
+using iwpgpe_test::add_limit;
+using iwpgpe_test::add_symmetric_limit;
+using iwpgpe_test::FloatClass;
+using iwpgpe_test::hexfloat;
+using iwpgpe_test::is_signalling;
+using iwpgpe_test::same_bits;
+using iwpgpe_test::special_classes;
 
 int measurements_of(int task) { return task == IWPGPE_TASK_REACHING ? 3 : 4; }
 
