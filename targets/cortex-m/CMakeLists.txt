@@ -111,6 +111,24 @@ add_test(NAME fw:cost-${board}
     -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
 set_tests_properties(fw:cost-${board} PROPERTIES TIMEOUT 180)
 
+# The profile tool against the image's own figure: the middle tick of a
+# rollout single-stepped through QEMU's gdbstub (profile.py, every offset
+# from the image's fw_profile_layout table) within 1 % of the image's SysTick
+# mean of its rollout ticks. The board and build type profile.sh profiles
+# (mps2-an386, MinSizeRel); ~30 s.
+if(IWPGPE_QEMU_MACHINE STREQUAL "mps2-an386" AND CMAKE_BUILD_TYPE STREQUAL "MinSizeRel" AND EXISTS /usr/bin/python3)
+  add_test(NAME fw:profile-rollout-${board}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/profile.py --check-rollout 1 --after-updates 2
+      $<TARGET_FILE:iwpgpe-fw-reaching> ${CMAKE_CURRENT_BINARY_DIR}/profile-check)
+  set_tests_properties(fw:profile-rollout-${board} PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "apart .*: OK")
+  # ... and it refuses an image without the table (the self-test's) before reading a word.
+  add_test(NAME fw:profile-refuses-image-without-layout
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/profile.py --check-rollout 1
+      $<TARGET_FILE:iwpgpe-fw-selftest> ${CMAKE_CURRENT_BINARY_DIR}/profile-check)
+  set_tests_properties(fw:profile-refuses-image-without-layout PROPERTIES TIMEOUT 30
+    PASS_REGULAR_EXPRESSION "has no fw_profile_layout")
+endif()
+
 # Host vs target: the host twins come from a host build of the same tree
 # (the release preset's by default); without one the tests are skipped.
 set(IWPGPE_FW_HOST_TWIN_DIR "${PROJECT_SOURCE_DIR}/build/release/targets/cortex-m" CACHE PATH

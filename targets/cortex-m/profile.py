@@ -38,17 +38,20 @@ import bisect
 import os
 import re
 import socket
+import struct
 import subprocess
 import sys
 import tempfile
 import time
 
 PHASES = ("fault", "homing", "rollout", "record", "update")
-OUT_PHASE, OUT_TICK, OUT_UPDATES = 60, 72, 80  # offsets in iwpgpe_output (iwpgpe.h)
-# reaching_main.c's static runner r ("r.0"): the context pointer, the 80-byte
-# iwpgpe_input (8-aligned: its double), then the iwpgpe_output. Checked
-# against the tick's third argument wherever the tick still takes one.
-OUT_IN_RUNNER = 88
+# Every offset the passes read (runner r's output and cost rows, the output's
+# phase, t and update count) comes from the image's own fw_profile_layout
+# table (reaching_main.c), written by the compiler: see Layout.
+LAYOUT_MAGIC, LAYOUT_VERSION = 0x4C505749, 1
+LAYOUT_FIELDS = ("magic", "version", "words", "runner_size", "out_in_runner", "cost_in_runner", "cost_rows",
+                 "phase_cost_size", "calls_in_cost", "max_in_cost", "total_in_cost", "output_size",
+                 "phase_in_output", "rollout_tick_in_output", "updates_in_output", "phase_count")
 # The M4F files compare with the fw:cost-<board> check's reference (the per-tick
 # mean and max of the 3-update test image, per board and build type), kept
 # current with the code, rather than with README figures.
@@ -176,6 +179,63 @@ class Session:
         return self.regs()
 
 
+def elf_bytes(path, addr, size):
+    """`size` bytes at virtual address `addr` of the ELF file's sections
+    (ELF32 or ELF64, little-endian), read from the file itself."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:4] != b"\x7fELF" or data[5] != 1:
+        sys.exit("profile: %s is not a little-endian ELF file" % path)
+    wide = data[4] == 2
+    if wide:
+        shoff, = struct.unpack_from("<Q", data, 0x28)
+        shentsize, shnum = struct.unpack_from("<HH", data, 0x3A)
+    else:
+        shoff, = struct.unpack_from("<I", data, 0x20)
+        shentsize, shnum = struct.unpack_from("<HH", data, 0x2E)
+    for k in range(shnum):
+        h = shoff + k * shentsize
+        if wide:
+            sh_type, = struct.unpack_from("<I", data, h + 4)
+            sh_addr, sh_offset, sh_size = struct.unpack_from("<QQQ", data, h + 0x10)
+        else:
+            sh_type, = struct.unpack_from("<I", data, h + 4)
+            sh_addr, sh_offset, sh_size = struct.unpack_from("<III", data, h + 0x0C)
+        if sh_type != 8 and sh_addr <= addr and addr + size <= sh_addr + sh_size:  # not NOBITS
+            return data[sh_offset + addr - sh_addr:sh_offset + addr - sh_addr + size]
+    sys.exit("profile: %s: no section holds 0x%x..0x%x" % (path, addr, addr + size))
+
+
+class Layout:
+    """reaching_main.c's fw_profile_layout, read from the image file: the
+    offsets of runner r's members and of the iwpgpe_output fields the passes
+    read. Refuses (exits) an image without the table, with another magic,
+    version or size, a phase count other than PHASES', or a runner symbol
+    whose size is not the table's sizeof(runner)."""
+
+    def __init__(self, image, sizes):
+        if "fw_profile_layout" not in sizes:
+            sys.exit("profile: %s has no fw_profile_layout (an image from before the table, or not reaching_main.c)" % image)
+        addr, size = sizes["fw_profile_layout"]
+        if size != 4 * len(LAYOUT_FIELDS):
+            sys.exit("profile: fw_profile_layout is %d bytes, this profile.py reads %d: rebuild, or update LAYOUT_FIELDS"
+                     % (size, 4 * len(LAYOUT_FIELDS)))
+        words = struct.unpack("<%dI" % len(LAYOUT_FIELDS), elf_bytes(image, addr, size))
+        for k, v in zip(LAYOUT_FIELDS, words):
+            setattr(self, k, v)
+        if (self.magic, self.version, self.words) != (LAYOUT_MAGIC, LAYOUT_VERSION, len(LAYOUT_FIELDS)):
+            sys.exit("profile: fw_profile_layout magic 0x%x version %d words %d, expected 0x%x %d %d" % (
+                self.magic, self.version, self.words, LAYOUT_MAGIC, LAYOUT_VERSION, len(LAYOUT_FIELDS)))
+        if self.phase_count != len(PHASES) or self.cost_rows != len(PHASES) + 1:
+            sys.exit("profile: the image has %d phases and %d cost rows, profile.py knows %d phases (%s)" % (
+                self.phase_count, self.cost_rows, len(PHASES), ", ".join(PHASES)))
+        runner = sizes.get("r.0")
+        if runner is None or runner[1] != self.runner_size:
+            sys.exit("profile: runner r (r.0) is %s bytes in the symbol table, %d in fw_profile_layout" % (
+                runner[1] if runner else "no", self.runner_size))
+        self.out_span = max(self.phase_in_output, self.rollout_tick_in_output, self.updates_in_output) + 4
+
+
 def image_label(image):
     """The image's path from the repository's root (else its name)."""
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -199,7 +259,8 @@ class Program:
     the evaluation request (iwpgpe_request_evaluation_of_mean or, where LTO
     inlined it into main, the run_trial it is followed by) and runner r."""
 
-    def __init__(self, names, bias=0):
+    def __init__(self, names, layout, bias=0):
+        self.layout = layout
         name, tick = find(names, "fw_controller_tick")
         request, trial, runner = (find(names, n)[1] for n in ("iwpgpe_request_evaluation_of_mean", "run_trial", "r.0"))
         if tick is None or runner is None or (request is None and trial is None):
@@ -207,7 +268,7 @@ class Program:
         self.tick = bias + tick
         self.request = None if request is None else bias + request
         self.trial = None if trial is None else bias + trial
-        self.out = bias + runner + OUT_IN_RUNNER
+        self.out = bias + runner + layout.out_in_runner
         self.args = name == "fw_controller_tick"  # a clone (LTO's constprop) may have lost them
         self.note = "" if self.args and request is not None else (
             "; LTO: the tick is %s (its output runner r's), the evaluation request inlined into main (found by run_trial)" % name)
@@ -215,7 +276,8 @@ class Program:
     def out_of(self, ses, regs):
         """The tick's iwpgpe_output*, at its entry."""
         if self.args:
-            assert regs[ses.iarg] == self.out, "the tick's output is not runner r's + %d (OUT_IN_RUNNER)" % OUT_IN_RUNNER
+            assert regs[ses.iarg] == self.out, "the tick's output is not runner r's + %d (fw_profile_layout)" % (
+                self.layout.out_in_runner)
         return self.out
 
 
@@ -234,7 +296,7 @@ def skip(ses, prog, after, on_hit=lambda k: None):
         ses.bp(prog.request, False)
         return
     ses.bp(prog.trial)
-    k, read = 0, read_out_fn(ses)
+    k, read = 0, read_out_fn(ses, prog.layout)
     while k <= after:
         ses.cont()
         u = read(prog.out)[2]
@@ -527,7 +589,7 @@ def step_picks(ses, prog, picks, rows, syms):
             continue
         out = prog.out_of(ses, r)
         funcs, n = step_tick(ses, syms)
-        got = read_out_fn(ses)(out)
+        got = read_out_fn(ses, prog.layout)(out)
         assert (PHASES[got[0]], got[1], got[2]) == rows[i], "pass 2 saw another tick: %r vs %r" % (got, rows[i])
         ses.bp(prog.tick)
         done[wanted[i]].append((i, funcs, n))
@@ -574,25 +636,31 @@ def unix_stub(path):
     return stub
 
 
-def read_out_fn(ses):
+def read_out_fn(ses, layout):
+    """read(out) -> (phase, t, updates) of the iwpgpe_output at `out`, at the
+    image's offsets (one memory read)."""
+    lo = min(layout.phase_in_output, layout.rollout_tick_in_output, layout.updates_in_output)
+
     def read(out):
-        h = ses.s.cmd("m%x,%x" % (out + OUT_PHASE, OUT_UPDATES + 4 - OUT_PHASE))
-        w = lambda off: int.from_bytes(bytes.fromhex(h[2 * (off - OUT_PHASE):2 * (off - OUT_PHASE) + 8]), "little")
-        return w(OUT_PHASE), w(OUT_TICK), w(OUT_UPDATES)
+        h = ses.s.cmd("m%x,%x" % (out + lo, layout.out_span - lo))
+        w = lambda off: int.from_bytes(bytes.fromhex(h[2 * (off - lo):2 * (off - lo) + 8]), "little")
+        return w(layout.phase_in_output), w(layout.rollout_tick_in_output), w(layout.updates_in_output)
     return read
 
 
-def fw_costs(ses, syms):
+def fw_costs(ses, syms, layout):
     """The image's own per-phase SysTick sums (reaching_main.c: runner r's
-    last member, phase_cost cost[IWPGPE_PHASE_COUNT + 1] of {u32 calls, u32
-    max, u64 total}), read at the skip's stops, which lie outside any tick:
-    {phase: (calls, total, max)}."""
-    base = syms.addr("r.0") + syms.size("r.0") - 16 * (len(PHASES) + 1)  # the runner's last member
+    phase_cost cost[IWPGPE_PHASE_COUNT + 1] of {calls, max, u64 total}, at
+    fw_profile_layout's offsets), read at the skip's stops, which lie
+    outside any tick: {phase: (calls, total, max)}."""
+    base = syms.addr("r.0") + layout.cost_in_runner
+    n = layout.phase_cost_size
 
     def read():
-        h = ses.s.cmd("m%x,%x" % (base, 16 * len(PHASES)))
-        w = [int.from_bytes(bytes.fromhex(h[k:k + 8]), "little") for k in range(0, len(h), 8)]
-        return {ph: (w[4 * i], w[4 * i + 2] | w[4 * i + 3] << 32, w[4 * i + 1]) for i, ph in enumerate(PHASES)}
+        raw = bytes.fromhex(ses.s.cmd("m%x,%x" % (base, n * len(PHASES))))
+        row = lambda i, off, width: int.from_bytes(raw[i * n + off:i * n + off + width], "little")
+        return {ph: (row(i, layout.calls_in_cost, 4), row(i, layout.total_in_cost, 8), row(i, layout.max_in_cost, 4))
+                for i, ph in enumerate(PHASES)}
     return read
 
 
@@ -638,7 +706,7 @@ def survey_pass(open_session, program_of, after):
     try:
         prog = program_of(ses)
         skip(ses, prog, after)
-        rows = survey(ses, prog, read_out_fn(ses))
+        rows = survey(ses, prog, read_out_fn(ses, prog.layout))
     finally:
         q.kill()
         q.wait()
@@ -647,16 +715,18 @@ def survey_pass(open_session, program_of, after):
 
 def run_m4f(a):
     syms = Symbols("arm-none-eabi-nm", a.image)
-    prog = Program(syms.names())
+    prog = Program(syms.names(), Layout(a.image, syms.sizes))
     tmp = a.tmp
     q, ses = qemu_session(a.image, tmp)
-    costs, read_costs = [], fw_costs(ses, syms)
+    costs, read_costs = [], fw_costs(ses, syms, prog.layout)
     try:  # pass 0: the image's own figures; its stops lie outside every tick
         skip(ses, prog, a.after_updates + 1, lambda k: costs.append(read_costs()))
     finally:
         q.kill()
         q.wait()
     _, rows, picks = survey_pass(lambda: qemu_session(a.image, tmp), lambda ses: prog, a.after_updates)
+    if a.check_rollout is not None:  # the quick check: the rollout tick only
+        picks = {"rollout": picks["rollout"]}
     base_key, base = baseline(a.image)
     # per update k (1..U+1): its SysTick sum over its slices / 1.6, and its slices
     per_update = [((c1["update"][1] - c0["update"][1]) / 1.6, c1["update"][0] - c0["update"][0])
@@ -668,7 +738,7 @@ def run_m4f(a):
     finally:
         q.kill()
         q.wait()
-    for ph in ("rollout", "homing", "record", "update"):
+    for ph in (p for p in ("rollout", "homing", "record", "update") if p in done):
         idx, parts, counts, funcs, total = unpack(done[ph])
         calls, cost_total, cost_max = costs[-1][ph]
         mean = cost_total / max(calls, 1) / 1.6
@@ -696,6 +766,16 @@ def run_m4f(a):
                 ph, total, len(counts), max(counts), per_update[-1][0], per_update[-1][1], mean, cost_max / 1.6, ref))
         else:
             print("m4f %-8s %8d instructions (image's SysTick mean %.0f; %s)" % (ph, total, mean, ref))
+        if ph == "rollout" and a.check_rollout is not None:
+            # The stepped tick against the image's own figure: the mean of its
+            # rollout ticks but the first (those draw θ) — a tick in the
+            # middle of a rollout is a typical one, and ~10 of the SysTick
+            # figure's instructions are the measurement itself.
+            off = abs(total - mean) / mean * 100.0
+            print("m4f rollout: stepped %d vs SysTick mean %.1f instructions: %.2f %% apart (at most %.2f %%): %s" % (
+                total, mean, off, a.check_rollout, "OK" if off <= a.check_rollout else "FAIL"))
+            if off > a.check_rollout:
+                sys.exit(1)
 
 
 # ---- aarch64: qemu-aarch64's gdbstub -----------------------------------------
@@ -785,12 +865,13 @@ def a64_symbols(ses, image, bias):
 
 def run_a64(a):
     tmp = a.tmp
-    names = Symbols("aarch64-linux-gnu-nm", a.image).names()
+    image_syms = Symbols("aarch64-linux-gnu-nm", a.image)
+    names, layout = image_syms.names(), Layout(a.image, image_syms.sizes)
     biases = []  # the PIE load bias of each run: it must not move between them
 
     def program_of(ses):
         biases.append(load_bias(ses, a.image))
-        return Program(names, biases[-1])
+        return Program(names, layout, biases[-1])
 
     prog, rows, picks = survey_pass(lambda: qemu_user_session(a.image, tmp), program_of, a.after_updates)
     bias1 = biases[0]
@@ -896,17 +977,18 @@ def parse_callgrind(path):
 
 def run_host(a):
     table, pie = host_symbols(a.image)
+    layout = Layout(a.image, Symbols("nm", a.image).sizes)
     tmp = a.tmp
     outfile = os.path.join(tmp, "callgrind.out")
 
     def start():
         v, g, ses = valgrind_session(a.image, tmp, outfile)
-        return v, g, ses, Program(table, host_base(v.pid, a.image) if pie else 0)
+        return v, g, ses, Program(table, layout, host_base(v.pid, a.image) if pie else 0)
 
     v, g, ses, prog = start()
     try:
         skip(ses, prog, a.after_updates)
-        rows = survey(ses, prog, read_out_fn(ses))
+        rows = survey(ses, prog, read_out_fn(ses, prog.layout))
     finally:
         v.kill(), g.kill(), v.wait(), g.wait()
     picks = pick(rows)
@@ -929,7 +1011,7 @@ def run_host(a):
             ses.s.monitor("instrumentation off")
             ses.s.monitor("dump %s-%d" % (wanted[i], i))
             ses.bp(ret, False)
-            got = read_out_fn(ses)(out)
+            got = read_out_fn(ses, prog.layout)(out)
             assert (PHASES[got[0]], got[1], got[2]) == rows[i], "pass 2 saw another tick: %r vs %r" % (got, rows[i])
             done.append((wanted[i], i))
     finally:
@@ -963,6 +1045,8 @@ def main():
     p.add_argument("--host", action="store_true", help="the host twin under callgrind")
     p.add_argument("--aarch64", action="store_true", help="the aarch64 Linux twin under qemu-aarch64's gdbstub")
     p.add_argument("--after-updates", type=int, default=20, help="U: profile the cycle after update U (20)")
+    p.add_argument("--check-rollout", type=float, default=None, metavar="PCT",
+                   help="M4F: step the rollout tick only and fail unless it is within PCT %% of the image's SysTick mean")
     p.add_argument("image")
     p.add_argument("out")
     a = p.parse_args()

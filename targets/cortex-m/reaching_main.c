@@ -15,6 +15,7 @@
  * whole in the "# reaching" header line), FW_PRESET_PAPER (0: the
  * library default learner; 1: iwpgpe_paper_config), FW_CALIBRATION (0; 1:
  * also the cost of 1024 NOPs, the bench image's -icount calibration). */
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -60,6 +61,33 @@ typedef struct runner {
   uint32_t open_counts;
   uint32_t last_whole;
 } runner;
+
+/* Where targets/cortex-m/profile.py finds what it reads in the image —
+ * runner r's output and cost rows, the output's phase, t and update count —
+ * as the compiler laid them out, so that a layout change cannot leave the
+ * tool reading the wrong words: it refuses an image without this table, of
+ * another FW_LAYOUT_VERSION, or whose runner size differs from its symbol's.
+ * 16 words of .rodata; main() reads a word of it (volatile), which keeps it
+ * through LTO and --gc-sections on every target. */
+#define FW_LAYOUT_MAGIC 0x4C505749u /* "IWPL" */
+#define FW_LAYOUT_VERSION 1u
+typedef struct fw_layout {
+  uint32_t magic, version, words;
+  uint32_t runner_size, out_in_runner, cost_in_runner, cost_rows;
+  uint32_t phase_cost_size, calls_in_cost, max_in_cost, total_in_cost;
+  uint32_t output_size, phase_in_output, rollout_tick_in_output, updates_in_output;
+  uint32_t phase_count;
+} fw_layout;
+extern const fw_layout fw_profile_layout;
+const fw_layout fw_profile_layout = {
+    FW_LAYOUT_MAGIC, FW_LAYOUT_VERSION, (uint32_t)(sizeof(fw_layout) / 4u),
+    (uint32_t)sizeof(runner), (uint32_t)offsetof(runner, out), (uint32_t)offsetof(runner, cost),
+    (uint32_t)(sizeof(((runner*)0)->cost) / sizeof(phase_cost)),
+    (uint32_t)sizeof(phase_cost), (uint32_t)offsetof(phase_cost, calls), (uint32_t)offsetof(phase_cost, max),
+    (uint32_t)offsetof(phase_cost, total),
+    (uint32_t)sizeof(iwpgpe_output), (uint32_t)offsetof(iwpgpe_output, phase),
+    (uint32_t)offsetof(iwpgpe_output, rollout_tick), (uint32_t)offsetof(iwpgpe_output, updates),
+    (uint32_t)IWPGPE_PHASE_COUNT};
 
 /* The tick as firmware calls it; its own function so that callgrind on the
  * host build gives the same per-call figure (README.md). */
@@ -156,6 +184,7 @@ int main(void) {
   uint32_t k, trials = 0u, attempts, j;
   int status;
 
+  (void)*(const volatile uint32_t*)&fw_profile_layout.magic; /* keeps the table in the image */
   status = FW_PRESET_PAPER ? iwpgpe_paper_config(IWPGPE_TASK_REACHING, &cfg)
                            : iwpgpe_default_config(IWPGPE_TASK_REACHING, &cfg);
   if (status != IWPGPE_OK) { return fail("config"); }
