@@ -532,8 +532,6 @@ TEST_CASE("C ABI float classes: every class in every iwpgpe_input float field, o
 
 TEST_CASE("C ABI float classes: timestamp, sequence, torque_valid and enable values, every phase") {
   Tally tally;
-  const double dsnan = std::numeric_limits<double>::signaling_NaN();
-  REQUIRE(is_signalling(dsnan));
   for (const TaskMode& tm : kDiagonal) {
     {
       Live l(tm.task, tm.mode);
@@ -542,45 +540,19 @@ TEST_CASE("C ABI float classes: timestamp, sequence, torque_valid and enable val
         const double t0 = s.state.last_in.timestamp_s;
         const double p = static_cast<double>(l.cfg.period_s);
         const std::uint32_t q0 = s.state.last_in.sequence;
-        const struct {
-          double value;
-          const char* name;
-        } times[] = {{0.0, "+0"},
-                     {-0.0, "-0"},
-                     {std::numeric_limits<double>::denorm_min(), "+min subnormal"},
-                     {-std::numeric_limits<double>::denorm_min(), "-min subnormal"},
-                     {DBL_MIN, "+min normal"},
-                     {-DBL_MIN, "-min normal"},
-                     {DBL_MAX, "+max finite"},
-                     {-DBL_MAX, "-max finite"},
-                     {std::numeric_limits<double>::infinity(), "+inf"},
-                     {-std::numeric_limits<double>::infinity(), "-inf"},
-                     {std::numeric_limits<double>::quiet_NaN(), "quiet NaN"},
-                     {dsnan, "signalling NaN"},
-                     {t0, "previous (stale)"},
-                     {std::nextafter(t0, -DBL_MAX), "previous - 1 ulp"},
-                     {std::nextafter(t0, DBL_MAX), "previous + 1 ulp"},
-                     {t0 - p, "previous - period"},
-                     {t0 + p, "previous + period"},
-                     {t0 + 2 * p, "previous + 2 periods"},
-                     {t0 + 3 * p, "previous + 3 periods (past the watchdog)"},
-                     {t0 + 1e6, "previous + 1e6 s"}};
+        const std::vector<iwpgpe_test::DoubleClass> times = iwpgpe_test::timestamp_classes(t0, p);
         for (const auto& t : times) {
           iwpgpe_input in = s.nominal;
           in.timestamp_s = t.value;
           if (is_signalling(t.value)) { REQUIRE(is_signalling(in.timestamp_s)); }
-          run_case(l, s, in, std::string("timestamp_s = ") + t.name, tally);
+          run_case(l, s, in, "timestamp_s = " + t.name, tally);
         }
-        for (std::uint32_t q : {q0, q0 + 1U, q0 + 2U, q0 - 1U, q0 + 0x80000000U, q0 + 0x7FFFFFFFU, q0 + 0x80000001U, 0U,
-                                static_cast<std::uint32_t>(UINT32_MAX)}) {
+        for (std::uint32_t q : iwpgpe_test::sequence_cases(q0)) {
           iwpgpe_input in = s.nominal;
           in.sequence = q;
           run_case(l, s, in, "sequence = previous + " + std::to_string(q - q0), tally);
         }
-        std::vector<std::uint32_t> valids;
-        for (std::uint32_t v = 0; v < 32U; ++v) { valids.push_back(v); }
-        for (std::uint32_t v : {0x20U, 0x40U, 0xFFFFFFE0U, 0x80000000U, 0xFFFFFFFFU}) { valids.push_back(v); }
-        for (std::uint32_t v : valids) {
+        for (std::uint32_t v : iwpgpe_test::torque_valid_cases()) {
           iwpgpe_input in = s.nominal;
           in.torque_valid = v;
           run_case(l, s, in, "torque_valid = " + std::to_string(v), tally);

@@ -629,8 +629,6 @@ TEST_CASE("float classes: every class in every ControlInput field, one at a time
 
 TEST_CASE("float classes: the timestamp (double), sequence, torque_valid and enable fields, in every phase") {
   Tally tally;
-  const double dsnan = std::numeric_limits<double>::signaling_NaN();
-  REQUIRE(is_signalling(dsnan));
   for (FaultMode mode : {FaultMode::kHoldPosture, FaultMode::kZeroTorque}) {
     const std::vector<Snapshot> snaps = snapshots(mode, 20);
     for (const Snapshot& s : snaps) {
@@ -641,38 +639,14 @@ TEST_CASE("float classes: the timestamp (double), sequence, torque_valid and ena
       // The timestamp: the double classes as absolute times, and steps
       // around the previous sample's (stale, nominal, the watchdog) — all
       // clear of float rounding in the guard's dt (see model()).
-      const struct {
-        double value;
-        const char* name;
-      } times[] = {{0.0, "+0"},
-                   {-0.0, "-0"},
-                   {std::numeric_limits<double>::denorm_min(), "+min subnormal"},
-                   {-std::numeric_limits<double>::denorm_min(), "-min subnormal"},
-                   {DBL_MIN, "+min normal"},
-                   {-DBL_MIN, "-min normal"},
-                   {DBL_MAX, "+max finite"},
-                   {-DBL_MAX, "-max finite"},
-                   {std::numeric_limits<double>::infinity(), "+inf"},
-                   {-std::numeric_limits<double>::infinity(), "-inf"},
-                   {std::numeric_limits<double>::quiet_NaN(), "quiet NaN"},
-                   {dsnan, "signalling NaN"},
-                   {t0, "previous (stale)"},
-                   {std::nextafter(t0, -DBL_MAX), "previous - 1 ulp"},
-                   {std::nextafter(t0, DBL_MAX), "previous + 1 ulp"},
-                   {t0 - p, "previous - period"},
-                   {t0 + p, "previous + period (nominal)"},
-                   {t0 + 2 * p, "previous + 2 periods"},
-                   {t0 + 3 * p, "previous + 3 periods (past the watchdog)"},
-                   {t0 + 1e6, "previous + 1e6 s"}};
+      const std::vector<iwpgpe_test::DoubleClass> times = iwpgpe_test::timestamp_classes(t0, p);
       for (const auto& t : times) {
         Input in = s.nominal;
         in.timestamp_s = t.value;
         if (is_signalling(t.value)) { REQUIRE(is_signalling(in.timestamp_s)); }
-        run_case(s, in, std::string("timestamp_s = ") + t.name, tally);
+        run_case(s, in, "timestamp_s = " + t.name, tally);
       }
-      const std::uint32_t seqs[] = {q0, q0 + 1U, q0 + 2U, q0 - 1U, q0 + 0x80000000U, q0 + 0x7FFFFFFFU, q0 + 0x80000001U,
-                                    0U, UINT32_MAX};
-      for (std::uint32_t q : seqs) {
+      for (std::uint32_t q : iwpgpe_test::sequence_cases(q0)) {
         Input in = s.nominal;
         in.sequence = q;
         run_case(s, in, "sequence = previous + " + std::to_string(q - q0), tally);
@@ -680,10 +654,7 @@ TEST_CASE("float classes: the timestamp (double), sequence, torque_valid and ena
       // torque_valid: every value that matters for 5 joints (all 32 low
       // patterns) and high bits, which are ignored; with a NaN torque in
       // every joint, so the bits decide.
-      std::vector<std::uint32_t> valids;
-      for (std::uint32_t v = 0; v < 32U; ++v) { valids.push_back(v); }
-      for (std::uint32_t v : {0x20U, 0xFFFFFFE0U, 0x80000000U, UINT32_MAX}) { valids.push_back(v); }
-      for (std::uint32_t v : valids) {
+      for (std::uint32_t v : iwpgpe_test::torque_valid_cases()) {
         Input in = s.nominal;
         in.torque_valid = v;
         run_case(s, in, "torque_valid = " + std::to_string(v) + ", torques nominal", tally);
