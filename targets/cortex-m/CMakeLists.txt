@@ -68,8 +68,8 @@ iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgp
   DEFINES FW_PRESET_PAPER=1)
 # The cost bench: the default learner over 24 updates, so most update ticks
 # see a full window (N' = 32 = 16 generations of N = 2 after 16 updates), and
-# the 1024-NOP calibration row; not a ctest of its own (the costs are
-# figures for targets/cortex-m/README.md).
+# the 1024-NOP calibration row; its whole-update row is checked by
+# fw:cost-bench-mps2-an386, its other figures are for targets/cortex-m/README.md.
 iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching
   DEFINES FW_UPDATES=24 FW_CALIBRATION=1)
 iwpgpe_fw_program(iwpgpe-fw-selftest SOURCES selftest.cpp)
@@ -110,6 +110,16 @@ add_test(NAME fw:cost-${board}
     -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
     -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
 set_tests_properties(fw:cost-${board} PROPERTIES TIMEOUT 180)
+# ... and the bench image's whole update at a full window (cost,update_whole:
+# updates 16..24, the sum of each one's slices) against its row, the same
+# 10 % margin; the board and build type of the issue-33 goals (~11 s).
+if(IWPGPE_QEMU_MACHINE STREQUAL "mps2-an386" AND CMAKE_BUILD_TYPE STREQUAL "MinSizeRel")
+  add_test(NAME fw:cost-bench-${board}
+    COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
+      -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching-bench> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
+      -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching-bench -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
+  set_tests_properties(fw:cost-bench-${board} PROPERTIES TIMEOUT 180)
+endif()
 
 # The profile tool against the image's own figure: the middle tick of a
 # rollout single-stepped through QEMU's gdbstub (profile.py, every offset

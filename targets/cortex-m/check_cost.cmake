@@ -12,7 +12,9 @@
 # "KEY phase mean_counts max_counts" ('#' starts a comment). A figure more
 # than MARGIN_PCT below its baseline passes with a note to lower the
 # baseline. Besides, every phase's worst tick must fit TICK_BUDGET_INSTR
-# instructions (default 100,000: 1 ms at 100 MHz), baseline or not.
+# instructions (default 100,000: 1 ms at 100 MHz), baseline or not; the
+# update_whole row (a whole update at a full window, the sum of its slices)
+# is held to its baseline like a phase, but it is not a tick.
 # Cost: one firmware run (~5 s under QEMU).
 foreach(v QEMU IMAGE BASELINE KEY)
   if(NOT ${v})
@@ -81,7 +83,7 @@ foreach(row IN LISTS rows)
   string(REPLACE "," ";" f "${row}")
   list(GET f 1 phase)
   list(GET f 4 max)
-  if(phase MATCHES "^calibration")
+  if(phase MATCHES "^calibration" OR phase STREQUAL "update_whole")  # not ticks: the NOP loop, an update's slices summed
     continue()
   endif()
   if(max GREATER worst)

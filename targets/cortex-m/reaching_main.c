@@ -60,6 +60,11 @@ typedef struct runner {
   phase_cost whole;
   uint32_t open_counts;
   uint32_t last_whole;
+  /* The same over the updates at a full window (the steady state): update k
+   * counts when k >= steady_from = ceil(N' / N), the first whose window holds
+   * N' rollouts (16 for the default's N 2, N' 32). */
+  phase_cost steady;
+  uint32_t steady_from;
 } runner;
 
 /* Where targets/cortex-m/profile.py finds what it reads in the image —
@@ -116,6 +121,11 @@ static void tick(runner* r) {
     r->whole.total += r->open_counts;
     if (r->open_counts > r->whole.max) { r->whole.max = r->open_counts; }
     r->last_whole = r->open_counts;
+    if (r->whole.calls >= r->steady_from) {
+      ++r->steady.calls;
+      r->steady.total += r->open_counts;
+      if (r->open_counts > r->steady.max) { r->steady.max = r->open_counts; }
+    }
     r->open_counts = 0u;
   }
   if (r->out.phase >= 0 && r->out.phase < IWPGPE_PHASE_COUNT) {
@@ -201,6 +211,7 @@ int main(void) {
   if (sim_arm_reset(cfg.start_posture_rad) != 0) { return fail("start posture"); }
   r.rollout_ticks = cfg.rollout_ticks;
   r.period_s = (double)cfg.period_s;
+  r.steady_from = (cfg.reuse_window + cfg.samples_per_update - 1u) / cfg.samples_per_update;
   r.enable = 1;
 
   fw_puts(FW_PRESET_PAPER ? "# reaching, paper preset" : "# reaching, default learner");
@@ -242,6 +253,10 @@ int main(void) {
   fw_puts(",");
   fw_put_u32(r.last_whole);
   fw_puts("\n");
+  /* Not a tick either: a whole update at a full window (sum of its slices),
+   * updates steady_from..FW_UPDATES; 0,0,0 in an image too short to get there.
+   * check_cost.cmake holds it to its baseline row, outside the tick budget. */
+  put_cost_row("update_whole", &r.steady);
 #if FW_CALIBRATION
   fw_puts("cost,calibration_1024_nops,1,");
   fw_put_u32(fw_calibrate());
