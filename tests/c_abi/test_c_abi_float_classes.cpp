@@ -51,13 +51,7 @@ constexpr int kJ = IWPGPE_JOINTS;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
-using iwpgpe_test::add_limit;
-using iwpgpe_test::add_symmetric_limit;
-using iwpgpe_test::FloatClass;
-using iwpgpe_test::hexfloat;
-using iwpgpe_test::is_signalling;
-using iwpgpe_test::same_bits;
-using iwpgpe_test::special_classes;
+using namespace iwpgpe_test;  // tests/support/float_classes.hpp
 
 int measurements_of(int task) { return task == IWPGPE_TASK_REACHING ? 3 : 4; }
 

@@ -72,13 +72,7 @@ constexpr std::uint32_t kAllJoints = (1U << kJ) - 1U;
 
 // ---- float classes ----------------------------------------------------------------
 
-using iwpgpe_test::add_limit;
-using iwpgpe_test::add_symmetric_limit;
-using iwpgpe_test::FloatClass;
-using iwpgpe_test::hexfloat;
-using iwpgpe_test::is_signalling;
-using iwpgpe_test::same_bits;
-using iwpgpe_test::special_classes;
+using namespace iwpgpe_test;  // tests/support/float_classes.hpp
 
 // ---- the rig ----------------------------------------------------------------------
 

@@ -410,11 +410,7 @@ class Parsed:
                 expect = True
                 j += 1
                 continue
-            if x.text in ('!', '~'):
-                expect = True
-                j += 1
-                continue
-            if x.text in ('.', '->', '::'):
+            if x.text in ('!', '~', '.', '->', '::'):   # a prefix operator or a member access: an operand follows
                 expect = True
                 j += 1
                 continue
