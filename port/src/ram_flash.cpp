@@ -57,6 +57,68 @@ void RamFlashBase::cut_power_at_erase(std::size_t erases, PowerCutDamage damage,
 void RamFlashBase::power_on() noexcept {
   powered_ = true;
   arm_ = Arm::kNone;
+  op_ = Op::kNone;
+  last_ = FlashPoll::kDone;
+}
+
+void RamFlashBase::cut_power_now(PowerCutDamage damage, std::uint32_t seed) noexcept {
+  if (op_ == Op::kErase) {
+    cut_power_at_erase(0, damage, seed);  // the erase meets the cut
+  } else if (op_ == Op::kProgram) {
+    // The share of its bytes the elapsed latency ticks stand for (no overflow).
+    const std::size_t elapsed = op_latency_ - op_left_;
+    const std::size_t latency = op_latency_;
+    const std::size_t share = op_size_ / latency * elapsed + op_size_ % latency * elapsed / latency;
+    cut_power_after_programmed_bytes(share, damage, seed);  // the program meets the cut after `share` bytes
+  }
+  if (op_ != Op::kNone) { complete(); }
+  disarm_power_cut();
+  if (powered_) { cut(); }  // no operation, or one that failed before reaching the cut
+}
+
+Status RamFlashBase::start_erase_sector(std::size_t sector) noexcept {
+  if (op_ != Op::kNone) { return rejected(Status::kInvalidConfig); }
+  if (!powered_) { return device_error(); }
+  if (sector >= sector_count_) { return rejected(Status::kOutOfRange); }
+  op_ = Op::kErase;
+  op_at_ = sector;
+  op_latency_ = erase_latency_;
+  op_left_ = erase_latency_;
+  if (op_left_ == 0U) { complete(); }
+  return Status::kOk;
+}
+
+Status RamFlashBase::start_program_bytes(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept {
+  if (op_ != Op::kNone) { return rejected(Status::kInvalidConfig); }
+  if (!powered_) { return device_error(); }
+  if (data == nullptr && size > 0U) { return rejected(Status::kInvalidConfig); }
+  if (offset % unit_ != 0U || size % unit_ != 0U) { return rejected(Status::kInvalidConfig); }
+  if (offset > size_bytes() || size > size_bytes() - offset) { return rejected(Status::kOutOfRange); }
+  op_ = Op::kProgram;
+  op_at_ = offset;
+  op_data_ = data;
+  op_size_ = size;
+  op_latency_ = program_latency_;
+  op_left_ = program_latency_;
+  if (op_left_ == 0U) { complete(); }
+  return Status::kOk;
+}
+
+void RamFlashBase::complete() noexcept {
+  const Op op = op_;
+  op_ = Op::kNone;
+  const Status st = op == Op::kErase ? erase_sector(op_at_) : program_bytes(op_at_, op_data_, op_size_);
+  last_ = st == Status::kOk ? FlashPoll::kDone : FlashPoll::kFailed;
+}
+
+FlashPoll RamFlashBase::poll_operation() noexcept {
+  if (op_ == Op::kNone) { return last_; }
+  if (--op_left_ > 0U) {
+    bump(counters_.busy_polls);
+    return FlashPoll::kBusy;
+  }
+  complete();
+  return last_;
 }
 
 void RamFlashBase::clear_faults() noexcept {
@@ -135,6 +197,7 @@ Status RamFlashBase::program_bytes(std::size_t offset, const std::uint8_t* data,
 
 Status RamFlashBase::read_bytes(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept {
   if (!powered_) { return device_error(); }
+  if (op_ != Op::kNone) { return rejected(Status::kInvalidConfig); }
   if (out == nullptr && size > 0U) { return rejected(Status::kInvalidConfig); }
   if (offset > size_bytes() || size > size_bytes() - offset) { return rejected(Status::kOutOfRange); }
   if (size > 0U) { std::memcpy(out, image_ + offset, size); }

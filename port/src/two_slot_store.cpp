@@ -16,7 +16,7 @@ using detail::get_le32;
 using detail::put_le32;
 
 constexpr std::size_t kChunk = 64;          // stack buffer for CRC passes and read-back
-constexpr std::size_t kProgramChunk = 256;  // payload bytes per program() call (a multiple of any unit <= 64)
+constexpr std::size_t kProgramChunk = kTwoSlotStepBytes;  // payload bytes per program() call (256: a multiple of any unit <= 64), as the sliced save's
 
 // a is newer than b (serial-number arithmetic, RFC 1982 style).
 constexpr bool newer(std::uint32_t a, std::uint32_t b) noexcept { return a != b && (a - b) < 0x80000000U; }
@@ -185,7 +185,196 @@ Status TwoSlotStoreBase::save_record(const std::uint8_t* data, std::size_t size)
 }
 
 Status TwoSlotStoreBase::counted_save(const std::uint8_t* data, std::size_t size) noexcept {
+  if (saving()) { return detail::count_save(counters_, Status::kInvalidConfig); }
   return detail::count_save(counters_, save_record(data, size));
+}
+
+// ---- the sliced save: save_record()'s operations, one per step ----------
+
+void TwoSlotStoreBase::plan_write() noexcept {
+  target_ = known_has_record_ ? 1U - known_slot_ : 0U;
+  sequence_ = known_has_record_ ? known_sequence_ + 1U : 1U;
+  stage_ = Stage::kErase;
+  cursor_ = 0;
+  crc_ = kCrc32Initial;
+}
+
+Status TwoSlotStoreBase::begin_save(const std::uint8_t* data, std::size_t size) noexcept {
+  Status st = Status::kOk;
+  if (saving() || check_flash() != Status::kOk || (data == nullptr && size > 0U)) {
+    st = Status::kInvalidConfig;
+  } else if (size > max_blob_bytes()) {
+    st = Status::kTruncated;
+  }
+  if (st != Status::kOk) { return detail::count_save(counters_, st); }
+  save_data_ = data;
+  save_size_ = size;
+  in_flight_ = false;
+  save_status_ = Status::kOk;
+  if (known_) {
+    plan_write();
+    return Status::kOk;
+  }
+  // The scan, as find_newest(): the headers now, the payload CRCs as steps.
+  bool valid[2] = {false, false};
+  std::uint32_t sequence[2] = {0, 0};
+  std::uint32_t length[2] = {0, 0};
+  std::uint32_t crc[2] = {0, 0};
+  for (unsigned s = 0; s < 2U; ++s) {
+    std::uint8_t h[kTwoSlotHeaderBytes];
+    if (flash_.read(slot_offset(s), h, sizeof h) != Status::kOk) {
+      return detail::count_save(counters_, Status::kStorageError);
+    }
+    bool erased = true;
+    for (const std::uint8_t b : h) { erased = erased && b == 0xFFU; }
+    if (erased) { continue; }
+    sequence[s] = get_le32(h + 4);
+    length[s] = get_le32(h + 8);
+    crc[s] = get_le32(h + 12);
+    valid[s] = get_le32(h + 0) == kTwoSlotMagic && get_le32(h + 16) == crc32(h, 16) && length[s] <= max_blob_bytes();
+    if (!valid[s]) { bump(counters_.corrupt_records); }
+  }
+  const unsigned first = valid[0] && valid[1] && newer(sequence[1], sequence[0]) ? 1U : 0U;
+  scan_count_ = 0;
+  const unsigned order[2] = {first, 1U - first};
+  for (const unsigned s : order) {
+    if (!valid[s]) { continue; }
+    scan_slot_[scan_count_] = s;
+    scan_sequence_[scan_count_] = sequence[s];
+    scan_length_[scan_count_] = length[s];
+    scan_crc_[scan_count_] = crc[s];
+    ++scan_count_;
+  }
+  scan_index_ = 0;
+  cursor_ = 0;
+  crc_ = kCrc32Initial;
+  stage_ = Stage::kScan;
+  if (scan_count_ == 0U) {
+    known_ = true;
+    known_has_record_ = false;
+    plan_write();
+  }
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::scan_step() noexcept {
+  const unsigned c = scan_index_;
+  const std::size_t length = scan_length_[c];
+  const std::size_t n = length - cursor_ < kTwoSlotStepBytes ? length - cursor_ : kTwoSlotStepBytes;
+  std::uint8_t buf[kChunk];
+  for (std::size_t done = 0; done < n;) {
+    const std::size_t m = n - done < kChunk ? n - done : kChunk;
+    if (flash_.read(slot_offset(scan_slot_[c]) + header_region_ + cursor_ + done, buf, m) != Status::kOk) {
+      return Status::kStorageError;
+    }
+    crc_ = crc32_update(crc_, buf, m);
+    done += m;
+  }
+  cursor_ += n;
+  if (cursor_ < length) { return Status::kOk; }
+  if (crc32_finish(crc_) == scan_crc_[c]) {
+    known_ = true;
+    known_has_record_ = true;
+    known_slot_ = scan_slot_[c];
+    known_sequence_ = scan_sequence_[c];
+    plan_write();
+    return Status::kOk;
+  }
+  bump(counters_.corrupt_records);
+  cursor_ = 0;
+  crc_ = kCrc32Initial;
+  if (++scan_index_ == scan_count_) {
+    known_ = true;
+    known_has_record_ = false;
+    plan_write();
+  }
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::start_next() noexcept {
+  const std::size_t base = slot_offset(target_);
+  const std::size_t payload = base + header_region_;
+  const std::size_t full = save_size_ - save_size_ % unit_;
+  const std::size_t tail = save_size_ - full;
+  Status st = Status::kOk;
+  if (stage_ == Stage::kErase) {
+    const std::size_t used = header_region_ + full + (tail > 0U ? unit_ : 0U);
+    const std::size_t sectors = (used + sector_bytes_ - 1U) / sector_bytes_;
+    if (cursor_ < sectors) {
+      st = flash_.start_erase(base / sector_bytes_ + cursor_);  // the header's sector first
+    } else {
+      stage_ = Stage::kPayload;
+      cursor_ = 0;
+    }
+  }
+  if (stage_ == Stage::kPayload) {
+    if (cursor_ < full) {
+      piece_ = full - cursor_ < kTwoSlotStepBytes ? full - cursor_ : kTwoSlotStepBytes;
+      crc_ = crc32_update(crc_, save_data_ + cursor_, piece_);
+      st = flash_.start_program(payload + cursor_, save_data_ + cursor_, piece_);
+    } else if (tail > 0U) {
+      stage_ = Stage::kTail;
+      crc_ = crc32_update(crc_, save_data_ + full, tail);
+      std::memset(unit_buf_, 0xFF, sizeof unit_buf_);
+      std::memcpy(unit_buf_, save_data_ + full, tail);
+      st = flash_.start_program(payload + full, unit_buf_, unit_);
+    } else {
+      stage_ = Stage::kHeader;
+    }
+  }
+  if (stage_ == Stage::kHeader) {  // the commit: the header, programmed last
+    std::memset(unit_buf_, 0xFF, sizeof unit_buf_);
+    encode_header(unit_buf_, sequence_, static_cast<std::uint32_t>(save_size_), crc32_finish(crc_));
+    st = flash_.start_program(base, unit_buf_, header_region_);
+  }
+  if (st != Status::kOk) { return Status::kStorageError; }
+  in_flight_ = true;
+  return Status::kOk;
+}
+
+SaveStep TwoSlotStoreBase::end_save(Status st) noexcept {
+  stage_ = Stage::kIdle;
+  in_flight_ = false;
+  save_status_ = detail::count_save(counters_, st);
+  return st == Status::kOk ? SaveStep::kDone : SaveStep::kFailed;
+}
+
+SaveStep TwoSlotStoreBase::step() noexcept {
+  if (stage_ == Stage::kIdle) {
+    save_status_ = Status::kInvalidConfig;
+    return SaveStep::kFailed;
+  }
+  if (in_flight_) {
+    const FlashPoll p = flash_.poll();
+    if (p == FlashPoll::kBusy) { return SaveStep::kBusy; }
+    in_flight_ = false;
+    if (p != FlashPoll::kDone) { return end_save(Status::kStorageError); }
+    // Done: read back what it programmed, move on.
+    const std::size_t base = slot_offset(target_);
+    const std::size_t full = save_size_ - save_size_ % unit_;
+    Status st = Status::kOk;
+    if (stage_ == Stage::kErase) {
+      ++cursor_;
+    } else if (stage_ == Stage::kPayload) {
+      st = verify(base + header_region_ + cursor_, save_data_ + cursor_, piece_);
+      cursor_ += piece_;
+    } else if (stage_ == Stage::kTail) {
+      st = verify(base + header_region_ + full, unit_buf_, save_size_ - full);
+      stage_ = Stage::kHeader;
+    } else {  // kHeader: committed once it reads back
+      st = verify(base, unit_buf_, header_region_);
+      if (st == Status::kOk) {
+        known_ = true;
+        known_has_record_ = true;
+        known_slot_ = target_;
+        known_sequence_ = sequence_;
+      }
+      return end_save(st);
+    }
+    if (st != Status::kOk) { return end_save(st); }
+  }
+  const Status st = stage_ == Stage::kScan ? scan_step() : start_next();
+  return st == Status::kOk ? SaveStep::kBusy : end_save(st);
 }
 
 Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
@@ -204,6 +393,10 @@ Status TwoSlotStoreBase::load_record(std::uint8_t* out, std::size_t capacity, st
 }
 
 Status TwoSlotStoreBase::counted_load(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept {
+  if (saving()) {
+    if (size != nullptr) { *size = 0; }
+    return detail::count_load(counters_, Status::kInvalidConfig);
+  }
   return detail::count_load(counters_, load_record(out, capacity, size));
 }
 

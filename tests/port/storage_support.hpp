@@ -19,6 +19,7 @@ namespace storage_test {
 using iwpgpe::Status;
 using iwpgpe::port::PowerCutDamage;
 using iwpgpe::port::RamFlash;
+using iwpgpe::port::SaveStep;
 using iwpgpe::port::TwoSlotStore;
 
 inline std::uint32_t le32(const std::uint8_t* p) {
@@ -80,6 +81,26 @@ inline void plant_record(std::uint8_t* image, std::size_t slot_offset, std::size
   put32(s + 12, iwpgpe::crc32(payload, size));
   put32(s + 16, iwpgpe::crc32(s, 16));
   if (size > 0U) { std::memcpy(s + header_region, payload, size); }
+}
+
+/// A sliced save run to its end: begin_save(), then step() until it is not
+/// kBusy (at most `max_steps`). Returns kOk when it committed, else what
+/// begin_save() or save_status() says; `steps` gets the step() calls made.
+template <class Store>
+Status sliced_save(Store& s, const std::uint8_t* data, std::size_t size, std::size_t* steps = nullptr,
+                   std::size_t max_steps = 100000000U) {
+  if (steps != nullptr) { *steps = 0; }
+  const Status st = s.begin_save(data, size);
+  if (st != Status::kOk) { return st; }
+  std::size_t n = 0;
+  SaveStep r = SaveStep::kBusy;
+  while (r == SaveStep::kBusy && n < max_steps) {
+    r = s.step();
+    ++n;
+  }
+  if (steps != nullptr) { *steps = n; }
+  if (r == SaveStep::kBusy) { return Status::kUnsupported; }  // did not end in max_steps
+  return r == SaveStep::kDone ? Status::kOk : s.save_status();
 }
 
 }  // namespace storage_test

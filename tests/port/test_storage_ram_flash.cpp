@@ -191,3 +191,125 @@ TEST_CASE("ram flash: injected device faults: erase refused, program stopped at 
   CHECK(f.erase(0) == Status::kOk);
   CHECK(f.program(72, d, 4) == Status::kOk);
 }
+
+// ---- the start/poll form and the latency in polls -------------------------
+
+using iwpgpe::port::FlashPoll;
+
+TEST_CASE("ram flash: with latency 0 an operation ends inside its start; poll then repeats its outcome") {
+  Flash f;
+  std::uint8_t d[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  CHECK(f.poll() == FlashPoll::kDone);  // nothing ever started
+  REQUIRE(f.start_program(0, d, 8) == Status::kOk);
+  CHECK_FALSE(f.busy());
+  CHECK(std::memcmp(f.data(), d, 8) == 0);
+  CHECK(f.poll() == FlashPoll::kDone);
+  CHECK(f.poll() == FlashPoll::kDone);
+  f.fail_erase(1);
+  REQUIRE(f.start_erase(1) == Status::kOk);
+  CHECK(f.poll() == FlashPoll::kFailed);
+  CHECK(f.poll() == FlashPoll::kFailed);
+  CHECK(f.counters().busy_polls == 0U);
+}
+
+TEST_CASE("ram flash: an erase of latency 3 ends at the third poll; the sector changes only then") {
+  Flash f;
+  std::uint8_t z[64] = {};
+  REQUIRE(f.program(64, z, 64) == Status::kOk);
+  f.set_latency_polls(3, 2);
+  REQUIRE(f.start_erase(1) == Status::kOk);
+  CHECK(f.busy());
+  CHECK(f.poll() == FlashPoll::kBusy);
+  CHECK(all_bytes(f.data() + 64, 64, 0x00));
+  CHECK(f.poll() == FlashPoll::kBusy);
+  CHECK(all_bytes(f.data() + 64, 64, 0x00));
+  CHECK(f.poll() == FlashPoll::kDone);
+  CHECK(all_bytes(f.data() + 64, 64, 0xFF));
+  CHECK_FALSE(f.busy());
+  CHECK(f.counters().busy_polls == 2U);
+  CHECK(f.counters().erases == 1U);
+}
+
+TEST_CASE("ram flash: while an operation runs, another start and a read are refused, the image unchanged") {
+  Flash f;
+  f.set_latency_polls(2, 2);
+  std::uint8_t d[4] = {0, 0, 0, 0};
+  std::uint8_t r[4] = {9, 9, 9, 9};
+  REQUIRE(f.start_program(0, d, 4) == Status::kOk);
+  CHECK(f.start_program(4, d, 4) == Status::kInvalidConfig);
+  CHECK(f.start_erase(2) == Status::kInvalidConfig);
+  CHECK(f.read(0, r, 4) == Status::kInvalidConfig);
+  CHECK(r[0] == 9);
+  CHECK(all_bytes(f.data(), 8, 0xFF));
+  CHECK(f.poll() == FlashPoll::kBusy);
+  CHECK(f.poll() == FlashPoll::kDone);
+  CHECK(all_bytes(f.data(), 4, 0x00));
+  CHECK(all_bytes(f.data() + 4, 4, 0xFF));
+  CHECK(f.counters().rejected_calls == 3U);
+}
+
+TEST_CASE("ram flash: the synchronous calls poll through the latency and behave as with latency 0") {
+  Flash f;
+  f.set_latency_polls(5, 4);
+  std::uint8_t d[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  CHECK(f.program(8, d, 8) == Status::kOk);
+  CHECK(std::memcmp(f.data() + 8, d, 8) == 0);
+  CHECK(f.erase(0) == Status::kOk);
+  CHECK(all_bytes(f.data(), 64, 0xFF));
+  f.fail_program_at(3);
+  CHECK(f.program(0, d, 8) == Status::kStorageError);
+  CHECK(std::memcmp(f.data(), d, 3) == 0);
+  CHECK(f.counters().busy_polls == 3U + 4U + 3U);  // latency L: L - 1 busy polls, the L-th ends it
+  CHECK(f.program(1, d, 4) == Status::kInvalidConfig);  // argument errors from the start, at once
+  CHECK(f.erase(9) == Status::kOutOfRange);
+}
+
+TEST_CASE("ram flash: a power cut armed inside a program of latency 3 lands at its last poll") {
+  Flash f;
+  f.set_latency_polls(0, 3);
+  std::uint8_t d[8] = {};
+  f.cut_power_after_programmed_bytes(5, PowerCutDamage::kNone);
+  REQUIRE(f.start_program(0, d, 8) == Status::kOk);
+  CHECK(f.poll() == FlashPoll::kBusy);
+  CHECK(f.poll() == FlashPoll::kBusy);
+  CHECK(all_bytes(f.data(), 8, 0xFF));
+  CHECK(f.poll() == FlashPoll::kFailed);
+  CHECK_FALSE(f.powered());
+  CHECK(all_bytes(f.data(), 5, 0x00));
+  CHECK(all_bytes(f.data() + 5, 3, 0xFF));
+  f.power_on();
+  CHECK(f.poll() == FlashPoll::kDone);
+}
+
+TEST_CASE("ram flash: cut_power_now in a program programs the share of its elapsed polls; in an erase damages it") {
+  Flash f;
+  f.set_latency_polls(4, 4);
+  std::uint8_t d[16] = {};
+  REQUIRE(f.start_program(0, d, 16) == Status::kOk);
+  CHECK(f.poll() == FlashPoll::kBusy);  // 1 of 4 polls elapsed: 4 of 16 bytes
+  f.cut_power_now(PowerCutDamage::kNone);
+  CHECK_FALSE(f.powered());
+  CHECK_FALSE(f.busy());
+  CHECK(all_bytes(f.data(), 4, 0x00));
+  CHECK(all_bytes(f.data() + 4, 12, 0xFF));
+  CHECK(f.poll() == FlashPoll::kFailed);
+  CHECK(f.counters().power_cuts == 1U);
+  f.power_on();
+  // An erase cut at once with kNone leaves the sector untouched.
+  REQUIRE(f.start_erase(0) == Status::kOk);
+  f.cut_power_now(PowerCutDamage::kNone);
+  CHECK(all_bytes(f.data(), 4, 0x00));
+  CHECK(f.counters().erases == 0U);
+  f.power_on();
+  // With kPartial: random bits set, not a full erase (seeded: reproducible).
+  REQUIRE(f.start_erase(0) == Status::kOk);
+  f.cut_power_now(PowerCutDamage::kPartial, 7);
+  CHECK_FALSE(all_bytes(f.data(), 4, 0x00));
+  CHECK_FALSE(all_bytes(f.data(), 64, 0xFF));
+  // No operation running: only the power goes.
+  f.power_on();
+  const std::uint8_t before = f.data()[10];
+  f.cut_power_now(PowerCutDamage::kPartial, 3);
+  CHECK_FALSE(f.powered());
+  CHECK(f.data()[10] == before);
+}

@@ -398,3 +398,187 @@ TEST_CASE("two-slot: a save erases only the sectors its record needs") {
   REQUIRE(b.store.save(full.data(), full.size()) == Status::kOk);
   CHECK(b.flash.counters().erases == 7U);
 }
+
+// ---- the sliced save (begin_save / step) ----------------------------------
+
+namespace {
+
+// Saves `sizes` in turn on two flashes of the geometry, by save() on one and
+// by the sliced save on the other (latency `erase_polls` / `program_polls`),
+// each save through a new store object when `reboot` (so the sliced one
+// scans first); the images must agree byte for byte after every save.
+template <std::size_t kSector, std::size_t kSectors, std::size_t kUnit>
+void check_sliced_matches_sync(std::initializer_list<std::size_t> sizes, std::uint32_t erase_polls,
+                               std::uint32_t program_polls, bool reboot) {
+  using F = RamFlash<kSector, kSectors, kUnit>;
+  using S = TwoSlotStore<kSector, kSectors / 2, kUnit>;
+  static F sync_flash;
+  static F sliced_flash;
+  sync_flash.erase_all();
+  sliced_flash.erase_all();
+  sync_flash.set_require_erased(true);
+  sliced_flash.set_require_erased(true);
+  sliced_flash.set_latency_polls(erase_polls, program_polls);
+  S sync_store(sync_flash);
+  S sliced_store(sliced_flash);
+  std::uint32_t id = 1;
+  for (const std::size_t size : sizes) {
+    const auto d = blob(id++, size);
+    INFO("size " << size << ", unit " << kUnit << ", latency " << erase_polls << "/" << program_polls
+                 << (reboot ? ", new store objects" : ""));
+    if (reboot) {
+      S a(sync_flash);
+      S b(sliced_flash);
+      REQUIRE(a.save(d.data(), size) == Status::kOk);
+      REQUIRE(sliced_save(b, d.data(), size) == Status::kOk);
+      CHECK(b.counters().saves == 1U);
+    } else {
+      REQUIRE(sync_store.save(d.data(), size) == Status::kOk);
+      REQUIRE(sliced_save(sliced_store, d.data(), size) == Status::kOk);
+    }
+    CHECK(std::memcmp(sync_flash.data(), sliced_flash.data(), F::kSizeBytes) == 0);
+    S reader(sliced_flash);
+    std::vector<std::uint8_t> got(S::kMaxBlobBytes);
+    std::size_t n = 0;
+    REQUIRE(reader.load(got.data(), got.size(), &n) == Status::kOk);
+    got.resize(n);
+    CHECK(got == d);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("two-slot sliced save: the same flash image as save(), byte for byte, every length class and unit") {
+  for (const bool reboot : {false, true}) {
+    for (const std::uint32_t latency : {0U, 1U, 3U}) {
+      check_sliced_matches_sync<256, 8, 1>({1, 0, 255, 256, 257, 1004, 3, 700}, latency, latency, reboot);
+      check_sliced_matches_sync<256, 8, 4>({1, 3, 4, 5, 236, 237, 1000, 1003, 1004, 0, 513}, latency + 2U,
+                                           latency, reboot);
+      check_sliced_matches_sync<128, 8, 16>({333, 17, 15, 16, 480, 0, 100}, latency, latency + 1U, reboot);
+    }
+  }
+}
+
+TEST_CASE("two-slot sliced save: the first save after a reboot scans in steps and falls back past a corrupt record") {
+  Bench b;
+  const auto d1 = blob(1, 700);
+  const auto d2 = blob(2, 700);
+  REQUIRE(b.store.save(d1.data(), d1.size()) == Status::kOk);  // slot 0, 1
+  REQUIRE(b.store.save(d2.data(), d2.size()) == Status::kOk);  // slot 1, 2
+  b.flash.data()[kSlot1 + 20 + 600] ^= 0x01U;                  // the newest one's payload
+  Store fresh(b.flash);
+  const auto d3 = blob(3, 500);
+  REQUIRE(fresh.begin_save(d3.data(), d3.size()) == Status::kOk);
+  // The scan: ceil(700 / 256) = 3 steps for slot 1 (CRC mismatch), 3 for slot 0; no flash operation yet.
+  const auto c0 = b.flash.counters();
+  for (int i = 0; i < 6; ++i) { REQUIRE(fresh.step() == SaveStep::kBusy); }
+  CHECK(b.flash.counters().erases == c0.erases);
+  CHECK(b.flash.counters().programs == c0.programs);
+  CHECK(fresh.counters().corrupt_records == 1U);
+  SaveStep r = SaveStep::kBusy;
+  while (r == SaveStep::kBusy) { r = fresh.step(); }
+  REQUIRE(r == SaveStep::kDone);
+  // Written over the corrupt slot 1, numbered after slot 0's record: 2.
+  CHECK(read_slot_header(b.flash.data(), kSlot1).sequence == 2U);
+  CHECK(read_slot_header(b.flash.data(), 0).sequence == 1U);
+  std::vector<std::uint8_t> got;
+  Store reader(b.flash);
+  REQUIRE(load(reader, got) == Status::kOk);
+  CHECK(got == d3);
+}
+
+TEST_CASE("two-slot sliced save: every step starts at most one flash operation; the step count is the formula") {
+  for (const std::uint32_t latency : {0U, 2U}) {
+    Bench b;
+    b.flash.set_latency_polls(latency, latency);
+    std::vector<std::uint8_t> got;
+    REQUIRE(load(b.store, got) == Status::kNoData);  // the store knows: no scan
+    const std::size_t size = 899;                     // 3 sectors, 3 full pieces + a 3-byte tail unit
+    const auto d = blob(1, size);
+    REQUIRE(b.store.begin_save(d.data(), size) == Status::kOk);
+    CHECK(b.store.saving());
+    std::size_t steps = 0;
+    SaveStep r = SaveStep::kBusy;
+    while (r == SaveStep::kBusy) {
+      const auto c = b.flash.counters();
+      const bool was_busy = b.flash.busy();
+      r = b.store.step();
+      ++steps;
+      const auto ops_started = (b.flash.counters().erases - c.erases) + (b.flash.counters().programs - c.programs);
+      CHECK(ops_started <= (latency == 0U ? 1U : 0U) + (was_busy ? 1U : 0U));
+    }
+    REQUIRE(r == SaveStep::kDone);
+    CHECK_FALSE(b.store.saving());
+    CHECK(b.store.save_status() == Status::kOk);
+    // 20 + 896 + 4 = 920 bytes: 4 sector erases; the 896 full bytes in pieces
+    // of 256, 256, 256, 128; the 3-byte tail unit; the header: 10 operations,
+    // each started by the step that sees the previous one done; latency L
+    // adds L - 1 busy polls each; the last step sees the header done.
+    const std::size_t operations = 4U + 4U + 1U + 1U;
+    CHECK(steps == operations * (latency == 0U ? 1U : latency) + 1U);
+    CHECK(b.store.counters().saves == 1U);
+    REQUIRE(load(b.store, got) == Status::kOk);
+    CHECK(got == d);
+  }
+}
+
+TEST_CASE("two-slot sliced save: refusals — in flight, bad arguments, no save — and load/save wait for it") {
+  Bench b;
+  const auto d = blob(1, 300);
+  CHECK(b.store.step() == SaveStep::kFailed);
+  CHECK(b.store.save_status() == Status::kInvalidConfig);
+  CHECK(b.store.begin_save(nullptr, 4) == Status::kInvalidConfig);
+  CHECK(b.store.begin_save(d.data(), Store::kMaxBlobBytes + 1) == Status::kTruncated);
+  CHECK_FALSE(b.store.saving());
+  REQUIRE(b.store.begin_save(d.data(), d.size()) == Status::kOk);
+  CHECK(b.store.begin_save(d.data(), d.size()) == Status::kInvalidConfig);
+  CHECK(b.store.save(d.data(), d.size()) == Status::kInvalidConfig);
+  std::vector<std::uint8_t> got;
+  CHECK(load(b.store, got) == Status::kInvalidConfig);
+  SaveStep r = SaveStep::kBusy;
+  while (r == SaveStep::kBusy) { r = b.store.step(); }
+  REQUIRE(r == SaveStep::kDone);
+  REQUIRE(load(b.store, got) == Status::kOk);
+  CHECK(got == d);
+  CHECK(b.store.counters().saves == 1U);
+  CHECK(b.store.counters().save_failures == 4U);  // null, too long, in flight twice
+}
+
+TEST_CASE("two-slot sliced save: an erase or program failure ends it kFailed / kStorageError, the previous blob stays") {
+  for (const std::size_t failing_program : {kSlot1 + 20 + 100, kSlot1 + 20 + 896, kSlot1 + 16, std::size_t{0}}) {
+    Bench b;
+    b.flash.set_latency_polls(2, 1);
+    const auto d1 = blob(1, 899);
+    const auto d2 = blob(2, 899);
+    REQUIRE(b.store.save(d1.data(), d1.size()) == Status::kOk);
+    if (failing_program != 0U) {
+      b.flash.fail_program_at(failing_program);
+    } else {
+      b.flash.fail_erase(5);
+    }
+    INFO("failing program byte " << failing_program);
+    CHECK(sliced_save(b.store, d2.data(), d2.size()) == Status::kStorageError);
+    CHECK(b.store.counters().storage_errors == 1U);
+    Store fresh(b.flash);
+    std::vector<std::uint8_t> got;
+    REQUIRE(load(fresh, got) == Status::kOk);
+    CHECK(got == d1);
+    b.flash.clear_faults();
+    REQUIRE(sliced_save(b.store, d2.data(), d2.size()) == Status::kOk);
+    REQUIRE(load(fresh, got) == Status::kOk);
+    CHECK(got == d2);
+  }
+}
+
+TEST_CASE("two-slot sliced save: a bit stuck at one is caught by the step's read-back") {
+  Bench b;
+  const auto d1 = blob(1, 600);
+  const auto d2 = blob(2, 600);
+  REQUIRE(b.store.save(d1.data(), d1.size()) == Status::kOk);
+  b.flash.stick_bits_at_one(kSlot1 + 20 + 300, 0xFF);
+  CHECK(sliced_save(b.store, d2.data(), d2.size()) == Status::kStorageError);
+  Store fresh(b.flash);
+  std::vector<std::uint8_t> got;
+  REQUIRE(load(fresh, got) == Status::kOk);
+  CHECK(got == d1);
+}

@@ -13,7 +13,14 @@
 // the device is off: that call and every erase / program / read after it
 // return kStorageError and change nothing, until power_on() (the reboot).
 // cut_power_at_erase(n) does the same to the (n+1)-th erase from now. Both
-// count from the moment they are armed.
+// count from the moment they are armed. cut_power_now() cuts at once, in the
+// middle of the operation that is running (if any).
+//
+// Latency: set_latency_polls(erase, program) makes an erase / a program
+// take that many poll() calls (a poll per control tick: latency in ticks);
+// the operation's effect (and a power cut armed inside it) lands at the
+// last of them. 0 (the default) is the synchronous device: the operation
+// ends inside start_erase() / start_program().
 //
 // Portable (no OS header), heap-free, no exceptions; the logic is in
 // src/ram_flash.cpp (archive iwpgpe::port), the image in RamFlash<…>.
@@ -47,6 +54,7 @@ struct RamFlashCounters {
   std::uint32_t power_cuts = 0;        ///< operations a power cut interrupted
   std::uint32_t device_errors = 0;     ///< calls answered kStorageError (injected faults, power off)
   std::uint32_t rejected_calls = 0;    ///< calls answered kInvalidConfig / kOutOfRange
+  std::uint32_t busy_polls = 0;        ///< poll() calls answered kBusy (latency ticks waited)
 };
 
 class RamFlashBase : public NorFlash {
@@ -54,20 +62,27 @@ class RamFlashBase : public NorFlash {
   std::size_t sector_bytes() const noexcept override { return sector_bytes_; }
   std::size_t sector_count() const noexcept override { return sector_count_; }
   std::size_t program_unit_bytes() const noexcept override { return unit_; }
-  /// NorFlash::erase. Also fails (kStorageError) while the power is off or on
-  /// the sector given to fail_erase(). Cost: O(sector_bytes) memset.
-  Status erase(std::size_t sector) noexcept override { return erase_sector(sector); }
-  /// NorFlash::program. Also fails (kStorageError) while the power is off, at
-  /// the byte given to fail_program_at() (the bytes before it in the call are
-  /// programmed), when a power cut falls in the call, and with
-  /// set_require_erased(true) on a range that is not all 0xFF (nothing
-  /// programmed). Bits given to stick_bits_at_one() stay 1 silently (kOk).
-  /// Cost: O(size).
-  Status program(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept override {
-    return program_bytes(offset, data, size);
+  /// NorFlash::start_erase. Also refuses (kStorageError) while the power is
+  /// off; the erase fails (poll(): kFailed) on the sector given to
+  /// fail_erase() or at an armed power cut. Cost: O(1), plus the O(sector_bytes)
+  /// memset at the poll() that ends it (inside this call with latency 0).
+  Status start_erase(std::size_t sector) noexcept override { return start_erase_sector(sector); }
+  /// NorFlash::start_program. Also refuses (kStorageError) while the power is
+  /// off. Programming fails (poll(): kFailed) at the byte given to
+  /// fail_program_at() (the bytes before it in the call are programmed),
+  /// when a power cut falls in the call, and with set_require_erased(true)
+  /// on a range that is not all 0xFF (nothing programmed). Bits given to
+  /// stick_bits_at_one() stay 1 silently (kDone). Cost: O(1), plus O(size)
+  /// at the poll() that ends it (inside this call with latency 0).
+  Status start_program(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept override {
+    return start_program_bytes(offset, data, size);
   }
-  /// NorFlash::read. Also fails (kStorageError) while the power is off.
-  /// Cost: O(size) memcpy.
+  /// NorFlash::poll: counts one latency tick of the running operation; the
+  /// last one applies it. Cost: O(1), or the operation's cost at its end.
+  FlashPoll poll() noexcept override { return poll_operation(); }
+  /// NorFlash::read. Also fails (kStorageError) while the power is off, and
+  /// (kInvalidConfig) while an operation is running (a NOR array cannot be
+  /// read while it is programmed or erased). Cost: O(size) memcpy.
   Status read(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept override {
     return read_bytes(offset, out, size);
   }
@@ -90,13 +105,34 @@ class RamFlashBase : public NorFlash {
   /// Arms the power cut at the erase after `erases` more completed erases
   /// (0 = the next erase). Replaces any armed cut. Cannot fail. O(1).
   void cut_power_at_erase(std::size_t erases, PowerCutDamage damage, std::uint32_t seed = 1) noexcept;
+  /// Cuts the power now. An operation that is running is interrupted: an
+  /// erase as by cut_power_at_erase(0, damage); a program after the share of
+  /// its bytes its elapsed latency ticks stand for (floor(size * elapsed /
+  /// latency)), the next byte damaged as `damage` says. With no operation
+  /// running only the power goes (the image is untouched). Cannot fail.
+  /// O(size of the running operation).
+  void cut_power_now(PowerCutDamage damage, std::uint32_t seed = 1) noexcept;
   /// Disarms an armed power cut (the power stays as it is). Cannot fail. O(1).
   void disarm_power_cut() noexcept { arm_ = Arm::kNone; }
   /// False from a power cut until power_on(). Cannot fail. O(1).
   bool powered() const noexcept { return powered_; }
-  /// The reboot: power back on, any armed cut disarmed; the image, faults and
-  /// counters stay. Cannot fail. O(1).
+  /// The reboot: power back on, any armed cut disarmed, no operation
+  /// running (poll(): kDone); the image, faults, latency and counters stay.
+  /// Cannot fail. O(1).
   void power_on() noexcept;
+
+  /// Latency in poll() calls: an erase ends at the erase_polls-th poll()
+  /// after its start, a program at the program_polls-th (whatever its size);
+  /// 0 = inside the start call (the synchronous device, the default). The
+  /// synchronous erase() / program() poll in a loop, so they see no
+  /// difference. Applies to operations started later. Cannot fail. O(1).
+  void set_latency_polls(std::uint32_t erase_polls, std::uint32_t program_polls) noexcept {
+    erase_latency_ = erase_polls;
+    program_latency_ = program_polls;
+  }
+  /// True while an operation runs (between its start and the poll() that
+  /// ends it). Cannot fail. O(1).
+  bool busy() const noexcept { return op_ != Op::kNone; }
 
   /// Device faults (one of each kind at a time; each stays until
   /// clear_faults()). fail_erase: erase(sector) returns kStorageError and
@@ -134,11 +170,16 @@ class RamFlashBase : public NorFlash {
 
  private:
   enum class Arm : std::uint8_t { kNone, kProgrammedBytes, kErase };
+  enum class Op : std::uint8_t { kNone, kErase, kProgram };
   static constexpr std::size_t kNoFault = static_cast<std::size_t>(-1);
 
   // The overrides are inline (no key function), so that the vtable and the
   // type information go wherever a RamFlash<…> is used: code built with RTTI
   // (the tests) can then derive from this -fno-rtti archive's class.
+  Status start_erase_sector(std::size_t sector) noexcept;
+  Status start_program_bytes(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept;
+  FlashPoll poll_operation() noexcept;
+  void complete() noexcept;
   Status erase_sector(std::size_t sector) noexcept;
   Status program_bytes(std::size_t offset, const std::uint8_t* data, std::size_t size) noexcept;
   Status read_bytes(std::size_t offset, std::uint8_t* out, std::size_t size) noexcept;
@@ -162,11 +203,21 @@ class RamFlashBase : public NorFlash {
   std::size_t stuck_offset_ = kNoFault;
   std::uint8_t stuck_mask_ = 0;
   RamFlashCounters counters_{};
+  // The running operation (start/poll) and the outcome of the last one.
+  Op op_ = Op::kNone;
+  FlashPoll last_ = FlashPoll::kDone;
+  std::size_t op_at_ = 0;  // sector (erase) or offset (program)
+  const std::uint8_t* op_data_ = nullptr;
+  std::size_t op_size_ = 0;
+  std::uint32_t op_left_ = 0;     // polls until it ends
+  std::uint32_t op_latency_ = 0;  // its latency when started
+  std::uint32_t erase_latency_ = 0;
+  std::uint32_t program_latency_ = 0;
 };
 
 /// A RAM flash of kSectorCount sectors of kSectorBytes bytes, programmed in
 /// units of kProgramUnit bytes. Memory: the image (kSectorBytes *
-/// kSectorCount bytes) plus 76 bytes (Cortex-M4F; 120 on a 64-bit host),
+/// kSectorCount bytes) plus 108 bytes (Cortex-M4F; 168 on a 64-bit host),
 /// in the object (place big ones in static storage). Starts erased (all 0xFF), powered, without faults.
 template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kProgramUnit = 1>
 class RamFlash final : public RamFlashBase {

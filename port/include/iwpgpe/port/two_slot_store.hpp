@@ -31,9 +31,12 @@
 //
 // Portable (no OS header), heap-free, no exceptions, no RTTI; the logic is
 // in src/two_slot_store.cpp (archive iwpgpe::port), the geometry in
-// TwoSlotStore<…>. Blocking: save() waits for the flash's erases and
+// TwoSlotStore<…>. save() is blocking: it waits for the flash's erases and
 // programs (milliseconds each on a real part) — call it between trials,
-// never from the control loop's deadline path.
+// never from the control loop's deadline path. The sliced save is not:
+// begin_save() then one step() per control tick (each starts or polls one
+// flash operation, bounded work: see step()), writing the same bytes in the
+// same order as save(), with the same power-cut guarantees.
 #pragma once
 
 #include <cstddef>
@@ -54,10 +57,21 @@ constexpr std::size_t two_slot_header_region(std::size_t unit) noexcept {
   return (kTwoSlotHeaderBytes + unit - 1U) / unit * unit;
 }
 
+/// What TwoSlotStoreBase::step() reports.
+enum class SaveStep : std::uint8_t {
+  kBusy = 0,  ///< the sliced save goes on: call step() again (next tick)
+  kDone,      ///< it ended with the record committed (save_status(): kOk)
+  kFailed,    ///< it ended without (save_status() says why, as save() would)
+};
+
+/// CRC'd / read-back bytes per step() of a sliced save (its payload pieces).
+inline constexpr std::size_t kTwoSlotStepBytes = 256;
+
 class TwoSlotStoreBase : public CheckpointStore {
  public:
   /// CheckpointStore::save. Can fail: kInvalidConfig (data null with size >
-  /// 0; the flash does not match the store's geometry — see check_flash()),
+  /// 0; the flash does not match the store's geometry — see check_flash();
+  /// a sliced save in flight: load() refuses then too),
   /// kTruncated (size > max_blob_bytes(); flash untouched), kStorageError (an
   /// erase, program or read failed, or the read-back differed: the newest
   /// record before the call is intact and still the one load() returns; the
@@ -91,6 +105,41 @@ class TwoSlotStoreBase : public CheckpointStore {
     return counted_load(out, capacity, size);
   }
 
+  /// Starts a sliced save of `size` bytes at `data`: the same record, the
+  /// same operations in the same order as save(), advanced by step(). `data`
+  /// must stay valid and unchanged until step() returns kDone or kFailed.
+  /// Can fail (nothing started, nothing touched): kInvalidConfig (data null
+  /// with size > 0; the flash does not match — check_flash(); a sliced save
+  /// already in flight), kTruncated (size > max_blob_bytes()). Cost: O(1);
+  /// before the store knows the newest record (no load() or save() since
+  /// construction) also the two 20-byte header reads of the scan (its
+  /// payload CRCs are then steps). No heap.
+  Status begin_save(const std::uint8_t* data, std::size_t size) noexcept;
+
+  /// Advances the sliced save by one bounded step — call it once per tick:
+  /// polls the flash operation in flight (kBusy: returns at once) and, once
+  /// it is done, reads back what it programmed (at most kTwoSlotStepBytes
+  /// bytes) and starts the next: one sector erase, or one payload piece of
+  /// at most kTwoSlotStepBytes bytes (its CRC-32 updated: at most
+  /// kTwoSlotStepBytes bytes CRC'd), or the header (the commit). A scan
+  /// step (first save after construction without a load) reads and CRCs at
+  /// most kTwoSlotStepBytes bytes of a record instead. So a step costs at
+  /// most one poll, a read-back and a CRC of 256 bytes each, one start and
+  /// the driver's start cost (RamFlash: its O(size) copy when its latency is
+  /// 0) — measured on the M4F: see port/README.md. Steps: one per erase and
+  /// program plus the polls the flash answers kBusy; with latency 0 it is
+  /// (sectors) + ceil(size / 256) + 1 (+ 1 for the tail unit) steps.
+  /// Returns kDone (committed: counted in saves), kFailed (save_status():
+  /// kStorageError — the newest record before begin_save() is intact, as
+  /// save() — or kInvalidConfig), kBusy otherwise; with no save in flight
+  /// kFailed and save_status() kInvalidConfig (nothing counted). No heap.
+  SaveStep step() noexcept;
+
+  /// True from begin_save() until step() returns kDone / kFailed. O(1).
+  bool saving() const noexcept { return stage_ != Stage::kIdle; }
+  /// The outcome of the last sliced save (kOk after kDone). O(1).
+  Status save_status() const noexcept { return save_status_; }
+
   /// Slot bytes minus the header region. Cannot fail. O(1).
   std::size_t max_blob_bytes() const noexcept override { return slot_bytes() - header_region_; }
   const CheckpointStoreCounters& counters() const noexcept override { return counters_; }
@@ -121,6 +170,7 @@ class TwoSlotStoreBase : public CheckpointStore {
 
  private:
   struct Found;
+  enum class Stage : std::uint8_t { kIdle, kScan, kErase, kPayload, kTail, kHeader };
   // The overrides are inline (no key function), so that the vtable and the
   // type information go wherever a TwoSlotStore<…> is used: code built with
   // RTTI (the tests) can then derive from this -fno-rtti archive's class.
@@ -131,6 +181,11 @@ class TwoSlotStoreBase : public CheckpointStore {
   Status find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept;
   Status payload_crc(std::size_t offset, std::size_t length, std::uint8_t* out, std::uint32_t& crc) noexcept;
   Status verify(std::size_t offset, const std::uint8_t* expected, std::size_t size) noexcept;
+  void plan_write() noexcept;
+  Status advance() noexcept;
+  Status scan_step() noexcept;
+  Status start_next() noexcept;
+  SaveStep end_save(Status st) noexcept;
 
   NorFlash& flash_;
   std::size_t sector_bytes_;
@@ -146,13 +201,33 @@ class TwoSlotStoreBase : public CheckpointStore {
   unsigned known_slot_ = 0;
   std::uint32_t known_sequence_ = 0;
   CheckpointStoreCounters counters_{};
+  // The sliced save (begin_save / step).
+  Stage stage_ = Stage::kIdle;
+  bool in_flight_ = false;  // a flash operation was started and not yet polled to its end
+  Status save_status_ = Status::kOk;
+  const std::uint8_t* save_data_ = nullptr;
+  std::size_t save_size_ = 0;
+  std::size_t cursor_ = 0;         // sectors erased / payload bytes programmed / scan bytes CRC'd
+  std::size_t piece_ = 0;          // bytes of the piece in flight (its read-back)
+  std::uint32_t crc_ = 0;          // running CRC-32 of the payload (or of the scanned record)
+  unsigned target_ = 0;            // the slot written
+  std::uint32_t sequence_ = 0;     // the record's sequence number
+  // The scan: the valid headers found (at most two candidates, newest first).
+  unsigned scan_count_ = 0;
+  unsigned scan_index_ = 0;
+  unsigned scan_slot_[2] = {0, 0};
+  std::uint32_t scan_sequence_[2] = {0, 0};
+  std::uint32_t scan_length_[2] = {0, 0};
+  std::uint32_t scan_crc_[2] = {0, 0};
+  std::uint8_t unit_buf_[kTwoSlotMaxProgramUnit] = {};  // the tail unit / the header being programmed
 };
 
 /// Two slots of kSectorsPerSlot sectors of kSectorBytes bytes each, on a
 /// flash whose program unit divides kProgramUnit, from sector `first_sector`
-/// on (2 * kSectorsPerSlot sectors in all). Memory: 72 bytes on the
-/// Cortex-M4F, 104 on a 64-bit host (a reference to the flash, the
-/// geometry, the counters); no buffer of the blob's size. The constructor touches nothing (cannot fail; O(1)).
+/// on (2 * kSectorsPerSlot sectors in all). Memory: 196 bytes on the
+/// Cortex-M4F, 264 on a 64-bit host (a reference to the flash, the
+/// geometry, the counters, the sliced save's state and its 64-byte unit
+/// buffer); no buffer of the blob's size. The constructor touches nothing (cannot fail; O(1)).
 template <std::size_t kSectorBytes, std::size_t kSectorsPerSlot, std::size_t kProgramUnit = 1>
 class TwoSlotStore final : public TwoSlotStoreBase {
   static_assert(kProgramUnit > 0 && (kProgramUnit & (kProgramUnit - 1)) == 0, "program unit: a power of two");
