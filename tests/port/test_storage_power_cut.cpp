@@ -8,6 +8,11 @@
 //
 // Each cut starts from the same flash image (a memcpy of a snapshot), so
 // every case is the same save interrupted at a different point.
+//
+// The same sweeps run the sliced save (begin_save + one step() per tick) on
+// a flash with erase / program latency, and a second sweep cuts the power
+// after every step of the sliced save (cut_power_now: in the middle of the
+// flash operation that step started, or between operations).
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -37,13 +42,23 @@ struct SweepResult {
 };
 
 enum class Before { kThreeSaves, kNothing };
+// How the interrupted save runs: save(), or the sliced save on a flash whose
+// erase takes 3 polls and program 2 (the latency is set for it only).
+enum class Mode { kSync, kSliced };
+constexpr std::uint32_t kSlicedErasePolls = 3;
+constexpr std::uint32_t kSlicedProgramPolls = 2;
+
+template <class Store>
+Status run_save(Mode mode, Store& s, const std::uint8_t* data, std::size_t size) {
+  return mode == Mode::kSync ? s.save(data, size) : sliced_save(s, data, size);
+}
 
 // `prev_size` / `new_size`: the committed blobs' and the interrupted save's
 // lengths. kNothing: the interrupted save is the flash's first.
 template <class Flash, class Store>
 SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::uint8_t* prev, std::uint8_t* next,
                   std::uint8_t* after, std::size_t prev_size, std::size_t new_size, Before before,
-                  bool both_damages, std::size_t post_save_stride) {
+                  bool both_damages, std::size_t post_save_stride, Mode mode = Mode::kSync) {
   SweepResult r;
   auto fail = [&r](const std::string& what) {
     if (r.failures++ == 0) { r.first_failure = what; }
@@ -61,12 +76,13 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
     }
   }
   std::memcpy(snapshot, flash.data(), Flash::kSizeBytes);
+  if (mode == Mode::kSliced) { flash.set_latency_polls(kSlicedErasePolls, kSlicedProgramPolls); }
 
   // The uninterrupted save, to learn how much it programs and erases.
   {
     const auto c0 = flash.counters();
     Store s(flash);
-    REQUIRE(s.save(next, new_size) == Status::kOk);
+    REQUIRE(run_save(mode, s, next, new_size) == Status::kOk);
     r.program_bytes = flash.counters().bytes_programmed - c0.bytes_programmed;
     r.erases = flash.counters().erases - c0.erases;
     r.program_calls = flash.counters().programs - c0.programs;
@@ -107,7 +123,7 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
     if (!is_new && must_be_new) { fail(o.str() + " (the completed save was lost)"); }
     if (is_new) { ++r.new_after_cut; }
     if (save_after) {
-      if (s.save(after, new_size) != Status::kOk) { fail(o.str() + ": the save after the reboot failed"); }
+      if (run_save(mode, s, after, new_size) != Status::kOk) { fail(o.str() + ": the save after the reboot failed"); }
       Store t(flash);
       const Status st2 = t.load(buf, Store::kMaxBlobBytes, &n);
       if (st2 != Status::kOk || n != new_size || std::memcmp(buf, after, n) != 0) {
@@ -122,7 +138,7 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
     for (const PowerCutDamage d : {PowerCutDamage::kNone, PowerCutDamage::kPartial}) {
       std::memcpy(flash.data(), snapshot, Flash::kSizeBytes);
       flash.cut_power_at_erase(e, d, static_cast<std::uint32_t>(e + 1));
-      if (primed.save(next, new_size) != Status::kStorageError || flash.powered()) {
+      if (run_save(mode, primed, next, new_size) != Status::kStorageError || flash.powered()) {
         fail("erase " + std::to_string(e) + ": the cut save did not fail");
       }
       reboot_and_check(e, false, false, true, "erase cut");
@@ -141,7 +157,8 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
       flash.cut_power_after_programmed_bytes(k, d, static_cast<std::uint32_t>(k * 2654435761U + 1U));
       // (The save that completes would move `primed` on: a fresh store then.)
       Store fresh(flash);
-      const Status st = (completes ? static_cast<iwpgpe::port::TwoSlotStoreBase&>(fresh) : primed).save(next, new_size);
+      const Status st = run_save(mode, completes ? static_cast<iwpgpe::port::TwoSlotStoreBase&>(fresh) : primed,
+                                 next, new_size);
       if (st != (completes ? Status::kOk : Status::kStorageError) || flash.powered() == !completes) {
         fail("K=" + std::to_string(k) + ": save returned " + iwpgpe::status_name(st));
       }
@@ -152,7 +169,108 @@ SweepResult sweep(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::
       ++r.cuts;
     }
   }
+  flash.set_latency_polls(0, 0);
   return r;
+}
+
+struct StepSweepResult {
+  std::size_t steps = 0;          // step() calls of the uninterrupted sliced save
+  std::size_t cuts = 0;           // interrupted saves checked
+  std::size_t new_after_cut = 0;  // cuts after which the new blob was loaded
+  std::size_t failures = 0;
+  std::string first_failure;
+};
+
+// The sliced save (latency erase_polls / program_polls) cut after every
+// number of steps S = 0 .. steps (S = steps: it completed), with each
+// damage: the power goes in the middle of the operation the S-th step left
+// running, or between operations. After the reboot load returns the
+// previous blob, or the new one only once the header's program has begun,
+// always the new one once step() said kDone; a save after it succeeds.
+template <class Flash, class Store>
+StepSweepResult sweep_steps(Flash& flash, std::uint8_t* snapshot, std::uint8_t* buf, std::uint8_t* prev,
+                            std::uint8_t* next, std::uint8_t* after, std::size_t prev_size, std::size_t new_size,
+                            Before before, std::uint32_t erase_polls, std::uint32_t program_polls) {
+  StepSweepResult r;
+  auto fail = [&r](const std::string& what) {
+    if (r.failures++ == 0) { r.first_failure = what; }
+  };
+  flash.set_latency_polls(0, 0);
+  flash.erase_all();
+  flash.set_require_erased(true);
+  make_blob(3, prev, prev_size);
+  make_blob(4, next, new_size);
+  make_blob(5, after, new_size);
+  if (before == Before::kThreeSaves) {
+    Store s(flash);
+    for (std::uint32_t id = 1; id <= 3; ++id) {
+      make_blob(id, buf, prev_size);
+      REQUIRE(s.save(buf, prev_size) == Status::kOk);
+    }
+  }
+  std::memcpy(snapshot, flash.data(), Flash::kSizeBytes);
+  flash.set_latency_polls(erase_polls, program_polls);
+  // A store that has loaded at boot, as the controller's.
+  auto booted = [&](Store& s) {
+    std::size_t n = 0;
+    const Status st = s.load(buf, Store::kMaxBlobBytes, &n);
+    REQUIRE(st == (before == Before::kThreeSaves ? Status::kOk : Status::kNoData));
+  };
+  {
+    Store s(flash);
+    booted(s);
+    REQUIRE(sliced_save(s, next, new_size, &r.steps) == Status::kOk);
+  }
+  // The header program starts at step steps - max(1, program_polls) + 1 (1-based).
+  const std::size_t header_steps = program_polls > 0U ? program_polls : 1U;
+  const std::size_t header_started = r.steps - header_steps;
+  for (std::size_t cut_after = 0; cut_after <= r.steps; ++cut_after) {
+    for (const PowerCutDamage d : {PowerCutDamage::kNone, PowerCutDamage::kPartial}) {
+      std::memcpy(flash.data(), snapshot, Flash::kSizeBytes);
+      std::ostringstream o;
+      o << "cut after " << cut_after << " of " << r.steps << " steps, damage " << static_cast<int>(d);
+      {
+        Store s(flash);
+        booted(s);
+        REQUIRE(s.begin_save(next, new_size) == Status::kOk);
+        SaveStep last = SaveStep::kBusy;
+        for (std::size_t i = 0; i < cut_after; ++i) { last = s.step(); }
+        const bool completed = cut_after == r.steps;
+        if (last != (completed ? SaveStep::kDone : SaveStep::kBusy)) { fail(o.str() + ": unexpected step result"); }
+        flash.cut_power_now(d, static_cast<std::uint32_t>(cut_after * 2654435761U + 7U));
+        if (!completed && s.step() != SaveStep::kFailed) { fail(o.str() + ": the step after the cut did not fail"); }
+      }
+      flash.power_on();
+      Store s(flash);
+      std::size_t n = 0;
+      const Status st = s.load(buf, Store::kMaxBlobBytes, &n);
+      const bool is_prev = before == Before::kThreeSaves && st == Status::kOk && n == prev_size &&
+                           std::memcmp(buf, prev, n) == 0;
+      const bool is_new = st == Status::kOk && n == new_size && std::memcmp(buf, next, n) == 0;
+      const bool nothing = before == Before::kNothing && (st == Status::kNoData || st == Status::kCorruptData);
+      o << ": load " << iwpgpe::status_name(st) << " n=" << n;
+      if (!(is_prev || is_new || nothing)) { fail(o.str() + " (neither the previous nor the new blob)"); }
+      if (is_new && cut_after < header_started) { fail(o.str() + " (the new blob before its header)"); }
+      if (!is_new && cut_after == r.steps) { fail(o.str() + " (the completed save was lost)"); }
+      if (is_new) { ++r.new_after_cut; }
+      if (sliced_save(s, after, new_size) != Status::kOk) { fail(o.str() + ": the save after the reboot failed"); }
+      Store t(flash);
+      if (t.load(buf, Store::kMaxBlobBytes, &n) != Status::kOk || n != new_size ||
+          std::memcmp(buf, after, n) != 0) {
+        fail(o.str() + ": the save after the reboot did not load back");
+      }
+      ++r.cuts;
+    }
+  }
+  flash.set_latency_polls(0, 0);
+  return r;
+}
+
+void report_steps(const char* name, const StepSweepResult& r) {
+  INFO(name << ": " << r.steps << " steps, " << r.cuts << " cuts, new blob after " << r.new_after_cut);
+  INFO("first failure: " << r.first_failure);
+  CHECK(r.failures == 0U);
+  CHECK(r.cuts == 2U * (r.steps + 1U));
 }
 
 void report(const char* name, const SweepResult& r) {
@@ -178,11 +296,21 @@ std::uint8_t g_after[BigStore::kMaxBlobBytes];
 // of damage, the save after the reboot at every cut.
 template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kUnit>
 SweepResult sweep_every_cut(RamFlash<kSectorBytes, kSectorCount, kUnit>& flash, std::size_t prev_size,
-                            std::size_t new_size, Before before) {
+                            std::size_t new_size, Before before, Mode mode = Mode::kSync) {
   static std::uint8_t snapshot[kSectorBytes * kSectorCount];  // sweep() fills it before reading it
   using Store = TwoSlotStore<kSectorBytes, kSectorCount / 2, kUnit>;
   return sweep<RamFlash<kSectorBytes, kSectorCount, kUnit>, Store>(flash, snapshot, g_buf, g_prev, g_next, g_after,
-                                                                    prev_size, new_size, before, true, 1);
+                                                                    prev_size, new_size, before, true, 1, mode);
+}
+
+template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kUnit>
+StepSweepResult sweep_every_step(RamFlash<kSectorBytes, kSectorCount, kUnit>& flash, std::size_t prev_size,
+                                 std::size_t new_size, Before before, std::uint32_t erase_polls,
+                                 std::uint32_t program_polls) {
+  static std::uint8_t snapshot[kSectorBytes * kSectorCount];  // sweep_steps() fills it before reading it
+  using Store = TwoSlotStore<kSectorBytes, kSectorCount / 2, kUnit>;
+  return sweep_steps<RamFlash<kSectorBytes, kSectorCount, kUnit>, Store>(
+      flash, snapshot, g_buf, g_prev, g_next, g_after, prev_size, new_size, before, erase_polls, program_polls);
 }
 
 }  // namespace
@@ -225,4 +353,65 @@ TEST_CASE("power cut: a 24,000-byte save cut at every one of its 24,024 programm
   CHECK(r.program_bytes == 24024U);
   CHECK(r.erases == 6U);
   CHECK(r.cuts == 2U * 6U + 24025U);
+}
+
+// ---- the sliced save --------------------------------------------------------
+
+TEST_CASE("power cut, sliced save: a 300-byte save cut at every byte and every erase, 1-byte unit, latency 3/2") {
+  static RamFlash<256, 4, 1> flash;
+  const SweepResult r = sweep_every_cut(flash, 297, 300, Before::kThreeSaves, Mode::kSliced);
+  report("sliced, unit 1", r);
+  CHECK(r.program_bytes == 320U);
+  CHECK(r.erases == 2U);
+  CHECK(r.cuts == 2U * 2U + 2U * 321U);
+  CHECK(r.first_new_cut >= 316U);
+}
+
+TEST_CASE("power cut, sliced save: a 333-byte save cut at every byte and every erase, 16-byte unit") {
+  static RamFlash<128, 8, 16> flash;
+  const SweepResult r = sweep_every_cut(flash, 330, 333, Before::kThreeSaves, Mode::kSliced);
+  report("sliced, unit 16", r);
+  CHECK(r.program_bytes == 336U + 32U);
+  CHECK(r.erases == 3U);
+}
+
+TEST_CASE("power cut, sliced save: the very first sliced save cut at every byte leaves no data (or the blob)") {
+  static RamFlash<256, 4, 1> flash;
+  const SweepResult r = sweep_every_cut(flash, 0, 300, Before::kNothing, Mode::kSliced);
+  report("sliced, first save", r);
+}
+
+TEST_CASE("power cut, sliced save: a 24,000-byte sliced save cut at every programmed byte and erase") {
+  const SweepResult r = sweep<BigFlash, BigStore>(g_big_flash, g_big_snapshot, g_buf, g_prev, g_next, g_after,
+                                                  23997, 24000, Before::kThreeSaves, false, 64, Mode::kSliced);
+  report("sliced, 24,000 bytes, unit 8", r);
+  CHECK(r.program_bytes == 24024U);
+  CHECK(r.erases == 6U);
+  CHECK(r.cuts == 2U * 6U + 24025U);
+}
+
+TEST_CASE("power cut, sliced save: cut after every step (mid-operation or between), latencies 0/0, 1/1, 3/2, 5/4") {
+  static RamFlash<256, 4, 1> flash;
+  for (const auto& lat : {std::pair<std::uint32_t, std::uint32_t>{0, 0}, {1, 1}, {3, 2}, {5, 4}}) {
+    INFO("latency " << lat.first << "/" << lat.second);
+    const StepSweepResult r = sweep_every_step(flash, 297, 300, Before::kThreeSaves, lat.first, lat.second);
+    report_steps("300 bytes, unit 1", r);
+    CHECK(r.new_after_cut >= 2U);  // at least the completed save, both damages
+  }
+}
+
+TEST_CASE("power cut, sliced save: cut after every step, 16-byte unit (tail unit, padded header), first save") {
+  static RamFlash<128, 8, 16> flash;
+  report_steps("333 bytes, unit 16", sweep_every_step(flash, 330, 333, Before::kThreeSaves, 2, 3));
+  static RamFlash<256, 4, 1> first;
+  report_steps("first save", sweep_every_step(first, 0, 300, Before::kNothing, 3, 2));
+}
+
+TEST_CASE("power cut, sliced save: a 24,000-byte sliced save cut after every one of its steps") {
+  static std::uint8_t snapshot[BigFlash::kSizeBytes];
+  const StepSweepResult r = sweep_steps<BigFlash, BigStore>(g_big_flash, snapshot, g_buf, g_prev, g_next, g_after,
+                                                            23997, 24000, Before::kThreeSaves, 20, 1);
+  report_steps("24,000 bytes, unit 8, latency 20/1", r);
+  std::printf("power cut sweep, sliced 24,000-byte save: %zu steps (latency 20/1), %zu cuts, new blob after %zu\n",
+              r.steps, r.cuts, r.new_after_cut);
 }
