@@ -4,6 +4,7 @@
 // reason and the context keeps running untouched.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -104,4 +105,67 @@ TEST_CASE("a bad checkpoint is refused with its reason and the context runs on u
   CHECK(iwpgpe_save(nullptr, good.data(), good.size(), &written) == IWPGPE_INVALID_CONFIG);
   CHECK(iwpgpe_load(nullptr, good.data(), good.size()) == IWPGPE_INVALID_CONFIG);
   CHECK(std::string(iwpgpe_status_name(IWPGPE_SHAPE_MISMATCH)) == "shape_mismatch");
+}
+
+TEST_CASE("the sliced save gives iwpgpe_save's bytes, for every piece size, and is the state at its begin",
+          "[checkpoint]") {
+  for (int task : {IWPGPE_TASK_REACHING, IWPGPE_TASK_CART_POLE}) {
+    CAPTURE(task);
+    const iwpgpe_config c = small(task, 6);
+    Context a(c);
+    a.run_trials(7);
+    a.run(37);
+    const std::vector<std::uint8_t> whole = a.save();
+    const std::size_t size = whole.size();
+    for (const std::size_t piece : {std::size_t{1}, std::size_t{3}, std::size_t{256}, std::size_t{2048}, size - 4,
+                                    size, size * 2}) {
+      CAPTURE(piece);
+      std::vector<std::uint8_t> buf(size, 0xA5);
+      iwpgpe_save_job job;
+      REQUIRE(iwpgpe_save_begin(a.ctx, buf.data(), buf.size(), &job) == IWPGPE_OK);
+      std::size_t written = 1;
+      std::size_t steps = 0;
+      while (written == 0U || steps == 0U) {
+        REQUIRE(iwpgpe_save_step(&job, piece, &written) == IWPGPE_OK);
+        ++steps;
+        REQUIRE(steps <= size);
+      }
+      CHECK(written == size);
+      CHECK(steps == std::max<std::size_t>(1U, (size - 4U + piece - 1U) / piece));
+      CHECK((buf == whole));
+      REQUIRE(iwpgpe_save_step(&job, piece, &written) == IWPGPE_OK);  // complete: stays complete
+      CHECK(written == size);
+    }
+    // The snapshot is taken at begin: the learner running on in between
+    // does not change the bytes.
+    std::vector<std::uint8_t> buf(size);
+    iwpgpe_save_job job;
+    REQUIRE(iwpgpe_save_begin(a.ctx, buf.data(), buf.size(), &job) == IWPGPE_OK);
+    std::size_t written = 0;
+    REQUIRE(iwpgpe_save_step(&job, 1000, &written) == IWPGPE_OK);
+    a.run_trials(4);  // an update in between
+    CHECK_FALSE((a.save() == whole));
+    while (written == 0U) { REQUIRE(iwpgpe_save_step(&job, 1000, &written) == IWPGPE_OK); }
+    CHECK((buf == whole));
+  }
+}
+
+TEST_CASE("the sliced save refuses what iwpgpe_save refuses, and a step without a job", "[checkpoint]") {
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING, 6);
+  Context a(c);
+  std::vector<std::uint8_t> buf(iwpgpe_checkpoint_size(IWPGPE_TASK_REACHING));
+  iwpgpe_save_job job;
+  std::size_t written = 7;
+  CHECK(iwpgpe_save_begin(a.ctx, buf.data(), buf.size(), nullptr) == IWPGPE_INVALID_CONFIG);
+  CHECK(iwpgpe_save_begin(nullptr, buf.data(), buf.size(), &job) == IWPGPE_INVALID_CONFIG);
+  CHECK(job.state == 0U);
+  CHECK(iwpgpe_save_step(&job, 64, &written) == IWPGPE_INVALID_CONFIG);
+  CHECK(written == 0U);
+  CHECK(iwpgpe_save_begin(a.ctx, buf.data(), buf.size() - 1, &job) == IWPGPE_TRUNCATED);
+  CHECK(job.state == 0U);
+  CHECK(iwpgpe_save_begin(a.ctx, nullptr, buf.size(), &job) == IWPGPE_TRUNCATED);
+  CHECK(iwpgpe_save_step(nullptr, 64, &written) == IWPGPE_INVALID_CONFIG);
+  REQUIRE(iwpgpe_save_begin(a.ctx, buf.data(), buf.size(), &job) == IWPGPE_OK);
+  CHECK(iwpgpe_save_step(&job, 0, &written) == IWPGPE_INVALID_CONFIG);
+  CHECK(job.crc_done == 0U);
 }

@@ -86,9 +86,9 @@ class Writer {
  public:
   constexpr Writer(std::uint8_t* data, std::size_t size) noexcept : data_(data), size_(size) {}
 
-  void u8(std::uint8_t v) noexcept { put(v, 1U); }
-  void u16(std::uint16_t v) noexcept { put(v, 2U); }
-  void u32(std::uint32_t v) noexcept { put(v, 4U); }
+  void u8(std::uint8_t v) noexcept { put32(v, 1U); }
+  void u16(std::uint16_t v) noexcept { put32(v, 2U); }  // n is 1, 2 or 4
+  void u32(std::uint32_t v) noexcept { put32(v, 4U); }
   void u64(std::uint64_t v) noexcept { put(v, 8U); }
   void boolean(bool v) noexcept { u8(v ? 1U : 0U); }
   template <typename S>
@@ -125,6 +125,20 @@ class Writer {
       return false;
     }
     return true;
+  }
+  // The same bytes as put() with 32-bit shifts: a 64-bit shift per byte is a
+  // library call or a long sequence on a 32-bit core (the save's cost on the
+  // Cortex-M4F: see iwpgpe_save in iwpgpe_c/iwpgpe.h).
+  void put32(std::uint32_t v, std::size_t n) noexcept {
+    if (!room(n)) { return; }
+    std::uint8_t* const d = data_ + pos_;
+    d[0] = static_cast<std::uint8_t>(v);
+    if (n > 1U) { d[1] = static_cast<std::uint8_t>(v >> 8U); }
+    if (n > 2U) {
+      d[2] = static_cast<std::uint8_t>(v >> 16U);
+      d[3] = static_cast<std::uint8_t>(v >> 24U);
+    }
+    pos_ += n;
   }
   void put(std::uint64_t v, std::size_t n) noexcept {
     if (!room(n)) { return; }

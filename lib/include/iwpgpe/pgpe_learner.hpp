@@ -252,6 +252,13 @@ class PgpeLearner {
   /// size, 0 on failure. Cost: O(kCheckpointBytes), one CRC pass; no memory.
   Status save(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept;
 
+  /// save() without the CRC pass: every byte of save()'s blob but its last
+  /// four (the CRC-32 of the bytes before them), which are left zero — the
+  /// snapshot of a sliced save (iwpgpe_save_begin), which CRCs in pieces
+  /// later and writes them. The same failures; cost O(kCheckpointBytes)
+  /// without the CRC (about a third of save()'s on the Cortex-M4F); no memory.
+  Status save_unsealed(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept;
+
   /// Checks `size` bytes as a checkpoint of this learner type without
   /// loading it. Returns kOk, kTruncated (too short), kCorruptData (magic,
   /// CRC, or a field out of range / inconsistent), kVersionMismatch or
@@ -608,6 +615,12 @@ template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCa
 Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::save(std::uint8_t* out, std::size_t capacity,
                                                                   std::size_t* written) const noexcept {
   return detail::PgpeCheckpoint<PgpeLearner>::save(*this, out, capacity, written);
+}
+
+template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>
+Status PgpeLearner<Scalar, P, Capacity, GenerationCapacity>::save_unsealed(std::uint8_t* out, std::size_t capacity,
+                                                                           std::size_t* written) const noexcept {
+  return detail::PgpeCheckpoint<PgpeLearner>::save(*this, out, capacity, written, false);
 }
 
 template <typename Scalar, int P, std::size_t Capacity, std::size_t GenerationCapacity>

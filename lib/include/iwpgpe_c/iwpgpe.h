@@ -462,9 +462,45 @@ size_t iwpgpe_checkpoint_size(int task);
  *  saving changes nothing. Returns IWPGPE_OK, IWPGPE_INVALID_CONFIG (NULL or
  *  invalid ctx) or IWPGPE_TRUNCATED (NULL buffer or capacity below
  *  iwpgpe_checkpoint_size of the ctx's task; nothing written, *written 0).
- *  Cost O(checkpoint size), one CRC pass; no memory; may run inside a tick
- *  budget (~23 KB for reaching). */
+ *  Cost O(checkpoint size), one CRC pass; no memory. Measured on the
+ *  Cortex-M4F (reaching, 16,619 bytes, -Os): 219,900 instructions, 182,800
+ *  of them the CRC — over a 1 ms tick's budget there: use the sliced save
+ *  below from a control loop. */
 int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t* written);
+
+/* ---- the sliced save: iwpgpe_save's bytes, the CRC in bounded pieces -------
+ * iwpgpe_save_begin writes the checkpoint without its CRC — the snapshot of
+ * the learner at that call, about a sixth of iwpgpe_save's cost — then each
+ * iwpgpe_save_step CRCs at most max_bytes more of it (one call per tick),
+ * the last one writing the CRC: the buffer then holds exactly iwpgpe_save's
+ * bytes. The learner may run on between the calls (the snapshot is in the
+ * buffer); the buffer must not change until the job is complete. */
+
+/** A sliced save's state: the caller's (static or on the stack), its
+ *  fields the library's. */
+typedef struct iwpgpe_save_job {
+  unsigned char* buffer;
+  size_t size;     /* the checkpoint's bytes */
+  size_t crc_done; /* bytes CRC'd so far */
+  uint32_t crc;    /* the running CRC-32 register */
+  uint32_t state;  /* 0: no job, 1: CRC under way, 2: complete */
+} iwpgpe_save_job;
+
+/** Starts a sliced save of ctx's learner into `buffer`: every byte of
+ *  iwpgpe_save's checkpoint but its last four. Returns what iwpgpe_save
+ *  would (job NULL: IWPGPE_INVALID_CONFIG); on a failure the job is empty
+ *  (state 0). Cost O(checkpoint size) without the CRC: measured 37,100
+ *  instructions on the Cortex-M4F (reaching, -Os); no memory. */
+int iwpgpe_save_begin(const iwpgpe_context* ctx, void* buffer, size_t capacity, iwpgpe_save_job* job);
+
+/** CRCs at most `max_bytes` (> 0) more bytes of the job's checkpoint; the
+ *  call that reaches the end writes the CRC-32 into its last four bytes.
+ *  *written (may be NULL): 0 while bytes remain, the checkpoint's size once
+ *  it is complete (that call and every later one). Returns IWPGPE_OK, or
+ *  IWPGPE_INVALID_CONFIG (job NULL or empty, max_bytes 0; nothing done).
+ *  Cost O(max_bytes): about 11 instructions a byte on the Cortex-M4F;
+ *  no memory. */
+int iwpgpe_save_step(iwpgpe_save_job* job, size_t max_bytes, size_t* written);
 
 /** Replaces the learner's state with the checkpoint in `data` (`size`
  *  bytes, extra bytes ignored) and disarms: phase IWPGPE_PHASE_FAULT, reason

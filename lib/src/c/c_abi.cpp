@@ -15,7 +15,9 @@
 #include <new>
 #include <type_traits>
 
+#include "iwpgpe/checkpoint.hpp"
 #include "iwpgpe/control/exploration.hpp"
+#include "iwpgpe/crc32.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
@@ -481,6 +483,43 @@ int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t
   return visit(ctx, [&](const auto& c) {
     return static_cast<int>(c.learner().save(static_cast<std::uint8_t*>(buffer), capacity, written));
   });
+}
+
+int iwpgpe_save_begin(const iwpgpe_context* ctx, void* buffer, size_t capacity, iwpgpe_save_job* job) {
+  if (job == nullptr) { return IWPGPE_INVALID_CONFIG; }
+  *job = iwpgpe_save_job{};
+  if (!valid(ctx)) { return IWPGPE_INVALID_CONFIG; }
+  auto* const out = static_cast<std::uint8_t*>(buffer);
+  size_t written = 0;
+  const int st = visit(ctx, [&](const auto& c) {
+    return static_cast<int>(c.learner().save_unsealed(out, capacity, &written));
+  });
+  if (st != IWPGPE_OK) { return st; }
+  job->buffer = out;
+  job->size = written;
+  job->crc = iwpgpe::kCrc32Initial;
+  job->state = 1U;
+  return IWPGPE_OK;
+}
+
+int iwpgpe_save_step(iwpgpe_save_job* job, size_t max_bytes, size_t* written) {
+  if (written != nullptr) { *written = 0U; }
+  if (job == nullptr || job->state == 0U || max_bytes == 0U) { return IWPGPE_INVALID_CONFIG; }
+  if (job->state == 1U) {
+    const size_t body = job->size - iwpgpe::checkpoint::kTrailerBytes;
+    const size_t n = body - job->crc_done < max_bytes ? body - job->crc_done : max_bytes;
+    job->crc = iwpgpe::crc32_update(job->crc, job->buffer + job->crc_done, n);
+    job->crc_done += n;
+    if (job->crc_done == body) {
+      const std::uint32_t crc = iwpgpe::crc32_finish(job->crc);
+      for (size_t i = 0; i < iwpgpe::checkpoint::kTrailerBytes; ++i) {
+        job->buffer[body + i] = static_cast<std::uint8_t>(crc >> (8U * i));
+      }
+      job->state = 2U;
+    }
+  }
+  if (job->state == 2U && written != nullptr) { *written = job->size; }
+  return IWPGPE_OK;
 }
 
 int iwpgpe_load(iwpgpe_context* ctx, const void* data, size_t size) {

@@ -37,12 +37,14 @@ constexpr checkpoint::Signature learner_signature(checkpoint::LearnerKind kind, 
 }
 
 /// Writes one blob of `total_size` bytes into `out`: the header of
-/// `signature`, then `body(writer)` (the payload), then the CRC trailer.
+/// `signature`, then `body(writer)` (the payload), then the CRC trailer —
+/// or, with `seal` false, four zero bytes in its place (the sliced save:
+/// the caller CRCs bytes [0, total_size - 4) in pieces and writes them).
 /// Fails with kTruncated (out null or capacity < total_size; nothing
 /// written). `written` (may be null) gets the size, 0 on failure.
 template <class Body>
 Status save_blob(const checkpoint::Signature& signature, std::size_t total_size, std::uint8_t* out,
-                 std::size_t capacity, std::size_t* written, Body&& body) noexcept {
+                 std::size_t capacity, std::size_t* written, Body&& body, bool seal = true) noexcept {
   if (written != nullptr) { *written = 0U; }
   if (out == nullptr || capacity < total_size) { return Status::kTruncated; }
   checkpoint::Writer w(out, total_size);
@@ -50,7 +52,7 @@ Status save_blob(const checkpoint::Signature& signature, std::size_t total_size,
   body(w);
   w.zeros(checkpoint::kTrailerBytes);
   if (!w.ok() || w.position() != total_size) { return Status::kTruncated; }  // unreachable: sized by the codec
-  checkpoint::seal(out, total_size);
+  if (seal) { checkpoint::seal(out, total_size); }
   if (written != nullptr) { *written = total_size; }
   return Status::kOk;
 }

@@ -104,7 +104,9 @@ struct PgpeCheckpoint {
     return learner_signature<Scalar>(checkpoint::LearnerKind::kPgpe, P, 0, C, G);
   }
 
-  static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written) noexcept {
+  /// seal false: the trailer left zero (save_blob).
+  static Status save(const Learner& l, std::uint8_t* out, std::size_t capacity, std::size_t* written,
+                     bool seal = true) noexcept {
     return save_blob(signature(), kBytes, out, capacity, written, [&l](checkpoint::Writer& w) noexcept {
       write_config(w, l.config_);
       w.reals(l.distribution_.mean, P);
@@ -155,7 +157,7 @@ struct PgpeCheckpoint {
         w.reals(g->distribution.stddev, P);
         w.u32(g->generation);
       }
-    });
+    }, seal);
   }
 
   /// Framing, then every field (kApply = false: nothing is written). With
