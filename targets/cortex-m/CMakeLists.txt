@@ -70,8 +70,15 @@ iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgp
 # see a full window (N' = 32 = 16 generations of N = 2 after 16 updates), and
 # the 1024-NOP calibration row; its whole-update row is checked by
 # fw:cost-bench-mps2-an386, its other figures are for targets/cortex-m/README.md.
-iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching
-  DEFINES FW_UPDATES=24 FW_CALIBRATION=1)
+iwpgpe_fw_program(iwpgpe-fw-reaching-bench SOURCES reaching_main.c fw_store.cpp OBJECTS iwpgpe_fw_sim
+  ABI iwpgpe::c_reaching DEFINES FW_UPDATES=24 FW_CALIBRATION=1 FW_SAVE=1)
+target_link_libraries(iwpgpe-fw-reaching-bench PRIVATE iwpgpe::port)
+# The checkpoint save after every update (FW_SAVE, fw_store.cpp: the two-slot
+# store on a RAM flash model with erase/program latency in ticks) in a short
+# image: the resume test (fw:save-resume-<board>) runs it three times.
+iwpgpe_fw_program(iwpgpe-fw-reaching-save SOURCES reaching_main.c fw_store.cpp OBJECTS iwpgpe_fw_sim
+  ABI iwpgpe::c_reaching DEFINES FW_UPDATES=6 FW_SAVE=1)
+target_link_libraries(iwpgpe-fw-reaching-save PRIVATE iwpgpe::port)
 iwpgpe_fw_program(iwpgpe-fw-selftest SOURCES selftest.cpp)
 target_link_libraries(iwpgpe-fw-selftest PRIVATE iwpgpe::port)  # the two-slot store and its RAM flash model
 
@@ -84,7 +91,8 @@ if(IWPGPE_HOST)
 endif()
 
 # ---- cross build: the images under QEMU, their symbols, the host twin ------
-foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-selftest)
+foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-selftest iwpgpe-fw-reaching-save
+        iwpgpe-fw-reaching-bench)
   string(REPLACE "iwpgpe-fw-" "" short ${image})
   add_test(NAME fw:${short}-no-heap-symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}>
@@ -111,8 +119,10 @@ add_test(NAME fw:cost-${board}
     -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
 set_tests_properties(fw:cost-${board} PROPERTIES TIMEOUT 180)
 # ... and the bench image's whole update at a full window (cost,update_whole:
-# updates 16..24, the sum of each one's slices) against its row, the same
-# 10 % margin; the board and build type of the issue-33 goals (~11 s).
+# updates 16..24, the sum of each one's slices) and its checkpoint save's
+# ticks (cost,save: the 24 saves, every tick of each; its worst also within
+# the tick budget) against their rows, the same 10 % margin; the board and
+# build type of the issue-33 goals (~20 s).
 if(IWPGPE_QEMU_MACHINE STREQUAL "mps2-an386" AND CMAKE_BUILD_TYPE STREQUAL "MinSizeRel")
   add_test(NAME fw:cost-bench-${board}
     COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
@@ -120,6 +130,18 @@ if(IWPGPE_QEMU_MACHINE STREQUAL "mps2-an386" AND CMAKE_BUILD_TYPE STREQUAL "MinS
       -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching-bench -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
   set_tests_properties(fw:cost-bench-${board} PROPERTIES TIMEOUT 180)
 endif()
+
+# The checkpoint save's resume: the save image run three times under QEMU
+# (check_resume.cmake): uninterrupted to 6 updates; to 3 updates, its flash
+# model written to a host file at exit; a new process from that file, which
+# resumes from the checkpoint of update 3 and must continue the
+# uninterrupted curve (~12 s).
+add_test(NAME fw:save-resume-${board}
+  COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
+    -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching-save> -DFLASH_FILE=${CMAKE_CURRENT_BINARY_DIR}/save-resume-flash.bin
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.cmake)
+set_tests_properties(fw:save-resume-${board} PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "continue the uninterrupted curve")
 
 # The profile tool against the image's own figure: the middle tick of a
 # rollout single-stepped through QEMU's gdbstub (profile.py, every offset

@@ -14,7 +14,10 @@
 # baseline. Besides, every phase's worst tick must fit TICK_BUDGET_INSTR
 # instructions (default 100,000: 1 ms at 100 MHz), baseline or not; the
 # update_whole row (a whole update at a full window, the sum of its slices)
-# is held to its baseline like a phase, but it is not a tick.
+# is held to its baseline like a phase, but it is not a tick. The save row
+# (cost,save,<saves>,<mean>,<max>: the ticks of the checkpoint saves, each
+# the controller's tick plus the save's piece) is a tick: held to its
+# baseline and to the budget (100,000 instructions = 160,000 counts).
 # Cost: one firmware run (~5 s under QEMU).
 foreach(v QEMU IMAGE BASELINE KEY)
   if(NOT ${v})

@@ -29,6 +29,17 @@ uint32_t fw_calibrate(void);
 /** Peak stack use in bytes since reset (painted stack); 0 on the host. */
 uint32_t fw_stack_peak(void);
 
+/** The program's command line (semihosting SYS_GET_CMDLINE: QEMU's
+ *  -semihosting-config arg=...), NUL-terminated in buf; "" when there is
+ *  none (the host twins). */
+void fw_cmdline(char* buf, uint32_t size);
+/** Reads up to `size` bytes of the host file `path` into buf (semihosting
+ *  SYS_OPEN/SYS_READ): the bytes read, or -1 when it cannot be opened. */
+int32_t fw_file_read(const char* path, void* buf, uint32_t size);
+/** Writes `size` bytes to the host file `path` (created or truncated):
+ *  0, or -1 on failure. */
+int32_t fw_file_write(const char* path, const void* buf, uint32_t size);
+
 /* ---- text formatting into fw_puts (no stdio in the image) ---- */
 void fw_put_u32(uint32_t value);
 void fw_put_u64(uint64_t value); /* all 64 bits (newlib-nano's printf lacks %llu) */

@@ -61,5 +61,12 @@ SECTIONS
     __stack_top = .;
   } > RAM
 
+  /* The RAM model of the checkpoint flash (fw_store.cpp), apart from .bss:
+   * it stands for the part's flash; images without it have it empty. */
+  .fw_flash (NOLOAD) : ALIGN(8)
+  {
+    KEEP(*(.fw_flash))
+  } > RAM
+
   /DISCARD/ : { *(.fini_array*) *(.note.GNU-stack) }
 }

@@ -14,7 +14,13 @@
  * Build-time choices: FW_UPDATES (3), FW_SEED (1; any 64-bit value, printed
  * whole in the "# reaching" header line), FW_PRESET_PAPER (0: the
  * library default learner; 1: iwpgpe_paper_config), FW_CALIBRATION (0; 1:
- * also the cost of 1024 NOPs, the bench image's -icount calibration). */
+ * also the cost of 1024 NOPs, the bench image's -icount calibration),
+ * FW_SAVE (0; 1: a checkpoint saved after every update, sliced over the
+ * ticks that follow it — see "Checkpoint save" below — and the
+ * cost,save row). With FW_SAVE the command line (QEMU: -semihosting-config
+ * arg=...) may give updates=<n> (instead of FW_UPDATES) and flash=<host
+ * file>: the flash model is read from that file at start, when it exists,
+ * the run resuming from its newest checkpoint, and written to it at exit. */
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
@@ -34,6 +40,15 @@
 #endif
 #ifndef FW_CALIBRATION
 #define FW_CALIBRATION 0
+#endif
+#ifndef FW_SAVE
+#define FW_SAVE 0
+#endif
+#if FW_SAVE
+#include "fw_store.h"
+/* Checkpoint bytes CRC'd per tick by iwpgpe_save_step (~17.6 counts, 11
+ * instructions a byte on the M4F: ~36,000 counts a tick). */
+#define FW_SAVE_CRC_BYTES 2048u
 #endif
 #define FW_MAX_TICKS_PER_TRIAL 20000u
 
@@ -65,6 +80,21 @@ typedef struct runner {
    * N' rollouts (16 for the default's N 2, N' 32). */
   phase_cost steady;
   uint32_t steady_from;
+#if FW_SAVE
+  /* Checkpoint save: after each update, in the ticks that follow it, one
+   * bounded piece of work per tick beside the controller's tick. */
+  int save_stage;            /* 0 idle, 1 CRC (iwpgpe_save_step), 2 flash (fw_store_step) */
+  uint32_t saved_updates;    /* out.updates the last capture was of */
+  iwpgpe_save_job job;
+  phase_cost save;           /* per tick of a save: the controller's tick + the save's piece */
+  uint32_t saves, save_failures, saves_late, save_ticks_max;
+  uint32_t save_ticks;       /* ticks of the save in flight */
+  uint32_t worst_tick, worst_piece; /* the worst save tick: the controller's counts and the piece's */
+  int worst_phase, worst_stage;     /* its phase and save stage (0 = the capture) */
+  int save_on;               /* 0 while a resume re-arms */
+  uint32_t updates_base;     /* updates before this process (a resume's), out.updates counts the rest */
+  uint32_t trials;           /* learning trials so far, the resumed ones included */
+#endif
 } runner;
 
 /* Where targets/cortex-m/profile.py finds what it reads in the image —
@@ -103,6 +133,63 @@ __attribute__((noinline)) void fw_controller_tick(iwpgpe_context* ctx, const iwp
   iwpgpe_tick(ctx, in, out);
 }
 
+#if FW_SAVE
+/* The run record: its 60-byte header (the update and trial counts), then
+ * the learner's checkpoint. */
+static unsigned char g_blob[FW_RUN_HEADER_BYTES + IWPGPE_REACHING_CHECKPOINT_SIZE];
+
+/* One tick's piece of the checkpoint save; returns its counts.
+ * Stage 0 -> 1 (the capture): once an update has ended (out.updates moved
+ * on, the phase past the update), iwpgpe_save_begin writes the checkpoint
+ * but its CRC into g_blob behind the run record's header (written too) —
+ * the learner's state at that tick, the snapshot:
+ * the learner runs on afterwards (homing, the evaluation trial, the next
+ * rollouts) without touching it. Stage 1: FW_SAVE_CRC_BYTES of its CRC a
+ * tick, the last piece writing it (g_blob is then iwpgpe_save's bytes).
+ * Stage 2: the two-slot store's sliced save, one step a tick (one flash
+ * poll/start, 256 bytes CRC'd and read back). An update that ends while a
+ * save is in flight is captured when it is over (counted in saves_late). */
+static uint32_t save_piece(runner* r) {
+  const uint32_t t0 = fw_counter();
+  size_t written = 0;
+  int st;
+  if (r->save_stage == 0 && r->out.updates != r->saved_updates && r->out.phase != IWPGPE_PHASE_UPDATE) {
+    if (r->out.updates != r->saved_updates + 1u && r->saved_updates != 0u) { ++r->saves_late; }
+    r->saved_updates = r->out.updates;
+    st = iwpgpe_save_begin(r->ctx, g_blob + FW_RUN_HEADER_BYTES, sizeof g_blob - FW_RUN_HEADER_BYTES, &r->job);
+    if (st == IWPGPE_OK &&
+        fw_run_encode(g_blob, r->updates_base + r->out.updates, r->trials, IWPGPE_REACHING_CHECKPOINT_SIZE) != 0) {
+      st = IWPGPE_INVALID_CONFIG;
+    }
+    if (st == IWPGPE_OK) {
+      r->save_stage = 1;
+      r->save_ticks = 0u;
+    } else {
+      ++r->save_failures;
+    }
+  } else if (r->save_stage == 1) {
+    (void)iwpgpe_save_step(&r->job, FW_SAVE_CRC_BYTES, &written);
+    if (written > 0u) {
+      if (fw_store_begin_save(g_blob, FW_RUN_HEADER_BYTES + written) == IWPGPE_OK) {
+        r->save_stage = 2;
+      } else {
+        r->save_stage = 0;
+        ++r->save_failures;
+      }
+    }
+  } else if (r->save_stage == 2) {
+    st = fw_store_step();
+    if (st != 0) {
+      r->save_stage = 0;
+      if (st > 0) { ++r->saves; } else { ++r->save_failures; }
+    }
+  } else {
+    return 0u;
+  }
+  return (fw_counter() - t0) & FW_COUNTER_MASK;
+}
+#endif
+
 static void tick(runner* r) {
   uint32_t t0, dt;
   phase_cost* c;
@@ -135,6 +222,25 @@ static void tick(runner* r) {
     c->total += dt;
     if (dt > c->max) { c->max = dt; }
   }
+#if FW_SAVE
+  if (r->save_on) {
+    const int stage = r->save_stage;
+    const uint32_t piece = save_piece(r);
+    if (stage != 0 || r->save_stage != 0) { /* a tick of a save: its capture, CRC, flash step or end */
+      const uint32_t whole = dt + piece;
+      ++r->save.calls;
+      r->save.total += whole;
+      if (whole > r->save.max) {
+        r->save.max = whole;
+        r->worst_tick = dt;
+        r->worst_piece = piece;
+        r->worst_phase = r->out.phase;
+        r->worst_stage = stage;
+      }
+      if (++r->save_ticks > r->save_ticks_max) { r->save_ticks_max = r->save_ticks; }
+    }
+  }
+#endif
   (void)sim_arm_step(r->out.torque_Nm);
   r->enable = !(r->out.phase == IWPGPE_PHASE_FAULT && r->enable && r->out.fault_reason != IWPGPE_DISABLED);
   if (!r->enable) { ++r->faults; }
@@ -192,7 +298,13 @@ int main(void) {
   float pmin[IWPGPE_JOINTS], pmax[IWPGPE_JOINTS], vmax[IWPGPE_JOINTS], tmax[IWPGPE_JOINTS];
   float first = 0.0f, last = 0.0f;
   uint32_t k, trials = 0u, attempts, j;
+  uint32_t k0 = 0u, goal = FW_UPDATES;
   int status;
+#if FW_SAVE
+  static char cmd[256];
+  const char* flash_path = NULL;
+  int resumed = 0;
+#endif
 
   (void)*(const volatile uint32_t*)&fw_profile_layout.magic; /* keeps the table in the image */
   status = FW_PRESET_PAPER ? iwpgpe_paper_config(IWPGPE_TASK_REACHING, &cfg)
@@ -213,6 +325,53 @@ int main(void) {
   r.period_s = (double)cfg.period_s;
   r.steady_from = (cfg.reuse_window + cfg.samples_per_update - 1u) / cfg.samples_per_update;
   r.enable = 1;
+#if FW_SAVE
+  /* The command line: updates=<n>, flash=<host file> (space-separated). */
+  fw_cmdline(cmd, sizeof cmd);
+  for (j = 0; cmd[j] != '\0'; ++j) {
+    if ((j == 0u || cmd[j - 1u] == ' ') && strncmp(&cmd[j], "updates=", 8) == 0) {
+      goal = 0u;
+      for (j += 8u; cmd[j] >= '0' && cmd[j] <= '9'; ++j) { goal = goal * 10u + (uint32_t)(cmd[j] - '0'); }
+      if (cmd[j] == '\0') { break; }
+    } else if ((j == 0u || cmd[j - 1u] == ' ') && strncmp(&cmd[j], "flash=", 6) == 0) {
+      flash_path = &cmd[j + 6u];
+      while (cmd[j] != '\0' && cmd[j] != ' ') { ++j; }
+      if (cmd[j] == '\0') { break; }
+      cmd[j] = '\0'; /* ends the path */
+    }
+  }
+  if (flash_path != NULL) {
+    size_t bytes = 0;
+    unsigned char* image = fw_store_image(&bytes);
+    const int32_t got = fw_file_read(flash_path, image, (uint32_t)bytes);
+    if (got >= 0 && (size_t)got != bytes) { return fail("flash file of another size"); }
+    resumed = got >= 0;
+  }
+  {
+    /* Boot: the newest checkpoint, if any (this also tells the store where
+     * it is, so the first save does not scan). */
+    size_t size = 0, offset = 0, learner = 0;
+    status = fw_store_load(g_blob, sizeof g_blob, &size);
+    if (status == IWPGPE_OK) {
+      if (fw_run_decode(g_blob, size, &k0, &trials, &offset, &learner) != 0) { return fail("not a run record"); }
+      status = iwpgpe_load(r.ctx, g_blob + offset, learner);
+      if (status != IWPGPE_OK) { return fail(iwpgpe_status_name(status)); }
+      /* Loading disarms: one tick with enable off, then on; the arm back at
+       * rest in the start posture, as after every trial. */
+      r.enable = 0;
+      tick(&r);
+      r.enable = 1;
+      (void)sim_arm_reset(cfg.start_posture_rad);
+      r.updates_base = k0;
+      r.trials = trials;
+      r.saved_updates = r.out.updates;
+    } else if (resumed || status != IWPGPE_NO_DATA) {
+      return fail("the flash holds no checkpoint to resume from");
+    }
+    resumed = status == IWPGPE_OK;
+    r.save_on = 1;
+  }
+#endif
 
   fw_puts(FW_PRESET_PAPER ? "# reaching, paper preset" : "# reaching, default learner");
   fw_puts(", seed ");
@@ -224,20 +383,30 @@ int main(void) {
   fw_puts(", context ");
   fw_put_u32((uint32_t)sizeof g_storage);
   fw_puts(" bytes\n");
-  for (k = 0; k <= FW_UPDATES; ++k) {
+#if FW_SAVE
+  if (resumed) {
+    fw_puts("# resumed from the checkpoint of update ");
+    fw_put_u32(k0);
+    fw_puts("\n");
+  }
+#endif
+  for (k = k0; k <= goal; ++k) {
     const uint32_t updates = r.out.updates;
-    for (attempts = 0; k > 0 && r.out.updates == updates && attempts < 2u * cfg.samples_per_update + 10u;
+    for (attempts = 0; k > k0 && r.out.updates == updates && attempts < 2u * cfg.samples_per_update + 10u;
          ++attempts) {
       if (!run_trial(&r, cfg.start_posture_rad)) { return fail("trial did not end"); }
       ++trials;
+#if FW_SAVE
+      r.trials = trials;
+#endif
       tick(&r); /* the update tick when one is due, else the first homing tick */
     }
-    if (k > 0 && r.out.updates == updates) { return fail("no update"); }
+    if (k > k0 && r.out.updates == updates) { return fail("no update"); }
     (void)iwpgpe_request_evaluation_of_mean(r.ctx);
     if (!run_trial(&r, cfg.start_posture_rad)) { return fail("evaluation did not end"); }
     (void)iwpgpe_request_learning(r.ctx);
     last = iwpgpe_last_return(r.ctx);
-    if (k == 0) { first = last; }
+    if (k == k0) { first = last; }
     put_curve_row(k, trials, last);
   }
   fw_puts("# cost,phase,calls,mean_counts,max_counts (instructions only under -icount)\n");
@@ -261,6 +430,59 @@ int main(void) {
   fw_puts("cost,calibration_1024_nops,1,");
   fw_put_u32(fw_calibrate());
   fw_puts(",0\n");
+#endif
+#if FW_SAVE
+  {
+    /* The save of the last update ends here if the evaluation trial did
+     * not outlast it (pieces without a controller tick; not in cost,save). */
+    uint32_t drain = 0u;
+    while (r.save_stage != 0 && drain < 100000u) {
+      (void)save_piece(&r);
+      ++drain;
+    }
+    /* A tick of a save: the controller's tick plus the save's piece (the
+     * capture, a CRC piece or a store step); saves, mean, max counts. */
+    fw_puts("# cost,save,saves,mean_counts,max_counts (per tick of a save)\ncost,save,");
+    fw_put_u32(r.saves);
+    fw_puts(",");
+    fw_put_u32(r.save.calls > 0u ? (uint32_t)(r.save.total / r.save.calls) : 0u);
+    fw_puts(",");
+    fw_put_u32(r.save.max);
+    fw_puts("\n# save,ticks,max_ticks_per_save,failures,late,drained,checkpoint_bytes,crc_bytes_per_tick,"
+            "erase_ticks,program_ticks,worst_controller_counts,worst_piece_counts,worst_phase,worst_stage\nsave,");
+    fw_put_u32(r.save.calls);
+    fw_puts(",");
+    fw_put_u32(r.save_ticks_max);
+    fw_puts(",");
+    fw_put_u32(r.save_failures);
+    fw_puts(",");
+    fw_put_u32(r.saves_late);
+    fw_puts(",");
+    fw_put_u32(drain);
+    fw_puts(",");
+    fw_put_u32((uint32_t)sizeof g_blob);
+    fw_puts(",");
+    fw_put_u32(FW_SAVE_CRC_BYTES);
+    fw_puts(",");
+    fw_put_u32(FW_FLASH_ERASE_TICKS);
+    fw_puts(",");
+    fw_put_u32(FW_FLASH_PROGRAM_TICKS);
+    fw_puts(",");
+    fw_put_u32(r.worst_tick);
+    fw_puts(",");
+    fw_put_u32(r.worst_piece);
+    fw_puts(",");
+    fw_puts(iwpgpe_phase_name(r.worst_phase));
+    fw_puts(",");
+    fw_put_u32((uint32_t)r.worst_stage);
+    fw_puts("\n");
+    if (r.save_stage != 0 || r.save_failures > 0u) { return fail("checkpoint save"); }
+    if (flash_path != NULL) {
+      size_t bytes = 0;
+      const unsigned char* image = fw_store_image(&bytes);
+      if (fw_file_write(flash_path, image, (uint32_t)bytes) != 0) { return fail("flash file not written"); }
+    }
+  }
 #endif
   fw_puts("stack_peak_bytes,");
   fw_put_u32(fw_stack_peak());

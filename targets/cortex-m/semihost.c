@@ -12,7 +12,16 @@
 
 #include "fw_port.h"
 
-enum { kSysWrite0 = 0x04, kSysExitExtended = 0x20, kAdpStoppedApplicationExit = 0x20026 };
+enum {
+  kSysOpen = 0x01,
+  kSysClose = 0x02,
+  kSysWrite0 = 0x04,
+  kSysWrite = 0x05,
+  kSysRead = 0x06,
+  kSysGetCmdline = 0x15,
+  kSysExitExtended = 0x20,
+  kAdpStoppedApplicationExit = 0x20026
+};
 
 static uint32_t semihost_call(uint32_t op, const void* arg) {
   register uint32_t r0 __asm__("r0") = op;
@@ -26,6 +35,57 @@ void fw_puts(const char* text) { (void)semihost_call(kSysWrite0, text); }
 void fw_exit(int code) {
   const uint32_t block[2] = {kAdpStoppedApplicationExit, (uint32_t)code};
   for (;;) { (void)semihost_call(kSysExitExtended, block); }
+}
+
+void fw_cmdline(char* buf, uint32_t size) {
+  uint32_t block[2];
+  block[0] = (uint32_t)(uintptr_t)buf;
+  block[1] = size;
+  if (size == 0u) { return; }
+  buf[0] = '\0';
+  if (semihost_call(kSysGetCmdline, block) != 0u) { buf[0] = '\0'; }
+}
+
+static int32_t file_open(const char* path, uint32_t mode) {
+  uint32_t block[3];
+  uint32_t n = 0u;
+  while (path[n] != '\0') { ++n; }
+  block[0] = (uint32_t)(uintptr_t)path;
+  block[1] = mode; /* 1: "rb", 5: "wb" */
+  block[2] = n;
+  return (int32_t)semihost_call(kSysOpen, block);
+}
+
+static uint32_t file_transfer(uint32_t op, int32_t handle, const void* buf, uint32_t size) {
+  uint32_t block[3];
+  block[0] = (uint32_t)handle;
+  block[1] = (uint32_t)(uintptr_t)buf;
+  block[2] = size;
+  return semihost_call(op, block); /* the bytes NOT transferred */
+}
+
+static void file_close(int32_t handle) {
+  uint32_t block[1];
+  block[0] = (uint32_t)handle;
+  (void)semihost_call(kSysClose, block);
+}
+
+int32_t fw_file_read(const char* path, void* buf, uint32_t size) {
+  const int32_t h = file_open(path, 1u);
+  uint32_t left;
+  if (h < 0) { return -1; }
+  left = file_transfer(kSysRead, h, buf, size);
+  file_close(h);
+  return left > size ? -1 : (int32_t)(size - left);
+}
+
+int32_t fw_file_write(const char* path, const void* buf, uint32_t size) {
+  const int32_t h = file_open(path, 5u);
+  uint32_t left;
+  if (h < 0) { return -1; }
+  left = file_transfer(kSysWrite, h, buf, size);
+  file_close(h);
+  return left == 0u ? 0 : -1;
 }
 
 /* SysTick (ARMv7-M B3.3): CSR, RVR, CVR. */

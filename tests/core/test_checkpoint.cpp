@@ -354,3 +354,34 @@ TEST_CASE("the checkpoint's counter block has a fixed size: another number of st
   buf[0] = 33;
   CHECK(read(counts) == Status::kCorruptData);
 }
+
+TEST_CASE("checkpoint writer: integers and reals as little-endian bytes, the bulk form as element by element") {
+  // The byte table by hand: 1.0f = 0x3F800000, -2.5 = 0xC004000000000000.
+  std::uint8_t out[64];
+  std::memset(out, 0xEE, sizeof out);
+  checkpoint::Writer w(out, sizeof out);
+  w.u8(0x12U);
+  w.u16(0x3456U);
+  w.u32(0x789ABCDEU);
+  w.u64(0x0102030405060708ULL);
+  w.real(1.0F);
+  const float f3[3] = {1.0F, -0.0F, 3.0F};
+  const auto fv = [&f3](int i) { return f3[i]; };  // anything with operator()(int)
+  w.reals(fv, 3);
+  const auto dv = [](int) { return -2.5; };
+  w.reals(dv, 1);
+  w.boolean(true);
+  REQUIRE(w.ok());
+  const std::uint8_t expected[] = {0x12, 0x56, 0x34, 0xDE, 0xBC, 0x9A, 0x78, 0x08, 0x07, 0x06, 0x05, 0x04, 0x03,
+                                   0x02, 0x01, 0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x00,
+                                   0x80, 0x00, 0x00, 0x40, 0x40, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x04, 0xC0,
+                                   0x01};
+  CHECK(w.position() == sizeof expected);
+  CHECK(std::memcmp(out, expected, sizeof expected) == 0);
+  CHECK(out[sizeof expected] == 0xEE);
+  // A bulk write past the end writes nothing and fails the writer.
+  checkpoint::Writer small(out, 6);
+  small.reals(fv, 2);
+  CHECK_FALSE(small.ok());
+  CHECK(out[0] == 0x12);
+}

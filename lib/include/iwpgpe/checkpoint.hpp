@@ -103,10 +103,40 @@ class Writer {
       u64(bits);
     }
   }
-  /// Each of the n coefficients of an Eigen vector (or anything with operator()(int)).
+  /// Each of the n coefficients of an Eigen vector (or anything with
+  /// operator()(int)): the bytes of n real() calls, with one room check
+  /// (all or nothing) — the bulk of a checkpoint, kept cheap for the sliced
+  /// save's snapshot (iwpgpe_save_begin).
   template <class V>
   void reals(const V& v, int n) noexcept {
-    for (int i = 0; i < n; ++i) { real(v(i)); }
+    using S = std::remove_cv_t<std::remove_reference_t<decltype(v(0))>>;
+    const std::size_t count = n > 0 ? static_cast<std::size_t>(n) : 0U;
+    if (!room(count * sizeof(S))) { return; }
+    std::uint8_t* d = data_ + pos_;
+    for (int i = 0; i < n; ++i) {
+      if constexpr (sizeof(S) == 4) {
+        std::uint32_t bits = 0;
+        const S x = v(i);
+        std::memcpy(&bits, &x, 4U);
+        d[0] = static_cast<std::uint8_t>(bits);
+        d[1] = static_cast<std::uint8_t>(bits >> 8U);
+        d[2] = static_cast<std::uint8_t>(bits >> 16U);
+        d[3] = static_cast<std::uint8_t>(bits >> 24U);
+        d += 4;
+      } else {
+        std::uint64_t bits = 0;
+        const S x = v(i);
+        std::memcpy(&bits, &x, 8U);
+        const auto lo = static_cast<std::uint32_t>(bits);
+        const auto hi = static_cast<std::uint32_t>(bits >> 32U);
+        for (unsigned b = 0; b < 4U; ++b) {
+          d[b] = static_cast<std::uint8_t>(lo >> (8U * b));
+          d[4U + b] = static_cast<std::uint8_t>(hi >> (8U * b));
+        }
+        d += 8;
+      }
+    }
+    pos_ += count * sizeof(S);
   }
   /// `n` zero bytes (unused slots).
   void zeros(std::size_t n) noexcept {
