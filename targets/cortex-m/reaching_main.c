@@ -91,6 +91,7 @@ typedef struct runner {
   uint32_t save_ticks;       /* ticks of the save in flight */
   uint32_t worst_tick, worst_piece; /* the worst save tick: the controller's counts and the piece's */
   int worst_phase, worst_stage;     /* its phase and save stage (0 = the capture) */
+  uint32_t piece_max[3];            /* the dearest piece of each stage: capture, CRC, store step */
   int save_on;               /* 0 while a resume re-arms */
   uint32_t updates_base;     /* updates before this process (a resume's), out.updates counts the rest */
   uint32_t trials;           /* learning trials so far, the resumed ones included */
@@ -226,6 +227,7 @@ static void tick(runner* r) {
   if (r->save_on) {
     const int stage = r->save_stage;
     const uint32_t piece = save_piece(r);
+    if ((stage != 0 || r->save_stage != 0) && piece > r->piece_max[stage]) { r->piece_max[stage] = piece; }
     if (stage != 0 || r->save_stage != 0) { /* a tick of a save: its capture, CRC, flash step or end */
       const uint32_t whole = dt + piece;
       ++r->save.calls;
@@ -449,7 +451,8 @@ int main(void) {
     fw_puts(",");
     fw_put_u32(r.save.max);
     fw_puts("\n# save,ticks,max_ticks_per_save,failures,late,drained,checkpoint_bytes,crc_bytes_per_tick,"
-            "erase_ticks,program_ticks,worst_controller_counts,worst_piece_counts,worst_phase,worst_stage\nsave,");
+            "erase_ticks,program_ticks,worst_controller_counts,worst_piece_counts,worst_phase,worst_stage,"
+            "max_capture_counts,max_crc_piece_counts,max_store_step_counts\nsave,");
     fw_put_u32(r.save.calls);
     fw_puts(",");
     fw_put_u32(r.save_ticks_max);
@@ -475,6 +478,10 @@ int main(void) {
     fw_puts(iwpgpe_phase_name(r.worst_phase));
     fw_puts(",");
     fw_put_u32((uint32_t)r.worst_stage);
+    for (j = 0; j < 3u; ++j) {
+      fw_puts(",");
+      fw_put_u32(r.piece_max[j]);
+    }
     fw_puts("\n");
     if (r.save_stage != 0 || r.save_failures > 0u) { return fail("checkpoint save"); }
     if (flash_path != NULL) {

@@ -217,7 +217,7 @@ class RamFlashBase : public NorFlash {
 
 /// A RAM flash of kSectorCount sectors of kSectorBytes bytes, programmed in
 /// units of kProgramUnit bytes. Memory: the image (kSectorBytes *
-/// kSectorCount bytes) plus 108 bytes (Cortex-M4F; 168 on a 64-bit host),
+/// kSectorCount bytes) plus 112 bytes (Cortex-M4F; 168 on a 64-bit host),
 /// in the object (place big ones in static storage). Starts erased (all 0xFF), powered, without faults.
 template <std::size_t kSectorBytes, std::size_t kSectorCount, std::size_t kProgramUnit = 1>
 class RamFlash final : public RamFlashBase {

@@ -224,8 +224,8 @@ class TwoSlotStoreBase : public CheckpointStore {
 
 /// Two slots of kSectorsPerSlot sectors of kSectorBytes bytes each, on a
 /// flash whose program unit divides kProgramUnit, from sector `first_sector`
-/// on (2 * kSectorsPerSlot sectors in all). Memory: 196 bytes on the
-/// Cortex-M4F, 264 on a 64-bit host (a reference to the flash, the
+/// on (2 * kSectorsPerSlot sectors in all). Memory: 208 bytes on the
+/// Cortex-M4F, 256 on a 64-bit host (a reference to the flash, the
 /// geometry, the counters, the sliced save's state and its 64-byte unit
 /// buffer); no buffer of the blob's size. The constructor touches nothing (cannot fail; O(1)).
 template <std::size_t kSectorBytes, std::size_t kSectorsPerSlot, std::size_t kProgramUnit = 1>
