@@ -196,7 +196,7 @@ TEST_CASE("ram flash: injected device faults: erase refused, program stopped at 
 
 using iwpgpe::port::FlashPoll;
 
-TEST_CASE("ram flash: with latency 0 an operation ends inside its start; poll then repeats its outcome") {
+TEST_CASE("ram flash: with latency 0 an operation ends inside its start, poll then repeats its outcome") {
   Flash f;
   std::uint8_t d[8] = {1, 2, 3, 4, 5, 6, 7, 8};
   CHECK(f.poll() == FlashPoll::kDone);  // nothing ever started
@@ -212,7 +212,7 @@ TEST_CASE("ram flash: with latency 0 an operation ends inside its start; poll th
   CHECK(f.counters().busy_polls == 0U);
 }
 
-TEST_CASE("ram flash: an erase of latency 3 ends at the third poll; the sector changes only then") {
+TEST_CASE("ram flash: an erase of latency 3 ends at the third poll, the sector changes only then") {
   Flash f;
   std::uint8_t z[64] = {};
   REQUIRE(f.program(64, z, 64) == Status::kOk);
@@ -281,7 +281,7 @@ TEST_CASE("ram flash: a power cut armed inside a program of latency 3 lands at i
   CHECK(f.poll() == FlashPoll::kDone);
 }
 
-TEST_CASE("ram flash: cut_power_now in a program programs the share of its elapsed polls; in an erase damages it") {
+TEST_CASE("ram flash: cut_power_now in a program programs the share of its elapsed polls, in an erase damages it") {
   Flash f;
   f.set_latency_polls(4, 4);
   std::uint8_t d[16] = {};

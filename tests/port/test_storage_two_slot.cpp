@@ -487,7 +487,7 @@ TEST_CASE("two-slot sliced save: the first save after a reboot scans in steps an
   CHECK(got == d3);
 }
 
-TEST_CASE("two-slot sliced save: every step starts at most one flash operation; the step count is the formula") {
+TEST_CASE("two-slot sliced save: every step starts at most one flash operation, the step count is the formula") {
   for (const std::uint32_t latency : {0U, 2U}) {
     Bench b;
     b.flash.set_latency_polls(latency, latency);
