@@ -65,3 +65,29 @@ TEST_CASE("storage no-alloc: two-slot save, load, fall-back, refusals, faults an
   CHECK(window.allocations() == 0U);
   CHECK(ok == 50 * 12);
 }
+
+TEST_CASE("storage no-alloc: the sliced save with latency, its scan, a cut mid-step and the reboot allocate nothing") {
+  int ok = 0;
+  std::size_t n = 0;
+  g_flash.erase_all();
+  g_flash.set_latency_polls(4, 2);
+  AllocationWindow window;
+  for (std::uint32_t i = 1; i <= 20; ++i) {
+    const std::size_t size = 900 + 97 * i;
+    Store store(g_flash);  // not loaded: the sliced save scans first
+    storage_test::make_blob(i, g_blob, size);
+    ok += storage_test::sliced_save(store, g_blob, size) == Status::kOk;
+    ok += store.load(g_out, sizeof g_out, &n) == Status::kOk && n == size && std::memcmp(g_out, g_blob, n) == 0;
+    storage_test::make_blob(i + 100, g_blob, size);
+    ok += store.begin_save(g_blob, size) == Status::kOk;
+    for (std::uint32_t s = 0; s < i; ++s) { (void)store.step(); }  // before its header: the old blob stays
+    g_flash.cut_power_now(PowerCutDamage::kPartial, i);
+    ok += store.step() == SaveStep::kFailed;
+    g_flash.power_on();
+    Store rebooted(g_flash);
+    ok += rebooted.load(g_out, sizeof g_out, &n) == Status::kOk && storage_test::le32(g_out) == i;
+  }
+  CHECK(window.allocations() == 0U);
+  CHECK(ok == 20 * 5);
+  g_flash.set_latency_polls(0, 0);
+}
