@@ -256,7 +256,7 @@ class PgpeLearner {
   /// four (the CRC-32 of the bytes before them), which are left zero — the
   /// snapshot of a sliced save (iwpgpe_save_begin), which CRCs in pieces
   /// later and writes them. The same failures; cost O(kCheckpointBytes)
-  /// without the CRC (about a third of save()'s on the Cortex-M4F); no memory.
+  /// without the CRC (about a fifth of save()'s on the Cortex-M4F); no memory.
   Status save_unsealed(std::uint8_t* out, std::size_t capacity, std::size_t* written = nullptr) const noexcept;
 
   /// Checks `size` bytes as a checkpoint of this learner type without

@@ -462,15 +462,16 @@ size_t iwpgpe_checkpoint_size(int task);
  *  saving changes nothing. Returns IWPGPE_OK, IWPGPE_INVALID_CONFIG (NULL or
  *  invalid ctx) or IWPGPE_TRUNCATED (NULL buffer or capacity below
  *  iwpgpe_checkpoint_size of the ctx's task; nothing written, *written 0).
- *  Cost O(checkpoint size), one CRC pass; no memory. Measured on the
- *  Cortex-M4F (reaching, 16,619 bytes, -Os): 219,900 instructions, 182,800
- *  of them the CRC — over a 1 ms tick's budget there: use the sliced save
- *  below from a control loop. */
+ *  Cost O(checkpoint size), one CRC pass; no memory. On the Cortex-M4F
+ *  (reaching, 16,619 bytes, -Os, QEMU -icount): about 233,000 instructions
+ *  at a full ring — the CRC alone 182,800, iwpgpe_save_begin's part 50,100
+ *  — over a 1 ms tick's budget there: use the sliced save below from a
+ *  control loop. */
 int iwpgpe_save(const iwpgpe_context* ctx, void* buffer, size_t capacity, size_t* written);
 
 /* ---- the sliced save: iwpgpe_save's bytes, the CRC in bounded pieces -------
  * iwpgpe_save_begin writes the checkpoint without its CRC — the snapshot of
- * the learner at that call, about a sixth of iwpgpe_save's cost — then each
+ * the learner at that call, about a fifth of iwpgpe_save's cost — then each
  * iwpgpe_save_step CRCs at most max_bytes more of it (one call per tick),
  * the last one writing the CRC: the buffer then holds exactly iwpgpe_save's
  * bytes. The learner may run on between the calls (the snapshot is in the
@@ -489,8 +490,9 @@ typedef struct iwpgpe_save_job {
 /** Starts a sliced save of ctx's learner into `buffer`: every byte of
  *  iwpgpe_save's checkpoint but its last four. Returns what iwpgpe_save
  *  would (job NULL: IWPGPE_INVALID_CONFIG); on a failure the job is empty
- *  (state 0). Cost O(checkpoint size) without the CRC: measured 37,100
- *  instructions on the Cortex-M4F (reaching, -Os); no memory. */
+ *  (state 0). Cost O(checkpoint size) without the CRC: measured 50,100
+ *  instructions on the Cortex-M4F (reaching at a full ring, -Os; the bench
+ *  image, targets/cortex-m/README.md 'Checkpoint save'); no memory. */
 int iwpgpe_save_begin(const iwpgpe_context* ctx, void* buffer, size_t capacity, iwpgpe_save_job* job);
 
 /** CRCs at most `max_bytes` (> 0) more bytes of the job's checkpoint; the
