@@ -57,15 +57,20 @@ Status TwoSlotStoreBase::payload_crc(std::size_t offset, std::size_t length, std
     crc = crc32(out, length);
     return Status::kOk;
   }
-  std::uint8_t buf[kChunk];
   std::uint32_t c = kCrc32Initial;
+  if (crc_range(offset, length, c) != Status::kOk) { return Status::kStorageError; }
+  crc = crc32_finish(c);
+  return Status::kOk;
+}
+
+Status TwoSlotStoreBase::crc_range(std::size_t offset, std::size_t length, std::uint32_t& crc) noexcept {
+  std::uint8_t buf[kChunk];
   for (std::size_t done = 0; done < length;) {
     const std::size_t n = length - done < kChunk ? length - done : kChunk;
     if (flash_.read(offset + done, buf, n) != Status::kOk) { return Status::kStorageError; }
-    c = crc32_update(c, buf, n);
+    crc = crc32_update(crc, buf, n);
     done += n;
   }
-  crc = crc32_finish(c);
   return Status::kOk;
 }
 
@@ -261,14 +266,8 @@ Status TwoSlotStoreBase::scan_step() noexcept {
   const unsigned c = scan_index_;
   const std::size_t length = scan_length_[c];
   const std::size_t n = length - cursor_ < kTwoSlotStepBytes ? length - cursor_ : kTwoSlotStepBytes;
-  std::uint8_t buf[kChunk];
-  for (std::size_t done = 0; done < n;) {
-    const std::size_t m = n - done < kChunk ? n - done : kChunk;
-    if (flash_.read(slot_offset(scan_slot_[c]) + header_region_ + cursor_ + done, buf, m) != Status::kOk) {
-      return Status::kStorageError;
-    }
-    crc_ = crc32_update(crc_, buf, m);
-    done += m;
+  if (crc_range(slot_offset(scan_slot_[c]) + header_region_ + cursor_, n, crc_) != Status::kOk) {
+    return Status::kStorageError;
   }
   cursor_ += n;
   if (cursor_ < length) { return Status::kOk; }

@@ -180,6 +180,7 @@ class TwoSlotStoreBase : public CheckpointStore {
   Status load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept;
   Status find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept;
   Status payload_crc(std::size_t offset, std::size_t length, std::uint8_t* out, std::uint32_t& crc) noexcept;
+  Status crc_range(std::size_t offset, std::size_t length, std::uint32_t& crc) noexcept;
   Status verify(std::size_t offset, const std::uint8_t* expected, std::size_t size) noexcept;
   void plan_write() noexcept;
   Status advance() noexcept;
