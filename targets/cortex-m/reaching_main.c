@@ -16,7 +16,7 @@
  * library default learner; 1: iwpgpe_paper_config), FW_CALIBRATION (0; 1:
  * also the cost of 1024 NOPs, the bench image's -icount calibration),
  * FW_SAVE (0; 1: a checkpoint saved after every update, sliced over the
- * ticks that follow it — see "Checkpoint save" below — and the
+ * ticks that follow it — see save_piece() and README.md, "Checkpoint save" — and the
  * cost,save row). With FW_SAVE the command line (QEMU: -semihosting-config
  * arg=...) may give updates=<n> (instead of FW_UPDATES) and flash=<host
  * file>: the flash model is read from that file at start, when it exists,
