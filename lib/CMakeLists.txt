@@ -8,6 +8,8 @@
 #   iwpgpe::c        the C ABI (iwpgpe_c/iwpgpe.h)               control + tasks + core
 #   iwpgpe::c_reaching  the same ABI for reaching only (no cart-pole code,
 #                    a 32-trial ring; firmware links it instead of iwpgpe::c)
+#   iwpgpe::c_reaching_no_torque  the same without the drive-torque check
+#                    (drives without torque sensors: IWPGPE_C_DRIVE_TORQUE=0)
 #   iwpgpe::iwpgpe   all four (INTERFACE umbrella)
 #
 # Headers stay in one tree (include/iwpgpe/{,control/,tasks/,detail/},
@@ -52,13 +54,19 @@ target_compile_definitions(iwpgpe_c_reaching PRIVATE IWPGPE_C_CART_POLE=0)
 # The compact ring (iwpgpe.h, IWPGPE_RING_CAPACITY): PUBLIC, so every user
 # of this archive compiles iwpgpe.h with the value it was built with.
 target_compile_definitions(iwpgpe_c_reaching PUBLIC IWPGPE_RING_CAPACITY=32)
+# ... and the same for drives without torque sensors: the drive-torque check
+# compiled out (IWPGPE_C_DRIVE_TORQUE=0: iwpgpe_input's torque fields unread).
+iwpgpe_lib_part(c_reaching_no_torque SOURCES src/c/c_abi.cpp DEPENDS iwpgpe_control iwpgpe_tasks iwpgpe_core)
+target_compile_definitions(iwpgpe_c_reaching_no_torque PRIVATE IWPGPE_C_CART_POLE=0 IWPGPE_C_DRIVE_TORQUE=0)
+target_compile_definitions(iwpgpe_c_reaching_no_torque PUBLIC IWPGPE_RING_CAPACITY=32)
 
 add_library(iwpgpe INTERFACE)
 add_library(iwpgpe::iwpgpe ALIAS iwpgpe)
 target_link_libraries(iwpgpe INTERFACE iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c)
 set_target_properties(iwpgpe PROPERTIES EXPORT_NAME iwpgpe)
 
-install(TARGETS iwpgpe iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c iwpgpe_c_reaching EXPORT iwpgpeTargets
+install(TARGETS iwpgpe iwpgpe_core iwpgpe_tasks iwpgpe_control iwpgpe_c iwpgpe_c_reaching
+  iwpgpe_c_reaching_no_torque EXPORT iwpgpeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/iwpgpe include/iwpgpe_c DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT iwpgpeTargets NAMESPACE iwpgpe::

@@ -66,6 +66,11 @@ endfunction()
 iwpgpe_fw_program(iwpgpe-fw-reaching SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching)
 iwpgpe_fw_program(iwpgpe-fw-reaching-paper SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim ABI iwpgpe::c_reaching
   DEFINES FW_PRESET_PAPER=1)
+# The same main on the build for drives without torque sensors (the
+# drive-torque check compiled out: iwpgpe::c_reaching_no_torque); the sim arm
+# reports no torque, so its curve is the reaching image's.
+iwpgpe_fw_program(iwpgpe-fw-reaching-no-torque SOURCES reaching_main.c OBJECTS iwpgpe_fw_sim
+  ABI iwpgpe::c_reaching_no_torque)
 # The cost bench: the default learner over 24 updates, so most update ticks
 # see a full window (N' = 32 = 16 generations of N = 2 after 16 updates), and
 # the 1024-NOP calibration row; its whole-update row is checked by
@@ -84,14 +89,14 @@ if(IWPGPE_HOST)
 endif()
 
 # ---- cross build: the images under QEMU, their symbols, the host twin ------
-foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-selftest)
+foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-reaching-no-torque iwpgpe-fw-selftest)
   string(REPLACE "iwpgpe-fw-" "" short ${image})
   add_test(NAME fw:${short}-no-heap-symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}>
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake)
 endforeach()
 # The reaching images: no cart-pole symbol, no calibration loop.
-foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper)
+foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-reaching-no-torque)
   string(REPLACE "iwpgpe-fw-" "" short ${image})
   add_test(NAME fw:${short}-reaching-only
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DIMAGE=$<TARGET_FILE:${image}> "-DFORBID=CartPole|fw_calibrate"
@@ -100,6 +105,8 @@ endforeach()
 set(board ${IWPGPE_QEMU_MACHINE})
 add_test(NAME fw:reaching-${board} COMMAND iwpgpe-fw-reaching)
 set_tests_properties(fw:reaching-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "result,improved")
+add_test(NAME fw:reaching-no-torque-${board} COMMAND iwpgpe-fw-reaching-no-torque)
+set_tests_properties(fw:reaching-no-torque-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "result,improved")
 add_test(NAME fw:selftest-${board} COMMAND iwpgpe-fw-selftest)
 set_tests_properties(fw:selftest-${board} PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION " 0 failed")
 
@@ -110,6 +117,12 @@ add_test(NAME fw:cost-${board}
     -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
     -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
 set_tests_properties(fw:cost-${board} PROPERTIES TIMEOUT 180)
+# ... and the image without the drive-torque check, against its own rows.
+add_test(NAME fw:cost-no-torque-${board}
+  COMMAND ${CMAKE_COMMAND} "-DQEMU=qemu-system-arm;-M;${IWPGPE_QEMU_MACHINE};-cpu;${IWPGPE_QEMU_CPU}"
+    -DIMAGE=$<TARGET_FILE:iwpgpe-fw-reaching-no-torque> -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/cost_baseline.txt
+    -DKEY=${board}/${CMAKE_BUILD_TYPE}/iwpgpe-fw-reaching-no-torque -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cost.cmake)
+set_tests_properties(fw:cost-no-torque-${board} PROPERTIES TIMEOUT 180)
 # ... and the bench image's whole update at a full window (cost,update_whole:
 # updates 16..24, the sum of each one's slices) against its row, the same
 # 10 % margin; the board and build type of the issue-33 goals (~11 s).
@@ -143,7 +156,7 @@ endif()
 # (the release preset's by default); without one the tests are skipped.
 set(IWPGPE_FW_HOST_TWIN_DIR "${PROJECT_SOURCE_DIR}/build/release/targets/cortex-m" CACHE PATH
   "Where the host twins (iwpgpe-fw-reaching[-paper]) of a host build are")
-foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper)
+foreach(image iwpgpe-fw-reaching iwpgpe-fw-reaching-paper iwpgpe-fw-reaching-no-torque)
   string(REPLACE "iwpgpe-fw-" "" short ${image})
   add_test(NAME fw:${short}-${board}-vs-host
     COMMAND ${CMAKE_COMMAND} "-DTARGET_CMD=${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:${image}>"

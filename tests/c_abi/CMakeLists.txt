@@ -37,6 +37,19 @@ target_link_libraries(test_c_abi PRIVATE iwpgpe::iwpgpe m)
 target_link_libraries(test_c_abi_reaching_only PRIVATE iwpgpe::c_reaching iwpgpe::control iwpgpe::tasks iwpgpe::core)
 add_test(NAME c_abi:c99 COMMAND test_c_abi)
 add_test(NAME c_abi:c99_reaching_only COMMAND test_c_abi_reaching_only)
+# The drive-torque check through the C ABI: on in the reaching-only archive,
+# compiled out in the one for drives without torque sensors (the same source
+# twice, told which to expect).
+foreach(variant IN ITEMS c_reaching c_reaching_no_torque)
+  set(t test_c_abi_drive_torque_${variant})
+  add_executable(${t} test_c_abi_drive_torque.c)
+  set_target_properties(${t} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF LINKER_LANGUAGE CXX)
+  target_compile_options(${t} PRIVATE $<$<COMPILE_LANGUAGE:C>:-std=c99 -Wall -Wextra -pedantic -Werror>)
+  target_link_libraries(${t} PRIVATE iwpgpe::${variant} iwpgpe::control iwpgpe::tasks iwpgpe::core m)
+  add_test(NAME c_abi:c99_drive_torque_${variant} COMMAND ${t})
+endforeach()
+target_compile_definitions(test_c_abi_drive_torque_c_reaching PRIVATE EXPECT_TORQUE_CHECK=1)
+target_compile_definitions(test_c_abi_drive_torque_c_reaching_no_torque PRIVATE EXPECT_TORQUE_CHECK=0)
 
 # The header's phase transition table, read from its text, both ways against
 # the transitions of a context driven through the C ABI (trials, updates,

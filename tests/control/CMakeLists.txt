@@ -1,7 +1,7 @@
 # tests/control — the tick controller and its safety logic (the C ABI: tests/c_abi).
 iwpgpe_add_test(control_unit
   SOURCES test_phase.cpp test_guard_homing.cpp test_tracking_monitor.cpp test_controller.cpp test_controller_safety.cpp
-          test_exploration.cpp test_restore_disarm.cpp
+          test_exploration.cpp test_restore_disarm.cpp test_checks_cost_rewrite.cpp
   LIBS iwpgpe::iwpgpe)
 
 # Exhaustive where the domain is small (issue 32): the phase function over

@@ -352,7 +352,10 @@ typedef struct iwpgpe_input {
   iwpgpe_real measurement[IWPGPE_MAX_MEASUREMENTS];
   /* ABI 6: the torque each drive delivered over the last period (N·m), read
    * where bit j of torque_valid is set (0: no torque measured, check off;
-   * bits from IWPGPE_JOINTS up are ignored). NaN/Inf where valid: IWPGPE_NON_FINITE_INPUT. */
+   * bits from IWPGPE_JOINTS up are ignored). NaN/Inf where valid: IWPGPE_NON_FINITE_INPUT.
+   * The build for drives without torque sensors (the archive
+   * iwpgpe::c_reaching_no_torque, IWPGPE_C_DRIVE_TORQUE=0) reads neither
+   * field: the drive-torque check is compiled out. */
   iwpgpe_real torque_Nm[IWPGPE_JOINTS];
   uint32_t torque_valid;
   int enable;                                 /* 1 = enabled; 0 or any other value = e-stop */

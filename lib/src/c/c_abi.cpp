@@ -9,6 +9,12 @@
 // for reaching only: no cart-pole code is generated, cart-pole requests get
 // IWPGPE_UNSUPPORTED (iwpgpe_checkpoint_size: 0), a cart-pole context's tag
 // is not recognised.
+//
+// IWPGPE_C_DRIVE_TORQUE=0 (the iwpgpe::c_reaching_no_torque archive, with
+// IWPGPE_C_CART_POLE=0) is the build for drives without torque sensors: the
+// tracking monitor's drive-torque check is compiled out (TickController's
+// DriveTorque false), iwpgpe_input's torque_Nm and torque_valid are not read
+// (as if torque_valid were 0), IWPGPE_DRIVE_MISMATCH is never reported.
 #include "iwpgpe_c/iwpgpe.h"
 
 #include <cstdint>
@@ -16,6 +22,7 @@
 #include <type_traits>
 
 #include "iwpgpe/control/exploration.hpp"
+#include "iwpgpe/detail/unroll.hpp"
 #include "iwpgpe/control/tick_controller.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/tasks/task_bindings.hpp"
@@ -35,8 +42,12 @@ static_assert(std::is_same<Real, float>::value, "the C ABI is single precision")
 template <class Binding>
 using LearnerFor = iwpgpe::PgpeLearner<Real, Binding::kFeatures * Binding::kJoints, IWPGPE_RING_CAPACITY,
                                        IWPGPE_GENERATION_CAPACITY>;
+#ifndef IWPGPE_C_DRIVE_TORQUE
+#define IWPGPE_C_DRIVE_TORQUE 1
+#endif
+constexpr bool kWithDriveTorque = IWPGPE_C_DRIVE_TORQUE != 0;
 template <class Binding>
-using ControllerFor = TickController<Binding, LearnerFor<Binding>>;
+using ControllerFor = TickController<Binding, LearnerFor<Binding>, kWithDriveTorque>;
 using ReachingController = ControllerFor<ReachingBinding<Real>>;
 using CartPoleController = ControllerFor<CartPoleBinding<Real>>;
 using LearnerConfig = iwpgpe::PgpeConfig<Real>;
@@ -240,6 +251,7 @@ void to_c(E in, int& out) noexcept {
 }
 template <class Vec>
 void to_c(const Vec& in, Real (&out)[IWPGPE_JOINTS]) noexcept {
+  IWPGPE_UNROLL
   for (int j = 0; j < IWPGPE_JOINTS; ++j) { out[j] = in[j]; }
 }
 
@@ -292,13 +304,18 @@ void tick(Controller& c, TickScratch<Controller>& scratch, const iwpgpe_input* i
     typename Controller::Input& i = scratch.in;
     i.sequence = in->sequence;
     i.timestamp_s = in->timestamp_s;
+    IWPGPE_UNROLL
     for (int j = 0; j < Controller::kJoints; ++j) {
       i.position_rad[j] = in->position_rad[j];
       i.velocity_rad_s[j] = in->velocity_rad_s[j];
-      i.torque_Nm[j] = in->torque_Nm[j];
     }
+    IWPGPE_UNROLL
     for (int m = 0; m < Controller::kMeasurements; ++m) { i.measurement[m] = in->measurement[m]; }
-    i.torque_valid = in->torque_valid & ((1U << IWPGPE_JOINTS) - 1U);
+    if constexpr (kWithDriveTorque) {
+      IWPGPE_UNROLL
+      for (int j = 0; j < Controller::kJoints; ++j) { i.torque_Nm[j] = in->torque_Nm[j]; }
+      i.torque_valid = in->torque_valid & ((1U << IWPGPE_JOINTS) - 1U);
+    }  // else: torque_valid stays 0 (TickScratch's), the torque readings unread
     i.enable = in->enable == 1;
     c.tick(i, o);
   }

@@ -4,6 +4,8 @@
 // NaN is replaced by a given fallback and reported.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace iwpgpe::control {
@@ -37,6 +39,24 @@ inline void clamp_scalar(Scalar& x, Scalar lo, Scalar hi, Scalar fallback, Clamp
   }
 }
 
+/// clamp_scalar(x, −limit, limit, 0, r), the same result, with one
+/// comparison for an x inside (|x| ≤ limit is false for NaN as the two
+/// bounds' test is). Requires limit ≥ 0. O(1).
+template <typename Scalar>
+inline void clamp_symmetric(Scalar& x, Scalar limit, ClampResult& r) noexcept {
+  if (std::abs(x) <= limit) { return; }  // also false for NaN
+  if (x > limit) {
+    x = limit;
+    r.limited = true;
+  } else if (x < -limit) {
+    x = -limit;
+    r.limited = true;
+  } else {
+    x = Scalar(0);
+    r.non_finite = true;
+  }
+}
+
 /// x_i ← clamp(x_i, lo_i, hi_i); a NaN x_i ← fallback_i (which must lie in
 /// [lo_i, hi_i]); ±Inf saturates. Requires lo ≤ hi. Cannot fail. O(J).
 template <typename Scalar, int J>
@@ -57,7 +77,7 @@ ClampResult clamp_abs(Eigen::Matrix<Scalar, J, 1>& x, const Eigen::Matrix<Scalar
   static_assert(J > 0, "clamp_abs: at least one joint");
   ClampResult r;
   Scalar* v = x.data();
-  for (int i = 0; i < J; ++i) { clamp_scalar(v[i], -limit.data()[i], limit.data()[i], Scalar(0), r); }
+  for (int i = 0; i < J; ++i) { clamp_symmetric(v[i], limit.data()[i], r); }
   return r;
 }
 

@@ -10,6 +10,7 @@
 #include "iwpgpe/control/control_io.hpp"
 #include "iwpgpe/finite.hpp"
 #include "iwpgpe/control/controller_config.hpp"
+#include "iwpgpe/detail/unroll.hpp"
 #include "iwpgpe/status.hpp"
 
 namespace iwpgpe::control {
@@ -57,6 +58,7 @@ class InputGuard {
     const Scalar margin_rad = c.reading_margin_rad;
     const Scalar speed_max_rad_s = c.reading_velocity_max_rad_s;
     bool ok = true;
+    IWPGPE_UNROLL
     for (int i = 0; i < J; ++i) {  // no early exit: the same work for every sample
       const Scalar q = in.position_rad[i];
       ok = ok && q >= c.position_min_rad[i] - margin_rad && q <= c.position_max_rad[i] + margin_rad &&
@@ -79,11 +81,18 @@ Status InputGuard<Scalar, J, M>::check(const Input& in, const Config& c) noexcep
   elapsed_ticks_ = 1;
   if (!finite_double(in.timestamp_s)) { return Status::kNonFiniteInput; }
   bool torque_finite = true;  // only the measured joints (torque_valid)
-  for (int i = 0; i < J; ++i) {
-    torque_finite = torque_finite && (((in.torque_valid >> i) & 1U) == 0U || std::isfinite(in.torque_Nm[i]));
+  if (in.torque_valid != 0U) {
+    IWPGPE_UNROLL
+    for (int i = 0; i < J; ++i) {
+      torque_finite = torque_finite && (((in.torque_valid >> i) & 1U) == 0U || std::isfinite(in.torque_Nm[i]));
+    }
   }
-  const bool values_finite =
-      all_finite(in.position_rad) && all_finite(in.velocity_rad_s) && all_finite(in.measurement) && torque_finite;
+  // A plausible reading is finite (a NaN or ±Inf fails every comparison of
+  // plausible()), so the position and velocity readings' own finiteness
+  // test runs only for a reading plausible() refuses: the same answer.
+  const bool in_range = plausible(in, c);
+  const bool values_finite = all_finite(in.measurement) && torque_finite &&
+                             (in_range || (all_finite(in.position_rad) && all_finite(in.velocity_rad_s)));
   Status s = Status::kOk;
   if (has_previous_) {
     const std::uint32_t dseq = in.sequence - previous_sequence_;  // modulo 2^32
@@ -91,7 +100,8 @@ Status InputGuard<Scalar, J, M>::check(const Input& in, const Config& c) noexcep
     // comparisons in Scalar: on a single-precision FPU each double
     // comparison is a soft-float call, and a period-sized difference loses
     // nothing in float.
-    const auto dt = static_cast<Scalar>(in.timestamp_s - previous_timestamp_s_);
+    // (On a single-precision FPU by its bits, difference_as: the same value.)
+    const auto dt = difference_as<Scalar>(in.timestamp_s, previous_timestamp_s_);
     const bool seq_stale = c.check_sequence && (dseq == 0U || dseq >= 0x80000000U);
     const bool time_stale = c.check_timestamp && !(dt > 0);
     // dseq ≥ 1 here, so dseq − 1 cannot wrap (max_missed_ticks may be large).
@@ -110,7 +120,7 @@ Status InputGuard<Scalar, J, M>::check(const Input& in, const Config& c) noexcep
   previous_timestamp_s_ = in.timestamp_s;
   if (!values_finite) {
     s = Status::kNonFiniteInput;
-  } else if (!plausible(in, c)) {
+  } else if (!in_range) {
     s = Status::kOutOfRange;
   } else if (s == Status::kOk && !in.enable) {
     s = Status::kDisabled;

@@ -94,6 +94,7 @@
 #include "iwpgpe/control/clamp.hpp"
 #include "iwpgpe/control/control_io.hpp"
 #include "iwpgpe/control/controller_config.hpp"
+#include "iwpgpe/detail/unroll.hpp"
 #include "iwpgpe/control/homing.hpp"
 #include "iwpgpe/control/input_guard.hpp"
 #include "iwpgpe/control/learner_adapter.hpp"
@@ -117,7 +118,12 @@ enum class RolloutMode : std::uint8_t {
   kEvaluateFixed,  ///< a caller-given θ, deterministic, not recorded
 };
 
-template <class Binding, class Learner>
+/// `DriveTorque` false compiles the tracking monitor's drive-torque check
+/// out (TrackingMonitor's third argument: for drives without torque
+/// sensors; kDriveMismatch is never found and check_drive_torque has no
+/// effect); every other check is the same. The input guard still refuses a
+/// non-finite torque reading its torque_valid bit calls measured.
+template <class Binding, class Learner, bool DriveTorque = true>
 class TickController {
  public:
   using Scalar = typename Binding::Scalar;
@@ -136,7 +142,8 @@ class TickController {
   using Output = ControlOutput<Scalar, kJoints>;
   using Config = ControllerConfig<Scalar, kJoints>;
   using Report = UpdateReport<Scalar>;
-  using Monitor = TrackingMonitor<Scalar, kJoints>;
+  using Monitor = TrackingMonitor<Scalar, kJoints, DriveTorque>;
+  static constexpr bool kDriveTorque = DriveTorque;
 
   /// The last rollout that ran all T ticks and reached kRecord.
   struct RolloutSummary {
@@ -279,6 +286,7 @@ class TickController {
     }
     if (usable) {  // the reading, clamped into the limits (NaN: the last usable one)
       ClampResult ignored;
+      IWPGPE_UNROLL
       for (int i = 0; i < kJoints; ++i) {
         Scalar q = in.position_rad[i];
         clamp_scalar(q, config_.position_min_rad[i], config_.position_max_rad[i], last_valid_rad_[i], ignored);
@@ -484,6 +492,7 @@ class TickController {
     }
     JointVector qd_des = u;
     clamps_ |= clamp_abs<Scalar, kJoints>(qd_des, config_.velocity_max_rad_s);
+    IWPGPE_UNROLL
     for (int i = 0; i < kJoints; ++i) {  // on a limit, do not push outward
       if ((desired_rad_[i] >= config_.position_max_rad[i] && qd_des[i] > 0) ||
           (desired_rad_[i] <= config_.position_min_rad[i] && qd_des[i] < 0)) {
@@ -562,8 +571,8 @@ class TickController {
     for (int i = 0; i < kJoints; ++i) {
       const Scalar tau_max = config_.torque_max_Nm[i];
       const Scalar qd_max = config_.velocity_max_rad_s[i];
-      clamp_scalar(tau[i], -tau_max, tau_max, Scalar(0), clamps_);
-      clamp_scalar(qd[i], -qd_max, qd_max, Scalar(0), clamps_);
+      clamp_symmetric(tau[i], tau_max, clamps_);
+      clamp_symmetric(qd[i], qd_max, clamps_);
       clamp_scalar(q[i], config_.position_min_rad[i], config_.position_max_rad[i], hold_rad_[i], clamps_);
     }
     // GCOVR_EXCL_START: no test can reach it: validated ranges and guarded readings keep every value finite

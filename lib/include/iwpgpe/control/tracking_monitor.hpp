@@ -73,15 +73,23 @@
 
 namespace iwpgpe::control {
 
-template <typename Scalar, int J>
+/// `DriveTorque` false: the build for drives without torque sensors — the
+/// drive-torque check is compiled out (torque_Nm, torque_valid and
+/// check_drive_torque are never read, kDriveMismatch never returned), the
+/// other three checks are the same bits as with it (tests/control,
+/// test_tracking_monitor.cpp). TickController takes it as its third
+/// template argument; the C ABI's IWPGPE_C_DRIVE_TORQUE=0 (iwpgpe_c/iwpgpe.h).
+template <typename Scalar, int J, bool DriveTorque = true>
 class TrackingMonitor {
  public:
   using JointVector = Eigen::Matrix<Scalar, J, 1>;
   using Config = ControllerConfig<Scalar, J>;
+  static_assert(J >= 1 && J <= 32, "one bit per joint in the previous reading's flags");
   /// The velocity-consistency sum forgets with a time constant of this many
   /// ticks (1 s at 1 kHz): long enough to add up a fault's missing motion,
   /// short enough that rounding in healthy readings cannot add up for hours.
   static constexpr int kConsistencyTicks = 1000;
+  static constexpr bool kDriveTorque = DriveTorque;
 
   /// Forgets the history: the next check() starts every check afresh (no
   /// previous reading, no previous command). Cannot fail. O(J).
@@ -106,7 +114,11 @@ class TrackingMonitor {
   /// ψ̇ · elapsed_ticks · period_s. Returns, first finding wins: kStaleInput
   /// (stuck reading, either form), kDriveMismatch (drive torque), kOutOfRange (tracking error), as in
   /// the file comment; else kOk. A check switched off in `c` never fires.
-  /// Cannot fail otherwise. O(J), no memory.
+  /// Cannot fail otherwise. O(J), no memory: one pass over the joints for
+  /// all four checks; whether this reading lies inside the position limits
+  /// is kept as a bit for the next tick, not recomputed from the stored
+  /// reading (a change of the limits in `c` between two calls without a
+  /// reset() takes effect for the previous reading on the call after).
   template <class Input, class Output>
   Status check(const Input& in, const Output& out, const Config& c, bool continuous,
                std::uint32_t elapsed_ticks = 1) noexcept {
@@ -114,7 +126,6 @@ class TrackingMonitor {
     // floats, which the compiler must otherwise assume may alias them).
     const bool stuck_on = c.check_stuck_reading;
     const bool tracking_on = c.check_tracking;
-    const bool drive_on = c.check_drive_torque && has_previous_;
     const Scalar stuck_motion_rad = c.stuck_reading_motion_rad;
     const Scalar consistency_rad = c.velocity_consistency_rad;
     constexpr Scalar kKeep = static_cast<Scalar>(1) - static_cast<Scalar>(1) / static_cast<Scalar>(kConsistencyTicks);
@@ -123,29 +134,47 @@ class TrackingMonitor {
     const Scalar step_s = period_s * static_cast<Scalar>(elapsed_ticks);
     const Scalar error_max_rad = c.tracking_error_max_rad;
     const std::uint32_t error_ticks = c.tracking_error_ticks;
-    const Scalar torque_tol_Nm = c.drive_torque_tolerance_Nm;
-    const Scalar torque_ratio = c.drive_torque_tolerance_ratio;
-    const std::uint32_t mismatch_limit = c.drive_mismatch_ticks;
-    const std::uint32_t valid = in.torque_valid;
+    // The sums' terms: only between two `continuous` ticks (below). When the
+    // last check() was not continuous (or there was none: reset()), both
+    // sums hold 0, so kKeep · 0 + 0 = 0 is what they become: no arithmetic.
+    const bool summing = continuous && was_continuous_;
+    const bool fresh = !has_previous_;
+    // Bit i: the previous reading of joint i was not strictly inside its
+    // limits (read only when summing, i.e. when there was one).
+    const std::uint32_t previous_outside = previous_outside_bits_;
+    std::uint32_t outside_bits = 0;
     const Scalar* q_in = in.position_rad.data();
     const Scalar* qd_in = in.velocity_rad_s.data();
-    const Scalar* tau_in = in.torque_Nm.data();
-    const Scalar* tau_out = out.torque_Nm.data();
+    const Scalar* q_des = out.desired_position_rad.data();
+    const Scalar* qd_des = out.desired_velocity_rad_s.data();
+    const Scalar* q_min = c.position_min_rad.data();
+    const Scalar* q_max = c.position_max_rad.data();
+    const Scalar* speed_max = c.velocity_max_rad_s.data();
     Scalar* unchanged = unchanged_motion_rad_.data();
     Scalar* back = consistency_back_rad_.data();
     Scalar* fwd = consistency_forward_rad_.data();
     Scalar* previous_qd = previous_rad_s_.data();
     Scalar* previous = previous_rad_.data();
-    Scalar* previous_tau = previous_command_Nm_.data();
     std::uint32_t* over = over_ticks_.data();
+    // The drive-torque check's part (DriveTorque only): the joints measured.
+    const std::uint32_t measured = DriveTorque && c.check_drive_torque && has_previous_ ? in.torque_valid : 0U;
+    const Scalar torque_tol_Nm = c.drive_torque_tolerance_Nm;
+    const Scalar torque_ratio = c.drive_torque_tolerance_ratio;
+    const Scalar* tau_in = in.torque_Nm.data();
+    const Scalar* tau_out = out.torque_Nm.data();
+    Scalar* previous_tau = previous_command_Nm_.data();
     std::uint32_t* mismatch = mismatch_ticks_.data();
     bool stuck = false;
-    bool drive = false;
-    bool lag = false;
-    for (int i = 0; i < J; ++i) {
+    std::uint32_t over_most = 0;      // the largest tracking count: lag iff ≥ tracking_error_ticks
+    std::uint32_t mismatch_most = 0;  // the largest drive-mismatch count
+    std::uint32_t bit = 1U;
+    for (int i = 0; i < J; ++i, bit <<= 1U) {
       const Scalar q = q_in[i];
-      const bool inside = q > c.position_min_rad[i] && q < c.position_max_rad[i];
-      if (!has_previous_ || !inside || q != previous[i]) { unchanged[i] = 0; }
+      const Scalar qd = qd_in[i];
+      const bool inside = q > q_min[i] && q < q_max[i];
+      outside_bits |= inside ? 0U : bit;
+      // Σ|ψ̇^des|Δt since the reading last moved (0 when it moved now).
+      const Scalar still_motion_rad = fresh || !inside || q != previous[i] ? Scalar(0) : unchanged[i];
       // ψ's change against the ψ̇ readings, leaky, by both end-point rules:
       // backward (Δψ against ψ̇ₖΔt, what a drive that differentiates its
       // encoder reports) and forward (against ψ̇ₖ₋₁Δt). Any sensor whose
@@ -164,58 +193,74 @@ class TrackingMonitor {
       // faster than velocity_max_rad_s (the joint is not following the
       // command: a drive or plant that caps its own speed within the
       // period) adds only what exceeds 10 % of the period's motion.
-      const Scalar speed_max = c.velocity_max_rad_s[i];
-      const Scalar speed_now = std::abs(qd_in[i]);
-      const Scalar speed_before = std::abs(previous_qd[i]);
-      const bool previous_inside = previous[i] > c.position_min_rad[i] && previous[i] < c.position_max_rad[i];
-      const bool on_stop = (!inside || !previous_inside) && (qd_in[i] == 0 || previous_qd[i] == 0);
-      const Scalar dq = q - previous[i];
-      Scalar term_back = was_continuous_ ? dq - qd_in[i] * step_s : Scalar(0);
-      Scalar term_fwd = was_continuous_ ? dq - previous_qd[i] * step_s : Scalar(0);
-      if (on_stop || speed_now > speed_max || speed_before > speed_max) {  // else: as read, no extra cost
-        const Scalar faster = speed_now > speed_before ? speed_now : speed_before;
-        const Scalar allowed = on_stop ? Scalar(2) * (faster > speed_max ? faster : speed_max) * step_s
-                                       : static_cast<Scalar>(0.05) * (speed_now + speed_before) * step_s;
-        term_back = deadband(term_back, allowed);
-        term_fwd = deadband(term_fwd, allowed);
+      bool disagree = false;
+      if (summing) {
+        const Scalar qd_before = previous_qd[i];
+        const Scalar dq = q - previous[i];
+        Scalar term_back = dq - qd * step_s;
+        Scalar term_fwd = dq - qd_before * step_s;
+        const Scalar speed_now = std::abs(qd);
+        const Scalar speed_before = std::abs(qd_before);
+        const bool on_stop = (!inside || (previous_outside & bit) != 0U) && (qd == 0 || qd_before == 0);
+        if (on_stop || speed_now > speed_max[i] || speed_before > speed_max[i]) {  // else: as read, no extra cost
+          const Scalar faster = speed_now > speed_before ? speed_now : speed_before;
+          const Scalar allowed = on_stop ? Scalar(2) * (faster > speed_max[i] ? faster : speed_max[i]) * step_s
+                                         : static_cast<Scalar>(0.05) * (speed_now + speed_before) * step_s;
+          term_back = deadband(term_back, allowed);
+          term_fwd = deadband(term_fwd, allowed);
+        }
+        const Scalar sum_back = kKeep * back[i] + term_back;
+        const Scalar sum_fwd = kKeep * fwd[i] + term_fwd;
+        back[i] = sum_back;
+        fwd[i] = sum_fwd;
+        // Both beyond the bound on the same side; |sum_back| > bound first
+        // (the sums stay small while the readings agree: one comparison).
+        disagree = std::abs(sum_back) > consistency_rad &&
+                   ((sum_back > consistency_rad && sum_fwd > consistency_rad) ||
+                    (sum_back < -consistency_rad && sum_fwd < -consistency_rad));
+      } else {
+        back[i] = 0;
+        fwd[i] = 0;
       }
-      back[i] = continuous ? kKeep * back[i] + term_back : Scalar(0);
-      fwd[i] = continuous ? kKeep * fwd[i] + term_fwd : Scalar(0);
-      const bool disagree = (back[i] > consistency_rad && fwd[i] > consistency_rad) ||
-                            (back[i] < -consistency_rad && fwd[i] < -consistency_rad);
       if (stuck_on) {
-        stuck = stuck || unchanged[i] > stuck_motion_rad || disagree;
+        stuck = stuck || still_motion_rad > stuck_motion_rad || disagree;
         // Bounded: the sum faults once above its bound, and each term is at
         // most kMaxVelocity_rad_s · kMaxPeriod_s; the leaky sums are bounded
         // by kConsistencyTicks × their largest term (readings the input
         // guard passed are bounded).
-        unchanged[i] += std::abs(out.desired_velocity_rad_s[i]) * period_s;
-      }
-      // The drive delivered the previous tick's command (inside ±torque_max
-      // by construction, so no saturation to allow for) within the tolerance.
-      const Scalar commanded = previous_tau[i];
-      const bool measured = drive_on && ((valid >> i) & 1U) != 0U;
-      if (measured && std::abs(tau_in[i] - commanded) > torque_tol_Nm + torque_ratio * std::abs(commanded)) {
-        mismatch[i] += static_cast<std::uint32_t>(mismatch[i] != UINT32_MAX);  // saturates after 2^32 ticks
+        unchanged[i] = still_motion_rad + std::abs(qd_des[i]) * period_s;
       } else {
-        mismatch[i] = 0;
+        unchanged[i] = still_motion_rad;
       }
-      drive = drive || mismatch[i] >= mismatch_limit;
-      if (std::abs(out.desired_position_rad[i] - q) > error_max_rad) {
-        over[i] += static_cast<std::uint32_t>(over[i] != UINT32_MAX);  // saturates after 2^32 ticks
-      } else {
-        over[i] = 0;
+      if constexpr (DriveTorque) {
+        // The drive delivered the previous tick's command (inside
+        // ±torque_max by construction, so no saturation to allow for)
+        // within the tolerance.
+        const Scalar commanded = previous_tau[i];
+        std::uint32_t m = 0;
+        if ((measured & bit) != 0U &&
+            std::abs(tau_in[i] - commanded) > torque_tol_Nm + torque_ratio * std::abs(commanded)) {
+          m = mismatch[i] + static_cast<std::uint32_t>(mismatch[i] != UINT32_MAX);  // saturates after 2^32 ticks
+        }
+        mismatch[i] = m;
+        mismatch_most = m > mismatch_most ? m : mismatch_most;
+        previous_tau[i] = tau_out[i];
       }
-      lag = lag || (tracking_on && over[i] >= error_ticks);
+      std::uint32_t n = 0;
+      if (std::abs(q_des[i] - q) > error_max_rad) {
+        n = over[i] + static_cast<std::uint32_t>(over[i] != UINT32_MAX);  // saturates after 2^32 ticks
+      }
+      over[i] = n;
+      over_most = n > over_most ? n : over_most;
       previous[i] = q;
-      previous_qd[i] = qd_in[i];
-      previous_tau[i] = tau_out[i];
+      previous_qd[i] = qd;
     }
+    previous_outside_bits_ = outside_bits;
     has_previous_ = true;
     was_continuous_ = continuous;
     if (stuck) { return Status::kStaleInput; }
-    if (drive) { return Status::kDriveMismatch; }
-    return lag ? Status::kOutOfRange : Status::kOk;
+    if (DriveTorque && mismatch_most >= c.drive_mismatch_ticks) { return Status::kDriveMismatch; }
+    return tracking_on && over_most >= error_ticks ? Status::kOutOfRange : Status::kOk;
   }
 
   /// check() for a plant without velocity or torque readings (velocity 0,
@@ -246,6 +291,7 @@ class TrackingMonitor {
   JointVector consistency_forward_rad_ = JointVector::Zero();  ///< leaky Σ (Δψ − ψ̇ₖ₋₁Δt)
   Eigen::Matrix<std::uint32_t, J, 1> over_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
   Eigen::Matrix<std::uint32_t, J, 1> mismatch_ticks_ = Eigen::Matrix<std::uint32_t, J, 1>::Zero();
+  std::uint32_t previous_outside_bits_ = 0;  ///< bit i: the last reading of joint i not strictly inside its limits
   bool has_previous_ = false;
   bool was_continuous_ = false;  ///< the last check() was `continuous` (its readings start the sum's next term)
 };
