@@ -31,6 +31,9 @@ falls inside a measured tick (a debugger stop moves QEMU's virtual clock, so
 passes 1 and 2 spoil them); the host twins' fw_counter() is 0 (no figures).
 The M4F files also quote cost_baseline.txt's row of the test image (per
 tick; for the update, per slice). Writes <out>/{m4f,host,a64}-<phase>.txt.
+PROFILE_PCS=<file> (M4F, aarch64): also every stepped PC with its count,
+summed over the stepped ticks, one "<hex pc> <count>" line each — to read
+beside `objdump -d` where LTO folds most of a tick into one function.
 Python 3 standard library only.
 """
 import argparse
@@ -551,6 +554,9 @@ def exec_segments(path):
     return segs
 
 
+PCS = {} if os.environ.get("PROFILE_PCS") else None  # PROFILE_PCS=file: every stepped PC's count, to file
+
+
 def step_tick(ses, syms):
     """Single-steps one tick from its entry; {name: [self, incl, calls]}, count."""
     r = ses.regs()
@@ -568,6 +574,8 @@ def step_tick(ses, syms):
         while stack and stack[-1][0] != k and sp >= stack[-1][1] and len(stack) > 1:
             stack.pop()
         own[k] = own.get(k, 0) + 1
+        if PCS is not None:
+            PCS[pc] = PCS.get(pc, 0) + 1
         for j in {e[0] for e in stack} | {k}:
             incl[j] = incl.get(j, 0) + 1
         ses.s.cmd("s")
@@ -575,6 +583,9 @@ def step_tick(ses, syms):
         pc, sp, n = r[ses.ipc], r[ses.isp], n + 1
         if n > STEP_LIMIT:
             sys.exit("profile: no return from the tick after %d steps (pc %#x)" % (n, pc))
+    if PCS is not None:
+        with open(os.environ["PROFILE_PCS"], "w") as f:
+            f.writelines("%x %d\n" % (p, c) for p, c in sorted(PCS.items()))
     return {syms.name(k): [own.get(k, 0), incl.get(k, 0), calls.get(k, 0)] for k in set(own) | set(incl)}, n
 
 
