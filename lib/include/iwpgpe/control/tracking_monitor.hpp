@@ -76,8 +76,8 @@ namespace iwpgpe::control {
 /// `DriveTorque` false: the build for drives without torque sensors — the
 /// drive-torque check is compiled out (torque_Nm, torque_valid and
 /// check_drive_torque are never read, kDriveMismatch never returned), the
-/// other three checks are the same bits as with it (tests/control,
-/// test_tracking_monitor.cpp). TickController takes it as its third
+/// other three checks find the same as with it, tick for tick
+/// (tests/control/test_checks_cost_rewrite.cpp). TickController takes it as its third
 /// template argument; the C ABI's IWPGPE_C_DRIVE_TORQUE=0 (iwpgpe_c/iwpgpe.h).
 template <typename Scalar, int J, bool DriveTorque = true>
 class TrackingMonitor {
