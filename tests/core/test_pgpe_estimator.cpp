@@ -1,8 +1,13 @@
 // The gradient estimators against mathematics with a known answer.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <vector>
 
+#include "iwpgpe/detail/exp_nonpositive.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "quadratic_problem.hpp"
 
@@ -346,4 +351,169 @@ TEST_CASE("symmetric sampling draws mirrored pairs about the mean") {
   CHECK(((a + b) / 2 - learner.mean()).norm() > 1e-6);
   c.samples_per_update = 5;
   CHECK(Learner::validate(c) == Status::kInvalidConfig);  // pairs need an even N
+}
+
+// ---- the balance heuristic's cheaper update against the direct formula ----
+// The update takes the mixture's exponentials with detail::exp_nonpositive
+// (float) and skips terms below kMixtureFloor, and b*'s ‖∇log p‖² from the
+// density table's pass over θ: the direct formula — every (row, generation)
+// cell exponentiated in double, b* and the gradient from the scores — must
+// give the same weights, b* and gradient within float tolerance.
+
+TEST_CASE("exp_nonpositive is within 2 ulp of e^x on [-87, 0] and 0 below") {
+  double worst_ulp = 0;
+  for (int k = 0; k <= 2000000; ++k) {
+    const float x = static_cast<float>(-87.0 * k / 2000000.0);
+    const double exact = std::exp(static_cast<double>(x));
+    const float got = detail::exp_nonpositive(x);
+    const double ulp = std::nextafter(static_cast<float>(exact), 1.0F) - static_cast<float>(exact);
+    worst_ulp = std::max(worst_ulp, std::fabs(static_cast<double>(got) - exact) / ulp);
+  }
+  INFO("worst error " << worst_ulp << " ulp");
+  CHECK(worst_ulp <= 2.0);
+  CHECK(detail::exp_nonpositive(0.0F) == 1.0F);
+  CHECK(detail::exp_nonpositive(-88.0F) == 0.0F);
+  CHECK(detail::exp_nonpositive(-std::numeric_limits<float>::infinity()) == 0.0F);
+  CHECK(std::isnan(detail::exp_nonpositive(std::numeric_limits<float>::quiet_NaN())));
+}
+
+namespace {
+
+template <typename S, int Q>
+struct DirectBalanceHeuristic {
+  using L = PgpeLearner<S, Q, 32, 16>;
+  using V = typename L::Vector;
+  struct Gen {
+    Eigen::Matrix<double, Q, 1> mean, stddev;
+  };
+  std::vector<Gen> gens;  // by generation number
+  void remember(const L& l) {
+    gens.resize(l.generation() + 1U);
+    gens[l.generation()] = Gen{l.mean().template cast<double>(), l.stddev().template cast<double>()};
+  }
+  static double log_density(const Gen& g, const Eigen::Matrix<double, Q, 1>& theta) {
+    constexpr double kHalfLogTwoPi = 0.91893853320467274178;
+    double s = 0;
+    for (int i = 0; i < Q; ++i) {
+      const double z = (theta(i) - g.mean(i)) / g.stddev(i);
+      s += -0.5 * z * z - std::log(g.stddev(i)) - kHalfLogTwoPi;
+    }
+    return s;
+  }
+  /// Checks l.gradient() (b*, ESS, max log weight, ĝ) against the direct formula.
+  void check(L& l, double rel_tol) {
+    typename L::Report r;
+    V gm_lib, gs_lib;
+    REQUIRE(l.gradient(gm_lib, gs_lib, &r) == Status::kOk);
+    const std::size_t m = r.window;
+    REQUIRE(m > 0U);
+    const auto& ring = l.rollouts();
+    std::vector<double> lw(m), ret(m);
+    std::vector<Eigen::Matrix<double, Q, 1>> th(m);
+    std::map<std::uint32_t, std::size_t> count;
+    for (std::size_t n = 0; n < m; ++n) { ++count[ring.at_age(n).generation]; }
+    const Gen& cur = gens[l.generation()];
+    double max_lw = -1e300;
+    for (std::size_t n = 0; n < m; ++n) {
+      th[n] = ring.at_age(n).theta.template cast<double>();
+      ret[n] = static_cast<double>(ring.at_age(n).return_value);
+      double mixture = 0;  // every cell, no floor: Σ_g (c_g / M) p_g(θ)
+      const double ref = log_density(cur, th[n]);
+      for (const auto& gc : count) {
+        mixture += static_cast<double>(gc.second) / static_cast<double>(m) *
+                   std::exp(log_density(gens[gc.first], th[n]) - ref);
+      }
+      lw[n] = -std::log(mixture);  // log p_cur − log mixture
+      max_lw = std::max(max_lw, lw[n]);
+    }
+    double sw = 0, sw2 = 0, num = 0, den = 0;
+    std::vector<double> w(m);
+    for (std::size_t n = 0; n < m; ++n) {
+      w[n] = std::exp(lw[n] - max_lw);
+      sw += w[n];
+      sw2 += w[n] * w[n];
+      double norm = 0;
+      for (int i = 0; i < Q; ++i) {
+        const double tau = cur.stddev(i), d = th[n](i) - cur.mean(i);
+        const double dm = d / (tau * tau), ds = (d * d / (tau * tau) - 1) / tau;
+        norm += dm * dm + ds * ds;
+      }
+      num += w[n] * w[n] * norm * ret[n];
+      den += w[n] * w[n] * norm;
+    }
+    const double b = num / den;
+    Eigen::Matrix<double, Q, 1> gm = Eigen::Matrix<double, Q, 1>::Zero(), gs = gm;
+    for (std::size_t n = 0; n < m; ++n) {
+      for (int i = 0; i < Q; ++i) {
+        const double tau = cur.stddev(i), d = th[n](i) - cur.mean(i);
+        gm(i) += (ret[n] - b) * w[n] * d / (tau * tau);
+        gs(i) += (ret[n] - b) * w[n] * (d * d / (tau * tau) - 1) / tau;
+      }
+    }
+    const double scale = std::exp(max_lw) / static_cast<double>(m);
+    gm *= scale;
+    gs *= scale;
+    double spread = 0;
+    for (std::size_t n = 0; n < m; ++n) { spread = std::max(spread, std::fabs(ret[n] - b)); }
+    INFO("window " << m << " generation " << l.generation());
+    CHECK(static_cast<double>(r.max_log_weight) == Approx(max_lw).margin(rel_tol * 10));
+    CHECK(static_cast<double>(r.effective_sample_size) == Approx(sw * sw / sw2).epsilon(rel_tol));
+    CHECK(std::fabs(static_cast<double>(r.baseline) - b) <= rel_tol * (std::fabs(b) + spread));
+    Eigen::Matrix<double, 2 * Q, 1> g_direct, g_lib;
+    g_direct << gm, gs;
+    g_lib << gm_lib.template cast<double>(), gs_lib.template cast<double>();
+    CHECK((g_lib - g_direct).norm() <= rel_tol * 10 * g_direct.norm());
+  }
+};
+
+/// Runs `updates` updates of the default learner (balance heuristic, b*)
+/// on random returns, a jump of ρ every `jump_every` updates (far cells:
+/// the mixture's floor skips them), checking against the direct formula
+/// before each update.
+template <typename S, int Q>
+void check_against_direct(std::uint64_t seed, int updates, int jump_every, double rel_tol) {
+  using D = DirectBalanceHeuristic<S, Q>;
+  typename D::L l;
+  D direct;
+  Pcg32 rng(seed + 1000U);
+  NormalSampler<S> normal{Pcg32(seed + 2000U)};
+  REQUIRE(l.configure(D::L::default_config(), D::V::Zero(), seed) == Status::kOk);
+  direct.remember(l);
+  for (int u = 0; u < updates; ++u) {
+    if (jump_every > 0 && u % jump_every == jump_every - 1) {
+      typename D::V mean = l.mean(), stddev = l.stddev();
+      for (int i = 0; i < Q; ++i) {
+        mean(i) += static_cast<S>(3) * stddev(i) * normal.next();
+        stddev(i) *= static_cast<S>(0.7);
+      }
+      REQUIRE(l.set_distribution(mean, stddev) == Status::kOk);
+      direct.remember(l);
+    }
+    while (!l.update_due()) {
+      typename D::V theta;
+      REQUIRE(l.draw(theta) == Status::kOk);
+      REQUIRE(l.record_return(static_cast<S>(10) * rng.uniform_closed_open<S>() - theta.squaredNorm()) == Status::kOk);
+    }
+    direct.check(l, rel_tol);
+    const Status s = l.update();
+    REQUIRE((s == Status::kOk || s == Status::kDegenerateUpdate));
+    direct.remember(l);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the balance heuristic's weights, b* and gradient equal the direct formula within float tolerance") {
+  // float, the M4F's shape (P = 55, window 32, 16 generations): the
+  // mixture's exp_nonpositive and floor, b*'s norms from the table.
+  for (std::uint64_t seed : {1U, 2U, 3U}) {
+    INFO("float seed " << seed);
+    check_against_direct<float, 55>(seed, 40, 7, 2e-4);
+  }
+  // double: the same code with std::exp; the floor and the norms' other
+  // rounding order stay within 1e-9.
+  for (std::uint64_t seed : {4U, 5U}) {
+    INFO("double seed " << seed);
+    check_against_direct<double, 55>(seed, 40, 7, 1e-9);
+  }
 }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/detail/exp_nonpositive.hpp"
 #include "iwpgpe/rng.hpp"
 
 namespace iwpgpe {
@@ -36,11 +37,20 @@ struct DiagonalGaussian {
   }
 
   /// Σ_i log τ_i + (P/2) log 2π: the part of −log p that does not depend on θ.
-  /// Precondition: τ > 0. Cannot fail. O(P), P logarithms.
+  /// Precondition: τ > 0. Cannot fail. O(P); P logarithms in double, one in float.
+  /// float: Σ log τ_i as one logarithm of their product
+  /// (detail::LogOfProduct: the M4F's logf is ≈ 70 instructions), a few
+  /// 10⁻⁷ from the sum of logarithms; double: the sum.
   Scalar log_normaliser() const noexcept {
     constexpr Scalar kHalfLogTwoPi = static_cast<Scalar>(0.91893853320467274178032973640562);
     Scalar log_det = 0;
-    for (int i = 0; i < P; ++i) { log_det += std::log(stddev(i)); }
+    if constexpr (sizeof(Scalar) == sizeof(float)) {
+      detail::LogOfProduct product;
+      for (int i = 0; i < P; ++i) { product.add(stddev(i)); }
+      log_det = product.value();
+    } else {
+      for (int i = 0; i < P; ++i) { log_det += std::log(stddev(i)); }
+    }
     return log_det + static_cast<Scalar>(P) * kHalfLogTwoPi;
   }
 
@@ -52,10 +62,26 @@ struct DiagonalGaussian {
   }
   /// The same on P contiguous scalars (a ring record's θ; the estimator's
   /// window keeps pointers to them). Cannot fail. O(P).
+  /// The sum runs in index order, four coordinates a turn (the same bits
+  /// as one at a time: unrolled by hand, which -Os does not do, for a
+  /// quarter fewer instructions on the Cortex-M4F).
   Scalar log_density(const Scalar* theta, Scalar log_normaliser_value) const noexcept {
+    const Scalar* eta = mean.data();
+    const Scalar* tau = stddev.data();
     Scalar quadratic = 0;
-    for (int i = 0; i < P; ++i) {
-      const Scalar z = (theta[i] - mean(i)) / stddev(i);
+    int i = 0;
+    for (; i + 4 <= P; i += 4, theta += 4, eta += 4, tau += 4) {
+      const Scalar z0 = (theta[0] - eta[0]) / tau[0];
+      quadratic += z0 * z0;
+      const Scalar z1 = (theta[1] - eta[1]) / tau[1];
+      quadratic += z1 * z1;
+      const Scalar z2 = (theta[2] - eta[2]) / tau[2];
+      quadratic += z2 * z2;
+      const Scalar z3 = (theta[3] - eta[3]) / tau[3];
+      quadratic += z3 * z3;
+    }
+    for (; i < P; ++i, ++theta, ++eta, ++tau) {
+      const Scalar z = (theta[0] - eta[0]) / tau[0];
       quadratic += z * z;
     }
     return static_cast<Scalar>(-0.5) * quadratic - log_normaliser_value;
@@ -72,7 +98,12 @@ struct DiagonalGaussian {
   /// estimator's gradient (detail/pgpe_estimator.hpp, which loops over the
   /// window per coordinate) all call it, so they agree to the bit. O(1).
   static void coordinate_scores(Scalar diff, Scalar inv_tau, Scalar& d_mean, Scalar& d_stddev) noexcept {
-    const Scalar inv_tau2 = inv_tau * inv_tau;
+    coordinate_scores(diff, inv_tau, inv_tau * inv_tau, d_mean, d_stddev);
+  }
+  /// The same with inv_tau2 = inv_tau · inv_tau given (a loop over the
+  /// window hoists it): the same bits. O(1).
+  static void coordinate_scores(Scalar diff, Scalar inv_tau, Scalar inv_tau2, Scalar& d_mean,
+                                Scalar& d_stddev) noexcept {
     d_mean = diff * inv_tau2;
     d_stddev = (diff * diff * inv_tau2 - static_cast<Scalar>(1)) * inv_tau;
   }

@@ -55,6 +55,7 @@
 
 #include <Eigen/Core>
 
+#include "iwpgpe/detail/exp_nonpositive.hpp"
 #include "iwpgpe/diagonal_gaussian.hpp"
 #include "iwpgpe/learner_options.hpp"
 #include "iwpgpe/pgpe_config.hpp"
@@ -92,10 +93,16 @@ struct GenerationRecord {
 /// costs O((M + N·G)·P) multiply-adds and M·G exponentials instead of
 /// O(M·G·P). A cell of generation g is valid while g is stored: its slot is
 /// overwritten only by generation g + G, when g is no longer stored.
-/// Memory: C·G scalars + 2C u32. The G = 0 specialisation holds nothing.
+/// score_norm[n] = ‖∇ρ log p(θ_n | ρ)‖² at the generation that was current
+/// when row n's cell of it was computed (with that cell, in the same pass
+/// over θ): it belongs to the current generation whenever the row holds the
+/// current generation's cell (generations only grow; configure and load
+/// forget the table), which every window row does after the behaviour pass.
+/// Memory: C·(G + 1) scalars + 2C u32. The G = 0 specialisation holds nothing.
 template <typename Scalar, std::size_t Capacity, std::size_t GenerationCapacity>
 struct DensityTable {
   std::array<std::array<Scalar, GenerationCapacity>, Capacity> log_density{};
+  std::array<Scalar, Capacity> score_norm{};
   std::array<std::uint32_t, Capacity> lo{};  ///< lo > hi: the row holds nothing
   std::array<std::uint32_t, Capacity> hi{};
   DensityTable() noexcept { forget_all(); }
@@ -152,8 +159,12 @@ class PgpeEstimator {
   enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kShape, kBaseline, kGradient, kStep };
   /// Table cells (log-densities of P parameters) one kBehaviour call
   /// computes beyond its first row; a row's mixture counts kMixtureCells.
-  static constexpr std::size_t kSliceCells = 24U;
+  static constexpr std::size_t kSliceCells = 64U;
   static constexpr std::size_t kMixtureCells = 2U;
+  /// The mixture's terms below e^kMixtureFloor of its largest are skipped
+  /// (under half an ulp of a sum ≥ 1): −(digits + 1)·ln 2, −17.3 in float.
+  static constexpr Scalar kMixtureFloor =
+      -static_cast<Scalar>(std::numeric_limits<Scalar>::digits + 1) * static_cast<Scalar>(0.69314718055994531);
 
   /// Runs the next stage of the update of the learner state `v` (which must
   /// not change between the calls of one update: the learner cancel()s on
@@ -169,11 +180,11 @@ class PgpeEstimator {
     finished = false;
     Status s = Status::kOk;
     switch (stage_) {
-      case Stage::kIdle: s = start(v); break;
-      case Stage::kBehaviour:
-        behaviour_rows(v);
-        if (row_ >= window_) { stage_ = after_behaviour_; }
+      case Stage::kIdle:
+        s = start(v);
+        if (s == Status::kOk) { behaviour_slice(v); }  // the set-up is O(M): the first rows in the same call
         break;
+      case Stage::kBehaviour: behaviour_slice(v); break;
       case Stage::kSelectWindow: select_window(v); break;
       case Stage::kWeigh:
         s = weigh(v, v.distribution, v.log_normaliser, weighing_, true);
@@ -184,6 +195,10 @@ class PgpeEstimator {
           r.mean_return = weighing_.mean_return;
           r.return_stddev = std::sqrt(weighing_.var_return);
           stage_ = Stage::kShape;
+          if (!v.config.rank_returns) {  // returns: kShape is O(M), in this call
+            shape_values(v);
+            stage_ = Stage::kBaseline;
+          }
         }
         break;
       case Stage::kShape:
@@ -191,6 +206,17 @@ class PgpeEstimator {
         stage_ = Stage::kBaseline;
         break;
       case Stage::kBaseline:
+        if (baseline_from_table(v)) {  // b* is O(M): b*, the gradient and (one step) the step in this call
+          baseline_ = table_baseline(v);
+          r.baseline = baseline_;
+          gradient_with(v, v.distribution, baseline_, weighing_);
+          stage_ = Stage::kStep;
+          if (v.config.inner_steps <= 1U) {
+            s = step(v, r);
+            finished = true;
+          }
+          break;
+        }
         baseline_ = baseline_at(v, v.distribution, weighing_);
         r.baseline = baseline_;
         stage_ = Stage::kGradient;
@@ -207,6 +233,12 @@ class PgpeEstimator {
     if (s != Status::kOk) { finished = true; }
     if (finished) { stage_ = Stage::kIdle; }
     return s;
+  }
+
+  /// One kBehaviour call: the next rows, then the stage after the pass.
+  void behaviour_slice(const View& v) noexcept {
+    behaviour_rows(v);
+    if (row_ >= window_) { stage_ = after_behaviour_; }
   }
 
   /// The stage the next advance() runs (kIdle: no update under way).
@@ -270,16 +302,24 @@ class PgpeEstimator {
       }
       // Runs of equal generation (non-increasing with age) and their counts.
       runs_ = 0;
+      std::size_t last_count = 0;  // runs mostly share their count (N): one logarithm for them
+      Scalar last_log_share = 0;
       for (std::size_t i = 0; i < m && runs_ < GenerationSlots;) {
         const std::uint32_t g = v.ring.at_age(i).generation;
         std::size_t count = 0;
         while (i < m && v.ring.at_age(i).generation == g) { ++i; ++count; }
         if (find_generation(v, g) == nullptr) { continue; }  // excluded by candidate_window(); defensive
         run_generation_[runs_] = g;
-        run_log_share_[runs_] = std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
+        run_slot_[runs_] = static_cast<GenerationIndex>(generation_slot(v, g));
+        if (count != last_count) {
+          last_count = count;
+          last_log_share = std::log(static_cast<Scalar>(count) / static_cast<Scalar>(m));
+        }
+        run_log_share_[runs_] = last_log_share;
         ++runs_;
       }
       oldest_ = runs_ > 0U ? run_generation_[runs_ - 1U] : v.generation;
+      current_slot_ = generation_slot(v, v.generation);
     }
   }
 
@@ -304,19 +344,26 @@ class PgpeEstimator {
         const std::size_t i = row_;
         const std::size_t slot = v.ring.slot_of_age(i);
         spent += fill_row(v, slot, v.ring.at_age(i).theta, oldest_, v.generation) + kMixtureCells;
+        const auto& cells = table_.log_density[slot];
         Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
-        std::array<Scalar, GenerationSlots> log_terms{};
         for (std::size_t k = 0; k < runs_; ++k) {
-          log_terms[k] = table_.log_density[slot][generation_slot(v, run_generation_[k])] + run_log_share_[k];
-          terms_max = std::max(terms_max, log_terms[k]);
+          terms_max = std::max(terms_max, cells[run_slot_[k]] + run_log_share_[k]);
         }
+        // log Σ_k e^{t_k} = t_max + log Σ_k e^{t_k − t_max}; a term below
+        // kMixtureFloor (e^{t − t_max} < 2^−(digits+1), under half an ulp of
+        // the sum, which is ≥ 1) is skipped instead of exponentiated: the sum
+        // moves by less than runs_ half-ulps (tests/core/test_pgpe_estimator.cpp
+        // holds the weights to the direct formula).
         Scalar sum = 0;
-        for (std::size_t k = 0; k < runs_; ++k) { sum += std::exp(log_terms[k] - terms_max); }
+        for (std::size_t k = 0; k < runs_; ++k) {
+          const Scalar x = (cells[run_slot_[k]] + run_log_share_[k]) - terms_max;
+          if (!(x < kMixtureFloor)) { sum += exp_above_floor(x); }  // x ∈ [floor, 0], or NaN: NaN
+        }
         // sum >= 1: candidate_window() keeps only rows of stored generations, so
         // runs_ >= 1 and the largest term is exp(0) = 1.
         // cppcheck-suppress invalidFunctionArg ; sum >= 1 (above)
-        log_behaviour_[i] = terms_max + std::log(sum);
-        log_target_[i] = table_.log_density[slot][generation_slot(v, v.generation)];
+        log_behaviour_[i] = terms_max + log_at_least_one(sum);
+        log_target_[i] = cells[current_slot_];
       }
     } else {
       row_ = m;  // unreachable: validate() refuses the balance heuristic without generations
@@ -332,6 +379,52 @@ class PgpeEstimator {
     return v.generations.slot_of_age(v.generation - g);
   }
 
+  /// log p(θ | d) with the bits of DiagonalGaussian::log_density (the same
+  /// sum in the same order) and, in the same pass, score_norm = ‖∇ρ log
+  /// p(θ|d)‖² = Σ_i (z_i² + (z_i² − 1)²)/τ_i², z = (θ − η)/τ: the squares of
+  /// ∂/∂η_i = z_i/τ_i and ∂/∂τ_i = (z_i² − 1)/τ_i (coordinate_scores(), in
+  /// another rounding order: b*'s denominator, not a score). O(P), cannot fail.
+  static Scalar log_density_and_score_norm(const Gaussian& d, Scalar log_norm, const Scalar* theta,
+                                           Scalar& score_norm) noexcept {
+    const Scalar* eta = d.mean.data();
+    const Scalar* tau = d.stddev.data();
+    constexpr Scalar kOne = 1;
+    Scalar quadratic = 0;
+    Scalar norm = 0;
+    int i = 0;
+    for (; i + 4 <= P; i += 4, theta += 4, eta += 4, tau += 4) {  // four a turn, in index order (-Os does not unroll)
+      const Scalar z0 = (theta[0] - eta[0]) / tau[0];
+      const Scalar s0 = z0 * z0;
+      quadratic += s0;
+      const Scalar t0 = s0 - kOne;
+      norm += (s0 + t0 * t0) / (tau[0] * tau[0]);
+      const Scalar z1 = (theta[1] - eta[1]) / tau[1];
+      const Scalar s1 = z1 * z1;
+      quadratic += s1;
+      const Scalar t1 = s1 - kOne;
+      norm += (s1 + t1 * t1) / (tau[1] * tau[1]);
+      const Scalar z2 = (theta[2] - eta[2]) / tau[2];
+      const Scalar s2 = z2 * z2;
+      quadratic += s2;
+      const Scalar t2 = s2 - kOne;
+      norm += (s2 + t2 * t2) / (tau[2] * tau[2]);
+      const Scalar z3 = (theta[3] - eta[3]) / tau[3];
+      const Scalar s3 = z3 * z3;
+      quadratic += s3;
+      const Scalar t3 = s3 - kOne;
+      norm += (s3 + t3 * t3) / (tau[3] * tau[3]);
+    }
+    for (; i < P; ++i, ++theta, ++eta, ++tau) {
+      const Scalar z = (theta[0] - eta[0]) / tau[0];
+      const Scalar sq = z * z;
+      quadratic += sq;
+      const Scalar t = sq - kOne;
+      norm += (sq + t * t) / (tau[0] * tau[0]);
+    }
+    score_norm = norm;
+    return static_cast<Scalar>(-0.5) * quadratic - log_norm;
+  }
+
   /// Makes the cells of ring slot `slot` for generations [lo, hi] (all
   /// stored) valid, computing only those the row lacks. O(P) per new cell.
   /// Returns the number of cells computed.
@@ -343,7 +436,13 @@ class PgpeEstimator {
       std::uint32_t& row_hi = table_.hi[slot];
       const auto compute = [&](std::uint32_t g) {
         const GenerationRecord& gen = v.generations.at_age(v.generation - g);
-        table_.log_density[slot][generation_slot(v, g)] = gen.distribution.log_density(theta, gen.log_normaliser);
+        Scalar& cell = table_.log_density[slot][generation_slot(v, g)];
+        if (g == v.generation) {
+          cell = log_density_and_score_norm(gen.distribution, gen.log_normaliser, theta.data(),
+                                            table_.score_norm[slot]);
+        } else {
+          cell = gen.distribution.log_density(theta, gen.log_normaliser);
+        }
         ++computed;
       };
       if (row_lo > row_hi || hi + 1U < row_lo || lo > row_hi + 1U) {  // nothing usable: the whole range
@@ -404,7 +503,7 @@ class PgpeEstimator {
     Scalar sum = 0;
     Scalar sum_sq = 0;
     void add(Scalar log_weight, Scalar max_log_weight) noexcept {
-      const Scalar w = std::exp(log_weight - max_log_weight);
+      const Scalar w = exp_nonpositive(log_weight - max_log_weight);
       sum += w;
       sum_sq += w * w;
     }
@@ -443,7 +542,7 @@ class PgpeEstimator {
     // absolute_scale turns it back into the absolute weight.
     Scalar sum_relative = 0;
     for (std::size_t i = 0; i < m; ++i) {
-      relative_[i] = std::exp(log_weight_[i] - max_lw);
+      relative_[i] = exp_nonpositive(log_weight_[i] - max_lw);
       sum_relative += relative_[i];
     }
     Scalar absolute_scale = std::exp(max_lw);  // may overflow to Inf for kPlain
@@ -589,20 +688,113 @@ class PgpeEstimator {
     return b;
   }
 
+  /// float's gradient_with(): 1/τ_i taken out of the window's sums,
+  /// g_η,i = Σ c_n d_n / τ_i², g_τ,i = (Σ c_n d_n² / τ_i² − Σ c_n) / τ_i with
+  /// d_n = θ_n,i − η_i — the same sums as the scores' (coordinate_scores()),
+  /// rounded in another order, with 8 instead of 16 instructions a (row,
+  /// parameter) on the M4F. double keeps the per-row scores, bit for bit as
+  /// recorded runs have them (tests/host-sim/old_record_resume.sh). O(M·P).
+  void gradient_factored(const Gaussian& d) noexcept {
+    const std::size_t m = window_;
+    Scalar sum_c = 0;
+    for (std::size_t n = 0; n < m; ++n) { sum_c += coefficient_[n]; }
+    const Scalar* const* const rows = theta_.data();
+    const Scalar* const coefficients = coefficient_.data();
+    for (int i = 0; i < P; ++i) {
+      const Scalar eta = d.mean(i);
+      Scalar first = 0;   // Σ c d
+      Scalar second = 0;  // Σ c d²
+      std::size_t n = 0;
+      for (; n + 4U <= m; n += 4U) {  // four rows a turn (-Os does not unroll)
+        const Scalar d0 = rows[n][i] - eta;
+        const Scalar cd0 = coefficients[n] * d0;
+        first += cd0;
+        second += cd0 * d0;
+        const Scalar d1 = rows[n + 1U][i] - eta;
+        const Scalar cd1 = coefficients[n + 1U] * d1;
+        first += cd1;
+        second += cd1 * d1;
+        const Scalar d2 = rows[n + 2U][i] - eta;
+        const Scalar cd2 = coefficients[n + 2U] * d2;
+        first += cd2;
+        second += cd2 * d2;
+        const Scalar d3 = rows[n + 3U][i] - eta;
+        const Scalar cd3 = coefficients[n + 3U] * d3;
+        first += cd3;
+        second += cd3 * d3;
+      }
+      for (; n < m; ++n) {
+        const Scalar d0 = rows[n][i] - eta;
+        const Scalar cd0 = coefficients[n] * d0;
+        first += cd0;
+        second += cd0 * d0;
+      }
+      const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
+      gradient_mean_(i) = first * inv_tau2;
+      gradient_stddev_(i) = (second * inv_tau2 - sum_c) * inv_tau;
+    }
+  }
+
+  /// The balance heuristic's b* at ρ₀ comes from the density table: its
+  /// rows hold ‖∇ρ log p(θ_n|ρ₀)‖², made with the current generation's cells
+  /// (DensityTable), so b* costs O(M) instead of O(M·P).
+  bool baseline_from_table(const View& v) const noexcept {
+    return GenerationCapacity > 0U && v.config.baseline == Baseline::kOptimal &&
+           v.config.estimator == Estimator::kImportanceWeighted &&
+           v.config.weighting == Weighting::kBalanceHeuristic;
+  }
+
+  /// b* = Σ w² ‖∇log p‖² value / Σ w² ‖∇log p‖² over the window at ρ₀, the
+  /// norms from the table (baseline_from_table()). O(M).
+  Scalar table_baseline(const View& v) const noexcept {
+    Scalar num = 0;
+    Scalar den = 0;
+    if constexpr (GenerationCapacity > 0U) {
+      for (std::size_t n = 0; n < window_; ++n) {
+        const Scalar q = relative_[n] * relative_[n] * table_.score_norm[v.ring.slot_of_age(n)];
+        num += q * value_[n];
+        den += q;
+      }
+    } else {
+      (void)v;
+    }
+    return den > 0 ? num / den : 0;
+  }
+
   /// The gradient of gradient_at() with the baseline b.
   void gradient_with(const View& v, const Gaussian& d, Scalar b, const Weighing& w) noexcept {
     const std::size_t m = window_;
     (void)v;
     for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = (value_[n] - b) * relative_[n]; }
+    if constexpr (sizeof(Scalar) == sizeof(float)) {
+      gradient_factored(d);
+      gradient_scale_ = w.absolute_scale / static_cast<Scalar>(m);
+      return;
+    }
+    // Two rows a turn (by hand: -Os does not unroll), the sums in row order:
+    // the bits of one row at a time.
     for (int i = 0; i < P; ++i) {
       const Scalar eta = d.mean(i);
       const Scalar inv_tau = static_cast<Scalar>(1) / d.stddev(i);
+      const Scalar inv_tau2 = inv_tau * inv_tau;
       Scalar gm = 0;
       Scalar gs = 0;
-      for (std::size_t n = 0; n < m; ++n) {
+      std::size_t n = 0;
+      for (; n + 2U <= m; n += 2U) {
         Scalar d_mean = 0;
         Scalar d_stddev = 0;
-        Gaussian::coordinate_scores(theta_[n][i] - eta, inv_tau, d_mean, d_stddev);
+        Gaussian::coordinate_scores(theta_[n][i] - eta, inv_tau, inv_tau2, d_mean, d_stddev);
+        gm += coefficient_[n] * d_mean;
+        gs += coefficient_[n] * d_stddev;
+        Gaussian::coordinate_scores(theta_[n + 1U][i] - eta, inv_tau, inv_tau2, d_mean, d_stddev);
+        gm += coefficient_[n + 1U] * d_mean;
+        gs += coefficient_[n + 1U] * d_stddev;
+      }
+      if (n < m) {
+        Scalar d_mean = 0;
+        Scalar d_stddev = 0;
+        Gaussian::coordinate_scores(theta_[n][i] - eta, inv_tau, inv_tau2, d_mean, d_stddev);
         gm += coefficient_[n] * d_mean;
         gs += coefficient_[n] * d_stddev;
       }
@@ -726,6 +918,23 @@ class PgpeEstimator {
     return step_mean_.allFinite() && step_stddev_.allFinite();
   }
   static Scalar rate(Scalar base, Scalar factor) noexcept { return factor == 1 ? base : base * factor; }
+  /// out_i ← out_i · e^{t·x_i} (double: Eigen's out.array() * (t *
+  /// x.array()).exp(), bit for bit; float: exp_float()), with one
+  /// exponential for a run of equal t·x_i (the path's
+  /// step is one value for every coordinate its clip leaves alone, the
+  /// natural step's τ part ±clip on the clipped ones). O(P), ≤ P exps.
+  static void times_exp(Scalar t, const Vector& x, Vector& out) noexcept {
+    Scalar last_arg = std::numeric_limits<Scalar>::quiet_NaN();  // equals nothing
+    Scalar last_exp = 1;
+    for (int i = 0; i < P; ++i) {
+      const Scalar arg = t * x(i);
+      if (!(arg == last_arg)) {
+        last_arg = arg;
+        last_exp = exp_float(arg);  // float: without libm (exp_nonpositive.hpp); double: std::exp
+      }
+      out(i) = out(i) * last_exp;
+    }
+  }
   /// x^y for x > 0: std::pow in double; in float exp(y·log x), a few ulp
   /// from powf for the ESS ratios and β ∈ [0, 2] it sees, and without
   /// newlib's powf in a Cortex-M image (its flash, measured: see
@@ -774,7 +983,8 @@ class PgpeEstimator {
     if (kl > v.config.max_kl_step) { shrink = std::sqrt(v.config.max_kl_step / kl); }
     r.step_shrink = shrink;
     next_mean_.noalias() = v.distribution.mean + shrink * step_mean_;
-    next_stddev_.array() = tau0.array() * (shrink * step_stddev_.array()).exp();
+    next_stddev_ = tau0;
+    times_exp(shrink, step_stddev_, next_stddev_);
     next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
     r.inner_steps = 1;
     r.final_ess = r.effective_sample_size;
@@ -899,7 +1109,7 @@ class PgpeEstimator {
     step_mean_.setZero();
     const Scalar t = region_fraction(tau0, offset_mean_, offset_log_stddev_, step_mean_, step_stddev_, v.config.max_kl_step);
     if (!(t > 0)) { return; }
-    next_stddev_.array() = next_stddev_.array() * (t * step_stddev_.array()).exp();
+    times_exp(t, step_stddev_, next_stddev_);
     next_stddev_ = next_stddev_.cwiseMax(v.config.min_stddev).cwiseMin(v.config.max_stddev);
   }
 
@@ -1007,6 +1217,34 @@ class PgpeEstimator {
   static void divergences(const View& v, const Vector& mean, const Vector& stddev, Scalar& kl, Scalar& d2) noexcept {
     kl = 0;
     d2 = 0;
+    if constexpr (sizeof(Scalar) == sizeof(float)) {
+      // float: the 2P logarithms as two logarithms of products (LogOfProduct),
+      // the rest summed as below.
+      LogOfProduct log_ratio;
+      LogOfProduct log_mix;
+      Scalar rest_kl = 0;
+      Scalar rest_d2 = 0;
+      bool d2_finite = true;
+      for (int i = 0; i < P; ++i) {
+        const Scalar so2 = v.distribution.stddev(i) * v.distribution.stddev(i);
+        const Scalar sn2 = stddev(i) * stddev(i);
+        const Scalar dm = mean(i) - v.distribution.mean(i);
+        log_ratio.add(so2 / sn2);
+        rest_kl += static_cast<Scalar>(0.5) * ((sn2 + dm * dm) / so2 - 1);
+        const Scalar mix = 2 * so2 - sn2;
+        if (!(mix > 0)) {
+          d2_finite = false;
+        } else if (d2_finite) {
+          log_mix.add(so2 / mix);
+          rest_d2 += dm * dm / mix;
+        }
+      }
+      const Scalar half_log_ratio = static_cast<Scalar>(0.5) * log_ratio.value();
+      kl = half_log_ratio + rest_kl;
+      d2 = d2_finite ? half_log_ratio + static_cast<Scalar>(0.5) * log_mix.value() + rest_d2
+                     : std::numeric_limits<Scalar>::infinity();
+      return;
+    }
     for (int i = 0; i < P; ++i) {
       const Scalar so2 = v.distribution.stddev(i) * v.distribution.stddev(i);
       const Scalar sn2 = stddev(i) * stddev(i);
@@ -1032,6 +1270,9 @@ class PgpeEstimator {
   std::array<Order, Capacity> order_{};
   std::array<const Scalar*, Capacity> theta_{};
   std::array<std::uint32_t, GenerationSlots> run_generation_{};
+  using GenerationIndex = std::conditional_t<(GenerationSlots <= 255U), std::uint8_t, std::uint16_t>;
+  std::array<GenerationIndex, GenerationSlots> run_slot_{};  ///< generation_slot() of run_generation_
+  std::size_t current_slot_ = 0;                          ///< generation_slot() of the current generation
   std::array<Scalar, GenerationSlots> run_log_share_{};
   std::size_t runs_ = 0;
   std::size_t window_ = 0;
