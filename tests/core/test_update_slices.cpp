@@ -172,8 +172,10 @@ TEST_CASE("a full-window default update takes several slices, more with a cold d
   int warm = 0;
   for (int u = 0; u < 20; ++u) { warm = sliced_update_matches(a, b, Interrupt::kNone); }
   // M = 32 rows: each needs one new cell (the newest generation) plus its
-  // mixture, the two new rows all 16; then weights, b*, gradient, step.
-  CHECK(warm >= 5);
+  // mixture, the two new rows all 16 (kSliceCells = 64 a slice: 2 slices,
+  // the set-up in the first); then the weights with the values, and b*
+  // (from the table), the gradient and the step in one.
+  CHECK(warm >= 4);
   CHECK(warm <= 16);
   // After a load the table is cold: every row needs all 16 cells.
   std::vector<std::uint8_t> blob(Learner::kCheckpointBytes);

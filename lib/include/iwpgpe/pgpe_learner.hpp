@@ -191,10 +191,12 @@ class PgpeLearner {
   /// both, the N new rollouts stay in the ring and the learner goes on
   /// collecting. `report` may be null.
   /// Cost: O((M + N·G)·P) for the balance heuristic's density table over G
-  /// generations (O(M·P) for the other weightings), M·G exponentials for
-  /// its mixture, O(M·P) for b* and the gradient, O(P) exponentials and
-  /// logarithms for the step (M = window); no memory beyond the object's
-  /// own scratch.
+  /// generations (O(M·P) for the other weightings), at most M·G
+  /// exponentials for its mixture (float: without libm; terms below the
+  /// float floor skipped), O(M·P) for b* (the balance heuristic's: O(M),
+  /// its norms made with the table's newest column) and the gradient, O(P)
+  /// exponentials and logarithms for the step (M = window); no memory
+  /// beyond the object's own scratch.
   Status update(Report* report = nullptr) noexcept {
     bool finished = false;
     Status s = Status::kOk;
@@ -212,12 +214,14 @@ class PgpeLearner {
   /// finished at once. Any change of the state the update reads (configure,
   /// set_options, set_distribution, a record, load, gradient()) starts the
   /// update under way afresh, so the result is bit for bit update()'s.
-  /// Cost per slice: one stage of detail::PgpeEstimator::Stage — at most
-  /// O((kSliceCells + G)·P) multiply-adds and O(kSliceCells·G) exponentials
-  /// for the table and mixture slices, O(M·P) for the weights, the baseline
-  /// and the gradient, O(P) exponentials and logarithms for the step and
-  /// the new generation (plus K−1 inner steps of O((1 + B)·M·P) each, B
-  /// = max_backtracks, when inner_steps K > 1). Figures: README, "Update cost".
+  /// Cost per slice: one stage of detail::PgpeEstimator::Stage (a few
+  /// cheap ones in one call: see Stage) — at most O((kSliceCells + G)·P)
+  /// multiply-adds and O(kSliceCells·G) exponentials for the table and
+  /// mixture slices, O(M·P) for the weights, the baseline and the gradient,
+  /// O(P) exponentials and logarithms for the step and the new generation
+  /// (plus K−1 inner steps of O((1 + B)·M·P) each, B = max_backtracks, when
+  /// inner_steps K > 1). The default's full window: 4 slices, ≈ 119,000
+  /// M4F instructions in all, ≤ ≈ 42,000 a slice. Figures: README, "Update cost".
   Status update_slice(bool& finished, Report* report = nullptr) noexcept;
 
   /// An update_slice() sequence has begun and not finished. O(1).

@@ -21,18 +21,24 @@
 //
 //   stage          writes                                        reads
 //   kIdle          window_, theta_, row_, after_behaviour_,      the ring, the stored generations
-//   (start)        runs_, run_generation_, run_log_share_,
-//                  oldest_ (balance heuristic)
-//   kBehaviour     table_ cells and row ranges, log_behaviour_,  window_, row_, theta_, runs_, run_*,
-//   (one or more)  log_target_ (balance heuristic), row_         oldest_; plain/self-normalised/
-//                                                                truncated: the records' log p(θ|ρ')
+//   (start; then   runs_, run_generation_, run_slot_,
+//   kBehaviour's   run_log_share_, oldest_, current_slot_
+//   first rows)    (balance heuristic)
+//   kBehaviour     table_ cells, row ranges and score norms,     window_, row_, theta_, runs_, run_*,
+//   (one or more)  log_behaviour_, log_target_ (balance          oldest_, current_slot_; plain/self-
+//                  heuristic), row_                              normalised/truncated: the records'
+//                                                                log p(θ|ρ')
 //   kSelectWindow  log_weight_; then as kIdle for the selected   log_behaviour_, log_target_, theta_
 //   (adaptive)     window (window_, theta_, row_, run_*, ...)
 //   kWeigh         log_weight_, relative_, weighing_             theta_, log_behaviour_, log_target_,
 //                                                                the ring's returns
 //   kShape         value_, order_ (ranks), value_mean_,           relative_, the ring's returns
-//                  value_stddev_
-//   kBaseline      baseline_                                     relative_, value_, theta_, weighing_
+//   (in kWeigh's   value_stddev_
+//   call without
+//   ranks)
+//   kBaseline      baseline_; balance heuristic with b*: then     relative_, value_, theta_, weighing_;
+//                  kGradient's and (inner_steps 1) kStep's       the table's score norms (balance
+//                  work in the same call                         heuristic, b*)
 //   kGradient      coefficient_, gradient_mean_,                 value_, relative_, baseline_, theta_,
 //                  gradient_stddev_, gradient_scale_             weighing_.absolute_scale
 //   kStep          step_mean_, step_stddev_, offset_mean_,        gradient_*, gradient_scale_, value_,
@@ -93,16 +99,10 @@ struct GenerationRecord {
 /// costs O((M + N·G)·P) multiply-adds and M·G exponentials instead of
 /// O(M·G·P). A cell of generation g is valid while g is stored: its slot is
 /// overwritten only by generation g + G, when g is no longer stored.
-/// score_norm[n] = ‖∇ρ log p(θ_n | ρ)‖² at the generation that was current
-/// when row n's cell of it was computed (with that cell, in the same pass
-/// over θ): it belongs to the current generation whenever the row holds the
-/// current generation's cell (generations only grow; configure and load
-/// forget the table), which every window row does after the behaviour pass.
-/// Memory: C·(G + 1) scalars + 2C u32. The G = 0 specialisation holds nothing.
+/// Memory: C·G scalars + 2C u32. The G = 0 specialisation holds nothing.
 template <typename Scalar, std::size_t Capacity, std::size_t GenerationCapacity>
 struct DensityTable {
   std::array<std::array<Scalar, GenerationCapacity>, Capacity> log_density{};
-  std::array<Scalar, Capacity> score_norm{};
   std::array<std::uint32_t, Capacity> lo{};  ///< lo > hi: the row holds nothing
   std::array<std::uint32_t, Capacity> hi{};
   DensityTable() noexcept { forget_all(); }
@@ -146,25 +146,37 @@ class PgpeEstimator {
 
   /// The stages of one update, in order; each is one call of advance(), and
   /// each is bounded (cost per stage, P parameters, M the window, G the
-  /// stored generations): kIdle → kBehaviour … (the density table and the
-  /// balance heuristic's mixture, at most kSliceCells table cells beyond the
-  /// first row per call: O((kSliceCells + G)·P) + O(kSliceCells·G) exps) →
-  /// kSelectWindow (kAdaptiveEss only, O(M·P); then kBehaviour again for
-  /// the selected window) → kWeigh (O(M·P), 2M exps) → kBaseline (O(M·P)
-  /// divisions) → kGradient (O(M·P)) → kStep (the step rule: O(P), 3P
-  /// exps/logs, O(M·P) more for the fresh path; with inner_steps K > 1 also
-  /// K−1 inner steps of O((1 + max_backtracks)·M·P) each, all in this one
-  /// call). kShape, between kWeigh and kBaseline: O(M) for returns, O(M²)
-  /// comparisons at worst for ranks.
+  /// stored generations): kIdle (the set-up, O(M) and ≤ G logarithms, then
+  /// the first kBehaviour rows in the same call) → kBehaviour … (the density
+  /// table and the balance heuristic's mixture, at most kSliceCells table
+  /// cells beyond the first row per call: O((kSliceCells + G)·P) and at most
+  /// (kSliceCells/kMixtureCells + 1)·G exps — float's exp_above_floor(),
+  /// no libm — each below the float floor skipped) → kSelectWindow
+  /// (kAdaptiveEss only, O(M·P); then kBehaviour again for the selected
+  /// window) → kWeigh (O(M·P), 2M exps; with returns, not ranks, also
+  /// kShape's O(M)) → kBaseline (O(M·P) divisions; with the balance
+  /// heuristic's b* O(M) from the table's norms, and then kGradient's
+  /// O(M·P) and, with inner_steps 1, kStep's work in the same call) →
+  /// kGradient (O(M·P)) → kStep (the step rule: O(P), 3P exps/logs — float:
+  /// the divergences' 2P logs as two, LogOfProduct — O(M·P) more for the
+  /// fresh path; with inner_steps K > 1 also K−1 inner steps of O((1 +
+  /// max_backtracks)·M·P) each, all in this one call). kShape, between
+  /// kWeigh and kBaseline: O(M) for returns, O(M²) comparisons at worst for
+  /// ranks.
   enum class Stage : std::uint8_t { kIdle, kBehaviour, kSelectWindow, kWeigh, kShape, kBaseline, kGradient, kStep };
   /// Table cells (log-densities of P parameters) one kBehaviour call
   /// computes beyond its first row; a row's mixture counts kMixtureCells.
+  /// 64: a full default window (the two new rows' 2·16 cells, the others'
+  /// one each, 32 mixtures) in two calls, ≈ 40,000 M4F instructions the
+  /// larger (targets/cortex-m/profile/m4f-update.txt).
   static constexpr std::size_t kSliceCells = 64U;
   static constexpr std::size_t kMixtureCells = 2U;
   /// The mixture's terms below e^kMixtureFloor of its largest are skipped
-  /// (under half an ulp of a sum ≥ 1): −(digits + 1)·ln 2, −17.3 in float.
-  static constexpr Scalar kMixtureFloor =
-      -static_cast<Scalar>(std::numeric_limits<Scalar>::digits + 1) * static_cast<Scalar>(0.69314718055994531);
+  /// (under half an ulp of a sum ≥ 1): −(24 + 1)·ln 2 = −17.3 in float;
+  /// double skips none (−Inf: its bits as before the floor).
+  static constexpr Scalar kMixtureFloor = sizeof(Scalar) == sizeof(float)
+                                              ? static_cast<Scalar>(-25.0 * 0.69314718055994531)
+                                              : -std::numeric_limits<Scalar>::infinity();
 
   /// Runs the next stage of the update of the learner state `v` (which must
   /// not change between the calls of one update: the learner cancel()s on
@@ -343,7 +355,7 @@ class PgpeEstimator {
       for (; row_ < m && spent < kSliceCells; ++row_) {
         const std::size_t i = row_;
         const std::size_t slot = v.ring.slot_of_age(i);
-        spent += fill_row(v, slot, v.ring.at_age(i).theta, oldest_, v.generation) + kMixtureCells;
+        spent += fill_row(v, slot, v.ring.at_age(i).theta, oldest_, v.generation, i) + kMixtureCells;
         const auto& cells = table_.log_density[slot];
         Scalar terms_max = -std::numeric_limits<Scalar>::infinity();
         for (std::size_t k = 0; k < runs_; ++k) {
@@ -386,6 +398,12 @@ class PgpeEstimator {
   /// another rounding order: b*'s denominator, not a score). O(P), cannot fail.
   static Scalar log_density_and_score_norm(const Gaussian& d, Scalar log_norm, const Scalar* theta,
                                            Scalar& score_norm) noexcept {
+    if constexpr (sizeof(Scalar) != sizeof(float)) {
+      // double: score_norm_squared()'s bits (and b* with them): recorded
+      // runs and tests/core/test_recursive_step.cpp's hashes keep theirs.
+      score_norm = d.score_norm_squared(theta);
+      return d.log_density(theta, log_norm);
+    }
     const Scalar* eta = d.mean.data();
     const Scalar* tau = d.stddev.data();
     constexpr Scalar kOne = 1;
@@ -425,11 +443,13 @@ class PgpeEstimator {
     return static_cast<Scalar>(-0.5) * quadratic - log_norm;
   }
 
-  /// Makes the cells of ring slot `slot` for generations [lo, hi] (all
-  /// stored) valid, computing only those the row lacks. O(P) per new cell.
-  /// Returns the number of cells computed.
+  /// Makes the cells of ring slot `slot` (window row `row`) for
+  /// generations [lo, hi] (all stored) valid, computing only those the row
+  /// lacks; the current generation's cell also leaves the row's ‖∇ρ log
+  /// p(θ|ρ₀)‖² in coefficient_[row] (b*'s, see table_baseline()). O(P) per
+  /// new cell. Returns the number of cells computed.
   std::size_t fill_row(const View& v, std::size_t slot, const Vector& theta, std::uint32_t lo,
-                       std::uint32_t hi) noexcept {
+                       std::uint32_t hi, std::size_t row) noexcept {
     std::size_t computed = 0;
     if constexpr (GenerationCapacity > 0U) {
       std::uint32_t& row_lo = table_.lo[slot];
@@ -438,8 +458,7 @@ class PgpeEstimator {
         const GenerationRecord& gen = v.generations.at_age(v.generation - g);
         Scalar& cell = table_.log_density[slot][generation_slot(v, g)];
         if (g == v.generation) {
-          cell = log_density_and_score_norm(gen.distribution, gen.log_normaliser, theta.data(),
-                                            table_.score_norm[slot]);
+          cell = log_density_and_score_norm(gen.distribution, gen.log_normaliser, theta.data(), coefficient_[row]);
         } else {
           cell = gen.distribution.log_density(theta, gen.log_normaliser);
         }
@@ -461,6 +480,7 @@ class PgpeEstimator {
       (void)theta;
       (void)lo;
       (void)hi;
+      (void)row;
     }
     return computed;
   }
@@ -502,20 +522,14 @@ class PgpeEstimator {
   struct WeightSums {
     Scalar sum = 0;
     Scalar sum_sq = 0;
-    void add(Scalar log_weight, Scalar max_log_weight) noexcept {
-      const Scalar w = exp_nonpositive(log_weight - max_log_weight);
+    void add(Scalar log_weight, Scalar max_log_weight) noexcept { add_weight(exp_nonpositive(log_weight - max_log_weight)); }
+    void add_weight(Scalar w) noexcept {
       sum += w;
       sum_sq += w * w;
     }
     Scalar ess() const noexcept { return sum_sq > 0 ? sum * sum / sum_sq : 0; }
   };
 
-  /// ESS of the newest m weights.
-  Scalar ess_of_prefix(std::size_t m, Scalar max_lw) const noexcept {
-    WeightSums sums;
-    for (std::size_t i = 0; i < m; ++i) { sums.add(log_weight_[i], max_lw); }
-    return sums.ess();
-  }
 
   /// The weights of the window under `d`: what weigh() leaves for gradient_at().
   struct Weighing {
@@ -535,16 +549,19 @@ class PgpeEstimator {
     const Scalar max_lw = compute_log_weights(v, d, log_norm, m, at_rho0);
     const Scalar m_s = static_cast<Scalar>(m);
     out.max_log_weight = max_lw;
-    out.ess = ess_of_prefix(m, max_lw);
-    if (!std::isfinite(max_lw)) { return Status::kDegenerateUpdate; }
     // Weights. relative_[i] is the weight divided by the largest (used
     // wherever only ratios matter, so a huge max weight cannot overflow b*);
-    // absolute_scale turns it back into the absolute weight.
+    // absolute_scale turns it back into the absolute weight. The ESS from
+    // the same exponentials (WeightSums::add()'s bits, M fewer exps).
     Scalar sum_relative = 0;
+    WeightSums sums;
     for (std::size_t i = 0; i < m; ++i) {
       relative_[i] = exp_nonpositive(log_weight_[i] - max_lw);
+      sums.add_weight(relative_[i]);
       sum_relative += relative_[i];
     }
+    out.ess = sums.ess();
+    if (!std::isfinite(max_lw)) { return Status::kDegenerateUpdate; }
     Scalar absolute_scale = std::exp(max_lw);  // may overflow to Inf for kPlain
     if (v.config.estimator == Estimator::kImportanceWeighted) {
       if (v.config.weighting == Weighting::kSelfNormalized) {
@@ -736,9 +753,12 @@ class PgpeEstimator {
     }
   }
 
-  /// The balance heuristic's b* at ρ₀ comes from the density table: its
-  /// rows hold ‖∇ρ log p(θ_n|ρ₀)‖², made with the current generation's cells
-  /// (DensityTable), so b* costs O(M) instead of O(M·P).
+  /// The balance heuristic's b* at ρ₀ takes ‖∇ρ log p(θ_n|ρ₀)‖² from the
+  /// behaviour pass: the current generation's cell of each row is made in
+  /// the same pass over θ (fill_row(), into coefficient_[n]), so b* costs
+  /// O(M) instead of O(M·P). A row whose cell was already there (an update
+  /// started again after gradient(), a cancel or a refused update) has NaN
+  /// there (start()) and gets its norm in table_baseline(), O(P).
   bool baseline_from_table(const View& v) const noexcept {
     return GenerationCapacity > 0U && v.config.baseline == Baseline::kOptimal &&
            v.config.estimator == Estimator::kImportanceWeighted &&
@@ -746,18 +766,17 @@ class PgpeEstimator {
   }
 
   /// b* = Σ w² ‖∇log p‖² value / Σ w² ‖∇log p‖² over the window at ρ₀, the
-  /// norms from the table (baseline_from_table()). O(M).
-  Scalar table_baseline(const View& v) const noexcept {
+  /// norms from the behaviour pass (baseline_from_table()). O(M), plus O(P)
+  /// for each row without its norm.
+  Scalar table_baseline(const View& v) noexcept {
     Scalar num = 0;
     Scalar den = 0;
-    if constexpr (GenerationCapacity > 0U) {
-      for (std::size_t n = 0; n < window_; ++n) {
-        const Scalar q = relative_[n] * relative_[n] * table_.score_norm[v.ring.slot_of_age(n)];
-        num += q * value_[n];
-        den += q;
-      }
-    } else {
-      (void)v;
+    for (std::size_t n = 0; n < window_; ++n) {
+      Scalar norm = coefficient_[n];
+      if (std::isnan(norm)) { (void)log_density_and_score_norm(v.distribution, v.log_normaliser, theta_[n], norm); }
+      const Scalar q = relative_[n] * relative_[n] * norm;
+      num += q * value_[n];
+      den += q;
     }
     return den > 0 ? num / den : 0;
   }
@@ -822,6 +841,9 @@ class PgpeEstimator {
   Status start(const View& v) noexcept {
     const std::size_t m = candidate_window(v);
     if (m == 0U) { return Status::kDegenerateUpdate; }
+    if (baseline_from_table(v)) {  // no row's ‖∇log p‖² yet (fill_row() and table_baseline())
+      for (std::size_t n = 0; n < m; ++n) { coefficient_[n] = std::numeric_limits<Scalar>::quiet_NaN(); }
+    }
     const bool adaptive =
         v.config.estimator == Estimator::kImportanceWeighted && v.config.window == ReuseWindow::kAdaptiveEss;
     start_behaviour(v, m, adaptive ? Stage::kSelectWindow : Stage::kWeigh);
