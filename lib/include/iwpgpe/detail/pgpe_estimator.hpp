@@ -23,11 +23,12 @@
 //   kIdle          window_, theta_, row_, after_behaviour_,      the ring, the stored generations
 //   (start; then   runs_, run_generation_, run_slot_,
 //   kBehaviour's   run_log_share_, oldest_, current_slot_
-//   first rows)    (balance heuristic)
-//   kBehaviour     table_ cells, row ranges and score norms,     window_, row_, theta_, runs_, run_*,
-//   (one or more)  log_behaviour_, log_target_ (balance          oldest_, current_slot_; plain/self-
-//                  heuristic), row_                              normalised/truncated: the records'
-//                                                                log p(θ|ρ')
+//   first rows)    (balance heuristic); coefficient_ = NaN
+//                  (balance heuristic with b*)
+//   kBehaviour     table_ cells and row ranges, log_behaviour_,  window_, row_, theta_, runs_, run_*,
+//   (one or more)  log_target_ (balance heuristic), row_;        oldest_, current_slot_; plain/self-
+//                  coefficient_[n] = row n's ‖∇log p‖² where     normalised/truncated: the records'
+//                  it made the current generation's cell         log p(θ|ρ')
 //   kSelectWindow  log_weight_; then as kIdle for the selected   log_behaviour_, log_target_, theta_
 //   (adaptive)     window (window_, theta_, row_, run_*, ...)
 //   kWeigh         log_weight_, relative_, weighing_             theta_, log_behaviour_, log_target_,
@@ -37,8 +38,8 @@
 //   call without
 //   ranks)
 //   kBaseline      baseline_; balance heuristic with b*: then     relative_, value_, theta_, weighing_;
-//                  kGradient's and (inner_steps 1) kStep's       the table's score norms (balance
-//                  work in the same call                         heuristic, b*)
+//                  kGradient's and (inner_steps 1) kStep's       coefficient_'s norms (balance
+//                  work in the same call                         heuristic with b*)
 //   kGradient      coefficient_, gradient_mean_,                 value_, relative_, baseline_, theta_,
 //                  gradient_stddev_, gradient_scale_             weighing_.absolute_scale
 //   kStep          step_mean_, step_stddev_, offset_mean_,        gradient_*, gradient_scale_, value_,
@@ -155,7 +156,7 @@ class PgpeEstimator {
   /// (kAdaptiveEss only, O(M·P); then kBehaviour again for the selected
   /// window) → kWeigh (O(M·P), 2M exps; with returns, not ranks, also
   /// kShape's O(M)) → kBaseline (O(M·P) divisions; with the balance
-  /// heuristic's b* O(M) from the table's norms, and then kGradient's
+  /// heuristic's b* O(M) from kBehaviour's norms, and then kGradient's
   /// O(M·P) and, with inner_steps 1, kStep's work in the same call) →
   /// kGradient (O(M·P)) → kStep (the step rule: O(P), 3P exps/logs — float:
   /// the divergences' 2P logs as two, LogOfProduct — O(M·P) more for the
