@@ -946,6 +946,7 @@ class PgpeEstimator {
   /// exponential for a run of equal t·x_i (the path's
   /// step is one value for every coordinate its clip leaves alone, the
   /// natural step's τ part ±clip on the clipped ones). O(P), ≤ P exps.
+  // cppcheck-suppress constParameter ; out is written (Eigen's operator() returns a reference)
   static void times_exp(Scalar t, const Vector& x, Vector& out) noexcept {
     Scalar last_arg = std::numeric_limits<Scalar>::quiet_NaN();  // equals nothing
     Scalar last_exp = 1;
