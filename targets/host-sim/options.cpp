@@ -12,6 +12,7 @@
 #include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/schema.hpp"
 #include "iwpgpe_c/iwpgpe.h"
+#include "schema_text.hpp"
 
 namespace host_sim {
 
@@ -70,83 +71,13 @@ const char* usage() {
 
 namespace {
 
-// ---- enum values: the C ABI's spellings (the X tables of iwpgpe_c/iwpgpe.h,
-// the names iwpgpe_config's int fields document), then host-sim's older
-// spellings, still accepted. The first spelling of a value is the one --help
-// lists.
-template <class E>
-struct Choice {
-  const char* text;
-  E value;
-};
-#define HOST_SIM_CHOICE_(c_name, c_value, cpp, text, doc) {text, E::cpp},
-template <class E>
-struct Choices;
-template <>
-struct Choices<iwpgpe::Weighting> {
-  using E = iwpgpe::Weighting;
-  static constexpr Choice<E> all[] = {IWPGPE_WEIGHTING_TABLE(HOST_SIM_CHOICE_){"self-normalized", E::kSelfNormalized},
-                                      {"balance", E::kBalanceHeuristic}};
-};
-template <>
-struct Choices<iwpgpe::Baseline> {
-  using E = iwpgpe::Baseline;
-  static constexpr Choice<E> all[] = {IWPGPE_BASELINE_TABLE(HOST_SIM_CHOICE_)};
-};
-template <>
-struct Choices<iwpgpe::StepRule> {
-  using E = iwpgpe::StepRule;
-  static constexpr Choice<E> all[] = {IWPGPE_STEP_RULE_TABLE(HOST_SIM_CHOICE_)};
-};
-template <>
-struct Choices<iwpgpe::ReuseWindow> {
-  using E = iwpgpe::ReuseWindow;
-  static constexpr Choice<E> all[] = {IWPGPE_WINDOW_TABLE(HOST_SIM_CHOICE_){"adaptive", E::kAdaptiveEss}};
-};
-template <>
-struct Choices<iwpgpe::Estimator> {  // no flag (--learner pgpe); listed for completeness
-  using E = iwpgpe::Estimator;
-  static constexpr Choice<E> all[] = {IWPGPE_ESTIMATOR_TABLE(HOST_SIM_CHOICE_)};
-};
-#undef HOST_SIM_CHOICE_
-
-/// "a|b|c": every value once, by its first (C ABI) spelling.
-template <class E>
-std::string choice_names() {
-  std::string out;
-  for (const auto& c : Choices<E>::all) {
-    bool first = true;
-    for (const auto& d : Choices<E>::all) {
-      if (&d == &c) { break; }
-      if (d.value == c.value) { first = false; }
-    }
-    if (first) { out += (out.empty() ? "" : "|") + std::string(c.text); }
-  }
-  return out;
-}
-template <class E>
-bool parse_choice(const std::string& s, E& e) {
-  for (const auto& c : Choices<E>::all) {
-    if (s == c.text) {
-      e = c.value;
-      return true;
-    }
-  }
-  return false;
-}
+// ---- enum values and range texts: targets/common/schema_text.hpp
+using iwpgpe_targets::choice_names;
+using iwpgpe_targets::parse_choice;
+using iwpgpe_targets::range_text;
 
 using iwpgpe::schema::Range;
 enum class Scope { kALL, kPGPE, kIW, kNATURAL, kADAPTIVE };
-
-std::string range_text(Range r, double lo, double hi) {
-  char text[96];
-  if (hi >= std::numeric_limits<double>::max()) {  // "finite"
-    std::snprintf(text, sizeof text, "%s%g, inf)", r == Range::kLO_OPEN ? "(" : "[", lo);
-  } else {
-    std::snprintf(text, sizeof text, "%s%g, %g]", r == Range::kLO_OPEN ? "(" : "[", lo, hi);
-  }
-  return text;
-}
 
 // The value `v` of learner flag `a` into its optional field, checked against
 // its schema row's range (a HAND range: the bounds the field alone may take).
