@@ -19,6 +19,12 @@ option(IWPGPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuz
 # Scope of a test stage (CMakePresets.json): a stage that repeats the host
 # suite under a sanitizer or an emulator builds only what it runs.
 option(IWPGPE_BUILD_HOST_SIM "Build targets/host-sim (the research program) and its tests" ON)
+# targets/python: the Python module iwpgpe (pybind11) and its pytest suite
+# (tests/python), built when python3-dev and pybind11-dev are found. Off in
+# the presets of a sanitizer (an ASan build and a Python extension do not
+# mix), the coverage, fuzz and mutation runs and the cross builds (no
+# target Python).
+option(IWPGPE_BUILD_PYTHON "Build the Python module targets/python and its tests/python pytest suite when Python 3 and pybind11 are found" ON)
 option(IWPGPE_LONG_TESTS "Build the long learning-curve tests (control_learning: the ctests control:learning:*)" ON)
 option(IWPGPE_FUZZ_REPLAY "Replay the fuzz corpora and regressions in the test suite (the fuzz preset runs them anyway)" ON)
 set(IWPGPE_TEST_AREAS "core;tasks;control;c_abi;sim;port;vm;fuzz;host-sim;static_analysis" CACHE STRING

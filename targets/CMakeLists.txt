@@ -9,6 +9,11 @@ endif()
 if(TARGET iwpgpe::sim AND IWPGPE_BUILD_HOST_SIM)
   add_subdirectory(host-sim)
 endif()
+# The Python module iwpgpe: the learner and the tasks of host-sim (whose
+# episode runner it shares), when Python 3 and pybind11 are found.
+if(TARGET iwpgpe-host-sim AND IWPGPE_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING AND NOT IWPGPE_SANITIZE)
+  add_subdirectory(python)
+endif()
 # The CB-i on CAN (port/PROTOCOL.md): the robot-side controller process and
 # the simulated robot behind the same protocol. Linux only (SocketCAN).
 if(TARGET iwpgpe::port_socketcan AND TARGET iwpgpe::sim)
