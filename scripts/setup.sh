@@ -19,6 +19,7 @@ packages=(
   gnuplot-nox                     # learning-curve plots
   can-utils                       # candump/cansend for CAN bring-up
   python3-cmaes python3-numpy python3-scipy python3-optuna  # host-sim CMA-ES baseline, reference returns, rank-sum test, the hyper-parameter search (/usr/bin/python3)
+  python3-dev pybind11-dev python3-pytest python3-matplotlib  # targets/python: the module iwpgpe, its pytest suite (tests/python), the README's plot
   zlib1g-dev                      # host-sim filmstrip PNG compression
   python3-canmatrix python3-can   # tests/port: the DBC decoded by an independent tool (canmatrix); both in tests/vm/cbi_robot.py, the python-can robot of vm:python-can; /usr/bin/python3
   qemu-system-x86 busybox-static cpio  # tests/vm: boot a stock Debian kernel with the real CAN stack (vcan)

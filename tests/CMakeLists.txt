@@ -186,6 +186,7 @@ foreach(area core tasks control c_abi sim port vm fuzz)
 endforeach()
 if("host-sim" IN_LIST IWPGPE_TEST_AREAS)
   add_subdirectory(host-sim)   # iwpgpe-host-sim command line (skips itself without targets/)
+  add_subdirectory(python)     # the Python module's pytest suite (registers nothing without the module)
 endif()
 
 # static_analysis:option_files: a row added to the schemas after ABI 6 (the

@@ -107,6 +107,9 @@ inline constexpr int kDimensions[] = {${dim_values}};
 }  // namespace iwpgpe_py
 ")
 
+# tests/python runs pytest with the interpreter the module was built for.
+set(IWPGPE_PYTHON_INTERPRETER ${Python3_EXECUTABLE} CACHE INTERNAL "the Python module's interpreter")
+
 pybind11_add_module(iwpgpe_python MODULE NO_EXTRAS module.cpp tasks.cpp ${block_sources})
 set_target_properties(iwpgpe_python PROPERTIES OUTPUT_NAME iwpgpe)
 target_include_directories(iwpgpe_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${gen}

@@ -5,7 +5,8 @@
 //   iwpgpe-py-checkpoint-peer IN OUT K
 //
 // Loads the learner checkpoint IN ("-": a fresh default learner, seed 7),
-// runs K ask/tell rounds of the default batch on the sphere f(θ) = −|θ − 1|²
+// runs K ask/tell rounds of the default batch on the sphere f(θ) = −Σ (θ_j − 1)²
+// (summed in index order)
 // (draw, record_return, update: the tick controller's sequence), saves the
 // learner to OUT and prints its mean, one number per line (%.17g). Exit 0,
 // or 2 with the library's status name on stderr.
@@ -51,7 +52,9 @@ int main(int argc, char** argv) {
       Learner::Vector theta;
       iwpgpe::Status s = learner->draw(theta);
       if (s != iwpgpe::Status::kOk) { return fail("draw", s); }
-      s = learner->record_return(-(theta.array() - 1.0).square().sum());
+      double f = 0;  // in index order, as the test's Python sums it
+      for (int j = 0; j < 55; ++j) { f += (theta[j] - 1.0) * (theta[j] - 1.0); }
+      s = learner->record_return(-f);
       if (s != iwpgpe::Status::kOk) { return fail("record_return", s); }
     }
     (void)learner->update();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "iwpgpe/pgpe_learner.hpp"
+#include "iwpgpe/port/file_store.hpp"
 #include "iwpgpe/port/run_record.hpp"
 #include "iwpgpe/schema.hpp"
 #include "pgpe_dims.hpp"
@@ -208,6 +209,7 @@ py::list options_list() {
     o["choices"] = r.choices();
     o["scope"] = r.scope;
     o["flag"] = r.flag != nullptr ? py::object(py::str(std::string("--") + r.flag)) : py::object(py::none());
+    o["flag_off"] = r.flag_off != nullptr ? py::object(py::str(std::string("--") + r.flag_off)) : py::object(py::none());
     o["help"] = r.help;
     out.append(o);
   }
@@ -400,8 +402,15 @@ class Pgpe {
       return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8U |
              static_cast<std::uint32_t>(b[2]) << 16U | static_cast<std::uint32_t>(b[3]) << 24U;
     };
-    // A run record (iwpgpe-host-sim's --checkpoint file, the CAN
-    // controller's record): the learner's checkpoint follows its header.
+    // iwpgpe-host-sim's --checkpoint file: the port FileStore's 16-byte
+    // header ("IWF1", port/file_store.hpp), then a run record (the CAN
+    // controller's record too), whose header the learner's checkpoint follows.
+    using iwpgpe::port::kFileStoreHeaderBytes;
+    using iwpgpe::port::kFileStoreMagic;
+    if (size >= kFileStoreHeaderBytes && u32(p) == kFileStoreMagic) {
+      p += kFileStoreHeaderBytes;
+      size -= kFileStoreHeaderBytes;
+    }
     if (size >= iwpgpe::port::kRunRecordHeaderBytes && u32(p) == iwpgpe::port::kRunRecordMagic) {
       p += iwpgpe::port::kRunRecordHeaderBytes;
       size -= iwpgpe::port::kRunRecordHeaderBytes;
@@ -470,7 +479,7 @@ PYBIND11_MODULE(iwpgpe, m) {
                   "iwpgpe-host-sim --checkpoint file). ValueError with the library's status name otherwise.")
       .def_static("options", &iwpgpe_py::options_list,
                   "One dict per option (the rows of iwpgpe/pgpe_schema.h): name, kind, default, range, choices, "
-                  "scope, flag (iwpgpe-host-sim's), help.")
+                  "scope, flag and flag_off (iwpgpe-host-sim's; flag_off: a bool's False), help.")
       .def_static("help", &iwpgpe_py::options_help, "The options as text, as iwpgpe-host-sim --help lists them.");
   iwpgpe_py::add_tasks(m);
 }

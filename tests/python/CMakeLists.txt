@@ -1,0 +1,22 @@
+# The pytest suite of the Python module (targets/python): one ctest per
+# file, python:<file>, run by Debian's /usr/bin/python3 (python3-pytest,
+# python3-numpy, python3-cmaes) against the module of this build, with the
+# programs it compares against (iwpgpe-host-sim, iwpgpe-py-checkpoint-peer)
+# of this build too. Registered only when the module is built
+# (IWPGPE_BUILD_PYTHON, Python 3 and pybind11 found): no test skips.
+if(NOT TARGET iwpgpe_python)
+  return()
+endif()
+file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+foreach(file IN LISTS python_tests)
+  get_filename_component(name ${file} NAME_WE)
+  string(REGEX REPLACE "^test_" "" name ${name})
+  add_test(NAME python:${name}
+    COMMAND ${IWPGPE_PYTHON_INTERPRETER} -m pytest -q -p no:cacheprovider -rfEs ${file}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python:${name} PROPERTIES
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:iwpgpe_python>;IWPGPE_HOST_SIM=$<TARGET_FILE:iwpgpe-host-sim>;IWPGPE_PY_PEER=$<TARGET_FILE:iwpgpe-py-checkpoint-peer>;PYTHONDONTWRITEBYTECODE=1"
+    # pytest's "N skipped" in the summary line: a skip fails the ctest.
+    FAIL_REGULAR_EXPRESSION "[0-9]+ skipped"
+    TIMEOUT 600)
+endforeach()
