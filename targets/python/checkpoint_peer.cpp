@@ -3,6 +3,7 @@
 // library's PgpeLearner<double, 55, 64, 16> with no module in between.
 //
 //   iwpgpe-py-checkpoint-peer IN OUT K
+//   iwpgpe-py-checkpoint-peer --bench K
 //
 // Loads the learner checkpoint IN ("-": a fresh default learner, seed 7),
 // runs K ask/tell rounds of the default batch on the sphere f(θ) = −Σ (θ_j − 1)²
@@ -10,6 +11,10 @@
 // (draw, record_return, update: the tick controller's sequence), saves the
 // learner to OUT and prints its mean, one number per line (%.17g). Exit 0,
 // or 2 with the library's status name on stderr.
+// --bench K: K rounds of the default batch (N = 2, P = 55: draw,
+// record_return, update) with the returns bench_return(k, i), the reference
+// of targets/python/bench.py's overhead figure; prints "ns_per_round X".
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -28,11 +33,31 @@ int fail(const char* what, iwpgpe::Status s) {
   std::fprintf(stderr, "iwpgpe-py-checkpoint-peer: %s: %s\n", what, iwpgpe::status_name(s));
   return 2;
 }
+/// The k-th round's i-th return of the benchmark (bench.py uses the same).
+double bench_return(long k, std::uint32_t i) { return static_cast<double>((k * 7 + static_cast<long>(i) * 3) % 11) * 0.1; }
+
+int bench(long rounds) {
+  auto learner = std::make_unique<Learner>();
+  (void)learner->configure(Learner::default_config(), Learner::Vector::Zero(), 1U);
+  Learner::Vector theta;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < rounds; ++k) {
+    for (std::uint32_t i = 0; i < learner->config().samples_per_update; ++i) {
+      (void)learner->draw(theta);
+      (void)learner->record_return(bench_return(k, i));
+    }
+    (void)learner->update();
+  }
+  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("ns_per_round %.1f\nmean0 %.17g\n", ns / static_cast<double>(rounds), learner->mean()[0]);
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--bench") { return bench(std::strtol(argv[2], nullptr, 10)); }
   if (argc != 4) {
-    std::fprintf(stderr, "usage: iwpgpe-py-checkpoint-peer IN|- OUT K\n");
+    std::fprintf(stderr, "usage: iwpgpe-py-checkpoint-peer IN|- OUT K | --bench K\n");
     return 2;
   }
   auto learner = std::make_unique<Learner>();
