@@ -1,7 +1,7 @@
 # The Python module iwpgpe (pybind11): ask/tell over the library's
 # PgpeLearner<double, P, 64, 16> for every P of IWPGPE_PYTHON_DIMENSIONS,
-# and the paper's tasks through host-sim's episode runner (README.md of this
-# folder). Built when Debian's python3 with its headers (python3-dev) and
+# and the paper's tasks through host-sim's episode runner (the top-level
+# README.md, "From Python"). Built when Debian's python3 with its headers (python3-dev) and
 # pybind11-dev are found (scripts/setup.sh installs them) and
 # IWPGPE_BUILD_PYTHON is on (the presets of a sanitizer, the coverage, fuzz
 # and mutation runs and the cross builds turn it off). Importable from the
@@ -118,7 +118,10 @@ target_link_libraries(iwpgpe_python PRIVATE iwpgpe::iwpgpe iwpgpe::sim_loop iwpg
 target_compile_definitions(iwpgpe_python PRIVATE IWPGPE_PY_VERSION="${PROJECT_VERSION}")
 iwpgpe_host_target(iwpgpe_python)
 
-execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '', 'base': ''}).lstrip('/'))"
+# The interpreter's own platlib relative to its install prefix (Debian:
+# lib/python3.11/dist-packages under /usr/local, which its sys.path holds).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+  "import os, sys, sysconfig; s = sysconfig.get_default_scheme(); base = '/usr/local' if s == 'posix_local' else sys.prefix; print(os.path.relpath(sysconfig.get_path('platlib', s), base))"
   OUTPUT_VARIABLE default_install_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(IWPGPE_PYTHON_INSTALL_DIR "${default_install_dir}" CACHE STRING
   "Where cmake --install puts the Python module, relative to CMAKE_INSTALL_PREFIX (python3's platlib)")

@@ -1,7 +1,7 @@
 // The Python module iwpgpe (pybind11): ask/tell over the library's
 // PgpeLearner (pgpe_erased.hpp), its options from the schema
 // (iwpgpe/pgpe_schema.h), and the paper's tasks through host-sim's episode
-// runner (tasks.cpp). README.md of this folder: build, import, API.
+// runner (tasks.cpp). The top-level README.md, "From Python": build, import, API.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -311,7 +311,7 @@ py::dict report_dict(const Report& r) {
 class Pgpe {
  public:
   Pgpe(long dimension, std::uint64_t seed, const py::object& preset, const py::kwargs& options)
-      : impl_(make_pgpe(dimension)), seed_(seed) {
+      : impl_(make_pgpe(dimension)) {
     const Config c = build_config(preset, options);
     const std::vector<double> zero(static_cast<std::size_t>(dimension), 0.0);
     const Status s = impl_->configure(c, zero.data(), seed);
@@ -432,7 +432,6 @@ class Pgpe {
 
  private:
   std::unique_ptr<ErasedPgpe> impl_;
-  std::uint64_t seed_ = 0;
   std::vector<double> asked_;  ///< the batch ask() returned, N rows of P
   bool pending_ = false;
   Report report_{};

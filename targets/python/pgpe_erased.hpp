@@ -130,8 +130,8 @@ class PgpeOf final : public ErasedPgpe {
   Learner shadow_{};  ///< ask()'s copy: draws the batch without changing learner_
 };
 
-/// A new learner of dimension P (default configuration, seed 0). Defined in
-/// the generated translation units, one block of P per unit.
+/// A new learner of dimension P (default configuration, seed 0); PgpeOf<P> is
+/// instantiated only in the generated unit of P's block (pgpe_dims_block.cpp.in).
 template <int P>
 std::unique_ptr<ErasedPgpe> make_pgpe_of() {
   return std::make_unique<PgpeOf<P>>();

@@ -15,7 +15,7 @@ foreach(file IN LISTS python_tests)
     COMMAND ${IWPGPE_PYTHON_INTERPRETER} -m pytest -q -p no:cacheprovider -rfEs ${file}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python:${name} PROPERTIES
-    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:iwpgpe_python>;IWPGPE_HOST_SIM=$<TARGET_FILE:iwpgpe-host-sim>;IWPGPE_PY_PEER=$<TARGET_FILE:iwpgpe-py-checkpoint-peer>;PYTHONDONTWRITEBYTECODE=1"
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:iwpgpe_python>;IWPGPE_HOST_SIM=$<TARGET_FILE:iwpgpe-host-sim>;IWPGPE_PY_PEER=$<TARGET_FILE:iwpgpe-py-checkpoint-peer>;PYTHONDONTWRITEBYTECODE=1;IWPGPE_PY_OUTDIR=${CMAKE_CURRENT_BINARY_DIR}"
     # pytest's "N skipped" in the summary line: a skip fails the ctest.
     FAIL_REGULAR_EXPRESSION "[0-9]+ skipped"
     TIMEOUT 600)

@@ -29,10 +29,13 @@ def rotated_ellipsoid(x):
 
 FUNCTIONS = {"sphere": sphere, "rotated_ellipsoid": rotated_ellipsoid}
 
-# IW-PGPE's setting for these functions (not the reaching default, which is
-# tuned for 2-trial batches with restarts): N = 10 and no stall rule, which
-# restarts exploration, and so keeps the mean from settling to 1e-6.
-PGPE_OPTIONS = {"samples_per_update": 10, "stall_updates": 0}
+# IW-PGPE's setting for these functions (not the reaching default, whose
+# stall rule restarts exploration and keeps the mean from settling to 1e-6):
+# the paper's preset (PgpeConfig::paper(): plain weights, N' = 10, one step
+# per update, no stall rule) with the default's natural step and rate, in
+# batches of N = 10 mirrored pairs' halves.
+PGPE_OPTIONS = {"preset": "paper", "step_rule": "natural", "learning_rate": 0.461575, "samples_per_update": 10,
+                "reuse_window": 10, "symmetric_sampling": True}
 
 
 def pgpe_evaluations_to(f, budget, seed=1, tol=TOLERANCE, **options):

@@ -91,7 +91,7 @@ def test_options_are_the_schema_rows_with_defaults_ranges_and_help():
     rows = iwpgpe.Pgpe.options()
     names = [r["name"] for r in rows]
     assert names[:3] == ["estimator", "weighting", "baseline"]
-    assert {"samples_per_update", "reuse_window", "learning_rate", "restart_stddev", "rank_returns"} <= set(names)
+    assert {"samples_per_update", "reuse_window", "learning_rate", "max_stddev", "learn_stddev"} <= set(names)
     by = {r["name"]: r for r in rows}
     assert by["samples_per_update"]["default"] == 2 and by["samples_per_update"]["range"] == "1 .. 64"
     assert by["samples_per_update"]["flag"] == "--N"
@@ -106,11 +106,11 @@ def test_options_are_the_schema_rows_with_defaults_ranges_and_help():
 
 
 def test_options_set_their_fields():
-    opt = iwpgpe.Pgpe(4, samples_per_update=6, reuse_window=30, step_rule="clipup", rank_returns=True,
+    opt = iwpgpe.Pgpe(4, samples_per_update=6, reuse_window=30, step_rule="clipup", learn_stddev=False,
                       learning_rate=0.25, weighting="truncated")
     c = opt.config
-    assert (c["samples_per_update"], c["reuse_window"], c["step_rule"], c["rank_returns"], c["learning_rate"],
-            c["weighting"]) == (6, 30, "clipup", True, 0.25, "truncated")
+    assert (c["samples_per_update"], c["reuse_window"], c["step_rule"], c["learn_stddev"], c["learning_rate"],
+            c["weighting"]) == (6, 30, "clipup", False, 0.25, "truncated")
     assert iwpgpe.Pgpe(4, preset="paper").config["step_rule"] == "fixed"
     assert iwpgpe.Pgpe(4, preset="pgpe-clipup").config["estimator"] == "pgpe"
 

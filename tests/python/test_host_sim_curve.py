@@ -87,7 +87,7 @@ CASES = [
     ("cart-pole", iwpgpe.tasks.CartPole, 5, 25,
      {"samples_per_update": 4, "reuse_window": 20, "symmetric_sampling": False, "weighting": "truncated"}),
     ("reaching", iwpgpe.tasks.Reaching, 2, 25,
-     {"step_rule": "clipup", "rank_returns": True, "learning_rate": 0.3, "samples_per_update": 6}),
+     {"step_rule": "clipup", "baseline": "mean", "learning_rate": 0.3, "samples_per_update": 6}),
 ]
 
 

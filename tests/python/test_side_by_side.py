@@ -1,13 +1,16 @@
 # IW-PGPE (this module) and CMA-ES (python3-cmaes) side by side in one run,
 # on the same functions from the same start and on the reaching task
 # through the same trials: the evaluations each needs to a threshold. The
-# figures go to the README (and side_by_side.txt in the test's working
+# figures go to the README (and to side_by_side.txt in IWPGPE_PY_OUTDIR,
+# which ctest sets to build/release/tests/python, else the test's temporary
 # directory); they are asserted only to exist, not as a race.
 #   functions: f(mean) < 1e-6, budget 200,000 evaluations
 #   reaching:  the mean policy's return >= 80 % of R* (results/
 #              reference_returns.csv), budget 3,000 learning trials; the
 #              mean's own trial after each update/generation is not counted
 #              (host-sim's "trials" column counts learning trials only).
+import os
+
 import numpy as np
 
 import iwpgpe
@@ -47,7 +50,7 @@ def cma_reaching(seed):
     return None
 
 
-def test_side_by_side_with_cmaes(capsys):
+def test_side_by_side_with_cmaes(capsys, tmp_path):
     rows = []
     for name, f in sorted(FUNCTIONS.items()):
         for seed in (1, 2, 3):
@@ -56,7 +59,7 @@ def test_side_by_side_with_cmaes(capsys):
     for seed in (1, 2, 3):
         rows.append(("reaching (80 % R*)", seed, pgpe_reaching(seed), cma_reaching(seed)))
     lines = ["task seed iwpgpe cmaes"] + [f"{t} {s} {a} {b}" for t, s, a, b in rows]
-    with open("side_by_side.txt", "w") as out:
+    with open(os.path.join(os.environ.get("IWPGPE_PY_OUTDIR", tmp_path), "side_by_side.txt"), "w") as out:
         out.write("\n".join(lines) + "\n")
     with capsys.disabled():
         print("\n" + "\n".join(lines))

@@ -1,9 +1,9 @@
 # IW-PGPE through the module solves the 20-d sphere and the rotated
 # ellipsoid (condition 1e3, a random rotation) to f(mean) < 1e-6 from θ = 0
-# (optimum at 1, f(0) = 20 and 20·mean(axes)), N = 10, no stall rule
+# (optimum at 1), the paper preset with the natural step, N = 10
 # (objectives.py), within the evaluation budgets below (measured, seeds 1-3:
-# sphere 1,670 / 1,830 / 1,720, ellipsoid 104,070 / 79,690 / 101,960; the
-# budgets leave ~1.5x). python3-cmaes on the same: test_side_by_side.py.
+# sphere 1,190 / 1,310 / 1,260, ellipsoid 88,340 / 82,660 / 104,860; the
+# budgets leave ~1.4x). python3-cmaes on the same: test_side_by_side.py.
 import pytest
 
 from objectives import FUNCTIONS, TOLERANCE, pgpe_evaluations_to
