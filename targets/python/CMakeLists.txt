@@ -125,7 +125,7 @@ execute_process(COMMAND ${Python3_EXECUTABLE} -c
   OUTPUT_VARIABLE default_install_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(IWPGPE_PYTHON_INSTALL_DIR "${default_install_dir}" CACHE STRING
   "Where cmake --install puts the Python module, relative to CMAKE_INSTALL_PREFIX (python3's platlib)")
-install(TARGETS iwpgpe_python LIBRARY DESTINATION ${IWPGPE_PYTHON_INSTALL_DIR})
+install(TARGETS iwpgpe_python LIBRARY DESTINATION ${IWPGPE_PYTHON_INSTALL_DIR} COMPONENT python)
 
 # A C++ program on the other side of the checkpoint interchange test
 # (tests/python/test_checkpoint_interchange.py): the library's own learner,

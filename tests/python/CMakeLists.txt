@@ -20,3 +20,10 @@ foreach(file IN LISTS python_tests)
     FAIL_REGULAR_EXPRESSION "[0-9]+ skipped"
     TIMEOUT 600)
 endforeach()
+
+# cmake --install of the module alone (its component) into a scratch
+# prefix, then imported from there by a fresh interpreter outside the tree.
+set(prefix ${CMAKE_CURRENT_BINARY_DIR}/install-prefix)
+add_test(NAME python:install
+  COMMAND bash -c "rm -rf '${prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --component python --prefix '${prefix}' && cd / && PYTHONPATH='${prefix}/${IWPGPE_PYTHON_INSTALL_DIR}' '${IWPGPE_PYTHON_INTERPRETER}' -c 'import iwpgpe, iwpgpe.tasks; assert iwpgpe.__file__.startswith(\"${prefix}/\"), iwpgpe.__file__; assert iwpgpe.Pgpe(55).ask().shape == (2, 55); print(iwpgpe.__file__)'")
+set_tests_properties(python:install PROPERTIES TIMEOUT 120)
