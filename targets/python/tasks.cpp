@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -40,6 +41,7 @@ class Task {
 
   /// One trial of θ (P numbers): (discounted return, task metric).
   std::pair<double, double> evaluate(const py::handle& theta) {
+    const InUse guard(in_use_);
     const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(theta);
     if (!a || a.ndim() != 1 || a.shape(0) != P) {
       iwpgpe_py::raise_status(iwpgpe::Status::kShapeMismatch, "evaluate() takes one theta of " + std::to_string(P) +
@@ -63,6 +65,7 @@ class Task {
   /// attempts+1 .. attempts+M), on `threads` runners at once; the GIL is
   /// released while the trials run.
   py::array_t<double> evaluate_many(const py::handle& thetas, unsigned threads) {
+    const InUse guard(in_use_);
     const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(thetas);
     if (!a || a.ndim() != 2 || a.shape(1) != P) {
       iwpgpe_py::raise_status(iwpgpe::Status::kShapeMismatch,
@@ -106,6 +109,20 @@ class Task {
   void set_attempts(std::uint64_t a) { attempts_ = a; }
 
  private:
+  /// The runners are this object's: a second Python thread calling into it
+  /// while a call runs (the GIL released) is refused, not raced. Checked
+  /// and cleared with the GIL held.
+  struct InUse {
+    explicit InUse(bool& flag) : f(flag) {
+      if (f) { throw std::runtime_error("this task object is running trials for another thread: give each thread its own"); }
+      f = true;
+    }
+    ~InUse() { f = false; }
+    InUse(const InUse&) = delete;
+    InUse& operator=(const InUse&) = delete;
+    bool& f;
+  };
+
   Runner& runner(unsigned w) {
     while (runners_.size() <= w) {
       auto r = std::make_unique<Runner>(false);
@@ -137,6 +154,7 @@ class Task {
 
   std::vector<std::unique_ptr<Runner>> runners_;  ///< one per thread of evaluate_many
   std::uint64_t attempts_ = 0;
+  bool in_use_ = false;
 };
 
 template <class Env>

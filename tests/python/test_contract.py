@@ -194,3 +194,24 @@ def test_evaluate_many_is_evaluate_in_row_order_on_any_number_of_threads():
     for threads in (1, 2, 3):
         task.attempts = 0
         assert np.array_equal(task.evaluate_many(x, threads=threads), one)
+
+
+def test_a_task_object_refuses_a_second_thread_while_it_runs_trials():
+    import threading
+    task = iwpgpe.tasks.Reaching()
+    x = np.zeros((150, 55))
+    errors = []
+
+    def run():
+        try:
+            task.evaluate_many(x)
+        except RuntimeError as e:
+            errors.append(str(e))
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == ["this task object is running trials for another thread: give each thread its own"]
+    assert task.attempts == 150
