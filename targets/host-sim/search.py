@@ -83,13 +83,20 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
-from evaluator import Evaluator  # noqa: E402
+import evaluator  # noqa: E402
+from evaluator import Evaluator, load_module, make_evaluator, module_task  # noqa: E402
 
 BIN = os.path.join(ROOT, "build/release/targets/host-sim/iwpgpe-host-sim")
 PARAMS = {"reaching": 55, "cart-pole": 75}
 TASKS = ("reaching", "cart-pole")
 OUT = os.path.join(HERE, "results", "search")
 METHODS = ("iwpgpe", "pgpe-clipup", "reinforce", "cmaes")
+# How the runs and trials are made (--via): "module" = in this process through
+# the Python module iwpgpe (targets/python: the learner's ask/tell and host-sim's
+# trials; REINFORCE, which the module does not have, still runs iwpgpe-host-sim);
+# "subprocess" = iwpgpe-host-sim processes (any binary, e.g. an older frozen one).
+# The two give the same curves, hence the same objective values.
+VIA = "module"
 
 # ---- the objective's budgets --------------------------------------------------
 BUDGETS = {"reaching": (300, 600, 1200, 2400), "cart-pole": (100, 300, 600)}
@@ -495,10 +502,187 @@ class HostSimBatch:
             self.sel.close()
 
 
+# ---- the same runs through the Python module ------------------------------------
+
+def module_options(flags):
+    """(preset, options) of iwpgpe.tasks.X().pgpe(...) for iwpgpe-host-sim's
+    learner flags (Pgpe.options()' flag / flag_off columns; --learner and
+    --preset as host-sim reads them). ValueError for a flag the module does
+    not take (e.g. --learner reinforce)."""
+    iw = load_module()
+    by_flag = {}
+    for row in iw.Pgpe.options():
+        if row["flag"]:
+            by_flag[row["flag"]] = (row, True)
+        if row["flag_off"]:
+            by_flag[row["flag_off"]] = (row, False)
+    preset, learner_opts, opts = None, {}, {}
+    args = []
+    for f in flags:
+        args += f.split("=", 1) if f.startswith("--") and "=" in f else [f]
+    i = 0
+    while i < len(args):
+        f = args[i]
+        row, on = by_flag.get(f, (None, None))
+        if f in ("--learner", "--preset") or (row and row["kind"] != "BOOL"):
+            if i + 1 >= len(args):
+                raise ValueError(f"{f} needs a value")
+            v = args[i + 1]
+            i += 2
+        else:
+            v = None
+            i += 1
+        if f == "--learner":
+            learner_opts = {"iwpgpe": {}, "pgpe": {"estimator": "pgpe"}, "iwpgpe-adaptive": {"window": "adaptive_ess"}}.get(v)
+            if v == "iwpgpe-paper":
+                preset, learner_opts = "paper", {}
+            elif v == "pgpe-clipup":
+                preset, learner_opts = "pgpe-clipup", {}
+            elif learner_opts is None:
+                raise ValueError(f"--learner {v}: the Python module has the PGPE learner only")
+        elif f == "--preset":
+            preset = v
+        elif row is None:
+            raise ValueError(f"{f}: not a learner option of the Python module")
+        elif row["kind"] == "BOOL":
+            opts[row["name"]] = on
+        elif row["kind"] == "U32":
+            opts[row["name"]] = int(v)
+        elif row["kind"] == "REAL":
+            opts[row["name"]] = float(v)
+        else:
+            opts[row["name"]] = v
+    return preset, {**learner_opts, **opts}
+
+
+def g8(x):
+    """A double as host-sim's CSV writes it (precision 8) and read back."""
+    return float(f"{x:.8g}")
+
+
+class ModuleRun:
+    """host_sim_cmd's run in this process: the task's learner (tasks.X().pgpe,
+    configured as iwpgpe-host-sim configures it), per update ask, the N trials
+    (evaluate_many), tell; the mean policy's trial and its row at row 0, every
+    eval_every(N) updates and after the last; mean_policy_return rounded as the
+    CSV prints it. (trials, returns) is host-sim's curve (python:search_via_module
+    and python:host_sim_curve check it). A run whose trial fails (a rollout that
+    does not complete: host-sim re-arms and retries it) is run again by
+    iwpgpe-host-sim from the start, so its curve is still host-sim's."""
+
+    def __init__(self, task, seed, flags, n, budget=None):
+        self.task, self.seed, self.flags, self.n = task, seed, list(flags), n
+        self.updates = (budget or MAX_BUDGET[task]) // n
+        self.every = eval_every(n)
+        preset, opts = module_options(flags)
+        self.env = module_task(task)
+        try:
+            self.opt = self.env.pgpe(seed=seed, preset=preset, **opts)
+        except (ValueError, TypeError) as e:  # host-sim exits 2 on the same refusal
+            raise RunError(f"{task} seed {seed}: the module refused {shlex.join(flags)}: {e}") from e
+        if self.opt.population != n:
+            raise RunError(f"{task} seed {seed}: the module's N = {self.opt.population}, host-sim's {n}")
+        self.k = self.t = 0
+        self.done = False
+        self.fallback = False
+        self.trials, self.returns = [], []
+        try:
+            self._row()
+        except RuntimeError:
+            self._by_host_sim()
+
+    def _row(self):
+        self.trials.append(self.t)
+        self.returns.append(g8(self.env.evaluate(self.opt.mean)[0]))
+
+    def _by_host_sim(self):
+        self.trials, self.returns = host_sim_run(self.task, self.seed, self.flags, self.n, self.updates * self.n)
+        self.done = self.fallback = True
+
+    def step(self):
+        """One update and, when due, the mean policy's row."""
+        try:
+            thetas = self.opt.ask()
+            self.opt.tell(self.env.evaluate_many(thetas)[:, 0])
+            self.k += 1
+            self.t += len(thetas)
+            if self.k % self.every == 0 or self.k == self.updates:
+                self._row()
+        except RuntimeError:
+            self._by_host_sim()
+            return
+        self.done = self.k >= self.updates
+
+    def passed(self, budget):
+        return self.done or (bool(self.trials) and self.trials[-1] >= budget)
+
+    def advance(self, budget):
+        while not self.passed(budget):
+            self.step()
+
+
+def module_run(task, seed, flags, n, budget=None):
+    """host_sim_run through the module: the whole run's curve (trials, returns)."""
+    r = ModuleRun(task, seed, flags, n, budget)
+    r.advance(math.inf)
+    return r.trials, r.returns
+
+
+class ModuleBatch:
+    """HostSimBatch's runs in this process, one after the other (each to the step's budget)."""
+
+    def __init__(self, flags, n, seed_lists):
+        self.runs = [ModuleRun(task, s, flags, n) for task in TASKS for s in seed_lists[task]]
+
+    def advance(self, step):
+        for r in self.runs:
+            if r.task in step:
+                r.advance(step[r.task])
+
+    def curves(self):
+        out = {t: [] for t in TASKS}
+        for r in self.runs:
+            out[r.task].append((r.trials, r.returns))
+        return out
+
+    def finish(self):
+        self.advance({t: math.inf for t in TASKS})
+
+    def close(self):
+        pass
+
+
+def host_batch(flags, n, seed_lists):
+    """The runs of one configuration: ModuleBatch via the module unless the
+    module cannot run the flags (REINFORCE), HostSimBatch otherwise."""
+    if VIA == "module" and module_can_run(flags):
+        return ModuleBatch(flags, n, seed_lists)
+    return HostSimBatch(flags, n, seed_lists)
+
+
+def module_can_run(flags):
+    try:
+        module_options(flags)
+        return True
+    except ValueError:
+        return False
+
+
+def whole_run(task, seed, flags, n, budget=None):
+    """One whole run's curve, via the module when it can run the flags."""
+    if VIA == "module" and module_can_run(flags):
+        return module_run(task, seed, flags, n, budget)
+    return host_sim_run(task, seed, flags, n, budget)
+
+
 # ---- CMA-ES -------------------------------------------------------------------
 
 def initial_stddev_vector(task, scales):
-    """τ₀ per parameter as the library derives it (--print-initial-stddev)."""
+    """τ₀ per parameter as the library derives it (--print-initial-stddev;
+    via the module: the task's initial_stddev(), the same numbers)."""
+    if VIA == "module":
+        return np.asarray(module_task(task).initial_stddev(
+            scale_initial_stddev=True, **{f"initial_stddev_{g}": float(f"{v:.6g}") for g, v in scales.items()}))
     cmd = [BIN, "--task", task, "--feature-stddev", "--print-initial-stddev"]
     for g, v in scales.items():
         cmd += [f"--initial-stddev-{g}", f"{v:.6g}"]
@@ -566,7 +750,7 @@ class CmaesBatch:
         try:
             for t in TASKS:
                 if seed_lists[t]:
-                    self.evs[t] = Evaluator(BIN, t)
+                    self.evs[t] = make_evaluator(VIA, BIN, t)
             every = eval_every(popsize)
             self.runs = {t: [CmaesRun(self.evs[t], t, s, popsize, vectors[t], MAX_BUDGET[t], every)
                              for s in seed_lists[t]] for t in self.evs}
@@ -599,11 +783,27 @@ def seed_lists_of(a):
     return {"reaching": seeds(a.reach_seeds), "cart-pole": seeds(a.cart_seeds)}
 
 
+def set_via(via, binary=None):
+    """--via: "module" loads the module now (a clear exit when it is not built)."""
+    global VIA
+    VIA = via
+    if via == "module":
+        iw = load_module(binary)
+        print(f"search: via the module {iw.__file__}", file=sys.stderr)
+
+
+def module_hash():
+    return sha256(load_module().__file__) if VIA == "module" else None
+
+
 def make_objective(method, seed_lists, commit="unknown", bin_hash=None):
     import optuna
 
     def objective(trial):
         trial.set_user_attr("commit", commit)
+        trial.set_user_attr("via", VIA if method != "reinforce" else "subprocess")
+        if VIA == "module" and method != "reinforce":
+            trial.set_user_attr("module_sha256", module_hash())
         if bin_hash:
             trial.set_user_attr("bin_sha256", bin_hash)
         cpu0 = os.times()
@@ -619,7 +819,7 @@ def make_objective(method, seed_lists, commit="unknown", bin_hash=None):
             else:
                 flags, n = HOST_SPACES[method](trial)
                 trial.set_user_attr("flags", " ".join(flags))
-                batch = HostSimBatch(flags, n, seed_lists)
+                batch = host_batch(flags, n, seed_lists)
         except (RunError, OSError, subprocess.CalledProcessError) as e:
             trial.set_user_attr("error", str(e)[-300:])
             return 0.0
@@ -683,6 +883,7 @@ def log_line(study, trial):
            "per_budget": u.get("per_budget"), "old_score": u.get("old_score"),
            "params": trial.params, "flags": u.get("flags"), "error": u.get("error"),
            "commit": u.get("commit"), "bin_sha256": u.get("bin_sha256"), "cpu_seconds": u.get("cpu_seconds"),
+           "via": u.get("via"), "module_sha256": u.get("module_sha256"),
            "seconds": round((trial.datetime_complete - trial.datetime_start).total_seconds(), 1)
            if trial.datetime_complete else None, "host": socket.gethostname()}
     with open(os.path.join(OUT, f"{study.study_name}.log"), "a") as f:
@@ -804,7 +1005,7 @@ def noise_runs(a, commit, date):
     jobs = [(t, s) for t in TASKS for s in seed_list]
     t0 = time.time()
     with ThreadPoolExecutor(max(1, a.workers)) as pool:
-        curves = dict(zip(jobs, pool.map(lambda j: host_sim_run(j[0], j[1], flags, n), jobs)))
+        curves = dict(zip(jobs, pool.map(lambda j: whole_run(j[0], j[1], flags, n), jobs)))
     secs = time.time() - t0
     rows, res = [], {}
     for task in TASKS:
@@ -860,7 +1061,7 @@ def finalist_batch(method, trial):
     flags = shlex.split(trial.user_attrs["flags"])
     cfg = subprocess.run([BIN, "--print-config"] + flags, capture_output=True, text=True, check=True).stdout
     n = int(dict(l.split(" ", 1) for l in cfg.splitlines())["samples_per_update"])
-    return lambda seed_lists: HostSimBatch(flags, n, seed_lists)
+    return lambda seed_lists: host_batch(flags, n, seed_lists)
 
 
 def validate(a):
@@ -939,6 +1140,9 @@ def main():
     ap.add_argument("--report", action="store_true", help="print and write the best trial")
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--bin", default=BIN)
+    ap.add_argument("--via", choices=evaluator.VIAS, default="module",
+                    help="the runs and trials through the Python module iwpgpe of the build tree (default; REINFORCE "
+                         "still runs the binary) or iwpgpe-host-sim subprocesses (same values; any binary)")
     ap.add_argument("--study", default=None, help="study name (default: the method)")
     ap.add_argument("--out", default=OUT, help="where the log, the best trial and noise.md go (default results/search)")
     ap.add_argument("--no-pin", action="store_true", help="local workers not pinned to one CPU each")
@@ -964,6 +1168,7 @@ def main():
         a.reach_seeds = a.cart_seeds = a.seeds
     BIN = a.bin
     OUT = os.path.abspath(a.out)
+    set_via(a.via, a.bin)
     if a.noise is not None:
         if a.noise_seeds < 1:
             ap.error("--noise-seeds must be >= 1")
@@ -991,7 +1196,8 @@ def main():
     procs = [subprocess.Popen([sys.executable, __file__, "--worker", "--private", "--method", a.method,
                                "--trials", str(a.trials), "--reach-seeds", a.reach_seeds, "--cart-seeds", a.cart_seeds,
                                "--startup", str(a.startup), "--sampler-seed", str(a.sampler_seed * 10 + i),
-                               "--bin", BIN, "--out", OUT, "--commit", commit, "--start-delay", str(5 * i)]
+                               "--bin", BIN, "--out", OUT, "--commit", commit, "--start-delay", str(5 * i),
+                               "--via", a.via]
                               + ([] if a.no_pin else ["--cpu", str(cpus[i % len(cpus)])])
                               + (["--study", a.study] if a.study else [])
                               + (["--storage", a.storage] if a.storage else []))

@@ -440,6 +440,9 @@ class Pgpe {
 };
 
 }  // namespace
+
+Config pgpe_config(const py::object& preset, const py::kwargs& options) { return build_config(preset, options); }
+
 }  // namespace iwpgpe_py
 
 PYBIND11_MODULE(iwpgpe, m) {

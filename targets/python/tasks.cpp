@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "episode_runner.hpp"
+#include "iwpgpe/control/exploration.hpp"
 #include "iwpgpe/pgpe_learner.hpp"
 #include "pgpe_erased.hpp"
 #include "python_module.hpp"
@@ -105,6 +106,28 @@ class Task {
     return result;
   }
 
+  /// A learner configured as iwpgpe-host-sim --task <this task> configures
+  /// its own (iwpgpe::control::configure_learner: with scale_initial_stddev,
+  /// tau0 from the binding's feature scales and this task's controller
+  /// limits, else initial_stddev for all), mean 0 and `seed`: as
+  /// iwpgpe.Pgpe (the same object: Pgpe.load of its checkpoint). Raises as
+  /// Pgpe() does for a refused option; ValueError with configure_learner's
+  /// status otherwise. Cost: one learner's configure and checkpoint.
+  py::object pgpe(std::uint64_t seed, const py::object& preset, const py::kwargs& options) {
+    const std::vector<std::uint8_t> blob = configured(seed, preset, options).second;
+    return py::module_::import("iwpgpe").attr("Pgpe").attr("load")(
+        py::bytes(reinterpret_cast<const char*>(blob.data()), blob.size()));
+  }
+
+  /// tau0 of every parameter of that learner (iwpgpe-host-sim
+  /// --print-initial-stddev's line), an array of P.
+  py::array_t<double> initial_stddev(const py::object& preset, const py::kwargs& options) {
+    const auto l = configured(1, preset, options).first;
+    py::array_t<double> out(static_cast<py::ssize_t>(P));
+    for (int i = 0; i < P; ++i) { out.mutable_data()[i] = l->stddev()[i]; }
+    return out;
+  }
+
   std::uint64_t attempts() const { return attempts_; }
   void set_attempts(std::uint64_t a) { attempts_ = a; }
 
@@ -152,6 +175,31 @@ class Task {
     }
   }
 
+  /// configure_learner's view of a bare learner: what it reads of a controller.
+  struct LearnerOnly {
+    using BindingType = typename Env::Binding;
+    using Parameters = typename Learner::Vector;
+    Learner* l;
+    Learner& learner() { return *l; }
+  };
+
+  /// The learner of pgpe() and its checkpoint.
+  std::pair<std::unique_ptr<Learner>, std::vector<std::uint8_t>> configured(std::uint64_t seed, const py::object& preset,
+                                                                             const py::kwargs& options) {
+    const iwpgpe::PgpeConfig<double> c = iwpgpe_py::pgpe_config(preset, options);
+    auto l = std::make_unique<Learner>();
+    LearnerOnly view{l.get()};
+    const iwpgpe::Status s = iwpgpe::control::configure_learner(view, c, runner(0).controller().config(),
+                                                                Learner::Vector::Zero(), seed);
+    if (s != iwpgpe::Status::kOk) { iwpgpe_py::raise_status(s, "configure_learner refused the configuration"); }
+    std::vector<std::uint8_t> blob(Learner::kCheckpointBytes);
+    std::size_t written = 0;
+    const iwpgpe::Status w = l->save(blob.data(), blob.size(), &written);
+    if (w != iwpgpe::Status::kOk) { iwpgpe_py::raise_status(w, "PgpeLearner::save"); }
+    blob.resize(written);
+    return {std::move(l), std::move(blob)};
+  }
+
   std::vector<std::unique_ptr<Runner>> runners_;  ///< one per thread of evaluate_many
   std::uint64_t attempts_ = 0;
   bool in_use_ = false;
@@ -168,6 +216,13 @@ void add_task(py::module_& t, const char* cls, const char* doc) {
       .def("evaluate_many", &T::evaluate_many, py::arg("thetas"), py::arg("threads") = 1U,
            "One trial per row of thetas (M, dimension): an (M, 2) array of (return, metric), the same as M "
            "evaluate() calls in row order; the GIL is released, `threads` runners work at once.")
+      .def("pgpe", &T::pgpe, py::arg("seed") = 1, py::arg("preset") = py::none(),
+           "pgpe(seed=1, preset=None, **options): an iwpgpe.Pgpe configured as iwpgpe-host-sim configures its "
+           "learner for this task: with scale_initial_stddev=True, tau0 from the task's feature scales "
+           "(initial_stddev_position / _velocity / _bias, as --feature-stddev), else initial_stddev for all.")
+      .def("initial_stddev", &T::initial_stddev, py::arg("preset") = py::none(),
+           "initial_stddev(preset=None, **options): tau0 per parameter of pgpe(**options) "
+           "(iwpgpe-host-sim --print-initial-stddev).")
       .def_property("attempts", &T::attempts, &T::set_attempts,
                     "trials started so far (the next trial is attempt attempts + 1)")
       .def_property_readonly_static("dimension", [](const py::object&) { return T::P; })
