@@ -1,8 +1,11 @@
 #!/usr/bin/python3
 """CMA-ES side by side with host-sim's learners: the same trial budget and
-seeds, θ evaluated through one streaming `iwpgpe-host-sim --evaluate`
-process, CSVs with exactly host-sim's --csv header so compare.sh aggregates
-them.
+seeds, θ evaluated through the Python module iwpgpe of the build tree
+(--via module, the default: host-sim's trials in-process, results rounded to
+the 10 digits host-sim prints) or one streaming `iwpgpe-host-sim --evaluate`
+process (--via subprocess: any binary, e.g. an older frozen one); both give
+the same CSVs, with exactly host-sim's --csv header so compare.sh aggregates
+them (elapsed_s aside).
 
 The optimiser is search.py's `cmaes_run` (imported, not copied; the search
 itself steps the same CmaesRun round-robin over its seeds): python3-cmaes
@@ -58,7 +61,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import search  # noqa: E402  (cmaes_run, initial_stddev_vector, PARAMS, seeds)
-from evaluator import Evaluator  # noqa: E402
+import evaluator  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 PARAMS = search.PARAMS
@@ -149,6 +152,8 @@ def sigma_vector_and_popsize(a):
     elif a.feature_stddev:
         vec = search.initial_stddev_vector(a.task, scales)
         how = "feature stddev " + ", ".join(f"{g} {v:g}" for g, v in scales.items())
+    elif a.via == "module":
+        vec, how = np.asarray(evaluator.module_task(a.task).initial_stddev()), "library default tau0"
     else:
         out = subprocess.run([a.bin, "--task", a.task, "--print-initial-stddev"], check=True, capture_output=True,
                              text=True).stdout
@@ -173,18 +178,21 @@ def main():
     ap.add_argument("--seeds", default="1-10")
     ap.add_argument("--trials", type=int, required=True, help="learning-trial budget per run")
     ap.add_argument("--outdir", required=True)
+    ap.add_argument("--via", choices=evaluator.VIAS, default="module",
+                    help="trials through the Python module iwpgpe (default) or an iwpgpe-host-sim --evaluate process")
     ap.add_argument("--name", default=None, help="method name in the file names (default cmaes-p<popsize>)")
     a = ap.parse_args()
     if a.popsize is not None and a.popsize < 0:
         sys.exit("cmaes_baseline: --popsize must be ≥ 0")
-    search.BIN = a.bin  # initial_stddev_vector runs this binary
+    search.BIN = a.bin  # initial_stddev_vector runs this binary (--via subprocess)
+    search.set_via(a.via, a.bin)
     check_header(a.bin, a.task)
     vec, popsize, how = sigma_vector_and_popsize(a)
     name = a.name or ("cmaes-pdefault" if popsize == 0 else f"cmaes-p{popsize}")
     print(f"cmaes_baseline: {a.task} {name}: popsize {popsize or default_popsize(PARAMS[a.task])}"
           f"{' (default)' if popsize == 0 else ''}, {how} (mean sigma0 {np.mean(vec):.4g})", file=sys.stderr)
     os.makedirs(a.outdir, exist_ok=True)
-    with Evaluator(a.bin, a.task) as ev:
+    with evaluator.make_evaluator(a.via, a.bin, a.task) as ev:
         for s in search.seeds(a.seeds):
             run(ev, a.task, popsize, vec, s, a.trials, os.path.join(a.outdir, f"{a.task}-{name}.s{s}.csv"))
 

@@ -1,0 +1,90 @@
+# targets/host-sim/search.py and cmaes_baseline.py through the module
+# (--via module, the default) give what they give through iwpgpe-host-sim
+# subprocesses (--via subprocess): the same objective value and per-budget
+# fractions of a search trial (one Optuna trial's objective, the real
+# make_objective, on a FixedTrial), the same curves, and the same baseline
+# CSVs (every column but elapsed_s).
+import csv
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+
+HOST_SIM_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "targets", "host-sim"))
+sys.path.insert(0, HOST_SIM_DIR)
+import search  # noqa: E402
+
+# A natural-step point with per-feature-group tau0, ranks, the step path and the stall rule.
+IWPGPE_PARAMS = {"symmetric": True, "pairs_per_update": 2, "Nprime": 24, "step_rule": "natural",
+                 "learning_rate": 0.5, "stddev_learning_rate": 0.3, "max_log_stddev_step": 0.1, "max_kl_step": 5.0,
+                 "ess_rate_exponent": 0.4, "feature_stddev": True, "stddev_position": 0.08, "stddev_velocity": 0.2,
+                 "stddev_bias": 0.15, "rank_returns": True, "stddev_path": True, "stddev_path_gain": 0.05,
+                 "stddev_path_rate": 0.2, "stddev_path_input": "fresh", "stddev_shape_only": True, "stall": True,
+                 "stall_updates": 40, "stall_min_gain": 0.01, "restart_stddev": 0.3, "min_stddev_fraction": 0.02}
+# On-policy PGPE with ClipUp, uniform tau0 (the starting point of results/search/starting-points.json).
+CLIPUP_PARAMS = {"pairs_per_update": 8, "clipup_max_speed": 0.3, "clipup_step_ratio": 0.5, "clipup_momentum": 0.9,
+                 "clipup_stddev_learning_rate": 0.1, "max_stddev_change": 0.2, "feature_stddev": False,
+                 "initial_stddev": 0.2, "rank_returns": True, "min_stddev_fraction": 0.005}
+CMAES_PARAMS = {"popsize": 12, "feature_stddev": True, "stddev_position": 0.1, "stddev_velocity": 0.3,
+                "stddev_bias": 0.2}
+
+
+@pytest.fixture(autouse=True)
+def _binary(host_sim):
+    search.BIN = host_sim
+    yield
+    search.set_via("module")
+
+
+def trial_both_ways(method, params, seed_lists):
+    from optuna.trial import FixedTrial
+    out = {}
+    for via in ("subprocess", "module"):
+        search.set_via(via, search.BIN)
+        trial = FixedTrial(dict(params))
+        value = search.make_objective(method, seed_lists)(trial)
+        assert "error" not in trial.user_attrs, trial.user_attrs["error"]
+        assert trial.user_attrs["via"] == via
+        out[via] = (value, trial.user_attrs["per_budget"], trial.user_attrs.get("old_score"),
+                    trial.user_attrs["flags"])
+    return out
+
+
+@pytest.mark.parametrize("method,params", [("iwpgpe", IWPGPE_PARAMS), ("pgpe-clipup", CLIPUP_PARAMS)])
+def test_a_search_trial_through_the_module_scores_as_through_host_sim(method, params):
+    got = trial_both_ways(method, params, {"reaching": [41], "cart-pole": [42]})
+    assert got["module"] == got["subprocess"]
+    assert 0 < got["module"][0] < 1.5
+
+
+def test_a_cmaes_search_trial_through_the_module_scores_as_through_host_sim():
+    got = trial_both_ways("cmaes", CMAES_PARAMS, {"reaching": [], "cart-pole": [43]})
+    assert got["module"] == got["subprocess"]
+
+
+def test_module_runs_are_host_sims_curves_and_reinforce_stays_on_the_binary(host_sim):
+    search.set_via("module", host_sim)
+    flags = ["--learner", "pgpe-clipup", "--N", "4", "--initial-stddev", "0.3"]
+    assert search.module_run("cart-pole", 7, flags, 4, 120) == search.host_sim_run("cart-pole", 7, flags, 4, 120)
+    assert not search.module_can_run(["--learner", "reinforce", "--N", "4"])
+    assert isinstance(search.host_batch(["--learner", "reinforce", "--N", "4"], 4, {"reaching": [], "cart-pole": []}),
+                      search.HostSimBatch)
+
+
+@pytest.mark.parametrize("sigma", [[], ["--feature-stddev", "--stddev-position", "0.05"]], ids=["library-default", "feature"])
+def test_the_cmaes_baseline_writes_the_same_csvs_both_ways(host_sim, tmp_path, sigma):
+    tables = {}
+    for via in ("subprocess", "module"):
+        out = tmp_path / via
+        subprocess.run([sys.executable, os.path.join(HOST_SIM_DIR, "cmaes_baseline.py"), "--bin", host_sim,
+                        "--task", "reaching", "--seeds", "3", "--trials", "120", "--outdir", str(out), "--via", via]
+                       + sigma, check=True, capture_output=True, text=True)
+        (f,) = os.listdir(out)
+        with open(out / f, newline="") as fh:
+            rows = list(csv.reader(fh))
+        assert rows[0][-1] == "elapsed_s" and len(rows) > 5
+        tables[via] = (f, [r[:-1] for r in rows])
+    assert tables["module"] == tables["subprocess"]
+    assert math.isfinite(float(tables["module"][1][-1][3]))
