@@ -178,14 +178,16 @@ def main():
     ap.add_argument("--seeds", default="1-10")
     ap.add_argument("--trials", type=int, required=True, help="learning-trial budget per run")
     ap.add_argument("--outdir", required=True)
-    ap.add_argument("--via", choices=evaluator.VIAS, default="module",
-                    help="trials through the Python module iwpgpe (default) or an iwpgpe-host-sim --evaluate process")
+    ap.add_argument("--via", choices=evaluator.VIAS, default="auto",
+                    help="module: trials through the Python module iwpgpe; subprocess: an iwpgpe-host-sim --evaluate "
+                         "process; auto (default): module for a build tree's binary with the module beside it")
     ap.add_argument("--name", default=None, help="method name in the file names (default cmaes-p<popsize>)")
     a = ap.parse_args()
     if a.popsize is not None and a.popsize < 0:
         sys.exit("cmaes_baseline: --popsize must be ≥ 0")
     search.BIN = a.bin  # initial_stddev_vector runs this binary (--via subprocess)
     search.set_via(a.via, a.bin)
+    a.via = search.VIA
     check_header(a.bin, a.task)
     vec, popsize, how = sigma_vector_and_popsize(a)
     name = a.name or ("cmaes-pdefault" if popsize == 0 else f"cmaes-p{popsize}")

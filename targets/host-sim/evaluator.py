@@ -17,7 +17,12 @@ so the pipe is never idle). `make_evaluator(via, binary, task)` picks one.
 The module is found (load_module) in IWPGPE_PYTHON_DIR if set, else next to
 the binary (<build>/targets/python beside <build>/targets/host-sim), else
 build/release/targets/python of this checkout, else on PYTHONPATH; not
-built: the scripts stop saying how to build it (or to give --via subprocess)."""
+built: the scripts stop saying how to build it (or to give --via subprocess).
+--via auto (the scripts' default): "module" when the binary is a build
+tree's (<build>/targets/host-sim/iwpgpe-host-sim with <build>/targets/python
+holding the module beside it) or IWPGPE_PYTHON_DIR is set, else
+"subprocess": a frozen or older binary (build/compare-bin, build/search/
+frozen/...) keeps its own trials instead of this checkout's module's."""
 import glob
 import os
 import subprocess
@@ -27,7 +32,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-VIAS = ("module", "subprocess")
+VIAS = ("auto", "module", "subprocess")
 _MODULE = None
 
 
@@ -40,6 +45,23 @@ def module_dirs(binary=None):
         out.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(binary))), "python"))
     out.append(os.path.join(ROOT, "build", "release", "targets", "python"))
     return out
+
+
+def module_beside(binary):
+    """<build>/targets/python of a build tree's binary if the module is there, else None."""
+    d = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(binary))), "python")
+    return d if glob.glob(os.path.join(d, "iwpgpe.cpython-*.so")) else None
+
+
+def resolve_via(via, binary):
+    """--via auto → "module" or "subprocess" (the module docstring's rule)."""
+    if via != "auto":
+        return via
+    if os.environ.get("IWPGPE_PYTHON_DIR") or module_beside(binary):
+        return "module"
+    print(f"{os.path.basename(sys.argv[0])}: --via auto: no Python module beside {binary}: its "
+          "iwpgpe-host-sim subprocesses run the trials", file=sys.stderr)
+    return "subprocess"
 
 
 def load_module(binary=None):
@@ -151,7 +173,8 @@ class Evaluator:
 
 
 def make_evaluator(via, binary, task):
-    """ModuleEvaluator (via "module") or Evaluator (via "subprocess")."""
+    """ModuleEvaluator (via "module") or Evaluator (via "subprocess"; "auto": resolve_via)."""
+    via = resolve_via(via, binary)
     if via == "module":
         return ModuleEvaluator(task, binary)
     if via == "subprocess":

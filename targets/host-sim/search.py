@@ -25,7 +25,20 @@ is not the objective.
 Pruning (MedianPruner, n_startup_trials = --startup, n_warmup_steps = 0) at
 the steps 0: {reaching 300, cart-pole 100}, 1: {600, 300}, 2: {1200, 600},
 3: {reaching 2400}; the value reported at step s is the objective restricted
-to the budgets reached so far. A host-sim trial starts all its seed runs (both
+to the budgets reached so far.
+
+How the runs are made (--via). `module` (the default for the build tree's
+binary, --via auto): in the worker's process through the Python module
+iwpgpe beside the binary (<build>/targets/python, targets/python/; found as
+evaluator.py says, a clear exit if it is not built): a PGPE run is
+iwpgpe.tasks.X().pgpe(seed, **the flags as options) driven update by update
+(ask, evaluate_many, tell, the mean policy's trial every --eval-every), its
+curve rounded to the 8 digits host-sim's CSV prints; a CMA-ES trial's θ go
+to evaluate_many, rounded to the 10 digits `--evaluate` prints. Same curves,
+same objective values as `subprocess` (ctest python:search_via_module);
+REINFORCE (not in the module) always runs the binary. `subprocess` (and
+auto with a binary that has no module beside it, e.g. a frozen copy): a
+host-sim trial starts all its seed runs (both
 tasks) at once as subprocesses streaming their CSV (`--csv - --quiet`,
 `--eval-every max(1, 10 // N)`: a CSV row at most every 10 learning trials),
 reads them as they come, holds (SIGSTOP) a run that has passed the step's
@@ -42,6 +55,7 @@ records its objective; a study or log of another objective (the old
 AUC + final search) is refused, not mixed.
 
   /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --trials 150 --workers 2
+  /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --via subprocess --bin build/search/frozen/BIN ...
   /usr/bin/python3 targets/host-sim/search.py --method pgpe-clipup --report     # best trial, its JSON
   /usr/bin/python3 targets/host-sim/search.py --method iwpgpe --worker \\
       --storage postgresql://iwpgpe@localhost/iwpgpe_search     # one more worker on a shared study
@@ -58,7 +72,7 @@ needs, and writes OUT/noise.md (command, date, commit).
 Writes OUT/<study>.log (one JSON line per finished trial: state, value,
 intermediate values, per-budget fractions, old score, params, flags, wall and
 CPU seconds, the commit at start with "-dirty" if tracked files were modified,
-the binary's sha256) and OUT/<study>-best.json; OUT = results/search unless
+the binary's sha256, via, the module's sha256 when via module) and OUT/<study>-best.json; OUT = results/search unless
 --out; the study lives in the storage (default build/search/<study>.db).
 """
 import argparse
@@ -784,9 +798,10 @@ def seed_lists_of(a):
 
 
 def set_via(via, binary=None):
-    """--via: "module" loads the module now (a clear exit when it is not built)."""
+    """--via: "module" loads the module now (a clear exit when it is not built);
+    "auto" is resolved against the binary (evaluator.resolve_via)."""
     global VIA
-    VIA = via
+    VIA = via = evaluator.resolve_via(via, binary or BIN)
     if via == "module":
         iw = load_module(binary)
         print(f"search: via the module {iw.__file__}", file=sys.stderr)
@@ -1140,9 +1155,10 @@ def main():
     ap.add_argument("--report", action="store_true", help="print and write the best trial")
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--bin", default=BIN)
-    ap.add_argument("--via", choices=evaluator.VIAS, default="module",
-                    help="the runs and trials through the Python module iwpgpe of the build tree (default; REINFORCE "
-                         "still runs the binary) or iwpgpe-host-sim subprocesses (same values; any binary)")
+    ap.add_argument("--via", choices=evaluator.VIAS, default="auto",
+                    help="module: the runs and trials through the Python module iwpgpe of the build tree (REINFORCE "
+                         "still runs the binary); subprocess: iwpgpe-host-sim processes (same values; any binary); "
+                         "auto (default): module for a build tree's binary with the module beside it, else subprocess")
     ap.add_argument("--study", default=None, help="study name (default: the method)")
     ap.add_argument("--out", default=OUT, help="where the log, the best trial and noise.md go (default results/search)")
     ap.add_argument("--no-pin", action="store_true", help="local workers not pinned to one CPU each")
@@ -1197,7 +1213,7 @@ def main():
                                "--trials", str(a.trials), "--reach-seeds", a.reach_seeds, "--cart-seeds", a.cart_seeds,
                                "--startup", str(a.startup), "--sampler-seed", str(a.sampler_seed * 10 + i),
                                "--bin", BIN, "--out", OUT, "--commit", commit, "--start-delay", str(5 * i),
-                               "--via", a.via]
+                               "--via", VIA]
                               + ([] if a.no_pin else ["--cpu", str(cpus[i % len(cpus)])])
                               + (["--study", a.study] if a.study else [])
                               + (["--storage", a.storage] if a.storage else []))

@@ -88,3 +88,14 @@ def test_the_cmaes_baseline_writes_the_same_csvs_both_ways(host_sim, tmp_path, s
         tables[via] = (f, [r[:-1] for r in rows])
     assert tables["module"] == tables["subprocess"]
     assert math.isfinite(float(tables["module"][1][-1][3]))
+
+
+def test_via_auto_takes_the_module_beside_a_build_trees_binary_and_the_binary_elsewhere(host_sim, tmp_path, monkeypatch):
+    import evaluator
+    monkeypatch.delenv("IWPGPE_PYTHON_DIR", raising=False)
+    assert evaluator.resolve_via("auto", host_sim) == "module"
+    frozen = tmp_path / "frozen" / "iwpgpe-host-sim"  # a frozen copy: no module beside it
+    frozen.parent.mkdir()
+    frozen.write_bytes(open(host_sim, "rb").read())
+    assert evaluator.resolve_via("auto", str(frozen)) == "subprocess"
+    assert evaluator.resolve_via("module", str(frozen)) == "module"
