@@ -5,6 +5,7 @@
 # make_objective, on a FixedTrial), the same curves, and the same baseline
 # CSVs (every column but elapsed_s).
 import csv
+import json
 import math
 import os
 import subprocess
@@ -16,17 +17,15 @@ HOST_SIM_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..
 sys.path.insert(0, HOST_SIM_DIR)
 import search  # noqa: E402
 
-# A natural-step point with per-feature-group tau0, ranks, the step path and the stall rule.
-IWPGPE_PARAMS = {"symmetric": True, "pairs_per_update": 2, "Nprime": 24, "step_rule": "natural",
-                 "learning_rate": 0.5, "stddev_learning_rate": 0.3, "max_log_stddev_step": 0.1, "max_kl_step": 5.0,
-                 "ess_rate_exponent": 0.4, "feature_stddev": True, "stddev_position": 0.08, "stddev_velocity": 0.2,
-                 "stddev_bias": 0.15, "rank_returns": True, "stddev_path": True, "stddev_path_gain": 0.05,
-                 "stddev_path_rate": 0.2, "stddev_path_input": "fresh", "stddev_shape_only": True, "stall": True,
-                 "stall_updates": 40, "stall_min_gain": 0.01, "restart_stddev": 0.3, "min_stddev_fraction": 0.02}
-# On-policy PGPE with ClipUp, uniform tau0 (the starting point of results/search/starting-points.json).
-CLIPUP_PARAMS = {"pairs_per_update": 8, "clipup_max_speed": 0.3, "clipup_step_ratio": 0.5, "clipup_momentum": 0.9,
-                 "clipup_stddev_learning_rate": 0.1, "max_stddev_change": 0.2, "feature_stddev": False,
-                 "initial_stddev": 0.2, "rank_returns": True, "min_stddev_fraction": 0.005}
+# The search's own starting points (results/search/starting-points.json):
+# iwpgpe's second (natural step, ranks, the step path) with tau0 per feature
+# group instead of uniform; pgpe-clipup's (ClipUp, uniform tau0); cmaes with
+# per-group sigma0.
+with open(os.path.join(HOST_SIM_DIR, "results", "search", "starting-points.json")) as _f:
+    _POINTS = json.load(_f)
+IWPGPE_PARAMS = dict(_POINTS["iwpgpe"][1], feature_stddev=True, stddev_position=0.08, stddev_velocity=0.2,
+                     stddev_bias=0.15)
+CLIPUP_PARAMS = dict(_POINTS["pgpe-clipup"][0])
 CMAES_PARAMS = {"popsize": 12, "feature_stddev": True, "stddev_position": 0.1, "stddev_velocity": 0.3,
                 "stddev_bias": 0.2}
 
