@@ -382,8 +382,8 @@ TEST_CASE("all_finite on floats by exponent bits: false exactly for NaN and infi
   std::mt19937 g(11U);
   for (std::uint32_t exponent = 0; exponent < 256U; ++exponent) {
     for (int k = 0; k < 64; ++k) {
-      const std::uint32_t mantissa = k == 0 ? 0U : (k == 1 ? 0x7FFFFFU : (g() & 0x7FFFFFU));
-      const float x = float_of(((g() & 1U) << 31U) | (exponent << 23U) | mantissa);
+      const std::uint32_t mantissa = k == 0 ? 0U : (k == 1 ? 0x7FFFFFU : static_cast<std::uint32_t>(g() & 0x7FFFFFU));
+      const float x = float_of((static_cast<std::uint32_t>(g() & 1U) << 31U) | (exponent << 23U) | mantissa);
       for (int at = 0; at < 3; ++at) {
         V3 v(1.0F, -2.0F, 0.5F);
         v[at] = x;
