@@ -232,10 +232,11 @@ class Layout:
         if self.phase_count != len(PHASES) or self.cost_rows != len(PHASES) + 1:
             sys.exit("profile: the image has %d phases and %d cost rows, profile.py knows %d phases (%s)" % (
                 self.phase_count, self.cost_rows, len(PHASES), ", ".join(PHASES)))
-        runner = sizes.get("r.0")
+        name = runner_symbol(sizes)
+        runner = sizes.get(name) if name else None
         if runner is None or runner[1] != self.runner_size:
-            sys.exit("profile: runner r (r.0) is %s bytes in the symbol table, %d in fw_profile_layout" % (
-                runner[1] if runner else "no", self.runner_size))
+            sys.exit("profile: runner r (%s) is %s bytes in the symbol table, %d in fw_profile_layout" % (
+                name or "r.<n>", runner[1] if runner else "no", self.runner_size))
         self.out_span = max(self.phase_in_output, self.rollout_tick_in_output, self.updates_in_output) + 4
 
 
@@ -244,6 +245,19 @@ def image_label(image):
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     rel = os.path.relpath(os.path.abspath(image), root)
     return os.path.basename(image) if rel.startswith("..") else rel
+
+
+RUNNER_SYMBOL = re.compile(r"r\.[0-9]+(\.lto_priv\.[0-9]+)?$")
+
+
+def runner_symbol(names):
+    """The name of main's `static runner r`: r.0 (GCC's name for a function's
+    static), r.1.lto_priv.0 where LTO privatised it beside C++ units (the
+    save image); exits when more than one symbol looks like it."""
+    hits = sorted(n for n in names if RUNNER_SYMBOL.match(n))
+    if len(hits) > 1:
+        sys.exit("profile: %d symbols look like main's runner r: %s" % (len(hits), ", ".join(hits)))
+    return hits[0] if hits else None
 
 
 def find(names, prefix):
@@ -265,9 +279,11 @@ class Program:
     def __init__(self, names, layout, bias=0):
         self.layout = layout
         name, tick = find(names, "fw_controller_tick")
-        request, trial, runner = (find(names, n)[1] for n in ("iwpgpe_request_evaluation_of_mean", "run_trial", "r.0"))
+        request, trial = (find(names, n)[1] for n in ("iwpgpe_request_evaluation_of_mean", "run_trial"))
+        runner_name = runner_symbol(names)
+        runner = names.get(runner_name) if runner_name else None
         if tick is None or runner is None or (request is None and trial is None):
-            sys.exit("profile: fw_controller_tick, r.0 or the evaluation request not found (not reaching_main.c?)")
+            sys.exit("profile: fw_controller_tick, runner r (r.<n>) or the evaluation request not found (not reaching_main.c?)")
         self.tick = bias + tick
         self.request = None if request is None else bias + request
         self.trial = None if trial is None else bias + trial
@@ -664,7 +680,7 @@ def fw_costs(ses, syms, layout):
     phase_cost cost[IWPGPE_PHASE_COUNT + 1] of {calls, max, u64 total}, at
     fw_profile_layout's offsets), read at the skip's stops, which lie
     outside any tick: {phase: (calls, total, max)}."""
-    base = syms.addr("r.0") + layout.cost_in_runner
+    base = syms.addr(runner_symbol(syms.names())) + layout.cost_in_runner
     n = layout.phase_cost_size
 
     def read():
