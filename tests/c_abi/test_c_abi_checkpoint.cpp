@@ -150,6 +150,26 @@ TEST_CASE("the sliced save gives iwpgpe_save's bytes, for every piece size, and 
   }
 }
 
+TEST_CASE("the sliced save runs to completion with written NULL, as documented", "[checkpoint]") {
+  const iwpgpe_config c = small(IWPGPE_TASK_REACHING, 6);
+  Context a(c);
+  a.run_trials(5);
+  const std::vector<std::uint8_t> whole = a.save();
+  std::vector<std::uint8_t> buf(whole.size(), 0xA5);
+  iwpgpe_save_job job;
+  REQUIRE(iwpgpe_save_begin(a.ctx, buf.data(), buf.size(), &job) == IWPGPE_OK);
+  std::size_t steps = 0;
+  while (job.state != 2U) {
+    REQUIRE(iwpgpe_save_step(&job, 4096, nullptr) == IWPGPE_OK);
+    REQUIRE(++steps <= whole.size());
+  }
+  CHECK(steps == (whole.size() - 4U + 4095U) / 4096U);
+  CHECK((buf == whole));
+  REQUIRE(iwpgpe_save_step(&job, 4096, nullptr) == IWPGPE_OK);  // complete: stays complete
+  CHECK((buf == whole));
+  CHECK(iwpgpe_save_step(nullptr, 64, nullptr) == IWPGPE_INVALID_CONFIG);
+}
+
 TEST_CASE("the sliced save refuses what iwpgpe_save refuses, and a step without a job", "[checkpoint]") {
   const iwpgpe_config c = small(IWPGPE_TASK_REACHING, 6);
   Context a(c);
