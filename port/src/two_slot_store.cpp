@@ -42,6 +42,39 @@ struct TwoSlotStoreBase::Found {
   std::size_t length = 0;
 };
 
+// Both slots' headers, as a scan reads them: which hold a valid header (magic,
+// header CRC, length), their fields, whether any slot is not erased, and the
+// order to try them in (newest first; equal numbers: slot 0 first).
+struct TwoSlotStoreBase::Headers {
+  bool valid[2] = {false, false};
+  std::uint32_t sequence[2] = {0, 0};
+  std::uint32_t length[2] = {0, 0};
+  std::uint32_t crc[2] = {0, 0};
+  bool seen_something = false;  // a slot that is not erased (a record or debris)
+  unsigned order[2] = {0, 1};
+};
+
+Status TwoSlotStoreBase::read_headers(Headers& out) noexcept {
+  for (unsigned s = 0; s < 2U; ++s) {
+    std::uint8_t h[kTwoSlotHeaderBytes];
+    if (flash_.read(slot_offset(s), h, sizeof h) != Status::kOk) { return Status::kStorageError; }
+    bool erased = true;
+    for (const std::uint8_t b : h) { erased = erased && b == 0xFFU; }
+    if (erased) { continue; }
+    out.seen_something = true;
+    out.sequence[s] = get_le32(h + 4);
+    out.length[s] = get_le32(h + 8);
+    out.crc[s] = get_le32(h + 12);
+    out.valid[s] =
+        get_le32(h + 0) == kTwoSlotMagic && get_le32(h + 16) == crc32(h, 16) && out.length[s] <= max_blob_bytes();
+    if (!out.valid[s]) { bump(counters_.corrupt_records); }
+  }
+  const unsigned first = out.valid[0] && out.valid[1] && newer(out.sequence[1], out.sequence[0]) ? 1U : 0U;
+  out.order[0] = first;
+  out.order[1] = 1U - first;
+  return Status::kOk;
+}
+
 Status TwoSlotStoreBase::check_flash() const noexcept {
   const std::size_t unit = flash_.program_unit_bytes();
   if (flash_.sector_bytes() != sector_bytes_ || unit == 0U || unit_ % unit != 0U) { return Status::kInvalidConfig; }
@@ -86,26 +119,14 @@ Status TwoSlotStoreBase::verify(std::size_t offset, const std::uint8_t* expected
 }
 
 Status TwoSlotStoreBase::find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept {
-  bool valid[2] = {false, false};
-  std::uint32_t sequence[2] = {0, 0};
-  std::uint32_t length[2] = {0, 0};
-  std::uint32_t crc[2] = {0, 0};
-  for (unsigned s = 0; s < 2U; ++s) {
-    std::uint8_t h[kTwoSlotHeaderBytes];
-    if (flash_.read(slot_offset(s), h, sizeof h) != Status::kOk) { return Status::kStorageError; }
-    bool erased = true;
-    for (const std::uint8_t b : h) { erased = erased && b == 0xFFU; }
-    if (erased) { continue; }
-    found.seen_something = true;
-    sequence[s] = get_le32(h + 4);
-    length[s] = get_le32(h + 8);
-    crc[s] = get_le32(h + 12);
-    valid[s] = get_le32(h + 0) == kTwoSlotMagic && get_le32(h + 16) == crc32(h, 16) && length[s] <= max_blob_bytes();
-    if (!valid[s]) { bump(counters_.corrupt_records); }
-  }
-  // Newest first; equal numbers: slot 0 first.
-  const unsigned first = valid[0] && valid[1] && newer(sequence[1], sequence[0]) ? 1U : 0U;
-  const unsigned order[2] = {first, 1U - first};
+  Headers hs;
+  if (read_headers(hs) != Status::kOk) { return Status::kStorageError; }
+  found.seen_something = hs.seen_something;
+  const bool (&valid)[2] = hs.valid;
+  const std::uint32_t (&sequence)[2] = hs.sequence;
+  const std::uint32_t (&length)[2] = hs.length;
+  const std::uint32_t (&crc)[2] = hs.crc;
+  const unsigned (&order)[2] = hs.order;
   bool rejected = false;
   for (const unsigned s : order) {
     if (!valid[s]) { continue; }
@@ -221,27 +242,14 @@ Status TwoSlotStoreBase::begin_save(const std::uint8_t* data, std::size_t size) 
     return Status::kOk;
   }
   // The scan, as find_newest(): the headers now, the payload CRCs as steps.
-  bool valid[2] = {false, false};
-  std::uint32_t sequence[2] = {0, 0};
-  std::uint32_t length[2] = {0, 0};
-  std::uint32_t crc[2] = {0, 0};
-  for (unsigned s = 0; s < 2U; ++s) {
-    std::uint8_t h[kTwoSlotHeaderBytes];
-    if (flash_.read(slot_offset(s), h, sizeof h) != Status::kOk) {
-      return detail::count_save(counters_, Status::kStorageError);
-    }
-    bool erased = true;
-    for (const std::uint8_t b : h) { erased = erased && b == 0xFFU; }
-    if (erased) { continue; }
-    sequence[s] = get_le32(h + 4);
-    length[s] = get_le32(h + 8);
-    crc[s] = get_le32(h + 12);
-    valid[s] = get_le32(h + 0) == kTwoSlotMagic && get_le32(h + 16) == crc32(h, 16) && length[s] <= max_blob_bytes();
-    if (!valid[s]) { bump(counters_.corrupt_records); }
-  }
-  const unsigned first = valid[0] && valid[1] && newer(sequence[1], sequence[0]) ? 1U : 0U;
+  Headers hs;
+  if (read_headers(hs) != Status::kOk) { return detail::count_save(counters_, Status::kStorageError); }
+  const bool (&valid)[2] = hs.valid;
+  const std::uint32_t (&sequence)[2] = hs.sequence;
+  const std::uint32_t (&length)[2] = hs.length;
+  const std::uint32_t (&crc)[2] = hs.crc;
+  const unsigned (&order)[2] = hs.order;
   scan_count_ = 0;
-  const unsigned order[2] = {first, 1U - first};
   for (const unsigned s : order) {
     if (!valid[s]) { continue; }
     scan_slot_[scan_count_] = s;

@@ -170,6 +170,7 @@ class TwoSlotStoreBase : public CheckpointStore {
 
  private:
   struct Found;
+  struct Headers;
   enum class Stage : std::uint8_t { kIdle, kScan, kErase, kPayload, kTail, kHeader };
   // The overrides are inline (no key function), so that the vtable and the
   // type information go wherever a TwoSlotStore<…> is used: code built with
@@ -179,6 +180,7 @@ class TwoSlotStoreBase : public CheckpointStore {
   Status save_record(const std::uint8_t* data, std::size_t size) noexcept;
   Status load_record(std::uint8_t* out, std::size_t capacity, std::size_t* size) noexcept;
   Status find_newest(std::uint8_t* out, std::size_t capacity, Found& found) noexcept;
+  Status read_headers(Headers& out) noexcept;
   Status payload_crc(std::size_t offset, std::size_t length, std::uint8_t* out, std::uint32_t& crc) noexcept;
   Status crc_range(std::size_t offset, std::size_t length, std::uint32_t& crc) noexcept;
   Status verify(std::size_t offset, const std::uint8_t* expected, std::size_t size) noexcept;
