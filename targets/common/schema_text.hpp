@@ -12,10 +12,29 @@
 #include <string>
 
 #include "iwpgpe/learner_options.hpp"
+#include "iwpgpe/pgpe_learner.hpp"
 #include "iwpgpe/schema.hpp"
 #include "iwpgpe_c/iwpgpe.h"
 
 namespace iwpgpe_targets {
+
+/// The names the schema table's bounds use (IWPGPE_PGPE_TABLE's lo / hi:
+/// Capacity, kStddevFloor, ...), read in the scope of a double learner of
+/// capacity kCapacity and kGenerations generations: host-sim's flags and the
+/// Python module's options derive from it, so both read one table with the
+/// same bounds as that learner's validate().
+template <std::size_t kCapacity, std::size_t kGenerations>
+struct SchemaBounds {
+  using L = iwpgpe::PgpeLearner<double, 1, kCapacity, kGenerations>;
+  static constexpr double Capacity = static_cast<double>(kCapacity);
+  static constexpr double kStddevFloor = L::kStddevFloor;
+  static constexpr double kStddevCeiling = L::kStddevCeiling;
+  static constexpr double kMaxLogStddevStep = L::kMaxLogStddevStep;
+  static constexpr double kRealMax = L::kRealMax;
+  static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
+  static constexpr double kMaxBacktracks = L::kMaxBacktracks;
+  static constexpr double kMaxStallUpdates = L::kMaxStallUpdates;
+};
 
 template <class E>
 struct Choice {

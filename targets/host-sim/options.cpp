@@ -147,16 +147,7 @@ struct ParseState {
 
 /// The rows of iwpgpe/pgpe_schema.h as host-sim's flags, their ranges read
 /// with host-sim's learners' Scalar (double) and capacity.
-struct LearnerFlags {
-  using L = iwpgpe::PgpeLearner<double, 1, Limits::kRolloutCapacity, 16>;
-  static constexpr double Capacity = static_cast<double>(Limits::kRolloutCapacity);
-  static constexpr double kStddevFloor = L::kStddevFloor;
-  static constexpr double kStddevCeiling = L::kStddevCeiling;
-  static constexpr double kMaxLogStddevStep = L::kMaxLogStddevStep;
-  static constexpr double kRealMax = L::kRealMax;
-  static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
-  static constexpr double kMaxBacktracks = L::kMaxBacktracks;
-  static constexpr double kMaxStallUpdates = L::kMaxStallUpdates;
+struct LearnerFlags : iwpgpe_targets::SchemaBounds<Limits::kRolloutCapacity, 16> {
 
   /// Adds one CLI11 option per flag of a row (a BOOL row: its flag and its
   /// flag_off) to `app`; each stores into its field of st.o as it is read.

@@ -164,16 +164,7 @@ std::string choices_of() {
 
 /// The bounds of the table read in the module's learners' scope (as
 /// host-sim's LearnerFlags reads them).
-struct RowScope {
-  using L = iwpgpe::PgpeLearner<double, 1, kCapacity, kGenerations>;
-  static constexpr double Capacity = static_cast<double>(kCapacity);
-  static constexpr double kStddevFloor = L::kStddevFloor;
-  static constexpr double kStddevCeiling = L::kStddevCeiling;
-  static constexpr double kMaxLogStddevStep = L::kMaxLogStddevStep;
-  static constexpr double kRealMax = L::kRealMax;
-  static constexpr double kMaxInnerSteps = L::kMaxInnerSteps;
-  static constexpr double kMaxBacktracks = L::kMaxBacktracks;
-  static constexpr double kMaxStallUpdates = L::kMaxStallUpdates;
+struct RowScope : iwpgpe_targets::SchemaBounds<kCapacity, kGenerations> {
 
   static std::vector<Row> rows() {
     std::vector<Row> out;
