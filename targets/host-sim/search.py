@@ -466,7 +466,22 @@ class StreamRun:
         self.err.close()
 
 
-class HostSimBatch:
+class Batch:
+    """What HostSimBatch and ModuleBatch share: the runs' curves per task and
+    reading every run to its end (each subclass defines runs and advance)."""
+
+    def curves(self):
+        out = {t: [] for t in TASKS}
+        for r in self.runs:
+            out[r.task].append((r.trials, r.returns))
+        return out
+
+    def finish(self):
+        """Reads every run to its end."""
+        self.advance({t: math.inf for t in TASKS})
+
+
+class HostSimBatch(Batch):
     """Every seed run of one trial (both tasks), started at once."""
 
     def __init__(self, flags, n, seed_lists):
@@ -498,16 +513,6 @@ class HostSimBatch:
                 r.feed(data)
         for r in self.runs:
             r.hold(False)
-
-    def curves(self):
-        out = {t: [] for t in TASKS}
-        for r in self.runs:
-            out[r.task].append((r.trials, r.returns))
-        return out
-
-    def finish(self):
-        """Reads every run to its end."""
-        self.advance({t: math.inf for t in TASKS})
 
     def close(self):
         for r in self.runs:
@@ -642,7 +647,7 @@ def module_run(task, seed, flags, n, budget=None):
     return r.trials, r.returns
 
 
-class ModuleBatch:
+class ModuleBatch(Batch):
     """HostSimBatch's runs in this process, one after the other (each to the step's budget)."""
 
     def __init__(self, flags, n, seed_lists):
@@ -652,15 +657,6 @@ class ModuleBatch:
         for r in self.runs:
             if r.task in step:
                 r.advance(step[r.task])
-
-    def curves(self):
-        out = {t: [] for t in TASKS}
-        for r in self.runs:
-            out[r.task].append((r.trials, r.returns))
-        return out
-
-    def finish(self):
-        self.advance({t: math.inf for t in TASKS})
 
     def close(self):
         pass
